@@ -1,1 +1,45 @@
-fn main() {}
+//! `mantis`: the command-line front end. One subcommand per part (DESIGN.md, "The command line").
+//!
+//! Exit codes: 0 success, 1 the task or check failed, 2 bad input or usage.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// mantis: a behavior-tree task executive for mobile manipulation robots.
+#[derive(Debug, Parser)]
+#[command(name = "mantis", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Validate behavior-tree files against the registered node models.
+    Check(cli::check::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    cli::init_tracing();
+    let outcome = match cli.command {
+        Command::Check(args) => cli::check::run(args),
+    };
+    match outcome {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,1 +1,57 @@
-//! interfaces
+//! The shared vocabulary of mantis: message types, key expressions, the CBOR codec, the typed
+//! service layer and the Zenoh configuration.
+//!
+//! Every part of mantis (perception, planner, simulator or robot driver, executive, skills)
+//! talks to the others only through the types here, encoded as CBOR on Zenoh key expressions
+//! under `mantis/<robot>/`. Bulk arrays (depth, points, pixel indices) are CBOR byte strings,
+//! so a Python client with `eclipse-zenoh` and `cbor2` reads every message.
+//!
+//! ```
+//! use interfaces::{Keys, codec, DepthFrame, Intrinsics, Pose};
+//!
+//! let keys = Keys::new("cosero").unwrap();
+//! assert_eq!(keys.camera_depth(), "mantis/cosero/robot/camera/depth");
+//! let frame = DepthFrame::from_depth_mm(2, 1, &[1000, 0], Intrinsics::kinect(2, 1), Pose::IDENTITY);
+//! let bytes = codec::encode(&frame).unwrap();
+//! let back: DepthFrame = codec::decode(&bytes).unwrap();
+//! assert_eq!(back.depth_mm(), vec![1000, 0]);
+//! ```
+
+mod bulk;
+mod camera;
+pub mod codec;
+mod geometry;
+mod grasp;
+mod keys;
+mod monitoring;
+mod perception;
+mod robot;
+mod robot_model;
+pub mod service;
+mod zenoh_config;
+
+pub use bulk::{BulkError, PackedU32, PointSet};
+pub use camera::{DepthFrame, FrameError, Intrinsics};
+pub use geometry::{Pose, Pose2, wrap_angle};
+pub use grasp::{
+    Grasp, GraspCandidate, GraspKind, GraspPlan, GraspRequest, ObjectProperties, RejectReason,
+};
+pub use keys::{Keys, RobotNameError};
+pub use monitoring::{
+    BlackboardChange, NodeStatus, NodeTransition, OperatorMessage, RunOutcome, TreeNodeInfo,
+    TreeStructure, WorldEvent,
+};
+pub use perception::{PerceivedObject, PerceptionQuery, SceneObjects, StageTimings, SupportPlane};
+pub use robot::{
+    ArmCommand, ArmState, BaseCommand, BaseTarget, CameraTrigger, CommandOutcome, CommandResult,
+    ComplianceCommand, GripperAction, GripperCommand, Guard, HeadCommand, IrReadings, IrSensor,
+    OrientationChange, RobotState, StopCommand, TorsoCommand,
+};
+pub use robot_model::{
+    Arm, ArmGeometry, GeometryError, GripperGeometry, RankingWeights, RobotGeometry,
+};
+pub use service::{CallError, ServeError, Service, call, serve};
+pub use zenoh_config::{ZenohConfigError, ZenohOptions};
+
+/// Re-export of the Zenoh crate, so every part links the same version.
+pub use zenoh;

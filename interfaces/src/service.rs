@@ -1,0 +1,280 @@
+//! Typed request/reply services over Zenoh queryables.
+//!
+//! [`serve`] declares a queryable that decodes each request, runs the handler and replies;
+//! a request it cannot decode gets an error reply and the service keeps serving. It also
+//! declares a liveliness token on the service's key, so callers and monitors see the service
+//! come and go. [`call`] sends one request with an explicit timeout and tells apart a missing
+//! service, a timeout, a handler's error and an undecodable reply.
+
+use std::future::Future;
+use std::time::{Duration, Instant};
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use zenoh::Session;
+use zenoh::query::{ConsolidationMode, QueryTarget};
+
+use crate::codec::{self, CodecError};
+
+/// What a service sends back instead of a reply when it cannot answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ServiceFault {
+    /// `true` when the request could not be decoded, `false` when the handler failed.
+    pub bad_request: bool,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// Why a call did not return a reply.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CallError {
+    /// Nothing serves the key (or the service went away without answering).
+    #[error("no service answers on `{key}`")]
+    NoService {
+        /// The key expression.
+        key: String,
+    },
+    /// The service did not answer in time.
+    #[error("service `{key}` did not answer within {} ms", timeout.as_millis())]
+    Timeout {
+        /// The key expression.
+        key: String,
+        /// The timeout that passed.
+        timeout: Duration,
+    },
+    /// The handler failed and said why.
+    #[error("service `{key}` failed: {message}")]
+    Service {
+        /// The key expression.
+        key: String,
+        /// The handler's message.
+        message: String,
+    },
+    /// The service could not decode the request.
+    #[error("service `{key}` rejected the request: {message}")]
+    BadRequest {
+        /// The key expression.
+        key: String,
+        /// The decoder's message.
+        message: String,
+    },
+    /// The reply (or error reply) was not what the caller expected.
+    #[error("reply from `{key}` is undecodable: {source}")]
+    Decode {
+        /// The key expression.
+        key: String,
+        /// What the decoder said.
+        source: CodecError,
+    },
+    /// The request could not be encoded or sent.
+    #[error("cannot send the request to `{key}`: {message}")]
+    Send {
+        /// The key expression.
+        key: String,
+        /// Zenoh's or the encoder's message.
+        message: String,
+    },
+}
+
+/// Why a service could not be declared.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("cannot declare service `{key}`: {message}")]
+pub struct ServeError {
+    /// The key expression.
+    pub key: String,
+    /// Zenoh's message.
+    pub message: String,
+}
+
+/// A running service; dropping it undeclares the queryable and its liveliness token.
+#[derive(Debug)]
+pub struct Service {
+    key: String,
+    task: tokio::task::JoinHandle<()>,
+    _token: zenoh::liveliness::LivelinessToken,
+}
+
+impl Service {
+    /// The key expression served.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+}
+
+impl Drop for Service {
+    fn drop(&mut self) {
+        self.task.abort();
+    }
+}
+
+/// Serves `key` with `handler` until the returned [`Service`] is dropped.
+///
+/// Each query runs in its own task, so a slow request does not hold up the next. A request
+/// that does not decode as `Req` is answered with a [`ServiceFault`] (`bad_request`), a
+/// handler error with one that carries the handler's message. Must be called inside a tokio
+/// runtime.
+pub async fn serve<Req, Rep, E, H, Fut>(
+    session: &Session,
+    key: &str,
+    handler: H,
+) -> Result<Service, ServeError>
+where
+    Req: DeserializeOwned + Send + 'static,
+    Rep: Serialize + Send + 'static,
+    E: std::fmt::Display + Send + 'static,
+    H: Fn(Req) -> Fut + Send + Sync + 'static,
+    Fut: Future<Output = Result<Rep, E>> + Send + 'static,
+{
+    let serve_error = |e: zenoh::Error| ServeError {
+        key: key.to_owned(),
+        message: e.to_string(),
+    };
+    let queryable = session
+        .declare_queryable(key.to_owned())
+        .await
+        .map_err(serve_error)?;
+    let token = session
+        .liveliness()
+        .declare_token(key.to_owned())
+        .await
+        .map_err(serve_error)?;
+    let handler = std::sync::Arc::new(handler);
+    let served_key = key.to_owned();
+    let task = tokio::spawn(async move {
+        while let Ok(query) = queryable.recv_async().await {
+            let handler = handler.clone();
+            let key = served_key.clone();
+            tokio::spawn(async move {
+                let request = match query.payload() {
+                    Some(p) => codec::decode_zbytes::<Req>(p),
+                    None => codec::decode::<Req>(&[]),
+                };
+                let answer = match request {
+                    Ok(req) => match handler(req).await {
+                        Ok(rep) => codec::encode(&rep).map_err(|e| ServiceFault {
+                            bad_request: false,
+                            message: e.to_string(),
+                        }),
+                        Err(e) => Err(ServiceFault {
+                            bad_request: false,
+                            message: e.to_string(),
+                        }),
+                    },
+                    Err(e) => Err(ServiceFault {
+                        bad_request: true,
+                        message: e.to_string(),
+                    }),
+                };
+                let sent = match answer {
+                    Ok(bytes) => query.reply(query.key_expr().clone(), bytes).await,
+                    Err(fault) => {
+                        tracing::debug!(key = %key, message = %fault.message, "service fault");
+                        match codec::encode(&fault) {
+                            Ok(bytes) => query.reply_err(bytes).await,
+                            Err(e) => query.reply_err(e.to_string().into_bytes()).await,
+                        }
+                    }
+                };
+                if let Err(e) = sent {
+                    tracing::warn!(key = %key, error = %e, "cannot send reply");
+                }
+            });
+        }
+    });
+    Ok(Service {
+        key: key.to_owned(),
+        task,
+        _token: token,
+    })
+}
+
+/// Sends `request` to the service on `key` and waits at most `timeout` for its reply.
+///
+/// A key nothing serves fails at once with [`CallError::NoService`] instead of waiting.
+pub async fn call<Req, Rep>(
+    session: &Session,
+    key: &str,
+    request: &Req,
+    timeout: Duration,
+) -> Result<Rep, CallError>
+where
+    Req: Serialize + ?Sized,
+    Rep: DeserializeOwned,
+{
+    let payload = codec::encode(request).map_err(|e| CallError::Send {
+        key: key.to_owned(),
+        message: e.to_string(),
+    })?;
+    let bytes = call_raw(session, key, payload, timeout).await?;
+    codec::decode(&bytes).map_err(|source| CallError::Decode {
+        key: key.to_owned(),
+        source,
+    })
+}
+
+/// [`call`] without the codec: sends raw bytes and returns the raw reply bytes.
+pub async fn call_raw(
+    session: &Session,
+    key: &str,
+    payload: Vec<u8>,
+    timeout: Duration,
+) -> Result<Vec<u8>, CallError> {
+    let started = Instant::now();
+    // Zenoh's own timeout is set a little later than ours so that ours decides: a reply
+    // channel that closes before our deadline means nothing answered the query.
+    let replies = session
+        .get(key)
+        .payload(payload)
+        .target(QueryTarget::BestMatching)
+        .consolidation(ConsolidationMode::None)
+        .timeout(timeout + Duration::from_millis(250))
+        .await
+        .map_err(|e| CallError::Send {
+            key: key.to_owned(),
+            message: e.to_string(),
+        })?;
+    let remaining = timeout.saturating_sub(started.elapsed());
+    let reply = match tokio::time::timeout(remaining, replies.recv_async()).await {
+        Err(_) => {
+            return Err(CallError::Timeout {
+                key: key.to_owned(),
+                timeout,
+            });
+        }
+        Ok(Err(_closed)) => {
+            return Err(CallError::NoService {
+                key: key.to_owned(),
+            });
+        }
+        Ok(Ok(reply)) => reply,
+    };
+    match reply.result() {
+        Ok(sample) => Ok(sample.payload().to_bytes().into_owned()),
+        Err(err) => {
+            let bytes = err.payload().to_bytes();
+            match codec::decode::<ServiceFault>(&bytes) {
+                Ok(fault) if fault.bad_request => Err(CallError::BadRequest {
+                    key: key.to_owned(),
+                    message: fault.message,
+                }),
+                Ok(fault) => Err(CallError::Service {
+                    key: key.to_owned(),
+                    message: fault.message,
+                }),
+                Err(_) => Err(CallError::Service {
+                    key: key.to_owned(),
+                    message: String::from_utf8_lossy(&bytes).into_owned(),
+                }),
+            }
+        }
+    }
+}
+
+/// True when a liveliness token is declared on `key` (a service is up), asked with `timeout`.
+pub async fn is_alive(session: &Session, key: &str, timeout: Duration) -> bool {
+    let Ok(replies) = session.liveliness().get(key).timeout(timeout).await else {
+        return false;
+    };
+    replies.recv_async().await.is_ok()
+}

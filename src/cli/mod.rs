@@ -1,0 +1,51 @@
+//! One module per subcommand; shared command-line pieces live here.
+
+pub mod check;
+
+use std::path::PathBuf;
+
+use interfaces::ZenohOptions;
+
+/// Zenoh options every networked subcommand takes.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ZenohArgs {
+    /// Listen on this Zenoh endpoint (repeatable), e.g. tcp/127.0.0.1:7447.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// Connect to this Zenoh endpoint (repeatable), e.g. tcp/127.0.0.1:7447.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// A full Zenoh json5 configuration file (TLS, user/password, access control).
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+    /// The robot's name: every key expression starts with mantis/<robot>/.
+    #[arg(long, default_value = "cosero")]
+    pub robot: String,
+}
+
+impl ZenohArgs {
+    /// The Zenoh options these arguments describe.
+    pub fn options(&self) -> ZenohOptions {
+        ZenohOptions {
+            listen: self.listen.clone(),
+            connect: self.connect.clone(),
+            config_file: self.zenoh_config.clone(),
+            no_shared_memory: false,
+        }
+    }
+
+    /// The key expressions of the robot named by `--robot`.
+    pub fn keys(&self) -> anyhow::Result<interfaces::Keys> {
+        Ok(interfaces::Keys::new(&self.robot)?)
+    }
+}
+
+/// Logs to stderr, filtered by `RUST_LOG` (warnings by default).
+pub fn init_tracing() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
