@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PointSet {
     /// `12 × len` bytes: `x, y, z` as little-endian `f32` per point.
-    #[serde(with = "serde_bytes")]
+    #[serde(with = "crate::byte_string")]
     pub xyz_le_f32: Vec<u8>,
 }
 
@@ -65,7 +65,7 @@ impl PointSet {
 #[derive(Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PackedU32 {
     /// `4 × len` bytes.
-    #[serde(with = "serde_bytes")]
+    #[serde(with = "crate::byte_string")]
     pub le_u32: Vec<u8>,
 }
 

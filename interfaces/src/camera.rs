@@ -63,7 +63,7 @@ pub struct DepthFrame {
     /// Image height in pixels.
     pub height: u32,
     /// `2 × width × height` bytes: depth in millimetres as little-endian `u16`, 0 where invalid.
-    #[serde(with = "serde_bytes")]
+    #[serde(with = "crate::byte_string")]
     pub depth_mm_le: Vec<u8>,
     /// Pinhole intrinsics.
     pub intrinsics: Intrinsics,
@@ -76,7 +76,7 @@ pub struct DepthFrame {
     /// Frame counter, increasing by one per published frame.
     pub sequence: u64,
     /// Optional colour image registered to the depth: `3 × width × height` bytes, RGB, row-major.
-    #[serde(default, with = "serde_bytes")]
+    #[serde(default, with = "crate::byte_string::option")]
     pub rgb: Option<Vec<u8>>,
 }
 

@@ -18,6 +18,7 @@
 //! ```
 
 mod bulk;
+mod byte_string;
 mod camera;
 pub mod codec;
 mod geometry;

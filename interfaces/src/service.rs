@@ -206,8 +206,8 @@ where
         key: key.to_owned(),
         message: e.to_string(),
     })?;
-    let bytes = call_raw(session, key, payload, timeout).await?;
-    codec::decode(&bytes).map_err(|source| CallError::Decode {
+    let sample = request_reply(session, key, payload, timeout).await?;
+    codec::decode_zbytes(sample.payload()).map_err(|source| CallError::Decode {
         key: key.to_owned(),
         source,
     })
@@ -220,6 +220,17 @@ pub async fn call_raw(
     payload: Vec<u8>,
     timeout: Duration,
 ) -> Result<Vec<u8>, CallError> {
+    let sample = request_reply(session, key, payload, timeout).await?;
+    Ok(sample.payload().to_bytes().into_owned())
+}
+
+/// Sends one query and returns the first reply's sample, or the error that replaced it.
+async fn request_reply(
+    session: &Session,
+    key: &str,
+    payload: Vec<u8>,
+    timeout: Duration,
+) -> Result<zenoh::sample::Sample, CallError> {
     let started = Instant::now();
     // Zenoh's own timeout is set a little later than ours so that ours decides: a reply
     // channel that closes before our deadline means nothing answered the query.
@@ -249,8 +260,8 @@ pub async fn call_raw(
         }
         Ok(Ok(reply)) => reply,
     };
-    match reply.result() {
-        Ok(sample) => Ok(sample.payload().to_bytes().into_owned()),
+    match reply.into_result() {
+        Ok(sample) => Ok(sample),
         Err(err) => {
             let bytes = err.payload().to_bytes();
             match codec::decode::<ServiceFault>(&bytes) {

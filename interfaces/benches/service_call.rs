@@ -1,0 +1,154 @@
+//! Round trips of `call` between two Zenoh sessions over loopback TCP, against raw Zenoh
+//! `get`/`reply` of the same payload sizes measured in the same run.
+//!
+//! Ids: `call/<size>/<transport>` and `raw/<size>/<transport>`, size `1KiB` (request and reply
+//! of 1 KiB) or `depth_640x480` (a small trigger request, a 640x480 depth frame reply, 614 KB),
+//! transport `shm` (implicit shared memory) or `tcp` (shared memory off).
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use interfaces::service::{call, serve};
+use interfaces::zenoh::Session;
+use interfaces::zenoh::query::{ConsolidationMode, QueryTarget};
+use interfaces::{CameraTrigger, DepthFrame, Intrinsics, Pose, ZenohOptions};
+use tokio::runtime::Runtime;
+
+const TIMEOUT: Duration = Duration::from_secs(5);
+
+fn pair(rt: &Runtime, shm: bool) -> (Session, Session) {
+    rt.block_on(async {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let server = ZenohOptions {
+            listen: vec![endpoint.clone()],
+            no_shared_memory: !shm,
+            ..Default::default()
+        }
+        .open()
+        .await
+        .unwrap();
+        let client = ZenohOptions {
+            connect: vec![endpoint],
+            no_shared_memory: !shm,
+            ..Default::default()
+        }
+        .open()
+        .await
+        .unwrap();
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        (server, client)
+    })
+}
+
+fn depth_frame() -> DepthFrame {
+    let depth: Vec<u16> = (0..640 * 480).map(|i| 600 + (i % 3000) as u16).collect();
+    DepthFrame::from_depth_mm(640, 480, &depth, Intrinsics::kinect(640, 480), Pose::IDENTITY)
+}
+
+/// Raw Zenoh: a queryable that replies with a copy of `reply` bytes; the client copies the
+/// reply out of the payload, as a user of raw Zenoh would to own it.
+fn raw_queryable(rt: &Runtime, server: &Session, key: &'static str, reply: Vec<u8>) {
+    let queryable = rt.block_on(async { server.declare_queryable(key).await }).unwrap();
+    rt.spawn(async move {
+        while let Ok(query) = queryable.recv_async().await {
+            let bytes = reply.clone();
+            query.reply(key, bytes).await.unwrap();
+        }
+    });
+}
+
+async fn raw_get(client: &Session, key: &str, payload: Vec<u8>) -> Vec<u8> {
+    let replies = client
+        .get(key)
+        .payload(payload)
+        .target(QueryTarget::BestMatching)
+        .consolidation(ConsolidationMode::None)
+        .timeout(TIMEOUT)
+        .await
+        .unwrap();
+    let reply = replies.recv_async().await.unwrap();
+    reply.result().unwrap().payload().to_bytes().into_owned()
+}
+
+fn bench_transport(c: &mut Criterion, rt: &Runtime, shm: bool) {
+    let transport = if shm { "shm" } else { "tcp" };
+    let (server, client) = pair(rt, shm);
+    let kib = vec![7u8; 1024];
+    let frame = depth_frame();
+
+    raw_queryable(rt, &server, "bench/raw/kib", kib.clone());
+    raw_queryable(rt, &server, "bench/raw/depth", frame.depth_mm_le.clone());
+    let _typed_kib = rt
+        .block_on(serve(&server, "bench/typed/kib", |req: serde_bytes::ByteBuf| async move {
+            Ok::<_, String>(req)
+        }))
+        .unwrap();
+    let served_frame = frame.clone();
+    let _typed_depth = rt
+        .block_on(serve(&server, "bench/typed/depth", move |_: CameraTrigger| {
+            let f = served_frame.clone();
+            async move { Ok::<_, String>(f) }
+        }))
+        .unwrap();
+    rt.block_on(async { tokio::time::sleep(Duration::from_millis(300)).await });
+
+    let mut group = c.benchmark_group(format!("service_round_trip_{transport}"));
+    group.sample_size(60).measurement_time(Duration::from_secs(4));
+    group.bench_function("raw/1KiB", |b| {
+        b.iter(|| rt.block_on(raw_get(&client, "bench/raw/kib", kib.clone())))
+    });
+    group.bench_function("call/1KiB", |b| {
+        let req = serde_bytes::ByteBuf::from(kib.clone());
+        b.iter(|| {
+            let rep: serde_bytes::ByteBuf =
+                rt.block_on(call(&client, "bench/typed/kib", &req, TIMEOUT)).unwrap();
+            black_box(rep)
+        })
+    });
+    group.bench_function("raw/depth_640x480", |b| {
+        b.iter(|| rt.block_on(raw_get(&client, "bench/raw/depth", vec![0u8; 8])))
+    });
+    group.bench_function("call/depth_640x480", |b| {
+        let trig = CameraTrigger::default();
+        b.iter(|| {
+            let rep: DepthFrame =
+                rt.block_on(call(&client, "bench/typed/depth", &trig, TIMEOUT)).unwrap();
+            black_box(rep)
+        })
+    });
+    group.finish();
+}
+
+fn service_round_trips(c: &mut Criterion) {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap();
+    bench_transport(c, &rt, true);
+    bench_transport(c, &rt, false);
+}
+
+fn codec_depth_frame(c: &mut Criterion) {
+    let frame = depth_frame();
+    let bytes = interfaces::codec::encode(&frame).unwrap();
+    let mut group = c.benchmark_group("codec_depth_640x480");
+    group.bench_function("clone", |b| b.iter(|| black_box(frame.clone())));
+    group.bench_function("encode", |b| {
+        b.iter(|| black_box(interfaces::codec::encode(&frame).unwrap()))
+    });
+    group.bench_function("decode", |b| {
+        b.iter(|| black_box(interfaces::codec::decode::<DepthFrame>(&bytes).unwrap()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, codec_depth_frame, service_round_trips);
+criterion_main!(benches);
