@@ -49,13 +49,21 @@ fn pair(rt: &Runtime, shm: bool) -> (Session, Session) {
 
 fn depth_frame() -> DepthFrame {
     let depth: Vec<u16> = (0..640 * 480).map(|i| 600 + (i % 3000) as u16).collect();
-    DepthFrame::from_depth_mm(640, 480, &depth, Intrinsics::kinect(640, 480), Pose::IDENTITY)
+    DepthFrame::from_depth_mm(
+        640,
+        480,
+        &depth,
+        Intrinsics::kinect(640, 480),
+        Pose::IDENTITY,
+    )
 }
 
 /// Raw Zenoh: a queryable that replies with a copy of `reply` bytes; the client copies the
 /// reply out of the payload, as a user of raw Zenoh would to own it.
 fn raw_queryable(rt: &Runtime, server: &Session, key: &'static str, reply: Vec<u8>) {
-    let queryable = rt.block_on(async { server.declare_queryable(key).await }).unwrap();
+    let queryable = rt
+        .block_on(async { server.declare_queryable(key).await })
+        .unwrap();
     rt.spawn(async move {
         while let Ok(query) = queryable.recv_async().await {
             let bytes = reply.clone();
@@ -86,29 +94,38 @@ fn bench_transport(c: &mut Criterion, rt: &Runtime, shm: bool) {
     raw_queryable(rt, &server, "bench/raw/kib", kib.clone());
     raw_queryable(rt, &server, "bench/raw/depth", frame.depth_mm_le.clone());
     let _typed_kib = rt
-        .block_on(serve(&server, "bench/typed/kib", |req: serde_bytes::ByteBuf| async move {
-            Ok::<_, String>(req)
-        }))
+        .block_on(serve(
+            &server,
+            "bench/typed/kib",
+            |req: serde_bytes::ByteBuf| async move { Ok::<_, String>(req) },
+        ))
         .unwrap();
     let served_frame = frame.clone();
     let _typed_depth = rt
-        .block_on(serve(&server, "bench/typed/depth", move |_: CameraTrigger| {
-            let f = served_frame.clone();
-            async move { Ok::<_, String>(f) }
-        }))
+        .block_on(serve(
+            &server,
+            "bench/typed/depth",
+            move |_: CameraTrigger| {
+                let f = served_frame.clone();
+                async move { Ok::<_, String>(f) }
+            },
+        ))
         .unwrap();
     rt.block_on(async { tokio::time::sleep(Duration::from_millis(300)).await });
 
     let mut group = c.benchmark_group(format!("service_round_trip_{transport}"));
-    group.sample_size(60).measurement_time(Duration::from_secs(4));
+    group
+        .sample_size(60)
+        .measurement_time(Duration::from_secs(4));
     group.bench_function("raw/1KiB", |b| {
         b.iter(|| rt.block_on(raw_get(&client, "bench/raw/kib", kib.clone())))
     });
     group.bench_function("call/1KiB", |b| {
         let req = serde_bytes::ByteBuf::from(kib.clone());
         b.iter(|| {
-            let rep: serde_bytes::ByteBuf =
-                rt.block_on(call(&client, "bench/typed/kib", &req, TIMEOUT)).unwrap();
+            let rep: serde_bytes::ByteBuf = rt
+                .block_on(call(&client, "bench/typed/kib", &req, TIMEOUT))
+                .unwrap();
             black_box(rep)
         })
     });
@@ -118,8 +135,9 @@ fn bench_transport(c: &mut Criterion, rt: &Runtime, shm: bool) {
     group.bench_function("call/depth_640x480", |b| {
         let trig = CameraTrigger::default();
         b.iter(|| {
-            let rep: DepthFrame =
-                rt.block_on(call(&client, "bench/typed/depth", &trig, TIMEOUT)).unwrap();
+            let rep: DepthFrame = rt
+                .block_on(call(&client, "bench/typed/depth", &trig, TIMEOUT))
+                .unwrap();
             black_box(rep)
         })
     });

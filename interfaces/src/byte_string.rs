@@ -2,8 +2,8 @@
 //! exact-size allocation (see `codec::decode`, which hands ciborium a scratch buffer as large
 //! as the payload so the byte string arrives in one piece).
 
-use serde::de::{Deserializer, Error, SeqAccess, Visitor};
 use serde::Serializer;
+use serde::de::{Deserializer, Error, SeqAccess, Visitor};
 
 struct BytesVisitor;
 
@@ -47,7 +47,10 @@ pub mod option {
     use serde::{Serialize, Serializer};
 
     /// Serialises `None` as null and `Some` as a byte string.
-    pub fn serialize<S: Serializer>(bytes: &Option<Vec<u8>>, serializer: S) -> Result<S::Ok, S::Error> {
+    pub fn serialize<S: Serializer>(
+        bytes: &Option<Vec<u8>>,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
         match bytes {
             Some(b) => serializer.serialize_bytes(b),
             None => Option::<()>::None.serialize(serializer),
@@ -77,7 +80,9 @@ pub mod option {
     }
 
     /// Deserialises null or a byte string.
-    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<Vec<u8>>, D::Error> {
+    pub fn deserialize<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Option<Vec<u8>>, D::Error> {
         deserializer.deserialize_option(OptionVisitor)
     }
 }

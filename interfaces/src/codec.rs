@@ -65,19 +65,20 @@ thread_local! {
 
 /// Decodes a value from CBOR bytes.
 pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CodecError> {
-    SCRATCH.with(|scratch| {
-        let mut scratch = scratch.borrow_mut();
-        let needed = bytes.len().max(4096);
-        if scratch.len() < needed {
-            scratch.resize(needed, 0);
-        }
-        ciborium::de::from_reader_with_buffer(bytes, &mut scratch[..needed])
-    })
-    .map_err(|e| CodecError::Decode {
-        type_name: std::any::type_name::<T>(),
-        len: bytes.len(),
-        message: e.to_string(),
-    })
+    SCRATCH
+        .with(|scratch| {
+            let mut scratch = scratch.borrow_mut();
+            let needed = bytes.len().max(4096);
+            if scratch.len() < needed {
+                scratch.resize(needed, 0);
+            }
+            ciborium::de::from_reader_with_buffer(bytes, &mut scratch[..needed])
+        })
+        .map_err(|e| CodecError::Decode {
+            type_name: std::any::type_name::<T>(),
+            len: bytes.len(),
+            message: e.to_string(),
+        })
 }
 
 /// Decodes a value from a Zenoh payload (contiguous payloads are not copied first).

@@ -10,7 +10,7 @@ pub struct ZenohOptions {
     /// Endpoints to connect to.
     pub connect: Vec<String>,
     /// A full Zenoh json5 configuration (TLS, user/password, access control); `listen` and
-    /// `connect` are added to it.
+    /// `connect`, when given, replace the file's endpoints.
     pub config_file: Option<PathBuf>,
     /// Turn off the implicit shared-memory transport for large payloads.
     pub no_shared_memory: bool,
@@ -90,7 +90,6 @@ impl ZenohOptions {
             if endpoints.is_empty() {
                 continue;
             }
-            let mut all: Vec<String> = Vec::new();
             for e in endpoints {
                 e.parse::<zenoh::config::EndPoint>()
                     .map_err(|err| ZenohConfigError::Endpoint {
@@ -98,19 +97,8 @@ impl ZenohOptions {
                         endpoint: e.clone(),
                         message: err.to_string(),
                     })?;
-                all.push(e.clone());
             }
-            if self.config_file.is_some()
-                && let Ok(existing) = config.get_json(key)
-                && let Ok(list) = serde_json::from_str::<Vec<String>>(&existing)
-            {
-                for e in list.into_iter().rev() {
-                    if !all.contains(&e) {
-                        all.insert(0, e);
-                    }
-                }
-            }
-            let json = serde_json::to_string(&all).map_err(|e| ZenohConfigError::Setting {
+            let json = serde_json::to_string(endpoints).map_err(|e| ZenohConfigError::Setting {
                 key: key.to_owned(),
                 message: e.to_string(),
             })?;

@@ -30,8 +30,11 @@ fn pose2() -> impl Strategy<Value = Pose2> {
     (f(), f(), f()).prop_map(|(x, y, yaw)| Pose2::new(x, y, yaw))
 }
 fn points() -> impl Strategy<Value = PointSet> {
-    vec([-1.0e4..1.0e4f32, -1.0e4..1.0e4f32, -1.0e4..1.0e4f32], 0..40)
-        .prop_map(|p| PointSet::from_points(&p))
+    vec(
+        [-1.0e4..1.0e4f32, -1.0e4..1.0e4f32, -1.0e4..1.0e4f32],
+        0..40,
+    )
+    .prop_map(|p| PointSet::from_points(&p))
 }
 fn packed() -> impl Strategy<Value = PackedU32> {
     vec(any::<u32>(), 0..40).prop_map(|v| PackedU32::from_values(&v))
@@ -81,18 +84,25 @@ fn reason() -> impl Strategy<Value = RejectReason> {
 }
 
 fn depth_frame() -> impl Strategy<Value = DepthFrame> {
-    (1u32..8, 1u32..8, intrinsics(), pose(), pose2(), f(), any::<u64>())
+    (
+        1u32..8,
+        1u32..8,
+        intrinsics(),
+        pose(),
+        pose2(),
+        f(),
+        any::<u64>(),
+    )
         .prop_flat_map(|(w, h, i, tc, tb, stamp, seq)| {
             let n = (w * h) as usize;
-            (vec(any::<u16>(), n), option::of(vec(any::<u8>(), 3 * n)))
-                .prop_map(move |(d, rgb)| {
-                    let mut fr = DepthFrame::from_depth_mm(w, h, &d, i, tc);
-                    fr.t_map_base = tb;
-                    fr.stamp_s = stamp;
-                    fr.sequence = seq;
-                    fr.rgb = rgb;
-                    fr
-                })
+            (vec(any::<u16>(), n), option::of(vec(any::<u8>(), 3 * n))).prop_map(move |(d, rgb)| {
+                let mut fr = DepthFrame::from_depth_mm(w, h, &d, i, tc);
+                fr.t_map_base = tb;
+                fr.stamp_s = stamp;
+                fr.sequence = seq;
+                fr.rgb = rgb;
+                fr
+            })
         })
 }
 
@@ -110,7 +120,13 @@ fn plane() -> impl Strategy<Value = SupportPlane> {
 fn object() -> impl Strategy<Value = PerceivedObject> {
     (
         (any::<u32>(), f3(), f3(), f3(), [f2(), f2()], f()),
-        (any::<u32>(), option::of(any::<[u8; 3]>()), any::<u32>(), points(), packed()),
+        (
+            any::<u32>(),
+            option::of(any::<[u8; 3]>()),
+            any::<u32>(),
+            points(),
+            packed(),
+        ),
     )
         .prop_map(
             |(
@@ -144,10 +160,19 @@ fn timings() -> impl Strategy<Value = StageTimings> {
 fn scene() -> impl Strategy<Value = SceneObjects> {
     (
         (any::<u64>(), f(), pose2(), option::of(plane())),
-        (vec(object(), 0..3), points(), option::of(text()), timings(), any::<u64>()),
+        (
+            vec(object(), 0..3),
+            points(),
+            option::of(text()),
+            timings(),
+            any::<u64>(),
+        ),
     )
         .prop_map(
-            |((frame_sequence, stamp_s, t_map_base, plane), (objects, other_points, note, timings, dropped_frames))| {
+            |(
+                (frame_sequence, stamp_s, t_map_base, plane),
+                (objects, other_points, note, timings, dropped_frames),
+            )| {
                 SceneObjects {
                     frame_sequence,
                     stamp_s,
@@ -222,8 +247,8 @@ fn grasp_plan() -> impl Strategy<Value = GraspPlan> {
         (f3(), [f2(), f2()], f3()),
         f(),
     )
-        .prop_map(|(chosen, candidate_count, rejected, cands, (c, axes, e), planning_ms)| {
-            GraspPlan {
+        .prop_map(
+            |(chosen, candidate_count, rejected, cands, (c, axes, e), planning_ms)| GraspPlan {
                 chosen,
                 candidate_count,
                 rejected: rejected.into_iter().collect::<BTreeMap<_, _>>(),
@@ -237,8 +262,8 @@ fn grasp_plan() -> impl Strategy<Value = GraspPlan> {
                     extents_m: e,
                 },
                 planning_ms,
-            }
-        })
+            },
+        )
 }
 
 fn arm_state() -> impl Strategy<Value = ArmState> {
@@ -251,24 +276,32 @@ fn arm_state() -> impl Strategy<Value = ArmState> {
         any::<[bool; 3]>(),
         f3(),
     )
-        .prop_map(|(ee_pose, shoulder_base_m, gripper_width_m, holding, (a, b, c), compliant, d)| ArmState {
-            ee_pose,
-            shoulder_base_m,
-            gripper_width_m,
-            holding,
-            ir: IrReadings {
-                tip_down_m: a,
-                tip_forward_m: b,
-                palm_m: c,
+        .prop_map(
+            |(ee_pose, shoulder_base_m, gripper_width_m, holding, (a, b, c), compliant, d)| {
+                ArmState {
+                    ee_pose,
+                    shoulder_base_m,
+                    gripper_width_m,
+                    holding,
+                    ir: IrReadings {
+                        tip_down_m: a,
+                        tip_forward_m: b,
+                        palm_m: c,
+                    },
+                    compliant,
+                    compliance_displacement_m: d,
+                }
             },
-            compliant,
-            compliance_displacement_m: d,
-        })
+        )
 }
 
 fn robot_state() -> impl Strategy<Value = RobotState> {
     ((f(), pose2(), f(), f(), f(), f()), arm_state(), arm_state()).prop_map(
-        |((stamp_s, t_map_base, torso_lift_m, torso_yaw_rad, head_pan_rad, head_tilt_rad), right, left)| {
+        |(
+            (stamp_s, t_map_base, torso_lift_m, torso_yaw_rad, head_pan_rad, head_tilt_rad),
+            right,
+            left,
+        )| {
             RobotState {
                 stamp_s,
                 t_map_base,
@@ -286,7 +319,8 @@ fn robot_state() -> impl Strategy<Value = RobotState> {
 fn outcome() -> impl Strategy<Value = CommandOutcome> {
     prop_oneof![
         Just(CommandOutcome::Reached),
-        (sensor(), f()).prop_map(|(sensor, reading_m)| CommandOutcome::Guarded { sensor, reading_m }),
+        (sensor(), f())
+            .prop_map(|(sensor, reading_m)| CommandOutcome::Guarded { sensor, reading_m }),
         text().prop_map(|limit| CommandOutcome::Refused { limit }),
         text().prop_map(|with| CommandOutcome::Collided { with }),
         Just(CommandOutcome::Stopped),

@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use interfaces::service::serve;
-use interfaces::{CameraTrigger, DepthFrame, Intrinsics, Keys, Pose, RobotState, ZenohOptions, codec};
+use interfaces::{
+    CameraTrigger, DepthFrame, Intrinsics, Keys, Pose, RobotState, ZenohOptions, codec,
+};
 
 fn python() -> PathBuf {
     if let Ok(p) = std::env::var("MANTIS_PYTHON") {
@@ -43,13 +45,18 @@ async fn python_reads_a_reply_and_a_publication() {
     .await
     .unwrap();
     let keys = Keys::new("pytest").unwrap();
-    let _camera = serve(&session, &keys.camera_trigger(), |t: CameraTrigger| async move {
-        let (w, h) = t.resolution.unwrap_or((2, 2));
-        let depth: Vec<u16> = (0..w * h).map(|i| 500 + i as u16).collect();
-        let mut frame = DepthFrame::from_depth_mm(w, h, &depth, Intrinsics::kinect(w, h), Pose::IDENTITY);
-        frame.sequence = 7;
-        Ok::<_, String>(frame)
-    })
+    let _camera = serve(
+        &session,
+        &keys.camera_trigger(),
+        |t: CameraTrigger| async move {
+            let (w, h) = t.resolution.unwrap_or((2, 2));
+            let depth: Vec<u16> = (0..w * h).map(|i| 500 + i as u16).collect();
+            let mut frame =
+                DepthFrame::from_depth_mm(w, h, &depth, Intrinsics::kinect(w, h), Pose::IDENTITY);
+            frame.sequence = 7;
+            Ok::<_, String>(frame)
+        },
+    )
     .await
     .unwrap();
     let publisher = session.declare_publisher(keys.robot_state()).await.unwrap();

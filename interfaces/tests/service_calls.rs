@@ -40,7 +40,10 @@ async fn session_pair() -> (Session, Session) {
 async fn wait_alive(client: &Session, key: &str) {
     let deadline = Instant::now() + Duration::from_secs(10);
     while !is_alive(client, key, Duration::from_millis(200)).await {
-        assert!(Instant::now() < deadline, "service {key} never became visible");
+        assert!(
+            Instant::now() < deadline,
+            "service {key} never became visible"
+        );
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
 }
@@ -137,9 +140,14 @@ async fn garbage_gets_a_decode_error_and_the_service_goes_on() {
     .await
     .unwrap();
     wait_alive(&client, key).await;
-    let err = call_raw(&client, key, vec![0xff, 0x13, 0x00, 0x42], Duration::from_secs(2))
-        .await
-        .unwrap_err();
+    let err = call_raw(
+        &client,
+        key,
+        vec![0xff, 0x13, 0x00, 0x42],
+        Duration::from_secs(2),
+    )
+    .await
+    .unwrap_err();
     assert!(
         matches!(err, CallError::BadRequest { ref message, .. } if message.contains("Pose2")),
         "{err:?}"
@@ -149,9 +157,14 @@ async fn garbage_gets_a_decode_error_and_the_service_goes_on() {
         .await
         .unwrap_err();
     assert!(matches!(err, CallError::BadRequest { .. }), "{err:?}");
-    let sum: f64 = call(&client, key, &interfaces::Pose2::new(1.0, 2.0, 0.0), Duration::from_secs(2))
-        .await
-        .unwrap();
+    let sum: f64 = call(
+        &client,
+        key,
+        &interfaces::Pose2::new(1.0, 2.0, 0.0),
+        Duration::from_secs(2),
+    )
+    .await
+    .unwrap();
     assert_eq!(sum, 3.0);
 }
 
@@ -159,9 +172,13 @@ async fn garbage_gets_a_decode_error_and_the_service_goes_on() {
 async fn an_undecodable_reply_is_reported() {
     let (server, client) = session_pair().await;
     let key = "mantis/test/wrong_type";
-    let _svc = serve(&server, key, |_: u32| async move { Ok::<_, String>("text") })
-        .await
-        .unwrap();
+    let _svc = serve(
+        &server,
+        key,
+        |_: u32| async move { Ok::<_, String>("text") },
+    )
+    .await
+    .unwrap();
     wait_alive(&client, key).await;
     let err = call::<_, interfaces::Pose>(&client, key, &1u32, Duration::from_secs(2))
         .await
@@ -264,7 +281,9 @@ async fn liveliness_shows_a_killed_process_disappear() {
         .expect("no liveliness history")
         .unwrap();
     assert_eq!(first.kind(), SampleKind::Put);
-    let reply: u32 = call(&client, key, &41u32, Duration::from_secs(2)).await.unwrap();
+    let reply: u32 = call(&client, key, &41u32, Duration::from_secs(2))
+        .await
+        .unwrap();
     assert_eq!(reply, 42);
     child.kill().unwrap(); // SIGKILL: no chance to undeclare anything
     let _ = child.wait();
