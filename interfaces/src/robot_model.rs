@@ -82,7 +82,8 @@ pub struct GripperGeometry {
     pub finger_length_m: f64,
     /// Preferred grasp width, metres (0.08 in the paper).
     pub preferred_width_m: f64,
-    /// r_g: radius of the circle the open gripper sweeps around the grasp position, metres.
+    /// r_g: radius of the circle around the grasp position that must be free of obstacles,
+    /// metres; the seed paper sets it to the open gripper's largest diameter.
     pub open_radius_m: f64,
 }
 
@@ -127,7 +128,14 @@ pub struct RobotGeometry {
 impl RobotGeometry {
     /// The Cosero-like default: shoulders 0.2 m either side of the torso axis, 0.3 m upper arm,
     /// 0.33 m forearm to the grasp centre, a 0.12 m opening, the paper's 0.08 m preferred width.
-    /// The shoulders are placed for a lift of 0.35 m (shoulder height 1.05 m).
+    /// The shoulders are placed for a lift of 0.35 m (shoulder height 1.05 m, 0.3 m above a
+    /// 0.75 m table).
+    ///
+    /// The collision shapes are chosen so that the planner's 2-D checks contain the open
+    /// gripper swept along its approach: `open_radius_m` r_g = 0.14 m is the open gripper's
+    /// largest diameter as the seed paper sets it (0.12 m opening plus two 0.01 m fingers), and
+    /// the forearm cone opens α = 65° so that, beyond r_g, it still covers the open gripper's
+    /// 0.07 m half-width over the 0.1 m approach (tan 32.5° × 0.12 m ≥ 0.07 m).
     pub fn cosero() -> Self {
         let lift_m = 0.35;
         let shoulder_height_over_lift_m = 0.70;
@@ -137,7 +145,7 @@ impl RobotGeometry {
             shoulder_base_m: [0.0, -0.20, z],
             upper_arm_m: 0.30,
             forearm_m: 0.33,
-            cone_opening_rad: 35f64.to_radians(),
+            cone_opening_rad: 65f64.to_radians(),
             yaw_min_rad: 0.0,
             yaw_max_rad: std::f64::consts::FRAC_PI_2,
         };
@@ -156,7 +164,7 @@ impl RobotGeometry {
                 height_m: 0.05,
                 finger_length_m: 0.08,
                 preferred_width_m: 0.08,
-                open_radius_m: 0.08,
+                open_radius_m: 0.14,
             },
             weights: RankingWeights {
                 center_distance: 1.0,

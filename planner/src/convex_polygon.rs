@@ -1,0 +1,261 @@
+//! Convex polygons in the horizontal plane: the object's footprint hull and the forearm region.
+
+/// A convex polygon, counter-clockwise, without repeated or collinear vertices.
+///
+/// It may be degenerate (one or two vertices) when built from coincident or collinear points.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub(crate) struct ConvexPolygon {
+    vertices: Vec<[f64; 2]>,
+}
+
+fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+impl ConvexPolygon {
+    /// The convex hull of points (Andrew's monotone chain), O(n log n).
+    pub(crate) fn hull(mut points: Vec<[f64; 2]>) -> Self {
+        points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        points.dedup();
+        if points.len() < 3 {
+            return Self { vertices: points };
+        }
+        let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * points.len());
+        for pass in 0..2 {
+            let start = hull.len();
+            let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+                Box::new(points.iter())
+            } else {
+                Box::new(points.iter().rev())
+            };
+            for &p in iter {
+                while hull.len() >= start + 2
+                    && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+                {
+                    hull.pop();
+                }
+                hull.push(p);
+            }
+            hull.pop();
+        }
+        Self { vertices: hull }
+    }
+
+    /// The convex hull of the horizontal projection of 3-D points.
+    ///
+    /// Points strictly inside the octagon of the extreme points in eight directions are
+    /// discarded first (Akl–Toussaint), so only a few hundred of thousands reach the sort.
+    pub(crate) fn hull_of_xy(points: &[[f32; 3]]) -> Self {
+        const DIRS: [[f64; 2]; 8] = [
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+            [-1.0, 1.0],
+            [-1.0, 0.0],
+            [-1.0, -1.0],
+            [0.0, -1.0],
+            [1.0, -1.0],
+        ];
+        let xy = |p: &[f32; 3]| [f64::from(p[0]), f64::from(p[1])];
+        let Some(first) = points.first() else {
+            return Self::default();
+        };
+        let mut best = [(f64::NEG_INFINITY, xy(first)); 8];
+        for p in points {
+            let q = xy(p);
+            for (b, d) in best.iter_mut().zip(DIRS.iter()) {
+                let s = dot(q, *d);
+                if s > b.0 {
+                    *b = (s, q);
+                }
+            }
+        }
+        let mut octagon: Vec<[f64; 2]> = best.iter().map(|b| b.1).collect();
+        octagon.dedup();
+        if octagon.len() > 1 && octagon.first() == octagon.last() {
+            octagon.pop();
+        }
+        let filter = Self { vertices: octagon };
+        let keep: Vec<[f64; 2]> = if filter.vertices.len() >= 3 {
+            points
+                .iter()
+                .map(xy)
+                .filter(|q| !filter.contains_strictly(*q))
+                .collect()
+        } else {
+            points.iter().map(xy).collect()
+        };
+        Self::hull(keep)
+    }
+
+    /// The vertices, counter-clockwise.
+    #[cfg(test)]
+    pub(crate) fn vertices(&self) -> &[[f64; 2]] {
+        &self.vertices
+    }
+
+    /// True when the polygon has an area (three or more vertices).
+    pub(crate) fn has_area(&self) -> bool {
+        self.vertices.len() >= 3
+    }
+
+    fn contains_strictly(&self, p: [f64; 2]) -> bool {
+        let n = self.vertices.len();
+        (0..n).all(|i| cross(self.vertices[i], self.vertices[(i + 1) % n], p) > 0.0)
+    }
+
+    /// True when `p` lies inside or on the boundary (polygons with an area only).
+    pub(crate) fn contains(&self, p: [f64; 2]) -> bool {
+        let n = self.vertices.len();
+        n >= 3 && (0..n).all(|i| cross(self.vertices[i], self.vertices[(i + 1) % n], p) >= 0.0)
+    }
+
+    /// True when the axis-aligned box `[min, max]` certainly misses the polygon: all four
+    /// corners lie outside one edge.
+    pub(crate) fn misses_box(&self, min: [f64; 2], max: [f64; 2]) -> bool {
+        let corners = [min, [max[0], min[1]], max, [min[0], max[1]]];
+        let n = self.vertices.len();
+        (0..n).any(|i| {
+            let (a, b) = (self.vertices[i], self.vertices[(i + 1) % n]);
+            corners.iter().all(|c| cross(a, b, *c) < 0.0)
+        })
+    }
+
+    /// Axis-aligned bounds `(min, max)`; `None` when empty.
+    pub(crate) fn bounds(&self) -> Option<([f64; 2], [f64; 2])> {
+        let first = *self.vertices.first()?;
+        Some(self.vertices.iter().fold((first, first), |(lo, hi), v| {
+            (
+                [lo[0].min(v[0]), lo[1].min(v[1])],
+                [hi[0].max(v[0]), hi[1].max(v[1])],
+            )
+        }))
+    }
+
+    /// Smallest and largest `v · dir` over the vertices; `(0, 0)` when empty.
+    pub(crate) fn extent_along(&self, dir: [f64; 2]) -> (f64, f64) {
+        if self.vertices.is_empty() {
+            return (0.0, 0.0);
+        }
+        self.vertices
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                let s = dot(*v, dir);
+                (lo.min(s), hi.max(s))
+            })
+    }
+
+    /// The range of `(p − origin) · across` over the part of the polygon inside the slab
+    /// `|(p − origin) · along| ≤ half_depth`; `None` when the slab misses the polygon.
+    ///
+    /// `along` and `across` are unit vectors; `half_depth` may be infinite (whole polygon).
+    pub(crate) fn slab_extent(
+        &self,
+        origin: [f64; 2],
+        along: [f64; 2],
+        across: [f64; 2],
+        half_depth: f64,
+    ) -> Option<(f64, f64)> {
+        let local = |v: [f64; 2]| {
+            let d = [v[0] - origin[0], v[1] - origin[1]];
+            (dot(d, along), dot(d, across))
+        };
+        let mut range: Option<(f64, f64)> = None;
+        let mut include = |y: f64| {
+            range = Some(match range {
+                None => (y, y),
+                Some((lo, hi)) => (lo.min(y), hi.max(y)),
+            });
+        };
+        let n = self.vertices.len();
+        for i in 0..n {
+            let (xa, ya) = local(self.vertices[i]);
+            if xa.abs() <= half_depth {
+                include(ya);
+            }
+            if n < 2 || !half_depth.is_finite() {
+                continue;
+            }
+            let (xb, yb) = local(self.vertices[(i + 1) % n]);
+            for bound in [-half_depth, half_depth] {
+                if (xa - bound) * (xb - bound) < 0.0 {
+                    let t = (bound - xa) / (xb - xa);
+                    include(ya + t * (yb - ya));
+                }
+            }
+        }
+        range
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    fn square() -> ConvexPolygon {
+        let mut pts = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]];
+        pts.push([0.5, 0.0]);
+        ConvexPolygon::hull(pts)
+    }
+
+    #[test]
+    fn hull_drops_interior_and_collinear_points() {
+        let h = square();
+        assert_eq!(h.vertices().len(), 4);
+        assert!(h.contains([0.5, 0.5]) && h.contains([1.0, 0.5]) && !h.contains([1.1, 0.5]));
+    }
+
+    #[test]
+    fn octagon_filter_gives_the_same_hull() {
+        let pts: Vec<[f32; 3]> = (0..400)
+            .map(|i| {
+                let a = i as f32 * 0.7;
+                let r = 0.05 + 0.05 * ((i * 37 % 100) as f32 / 100.0);
+                [r * a.cos(), 0.5 * r * a.sin(), 0.0]
+            })
+            .collect();
+        let fast = ConvexPolygon::hull_of_xy(&pts);
+        let slow = ConvexPolygon::hull(
+            pts.iter()
+                .map(|p| [f64::from(p[0]), f64::from(p[1])])
+                .collect(),
+        );
+        assert_eq!(fast, slow);
+    }
+
+    #[test]
+    fn collinear_points_have_no_area() {
+        let pts: Vec<[f32; 3]> = (0..10).map(|i| [i as f32 * 0.01, 0.0, 0.1]).collect();
+        assert!(!ConvexPolygon::hull_of_xy(&pts).has_area());
+    }
+
+    #[test]
+    fn slab_extent_clips_to_the_slab() {
+        // A triangle (0,0) (2,0) (0,2): at x in [0.9, 1.1] the y range is [0, 1.1].
+        let t = ConvexPolygon::hull(vec![[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]);
+        let (lo, hi) = t
+            .slab_extent([1.0, 0.0], [1.0, 0.0], [0.0, 1.0], 0.1)
+            .unwrap();
+        assert!(lo.abs() < 1e-12 && (hi - 1.1).abs() < 1e-12, "{lo} {hi}");
+        assert!(
+            t.slab_extent([3.0, 0.0], [1.0, 0.0], [0.0, 1.0], 0.5)
+                .is_none()
+        );
+        let (lo, hi) = t
+            .slab_extent([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], f64::INFINITY)
+            .unwrap();
+        assert_eq!((lo, hi), (0.0, 2.0));
+    }
+
+    #[test]
+    fn misses_box_is_conservative() {
+        let h = square();
+        assert!(h.misses_box([2.0, 2.0], [3.0, 3.0]));
+        assert!(!h.misses_box([0.9, 0.9], [3.0, 3.0]));
+    }
+}

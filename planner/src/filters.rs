@@ -1,0 +1,266 @@
+//! Filters for feasible, collision-free grasps (seed paper, Sec. V-B.2, Fig. 4). Each returns
+//! whether a candidate passes; [`first_rejection`] applies them in order and names the first
+//! that fails.
+//!
+//! Collisions are checked against the obstacle points projected into the horizontal plane:
+//! no point within the upper-arm length r_u of the shoulder, none inside the cone of opening
+//! α and length r_f behind the grasp (extended towards the robot's centre to cover the
+//! reaching motion), none within r_g of the grasp position.
+
+use interfaces::{ArmGeometry, GraspKind, GripperGeometry, RejectReason, RobotGeometry};
+
+use crate::candidate::Candidate;
+use crate::convex_polygon::ConvexPolygon;
+use crate::footprint::Footprint;
+use crate::obstacle_grid::ObstacleGrid;
+use crate::options::PlannerOptions;
+
+/// Vertices approximating the cone's arc; the arc polygon is scaled to contain the true arc.
+const ARC_SEGMENTS: usize = 6;
+
+/// True when the object between the fingers fits the gripper's opening.
+pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> bool {
+    width_m.is_some_and(|w| w <= gripper.max_opening_m)
+}
+
+/// True when the object is tall enough for the grasp kind (side grasps need a minimum height).
+pub(crate) fn tall_enough(kind: GraspKind, height_m: f64, geometry: &RobotGeometry) -> bool {
+    kind == GraspKind::Top || height_m >= geometry.side_grasp_min_height_m
+}
+
+fn distance3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// True when the two-link arm reaches both the grasp and the pre-grasp from its shoulder:
+/// their distances lie within `|r_u − r_f| ..= r_u + r_f`.
+pub(crate) fn reachable(arm: &ArmGeometry, c: &Candidate) -> bool {
+    let inner = (arm.upper_arm_m - arm.forearm_m).abs();
+    let outer = arm.upper_arm_m + arm.forearm_m;
+    [c.grasp_m, c.pregrasp_m].iter().all(|p| {
+        let d = distance3(*p, arm.shoulder_base_m);
+        d >= inner && d <= outer
+    })
+}
+
+/// True when no obstacle lies within the upper-arm length of the shoulder.
+pub(crate) fn shoulder_clear(grid: &ObstacleGrid, arm: &ArmGeometry) -> bool {
+    let s = arm.shoulder_base_m;
+    !grid.any_in_disk([s[0], s[1]], arm.upper_arm_m)
+}
+
+/// The region the forearm sweeps: the cone with its apex at the grasp, opening α around the
+/// backward grasp direction, length r_f, and its convex hull with the robot's centre.
+pub(crate) fn forearm_region(
+    c: &Candidate,
+    arm: &ArmGeometry,
+    robot_center_m: [f64; 2],
+) -> ConvexPolygon {
+    let apex = c.grasp_xy();
+    let back = c.yaw_rad + std::f64::consts::PI;
+    let half = 0.5 * arm.cone_opening_rad;
+    let step = arm.cone_opening_rad / ARC_SEGMENTS as f64;
+    // Chords of radius r / cos(step / 2) lie outside the arc of radius r.
+    let radius = arm.forearm_m / (0.5 * step).cos();
+    let mut pts = Vec::with_capacity(ARC_SEGMENTS + 3);
+    pts.push(apex);
+    pts.push(robot_center_m);
+    for k in 0..=ARC_SEGMENTS {
+        let a = back - half + step * k as f64;
+        pts.push([apex[0] + radius * a.cos(), apex[1] + radius * a.sin()]);
+    }
+    ConvexPolygon::hull(pts)
+}
+
+/// True when no obstacle lies in the forearm region.
+pub(crate) fn forearm_clear(
+    grid: &ObstacleGrid,
+    c: &Candidate,
+    arm: &ArmGeometry,
+    robot_center_m: [f64; 2],
+) -> bool {
+    !grid.any_in_polygon(&forearm_region(c, arm, robot_center_m))
+}
+
+/// True when no obstacle lies within r_g of the grasp position.
+pub(crate) fn gripper_clear(grid: &ObstacleGrid, c: &Candidate, gripper: &GripperGeometry) -> bool {
+    !grid.any_in_disk(c.grasp_xy(), gripper.open_radius_m)
+}
+
+/// What the filters need besides the candidate.
+#[derive(Debug)]
+pub(crate) struct FilterContext<'a> {
+    /// The object.
+    pub fp: &'a Footprint,
+    /// The robot.
+    pub geometry: &'a RobotGeometry,
+    /// The options (kinds, robot centre).
+    pub opts: &'a PlannerOptions,
+    /// The obstacles.
+    pub grid: &'a ObstacleGrid,
+    /// Whether each shoulder circle is free, `[right, left]` (computed once per plan).
+    pub shoulder_clear: [bool; 2],
+}
+
+impl<'a> FilterContext<'a> {
+    /// The context, with the shoulder circles checked once.
+    pub(crate) fn new(
+        fp: &'a Footprint,
+        geometry: &'a RobotGeometry,
+        opts: &'a PlannerOptions,
+        grid: &'a ObstacleGrid,
+    ) -> Self {
+        Self {
+            fp,
+            geometry,
+            opts,
+            grid,
+            shoulder_clear: [
+                shoulder_clear(grid, &geometry.right),
+                shoulder_clear(grid, &geometry.left),
+            ],
+        }
+    }
+}
+
+/// The first filter the candidate fails, in the order excluded kind, grasp width, object
+/// height, reachability, shoulder, forearm, gripper; `None` when it passes all.
+pub(crate) fn first_rejection(ctx: &FilterContext<'_>, c: &Candidate) -> Option<RejectReason> {
+    let g = ctx.geometry;
+    let arm = g.arm(c.arm);
+    let shoulder_ok = match c.arm {
+        interfaces::Arm::Right => ctx.shoulder_clear[0],
+        interfaces::Arm::Left => ctx.shoulder_clear[1],
+    };
+    if !ctx.opts.allows_kind(c.kind) {
+        Some(RejectReason::Excluded)
+    } else if !width_fits(c.width_m, &g.gripper) {
+        Some(RejectReason::GraspWidth)
+    } else if !tall_enough(c.kind, ctx.fp.height_m, g) {
+        Some(RejectReason::ObjectHeight)
+    } else if !reachable(arm, c) {
+        Some(RejectReason::Reachability)
+    } else if !shoulder_ok {
+        Some(RejectReason::ShoulderCollision)
+    } else if !forearm_clear(ctx.grid, c, arm, ctx.opts.robot_center_m) {
+        Some(RejectReason::ForearmCollision)
+    } else if !gripper_clear(ctx.grid, c, &g.gripper) {
+        Some(RejectReason::GripperCollision)
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use interfaces::Arm;
+
+    /// A right-arm side grasp at (0.45, −0.2, 0.805) approaching along +x.
+    fn forward_grasp() -> Candidate {
+        Candidate {
+            kind: GraspKind::Side,
+            arm: Arm::Right,
+            grasp_m: [0.45, -0.2, 0.805],
+            pregrasp_m: [0.35, -0.2, 0.805],
+            yaw_rad: 0.0,
+            pitch_rad: 0.0,
+            width_m: Some(0.06),
+            yaw_clamped: false,
+            score: 0.0,
+            rejected: None,
+        }
+    }
+
+    fn grid(points: &[[f32; 3]]) -> ObstacleGrid {
+        ObstacleGrid::build(points, [-2.0, -2.0], [2.0, 2.0], 0.025)
+    }
+
+    #[test]
+    fn grasp_width_filter_compares_with_the_opening() {
+        let g = RobotGeometry::cosero().gripper;
+        assert!(width_fits(Some(0.12), &g));
+        assert!(!width_fits(Some(0.1201), &g));
+        assert!(
+            !width_fits(None, &g),
+            "fingers that miss the object do not grasp it"
+        );
+    }
+
+    #[test]
+    fn object_height_filter_applies_to_side_grasps_only() {
+        let g = RobotGeometry::cosero();
+        assert!(!tall_enough(GraspKind::Side, 0.03, &g));
+        assert!(tall_enough(GraspKind::Side, 0.06, &g));
+        assert!(tall_enough(GraspKind::Top, 0.01, &g));
+    }
+
+    #[test]
+    fn reachability_uses_the_two_link_annulus_for_grasp_and_pregrasp() {
+        let arm = RobotGeometry::cosero().right;
+        let mut c = forward_grasp();
+        assert!(reachable(&arm, &c));
+        // 0.63 m from the shoulder at (0, −0.2, 1.05) is the limit.
+        c.grasp_m = [0.60, -0.2, 1.05];
+        c.pregrasp_m = [0.50, -0.2, 1.05];
+        assert!(reachable(&arm, &c));
+        c.grasp_m = [0.64, -0.2, 1.05];
+        assert!(!reachable(&arm, &c));
+        c.grasp_m = [0.45, -0.2, 0.805];
+        c.pregrasp_m = [0.70, -0.2, 1.05];
+        assert!(!reachable(&arm, &c), "the pre-grasp must be reachable too");
+    }
+
+    #[test]
+    fn shoulder_circle_has_the_upper_arm_radius() {
+        let arm = RobotGeometry::cosero().right;
+        assert!(!shoulder_clear(&grid(&[[0.29, -0.2, 0.8]]), &arm));
+        assert!(shoulder_clear(&grid(&[[0.31, -0.2, 0.8]]), &arm));
+    }
+
+    #[test]
+    fn forearm_cone_lies_behind_the_grasp_and_reaches_to_the_robot_centre() {
+        let arm = RobotGeometry::cosero().right;
+        let c = forward_grasp();
+        let clear = |p: [f32; 3]| forearm_clear(&grid(&[p]), &c, &arm, [0.0, 0.0]);
+        assert!(!clear([0.25, -0.2, 0.8]), "0.2 m straight behind the grasp");
+        assert!(
+            !clear([0.16, -0.35, 0.8]),
+            "inside the cone near its edge (32.5° off axis, 0.3 m)"
+        );
+        assert!(
+            clear([0.25, -0.40, 0.8]),
+            "45° off the axis is outside the 65° cone"
+        );
+        assert!(clear([0.60, -0.2, 0.8]), "in front of the grasp");
+        assert!(
+            !clear([0.05, -0.02, 0.8]),
+            "towards the robot centre, beyond r_f"
+        );
+        assert!(
+            clear([0.05, 0.25, 0.8]),
+            "past the robot centre on the other side"
+        );
+    }
+
+    #[test]
+    fn gripper_circle_has_radius_r_g() {
+        let gripper = RobotGeometry::cosero().gripper;
+        let c = forward_grasp();
+        assert!(!gripper_clear(
+            &grid(&[[0.45, -0.2 + 0.139, 0.8]]),
+            &c,
+            &gripper
+        ));
+        assert!(gripper_clear(
+            &grid(&[[0.45, -0.2 + 0.141, 0.8]]),
+            &c,
+            &gripper
+        ));
+        assert!(
+            !gripper_clear(&grid(&[[0.58, -0.2, 0.8]]), &c, &gripper),
+            "in front, inside r_g"
+        );
+    }
+}

@@ -1,0 +1,203 @@
+//! Object properties (seed paper, Sec. V-B.1): the points projected into the horizontal plane,
+//! their principal axes, the bounding box along the axes, the height above the support.
+
+use interfaces::ObjectProperties;
+
+use crate::convex_polygon::ConvexPolygon;
+use crate::error::PlanError;
+
+/// Spread below which the projected points count as one spot, metres.
+const COINCIDENT_SPREAD_M: f64 = 1e-4;
+
+/// The object as the planner measures it, in the base frame (z up).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Footprint {
+    /// Centre of the bounding box in the horizontal plane, metres.
+    pub center_xy_m: [f64; 2],
+    /// Principal axes, unit vectors; `axes[0]` the major one (x ≥ 0), `axes[1]` it turned +90°.
+    pub axes: [[f64; 2]; 2],
+    /// Bounding-box extents along `axes[0]` and `axes[1]`, metres.
+    pub extents_m: [f64; 2],
+    /// Highest point above the support, metres.
+    pub height_m: f64,
+    /// Height of the support plane, metres.
+    pub support_z_m: f64,
+    /// Convex hull of the horizontal projection.
+    pub hull: ConvexPolygon,
+}
+
+/// The major principal axis of the horizontal projection (x ≥ 0) and the spread along it.
+fn principal_axis(points: &[[f32; 3]]) -> ([f64; 2], f64) {
+    let n = points.len() as f64;
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for p in points {
+        sx += f64::from(p[0]);
+        sy += f64::from(p[1]);
+    }
+    let (mx, my) = (sx / n, sy / n);
+    let (mut cxx, mut cxy, mut cyy) = (0.0, 0.0, 0.0);
+    for p in points {
+        let (dx, dy) = (f64::from(p[0]) - mx, f64::from(p[1]) - my);
+        cxx += dx * dx;
+        cxy += dx * dy;
+        cyy += dy * dy;
+    }
+    let angle = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
+    let (s, c) = angle.sin_cos();
+    let major = if c < 0.0 || (c == 0.0 && s < 0.0) {
+        [-c, -s]
+    } else {
+        [c, s]
+    };
+    (major, ((cxx + cyy) / n).sqrt())
+}
+
+impl Footprint {
+    /// Measures an object from its points; `points` must be finite and at least three.
+    ///
+    /// Fails when the points coincide or are collinear in the horizontal plane, or do not
+    /// rise above `support_z_m`.
+    pub(crate) fn measure(points: &[[f32; 3]], support_z_m: f64) -> Result<Self, PlanError> {
+        let (major, spread_m) = principal_axis(points);
+        if spread_m < COINCIDENT_SPREAD_M {
+            return Err(PlanError::DegenerateFootprint {
+                shape: "coincident",
+                spread_m,
+            });
+        }
+        let hull = ConvexPolygon::hull_of_xy(points);
+        let minor = [-major[1], major[0]];
+        let (a_lo, a_hi) = hull.extent_along(major);
+        let (b_lo, b_hi) = hull.extent_along(minor);
+        if !hull.has_area() {
+            return Err(PlanError::DegenerateFootprint {
+                shape: "collinear",
+                spread_m: (a_hi - a_lo).max(b_hi - b_lo),
+            });
+        }
+        let top_m = points
+            .iter()
+            .fold(f64::NEG_INFINITY, |t, p| t.max(f64::from(p[2])));
+        if top_m <= support_z_m {
+            return Err(PlanError::BelowSupport {
+                top_m,
+                support_m: support_z_m,
+            });
+        }
+        let (a_mid, b_mid) = (0.5 * (a_lo + a_hi), 0.5 * (b_lo + b_hi));
+        Ok(Self {
+            center_xy_m: [
+                a_mid * major[0] + b_mid * minor[0],
+                a_mid * major[1] + b_mid * minor[1],
+            ],
+            axes: [major, minor],
+            extents_m: [a_hi - a_lo, b_hi - b_lo],
+            height_m: top_m - support_z_m,
+            support_z_m,
+            hull,
+        })
+    }
+
+    /// Height of the object's top, metres.
+    pub(crate) fn top_z_m(&self) -> f64 {
+        self.support_z_m + self.height_m
+    }
+
+    /// The larger of the two horizontal extents, metres.
+    pub(crate) fn largest_extent_m(&self) -> f64 {
+        self.extents_m[0].max(self.extents_m[1])
+    }
+
+    /// Half the diagonal of the bounding box in the horizontal plane, metres.
+    pub(crate) fn half_diagonal_m(&self) -> f64 {
+        0.5 * self.extents_m[0].hypot(self.extents_m[1])
+    }
+
+    /// The properties as the plan reports them.
+    pub(crate) fn properties(&self) -> ObjectProperties {
+        ObjectProperties {
+            center_m: [
+                self.center_xy_m[0],
+                self.center_xy_m[1],
+                self.support_z_m + 0.5 * self.height_m,
+            ],
+            axes: self.axes,
+            extents_m: [self.extents_m[0], self.extents_m[1], self.height_m],
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    /// A grid of points on the top of a `length × width` box of `height`, its long side at
+    /// `yaw` about z, centred at `(cx, cy)`, on a support at z = 0.7.
+    fn box_top(cx: f64, cy: f64, yaw: f64, length: f64, width: f64, height: f64) -> Vec<[f32; 3]> {
+        let (s, c) = yaw.sin_cos();
+        let mut pts = Vec::new();
+        for i in 0..=20 {
+            for j in 0..=10 {
+                let u = (i as f64 / 20.0 - 0.5) * length;
+                let v = (j as f64 / 10.0 - 0.5) * width;
+                pts.push([
+                    (cx + c * u - s * v) as f32,
+                    (cy + s * u + c * v) as f32,
+                    (0.7 + height) as f32,
+                ]);
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn rotated_box_has_its_axes_extents_centre_and_height() {
+        let yaw = 0.6_f64;
+        let f = Footprint::measure(&box_top(0.5, -0.2, yaw, 0.2, 0.08, 0.1), 0.7).unwrap();
+        assert!((f.axes[0][0] - yaw.cos()).abs() < 1e-6 && (f.axes[0][1] - yaw.sin()).abs() < 1e-6);
+        assert!((f.extents_m[0] - 0.2).abs() < 1e-5 && (f.extents_m[1] - 0.08).abs() < 1e-5);
+        assert!((f.center_xy_m[0] - 0.5).abs() < 1e-5 && (f.center_xy_m[1] + 0.2).abs() < 1e-5);
+        assert!((f.height_m - 0.1).abs() < 1e-6);
+        assert!((f.properties().center_m[2] - 0.75).abs() < 1e-6);
+    }
+
+    #[test]
+    fn major_axis_points_forward_whatever_the_yaw() {
+        for yaw in [-1.4, -0.3, 2.0, 3.0] {
+            let f = Footprint::measure(&box_top(0.5, 0.0, yaw, 0.2, 0.05, 0.05), 0.7).unwrap();
+            assert!(f.axes[0][0] >= 0.0, "yaw {yaw}: {:?}", f.axes[0]);
+        }
+    }
+
+    #[test]
+    fn degenerate_inputs_are_named() {
+        let line: Vec<[f32; 3]> = (0..5).map(|i| [0.5 + 0.01 * i as f32, 0.0, 0.8]).collect();
+        let e = Footprint::measure(&line, 0.7).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                PlanError::DegenerateFootprint {
+                    shape: "collinear",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let spot = vec![[0.5, 0.0, 0.8]; 4];
+        let e = Footprint::measure(&spot, 0.7).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                PlanError::DegenerateFootprint {
+                    shape: "coincident",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let below = box_top(0.5, 0.0, 0.0, 0.1, 0.1, -0.05);
+        let e = Footprint::measure(&below, 0.7).unwrap_err();
+        assert!(e.to_string().contains("support_height_m"), "{e}");
+    }
+}

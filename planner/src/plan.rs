@@ -1,0 +1,134 @@
+//! The entry point: object and obstacle points in, a [`GraspPlan`] out.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use interfaces::{GraspPlan, RobotGeometry};
+
+use crate::candidate::Candidate;
+use crate::choice::choose;
+use crate::error::PlanError;
+use crate::filters::{FilterContext, first_rejection};
+use crate::footprint::Footprint;
+use crate::obstacle_grid::ObstacleGrid;
+use crate::options::PlannerOptions;
+use crate::ranking::{criteria, score};
+use crate::sampling::{Realizer, samples};
+
+fn check_finite(field: &'static str, points: &[[f32; 3]]) -> Result<(), PlanError> {
+    match points.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+        Some(index) => Err(PlanError::NonFinitePoint {
+            field,
+            index,
+            point: points[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The region obstacles can matter in: around each shoulder as far as a reachable grasp's
+/// forearm cone or gripper circle extends, and the robot's centre.
+fn region_of_interest(geometry: &RobotGeometry, opts: &PlannerOptions) -> ([f64; 2], [f64; 2]) {
+    let mut lo = opts.robot_center_m;
+    let mut hi = opts.robot_center_m;
+    for arm in opts.allowed_arms() {
+        let a = geometry.arm(arm);
+        let r = a.upper_arm_m + a.forearm_m + a.forearm_m.max(geometry.gripper.open_radius_m);
+        for k in 0..2 {
+            lo[k] = lo[k].min(a.shoulder_base_m[k] - r);
+            hi[k] = hi[k].max(a.shoulder_base_m[k] + r);
+        }
+    }
+    (lo, hi)
+}
+
+/// Plans a grasp on the object (seed paper, Sec. V): measures it, samples side and top
+/// candidates, filters them, ranks the feasible ones and chooses between the best side and
+/// the best top grasp.
+///
+/// Points are in the base frame (x forward, y left, z up), metres; `obstacle_points` are all
+/// other points above the support plane at `support_height_m`. When no candidate survives,
+/// the plan's `chosen` is `None` and `rejected` counts the reasons. Fails, naming the field,
+/// on an invalid geometry or option, non-finite values, fewer than three object points, or
+/// object points that coincide, are collinear or lie below the support.
+///
+/// ```
+/// use interfaces::{GraspKind, RobotGeometry};
+/// use planner::{PlannerOptions, plan};
+///
+/// // A 6 cm wide, 12 cm tall box in front of the right arm: grasped from the side.
+/// let mut object = Vec::new();
+/// for i in 0..=10 {
+///     for k in 0..=12 {
+///         let (y, z) = (-0.23 + 0.006 * i as f32, 0.75 + 0.01 * k as f32);
+///         object.push([0.42, y, z]); // front face
+///         object.push([0.42 + 0.006 * i as f32, -0.2, 0.87]); // top
+///     }
+/// }
+/// let plan = plan(&object, &[], 0.75, &RobotGeometry::cosero(), &PlannerOptions::default()).unwrap();
+/// assert_eq!(plan.chosen.unwrap().kind, GraspKind::Side);
+/// ```
+pub fn plan(
+    object_points: &[[f32; 3]],
+    obstacle_points: &[[f32; 3]],
+    support_height_m: f64,
+    geometry: &RobotGeometry,
+    options: &PlannerOptions,
+) -> Result<GraspPlan, PlanError> {
+    let started = Instant::now();
+    geometry.validate()?;
+    options.validate()?;
+    if !support_height_m.is_finite() {
+        return Err(PlanError::SupportHeight(support_height_m));
+    }
+    check_finite("object", object_points)?;
+    check_finite("obstacles", obstacle_points)?;
+    if object_points.len() < 3 {
+        return Err(PlanError::TooFewPoints {
+            field: "object",
+            count: object_points.len(),
+        });
+    }
+    let fp = Footprint::measure(object_points, support_height_m)?;
+    let (roi_min, roi_max) = region_of_interest(geometry, options);
+    let grid = ObstacleGrid::build(obstacle_points, roi_min, roi_max, options.obstacle_cell_m);
+    let arms = options.allowed_arms();
+    let realizer = Realizer {
+        fp: &fp,
+        geometry,
+        opts: options,
+    };
+    let ctx = FilterContext::new(&fp, geometry, options, &grid);
+    let candidates: Vec<Candidate> = samples(&fp, geometry, options)
+        .iter()
+        .map(|s| {
+            let mut c = realizer.assign(s, &arms);
+            c.rejected = first_rejection(&ctx, &c);
+            if c.rejected.is_none() {
+                let arm = geometry.arm(c.arm);
+                c.score = score(
+                    &criteria(&c, &fp, arm, &geometry.gripper),
+                    &geometry.weights,
+                );
+            }
+            c
+        })
+        .collect();
+    let chosen = choose(&candidates, fp.height_m, fp.largest_extent_m(), options);
+    let mut rejected: BTreeMap<String, u32> = BTreeMap::new();
+    for reason in candidates.iter().filter_map(|c| c.rejected) {
+        *rejected.entry(reason.as_str().to_owned()).or_default() += 1;
+    }
+    Ok(GraspPlan {
+        chosen: chosen.map(Candidate::to_grasp),
+        candidate_count: u32::try_from(candidates.len()).unwrap_or(u32::MAX),
+        rejected,
+        candidates: if options.with_candidates {
+            candidates.iter().map(Candidate::to_message).collect()
+        } else {
+            Vec::new()
+        },
+        object: fp.properties(),
+        planning_ms: started.elapsed().as_secs_f64() * 1e3,
+    })
+}

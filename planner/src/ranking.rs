@@ -1,0 +1,143 @@
+//! Ranking of feasible grasps (seed paper, Sec. V-B.3): four criteria, each mapped to [0, 1]
+//! with 1 the best, combined as their weighted mean.
+
+use interfaces::{ArmGeometry, GripperGeometry, RankingWeights};
+
+use crate::candidate::Candidate;
+use crate::footprint::Footprint;
+
+/// The four criteria of one candidate, each in [0, 1], higher is better.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Criteria {
+    /// Closeness of the grasp to the object centre.
+    pub center_distance: f64,
+    /// Closeness of the width to the preferred width.
+    pub width: f64,
+    /// Alignment of the grasp direction with the line from the shoulder to the grasp.
+    pub orientation: f64,
+    /// Closeness of the grasp to the shoulder.
+    pub shoulder_distance: f64,
+}
+
+/// `1 − d / half_diagonal` for the horizontal distance d of the grasp from the box centre.
+pub(crate) fn center_distance_score(
+    grasp_xy: [f64; 2],
+    center_xy: [f64; 2],
+    half_diagonal_m: f64,
+) -> f64 {
+    let d = (grasp_xy[0] - center_xy[0]).hypot(grasp_xy[1] - center_xy[1]);
+    (1.0 - d / half_diagonal_m.max(1e-6)).clamp(0.0, 1.0)
+}
+
+/// `1 − |w − w_pref| / w_pref`, clamped to [0, 1].
+pub(crate) fn width_score(width_m: f64, preferred_width_m: f64) -> f64 {
+    (1.0 - (width_m - preferred_width_m).abs() / preferred_width_m).clamp(0.0, 1.0)
+}
+
+/// `1 − angle / π` for the horizontal angle between the line from the shoulder to the grasp
+/// and the grasp direction.
+pub(crate) fn orientation_score(
+    shoulder_xy: [f64; 2],
+    grasp_xy: [f64; 2],
+    approach_xy: [f64; 2],
+) -> f64 {
+    let line = [grasp_xy[0] - shoulder_xy[0], grasp_xy[1] - shoulder_xy[1]];
+    let norm = line[0].hypot(line[1]);
+    if norm < 1e-9 {
+        return 0.0;
+    }
+    let cos = ((line[0] * approach_xy[0] + line[1] * approach_xy[1]) / norm).clamp(-1.0, 1.0);
+    1.0 - cos.acos() / std::f64::consts::PI
+}
+
+/// `1 − d / (r_u + r_f)` for the 3-D distance d of the grasp from the shoulder.
+pub(crate) fn shoulder_distance_score(grasp_m: [f64; 3], arm: &ArmGeometry) -> f64 {
+    let s = arm.shoulder_base_m;
+    let d = (0..3)
+        .map(|k| (grasp_m[k] - s[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    (1.0 - d / (arm.upper_arm_m + arm.forearm_m)).clamp(0.0, 1.0)
+}
+
+/// The criteria of a candidate.
+pub(crate) fn criteria(
+    c: &Candidate,
+    fp: &Footprint,
+    arm: &ArmGeometry,
+    gripper: &GripperGeometry,
+) -> Criteria {
+    let s = arm.shoulder_base_m;
+    Criteria {
+        center_distance: center_distance_score(c.grasp_xy(), fp.center_xy_m, fp.half_diagonal_m()),
+        width: width_score(c.width_m.unwrap_or(0.0), gripper.preferred_width_m),
+        orientation: orientation_score([s[0], s[1]], c.grasp_xy(), c.approach_xy()),
+        shoulder_distance: shoulder_distance_score(c.grasp_m, arm),
+    }
+}
+
+/// The weighted mean of the criteria, in [0, 1] (weights are validated to sum above 0).
+pub(crate) fn score(k: &Criteria, w: &RankingWeights) -> f64 {
+    let sum = w.center_distance + w.width + w.orientation + w.shoulder_distance;
+    (w.center_distance * k.center_distance
+        + w.width * k.width
+        + w.orientation * k.orientation
+        + w.shoulder_distance * k.shoulder_distance)
+        / sum
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use interfaces::RobotGeometry;
+
+    #[test]
+    fn center_distance_prefers_grasps_near_the_centre() {
+        let c = [0.5, 0.0];
+        assert_eq!(center_distance_score(c, c, 0.1), 1.0);
+        assert!((center_distance_score([0.55, 0.0], c, 0.1) - 0.5).abs() < 1e-12);
+        assert_eq!(center_distance_score([0.8, 0.0], c, 0.1), 0.0);
+    }
+
+    #[test]
+    fn width_prefers_the_preferred_width() {
+        assert_eq!(width_score(0.08, 0.08), 1.0);
+        assert!((width_score(0.06, 0.08) - 0.75).abs() < 1e-12);
+        assert!((width_score(0.10, 0.08) - 0.75).abs() < 1e-12);
+        assert_eq!(width_score(0.0, 0.08), 0.0);
+    }
+
+    #[test]
+    fn orientation_prefers_grasps_pointing_away_from_the_shoulder() {
+        let s = [0.0, -0.2];
+        let g = [0.4, -0.2];
+        assert_eq!(orientation_score(s, g, [1.0, 0.0]), 1.0);
+        assert!((orientation_score(s, g, [0.0, 1.0]) - 0.5).abs() < 1e-12);
+        assert!(orientation_score(s, g, [-1.0, 0.0]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shoulder_distance_prefers_closer_grasps() {
+        let arm = RobotGeometry::cosero().right;
+        let near = shoulder_distance_score([0.3, -0.2, 1.05], &arm);
+        let far = shoulder_distance_score([0.6, -0.2, 1.05], &arm);
+        assert!((near - (1.0 - 0.3 / 0.63)).abs() < 1e-12 && far < near);
+    }
+
+    #[test]
+    fn score_is_the_weighted_mean() {
+        let k = Criteria {
+            center_distance: 1.0,
+            width: 0.0,
+            orientation: 0.5,
+            shoulder_distance: 0.5,
+        };
+        let mut w = RobotGeometry::cosero().weights;
+        assert!((score(&k, &w) - 0.5).abs() < 1e-12);
+        w.width = 0.0;
+        w.orientation = 0.0;
+        w.shoulder_distance = 0.0;
+        assert_eq!(score(&k, &w), 1.0);
+    }
+}
