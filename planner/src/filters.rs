@@ -15,9 +15,6 @@ use crate::footprint::Footprint;
 use crate::obstacle_grid::ObstacleGrid;
 use crate::options::PlannerOptions;
 
-/// Vertices approximating the cone's arc; the arc polygon is scaled to contain the true arc.
-const ARC_SEGMENTS: usize = 6;
-
 /// True when the object between the fingers fits the gripper's opening.
 pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> bool {
     width_m.is_some_and(|w| w <= gripper.max_opening_m)
@@ -49,27 +46,26 @@ pub(crate) fn shoulder_clear(grid: &ObstacleGrid, arm: &ArmGeometry) -> bool {
     !grid.any_in_disk([s[0], s[1]], arm.upper_arm_m)
 }
 
-/// The region the forearm sweeps: the cone with its apex at the grasp, opening α around the
-/// backward grasp direction, length r_f, and its convex hull with the robot's centre.
+/// The region the forearm sweeps: the cone (a triangle in the plane) with its apex at the
+/// grasp, opening α around the backward grasp direction and length r_f along it, and its
+/// convex hull with the robot's centre.
 pub(crate) fn forearm_region(
     c: &Candidate,
     arm: &ArmGeometry,
     robot_center_m: [f64; 2],
 ) -> ConvexPolygon {
     let apex = c.grasp_xy();
-    let back = c.yaw_rad + std::f64::consts::PI;
-    let half = 0.5 * arm.cone_opening_rad;
-    let step = arm.cone_opening_rad / ARC_SEGMENTS as f64;
-    // Chords of radius r / cos(step / 2) lie outside the arc of radius r.
-    let radius = arm.forearm_m / (0.5 * step).cos();
-    let mut pts = Vec::with_capacity(ARC_SEGMENTS + 3);
-    pts.push(apex);
-    pts.push(robot_center_m);
-    for k in 0..=ARC_SEGMENTS {
-        let a = back - half + step * k as f64;
-        pts.push([apex[0] + radius * a.cos(), apex[1] + radius * a.sin()]);
-    }
-    ConvexPolygon::hull(pts)
+    let [ax, ay] = c.approach_xy();
+    let half_width = arm.forearm_m * (0.5 * arm.cone_opening_rad).tan();
+    let base = [apex[0] - arm.forearm_m * ax, apex[1] - arm.forearm_m * ay];
+    // The closing direction (−ay, ax) spans the base of the triangle.
+    let corner = |side: f64| {
+        [
+            base[0] - side * half_width * ay,
+            base[1] + side * half_width * ax,
+        ]
+    };
+    ConvexPolygon::hull(vec![apex, corner(1.0), corner(-1.0), robot_center_m])
 }
 
 /// True when no obstacle lies in the forearm region.
