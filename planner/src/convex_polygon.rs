@@ -93,7 +93,6 @@ impl ConvexPolygon {
     }
 
     /// The vertices, counter-clockwise.
-    #[cfg(test)]
     pub(crate) fn vertices(&self) -> &[[f64; 2]] {
         &self.vertices
     }

@@ -1,5 +1,8 @@
 //! Object properties (seed paper, Sec. V-B.1): the points projected into the horizontal plane,
 //! their principal axes, the bounding box along the axes, the height above the support.
+//!
+//! The principal axes are those of the area of the projection's convex hull (see
+//! [`principal_axis`]).
 
 use interfaces::ObjectProperties;
 
@@ -26,30 +29,40 @@ pub(crate) struct Footprint {
     pub hull: ConvexPolygon,
 }
 
-/// The major principal axis of the horizontal projection (x ≥ 0) and the spread along it.
-fn principal_axis(points: &[[f32; 3]]) -> ([f64; 2], f64) {
-    let n = points.len() as f64;
-    let (mut sx, mut sy) = (0.0, 0.0);
-    for p in points {
-        sx += f64::from(p[0]);
-        sy += f64::from(p[1]);
+/// The major principal axis (x ≥ 0) of the area of a convex polygon with an area, from its
+/// second moments.
+///
+/// The area of the projection's hull is used rather than the point distribution because a
+/// depth camera samples the visible faces unevenly: a side wall seen at a slant projects to
+/// a dense line that would tilt the axes of the points.
+fn principal_axis(hull: &ConvexPolygon) -> [f64; 2] {
+    let v = hull.vertices();
+    let o = v[0];
+    let (mut area2, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..v.len() {
+        let (x0, y0) = (v[i][0] - o[0], v[i][1] - o[1]);
+        let j = (i + 1) % v.len();
+        let (x1, y1) = (v[j][0] - o[0], v[j][1] - o[1]);
+        let a = x0 * y1 - x1 * y0;
+        area2 += a;
+        sx += (x0 + x1) * a;
+        sy += (y0 + y1) * a;
+        sxx += (x0 * x0 + x0 * x1 + x1 * x1) * a;
+        syy += (y0 * y0 + y0 * y1 + y1 * y1) * a;
+        sxy += (x0 * y1 + 2.0 * x0 * y0 + 2.0 * x1 * y1 + x1 * y0) * a;
     }
-    let (mx, my) = (sx / n, sy / n);
-    let (mut cxx, mut cxy, mut cyy) = (0.0, 0.0, 0.0);
-    for p in points {
-        let (dx, dy) = (f64::from(p[0]) - mx, f64::from(p[1]) - my);
-        cxx += dx * dx;
-        cxy += dx * dy;
-        cyy += dy * dy;
-    }
+    let area = 0.5 * area2;
+    let (cx, cy) = (sx / (6.0 * area), sy / (6.0 * area));
+    let cxx = sxx / (12.0 * area) - cx * cx;
+    let cyy = syy / (12.0 * area) - cy * cy;
+    let cxy = sxy / (24.0 * area) - cx * cy;
     let angle = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
     let (s, c) = angle.sin_cos();
-    let major = if c < 0.0 || (c == 0.0 && s < 0.0) {
+    if c < 0.0 || (c == 0.0 && s < 0.0) {
         [-c, -s]
     } else {
         [c, s]
-    };
-    (major, ((cxx + cyy) / n).sqrt())
+    }
 }
 
 impl Footprint {
@@ -58,23 +71,22 @@ impl Footprint {
     /// Fails when the points coincide or are collinear in the horizontal plane, or do not
     /// rise above `support_z_m`.
     pub(crate) fn measure(points: &[[f32; 3]], support_z_m: f64) -> Result<Self, PlanError> {
-        let (major, spread_m) = principal_axis(points);
-        if spread_m < COINCIDENT_SPREAD_M {
-            return Err(PlanError::DegenerateFootprint {
-                shape: "coincident",
-                spread_m,
-            });
-        }
         let hull = ConvexPolygon::hull_of_xy(points);
+        if !hull.has_area() {
+            let (x_lo, x_hi) = hull.extent_along([1.0, 0.0]);
+            let (y_lo, y_hi) = hull.extent_along([0.0, 1.0]);
+            let spread_m = (x_hi - x_lo).hypot(y_hi - y_lo);
+            let shape = if spread_m < COINCIDENT_SPREAD_M {
+                "coincident"
+            } else {
+                "collinear"
+            };
+            return Err(PlanError::DegenerateFootprint { shape, spread_m });
+        }
+        let major = principal_axis(&hull);
         let minor = [-major[1], major[0]];
         let (a_lo, a_hi) = hull.extent_along(major);
         let (b_lo, b_hi) = hull.extent_along(minor);
-        if !hull.has_area() {
-            return Err(PlanError::DegenerateFootprint {
-                shape: "collinear",
-                spread_m: (a_hi - a_lo).max(b_hi - b_lo),
-            });
-        }
         let top_m = points
             .iter()
             .fold(f64::NEG_INFINITY, |t, p| t.max(f64::from(p[2])));
@@ -160,6 +172,17 @@ mod tests {
         assert!((f.center_xy_m[0] - 0.5).abs() < 1e-5 && (f.center_xy_m[1] + 0.2).abs() < 1e-5);
         assert!((f.height_m - 0.1).abs() < 1e-6);
         assert!((f.properties().center_m[2] - 0.75).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_densely_sampled_side_wall_does_not_tilt_the_axes() {
+        let mut pts = box_top(0.5, -0.2, 0.0, 0.135, 0.05, 0.15);
+        // The front and the +y walls seen at a slant: dense lines at x = 0.4325 and y = −0.175,
+        // an L that tilts the axes of the points by several degrees.
+        pts.extend((0..2000).map(|i| [0.4325 + 0.135 * (i as f32 / 2000.0), -0.175, 0.8]));
+        pts.extend((0..2000).map(|i| [0.4325, -0.225 + 0.05 * (i as f32 / 2000.0), 0.8]));
+        let f = Footprint::measure(&pts, 0.7).unwrap();
+        assert!(f.axes[0][1].abs() < 1e-9, "{:?}", f.axes);
     }
 
     #[test]
