@@ -19,77 +19,73 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
 impl ConvexPolygon {
     /// The convex hull of points (Andrew's monotone chain), O(n log n).
     pub(crate) fn hull(mut points: Vec<[f64; 2]>) -> Self {
-        points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        points.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        Self::hull_of_sorted(points)
+    }
+
+    /// The monotone chain over points sorted by x, then y.
+    fn hull_of_sorted(mut points: Vec<[f64; 2]>) -> Self {
         points.dedup();
         if points.len() < 3 {
             return Self { vertices: points };
         }
-        let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * points.len());
+        let mut hull: Vec<[f64; 2]> = Vec::with_capacity(64);
         for pass in 0..2 {
             let start = hull.len();
-            let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
-                Box::new(points.iter())
-            } else {
-                Box::new(points.iter().rev())
-            };
-            for &p in iter {
+            let mut push = |p: [f64; 2]| {
                 while hull.len() >= start + 2
                     && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
                 {
                     hull.pop();
                 }
                 hull.push(p);
+            };
+            if pass == 0 {
+                points.iter().for_each(|p| push(*p));
+            } else {
+                points.iter().rev().for_each(|p| push(*p));
             }
             hull.pop();
         }
         Self { vertices: hull }
     }
 
-    /// The convex hull of the horizontal projection of 3-D points.
-    ///
-    /// Points strictly inside the octagon of the extreme points in eight directions are
-    /// discarded first (Akl–Toussaint), so only a few hundred of thousands reach the sort.
+    /// The convex hull of the horizontal projection of 3-D points, in O(n): the points are
+    /// bucket-sorted by x (about two per bucket), each small bucket sorted exactly.
     pub(crate) fn hull_of_xy(points: &[[f32; 3]]) -> Self {
-        const DIRS: [[f64; 2]; 8] = [
-            [1.0, 0.0],
-            [1.0, 1.0],
-            [0.0, 1.0],
-            [-1.0, 1.0],
-            [-1.0, 0.0],
-            [-1.0, -1.0],
-            [0.0, -1.0],
-            [1.0, -1.0],
-        ];
-        let xy = |p: &[f32; 3]| [f64::from(p[0]), f64::from(p[1])];
-        let Some(first) = points.first() else {
-            return Self::default();
-        };
-        let mut best = [(f64::NEG_INFINITY, xy(first)); 8];
-        for p in points {
-            let q = xy(p);
-            for (b, d) in best.iter_mut().zip(DIRS.iter()) {
-                let s = dot(q, *d);
-                if s > b.0 {
-                    *b = (s, q);
-                }
-            }
-        }
-        let mut octagon: Vec<[f64; 2]> = best.iter().map(|b| b.1).collect();
-        octagon.dedup();
-        if octagon.len() > 1 && octagon.first() == octagon.last() {
-            octagon.pop();
-        }
-        let filter = Self { vertices: octagon };
-        let keep: Vec<[f64; 2]> = if filter.vertices.len() >= 3 {
-            points
-                .iter()
-                .map(xy)
-                .filter(|q| !filter.contains_strictly(*q))
-                .collect()
+        let (lo, hi) = points
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[0]), hi.max(p[0]))
+            });
+        let n = points.len();
+        let buckets = (n / 2).max(1);
+        let scale = if hi > lo {
+            (buckets as f64 - 0.5) / f64::from(hi - lo)
         } else {
-            points.iter().map(xy).collect()
+            0.0
         };
-        Self::hull(keep)
+        let bucket =
+            |p: &[f32; 3]| (((f64::from(p[0]) - f64::from(lo)) * scale) as usize).min(buckets - 1);
+        let mut start = vec![0usize; buckets + 1];
+        for p in points {
+            start[bucket(p) + 1] += 1;
+        }
+        for b in 0..buckets {
+            start[b + 1] += start[b];
+        }
+        let mut fill = start.clone();
+        let mut sorted = vec![[0.0f64; 2]; n];
+        for p in points {
+            let b = bucket(p);
+            sorted[fill[b]] = [f64::from(p[0]), f64::from(p[1])];
+            fill[b] += 1;
+        }
+        for b in 0..buckets {
+            sorted[start[b]..start[b + 1]]
+                .sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        }
+        Self::hull_of_sorted(sorted)
     }
 
     /// The vertices, counter-clockwise.
@@ -100,11 +96,6 @@ impl ConvexPolygon {
     /// True when the polygon has an area (three or more vertices).
     pub(crate) fn has_area(&self) -> bool {
         self.vertices.len() >= 3
-    }
-
-    fn contains_strictly(&self, p: [f64; 2]) -> bool {
-        let n = self.vertices.len();
-        (0..n).all(|i| cross(self.vertices[i], self.vertices[(i + 1) % n], p) > 0.0)
     }
 
     /// True when `p` lies inside or on the boundary (polygons with an area only).
@@ -210,7 +201,7 @@ mod tests {
     }
 
     #[test]
-    fn octagon_filter_gives_the_same_hull() {
+    fn bucket_sorted_hull_is_the_exact_hull() {
         let pts: Vec<[f32; 3]> = (0..400)
             .map(|i| {
                 let a = i as f32 * 0.7;

@@ -3,6 +3,12 @@
 
 use crate::convex_polygon::ConvexPolygon;
 
+/// Most cells a grid may have.
+const MAX_CELLS: usize = 1 << 20;
+
+/// Slack on cell bounds in the skip tests, metres: points are bucketed in `f32`.
+const CELL_SLACK_M: f64 = 1e-5;
+
 /// Obstacle points in the horizontal plane, sorted by grid cell (counting sort).
 #[derive(Debug, Clone)]
 pub(crate) struct ObstacleGrid {
@@ -12,69 +18,48 @@ pub(crate) struct ObstacleGrid {
     ny: usize,
     /// `cell_start[c]..cell_start[c + 1]` indexes `xy` for cell `c = iy * nx + ix`.
     cell_start: Vec<usize>,
-    xy: Vec<[f64; 2]>,
+    xy: Vec<[f32; 2]>,
 }
 
 impl ObstacleGrid {
     /// Buckets the points that fall inside the region `[roi_min, roi_max]` (metres, base
-    /// frame); points outside cannot touch any shape the planner checks. `points` must be finite.
+    /// frame); points outside cannot touch any shape the planner checks. `points` must be
+    /// finite. Two passes: count per cell, then scatter.
     pub(crate) fn build(
         points: &[[f32; 3]],
         roi_min: [f64; 2],
         roi_max: [f64; 2],
         cell_m: f64,
     ) -> Self {
-        let inside = |p: &[f32; 3]| {
-            let (x, y) = (f64::from(p[0]), f64::from(p[1]));
-            x >= roi_min[0] && x <= roi_max[0] && y >= roi_min[1] && y <= roi_max[1]
-        };
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        for p in points.iter().filter(|p| inside(p)) {
-            for k in 0..2 {
-                lo[k] = lo[k].min(f64::from(p[k]));
-                hi[k] = hi[k].max(f64::from(p[k]));
-            }
-        }
-        if lo[0] > hi[0] {
-            return Self {
-                origin_m: [0.0; 2],
-                cell_m,
-                nx: 0,
-                ny: 0,
-                cell_start: vec![0],
-                xy: Vec::new(),
-            };
-        }
-        let nx = ((hi[0] - lo[0]) / cell_m).floor() as usize + 1;
-        let ny = ((hi[1] - lo[1]) / cell_m).floor() as usize + 1;
+        // A huge region (an arm kilometres long) coarsens the cells instead of exhausting memory.
+        let area = (roi_max[0] - roi_min[0]).max(0.0) * (roi_max[1] - roi_min[1]).max(0.0);
+        let cell_m = cell_m.max((area / MAX_CELLS as f64).sqrt());
+        let nx = ((roi_max[0] - roi_min[0]) / cell_m).floor().max(0.0) as usize + 1;
+        let ny = ((roi_max[1] - roi_min[1]) / cell_m).floor().max(0.0) as usize + 1;
+        let (x0, y0, inv) = (roi_min[0] as f32, roi_min[1] as f32, (1.0 / cell_m) as f32);
+        let (wx, wy) = (nx as f32, ny as f32);
         let cell_of = |p: &[f32; 3]| {
-            let ix = ((f64::from(p[0]) - lo[0]) / cell_m) as usize;
-            let iy = ((f64::from(p[1]) - lo[1]) / cell_m) as usize;
-            iy.min(ny - 1) * nx + ix.min(nx - 1)
+            let (fx, fy) = ((p[0] - x0) * inv, (p[1] - y0) * inv);
+            (fx >= 0.0 && fy >= 0.0 && fx < wx && fy < wy).then(|| fy as usize * nx + fx as usize)
         };
         let mut cell_start = vec![0usize; nx * ny + 1];
-        let cells: Vec<usize> = points
-            .iter()
-            .map(|p| if inside(p) { cell_of(p) } else { usize::MAX })
-            .collect();
-        for &c in cells.iter().filter(|&&c| c != usize::MAX) {
+        for c in points.iter().filter_map(cell_of) {
             cell_start[c + 1] += 1;
         }
         for c in 0..nx * ny {
             cell_start[c + 1] += cell_start[c];
         }
         let mut fill = cell_start.clone();
-        let mut xy = vec![[0.0; 2]; cell_start[nx * ny]];
-        for (p, &c) in points.iter().zip(cells.iter()) {
-            if c != usize::MAX {
-                xy[fill[c]] = [f64::from(p[0]), f64::from(p[1])];
+        let mut xy = vec![[0.0f32; 2]; cell_start[nx * ny]];
+        for p in points {
+            if let Some(c) = cell_of(p) {
+                xy[fill[c]] = [p[0], p[1]];
                 fill[c] += 1;
             }
         }
         Self {
-            origin_m: lo,
-            cell_m,
+            origin_m: [f64::from(x0), f64::from(y0)],
+            cell_m: 1.0 / f64::from(inv),
             nx,
             ny,
             cell_start,
@@ -112,10 +97,16 @@ impl ObstacleGrid {
             self.origin_m[0] + ix as f64 * self.cell_m,
             self.origin_m[1] + iy as f64 * self.cell_m,
         ];
-        (min, [min[0] + self.cell_m, min[1] + self.cell_m])
+        (
+            [min[0] - CELL_SLACK_M, min[1] - CELL_SLACK_M],
+            [
+                min[0] + self.cell_m + CELL_SLACK_M,
+                min[1] + self.cell_m + CELL_SLACK_M,
+            ],
+        )
     }
 
-    fn cell_points(&self, ix: usize, iy: usize) -> &[[f64; 2]] {
+    fn cell_points(&self, ix: usize, iy: usize) -> &[[f32; 2]] {
         let c = iy * self.nx + ix;
         &self.xy[self.cell_start[c]..self.cell_start[c + 1]]
     }
@@ -141,7 +132,7 @@ impl ObstacleGrid {
                     continue;
                 }
                 let hit = pts.iter().any(|p| {
-                    let (dx, dy) = (p[0] - center[0], p[1] - center[1]);
+                    let (dx, dy) = (f64::from(p[0]) - center[0], f64::from(p[1]) - center[1]);
                     dx * dx + dy * dy <= r2
                 });
                 if hit {
@@ -170,7 +161,10 @@ impl ObstacleGrid {
                 if polygon.misses_box(lo, hi) {
                     continue;
                 }
-                if pts.iter().any(|p| polygon.contains(*p)) {
+                if pts
+                    .iter()
+                    .any(|p| polygon.contains([f64::from(p[0]), f64::from(p[1])]))
+                {
                     return true;
                 }
             }
@@ -232,5 +226,13 @@ mod tests {
         assert!(!grid.any_in_disk([5.0, 5.0], 0.5));
         let empty = ObstacleGrid::build(&[], [-1.0, -1.0], [1.0, 1.0], 0.025);
         assert!(!empty.any_in_disk([0.0, 0.0], 10.0));
+    }
+
+    #[test]
+    fn a_huge_region_coarsens_the_cells() {
+        let pts = vec![[0.1, 0.1, 0.8]];
+        let grid = ObstacleGrid::build(&pts, [-1e4, -1e4], [1e4, 1e4], 0.025);
+        assert!(grid.nx * grid.ny <= 2 * MAX_CELLS);
+        assert!(grid.any_in_disk([0.1, 0.1], 0.01));
     }
 }

@@ -19,23 +19,42 @@ fn small_box(x: f32) -> Vec<[f32; 3]> {
     pts
 }
 
-fn plan_default(object: &[[f32; 3]], obstacles: &[[f32; 3]]) -> Result<interfaces::GraspPlan, PlanError> {
-    plan(object, obstacles, 0.75, &RobotGeometry::cosero(), &PlannerOptions::default())
+fn plan_default(
+    object: &[[f32; 3]],
+    obstacles: &[[f32; 3]],
+) -> Result<interfaces::GraspPlan, PlanError> {
+    plan(
+        object,
+        obstacles,
+        0.75,
+        &RobotGeometry::cosero(),
+        &PlannerOptions::default(),
+    )
 }
 
 #[test]
 fn fewer_than_three_points_name_the_object() {
     let e = plan_default(&[[0.4, -0.2, 0.8], [0.41, -0.2, 0.8]], &[]).unwrap_err();
-    assert_eq!(e, PlanError::TooFewPoints { field: "object", count: 2 });
+    assert_eq!(
+        e,
+        PlanError::TooFewPoints {
+            field: "object",
+            count: 2
+        }
+    );
     assert!(e.to_string().contains("at least 3"), "{e}");
 }
 
 #[test]
 fn collinear_and_coincident_points_are_named() {
-    let line: Vec<[f32; 3]> = (0..50).map(|i| [0.4 + 0.002 * i as f32, -0.2, 0.8]).collect();
+    let line: Vec<[f32; 3]> = (0..50)
+        .map(|i| [0.4 + 0.002 * i as f32, -0.2, 0.8])
+        .collect();
     let e = plan_default(&line, &[]).unwrap_err().to_string();
     assert!(e.contains("`object`") && e.contains("collinear"), "{e}");
-    let vertical: Vec<[f32; 3]> = (0..50).map(|i| [0.4, -0.2, 0.76 + 0.002 * i as f32]).collect();
+    let vertical: Vec<[f32; 3]> = (0..50)
+        .map(|i| [0.4, -0.2, 0.76 + 0.002 * i as f32])
+        .collect();
     let e = plan_default(&vertical, &[]).unwrap_err().to_string();
     assert!(e.contains("coincident"), "{e}");
 }
@@ -47,19 +66,33 @@ fn non_finite_values_are_named_with_their_index() {
     let e = plan_default(&object, &[]).unwrap_err().to_string();
     assert!(e.contains("`object[2]`") && e.contains("finite"), "{e}");
     let obstacles = vec![[0.6, 0.0, 0.8], [f32::INFINITY, 0.0, 0.8]];
-    let e = plan_default(&small_box(0.42), &obstacles).unwrap_err().to_string();
-    assert!(e.contains("`obstacles[1]`"), "{e}");
-    let e = plan(&small_box(0.42), &[], f64::NAN, &RobotGeometry::cosero(), &PlannerOptions::default())
+    let e = plan_default(&small_box(0.42), &obstacles)
         .unwrap_err()
         .to_string();
+    assert!(e.contains("`obstacles[1]`"), "{e}");
+    let e = plan(
+        &small_box(0.42),
+        &[],
+        f64::NAN,
+        &RobotGeometry::cosero(),
+        &PlannerOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("support_height_m"), "{e}");
 }
 
 #[test]
 fn object_below_the_support_is_named() {
-    let e = plan(&small_box(0.42), &[], 1.0, &RobotGeometry::cosero(), &PlannerOptions::default())
-        .unwrap_err()
-        .to_string();
+    let e = plan(
+        &small_box(0.42),
+        &[],
+        1.0,
+        &RobotGeometry::cosero(),
+        &PlannerOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("support_height_m"), "{e}");
 }
 
@@ -68,7 +101,10 @@ fn no_obstacles_is_a_normal_plan() {
     let p = plan_default(&small_box(0.42), &[]).unwrap();
     let g = p.chosen.unwrap();
     // Across the 6 cm box, straight or diagonal (up to 6·√2 = 8.5 cm).
-    assert!(g.score > 0.0 && g.width_m > 0.055 && g.width_m < 0.09, "{g:?}");
+    assert!(
+        g.score > 0.0 && g.width_m > 0.055 && g.width_m < 0.09,
+        "{g:?}"
+    );
     assert!(p.planning_ms >= 0.0);
 }
 

@@ -6,7 +6,8 @@ use std::time::Duration;
 
 use interfaces::service::call_raw;
 use interfaces::{
-    Arm, CallError, GraspKind, GraspPlan, GraspRequest, Keys, PointSet, RobotGeometry, ZenohOptions, call,
+    Arm, CallError, GraspKind, GraspPlan, GraspRequest, Keys, PointSet, RobotGeometry,
+    ZenohOptions, call,
 };
 use planner::service::{PlannerConfig, serve_planner};
 
@@ -38,24 +39,35 @@ async fn malformed_then_invalid_then_good_requests() {
     let session = ZenohOptions::default().open().await.unwrap();
     let keys = Keys::new("cosero").unwrap();
     let key = keys.planner_grasp();
-    let _service = serve_planner(&session, &keys, PlannerConfig::default()).await.unwrap();
+    let _service = serve_planner(&session, &keys, PlannerConfig::default())
+        .await
+        .unwrap();
 
     // Bytes that are not a CBOR GraspRequest.
-    let e = call_raw(&session, &key, b"not cbor at all".to_vec(), TIMEOUT).await.unwrap_err();
+    let e = call_raw(&session, &key, b"not cbor at all".to_vec(), TIMEOUT)
+        .await
+        .unwrap_err();
     assert!(matches!(e, CallError::BadRequest { .. }), "{e}");
 
     // A point list whose byte count is not a multiple of 12.
     let mut bad_points = request();
     bad_points.object.xyz_le_f32.push(0);
-    let e = call::<_, GraspPlan>(&session, &key, &bad_points, TIMEOUT).await.unwrap_err();
-    assert!(matches!(&e, CallError::Service { message, .. } if message.contains("`object`")), "{e}");
+    let e = call::<_, GraspPlan>(&session, &key, &bad_points, TIMEOUT)
+        .await
+        .unwrap_err();
+    assert!(
+        matches!(&e, CallError::Service { message, .. } if message.contains("`object`")),
+        "{e}"
+    );
 
     // A geometry with a negative length.
     let mut bad_geometry = request();
     let mut g = RobotGeometry::cosero();
     g.right.forearm_m = -0.33;
     bad_geometry.geometry = Some(g);
-    let e = call::<_, GraspPlan>(&session, &key, &bad_geometry, TIMEOUT).await.unwrap_err();
+    let e = call::<_, GraspPlan>(&session, &key, &bad_geometry, TIMEOUT)
+        .await
+        .unwrap_err();
     assert!(e.to_string().contains("right.forearm_m"), "{e}");
 
     // The service still answers, and honours the request's kinds and arms.
