@@ -1,5 +1,12 @@
 //! Convex polygons in the horizontal plane: the object's footprint hull and the forearm region.
 
+/// How far [`ConvexPolygon::hull_of_xy`] may lie inside the exact hull, metres (1 mm, below a
+/// depth camera's noise at arm's length).
+pub(crate) const HULL_TOLERANCE_M: f64 = 0.001;
+
+/// Most columns [`ConvexPolygon::hull_of_xy`] uses; wider objects get wider columns.
+const MAX_HULL_COLUMNS: usize = 4096;
+
 /// A convex polygon, counter-clockwise, without repeated or collinear vertices.
 ///
 /// It may be degenerate (one or two vertices) when built from coincident or collinear points.
@@ -50,42 +57,43 @@ impl ConvexPolygon {
         Self { vertices: hull }
     }
 
-    /// The convex hull of the horizontal projection of 3-D points, in O(n): the points are
-    /// bucket-sorted by x (about two per bucket), each small bucket sorted exactly.
+    /// The convex hull of the horizontal projection of 3-D points, to within
+    /// [`HULL_TOLERANCE_M`], in O(n): per column of that width along x only the points with
+    /// the smallest and the largest y are kept (every other point of the column lies within
+    /// the column width of the segment between them), then the few hundred kept points go
+    /// through the exact monotone chain. The result lies inside the exact hull.
     pub(crate) fn hull_of_xy(points: &[[f32; 3]]) -> Self {
         let (lo, hi) = points
             .iter()
             .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
                 (lo.min(p[0]), hi.max(p[0]))
             });
-        let n = points.len();
-        let buckets = (n / 2).max(1);
-        let scale = if hi > lo {
-            (buckets as f64 - 0.5) / f64::from(hi - lo)
-        } else {
-            0.0
-        };
-        let bucket =
-            |p: &[f32; 3]| (((f64::from(p[0]) - f64::from(lo)) * scale) as usize).min(buckets - 1);
-        let mut start = vec![0usize; buckets + 1];
-        for p in points {
-            start[bucket(p) + 1] += 1;
+        if points.is_empty() {
+            return Self::default();
         }
-        for b in 0..buckets {
-            start[b + 1] += start[b];
+        let range = f64::from(hi) - f64::from(lo);
+        let width = HULL_TOLERANCE_M.max(range / MAX_HULL_COLUMNS as f64);
+        let columns = (range / width) as usize + 1;
+        // (min y, index), (max y, index) per column.
+        let mut extremes =
+            vec![(f32::INFINITY, usize::MAX, f32::NEG_INFINITY, usize::MAX); columns];
+        for (i, p) in points.iter().enumerate() {
+            let c = (((f64::from(p[0]) - f64::from(lo)) / width) as usize).min(columns - 1);
+            let e = &mut extremes[c];
+            if p[1] < e.0 {
+                (e.0, e.1) = (p[1], i);
+            }
+            if p[1] > e.2 {
+                (e.2, e.3) = (p[1], i);
+            }
         }
-        let mut fill = start.clone();
-        let mut sorted = vec![[0.0f64; 2]; n];
-        for p in points {
-            let b = bucket(p);
-            sorted[fill[b]] = [f64::from(p[0]), f64::from(p[1])];
-            fill[b] += 1;
-        }
-        for b in 0..buckets {
-            sorted[start[b]..start[b + 1]]
-                .sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-        }
-        Self::hull_of_sorted(sorted)
+        let kept: Vec<[f64; 2]> = extremes
+            .iter()
+            .flat_map(|e| [e.1, e.3])
+            .filter_map(|i| points.get(i))
+            .map(|p| [f64::from(p[0]), f64::from(p[1])])
+            .collect();
+        Self::hull(kept)
     }
 
     /// The vertices, counter-clockwise.
@@ -201,7 +209,7 @@ mod tests {
     }
 
     #[test]
-    fn bucket_sorted_hull_is_the_exact_hull() {
+    fn column_hull_is_within_the_tolerance_of_the_exact_hull() {
         let pts: Vec<[f32; 3]> = (0..400)
             .map(|i| {
                 let a = i as f32 * 0.7;
@@ -215,7 +223,22 @@ mod tests {
                 .map(|p| [f64::from(p[0]), f64::from(p[1])])
                 .collect(),
         );
-        assert_eq!(fast, slow);
+        // Inside the exact hull, and every point within the tolerance of the fast one.
+        assert!(fast.vertices().iter().all(|v| slow.vertices().contains(v)));
+        for p in &pts {
+            let q = [f64::from(p[0]), f64::from(p[1])];
+            let n = fast.vertices.len();
+            let outside = (0..n)
+                .map(|i| {
+                    let (a, b) = (fast.vertices[i], fast.vertices[(i + 1) % n]);
+                    -cross(a, b, q) / (b[0] - a[0]).hypot(b[1] - a[1])
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                outside <= HULL_TOLERANCE_M + 1e-9,
+                "{q:?} is {outside} m outside"
+            );
+        }
     }
 
     #[test]

@@ -1,13 +1,13 @@
 //! Filters for feasible, collision-free grasps (seed paper, Sec. V-B.2, Fig. 4). Each returns
-//! whether a candidate passes; [`first_rejection`] applies them in order and names the first
-//! that fails.
+//! whether a candidate passes; [`feasibility_rejection`] and [`CollisionChecker::rejection`]
+//! apply them in order and name the first that fails.
 //!
 //! Collisions are checked against the obstacle points projected into the horizontal plane:
 //! no point within the upper-arm length r_u of the shoulder, none inside the cone of opening
 //! α and length r_f behind the grasp (extended towards the robot's centre to cover the
 //! reaching motion), none within r_g of the grasp position.
 
-use interfaces::{ArmGeometry, GraspKind, GripperGeometry, RejectReason, RobotGeometry};
+use interfaces::{Arm, ArmGeometry, GraspKind, GripperGeometry, RejectReason, RobotGeometry};
 
 use crate::candidate::Candidate;
 use crate::convex_polygon::ConvexPolygon;
@@ -83,33 +83,68 @@ pub(crate) fn gripper_clear(grid: &ObstacleGrid, c: &Candidate, gripper: &Grippe
     !grid.any_in_disk(c.grasp_xy(), gripper.open_radius_m)
 }
 
-/// What the filters need besides the candidate.
-#[derive(Debug)]
-pub(crate) struct FilterContext<'a> {
-    /// The object.
-    pub fp: &'a Footprint,
-    /// The robot.
-    pub geometry: &'a RobotGeometry,
-    /// The options (kinds, robot centre).
-    pub opts: &'a PlannerOptions,
-    /// The obstacles.
-    pub grid: &'a ObstacleGrid,
-    /// Whether each shoulder circle is free, `[right, left]` (computed once per plan).
-    pub shoulder_clear: [bool; 2],
+/// The first feasibility filter the candidate fails, in the order excluded kind, grasp
+/// width, object height, reachability; `None` when it passes them all.
+pub(crate) fn feasibility_rejection(
+    c: &Candidate,
+    fp: &Footprint,
+    geometry: &RobotGeometry,
+    opts: &PlannerOptions,
+) -> Option<RejectReason> {
+    if !opts.allows_kind(c.kind) {
+        Some(RejectReason::Excluded)
+    } else if !width_fits(c.width_m, &geometry.gripper) {
+        Some(RejectReason::GraspWidth)
+    } else if !tall_enough(c.kind, fp.height_m, geometry) {
+        Some(RejectReason::ObjectHeight)
+    } else if !reachable(geometry.arm(c.arm), c) {
+        Some(RejectReason::Reachability)
+    } else {
+        None
+    }
 }
 
-impl<'a> FilterContext<'a> {
-    /// The context, with the shoulder circles checked once.
+/// The horizontal bounds of every shape the collision checks of `c` query.
+pub(crate) fn collision_bounds(
+    c: &Candidate,
+    geometry: &RobotGeometry,
+    robot_center_m: [f64; 2],
+) -> ([f64; 2], [f64; 2]) {
+    let arm = geometry.arm(c.arm);
+    let [sx, sy, _] = arm.shoulder_base_m;
+    let [gx, gy] = c.grasp_xy();
+    let (r_u, r_g) = (arm.upper_arm_m, geometry.gripper.open_radius_m);
+    let mut lo = [(sx - r_u).min(gx - r_g), (sy - r_u).min(gy - r_g)];
+    let mut hi = [(sx + r_u).max(gx + r_g), (sy + r_u).max(gy + r_g)];
+    if let Some((plo, phi)) = forearm_region(c, arm, robot_center_m).bounds() {
+        for k in 0..2 {
+            lo[k] = lo[k].min(plo[k]);
+            hi[k] = hi[k].max(phi[k]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The collision filters against one plan's obstacles.
+#[derive(Debug)]
+pub(crate) struct CollisionChecker<'a> {
+    geometry: &'a RobotGeometry,
+    robot_center_m: [f64; 2],
+    grid: &'a ObstacleGrid,
+    /// Whether each shoulder circle is free, `[right, left]` (checked once per plan).
+    shoulder_clear: [bool; 2],
+}
+
+impl<'a> CollisionChecker<'a> {
+    /// The checker, with both shoulder circles checked once.
     pub(crate) fn new(
-        fp: &'a Footprint,
         geometry: &'a RobotGeometry,
-        opts: &'a PlannerOptions,
+        robot_center_m: [f64; 2],
         grid: &'a ObstacleGrid,
     ) -> Self {
         Self {
-            fp,
             geometry,
-            opts,
+            robot_center_m,
             grid,
             shoulder_clear: [
                 shoulder_clear(grid, &geometry.right),
@@ -117,33 +152,24 @@ impl<'a> FilterContext<'a> {
             ],
         }
     }
-}
 
-/// The first filter the candidate fails, in the order excluded kind, grasp width, object
-/// height, reachability, shoulder, forearm, gripper; `None` when it passes all.
-pub(crate) fn first_rejection(ctx: &FilterContext<'_>, c: &Candidate) -> Option<RejectReason> {
-    let g = ctx.geometry;
-    let arm = g.arm(c.arm);
-    let shoulder_ok = match c.arm {
-        interfaces::Arm::Right => ctx.shoulder_clear[0],
-        interfaces::Arm::Left => ctx.shoulder_clear[1],
-    };
-    if !ctx.opts.allows_kind(c.kind) {
-        Some(RejectReason::Excluded)
-    } else if !width_fits(c.width_m, &g.gripper) {
-        Some(RejectReason::GraspWidth)
-    } else if !tall_enough(c.kind, ctx.fp.height_m, g) {
-        Some(RejectReason::ObjectHeight)
-    } else if !reachable(arm, c) {
-        Some(RejectReason::Reachability)
-    } else if !shoulder_ok {
-        Some(RejectReason::ShoulderCollision)
-    } else if !forearm_clear(ctx.grid, c, arm, ctx.opts.robot_center_m) {
-        Some(RejectReason::ForearmCollision)
-    } else if !gripper_clear(ctx.grid, c, &g.gripper) {
-        Some(RejectReason::GripperCollision)
-    } else {
-        None
+    /// The first collision filter the candidate fails, in the order shoulder, forearm,
+    /// gripper; `None` when it is collision-free.
+    pub(crate) fn rejection(&self, c: &Candidate) -> Option<RejectReason> {
+        let arm = self.geometry.arm(c.arm);
+        let shoulder_ok = match c.arm {
+            Arm::Right => self.shoulder_clear[0],
+            Arm::Left => self.shoulder_clear[1],
+        };
+        if !shoulder_ok {
+            Some(RejectReason::ShoulderCollision)
+        } else if !forearm_clear(self.grid, c, arm, self.robot_center_m) {
+            Some(RejectReason::ForearmCollision)
+        } else if !gripper_clear(self.grid, c, &self.geometry.gripper) {
+            Some(RejectReason::GripperCollision)
+        } else {
+            None
+        }
     }
 }
 
@@ -151,7 +177,6 @@ pub(crate) fn first_rejection(ctx: &FilterContext<'_>, c: &Candidate) -> Option<
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
-    use interfaces::Arm;
 
     /// A right-arm side grasp at (0.45, −0.2, 0.805) approaching along +x.
     fn forward_grasp() -> Candidate {

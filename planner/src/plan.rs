@@ -8,7 +8,7 @@ use interfaces::{GraspPlan, RobotGeometry};
 use crate::candidate::Candidate;
 use crate::choice::choose;
 use crate::error::PlanError;
-use crate::filters::{FilterContext, first_rejection};
+use crate::filters::{CollisionChecker, collision_bounds, feasibility_rejection};
 use crate::footprint::Footprint;
 use crate::obstacle_grid::ObstacleGrid;
 use crate::options::PlannerOptions;
@@ -24,22 +24,6 @@ fn check_finite(field: &'static str, points: &[[f32; 3]]) -> Result<(), PlanErro
         }),
         None => Ok(()),
     }
-}
-
-/// The region obstacles can matter in: around each shoulder as far as a reachable grasp's
-/// forearm cone or gripper circle extends, and the robot's centre.
-fn region_of_interest(geometry: &RobotGeometry, opts: &PlannerOptions) -> ([f64; 2], [f64; 2]) {
-    let mut lo = opts.robot_center_m;
-    let mut hi = opts.robot_center_m;
-    for arm in opts.allowed_arms() {
-        let a = geometry.arm(arm);
-        let r = a.upper_arm_m + a.forearm_m + a.forearm_m.max(geometry.gripper.open_radius_m);
-        for k in 0..2 {
-            lo[k] = lo[k].min(a.shoulder_base_m[k] - r);
-            hi[k] = hi[k].max(a.shoulder_base_m[k] + r);
-        }
-    }
-    (lo, hi)
 }
 
 /// Plans a grasp on the object (seed paper, Sec. V): measures it, samples side and top
@@ -90,30 +74,43 @@ pub fn plan(
         });
     }
     let fp = Footprint::measure(object_points, support_height_m)?;
-    let (roi_min, roi_max) = region_of_interest(geometry, options);
-    let grid = ObstacleGrid::build(obstacle_points, roi_min, roi_max, options.obstacle_cell_m);
     let arms = options.allowed_arms();
     let realizer = Realizer {
         fp: &fp,
         geometry,
         opts: options,
     };
-    let ctx = FilterContext::new(&fp, geometry, options, &grid);
-    let candidates: Vec<Candidate> = samples(&fp, geometry, options)
+    let mut candidates: Vec<Candidate> = samples(&fp, geometry, options)
         .iter()
         .map(|s| {
             let mut c = realizer.assign(s, &arms);
-            c.rejected = first_rejection(&ctx, &c);
-            if c.rejected.is_none() {
-                let arm = geometry.arm(c.arm);
-                c.score = score(
-                    &criteria(&c, &fp, arm, &geometry.gripper),
-                    &geometry.weights,
-                );
-            }
+            c.rejected = feasibility_rejection(&c, &fp, geometry, options);
             c
         })
         .collect();
+    // Obstacles matter only where a feasible candidate's collision shapes reach.
+    let mut region: Option<([f64; 2], [f64; 2])> = None;
+    for c in candidates.iter().filter(|c| c.rejected.is_none()) {
+        let (lo, hi) = collision_bounds(c, geometry, options.robot_center_m);
+        region = Some(match region {
+            None => (lo, hi),
+            Some((rl, rh)) => (
+                [rl[0].min(lo[0]), rl[1].min(lo[1])],
+                [rh[0].max(hi[0]), rh[1].max(hi[1])],
+            ),
+        });
+    }
+    if let Some((lo, hi)) = region {
+        let grid = ObstacleGrid::build(obstacle_points, lo, hi, options.obstacle_cell_m);
+        let checker = CollisionChecker::new(geometry, options.robot_center_m, &grid);
+        for c in candidates.iter_mut().filter(|c| c.rejected.is_none()) {
+            c.rejected = checker.rejection(c);
+            if c.rejected.is_none() {
+                let arm = geometry.arm(c.arm);
+                c.score = score(&criteria(c, &fp, arm, &geometry.gripper), &geometry.weights);
+            }
+        }
+    }
     let chosen = choose(&candidates, fp.height_m, fp.largest_extent_m(), options);
     let mut rejected: BTreeMap<String, u32> = BTreeMap::new();
     for reason in candidates.iter().filter_map(|c| c.rejected) {

@@ -5,6 +5,7 @@
 use interfaces::{Arm, ArmGeometry, GraspKind, RobotGeometry, wrap_angle};
 
 use crate::candidate::Candidate;
+use crate::convex_polygon::HULL_TOLERANCE_M;
 use crate::filters::reachable;
 use crate::footprint::Footprint;
 use crate::options::PlannerOptions;
@@ -151,6 +152,8 @@ impl Realizer<'_> {
             .hull
             .slab_extent([grasp[0], grasp[1]], x, y, half_depth)
             .map(|(lo, hi)| {
+                // The hull may lie up to its tolerance inside the object's outline.
+                let (lo, hi) = (lo - HULL_TOLERANCE_M, hi + HULL_TOLERANCE_M);
                 let mid = 0.5 * (lo + hi);
                 for p in [&mut grasp, &mut pre] {
                     p[0] += mid * y[0];
@@ -284,9 +287,10 @@ mod tests {
             assert!((step - 0.1).abs() < 1e-9);
             assert!((c.grasp_m[2] - (0.75 + 0.025 + 0.03)).abs() < 1e-12);
         }
-        // Approaching along x (yaw 0) the fingers close across the 0.06 m side.
+        // Approaching along x (yaw 0) the fingers close across the 0.06 m side (plus the hull
+        // tolerance either side).
         let front = r.realize(&Sample::Side { yaw_rad: 0.0 }, Arm::Right, 0.0, false);
-        assert!((front.width_m.unwrap() - 0.06).abs() < 1e-9);
+        assert!((front.width_m.unwrap() - 0.062).abs() < 1e-9);
         assert!((front.grasp_m[0] - 0.4).abs() < 1e-9 && (front.grasp_m[1] + 0.2).abs() < 1e-9);
     }
 
@@ -313,7 +317,7 @@ mod tests {
             c.pregrasp_m
         );
         // Along the major axis the fingers close across the minor extent.
-        assert!((c.width_m.unwrap() - 0.06).abs() < 1e-9);
+        assert!((c.width_m.unwrap() - 0.062).abs() < 1e-9);
         // The pre-grasp is behind the grasp along the 45° approach line.
         let dz = c.pregrasp_m[2] - c.grasp_m[2];
         let dxy = (c.pregrasp_m[0] - c.grasp_m[0]).hypot(c.pregrasp_m[1] - c.grasp_m[1]);
