@@ -24,7 +24,7 @@ pub(crate) struct ObstacleGrid {
 impl ObstacleGrid {
     /// Buckets the points that fall inside the region `[roi_min, roi_max]` (metres, base
     /// frame); points outside cannot touch any shape the planner checks. `points` must be
-    /// finite. Two passes: count per cell, then scatter.
+    /// finite. One pass over all points counts per cell; the scatter visits only those inside.
     pub(crate) fn build(
         points: &[[f32; 3]],
         roi_min: [f64; 2],
@@ -43,19 +43,21 @@ impl ObstacleGrid {
             (fx >= 0.0 && fy >= 0.0 && fx < wx && fy < wy).then(|| fy as usize * nx + fx as usize)
         };
         let mut cell_start = vec![0usize; nx * ny + 1];
-        for c in points.iter().filter_map(cell_of) {
-            cell_start[c + 1] += 1;
+        let mut inside: Vec<([f32; 2], usize)> = Vec::with_capacity(points.len() / 4);
+        for p in points {
+            if let Some(c) = cell_of(p) {
+                cell_start[c + 1] += 1;
+                inside.push(([p[0], p[1]], c));
+            }
         }
         for c in 0..nx * ny {
             cell_start[c + 1] += cell_start[c];
         }
         let mut fill = cell_start.clone();
-        let mut xy = vec![[0.0f32; 2]; cell_start[nx * ny]];
-        for p in points {
-            if let Some(c) = cell_of(p) {
-                xy[fill[c]] = [p[0], p[1]];
-                fill[c] += 1;
-            }
+        let mut xy = vec![[0.0f32; 2]; inside.len()];
+        for (p, c) in inside {
+            xy[fill[c]] = p;
+            fill[c] += 1;
         }
         Self {
             origin_m: [f64::from(x0), f64::from(y0)],
