@@ -65,7 +65,9 @@ pub struct Grasp {
     pub arm: Arm,
     /// Final gripper pose.
     pub grasp_pose: Pose,
-    /// Pose before the approach, 0.1 m behind the grasp along the grasp direction.
+    /// Pose before the approach, behind the grasp along the grasp direction: 0.1 m for side
+    /// grasps; for top grasps on the pitched approach line, 0.1 m above the object's top and at
+    /// least 0.1 m above the support.
     pub pregrasp_pose: Pose,
     /// Object width across the closing direction, metres.
     pub width_m: f64,

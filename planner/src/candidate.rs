@@ -44,7 +44,7 @@ impl Candidate {
     }
 
     /// The candidate as the plan reports it.
-    pub(crate) fn to_grasp(&self) -> Grasp {
+    pub(crate) fn to_grasp(self) -> Grasp {
         Grasp {
             kind: self.kind,
             arm: self.arm,
@@ -61,7 +61,7 @@ impl Candidate {
     }
 
     /// The candidate with its outcome as the plan reports it.
-    pub(crate) fn to_message(&self) -> GraspCandidate {
+    pub(crate) fn to_message(self) -> GraspCandidate {
         GraspCandidate {
             grasp: self.to_grasp(),
             rejected: self.rejected,

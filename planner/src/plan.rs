@@ -117,11 +117,15 @@ pub fn plan(
         *rejected.entry(reason.as_str().to_owned()).or_default() += 1;
     }
     Ok(GraspPlan {
-        chosen: chosen.map(Candidate::to_grasp),
+        chosen: chosen.copied().map(Candidate::to_grasp),
         candidate_count: u32::try_from(candidates.len()).unwrap_or(u32::MAX),
         rejected,
         candidates: if options.with_candidates {
-            candidates.iter().map(Candidate::to_message).collect()
+            candidates
+                .iter()
+                .copied()
+                .map(Candidate::to_message)
+                .collect()
         } else {
             Vec::new()
         },
