@@ -17,10 +17,9 @@
 //! use interfaces::RobotGeometry;
 //! use planner::{PlannerOptions, plan};
 //!
-//! // The top of a pen lying in front of the right arm (14 cm long, 1 cm thick).
+//! // The top of a pen lying in front of the right arm (14 cm long, 8 mm wide, 1 cm high).
 //! let pen: Vec<[f32; 3]> = (0..140)
-//!     .flat_map(|i| (0..5).map(move |j| [0.45, -0.27 + 0.001 * i as f32, 0.76 + 0.0005 * j as f32]))
-//!     .map(|[x, y, z]| [x + 0.002 * ((z - 0.76) * 2000.0), y, z])
+//!     .flat_map(|i| (0..5).map(move |j| [0.446 + 0.002 * j as f32, -0.27 + 0.001 * i as f32, 0.76]))
 //!     .collect();
 //! let plan = plan(&pen, &[], 0.75, &RobotGeometry::cosero(), &PlannerOptions::default()).unwrap();
 //! let grasp = plan.chosen.unwrap();

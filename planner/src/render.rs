@@ -25,8 +25,9 @@ impl Default for RenderOptions {
     }
 }
 
-/// An 8-bit RGB image, row-major, top row first.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// An 8-bit RGB image, row-major, top row first, of the horizontal plane seen from above:
+/// base-frame x (forward) points up, y (left) points left.
+#[derive(Debug, Clone, PartialEq)]
 pub struct TopDownImage {
     /// Width, pixels.
     pub width: u32,
@@ -34,6 +35,10 @@ pub struct TopDownImage {
     pub height: u32,
     /// `3 × width × height` bytes.
     pub rgb: Vec<u8>,
+    /// Base-frame `[x, y]` at the top-left corner, metres.
+    pub top_left_m: [f64; 2],
+    /// Scale, pixels per metre.
+    pub pixels_per_m: f64,
 }
 
 /// The PNG encoder failed (only on a failing writer).
@@ -64,6 +69,15 @@ impl TopDownImage {
         writer.finish().map_err(err)
     }
 
+    /// The pixel `(col, row)` showing the base-frame point `xy_m`, if inside the image.
+    pub fn pixel_of(&self, xy_m: [f64; 2]) -> Option<(u32, u32)> {
+        let col = (self.top_left_m[1] - xy_m[1]) * self.pixels_per_m;
+        let row = (self.top_left_m[0] - xy_m[0]) * self.pixels_per_m;
+        let inside =
+            col >= 0.0 && row >= 0.0 && col < f64::from(self.width) && row < f64::from(self.height);
+        inside.then_some((col as u32, row as u32))
+    }
+
     /// The colour at pixel `(col, row)`, if inside.
     pub fn pixel(&self, col: u32, row: u32) -> Option<[u8; 3]> {
         if col >= self.width || row >= self.height {
@@ -79,7 +93,7 @@ const OBJECT: [u8; 3] = [60, 110, 220];
 const REJECTED: [u8; 3] = [225, 225, 225];
 const FEASIBLE: [u8; 3] = [220, 30, 30];
 
-/// Pixels plus the base-frame → image mapping: x forward is up, y left is left.
+/// The image being drawn, with its base-frame → pixel mapping.
 struct Canvas {
     image: TopDownImage,
     max_xy: [f64; 2],
@@ -193,6 +207,8 @@ pub fn render_top_down(
             width,
             height,
             rgb: vec![255; 3 * width as usize * height as usize],
+            top_left_m: hi,
+            pixels_per_m: ppm,
         },
         max_xy: hi,
         ppm,
@@ -274,9 +290,18 @@ mod tests {
             "chosen frame"
         );
         assert!(count(OBJECT) > 50);
-        // The chosen grasp's centre is blue.
-        let ppm = 600.0_f64.min(1024.0 / 1.0);
-        let _ = ppm;
+        // The chosen grasp's centre is blue, a feasible candidate's centre red.
+        let at = |p: &interfaces::Pose| {
+            let (c, r) = img.pixel_of([p.position[0], p.position[1]]).unwrap();
+            img.pixel(c, r).unwrap()
+        };
+        assert_eq!(at(&chosen.grasp_pose), [0, 0, 230]);
+        let other = p
+            .candidates
+            .iter()
+            .find(|c| c.rejected.is_none() && c.grasp.grasp_pose != chosen.grasp_pose)
+            .unwrap();
+        assert_eq!(at(&other.grasp.grasp_pose), FEASIBLE);
         let mut png = Vec::new();
         img.write_png(&mut png).unwrap();
         assert_eq!(&png[1..4], b"PNG");
