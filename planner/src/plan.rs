@@ -60,57 +60,16 @@ pub fn plan(
     options: &PlannerOptions,
 ) -> Result<GraspPlan, PlanError> {
     let started = Instant::now();
-    geometry.validate()?;
-    options.validate()?;
-    if !support_height_m.is_finite() {
-        return Err(PlanError::SupportHeight(support_height_m));
-    }
-    check_finite("object", object_points)?;
-    check_finite("obstacles", obstacle_points)?;
-    if object_points.len() < 3 {
-        return Err(PlanError::TooFewPoints {
-            field: "object",
-            count: object_points.len(),
-        });
-    }
-    let fp = Footprint::measure(object_points, support_height_m)?;
-    let arms = options.allowed_arms();
-    let realizer = Realizer {
-        fp: &fp,
+    validate(
+        object_points,
+        obstacle_points,
+        support_height_m,
         geometry,
-        opts: options,
-    };
-    let mut candidates: Vec<Candidate> = samples(&fp, geometry, options)
-        .iter()
-        .map(|s| {
-            let mut c = realizer.assign(s, &arms);
-            c.rejected = feasibility_rejection(&c, &fp, geometry, options);
-            c
-        })
-        .collect();
-    // Obstacles matter only where a feasible candidate's collision shapes reach.
-    let mut region: Option<([f64; 2], [f64; 2])> = None;
-    for c in candidates.iter().filter(|c| c.rejected.is_none()) {
-        let (lo, hi) = collision_bounds(c, geometry, options.robot_center_m);
-        region = Some(match region {
-            None => (lo, hi),
-            Some((rl, rh)) => (
-                [rl[0].min(lo[0]), rl[1].min(lo[1])],
-                [rh[0].max(hi[0]), rh[1].max(hi[1])],
-            ),
-        });
-    }
-    if let Some((lo, hi)) = region {
-        let grid = ObstacleGrid::build(obstacle_points, lo, hi, options.obstacle_cell_m);
-        let checker = CollisionChecker::new(geometry, options.robot_center_m, &grid);
-        for c in candidates.iter_mut().filter(|c| c.rejected.is_none()) {
-            c.rejected = checker.rejection(c);
-            if c.rejected.is_none() {
-                let arm = geometry.arm(c.arm);
-                c.score = score(&criteria(c, &fp, arm, &geometry.gripper), &geometry.weights);
-            }
-        }
-    }
+        options,
+    )?;
+    let fp = Footprint::measure(object_points, support_height_m)?;
+    let mut candidates = feasible_candidates(&fp, geometry, options);
+    check_collisions(&mut candidates, obstacle_points, &fp, geometry, options);
     let chosen = choose(&candidates, fp.height_m, fp.largest_extent_m(), options);
     let mut rejected: BTreeMap<String, u32> = BTreeMap::new();
     for reason in candidates.iter().filter_map(|c| c.rejected) {
@@ -132,4 +91,85 @@ pub fn plan(
         object: fp.properties(),
         planning_ms: started.elapsed().as_secs_f64() * 1e3,
     })
+}
+
+/// Checks the geometry, the options, the support height and every point.
+fn validate(
+    object_points: &[[f32; 3]],
+    obstacle_points: &[[f32; 3]],
+    support_height_m: f64,
+    geometry: &RobotGeometry,
+    options: &PlannerOptions,
+) -> Result<(), PlanError> {
+    geometry.validate()?;
+    options.validate()?;
+    if !support_height_m.is_finite() {
+        return Err(PlanError::SupportHeight(support_height_m));
+    }
+    check_finite("object", object_points)?;
+    check_finite("obstacles", obstacle_points)?;
+    if object_points.len() < 3 {
+        return Err(PlanError::TooFewPoints {
+            field: "object",
+            count: object_points.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Every sample given to an arm, with the first feasibility filter it fails.
+fn feasible_candidates(
+    fp: &Footprint,
+    geometry: &RobotGeometry,
+    options: &PlannerOptions,
+) -> Vec<Candidate> {
+    let arms = options.allowed_arms();
+    let realizer = Realizer {
+        fp,
+        geometry,
+        opts: options,
+    };
+    samples(fp, geometry, options)
+        .iter()
+        .map(|s| {
+            let mut c = realizer.assign(s, &arms);
+            c.rejected = feasibility_rejection(&c, fp, geometry, options);
+            c
+        })
+        .collect()
+}
+
+/// Runs the collision filters on the still feasible candidates and scores the survivors.
+/// Obstacles matter only where those candidates' collision shapes reach, so only that region
+/// is bucketed.
+fn check_collisions(
+    candidates: &mut [Candidate],
+    obstacle_points: &[[f32; 3]],
+    fp: &Footprint,
+    geometry: &RobotGeometry,
+    options: &PlannerOptions,
+) {
+    let mut region: Option<([f64; 2], [f64; 2])> = None;
+    for c in candidates.iter().filter(|c| c.rejected.is_none()) {
+        let (lo, hi) = collision_bounds(c, geometry, options.robot_center_m);
+        region = Some(match region {
+            None => (lo, hi),
+            Some((rl, rh)) => (
+                [rl[0].min(lo[0]), rl[1].min(lo[1])],
+                [rh[0].max(hi[0]), rh[1].max(hi[1])],
+            ),
+        });
+    }
+    let Some((lo, hi)) = region else {
+        return;
+    };
+    let grid = ObstacleGrid::build(obstacle_points, lo, hi, options.obstacle_cell_m);
+    let checker = CollisionChecker::new(geometry, options.robot_center_m, &grid);
+    for c in candidates.iter_mut().filter(|c| c.rejected.is_none()) {
+        c.rejected = checker.rejection(c);
+        if c.rejected.is_none() {
+            let arm = geometry.arm(c.arm);
+            c.score = score(&criteria(c, fp, arm, &geometry.gripper), &geometry.weights);
+        }
+    }
 }

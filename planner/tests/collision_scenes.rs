@@ -135,3 +135,27 @@ fn object_beyond_reach_has_no_feasible_grasp() {
     assert_eq!(p.rejected.len(), 1, "{:?}", p.rejected);
     assert_eq!(p.rejected["reachability"], p.candidate_count);
 }
+
+#[test]
+fn object_beyond_the_right_arms_reach_goes_to_the_left_arm() {
+    // In front of the left shoulder (y = +0.2), 0.78 m from the right one.
+    let sc = scene(table_ii_object("cup", [0.45, 0.32], 0.0), vec![], 15);
+    let p = plan_scene(&sc);
+    let g = p.chosen.unwrap();
+    assert_eq!(g.arm, interfaces::Arm::Left);
+    assert_checked(&p, &sc);
+    let right_only = PlannerOptions {
+        arms: vec![interfaces::Arm::Right],
+        ..Default::default()
+    };
+    let p = plan(
+        &sc.object,
+        &sc.obstacles,
+        TABLE_Z_M,
+        &RobotGeometry::cosero(),
+        &right_only,
+    )
+    .unwrap();
+    assert!(p.chosen.is_none());
+    assert_eq!(p.rejected["reachability"], p.candidate_count);
+}
