@@ -136,6 +136,7 @@ pub fn wrap_angle(angle_rad: f64) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
 
