@@ -64,7 +64,8 @@ impl Keys {
     pub fn robot_state_query(&self) -> String {
         self.key("robot/state/query")
     }
-    /// Command queryables: `robot/cmd/<name>` for base, torso, head, arm, gripper, compliance, stop.
+    /// Command queryables: `robot/cmd/<name>` for base, torso, head, arm, gripper, compliance,
+    /// stop and pour.
     pub fn robot_cmd(&self, name: &str) -> String {
         self.key(&format!("robot/cmd/{name}"))
     }

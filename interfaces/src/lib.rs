@@ -45,7 +45,7 @@ pub use perception::{PerceivedObject, PerceptionQuery, SceneObjects, StageTiming
 pub use robot::{
     ArmCommand, ArmState, BaseCommand, BaseTarget, CameraTrigger, CommandOutcome, CommandResult,
     ComplianceCommand, GripperAction, GripperCommand, Guard, HeadCommand, IrReadings, IrSensor,
-    OrientationChange, RobotState, StopCommand, TorsoCommand,
+    OrientationChange, PourCommand, RobotState, StopCommand, TorsoCommand,
 };
 pub use robot_model::{
     Arm, ArmGeometry, GeometryError, GripperGeometry, RankingWeights, RobotGeometry,

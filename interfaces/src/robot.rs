@@ -230,6 +230,17 @@ pub struct ComplianceCommand {
     pub axes: [bool; 3],
 }
 
+/// `cmd/pour`: tilt the container the gripper holds by rolling the wrist `tilt_rad` about the
+/// grasp x axis (positive: the container's top turns towards the grasp −y), hold it there
+/// while the content runs out, and turn it back upright.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PourCommand {
+    /// Which arm holds the container.
+    pub arm: Arm,
+    /// Wrist roll at full tilt, radians.
+    pub tilt_rad: f64,
+}
+
 /// `cmd/stop`: stop every motion now.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StopCommand {}

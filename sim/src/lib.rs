@@ -1,1 +1,62 @@
-//! sim
+//! The simulated Cosero-like robot and its world, served over Zenoh like a real driver.
+//!
+//! A [`Scenario`] (TOML) describes rooms, furniture, containers, objects, people, scripted
+//! operator messages and the score sheet. [`Simulation::new`] builds the [`World`] from it with a
+//! seed; commands ([`Simulation::arm`], [`Simulation::gripper`], [`Simulation::base`], …) take
+//! the message types of [`interfaces`] and reply with a [`interfaces::CommandResult`] whose
+//! outcome is judged from geometry (parry3d sweeps, friction cones, tipping). Depth frames are
+//! ray cast from the head camera with Kinect-like noise ([`NoiseModel`]). [`serve`] puts all of
+//! it on Zenoh under `mantis/<robot>/robot/`; [`snapshot::write`] writes a frame with its ground
+//! truth to disk. Simulated time ([`Clock`]) jumps by each command's duration.
+//!
+//! ```
+//! let scenario = sim::Scenario::parse(r#"
+//! [scenario]
+//! name = "doc"
+//! tree = "tree.xml"
+//! time_limit_s = 60
+//! [[furniture]]
+//! name = "table"
+//! kind = "table"
+//! center_m = [1.0, 0.0]
+//! size_m = [0.8, 1.2]
+//! height_m = 0.75
+//! [[object]]
+//! name = "cup"
+//! shape = { cylinder = { radius_m = 0.04, height_m = 0.1 } }
+//! mass_kg = 0.2
+//! colour = [200, 30, 30]
+//! on = "table"
+//! placement = { fixed = { x_m = 0.8, y_m = 0.0 } }
+//! "#).unwrap();
+//! let mut sim = sim::Simulation::new(&scenario, 7).unwrap();
+//! let frame = sim.render(160, 120).frame;
+//! assert_eq!(frame.depth_mm().len(), 160 * 120);
+//! let turn = interfaces::HeadCommand { pan_rad: 0.3, tilt_rad: 0.8 };
+//! let done = sim.head(&turn);
+//! assert!(done.outcome.is_reached() && done.duration_s > 0.0);
+//! ```
+
+mod clock;
+mod commands;
+mod convert;
+mod noise;
+mod operator;
+pub mod physics;
+pub mod render;
+pub mod robot;
+pub mod scenario;
+mod score;
+mod service;
+mod simulation;
+pub mod snapshot;
+pub mod world;
+
+pub use clock::Clock;
+pub use noise::NoiseModel;
+pub use operator::OperatorScript;
+pub use scenario::{Scenario, ScenarioError};
+pub use score::{ItemScore, PenaltyScore, ScoreReport, ScoreSheet};
+pub use service::{ServiceError, SimService, serve};
+pub use simulation::Simulation;
+pub use world::{World, WorldError};

@@ -1,0 +1,94 @@
+//! `cmd/base`: omnidirectional base moves, absolute in the map or relative to the base.
+//!
+//! The robot drives by its localisation: an absolute move ends where localisation believes
+//! the target is, and a new localisation error (bounded, seeded) separates that belief from
+//! the true pose. A relative move is executed by odometry: true and believed pose move alike.
+
+use interfaces::{BaseCommand, BaseTarget, CommandResult, Pose2};
+
+use super::path::{angle_diff, lerp};
+use crate::physics::sweep::{Motion, sweep};
+use crate::robot::limits::within;
+use crate::simulation::Simulation;
+use crate::world::draw_localisation_error;
+
+/// Lever arm that converts turning into travel of the farthest piece, metres.
+const TURN_LEVER_M: f32 = 0.8;
+
+impl Simulation {
+    /// Executes a base command.
+    pub fn base(&mut self, cmd: &BaseCommand) -> CommandResult {
+        self.tick();
+        let l = self.limits;
+        let speed = match cmd.max_speed_mps {
+            None => l.base_speed_mps,
+            Some(v) if v > 0.0 => match within("base max_speed_mps", v, 0.0, l.base_speed_mps, "m/s") {
+                Ok(()) => v as f32,
+                Err(e) => return self.refuse(e),
+            },
+            Some(v) => return self.refuse(format!("base max_speed_mps {v} m/s must be > 0 (limit {} m/s)", l.base_speed_mps)),
+        };
+        let (target, new_error) = match cmd.target {
+            BaseTarget::Absolute(p) | BaseTarget::Relative(p) if !p.is_finite() => {
+                return self.refuse("base target must be finite".to_owned());
+            }
+            BaseTarget::Absolute(p) => {
+                let e = draw_localisation_error(&mut self.localisation_rng, self.settings.localisation_error_m as f32, self.settings.localisation_error_deg as f32);
+                let inverse = e.relative_to_self(&Pose2::default());
+                (p.compose(&inverse), Some(e))
+            }
+            BaseTarget::Relative(p) => (self.world.robot.base_true.compose(&p), None),
+        };
+        let start = self.world.robot.base_true;
+        let dist = ((target.x_m - start.x_m).hypot(target.y_m - start.y_m)) as f32;
+        if let Err(e) = within("base move distance", f64::from(dist), 0.0, l.base_move_m, "m") {
+            return self.refuse(e);
+        }
+        let dyaw = angle_diff(start.yaw_rad as f32, target.yaw_rad as f32);
+        let duration = (dist / speed).max(dyaw.abs() / l.base_turn_radps);
+        let pose_at = |s: f32| {
+            Pose2::new(
+                f64::from(lerp(start.x_m as f32, target.x_m as f32, s)),
+                f64::from(lerp(start.y_m as f32, target.y_m as f32, s)),
+                interfaces::wrap_angle(start.yaw_rad + f64::from(dyaw * s)),
+            )
+        };
+        let robot0 = self.world.robot.clone();
+        let at = |s: f32| {
+            let mut r = robot0.clone();
+            r.base_true = pose_at(s);
+            r
+        };
+        let motion = Motion { at: &at, travel_m: dist + dyaw.abs() * TURN_LEVER_M, guards: None };
+        let result = sweep(&mut self.world, &motion, &self.contact, l.ir_range_m);
+        let end = pose_at(result.s_stop);
+        self.world.robot.base_true = end;
+        if let Some(e) = new_error {
+            self.world.robot.localisation_error = e;
+        }
+        self.record_doors(&start, &end);
+        let outcome = self.sweep_outcome(&result, "cmd/base");
+        self.finish(outcome, f64::from(duration * result.s_stop))
+    }
+
+    /// Records the doors whose opening the segment from `a` to `b` crosses.
+    fn record_doors(&mut self, a: &Pose2, b: &Pose2) {
+        let (p, q) = ([a.x_m as f32, a.y_m as f32], [b.x_m as f32, b.y_m as f32]);
+        let crossed: Vec<String> = self.world.doors.iter().filter(|d| segments_cross(p, q, d.a_m, d.b_m)).map(|d| d.name.clone()).collect();
+        for name in crossed {
+            if self.world.doors_passed.insert(name.clone()) {
+                self.world.event("through_door", "robot", name);
+            }
+        }
+    }
+}
+
+/// True when segment `p–q` crosses segment `a–b`.
+fn segments_cross(p: [f32; 2], q: [f32; 2], a: [f32; 2], b: [f32; 2]) -> bool {
+    let cross = |o: [f32; 2], u: [f32; 2], v: [f32; 2]| (u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0]);
+    let d1 = cross(a, b, p);
+    let d2 = cross(a, b, q);
+    let d3 = cross(p, q, a);
+    let d4 = cross(p, q, b);
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}

@@ -1,0 +1,174 @@
+//! Kinect-like depth noise, deterministic per seed and frame.
+//!
+//! The Kinect measures disparity `d = f·b / z` (focal length `f` in full-resolution pixels,
+//! baseline `b`) and quantises it to 1/8 pixel, so the depth error grows with z². This model
+//! adds Gaussian disparity noise, quantises, converts back, and drops depth where the sensor
+//! has none: outside its range, at grazing incidence, and along depth discontinuities (the
+//! shadow band behind an object's edge, and some pixels on the edge itself).
+
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::render::RayImage;
+
+/// Parameters of the depth noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseModel {
+    /// Focal length of the disparity image, full-resolution pixels.
+    pub focal_px: f32,
+    /// Projector–camera baseline, metres.
+    pub baseline_m: f32,
+    /// Standard deviation of the disparity noise, pixels.
+    pub disparity_sigma_px: f32,
+    /// Disparity quantisation step, pixels.
+    pub disparity_step_px: f32,
+    /// Nearest valid depth, metres.
+    pub min_range_m: f32,
+    /// Farthest valid depth, metres.
+    pub max_range_m: f32,
+    /// Incidence angles beyond this give no depth, degrees from the surface normal.
+    pub grazing_deg: f32,
+    /// A neighbour nearer by more than this fraction of the depth makes a pixel an edge.
+    pub edge_jump_ratio: f32,
+    /// Chance that a pixel behind an edge (in its shadow) has no depth.
+    pub shadow_dropout: f32,
+    /// Chance that a pixel on the near side of an edge has no depth.
+    pub edge_dropout: f32,
+}
+
+impl Default for NoiseModel {
+    fn default() -> Self {
+        NoiseModel {
+            focal_px: 580.0,
+            baseline_m: 0.075,
+            disparity_sigma_px: 0.3,
+            disparity_step_px: 0.125,
+            min_range_m: 0.5,
+            max_range_m: 4.0,
+            grazing_deg: 80.0,
+            edge_jump_ratio: 0.04,
+            shadow_dropout: 0.8,
+            edge_dropout: 0.25,
+        }
+    }
+}
+
+impl NoiseModel {
+    /// No noise: exact depth, only the range limits applied.
+    pub fn exact() -> Self {
+        NoiseModel {
+            disparity_sigma_px: 0.0,
+            disparity_step_px: 0.0,
+            grazing_deg: 90.0,
+            shadow_dropout: 0.0,
+            edge_dropout: 0.0,
+            ..Self::default()
+        }
+    }
+
+    /// The standard deviation of the depth at `z_m` the model predicts, metres:
+    /// `z² / (f·b) · sqrt(σ_d² + step²/12)`.
+    pub fn depth_sigma_m(&self, z_m: f32) -> f32 {
+        let sd = (self.disparity_sigma_px.powi(2) + self.disparity_step_px.powi(2) / 12.0).sqrt();
+        z_m * z_m / (self.focal_px * self.baseline_m) * sd
+    }
+
+    /// Noisy depth in millimetres (0 = no reading) of a ray image, deterministic in
+    /// `(seed, sequence)`.
+    pub fn apply(&self, img: &RayImage, seed: u64, sequence: u64) -> Vec<u16> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ sequence.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let (w, h) = (img.width as usize, img.height as usize);
+        let fb = self.focal_px * self.baseline_m;
+        let cos_min = self.grazing_deg.to_radians().cos();
+        let mut out = vec![0u16; w * h];
+        for v in 0..h {
+            for u in 0..w {
+                let k = v * w + u;
+                let z = img.depth_m[k];
+                let noise_bits = rng.next_u64();
+                if !(z >= self.min_range_m && z <= self.max_range_m) || img.cos_incidence[k] < cos_min {
+                    continue;
+                }
+                let (shadow, edge) = self.edge_kind(img, u, v, z);
+                if shadow || edge {
+                    let p = if shadow { self.shadow_dropout } else { self.edge_dropout };
+                    if (rng.next_u32() as f32) < p * u32::MAX as f32 {
+                        continue;
+                    }
+                }
+                let mut d = fb / z + self.disparity_sigma_px * gaussian(noise_bits);
+                if self.disparity_step_px > 0.0 {
+                    d = (d / self.disparity_step_px).round() * self.disparity_step_px;
+                }
+                if d <= 0.0 {
+                    continue;
+                }
+                let z_noisy = fb / d;
+                if z_noisy >= self.min_range_m && z_noisy <= self.max_range_m {
+                    out[k] = (z_noisy * 1000.0).round() as u16;
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether a pixel lies in the shadow behind an edge (a 4-neighbour is much nearer) or on
+    /// the near side of one (a neighbour is much farther or empty).
+    fn edge_kind(&self, img: &RayImage, u: usize, v: usize, z: f32) -> (bool, bool) {
+        let (w, h) = (img.width as usize, img.height as usize);
+        let jump = self.edge_jump_ratio * z;
+        let (mut shadow, mut edge) = (false, false);
+        let mut look = |k: usize| {
+            let n = img.depth_m[k];
+            if n < z - jump {
+                shadow = true;
+            } else if n > z + jump {
+                edge = true;
+            }
+        };
+        if u > 0 {
+            look(v * w + u - 1);
+        }
+        if u + 1 < w {
+            look(v * w + u + 1);
+        }
+        if v > 0 {
+            look((v - 1) * w + u);
+        }
+        if v + 1 < h {
+            look((v + 1) * w + u);
+        }
+        (shadow, edge)
+    }
+}
+
+/// An approximately standard normal number from 64 random bits: the sum of four 16-bit
+/// uniforms (Irwin–Hall), centred and scaled to unit variance.
+fn gaussian(bits: u64) -> f32 {
+    let s: u32 = (0..4).map(|i| ((bits >> (16 * i)) & 0xFFFF) as u32).sum();
+    let sum = s as f32 / 65535.0;
+    (sum - 2.0) * 3f32.sqrt()
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaussian_has_unit_variance() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let xs: Vec<f32> = (0..200_000).map(|_| gaussian(rng.next_u64())).collect();
+        let mean = xs.iter().sum::<f32>() / xs.len() as f32;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / xs.len() as f32;
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.02, "{mean} {var}");
+    }
+
+    #[test]
+    fn sigma_grows_with_square_of_depth() {
+        let m = NoiseModel::default();
+        let r = m.depth_sigma_m(2.0) / m.depth_sigma_m(1.0);
+        assert!((r - 4.0).abs() < 1e-4);
+        assert!(m.depth_sigma_m(1.0) > 0.001 && m.depth_sigma_m(1.0) < 0.01);
+    }
+}

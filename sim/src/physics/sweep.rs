@@ -1,0 +1,255 @@
+//! Sweeping the robot along a motion: every step casts the moving pieces (base, torso,
+//! fingers, palm, forearm and held objects) against every body with parry's `cast_shapes`,
+//! checks the guards' IR readings, and starts pushes on contact with pushable bodies.
+
+use interfaces::{Arm, Guard, IrSensor};
+use parry3d::bounding_volume::{Aabb, BoundingVolume};
+use parry3d::math::{Pose as Iso, Vector};
+use parry3d::query::{self, ShapeCastOptions};
+use parry3d::shape::SharedShape;
+
+use super::ContactModel;
+use super::push::Push;
+use crate::robot::Robot;
+use crate::robot::hand::{body_pieces, hand_pieces};
+use crate::robot::ir;
+use crate::world::{BodyId, BodyState, World};
+
+/// What a moving piece belongs to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PieceOwner {
+    /// Base or torso.
+    Body(&'static str),
+    /// A piece of a hand.
+    Hand(Arm, crate::robot::hand::HandPart),
+    /// An object held by a gripper.
+    Held(Arm, BodyId),
+}
+
+impl PieceOwner {
+    /// Name for events: `right palm`, `base`, `cup held in the right gripper`.
+    pub fn describe(&self, world: &World) -> String {
+        match self {
+            PieceOwner::Body(n) => (*n).to_owned(),
+            PieceOwner::Hand(arm, part) => format!("{arm} {}", part.as_str()),
+            PieceOwner::Held(arm, id) => format!("{} held in the {arm} gripper", world.bodies[*id].name),
+        }
+    }
+}
+
+/// One moving piece at one instant.
+#[derive(Clone)]
+pub struct Piece {
+    /// Owner.
+    pub owner: PieceOwner,
+    /// Shape.
+    pub shape: SharedShape,
+    /// Pose in the map.
+    pub pose: Iso,
+}
+
+impl std::fmt::Debug for Piece {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Piece").field("owner", &self.owner).field("pose", &self.pose).finish()
+    }
+}
+
+/// The robot's pieces in the map for a configuration.
+pub fn robot_pieces(world: &World, robot: &Robot) -> Vec<Piece> {
+    let base = robot.t_map_base();
+    let mut out: Vec<Piece> = body_pieces(robot.torso_lift_m, robot.torso_yaw_rad)
+        .into_iter()
+        .map(|(n, shape, t)| Piece { owner: PieceOwner::Body(n), shape, pose: base * t })
+        .collect();
+    for arm in [Arm::Right, Arm::Left] {
+        let a = robot.arm(arm);
+        let grasp = base * a.t_base_grasp_actual();
+        for h in hand_pieces(&world.geometry.gripper, a.width_m) {
+            out.push(Piece { owner: PieceOwner::Hand(arm, h.part), shape: h.shape, pose: grasp * h.t_grasp_part });
+        }
+        if let Some(held) = &a.held {
+            let t = grasp * held.t_grasp_body;
+            for p in &world.bodies[held.body].parts {
+                out.push(Piece { owner: PieceOwner::Held(arm, held.body), shape: p.shape.clone(), pose: t * p.local });
+            }
+        }
+    }
+    out
+}
+
+/// Why a sweep ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SweepStop {
+    /// The motion ran to its end.
+    Completed,
+    /// A guard's sensor read below its threshold.
+    Guard {
+        /// The sensor.
+        sensor: IrSensor,
+        /// Its reading, metres.
+        reading_m: f32,
+    },
+    /// A piece touched something it may not push.
+    Collided {
+        /// What was hit (`None`: the floor).
+        body: Option<BodyId>,
+        /// The piece, described.
+        piece: String,
+    },
+}
+
+/// The result of a sweep: where along the motion it stopped (0..1), why, and the pushes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOutcome {
+    /// Fraction of the motion done.
+    pub s_stop: f32,
+    /// Why it stopped.
+    pub stop: SweepStop,
+    /// Bodies pushed on the way.
+    pub pushes: Vec<Push>,
+}
+
+/// A motion to sweep: the robot configuration along `s ∈ [0, 1]`, the largest displacement
+/// of any piece, and the guards of one arm.
+pub struct Motion<'a> {
+    /// Configuration at `s`.
+    pub at: &'a dyn Fn(f32) -> Robot,
+    /// Largest distance any piece travels, metres (sets the step count).
+    pub travel_m: f32,
+    /// Guards and the arm whose sensors they watch.
+    pub guards: Option<(Arm, &'a [Guard])>,
+}
+
+impl std::fmt::Debug for Motion<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Motion").field("travel_m", &self.travel_m).finish()
+    }
+}
+
+/// The first contact of a moving piece within one step.
+struct Contact {
+    toi: f32,
+    piece: usize,
+    body: Option<BodyId>,
+    witness_map: Vector,
+}
+
+/// Sweeps the motion through the world, moving pushed bodies as it goes.
+pub fn sweep(world: &mut World, motion: &Motion<'_>, model: &ContactModel, ir_range_m: f32) -> SweepOutcome {
+    let steps = ((motion.travel_m / model.step_m).ceil() as usize).clamp(1, 20_000);
+    let mut pushes: Vec<Push> = Vec::new();
+    let mut prev_robot = (motion.at)(0.0);
+    let mut prev_reading = guard_readings(world, &prev_robot, motion, ir_range_m);
+    if let Some((sensor, reading_m)) = fired(motion, &prev_reading) {
+        return SweepOutcome { s_stop: 0.0, stop: SweepStop::Guard { sensor, reading_m }, pushes };
+    }
+    for i in 0..steps {
+        let (s0, s1) = (i as f32 / steps as f32, (i + 1) as f32 / steps as f32);
+        let robot1 = (motion.at)(s1);
+        let p0 = robot_pieces(world, &prev_robot);
+        let p1 = robot_pieces(world, &robot1);
+        let contact = first_contact(world, &p0, &p1, &pushes);
+        if let Some(c) = contact {
+            let s_c = s0 + c.toi * (s1 - s0);
+            let vel = p1[c.piece].pose.translation - p0[c.piece].pose.translation;
+            let pushable = c.body.is_some_and(|b| world.bodies[b].is_pushable()) && vel.z.abs() < vel.truncate().length();
+            match c.body {
+                Some(b) if pushable => pushes.push(Push::start(world, b, p0[c.piece].owner.clone(), c.witness_map, vel, model)),
+                body => {
+                    let s_back = (s_c - 0.001 / motion.travel_m.max(1e-3)).max(0.0);
+                    return SweepOutcome { s_stop: s_back, stop: SweepStop::Collided { body, piece: p0[c.piece].owner.describe(world) }, pushes };
+                }
+            }
+        }
+        for push in &mut pushes {
+            let delta = piece_delta(&p0, &p1, &push.pusher);
+            push.advance(world, delta);
+        }
+        let reading = guard_readings(world, &robot1, motion, ir_range_m);
+        if let Some((sensor, r1)) = fired(motion, &reading) {
+            let r0 = prev_reading.iter().find(|(s, _)| *s == sensor).map_or(r1, |(_, r)| *r);
+            let threshold = motion.guards.and_then(|(_, g)| g.iter().find(|g| g.sensor == sensor)).map_or(r1, |g| g.below_m as f32);
+            let frac = if r0 > r1 { ((r0 - threshold) / (r0 - r1)).clamp(0.0, 1.0) } else { 1.0 };
+            return SweepOutcome { s_stop: s0 + frac * (s1 - s0), stop: SweepStop::Guard { sensor, reading_m: r1.min(threshold) }, pushes };
+        }
+        prev_robot = robot1;
+        prev_reading = reading;
+    }
+    SweepOutcome { s_stop: 1.0, stop: SweepStop::Completed, pushes }
+}
+
+fn piece_delta(p0: &[Piece], p1: &[Piece], owner: &PieceOwner) -> Vector {
+    p0.iter()
+        .zip(p1)
+        .find(|(a, _)| &a.owner == owner)
+        .map_or(Vector::ZERO, |(a, b)| b.pose.translation - a.pose.translation)
+}
+
+/// The earliest contact of any moving piece with any body (or the floor) in this step.
+fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> Option<Contact> {
+    let mut best: Option<Contact> = None;
+    let aabbs = world.aabbs();
+    for (i, (a, b)) in p0.iter().zip(p1).enumerate() {
+        let vel = b.pose.translation - a.pose.translation;
+        let box0 = a.shape.compute_aabb(&a.pose);
+        let box1 = b.shape.compute_aabb(&b.pose);
+        let swept = box0.merged(&box1);
+        if box1.mins.z < -1e-3 && box0.mins.z >= -1e-3 {
+            let toi = (box0.mins.z / (box0.mins.z - box1.mins.z)).clamp(0.0, 1.0);
+            if best.as_ref().is_none_or(|c| toi < c.toi) {
+                best = Some(Contact { toi, piece: i, body: None, witness_map: a.pose.translation });
+            }
+        }
+        for (id, body) in world.bodies.iter().enumerate() {
+            if skip_body(world, id, &a.owner, pushes) || !intersects(&swept, &aabbs[id]) {
+                continue;
+            }
+            let limit = best.as_ref().map_or(1.0, |c| c.toi);
+            for part in &body.parts {
+                let part_pose = body.part_pose(part);
+                let opts = ShapeCastOptions { max_time_of_impact: limit, stop_at_penetration: false, ..Default::default() };
+                if let Ok(Some(hit)) = query::cast_shapes(&a.pose, vel, a.shape.as_ref(), &part_pose, Vector::ZERO, part.shape.as_ref(), opts)
+                    && best.as_ref().is_none_or(|c| hit.time_of_impact < c.toi)
+                {
+                    best = Some(Contact { toi: hit.time_of_impact, piece: i, body: Some(id), witness_map: part_pose * hit.witness2 });
+                }
+            }
+        }
+    }
+    best
+}
+
+fn intersects(a: &Aabb, b: &Aabb) -> bool {
+    a.intersects(b)
+}
+
+/// Bodies a piece does not collide with: what the robot holds, what is already being pushed,
+/// what a person holds (the person gives way), and the held object's own body.
+fn skip_body(world: &World, id: BodyId, owner: &PieceOwner, pushes: &[Push]) -> bool {
+    let body = &world.bodies[id];
+    matches!(body.state, BodyState::HeldByRobot(_) | BodyState::HeldByPerson(_))
+        || pushes.iter().any(|p| p.body == id)
+        || matches!(owner, PieceOwner::Held(_, b) if *b == id)
+}
+
+fn guard_readings(world: &World, robot: &Robot, motion: &Motion<'_>, range_m: f32) -> Vec<(IrSensor, f32)> {
+    let Some((arm, guards)) = motion.guards else {
+        return Vec::new();
+    };
+    let a = robot.arm(arm);
+    let grasp = robot.t_map_base() * a.t_base_grasp_actual();
+    guards
+        .iter()
+        .map(|g| (g.sensor, ir::reading(world, &world.geometry.gripper, &grasp, a.width_m, g.sensor, range_m)))
+        .collect()
+}
+
+fn fired(motion: &Motion<'_>, readings: &[(IrSensor, f32)]) -> Option<(IrSensor, f32)> {
+    let (_, guards) = motion.guards?;
+    guards.iter().find_map(|g| {
+        readings
+            .iter()
+            .find(|(s, r)| *s == g.sensor && f64::from(*r) < g.below_m)
+            .map(|(s, r)| (*s, *r))
+    })
+}

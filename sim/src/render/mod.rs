@@ -1,0 +1,73 @@
+//! The depth camera: ray casts from the head camera against the world, Kinect-like noise,
+//! and a colour image from the bodies' colours.
+//!
+//! The robot's own body is not rendered (a driver would mask it); what it holds is. Frames
+//! carry the exact camera pose in the base frame and the base pose as localisation believes
+//! it, like a real driver's.
+
+mod raster;
+
+use interfaces::{DepthFrame, Intrinsics};
+use parry3d::math::Pose as Iso;
+
+pub use raster::{FLOOR_ID, RayImage, cast_image};
+
+use crate::convert::pose_from_iso;
+use crate::noise::NoiseModel;
+use crate::robot::kinematics::t_base_camera;
+use crate::world::World;
+
+/// Colour of the floor.
+pub const FLOOR_RGB: [u8; 3] = [120, 120, 115];
+
+/// A rendered frame with its ground truth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rendered {
+    /// The frame as published.
+    pub frame: DepthFrame,
+    /// Per-pixel body id + 1 ([`FLOOR_ID`] for the floor, 0 for nothing).
+    pub ids: Vec<u16>,
+    /// The true camera pose in the map.
+    pub t_map_camera: Iso,
+}
+
+/// The camera pose in the base frame for the robot's current torso and head.
+pub fn t_base_camera_of(world: &World) -> Iso {
+    let r = &world.robot;
+    t_base_camera(r.torso_lift_m, r.torso_yaw_rad, r.head_pan_rad, r.head_tilt_rad)
+}
+
+/// Renders the head camera's view at `width × height`: noisy depth (deterministic in `seed`
+/// and `sequence`), colour and ground-truth ids.
+pub fn render(world: &World, noise: &NoiseModel, width: u32, height: u32, seed: u64, sequence: u64) -> Rendered {
+    let t_base_cam = t_base_camera_of(world);
+    let t_map_camera = world.t_map_base() * t_base_cam;
+    let intrinsics = Intrinsics::kinect(width, height);
+    let intr = [intrinsics.fx as f32, intrinsics.fy as f32, intrinsics.cx as f32, intrinsics.cy as f32];
+    let img = cast_image(world, &t_map_camera, intr, width, height);
+    let depth_mm = noise.apply(&img, seed, sequence);
+    let rgb = colour_image(world, &img);
+    let mut frame = DepthFrame::from_depth_mm(width, height, &depth_mm, intrinsics, pose_from_iso(&t_base_cam));
+    frame.t_map_base = world.robot.base_believed();
+    frame.stamp_s = world.time_s;
+    frame.sequence = sequence;
+    frame.rgb = Some(rgb);
+    Rendered { frame, ids: img.ids, t_map_camera }
+}
+
+/// Flat colours shaded by the incidence angle.
+fn colour_image(world: &World, img: &RayImage) -> Vec<u8> {
+    let mut rgb = vec![0u8; img.ids.len() * 3];
+    for (k, id) in img.ids.iter().enumerate() {
+        let base = match *id {
+            0 => continue,
+            FLOOR_ID => FLOOR_RGB,
+            i => world.bodies.get(usize::from(i) - 1).map_or([0; 3], |b| b.colour),
+        };
+        let shade = 0.45 + 0.55 * img.cos_incidence[k];
+        for c in 0..3 {
+            rgb[3 * k + c] = (f32::from(base[c]) * shade).round().min(255.0) as u8;
+        }
+    }
+    rgb
+}

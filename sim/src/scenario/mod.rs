@@ -1,0 +1,145 @@
+//! Scenario files: parsing (TOML, unknown fields rejected) and value checks.
+//!
+//! [`Scenario::load`] reads a file, [`Scenario::parse`] a string. A syntax or type error
+//! names the file, line and column as the TOML parser reports them; a bad value names the
+//! field path (`object[2].mass_kg`, or the entry's name) and its line where it can be found.
+
+mod schema;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+pub use schema::{
+    ContainerKind, ContainerShapeSpec, ContainerSpec, DoorSpec, FurnitureKind, FurnitureSpec,
+    ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PersonSpec, PlacementSpec, Pose2Spec,
+    PredicateSpec, RoomSpec, ScenarioFile, ScenarioInfo, ScoreItemSpec, ShapeSpec, SimSettings,
+    WallSide,
+};
+
+/// A scenario that could not be loaded.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario {}: {message}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The TOML is malformed, a field is unknown or has the wrong type.
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// A field has a value that cannot be used.
+    #[error("{}{}: `{field}` is {value}; expected {valid}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Value {
+        /// The file.
+        path: PathBuf,
+        /// Line of the entry, when it could be found.
+        line: Option<usize>,
+        /// Field path, e.g. `object[cup].mass_kg`.
+        field: String,
+        /// The value found.
+        value: String,
+        /// What would be valid.
+        valid: String,
+    },
+}
+
+/// A parsed and checked scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The file's contents.
+    pub file: ScenarioFile,
+    /// Where it came from (`<string>` when parsed from text).
+    pub path: PathBuf,
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        Self::parse_named(&text, path)
+    }
+
+    /// Parses and checks scenario text.
+    pub fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+        Self::parse_named(text, Path::new("<string>"))
+    }
+
+    fn parse_named(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
+            let (line, column) = e
+                .span()
+                .map(|s| line_column(text, s.start))
+                .unwrap_or((0, 0));
+            ScenarioError::Parse {
+                path: path.to_owned(),
+                line,
+                column,
+                message: e.message().trim().to_owned(),
+            }
+        })?;
+        validate::check(&file).map_err(|e| ScenarioError::Value {
+            path: path.to_owned(),
+            line: e.entry.as_deref().and_then(|name| line_of_name(text, name)),
+            field: e.field,
+            value: e.value,
+            valid: e.valid,
+        })?;
+        Ok(Scenario {
+            file,
+            path: path.to_owned(),
+        })
+    }
+
+    /// The behavior tree's path, resolved against the scenario file's directory.
+    pub fn tree_path(&self) -> PathBuf {
+        let dir = self.path.parent().unwrap_or(Path::new("."));
+        dir.join(&self.file.scenario.tree)
+    }
+}
+
+/// Line and column (from 1) of a byte offset.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// The line of the entry whose `name = "…"` is `name`.
+fn line_of_name(text: &str, name: &str) -> Option<usize> {
+    text.lines().position(|l| {
+        let t = l.trim();
+        t.starts_with("name")
+            && t.split_once('=')
+                .is_some_and(|(k, v)| k.trim() == "name" && v.trim().trim_matches('"') == name)
+    })
+    .map(|i| i + 1)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_column_counts_from_one() {
+        assert_eq!(line_column("ab\ncd", 4), (2, 2));
+        assert_eq!(line_of_name("x\n name = \"cup\"\n", "cup"), Some(2));
+    }
+}

@@ -1,0 +1,258 @@
+//! The robot interface on Zenoh (DESIGN.md, "Robot interface").
+//!
+//! Queryables: `robot/cmd/{base,torso,head,arm,gripper,compliance,stop,pour}` (reply with a
+//! [`CommandResult`] when the motion ends), `robot/camera/trigger` (renders one frame now),
+//! `robot/state/query`, and `operator/<topic>` for every topic the scenario answers when asked.
+//! Publications: `robot/state` after every command and at the camera rate, `robot/camera/depth`
+//! at the simulated camera rate while something subscribes, `sim/events`, and the timed
+//! `operator/<topic>` messages. Malformed requests get an error reply; the sim keeps serving.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+use interfaces::zenoh::Session;
+use interfaces::zenoh::pubsub::Publisher;
+use interfaces::{
+    ArmCommand, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame, GripperCommand, HeadCommand, Keys,
+    OperatorMessage, PourCommand, RobotState, Service, StopCommand, TorsoCommand, WorldEvent, codec,
+};
+use serde::de::{DeserializeOwned, IgnoredAny};
+
+use crate::simulation::Simulation;
+
+/// Largest image a trigger may ask for, pixels.
+pub const MAX_TRIGGER_RESOLUTION: (u32, u32) = (1280, 960);
+
+/// Why the service could not start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ServiceError {
+    /// A queryable could not be declared.
+    #[error(transparent)]
+    Serve(#[from] interfaces::ServeError),
+    /// A publisher could not be declared.
+    #[error("cannot declare publisher `{key}`: {message}")]
+    Publisher {
+        /// The key expression.
+        key: String,
+        /// Zenoh's message.
+        message: String,
+    },
+}
+
+struct Shared {
+    sim: Mutex<Simulation>,
+    events_sent: Mutex<usize>,
+    state_pub: Publisher<'static>,
+    events_pub: Publisher<'static>,
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+impl Shared {
+    /// Publishes the state and the events not yet published.
+    async fn publish(&self, state: &RobotState, events: Vec<WorldEvent>) {
+        put(&self.state_pub, state).await;
+        for e in &events {
+            put(&self.events_pub, e).await;
+        }
+    }
+
+    fn drain_events(&self, sim: &Simulation) -> Vec<WorldEvent> {
+        let mut sent = lock(&self.events_sent);
+        let new = sim.world.events.get(*sent..).unwrap_or_default().to_vec();
+        *sent = sim.world.events.len();
+        new
+    }
+}
+
+async fn put<T: serde::Serialize>(publisher: &Publisher<'static>, value: &T) {
+    match codec::encode(value) {
+        Ok(bytes) => {
+            if let Err(e) = publisher.put(bytes).await {
+                tracing::warn!(key = %publisher.key_expr(), error = %e, "cannot publish");
+            }
+        }
+        Err(e) => tracing::warn!(error = %e, "cannot encode"),
+    }
+}
+
+/// The running robot interface; dropping it stops serving.
+pub struct SimService {
+    shared: Arc<Shared>,
+    _services: Vec<Service>,
+    ticker: tokio::task::JoinHandle<()>,
+}
+
+impl std::fmt::Debug for SimService {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimService").field("services", &self._services.len()).finish()
+    }
+}
+
+impl Drop for SimService {
+    fn drop(&mut self) {
+        self.ticker.abort();
+    }
+}
+
+impl SimService {
+    /// Runs `f` on the simulation (for in-process callers: scoring, the clock, tests).
+    pub fn with_simulation<R>(&self, f: impl FnOnce(&mut Simulation) -> R) -> R {
+        f(&mut lock(&self.shared.sim))
+    }
+}
+
+/// Declares one command queryable running `run` on the simulation in a blocking task.
+async fn command<Req>(session: &Session, key: String, shared: &Arc<Shared>, run: fn(&mut Simulation, &Req) -> CommandResult) -> Result<Service, ServiceError>
+where
+    Req: DeserializeOwned + Send + 'static,
+{
+    let shared = shared.clone();
+    let service = interfaces::serve(session, &key, move |req: Req| {
+        let shared = shared.clone();
+        async move {
+            let worker = shared.clone();
+            let (result, events) = tokio::task::spawn_blocking(move || {
+                let mut sim = lock(&worker.sim);
+                let result = run(&mut sim, &req);
+                let events = worker.drain_events(&sim);
+                (result, events)
+            })
+            .await
+            .map_err(|e| format!("the simulator failed while executing the command: {e}"))?;
+            shared.publish(&result.state, events).await;
+            Ok::<CommandResult, String>(result)
+        }
+    })
+    .await?;
+    Ok(service)
+}
+
+/// Serves `sim` on `session` under `keys` until the returned handle is dropped. Must be called
+/// inside a multi-threaded tokio runtime.
+pub async fn serve(session: &Session, keys: &Keys, sim: Simulation) -> Result<SimService, ServiceError> {
+    let publisher = |key: String| async move {
+        session.declare_publisher(key.clone()).await.map_err(|e| ServiceError::Publisher { key, message: e.to_string() })
+    };
+    let state_pub = publisher(keys.robot_state()).await?;
+    let events_pub = publisher(keys.world_events()).await?;
+    let depth_pub = publisher(keys.camera_depth()).await?;
+    let topics = sim.operator.asked_topics();
+    let shared = Arc::new(Shared { sim: Mutex::new(sim), events_sent: Mutex::new(0), state_pub, events_pub });
+    let mut services = vec![
+        command::<BaseCommand>(session, keys.robot_cmd("base"), &shared, Simulation::base).await?,
+        command::<TorsoCommand>(session, keys.robot_cmd("torso"), &shared, Simulation::torso).await?,
+        command::<HeadCommand>(session, keys.robot_cmd("head"), &shared, Simulation::head).await?,
+        command::<ArmCommand>(session, keys.robot_cmd("arm"), &shared, Simulation::arm).await?,
+        command::<GripperCommand>(session, keys.robot_cmd("gripper"), &shared, Simulation::gripper).await?,
+        command::<ComplianceCommand>(session, keys.robot_cmd("compliance"), &shared, Simulation::compliance).await?,
+        command::<StopCommand>(session, keys.robot_cmd("stop"), &shared, Simulation::stop).await?,
+        command::<PourCommand>(session, keys.robot_cmd("pour"), &shared, Simulation::pour).await?,
+    ];
+    let s = shared.clone();
+    services.push(
+        interfaces::serve(session, &keys.robot_state_query(), move |_: IgnoredAny| {
+            let s = s.clone();
+            async move {
+                let mut sim = lock(&s.sim);
+                sim.tick();
+                Ok::<RobotState, String>(sim.state())
+            }
+        })
+        .await?,
+    );
+    let s = shared.clone();
+    services.push(interfaces::serve(session, &keys.camera_trigger(), move |t: CameraTrigger| trigger(s.clone(), t)).await?);
+    for topic in topics {
+        let s = shared.clone();
+        let key = keys.operator(&topic);
+        services.push(
+            interfaces::serve(session, &key, move |question: OperatorMessage| {
+                let s = s.clone();
+                let topic = topic.clone();
+                async move {
+                    tracing::info!(%topic, from = %question.from, text = %question.text, "asked");
+                    lock(&s.sim).operator.answer(&topic).ok_or_else(|| format!("nobody answers on operator/{topic}"))
+                }
+            })
+            .await?,
+        );
+    }
+    let ticker = tokio::spawn(stream(session.clone(), keys.clone(), shared.clone(), depth_pub));
+    Ok(SimService { shared, _services: services, ticker })
+}
+
+/// Renders one frame on demand.
+async fn trigger(shared: Arc<Shared>, t: CameraTrigger) -> Result<DepthFrame, String> {
+    let (w, h) = match t.resolution {
+        None => {
+            let [w, h] = lock(&shared.sim).settings().camera;
+            (w, h)
+        }
+        Some((w, h)) => {
+            let (mw, mh) = MAX_TRIGGER_RESOLUTION;
+            if !(16..=mw).contains(&w) || !(12..=mh).contains(&h) {
+                return Err(format!("camera trigger resolution {w}x{h} is outside the limit 16x12 to {mw}x{mh}"));
+            }
+            (w, h)
+        }
+    };
+    tokio::task::spawn_blocking(move || lock(&shared.sim).render(w, h).frame)
+        .await
+        .map_err(|e| format!("the renderer failed: {e}"))
+}
+
+/// Streams depth frames at the simulated camera rate while someone subscribes, the state at the
+/// same rate, and the timed operator messages.
+async fn stream(session: Session, keys: Keys, shared: Arc<Shared>, depth_pub: Publisher<'static>) {
+    let (rate, speed) = {
+        let sim = lock(&shared.sim);
+        (sim.settings().camera_rate_hz, sim.clock().speed())
+    };
+    let frame_period_s = 1.0 / rate;
+    let wall_period = Duration::from_secs_f64((frame_period_s / speed.max(1.0)).max(0.005));
+    let mut last_frame_s = f64::NEG_INFINITY;
+    let mut interval = tokio::time::interval(wall_period);
+    interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    loop {
+        interval.tick().await;
+        let (now, state, due, events) = {
+            let mut sim = lock(&shared.sim);
+            sim.tick();
+            let now = sim.world.time_s;
+            let due = sim.operator.due(now);
+            let events = shared.drain_events(&sim);
+            (now, sim.state(), due, events)
+        };
+        for (topic, msg) in due {
+            match (session.declare_publisher(keys.operator(&topic)).await, codec::encode(&msg)) {
+                (Ok(p), Ok(bytes)) => {
+                    if let Err(e) = p.put(bytes).await {
+                        tracing::warn!(%topic, error = %e, "cannot publish operator message");
+                    }
+                }
+                _ => tracing::warn!(%topic, "cannot publish operator message"),
+            }
+        }
+        if now - last_frame_s < frame_period_s - 1e-9 {
+            if !events.is_empty() {
+                shared.publish(&state, events).await;
+            }
+            continue;
+        }
+        last_frame_s = now;
+        shared.publish(&state, events).await;
+        let watched = depth_pub.matching_status().await.map(|m| m.matching()).unwrap_or(false);
+        if !watched {
+            continue;
+        }
+        let worker = shared.clone();
+        match tokio::task::spawn_blocking(move || lock(&worker.sim).frame()).await {
+            Ok(frame) => put(&depth_pub, &frame).await,
+            Err(e) => tracing::warn!(error = %e, "renderer failed"),
+        }
+    }
+}

@@ -1,0 +1,149 @@
+//! The simulation: world, robot, clock, camera and the scripted operator, driven one command
+//! at a time.
+
+use interfaces::{Arm, ArmState, DepthFrame, RobotState};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::clock::Clock;
+use crate::convert::pose_from_iso;
+use crate::noise::NoiseModel;
+use crate::operator::OperatorScript;
+use crate::physics::ContactModel;
+use crate::render::{Rendered, render};
+use crate::robot::kinematics::shoulder_base;
+use crate::robot::{RobotLimits, ir};
+use crate::scenario::{Scenario, SimSettings};
+use crate::score::{ScoreReport, ScoreSheet};
+use crate::world::{World, WorldError};
+
+/// A running simulation of one scenario.
+#[derive(Debug)]
+pub struct Simulation {
+    /// The world and the robot's true state.
+    pub world: World,
+    pub(crate) clock: Clock,
+    /// Depth noise.
+    pub noise: NoiseModel,
+    /// Contact constants.
+    pub contact: ContactModel,
+    /// Robot limits.
+    pub limits: RobotLimits,
+    pub(crate) settings: SimSettings,
+    pub(crate) seed: u64,
+    pub(crate) localisation_rng: ChaCha8Rng,
+    sequence: u64,
+    /// Scripted operator messages.
+    pub operator: OperatorScript,
+    /// The scenario's score sheet.
+    pub score_sheet: ScoreSheet,
+}
+
+impl Simulation {
+    /// Builds the world of `scenario` with `seed` (random placements, localisation error and
+    /// depth noise all follow it). The clock runs at the scenario's `sim.speed`.
+    pub fn new(scenario: &Scenario, seed: u64) -> Result<Simulation, WorldError> {
+        let world = World::build(scenario, seed)?;
+        let settings = scenario.file.sim;
+        Ok(Simulation {
+            world,
+            clock: Clock::new(settings.speed),
+            noise: NoiseModel::default(),
+            contact: ContactModel::default(),
+            limits: RobotLimits::default(),
+            settings,
+            seed,
+            localisation_rng: ChaCha8Rng::seed_from_u64(seed ^ 0x10CA_715E),
+            sequence: 0,
+            operator: OperatorScript::new(&scenario.file.operator),
+            score_sheet: ScoreSheet::from_scenario(&scenario.file),
+        })
+    }
+
+    /// A handle on the simulated clock (share it with the executive).
+    pub fn clock(&self) -> Clock {
+        self.clock.clone()
+    }
+
+    /// The run's seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The scenario's simulator settings.
+    pub fn settings(&self) -> &SimSettings {
+        &self.settings
+    }
+
+    /// Brings the world up to the clock: stamps, people's reactions, held bodies.
+    pub fn tick(&mut self) {
+        self.world.time_s = self.clock.now_s();
+        crate::physics::people::update(&mut self.world);
+        self.world.sync_held();
+    }
+
+    /// Renders the next frame at `width × height` (the sequence number counts every frame).
+    pub fn render(&mut self, width: u32, height: u32) -> Rendered {
+        self.tick();
+        let r = render(&self.world, &self.noise, width, height, self.seed, self.sequence);
+        self.sequence += 1;
+        r
+    }
+
+    /// Renders the next frame at the streamed resolution.
+    pub fn frame(&mut self) -> DepthFrame {
+        let [w, h] = self.settings.camera;
+        self.render(w, h).frame
+    }
+
+    /// The robot's state as the driver publishes it.
+    pub fn state(&self) -> RobotState {
+        let r = &self.world.robot;
+        let arm_state = |arm: Arm| {
+            let a = r.arm(arm);
+            let s = shoulder_base(&self.world.geometry, arm, r.torso_lift_m, r.torso_yaw_rad);
+            let grasp = r.t_map_grasp(arm);
+            let d = a.displacement_m;
+            ArmState {
+                ee_pose: pose_from_iso(&a.t_base_grasp_actual()),
+                shoulder_base_m: [f64::from(s.x), f64::from(s.y), f64::from(s.z)],
+                gripper_width_m: f64::from(a.width_m),
+                holding: a.held.is_some(),
+                ir: ir::readings(&self.world, &self.world.geometry.gripper, &grasp, a.width_m, self.limits.ir_range_m),
+                compliant: a.compliant,
+                compliance_displacement_m: [f64::from(d.x), f64::from(d.y), f64::from(d.z)],
+            }
+        };
+        RobotState {
+            stamp_s: self.world.time_s,
+            t_map_base: r.base_believed(),
+            torso_lift_m: f64::from(r.torso_lift_m),
+            torso_yaw_rad: f64::from(r.torso_yaw_rad),
+            head_pan_rad: f64::from(r.head_pan_rad),
+            head_tilt_rad: f64::from(r.head_tilt_rad),
+            right: arm_state(Arm::Right),
+            left: arm_state(Arm::Left),
+        }
+    }
+
+    /// Scores the world now against the scenario's sheet.
+    pub fn score(&self) -> ScoreReport {
+        self.world.score(&self.score_sheet)
+    }
+}
+
+impl World {
+    /// Moves held bodies (and the contents of held containers) with their grippers.
+    pub fn sync_held(&mut self) {
+        for arm in [Arm::Right, Arm::Left] {
+            let grasp = self.robot.t_map_grasp(arm);
+            let Some(held) = self.robot.arm(arm).held.clone() else {
+                continue;
+            };
+            self.bodies[held.body].pose = grasp * held.t_grasp_body;
+            for (id, t) in &held.contents {
+                self.bodies[*id].pose = grasp * *t;
+            }
+        }
+    }
+}

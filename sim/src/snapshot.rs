@@ -1,0 +1,175 @@
+//! Snapshots for offline perception tests and data sets: the current depth frame as a 16-bit
+//! PNG with its intrinsics, the colour image, the camera pose, and the ground truth (every
+//! body with its pose, and per-pixel body ids as a 16-bit PNG).
+//!
+//! Files written into the directory:
+//! - `depth.png`: 16-bit grey, millimetres, 0 = no reading
+//! - `intrinsics.toml`: `width`, `height`, `fx`, `fy`, `cx`, `cy`, `depth_scale = 1000.0`
+//!   (raw value / depth_scale = metres)
+//! - `rgb.png`: 8-bit RGB registered to the depth
+//! - `camera.toml`: `t_base_camera`, `t_map_base` (as localisation believes it),
+//!   `t_map_base_true`, `t_map_camera_true`, each `{ position = [x, y, z], orientation = [x, y, z, w] }`
+//! - `ids.png`: 16-bit grey, body id + 1 per pixel, 65535 = floor, 0 = nothing
+//! - `ground_truth.json`: the bodies (`id` as in `ids.png`, name, label, kind, state, map and
+//!   camera-frame poses, map bounding box, colour, visible pixel count)
+
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use interfaces::Pose;
+use serde::Serialize;
+
+use crate::convert::pose_from_iso;
+use crate::render::FLOOR_ID;
+use crate::simulation::Simulation;
+use crate::world::{BodyKind, BodyState};
+
+/// A snapshot that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SnapshotError {
+    /// A file could not be created or written.
+    #[error("cannot write {}: {message}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+#[derive(Serialize)]
+struct IntrinsicsFile {
+    width: u32,
+    height: u32,
+    fx: f64,
+    fy: f64,
+    cx: f64,
+    cy: f64,
+    depth_scale: f64,
+}
+
+#[derive(Serialize)]
+struct CameraFile {
+    stamp_s: f64,
+    t_base_camera: Pose,
+    t_map_base: Pose,
+    t_map_base_true: Pose,
+    t_map_camera_true: Pose,
+}
+
+#[derive(Serialize)]
+struct TruthBody {
+    id: u16,
+    name: String,
+    label: String,
+    kind: &'static str,
+    state: String,
+    pose_map: Pose,
+    pose_camera: Pose,
+    aabb_min_m: [f32; 3],
+    aabb_max_m: [f32; 3],
+    colour: [u8; 3],
+    pixels: usize,
+}
+
+#[derive(Serialize)]
+struct TruthFile {
+    width: u32,
+    height: u32,
+    ids_png: &'static str,
+    floor_id: u16,
+    bodies: Vec<TruthBody>,
+}
+
+fn write_err(path: &Path, e: impl ToString) -> SnapshotError {
+    SnapshotError::Write { path: path.to_owned(), message: e.to_string() }
+}
+
+fn write_png(path: &Path, width: u32, height: u32, colour: png::ColorType, depth: png::BitDepth, data: &[u8]) -> Result<(), SnapshotError> {
+    let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
+    let mut enc = png::Encoder::new(BufWriter::new(file), width, height);
+    enc.set_color(colour);
+    enc.set_depth(depth);
+    let mut w = enc.write_header().map_err(|e| write_err(path, e))?;
+    w.write_image_data(data).map_err(|e| write_err(path, e))?;
+    w.finish().map_err(|e| write_err(path, e))
+}
+
+fn u16_be(values: &[u16]) -> Vec<u8> {
+    values.iter().flat_map(|v| v.to_be_bytes()).collect()
+}
+
+fn write_text(path: &Path, text: &str) -> Result<(), SnapshotError> {
+    std::fs::write(path, text).map_err(|e| write_err(path, e))
+}
+
+/// Renders the current view at `width × height` and writes the snapshot files into `dir`
+/// (created if missing); returns the paths written.
+pub fn write(sim: &mut Simulation, dir: &Path, width: u32, height: u32) -> Result<Vec<PathBuf>, SnapshotError> {
+    std::fs::create_dir_all(dir).map_err(|e| write_err(dir, e))?;
+    let r = sim.render(width, height);
+    let f = &r.frame;
+    let mut written = Vec::new();
+    let mut out = |name: &str| {
+        let p = dir.join(name);
+        written.push(p.clone());
+        p
+    };
+    write_png(&out("depth.png"), width, height, png::ColorType::Grayscale, png::BitDepth::Sixteen, &u16_be(&f.depth_mm()))?;
+    if let Some(rgb) = &f.rgb {
+        write_png(&out("rgb.png"), width, height, png::ColorType::Rgb, png::BitDepth::Eight, rgb)?;
+    }
+    write_png(&out("ids.png"), width, height, png::ColorType::Grayscale, png::BitDepth::Sixteen, &u16_be(&r.ids))?;
+    let i = f.intrinsics;
+    let intr = IntrinsicsFile { width, height, fx: i.fx, fy: i.fy, cx: i.cx, cy: i.cy, depth_scale: 1000.0 };
+    let p = out("intrinsics.toml");
+    write_text(&p, &toml::to_string(&intr).map_err(|e| write_err(&p, e))?)?;
+    let world = &sim.world;
+    let cam = CameraFile {
+        stamp_s: f.stamp_s,
+        t_base_camera: f.t_base_camera,
+        t_map_base: pose_from_iso(&crate::convert::iso_from_pose2(&f.t_map_base)),
+        t_map_base_true: pose_from_iso(&world.t_map_base()),
+        t_map_camera_true: pose_from_iso(&r.t_map_camera),
+    };
+    let p = out("camera.toml");
+    write_text(&p, &toml::to_string(&cam).map_err(|e| write_err(&p, e))?)?;
+    let bodies = world
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            let id = u16::try_from(k + 1).unwrap_or(FLOOR_ID - 1);
+            let aabb = b.aabb();
+            TruthBody {
+                id,
+                name: b.name.clone(),
+                label: b.label.clone(),
+                kind: match b.kind {
+                    BodyKind::Wall => "wall",
+                    BodyKind::Furniture { .. } => "furniture",
+                    BodyKind::Container(_) => "container",
+                    BodyKind::Object => "object",
+                    BodyKind::Person(_) => "person",
+                },
+                state: match b.state {
+                    BodyState::Upright => "upright".to_owned(),
+                    BodyState::Fallen => "fallen".to_owned(),
+                    BodyState::HeldByRobot(a) => format!("held by the {a} gripper"),
+                    BodyState::HeldByPerson(p) => format!("held by {}", world.people.get(p).map_or("a person", |x| x.name.as_str())),
+                },
+                pose_map: pose_from_iso(&b.pose),
+                pose_camera: pose_from_iso(&r.t_map_camera.inv_mul(&b.pose)),
+                aabb_min_m: aabb.mins.to_array(),
+                aabb_max_m: aabb.maxs.to_array(),
+                colour: b.colour,
+                pixels: r.ids.iter().filter(|x| **x == id).count(),
+            }
+        })
+        .collect();
+    let truth = TruthFile { width, height, ids_png: "ids.png", floor_id: FLOOR_ID, bodies };
+    let p = out("ground_truth.json");
+    write_text(&p, &serde_json::to_string_pretty(&truth).map_err(|e| write_err(&p, e))?)?;
+    Ok(written)
+}

@@ -1,0 +1,199 @@
+//! Primitive parts of every kind of body: objects, containers, furniture, walls and people.
+
+use std::f32::consts::FRAC_PI_2;
+
+use parry3d::math::{Pose as Iso, Rotation, Vector};
+use parry3d::shape::SharedShape;
+
+use super::body::{Opening, Part, Surface};
+use super::WorldError;
+use crate::scenario::{ContainerShapeSpec, ContainerSpec, FurnitureKind, FurnitureSpec, ShapeSpec};
+
+fn part(shape: SharedShape, x: f32, y: f32, z: f32) -> Part {
+    Part {
+        shape,
+        local: Iso::from_translation(Vector::new(x, y, z)),
+    }
+}
+
+/// An upright cylinder part (parry's cylinders stand along y; this one along z).
+fn upright_cylinder(half_height: f32, radius: f32, x: f32, y: f32, z: f32) -> Part {
+    Part {
+        shape: SharedShape::cylinder(half_height, radius),
+        local: Iso::from_parts(Vector::new(x, y, z), Rotation::from_rotation_x(FRAC_PI_2)),
+    }
+}
+
+/// The parts of an object shape, centred on its bounding box.
+pub fn object_parts(name: &str, shape: &ShapeSpec) -> Result<Vec<Part>, WorldError> {
+    let f = |v: f64| v as f32;
+    Ok(match shape {
+        ShapeSpec::Box { size_m } => vec![part(
+            SharedShape::cuboid(f(size_m[0]) / 2.0, f(size_m[1]) / 2.0, f(size_m[2]) / 2.0),
+            0.0,
+            0.0,
+            0.0,
+        )],
+        ShapeSpec::Cylinder { radius_m, height_m } => {
+            vec![upright_cylinder(f(*height_m) / 2.0, f(*radius_m), 0.0, 0.0, 0.0)]
+        }
+        ShapeSpec::Sphere { radius_m } => vec![part(SharedShape::ball(f(*radius_m)), 0.0, 0.0, 0.0)],
+        ShapeSpec::Capsule { radius_m, length_m } => vec![part(
+            SharedShape::capsule_x(f(*length_m) / 2.0, f(*radius_m)),
+            0.0,
+            0.0,
+            0.0,
+        )],
+        ShapeSpec::ConvexHull { points_m } => {
+            let points: Vec<Vector> = points_m
+                .iter()
+                .map(|p| Vector::new(f(p[0]), f(p[1]), f(p[2])))
+                .collect();
+            let (lo, hi) = points.iter().fold(
+                (Vector::splat(f32::MAX), Vector::splat(f32::MIN)),
+                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+            );
+            let centre = (lo + hi) / 2.0;
+            let centred: Vec<Vector> = points.iter().map(|p| *p - centre).collect();
+            let hull = SharedShape::convex_hull(&centred).ok_or_else(|| WorldError::Shape {
+                body: name.to_owned(),
+                message: "`shape.convex_hull.points_m` spans no volume (all points in one plane?)"
+                    .to_owned(),
+            })?;
+            vec![part(hull, 0.0, 0.0, 0.0)]
+        }
+    })
+}
+
+/// Number of wall segments of an open cylinder.
+const CYLINDER_WALL_SEGMENTS: usize = 16;
+
+/// The parts (bottom and walls) and the opening of a container, centred on its bounding box.
+pub fn container_parts(c: &ContainerSpec) -> (Vec<Part>, Opening) {
+    let w = c.wall_m as f32;
+    let spill = (c.spill_angle_deg as f32).to_radians();
+    match &c.shape {
+        ContainerShapeSpec::Box { size_m } => {
+            let (hx, hy, hz) = (size_m[0] as f32 / 2.0, size_m[1] as f32 / 2.0, size_m[2] as f32 / 2.0);
+            let parts = vec![
+                part(SharedShape::cuboid(hx, hy, w / 2.0), 0.0, 0.0, -hz + w / 2.0),
+                part(SharedShape::cuboid(w / 2.0, hy, hz), hx - w / 2.0, 0.0, 0.0),
+                part(SharedShape::cuboid(w / 2.0, hy, hz), -hx + w / 2.0, 0.0, 0.0),
+                part(SharedShape::cuboid(hx - w, w / 2.0, hz), 0.0, hy - w / 2.0, 0.0),
+                part(SharedShape::cuboid(hx - w, w / 2.0, hz), 0.0, -hy + w / 2.0, 0.0),
+            ];
+            let opening = Opening {
+                kind: c.kind,
+                inner_half_m: [hx - w, hy - w],
+                round: false,
+                bottom_z_m: -hz + w,
+                rim_z_m: hz,
+                spill_angle_rad: spill,
+            };
+            (parts, opening)
+        }
+        ContainerShapeSpec::Cylinder { radius_m, height_m } => {
+            let (r, hz) = (*radius_m as f32, *height_m as f32 / 2.0);
+            let mut parts = vec![upright_cylinder(w / 2.0, r, 0.0, 0.0, -hz + w / 2.0)];
+            let n = CYLINDER_WALL_SEGMENTS as f32;
+            let half_chord = (r - w / 2.0) * (std::f32::consts::PI / n).tan() + w / 2.0;
+            for i in 0..CYLINDER_WALL_SEGMENTS {
+                let a = i as f32 / n * std::f32::consts::TAU;
+                let centre = Vector::new(a.cos(), a.sin(), 0.0) * (r - w / 2.0);
+                parts.push(Part {
+                    shape: SharedShape::cuboid(w / 2.0, half_chord, hz),
+                    local: Iso::from_parts(centre, Rotation::from_rotation_z(a)),
+                });
+            }
+            let opening = Opening {
+                kind: c.kind,
+                inner_half_m: [r - w, r - w],
+                round: true,
+                bottom_z_m: -hz + w,
+                rim_z_m: hz,
+                spill_angle_rad: spill,
+            };
+            (parts, opening)
+        }
+    }
+}
+
+/// The parts and surfaces of a table or shelf, in its frame (origin on the floor at the
+/// centre of the footprint).
+pub fn furniture_parts(fu: &FurnitureSpec) -> (Vec<Part>, Vec<Surface>) {
+    let (hx, hy) = (fu.size_m[0] as f32 / 2.0, fu.size_m[1] as f32 / 2.0);
+    let (h, t) = (fu.height_m as f32, fu.thickness_m as f32);
+    let board = |z_top: f32, hx: f32, hy: f32, y: f32| part(SharedShape::cuboid(hx, hy, t / 2.0), 0.0, y, z_top - t / 2.0);
+    let mut surfaces = vec![Surface {
+        name: fu.name.clone(),
+        z_m: h,
+        half_m: [hx, hy],
+    }];
+    let parts = match fu.kind {
+        FurnitureKind::Table => {
+            let leg = 0.025;
+            let leg_h = (h - t) / 2.0;
+            let mut parts = vec![board(h, hx, hy, 0.0)];
+            for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                parts.push(part(
+                    SharedShape::cuboid(leg, leg, leg_h),
+                    sx * (hx - leg - 0.02),
+                    sy * (hy - leg - 0.02),
+                    leg_h,
+                ));
+            }
+            parts
+        }
+        FurnitureKind::Shelf => {
+            let side = t / 2.0;
+            let inner_hx = hx - t;
+            let inner_hy = hy - t / 2.0;
+            let mut parts = vec![
+                part(SharedShape::cuboid(side, hy, h / 2.0), hx - side, 0.0, h / 2.0),
+                part(SharedShape::cuboid(side, hy, h / 2.0), -hx + side, 0.0, h / 2.0),
+                part(SharedShape::cuboid(inner_hx, side, h / 2.0), 0.0, hy - side, h / 2.0),
+                board(h, inner_hx, inner_hy, -t / 2.0),
+            ];
+            surfaces[0].half_m = [inner_hx, inner_hy];
+            for (i, l) in fu.levels_m.iter().enumerate() {
+                let z = *l as f32;
+                parts.push(board(z, inner_hx, inner_hy, -t / 2.0));
+                surfaces.push(Surface {
+                    name: format!("{}:{i}", fu.name),
+                    z_m: z,
+                    half_m: [inner_hx, inner_hy],
+                });
+            }
+            parts
+        }
+    };
+    (parts, surfaces)
+}
+
+/// A wall segment from `(x0, y0)` to `(x1, y1)` (axis-aligned), as a box part in map coordinates.
+pub fn wall_part(a: [f32; 2], b: [f32; 2], thickness: f32, height: f32) -> Part {
+    let centre = Vector::new((a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, height / 2.0);
+    let hx = ((b[0] - a[0]).abs() / 2.0).max(thickness / 2.0);
+    let hy = ((b[1] - a[1]).abs() / 2.0).max(thickness / 2.0);
+    Part {
+        shape: SharedShape::cuboid(hx, hy, height / 2.0),
+        local: Iso::from_translation(centre),
+    }
+}
+
+/// Where a person's hand is, in the person's frame (facing +x), metres.
+pub fn person_hand_local(height_m: f32) -> Vector {
+    Vector::new(0.35, -0.15, 0.6 * height_m)
+}
+
+/// The parts of a person: body, head and the forward-held forearm, in the person's frame.
+pub fn person_parts(height_m: f32) -> Vec<Part> {
+    let head_r = 0.11;
+    let body_top = height_m - 2.0 * head_r - 0.05;
+    let hand = person_hand_local(height_m);
+    vec![
+        part(SharedShape::capsule_z(body_top / 2.0 - 0.18, 0.18), 0.0, 0.0, body_top / 2.0),
+        part(SharedShape::ball(head_r), 0.0, 0.0, height_m - head_r),
+        part(SharedShape::capsule_x(0.12, 0.04), hand.x - 0.2, hand.y, hand.z - 0.05),
+    ]
+}
