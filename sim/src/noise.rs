@@ -6,8 +6,8 @@
 //! has none: outside its range, at grazing incidence, and along depth discontinuities (the
 //! shadow band behind an object's edge, and some pixels on the edge itself).
 
+use rand::rngs::SmallRng;
 use rand::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 use crate::render::RayImage;
 
@@ -76,10 +76,11 @@ impl NoiseModel {
     /// Noisy depth in millimetres (0 = no reading) of a ray image, deterministic in
     /// `(seed, sequence)`.
     pub fn apply(&self, img: &RayImage, seed: u64, sequence: u64) -> Vec<u16> {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ sequence.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng = SmallRng::seed_from_u64(seed ^ sequence.wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let (w, h) = (img.width as usize, img.height as usize);
         let fb = self.focal_px * self.baseline_m;
         let cos_min = self.grazing_deg.to_radians().cos();
+        let inv_step = if self.disparity_step_px > 0.0 { 1.0 / self.disparity_step_px } else { 0.0 };
         let mut out = vec![0u16; w * h];
         for v in 0..h {
             for u in 0..w {
@@ -98,14 +99,15 @@ impl NoiseModel {
                 }
                 let mut d = fb / z + self.disparity_sigma_px * gaussian(noise_bits);
                 if self.disparity_step_px > 0.0 {
-                    d = (d / self.disparity_step_px).round() * self.disparity_step_px;
+                    // Positive values: truncating `x + 0.5` rounds without a libm call.
+                    d = ((d * inv_step + 0.5) as i32) as f32 * self.disparity_step_px;
                 }
                 if d <= 0.0 {
                     continue;
                 }
                 let z_noisy = fb / d;
                 if z_noisy >= self.min_range_m && z_noisy <= self.max_range_m {
-                    out[k] = (z_noisy * 1000.0).round() as u16;
+                    out[k] = (z_noisy * 1000.0 + 0.5) as u16;
                 }
             }
         }
@@ -157,7 +159,7 @@ mod tests {
 
     #[test]
     fn gaussian_has_unit_variance() {
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut rng = SmallRng::seed_from_u64(1);
         let xs: Vec<f32> = (0..200_000).map(|_| gaussian(rng.next_u64())).collect();
         let mean = xs.iter().sum::<f32>() / xs.len() as f32;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / xs.len() as f32;

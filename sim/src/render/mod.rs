@@ -66,7 +66,7 @@ fn colour_image(world: &World, img: &RayImage) -> Vec<u8> {
         };
         let shade = 0.45 + 0.55 * img.cos_incidence[k];
         for c in 0..3 {
-            rgb[3 * k + c] = (f32::from(base[c]) * shade).round().min(255.0) as u8;
+            rgb[3 * k + c] = (f32::from(base[c]) * shade + 0.5).min(255.0) as u8;
         }
     }
     rgb

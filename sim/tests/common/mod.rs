@@ -1,0 +1,71 @@
+//! Scenario text and helpers shared by the sim's integration tests.
+#![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
+
+use interfaces::{Arm, ArmCommand, CommandResult, GripperAction, GripperCommand, Guard, OrientationChange, Pose};
+use sim::{Scenario, Simulation};
+
+/// The `[scenario]` header with time frozen between commands and no localisation error.
+pub const HEADER: &str = r#"
+[scenario]
+name = "test"
+tree = "tree.xml"
+time_limit_s = 60
+[sim]
+speed = 0.0
+localisation_error_m = 0.0
+localisation_error_deg = 0.0
+"#;
+
+/// A table whose near edge is 0.45 m in front of the robot, top at 0.75 m.
+pub const TABLE: &str = r#"
+[[furniture]]
+name = "table"
+kind = "table"
+center_m = [0.8, 0.0]
+size_m = [0.7, 1.2]
+height_m = 0.75
+"#;
+
+/// Builds a simulation from the header plus `body`.
+pub fn sim(body: &str) -> Simulation {
+    let text = format!("{HEADER}{body}");
+    let scenario = Scenario::parse(&text).unwrap_or_else(|e| panic!("{e}"));
+    Simulation::new(&scenario, 1).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A horizontal gripper pose in the base frame with the given yaw.
+pub fn level(x: f64, y: f64, z: f64, yaw_rad: f64) -> Pose {
+    Pose::from_xyz_rpy([x, y, z], 0.0, 0.0, yaw_rad)
+}
+
+/// A linear arm move.
+pub fn arm_to(sim: &mut Simulation, arm: Arm, target: Pose, guards: Vec<Guard>) -> CommandResult {
+    sim.arm(&ArmCommand { arm, target, speed_mps: 0.2, yaw: OrientationChange::AlongLine, pitch: OrientationChange::AtStart, guards })
+}
+
+/// Opens a gripper to `width_m`.
+pub fn open(sim: &mut Simulation, arm: Arm, width_m: f64) -> CommandResult {
+    sim.gripper(&GripperCommand { arm, action: GripperAction::Open { width_m } })
+}
+
+/// Closes a gripper.
+pub fn close(sim: &mut Simulation, arm: Arm) -> CommandResult {
+    sim.gripper(&GripperCommand { arm, action: GripperAction::Close })
+}
+
+/// A side grasp of an object centred at base-frame `(x, y)` whose support is at `support_z`:
+/// pre-grasp 0.1 m behind along +x, gripper 0.055 m above the support, open, approach, close.
+pub fn side_grasp(sim: &mut Simulation, arm: Arm, x: f64, y: f64, support_z: f64) -> (CommandResult, CommandResult) {
+    let z = support_z + 0.055;
+    open(sim, arm, 0.11);
+    let pre = arm_to(sim, arm, level(x - 0.12, y, z, 0.0), vec![]);
+    assert!(pre.outcome.is_reached(), "pre-grasp: {}", pre.outcome);
+    let approach = arm_to(sim, arm, level(x, y, z, 0.0), vec![]);
+    let closed = close(sim, arm);
+    (approach, closed)
+}
+
+/// Names of the world events of a kind.
+pub fn events(sim: &Simulation, kind: &str) -> Vec<String> {
+    sim.world.events.iter().filter(|e| e.kind == kind).map(|e| format!("{} {}", e.subject, e.detail)).collect()
+}
