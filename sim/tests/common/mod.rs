@@ -58,11 +58,20 @@ pub fn close(sim: &mut Simulation, arm: Arm) -> CommandResult {
 pub fn side_grasp(sim: &mut Simulation, arm: Arm, x: f64, y: f64, support_z: f64) -> (CommandResult, CommandResult) {
     let z = support_z + 0.055;
     open(sim, arm, 0.11);
+    let up = arm_to(sim, arm, level(0.25, y, z, 0.0), vec![]);
+    assert!(up.outcome.is_reached(), "raise: {}", up.outcome);
     let pre = arm_to(sim, arm, level(x - 0.12, y, z, 0.0), vec![]);
     assert!(pre.outcome.is_reached(), "pre-grasp: {}", pre.outcome);
     let approach = arm_to(sim, arm, level(x, y, z, 0.0), vec![]);
     let closed = close(sim, arm);
     (approach, closed)
+}
+
+/// Lowers the torso so the shoulders are 0.05 m above `z` (within reach of a table top).
+pub fn torso_for(sim: &mut Simulation, z: f64) -> CommandResult {
+    let r = sim.torso(&interfaces::TorsoCommand { lift_m: Some(z + 0.05 - 0.70), yaw_rad: None });
+    assert!(r.outcome.is_reached(), "torso: {}", r.outcome);
+    r
 }
 
 /// Names of the world events of a kind.
