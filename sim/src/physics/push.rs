@@ -6,6 +6,7 @@
 //! `b` (along the push) when `μ·h > b`; it falls once the pusher has advanced `d` with
 //! `d / h > b / h_com` (the centre of mass passes over the edge).
 
+use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose as Iso, Rotation, Vector};
 use parry3d::query::Ray;
 
@@ -57,12 +58,15 @@ fn base_half_and_com(world: &World, id: BodyId, dir: Vector) -> (f32, f32) {
 }
 
 impl Push {
-    /// Starts a push of `body` by `pusher` touching it at `witness_map`, moving by `vel` per step.
-    pub fn start(world: &World, body: BodyId, pusher: PieceOwner, witness_map: Vector, vel: Vector, model: &ContactModel) -> Push {
+    /// Starts a push of `body` by `pusher` (whose bounding box is `pusher_aabb`), moving by
+    /// `vel` per step. The push acts at the middle of the heights they share.
+    pub fn start(world: &World, body: BodyId, pusher: PieceOwner, pusher_aabb: &Aabb, vel: Vector, model: &ContactModel) -> Push {
         let dir = Vector::new(vel.x, vel.y, 0.0).normalize_or_zero();
         let (b, h_com) = base_half_and_com(world, body, dir);
         let target = &world.bodies[body];
-        let contact_h = witness_map.z - target.aabb().mins.z;
+        let t = target.aabb();
+        let contact_z = (pusher_aabb.mins.z.max(t.mins.z) + pusher_aabb.maxs.z.min(t.maxs.z)) / 2.0;
+        let contact_h = contact_z - t.mins.z;
         let upright = target.state == BodyState::Upright && !target.deformable;
         let mode = if upright && model.friction * contact_h > b && h_com > 0.0 {
             PushMode::Tip { contact_h_m: contact_h, fall_ratio: b / h_com }

@@ -131,7 +131,6 @@ struct Contact {
     toi: f32,
     piece: usize,
     body: Option<BodyId>,
-    witness_map: Vector,
 }
 
 /// Sweeps the motion through the world, moving pushed bodies as it goes.
@@ -154,7 +153,10 @@ pub fn sweep(world: &mut World, motion: &Motion<'_>, model: &ContactModel, ir_ra
             let vel = p1[c.piece].pose.translation - p0[c.piece].pose.translation;
             let pushable = c.body.is_some_and(|b| world.bodies[b].is_pushable()) && vel.z.abs() < vel.truncate().length();
             match c.body {
-                Some(b) if pushable => pushes.push(Push::start(world, b, p0[c.piece].owner.clone(), c.witness_map, vel, model)),
+                Some(b) if pushable => {
+                    let aabb = p0[c.piece].shape.compute_aabb(&p0[c.piece].pose);
+                    pushes.push(Push::start(world, b, p0[c.piece].owner.clone(), &aabb, vel, model));
+                }
                 body => {
                     let s_back = (s_c - 0.001 / motion.travel_m.max(1e-3)).max(0.0);
                     return SweepOutcome { s_stop: s_back, stop: SweepStop::Collided { body, piece: p0[c.piece].owner.describe(world) }, pushes };
@@ -197,7 +199,7 @@ fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> 
         if box1.mins.z < -1e-3 && box0.mins.z >= -1e-3 {
             let toi = (box0.mins.z / (box0.mins.z - box1.mins.z)).clamp(0.0, 1.0);
             if best.as_ref().is_none_or(|c| toi < c.toi) {
-                best = Some(Contact { toi, piece: i, body: None, witness_map: a.pose.translation });
+                best = Some(Contact { toi, piece: i, body: None });
             }
         }
         for (id, body) in world.bodies.iter().enumerate() {
@@ -211,7 +213,7 @@ fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> 
                 if let Ok(Some(hit)) = query::cast_shapes(&a.pose, vel, a.shape.as_ref(), &part_pose, Vector::ZERO, part.shape.as_ref(), opts)
                     && best.as_ref().is_none_or(|c| hit.time_of_impact < c.toi)
                 {
-                    best = Some(Contact { toi: hit.time_of_impact, piece: i, body: Some(id), witness_map: part_pose * hit.witness2 });
+                    best = Some(Contact { toi: hit.time_of_impact, piece: i, body: Some(id) });
                 }
             }
         }

@@ -14,7 +14,7 @@ pub const FINGER_THICKNESS_M: f32 = 0.015;
 /// Palm depth along x, metres.
 pub const PALM_DEPTH_M: f32 = 0.03;
 /// Forearm radius, metres.
-pub const FOREARM_RADIUS_M: f32 = 0.04;
+pub const FOREARM_RADIUS_M: f32 = 0.035;
 /// Forearm length behind the wrist, metres.
 pub const FOREARM_LENGTH_M: f32 = 0.25;
 /// Base footprint half extents and height, metres.
@@ -94,7 +94,7 @@ pub fn hand_pieces(g: &GripperGeometry, width_m: f32) -> Vec<HandPiece> {
         },
         HandPiece {
             part: HandPart::Palm,
-            shape: SharedShape::cuboid(PALM_DEPTH_M / 2.0, palm_hy, hz + 0.01),
+            shape: SharedShape::cuboid(PALM_DEPTH_M / 2.0, palm_hy, hz + 0.005),
             t_grasp_part: at(-hl - PALM_DEPTH_M / 2.0, 0.0),
         },
         HandPiece {
