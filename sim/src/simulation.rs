@@ -60,6 +60,14 @@ impl Simulation {
         })
     }
 
+    /// The same simulation with a fresh clock at 0 s running at `speed` (0 freezes time
+    /// between commands: runs then depend on the commands only).
+    pub fn with_speed(mut self, speed: f64) -> Simulation {
+        self.clock = Clock::new(speed);
+        self.world.time_s = 0.0;
+        self
+    }
+
     /// A handle on the simulated clock (share it with the executive).
     pub fn clock(&self) -> Clock {
         self.clock.clone()

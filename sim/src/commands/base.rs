@@ -63,8 +63,15 @@ impl Simulation {
         let result = sweep(&mut self.world, &motion, &self.contact, l.ir_range_m);
         let end = pose_at(result.s_stop);
         self.world.robot.base_true = end;
-        if let Some(e) = new_error {
-            self.world.robot.localisation_error = e;
+        match new_error {
+            Some(e) => self.world.robot.localisation_error = e,
+            None => {
+                // Odometry carries the belief along the same motion: believed ∘ done.
+                let done = start.relative_to_self(&end);
+                let undo = done.relative_to_self(&Pose2::default());
+                let e = self.world.robot.localisation_error;
+                self.world.robot.localisation_error = undo.compose(&e).compose(&done);
+            }
         }
         self.record_doors(&start, &end);
         let outcome = self.sweep_outcome(&result, "cmd/base");
