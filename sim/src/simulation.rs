@@ -98,6 +98,11 @@ impl Simulation {
         r
     }
 
+    /// How many frames have been rendered (streamed, triggered or snapshot).
+    pub fn frames_rendered(&self) -> u64 {
+        self.sequence
+    }
+
     /// Renders the next frame at the streamed resolution.
     pub fn frame(&mut self) -> DepthFrame {
         let [w, h] = self.settings.camera;
