@@ -20,6 +20,8 @@ struct Cli {
 enum Command {
     /// Validate behavior-tree files against the registered node models.
     Check(cli::check::Args),
+    /// Serve the simulated robot of a scenario over Zenoh, or write a camera snapshot.
+    Sim(cli::sim::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
     cli::init_tracing();
     let outcome = match cli.command {
         Command::Check(args) => cli::check::run(args),
+        Command::Sim(args) => cli::sim::run(args),
     };
     match outcome {
         Ok(code) => code,

@@ -1,0 +1,100 @@
+//! `mantis sim SCENARIO`: serve the simulated robot of a scenario over Zenoh until Ctrl-C, or
+//! write one snapshot of its depth camera with `--snapshot DIR`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+
+use super::ZenohArgs;
+
+/// Arguments of `mantis sim`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Seed for random placements, localisation error and depth noise (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write the current depth frame, intrinsics, camera pose and ground truth into DIR, then exit.
+    #[arg(long, value_name = "DIR")]
+    pub snapshot: Option<PathBuf>,
+    /// Snapshot resolution, WIDTHxHEIGHT (default: the scenario's camera).
+    #[arg(long, value_name = "WxH", value_parser = parse_resolution)]
+    pub resolution: Option<(u32, u32)>,
+    /// Simulated seconds per wall second between commands (default: the scenario's `sim.speed`).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Zenoh options.
+    #[command(flatten)]
+    pub zenoh: ZenohArgs,
+}
+
+fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{s}` is not a resolution; expected WIDTHxHEIGHT, e.g. 640x480");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    let (w, h) = (w.parse::<u32>().map_err(|_| bad())?, h.parse::<u32>().map_err(|_| bad())?);
+    if (16..=1280).contains(&w) && (12..=960).contains(&h) {
+        Ok((w, h))
+    } else {
+        Err(format!("resolution {w}x{h} is outside 16x12 to 1280x960"))
+    }
+}
+
+/// Runs `mantis sim`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let scenario = match sim::Scenario::load(&args.scenario) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
+    let mut simulation = match sim::Simulation::new(&scenario, seed) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {}: {e}", args.scenario.display());
+            return Ok(ExitCode::from(2));
+        }
+    };
+    if let Some(speed) = args.speed {
+        anyhow::ensure!(speed.is_finite() && speed >= 0.0, "--speed {speed} must be a finite number >= 0");
+        simulation = simulation.with_speed(speed);
+    }
+    if let Some(dir) = &args.snapshot {
+        let [w, h] = simulation.settings().camera;
+        let (w, h) = args.resolution.unwrap_or((w, h));
+        let written = sim::snapshot::write(&mut simulation, dir, w, h)?;
+        for p in written {
+            println!("{}", p.display());
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let keys = args.zenoh.keys()?;
+    if keys.robot() != scenario.file.scenario.robot {
+        tracing::warn!(scenario = %scenario.file.scenario.robot, serving = %keys.robot(), "serving under --robot, not the scenario's robot name");
+    }
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().context("cannot start the async runtime")?;
+    runtime.block_on(async move {
+        let session = args.zenoh.options().open().await?;
+        let service = sim::serve(&session, &keys, simulation).await?;
+        eprintln!(
+            "mantis sim: serving `{}` (seed {seed}) on mantis/{}/robot/…; Ctrl-C to stop",
+            scenario.file.scenario.name,
+            keys.robot()
+        );
+        tokio::signal::ctrl_c().await.context("cannot wait for Ctrl-C")?;
+        let (report, time_s) = service.with_simulation(|s| (s.score(), s.clock().now_s()));
+        println!("simulated time {time_s:.1} s; score {} of {}", report.points, report.max);
+        for item in &report.items {
+            println!("  {:>4} / {:<4} {}", item.points, item.max, item.task);
+        }
+        for p in report.penalties.iter().filter(|p| p.count > 0) {
+            println!("  -{:>3}        {} × {}", p.points, p.count, p.kind);
+        }
+        drop(service);
+        session.close().await.map_err(|e| anyhow::anyhow!("{e}"))?;
+        Ok(ExitCode::SUCCESS)
+    })
+}
