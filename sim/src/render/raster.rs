@@ -345,6 +345,7 @@ fn cast_floor(img: &mut RayImage, t_map_camera: &Iso, xs: &[f32], ys: &[f32]) {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
+    use parry3d::query::RayCast;
     use parry3d::shape::Cuboid;
     use rand::{Rng, SeedableRng};
 
@@ -374,32 +375,41 @@ mod tests {
     }
 
     #[test]
-    fn ray_cylinder_agrees_with_parry() {
+    fn ray_cylinder_matches_ray_marching() {
+        // Parry's cylinder ray cast is a support-map iteration accurate to a few millimetres;
+        // the analytic one is checked against marching along the ray in 0.1 mm steps instead.
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
-        let cyl = parry3d::shape::Cylinder::new(0.05, 0.04);
+        let (h, r) = (0.05f32, 0.04f32);
+        let inside = |p: Vector| p.x * p.x + p.z * p.z <= r * r && p.y.abs() <= h;
         let mut hits = 0;
-        for _ in 0..20_000 {
-            let o = Vector::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(0.3..1.0));
+        for _ in 0..2_000 {
+            let o = Vector::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(0.2..0.5));
             let target = Vector::new(rng.random_range(-0.05..0.05), rng.random_range(-0.07..0.07), rng.random_range(-0.05..0.05));
-            let d = (target - o) * rng.random_range(0.5..2.0);
-            let ours = ray_cylinder(0.05, 0.04, o, d, 10.0);
-            let theirs = cyl.cast_local_ray_and_get_normal(&Ray::new(o, d), 10.0, true);
-            match (ours, theirs) {
-                (Some((t, n)), Some(h)) => {
+            let d = (target - o).normalize();
+            let marched = (0..10_000).map(|i| i as f32 * 1e-4).find(|t| inside(o + d * *t));
+            match (ray_cylinder(h, r, o, d, 10.0), marched) {
+                (Some((t, n)), Some(tm)) => {
                     hits += 1;
-                    assert!((t - h.time_of_impact).abs() < 1e-3, "{t} vs {}", h.time_of_impact);
-                    assert!(n.dot(h.normal) > 0.99, "{n} vs {}", h.normal);
+                    assert!((t - tm).abs() < 2e-4, "{t} vs marched {tm}");
+                    let p = o + d * t;
+                    let cap = Vector::new(0.0, p.y.signum(), 0.0);
+                    let side = Vector::new(p.x, 0.0, p.z).normalize();
+                    let near_cap = (p.y.abs() - h).abs() < 1e-4;
+                    let near_side = ((p.x * p.x + p.z * p.z).sqrt() - r).abs() < 1e-4;
+                    let ok = (near_cap && n.dot(cap) > 0.999) || (near_side && n.dot(side) > 0.999);
+                    assert!(ok, "{n} at {p}");
                 }
                 (None, None) => {}
-                (Some((t, _)), None) | (None, Some(parry3d::query::RayIntersection { time_of_impact: t, .. })) => {
-                    // Grazing rays may fall either way within float tolerance.
+                (ours, marched) => {
+                    // Only rays grazing an edge by less than a marching step may disagree.
+                    let t = ours.map(|(t, _)| t).or(marched).unwrap_or(0.0);
                     let p = o + d * t;
-                    let rim = ((p.x * p.x + p.z * p.z).sqrt() - 0.04).abs().min((p.y.abs() - 0.05).abs());
-                    assert!(rim < 1e-3, "disagree away from the rim at {p}");
+                    let rim = ((p.x * p.x + p.z * p.z).sqrt() - r).abs().min((p.y.abs() - h).abs());
+                    assert!(rim < 1e-3, "disagree away from the rim at {p}: {ours:?} vs {marched:?}");
                 }
             }
         }
-        assert!(hits > 5_000, "{hits}");
+        assert!(hits > 500, "{hits}");
     }
 
     #[test]

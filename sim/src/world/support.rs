@@ -80,9 +80,13 @@ impl World {
         })
     }
 
-    /// The named surface (furniture surface or `floor`) the body rests on, if any.
+    /// The named surface (furniture surface or `floor`) the body rests on, if any; a body in a
+    /// container rests on none.
     pub fn surface_of(&self, id: BodyId) -> Option<String> {
         let body = self.bodies.get(id)?;
+        if self.container_of(id).is_some() {
+            return None;
+        }
         let aabb = body.aabb();
         let centre = aabb.center();
         if aabb.mins.z.abs() <= REST_TOLERANCE_M {
