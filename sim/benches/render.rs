@@ -11,7 +11,10 @@ fn table_top() -> Simulation {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/pick_and_place.toml");
     let scenario = Scenario::load(&path).unwrap();
     let mut sim = Simulation::new(&scenario, 7).unwrap();
-    let r = sim.head(&interfaces::HeadCommand { pan_rad: 0.0, tilt_rad: 0.75 });
+    let r = sim.head(&interfaces::HeadCommand {
+        pan_rad: 0.0,
+        tilt_rad: 0.75,
+    });
     assert!(r.outcome.is_reached());
     sim
 }

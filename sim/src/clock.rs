@@ -30,13 +30,19 @@ impl Clock {
             state: Arc::new(Mutex::new(ClockState {
                 base_s: 0.0,
                 base_wall: Instant::now(),
-                speed: if speed.is_finite() { speed.max(0.0) } else { 0.0 },
+                speed: if speed.is_finite() {
+                    speed.max(0.0)
+                } else {
+                    0.0
+                },
             })),
         }
     }
 
     fn lock(&self) -> MutexGuard<'_, ClockState> {
-        self.state.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+        self.state
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 
     /// The simulated time now, seconds.
@@ -65,7 +71,11 @@ impl Clock {
         let now = s.base_s + s.speed * s.base_wall.elapsed().as_secs_f64();
         s.base_s = now;
         s.base_wall = Instant::now();
-        s.speed = if speed.is_finite() { speed.max(0.0) } else { 0.0 };
+        s.speed = if speed.is_finite() {
+            speed.max(0.0)
+        } else {
+            0.0
+        };
     }
 }
 
@@ -89,6 +99,6 @@ mod tests {
         let c = Clock::new(100.0);
         std::thread::sleep(std::time::Duration::from_millis(20));
         let t = c.now_s();
-        assert!(t >= 2.0 && t < 60.0, "{t}");
+        assert!((2.0..60.0).contains(&t), "{t}");
     }
 }

@@ -23,7 +23,11 @@ pub fn iso_from_pose(p: &Pose) -> Iso {
         Rotation::IDENTITY
     };
     Iso::from_parts(
-        Vector::new(p.position[0] as f32, p.position[1] as f32, p.position[2] as f32),
+        Vector::new(
+            p.position[0] as f32,
+            p.position[1] as f32,
+            p.position[2] as f32,
+        ),
         rotation,
     )
 }
@@ -34,7 +38,12 @@ pub fn pose_from_iso(iso: &Iso) -> Pose {
     let t = iso.translation;
     Pose {
         position: [f64::from(t.x), f64::from(t.y), f64::from(t.z)],
-        orientation: [f64::from(q.x), f64::from(q.y), f64::from(q.z), f64::from(q.w)],
+        orientation: [
+            f64::from(q.x),
+            f64::from(q.y),
+            f64::from(q.z),
+            f64::from(q.w),
+        ],
     }
 }
 

@@ -80,19 +80,29 @@ impl NoiseModel {
         let (w, h) = (img.width as usize, img.height as usize);
         let fb = self.focal_px * self.baseline_m;
         let cos_min = self.grazing_deg.to_radians().cos();
-        let inv_step = if self.disparity_step_px > 0.0 { 1.0 / self.disparity_step_px } else { 0.0 };
+        let inv_step = if self.disparity_step_px > 0.0 {
+            1.0 / self.disparity_step_px
+        } else {
+            0.0
+        };
         let mut out = vec![0u16; w * h];
         for v in 0..h {
             for u in 0..w {
                 let k = v * w + u;
                 let z = img.depth_m[k];
                 let noise_bits = rng.next_u64();
-                if !(z >= self.min_range_m && z <= self.max_range_m) || img.cos_incidence[k] < cos_min {
+                if !(z >= self.min_range_m && z <= self.max_range_m)
+                    || img.cos_incidence[k] < cos_min
+                {
                     continue;
                 }
                 let (shadow, edge) = self.edge_kind(img, u, v, z);
                 if shadow || edge {
-                    let p = if shadow { self.shadow_dropout } else { self.edge_dropout };
+                    let p = if shadow {
+                        self.shadow_dropout
+                    } else {
+                        self.edge_dropout
+                    };
                     if (rng.next_u32() as f32) < p * u32::MAX as f32 {
                         continue;
                     }
@@ -163,7 +173,10 @@ mod tests {
         let xs: Vec<f32> = (0..200_000).map(|_| gaussian(rng.next_u64())).collect();
         let mean = xs.iter().sum::<f32>() / xs.len() as f32;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / xs.len() as f32;
-        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.02, "{mean} {var}");
+        assert!(
+            mean.abs() < 0.01 && (var - 1.0).abs() < 0.02,
+            "{mean} {var}"
+        );
     }
 
     #[test]

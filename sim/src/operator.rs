@@ -15,7 +15,10 @@ pub struct OperatorScript {
 impl OperatorScript {
     /// A script of the entries.
     pub fn new(entries: &[OperatorSpec]) -> Self {
-        OperatorScript { entries: entries.to_vec(), sent: vec![false; entries.len()] }
+        OperatorScript {
+            entries: entries.to_vec(),
+            sent: vec![false; entries.len()],
+        }
     }
 
     /// Timed messages due at `now_s` that were not sent yet, as `(topic, message)`; marks them sent.
@@ -27,7 +30,13 @@ impl OperatorScript {
                 && time_s <= now_s
             {
                 *sent = true;
-                out.push((e.topic.clone(), OperatorMessage { from: e.from.clone(), text: e.text.clone() }));
+                out.push((
+                    e.topic.clone(),
+                    OperatorMessage {
+                        from: e.from.clone(),
+                        text: e.text.clone(),
+                    },
+                ));
             }
         }
         out
@@ -35,16 +44,32 @@ impl OperatorScript {
 
     /// The answer to a question on `topic`: the next unsent `asked` entry, or the last one again.
     pub fn answer(&mut self, topic: &str) -> Option<OperatorMessage> {
-        let idx: Vec<usize> = (0..self.entries.len()).filter(|i| self.entries[*i].topic == topic && self.entries[*i].when == OperatorWhen::Asked).collect();
-        let pick = idx.iter().copied().find(|i| !self.sent[*i]).or_else(|| idx.last().copied())?;
+        let idx: Vec<usize> = (0..self.entries.len())
+            .filter(|i| {
+                self.entries[*i].topic == topic && self.entries[*i].when == OperatorWhen::Asked
+            })
+            .collect();
+        let pick = idx
+            .iter()
+            .copied()
+            .find(|i| !self.sent[*i])
+            .or_else(|| idx.last().copied())?;
         self.sent[pick] = true;
         let e = &self.entries[pick];
-        Some(OperatorMessage { from: e.from.clone(), text: e.text.clone() })
+        Some(OperatorMessage {
+            from: e.from.clone(),
+            text: e.text.clone(),
+        })
     }
 
     /// Topics the robot can ask on.
     pub fn asked_topics(&self) -> Vec<String> {
-        let mut t: Vec<String> = self.entries.iter().filter(|e| e.when == OperatorWhen::Asked).map(|e| e.topic.clone()).collect();
+        let mut t: Vec<String> = self
+            .entries
+            .iter()
+            .filter(|e| e.when == OperatorWhen::Asked)
+            .map(|e| e.topic.clone())
+            .collect();
         t.sort();
         t.dedup();
         t

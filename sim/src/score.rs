@@ -19,7 +19,10 @@ pub struct ScoreSheet {
 impl ScoreSheet {
     /// The sheet of a scenario file.
     pub fn from_scenario(f: &ScenarioFile) -> Self {
-        ScoreSheet { items: f.score.clone(), penalties: f.penalties }
+        ScoreSheet {
+            items: f.score.clone(),
+            penalties: f.penalties,
+        }
     }
 }
 
@@ -64,27 +67,55 @@ impl World {
         let items: Vec<ItemScore> = sheet
             .items
             .iter()
-            .map(|i| ItemScore { task: i.task.clone(), points: if self.holds(&i.predicate) { i.points } else { 0 }, max: i.points })
-            .collect();
-        let p = &sheet.penalties;
-        let penalties: Vec<PenaltyScore> = [("dropped", p.dropped), ("knocked_over", p.knocked_over), ("collision", p.collision)]
-            .into_iter()
-            .map(|(kind, per)| {
-                let count = self.events.iter().filter(|e| e.kind == kind).count();
-                PenaltyScore { kind: kind.to_owned(), count, points: per * count as i64 }
+            .map(|i| ItemScore {
+                task: i.task.clone(),
+                points: if self.holds(&i.predicate) {
+                    i.points
+                } else {
+                    0
+                },
+                max: i.points,
             })
             .collect();
+        let p = &sheet.penalties;
+        let penalties: Vec<PenaltyScore> = [
+            ("dropped", p.dropped),
+            ("knocked_over", p.knocked_over),
+            ("collision", p.collision),
+        ]
+        .into_iter()
+        .map(|(kind, per)| {
+            let count = self.events.iter().filter(|e| e.kind == kind).count();
+            PenaltyScore {
+                kind: kind.to_owned(),
+                count,
+                points: per * count as i64,
+            }
+        })
+        .collect();
         let earned: i64 = items.iter().map(|i| i.points).sum();
         let lost: i64 = penalties.iter().map(|p| p.points).sum();
-        ScoreReport { points: (earned - lost).max(0), max: items.iter().map(|i| i.max).sum(), items, penalties }
+        ScoreReport {
+            points: (earned - lost).max(0),
+            max: items.iter().map(|i| i.max).sum(),
+            items,
+            penalties,
+        }
     }
 
     /// True when the predicate holds now.
     pub fn holds(&self, p: &PredicateSpec) -> bool {
         let id = |n: &str| self.body_id(n);
         match p {
-            PredicateSpec::InContainer { object, container } => id(object).and_then(|o| self.container_of(o)).is_some_and(|c| Some(c) == id(container)),
-            PredicateSpec::OnSurface { object, surface, near, within_m } => {
+            PredicateSpec::InContainer { object, container } => id(object)
+                .and_then(|o| self.container_of(o))
+                .is_some_and(|c| Some(c) == id(container)),
+            PredicateSpec::OnSurface {
+                object,
+                surface,
+                near,
+                within_m,
+            } => {
                 let Some(o) = id(object) else { return false };
                 let upright = self.bodies[o].state == BodyState::Upright;
                 let on = self.surface_of(o).as_deref() == Some(surface.as_str());
@@ -99,7 +130,9 @@ impl World {
             }
             PredicateSpec::HeldByPerson { object, person } => {
                 let pi = self.people.iter().position(|x| &x.name == person);
-                id(object).is_some_and(|o| pi.is_some_and(|pi| self.bodies[o].state == BodyState::HeldByPerson(pi)))
+                id(object).is_some_and(|o| {
+                    pi.is_some_and(|pi| self.bodies[o].state == BodyState::HeldByPerson(pi))
+                })
             }
             PredicateSpec::RobotInRegion { min_m, max_m } => {
                 let b = self.robot.base_true;
@@ -107,7 +140,10 @@ impl World {
             }
             PredicateSpec::RobotThroughDoor { door } => self.doors_passed.contains(door),
             PredicateSpec::HeldByRobot { object, arm } => id(object).is_some_and(|o| {
-                [Arm::Right, Arm::Left].into_iter().any(|a| arm.is_none_or(|want| want == a) && self.robot.arm(a).held.as_ref().is_some_and(|h| h.body == o))
+                [Arm::Right, Arm::Left].into_iter().any(|a| {
+                    arm.is_none_or(|want| want == a)
+                        && self.robot.arm(a).held.as_ref().is_some_and(|h| h.body == o)
+                })
             }),
         }
     }

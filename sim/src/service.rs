@@ -13,8 +13,9 @@ use std::time::Duration;
 use interfaces::zenoh::Session;
 use interfaces::zenoh::pubsub::Publisher;
 use interfaces::{
-    ArmCommand, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame, GripperCommand, HeadCommand, Keys,
-    OperatorMessage, PourCommand, RobotState, Service, StopCommand, TorsoCommand, WorldEvent, codec,
+    ArmCommand, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame,
+    GripperCommand, HeadCommand, Keys, OperatorMessage, PourCommand, RobotState, Service,
+    StopCommand, TorsoCommand, WorldEvent, codec,
 };
 use serde::de::{DeserializeOwned, IgnoredAny};
 
@@ -88,7 +89,9 @@ pub struct SimService {
 
 impl std::fmt::Debug for SimService {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SimService").field("services", &self._services.len()).finish()
+        f.debug_struct("SimService")
+            .field("services", &self._services.len())
+            .finish()
     }
 }
 
@@ -106,7 +109,12 @@ impl SimService {
 }
 
 /// Declares one command queryable running `run` on the simulation in a blocking task.
-async fn command<Req>(session: &Session, key: String, shared: &Arc<Shared>, run: fn(&mut Simulation, &Req) -> CommandResult) -> Result<Service, ServiceError>
+async fn command<Req>(
+    session: &Session,
+    key: String,
+    shared: &Arc<Shared>,
+    run: fn(&mut Simulation, &Req) -> CommandResult,
+) -> Result<Service, ServiceError>
 where
     Req: DeserializeOwned + Send + 'static,
 {
@@ -133,22 +141,50 @@ where
 
 /// Serves `sim` on `session` under `keys` until the returned handle is dropped. Must be called
 /// inside a multi-threaded tokio runtime.
-pub async fn serve(session: &Session, keys: &Keys, sim: Simulation) -> Result<SimService, ServiceError> {
+pub async fn serve(
+    session: &Session,
+    keys: &Keys,
+    sim: Simulation,
+) -> Result<SimService, ServiceError> {
     let publisher = |key: String| async move {
-        session.declare_publisher(key.clone()).await.map_err(|e| ServiceError::Publisher { key, message: e.to_string() })
+        session
+            .declare_publisher(key.clone())
+            .await
+            .map_err(|e| ServiceError::Publisher {
+                key,
+                message: e.to_string(),
+            })
     };
     let state_pub = publisher(keys.robot_state()).await?;
     let events_pub = publisher(keys.world_events()).await?;
     let depth_pub = publisher(keys.camera_depth()).await?;
     let topics = sim.operator.asked_topics();
-    let shared = Arc::new(Shared { sim: Mutex::new(sim), events_sent: Mutex::new(0), state_pub, events_pub });
+    let shared = Arc::new(Shared {
+        sim: Mutex::new(sim),
+        events_sent: Mutex::new(0),
+        state_pub,
+        events_pub,
+    });
     let mut services = vec![
         command::<BaseCommand>(session, keys.robot_cmd("base"), &shared, Simulation::base).await?,
-        command::<TorsoCommand>(session, keys.robot_cmd("torso"), &shared, Simulation::torso).await?,
+        command::<TorsoCommand>(session, keys.robot_cmd("torso"), &shared, Simulation::torso)
+            .await?,
         command::<HeadCommand>(session, keys.robot_cmd("head"), &shared, Simulation::head).await?,
         command::<ArmCommand>(session, keys.robot_cmd("arm"), &shared, Simulation::arm).await?,
-        command::<GripperCommand>(session, keys.robot_cmd("gripper"), &shared, Simulation::gripper).await?,
-        command::<ComplianceCommand>(session, keys.robot_cmd("compliance"), &shared, Simulation::compliance).await?,
+        command::<GripperCommand>(
+            session,
+            keys.robot_cmd("gripper"),
+            &shared,
+            Simulation::gripper,
+        )
+        .await?,
+        command::<ComplianceCommand>(
+            session,
+            keys.robot_cmd("compliance"),
+            &shared,
+            Simulation::compliance,
+        )
+        .await?,
         command::<StopCommand>(session, keys.robot_cmd("stop"), &shared, Simulation::stop).await?,
         command::<PourCommand>(session, keys.robot_cmd("pour"), &shared, Simulation::pour).await?,
     ];
@@ -165,7 +201,12 @@ pub async fn serve(session: &Session, keys: &Keys, sim: Simulation) -> Result<Si
         .await?,
     );
     let s = shared.clone();
-    services.push(interfaces::serve(session, &keys.camera_trigger(), move |t: CameraTrigger| trigger(s.clone(), t)).await?);
+    services.push(
+        interfaces::serve(session, &keys.camera_trigger(), move |t: CameraTrigger| {
+            trigger(s.clone(), t)
+        })
+        .await?,
+    );
     for topic in topics {
         let s = shared.clone();
         let key = keys.operator(&topic);
@@ -175,14 +216,26 @@ pub async fn serve(session: &Session, keys: &Keys, sim: Simulation) -> Result<Si
                 let topic = topic.clone();
                 async move {
                     tracing::info!(%topic, from = %question.from, text = %question.text, "asked");
-                    lock(&s.sim).operator.answer(&topic).ok_or_else(|| format!("nobody answers on operator/{topic}"))
+                    lock(&s.sim)
+                        .operator
+                        .answer(&topic)
+                        .ok_or_else(|| format!("nobody answers on operator/{topic}"))
                 }
             })
             .await?,
         );
     }
-    let ticker = tokio::spawn(stream(session.clone(), keys.clone(), shared.clone(), depth_pub));
-    Ok(SimService { shared, _services: services, ticker })
+    let ticker = tokio::spawn(stream(
+        session.clone(),
+        keys.clone(),
+        shared.clone(),
+        depth_pub,
+    ));
+    Ok(SimService {
+        shared,
+        _services: services,
+        ticker,
+    })
 }
 
 /// Renders one frame on demand.
@@ -195,7 +248,9 @@ async fn trigger(shared: Arc<Shared>, t: CameraTrigger) -> Result<DepthFrame, St
         Some((w, h)) => {
             let (mw, mh) = MAX_TRIGGER_RESOLUTION;
             if !(16..=mw).contains(&w) || !(12..=mh).contains(&h) {
-                return Err(format!("camera trigger resolution {w}x{h} is outside the limit 16x12 to {mw}x{mh}"));
+                return Err(format!(
+                    "camera trigger resolution {w}x{h} is outside the limit 16x12 to {mw}x{mh}"
+                ));
             }
             (w, h)
         }
@@ -228,7 +283,10 @@ async fn stream(session: Session, keys: Keys, shared: Arc<Shared>, depth_pub: Pu
             (now, sim.state(), due, events)
         };
         for (topic, msg) in due {
-            match (session.declare_publisher(keys.operator(&topic)).await, codec::encode(&msg)) {
+            match (
+                session.declare_publisher(keys.operator(&topic)).await,
+                codec::encode(&msg),
+            ) {
                 (Ok(p), Ok(bytes)) => {
                     if let Err(e) = p.put(bytes).await {
                         tracing::warn!(%topic, error = %e, "cannot publish operator message");
@@ -245,7 +303,11 @@ async fn stream(session: Session, keys: Keys, shared: Arc<Shared>, depth_pub: Pu
         }
         last_frame_s = now;
         shared.publish(&state, events).await;
-        let watched = depth_pub.matching_status().await.map(|m| m.matching()).unwrap_or(false);
+        let watched = depth_pub
+            .matching_status()
+            .await
+            .map(|m| m.matching())
+            .unwrap_or(false);
         if !watched {
             continue;
         }

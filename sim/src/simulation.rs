@@ -93,7 +93,14 @@ impl Simulation {
     /// Renders the next frame at `width × height` (the sequence number counts every frame).
     pub fn render(&mut self, width: u32, height: u32) -> Rendered {
         self.tick();
-        let r = render(&self.world, &self.noise, width, height, self.seed, self.sequence);
+        let r = render(
+            &self.world,
+            &self.noise,
+            width,
+            height,
+            self.seed,
+            self.sequence,
+        );
         self.sequence += 1;
         r
     }
@@ -122,7 +129,13 @@ impl Simulation {
                 shoulder_base_m: [f64::from(s.x), f64::from(s.y), f64::from(s.z)],
                 gripper_width_m: f64::from(a.width_m),
                 holding: a.held.is_some(),
-                ir: ir::readings(&self.world, &self.world.geometry.gripper, &grasp, a.width_m, self.limits.ir_range_m),
+                ir: ir::readings(
+                    &self.world,
+                    &self.world.geometry.gripper,
+                    &grasp,
+                    a.width_m,
+                    self.limits.ir_range_m,
+                ),
                 compliant: a.compliant,
                 compliance_displacement_m: [f64::from(d.x), f64::from(d.y), f64::from(d.z)],
             }

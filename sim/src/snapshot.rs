@@ -83,10 +83,20 @@ struct TruthFile {
 }
 
 fn write_err(path: &Path, e: impl ToString) -> SnapshotError {
-    SnapshotError::Write { path: path.to_owned(), message: e.to_string() }
+    SnapshotError::Write {
+        path: path.to_owned(),
+        message: e.to_string(),
+    }
 }
 
-fn write_png(path: &Path, width: u32, height: u32, colour: png::ColorType, depth: png::BitDepth, data: &[u8]) -> Result<(), SnapshotError> {
+fn write_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    colour: png::ColorType,
+    depth: png::BitDepth,
+    data: &[u8],
+) -> Result<(), SnapshotError> {
     let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
     let mut enc = png::Encoder::new(BufWriter::new(file), width, height);
     enc.set_color(colour);
@@ -106,7 +116,12 @@ fn write_text(path: &Path, text: &str) -> Result<(), SnapshotError> {
 
 /// Renders the current view at `width × height` and writes the snapshot files into `dir`
 /// (created if missing); returns the paths written.
-pub fn write(sim: &mut Simulation, dir: &Path, width: u32, height: u32) -> Result<Vec<PathBuf>, SnapshotError> {
+pub fn write(
+    sim: &mut Simulation,
+    dir: &Path,
+    width: u32,
+    height: u32,
+) -> Result<Vec<PathBuf>, SnapshotError> {
     std::fs::create_dir_all(dir).map_err(|e| write_err(dir, e))?;
     let r = sim.render(width, height);
     let f = &r.frame;
@@ -116,13 +131,42 @@ pub fn write(sim: &mut Simulation, dir: &Path, width: u32, height: u32) -> Resul
         written.push(p.clone());
         p
     };
-    write_png(&out("depth.png"), width, height, png::ColorType::Grayscale, png::BitDepth::Sixteen, &u16_be(&f.depth_mm()))?;
+    write_png(
+        &out("depth.png"),
+        width,
+        height,
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
+        &u16_be(&f.depth_mm()),
+    )?;
     if let Some(rgb) = &f.rgb {
-        write_png(&out("rgb.png"), width, height, png::ColorType::Rgb, png::BitDepth::Eight, rgb)?;
+        write_png(
+            &out("rgb.png"),
+            width,
+            height,
+            png::ColorType::Rgb,
+            png::BitDepth::Eight,
+            rgb,
+        )?;
     }
-    write_png(&out("ids.png"), width, height, png::ColorType::Grayscale, png::BitDepth::Sixteen, &u16_be(&r.ids))?;
+    write_png(
+        &out("ids.png"),
+        width,
+        height,
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
+        &u16_be(&r.ids),
+    )?;
     let i = f.intrinsics;
-    let intr = IntrinsicsFile { width, height, fx: i.fx, fy: i.fy, cx: i.cx, cy: i.cy, depth_scale: 1000.0 };
+    let intr = IntrinsicsFile {
+        width,
+        height,
+        fx: i.fx,
+        fy: i.fy,
+        cx: i.cx,
+        cy: i.cy,
+        depth_scale: 1000.0,
+    };
     let p = out("intrinsics.toml");
     write_text(&p, &toml::to_string(&intr).map_err(|e| write_err(&p, e))?)?;
     let world = &sim.world;
@@ -157,7 +201,10 @@ pub fn write(sim: &mut Simulation, dir: &Path, width: u32, height: u32) -> Resul
                     BodyState::Upright => "upright".to_owned(),
                     BodyState::Fallen => "fallen".to_owned(),
                     BodyState::HeldByRobot(a) => format!("held by the {a} gripper"),
-                    BodyState::HeldByPerson(p) => format!("held by {}", world.people.get(p).map_or("a person", |x| x.name.as_str())),
+                    BodyState::HeldByPerson(p) => format!(
+                        "held by {}",
+                        world.people.get(p).map_or("a person", |x| x.name.as_str())
+                    ),
                 },
                 pose_map: pose_from_iso(&b.pose),
                 pose_camera: pose_from_iso(&r.t_map_camera.inv_mul(&b.pose)),
@@ -168,8 +215,17 @@ pub fn write(sim: &mut Simulation, dir: &Path, width: u32, height: u32) -> Resul
             }
         })
         .collect();
-    let truth = TruthFile { width, height, ids_png: "ids.png", floor_id: FLOOR_ID, bodies };
+    let truth = TruthFile {
+        width,
+        height,
+        ids_png: "ids.png",
+        floor_id: FLOOR_ID,
+        bodies,
+    };
     let p = out("ground_truth.json");
-    write_text(&p, &serde_json::to_string_pretty(&truth).map_err(|e| write_err(&p, e))?)?;
+    write_text(
+        &p,
+        &serde_json::to_string_pretty(&truth).map_err(|e| write_err(&p, e))?,
+    )?;
     Ok(written)
 }

@@ -15,19 +15,42 @@ fn parse(body: &str) -> Result<Scenario, ScenarioError> {
 
 #[test]
 fn unknown_field_names_the_field_and_its_line() {
-    let e = parse("[[furniture]]\nname = \"table\"\nkind = \"table\"\ncentre_m = [1.0, 0.0]\n").unwrap_err();
-    let ScenarioError::Parse { line, column, message, .. } = &e else {
+    let e = parse("[[furniture]]\nname = \"table\"\nkind = \"table\"\ncentre_m = [1.0, 0.0]\n")
+        .unwrap_err();
+    let ScenarioError::Parse {
+        line,
+        column,
+        message,
+        ..
+    } = &e
+    else {
         panic!("{e}");
     };
     assert_eq!((*line, *column), (13, 1), "{e}");
-    assert!(message.contains("centre_m") && message.contains("center_m"), "{message}");
+    assert!(
+        message.contains("centre_m") && message.contains("center_m"),
+        "{message}"
+    );
 }
 
 #[test]
 fn wrong_type_and_unknown_variant_are_parse_errors_with_position() {
     let e = parse("[[object]]\nname = \"cup\"\nshape = { cone = { radius_m = 0.1 } }\nmass_kg = 1\ncolour = [1, 2, 3]\n").unwrap_err();
-    assert!(matches!(e, ScenarioError::Parse { line: 12, column: 11, .. }), "{e}");
-    assert!(e.to_string().contains("cone") && e.to_string().contains("cylinder"), "{e}");
+    assert!(
+        matches!(
+            e,
+            ScenarioError::Parse {
+                line: 12,
+                column: 11,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("cone") && e.to_string().contains("cylinder"),
+        "{e}"
+    );
     let e = parse("[[object]]\nname = \"cup\"\nshape = { sphere = { radius_m = 0.1 } }\nmass_kg = 1\ncolour = [1, 2, 300]\n").unwrap_err();
     assert!(matches!(e, ScenarioError::Parse { line: 14, .. }), "{e}");
 }
@@ -36,20 +59,40 @@ fn wrong_type_and_unknown_variant_are_parse_errors_with_position() {
 fn bad_values_name_the_field_the_line_and_the_valid_range() {
     let table = "[[furniture]]\nname = \"table\"\nkind = \"table\"\ncenter_m = [1.0, 0.0]\nsize_m = [0.8, 1.2]\nheight_m = 1.4\n";
     let e = parse(table).unwrap_err();
-    let ScenarioError::Value { line, field, valid, .. } = &e else {
+    let ScenarioError::Value {
+        line, field, valid, ..
+    } = &e
+    else {
         panic!("{e}");
     };
     assert_eq!(*line, Some(11), "{e}");
     assert_eq!(field, "furniture[table].height_m");
     assert!(valid.contains("0.3") && valid.contains('1'), "{valid}");
-    let cup = format!("{}{}", common::TABLE, "[[object]]\nname = \"cup\"\nshape = { sphere = { radius_m = 0.04 } }\nmass_kg = -1\ncolour = [1, 2, 3]\non = \"table\"\nplacement = { fixed = { x_m = 0.6, y_m = 0.0 } }\n");
+    let cup = format!(
+        "{}{}",
+        common::TABLE,
+        "[[object]]\nname = \"cup\"\nshape = { sphere = { radius_m = 0.04 } }\nmass_kg = -1\ncolour = [1, 2, 3]\non = \"table\"\nplacement = { fixed = { x_m = 0.6, y_m = 0.0 } }\n"
+    );
     let e = parse(&cup).unwrap_err().to_string();
-    assert!(e.contains("object[cup].mass_kg") && e.contains("> 0"), "{e}");
-    let e = parse(&cup.replace("mass_kg = -1", "mass_kg = 1").replace("on = \"table\"", "on = \"tabel\"")).unwrap_err().to_string();
+    assert!(
+        e.contains("object[cup].mass_kg") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = parse(
+        &cup.replace("mass_kg = -1", "mass_kg = 1")
+            .replace("on = \"table\"", "on = \"tabel\""),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("object[cup].on") && e.contains("table"), "{e}");
     let e = parse(&format!("{}[[score]]\ntask = \"x\"\npoints = 10\npredicate = {{ in_container = {{ object = \"cup\", container = \"table\" }} }}\n", cup.replace("mass_kg = -1", "mass_kg = 1"))).unwrap_err().to_string();
-    assert!(e.contains("score[0].predicate.in_container.container"), "{e}");
-    let e = Scenario::parse(&common::HEADER.replace("speed = 0.0", "speed = -2")).unwrap_err().to_string();
+    assert!(
+        e.contains("score[0].predicate.in_container.container"),
+        "{e}"
+    );
+    let e = Scenario::parse(&common::HEADER.replace("speed = 0.0", "speed = -2"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("sim.speed"), "{e}");
 }
 
@@ -59,20 +102,31 @@ fn world(body: &str) -> Result<Simulation, WorldError> {
 }
 
 fn obj(name: &str, x: f64, y: f64) -> String {
-    format!("[[object]]\nname = \"{name}\"\nshape = {{ box = {{ size_m = [0.1, 0.1, 0.1] }} }}\nmass_kg = 0.2\ncolour = [1, 2, 3]\non = \"table\"\nplacement = {{ fixed = {{ x_m = {x}, y_m = {y} }} }}\n")
+    format!(
+        "[[object]]\nname = \"{name}\"\nshape = {{ box = {{ size_m = [0.1, 0.1, 0.1] }} }}\nmass_kg = 0.2\ncolour = [1, 2, 3]\non = \"table\"\nplacement = {{ fixed = {{ x_m = {x}, y_m = {y} }} }}\n"
+    )
 }
 
 #[test]
 fn overlapping_objects_are_refused_by_name() {
     let e = world(&format!("{}{}", obj("a", 0.7, 0.0), obj("b", 0.75, 0.02))).unwrap_err();
-    assert_eq!(e, WorldError::Overlap { a: "b".into(), b: "a".into() });
+    assert_eq!(
+        e,
+        WorldError::Overlap {
+            a: "b".into(),
+            b: "a".into()
+        }
+    );
     assert!(world(&format!("{}{}", obj("a", 0.7, 0.0), obj("b", 0.85, 0.0))).is_ok());
 }
 
 #[test]
 fn object_resting_on_nothing_is_refused() {
     let e = world(&obj("a", 1.5, 0.0)).unwrap_err();
-    assert!(matches!(&e, WorldError::RestsOnNothing { body, support, .. } if body == "a" && support == "table"), "{e}");
+    assert!(
+        matches!(&e, WorldError::RestsOnNothing { body, support, .. } if body == "a" && support == "table"),
+        "{e}"
+    );
     assert!(e.to_string().contains("rests on nothing"));
 }
 
@@ -88,14 +142,23 @@ fn random_placement_without_room_is_refused() {
 #[test]
 fn example_scenarios_load_and_build() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
-    let mut names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "toml")).collect();
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
     names.sort();
     assert!(names.len() >= 3, "{names:?}");
     for path in names {
         let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let sim = Simulation::new(&scenario, scenario.file.scenario.seed).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let sim = Simulation::new(&scenario, scenario.file.scenario.seed)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let report = sim.score();
-        assert!(report.max > 0 && report.points < report.max, "{}: {report:?}", path.display());
+        assert!(
+            report.max > 0 && report.points < report.max,
+            "{}: {report:?}",
+            path.display()
+        );
         assert!(scenario.tree_path().starts_with(&dir));
     }
     let e = Scenario::load(&dir.join("missing.toml")).unwrap_err();

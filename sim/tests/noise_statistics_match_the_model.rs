@@ -22,7 +22,14 @@ placement = {{ fixed = {{ x_m = {}, y_m = 0.0 }} }}
         face_x + 0.05
     );
     let mut sim = common::sim(&text);
-    assert!(sim.head(&interfaces::HeadCommand { pan_rad: 0.0, tilt_rad: 0.0 }).outcome.is_reached());
+    assert!(
+        sim.head(&interfaces::HeadCommand {
+            pan_rad: 0.0,
+            tilt_rad: 0.0
+        })
+        .outcome
+        .is_reached()
+    );
     sim
 }
 
@@ -47,28 +54,45 @@ fn depth_spread_grows_with_the_square_of_distance_as_modelled() {
     let mut sigmas = Vec::new();
     for face_x in [1.2, 2.4] {
         let sim = panel_at(face_x);
-        let cam_x = f64::from((sim.world.t_map_base() * t_base_camera_of(&sim.world)).translation.x);
+        let cam_x = f64::from(
+            (sim.world.t_map_base() * t_base_camera_of(&sim.world))
+                .translation
+                .x,
+        );
         let z = face_x - cam_x;
         let (mean, sigma, n) = central_stats(&sim, 5);
         assert!(n > 9_000, "few valid pixels: {n}");
         // Mean stays within a quarter of a quantisation step of the truth.
         assert!((mean - z).abs() < 0.01 * z, "mean {mean} at z {z}");
         // The measured spread includes mm rounding (σ = 1/√12 mm) on top of the model.
-        let predicted = (f64::from(model.depth_sigma_m(z as f32)).powi(2) + (0.001f64.powi(2) / 12.0)).sqrt();
+        let predicted =
+            (f64::from(model.depth_sigma_m(z as f32)).powi(2) + (0.001f64.powi(2) / 12.0)).sqrt();
         let ratio = sigma / predicted;
-        assert!((0.8..1.25).contains(&ratio), "σ {sigma:.5} m at z {z:.2} m, model {predicted:.5} m");
+        assert!(
+            (0.8..1.25).contains(&ratio),
+            "σ {sigma:.5} m at z {z:.2} m, model {predicted:.5} m"
+        );
         sigmas.push(sigma);
     }
     let growth = sigmas[1] / sigmas[0];
-    assert!((3.0..5.2).contains(&growth), "doubling the distance multiplied σ by {growth:.2}, expected about 4");
+    assert!(
+        (3.0..5.2).contains(&growth),
+        "doubling the distance multiplied σ by {growth:.2}, expected about 4"
+    );
 }
 
 #[test]
 fn same_seed_same_frame_and_other_seed_other_noise() {
     let sim = panel_at(1.5);
-    let a = render(&sim.world, &NoiseModel::default(), 160, 120, 9, 3).frame.depth_mm();
-    let b = render(&sim.world, &NoiseModel::default(), 160, 120, 9, 3).frame.depth_mm();
-    let c = render(&sim.world, &NoiseModel::default(), 160, 120, 10, 3).frame.depth_mm();
+    let a = render(&sim.world, &NoiseModel::default(), 160, 120, 9, 3)
+        .frame
+        .depth_mm();
+    let b = render(&sim.world, &NoiseModel::default(), 160, 120, 9, 3)
+        .frame
+        .depth_mm();
+    let c = render(&sim.world, &NoiseModel::default(), 160, 120, 10, 3)
+        .frame
+        .depth_mm();
     assert_eq!(a, b);
     assert_ne!(a, c);
 }
@@ -77,15 +101,32 @@ fn same_seed_same_frame_and_other_seed_other_noise() {
 fn grazing_floor_and_far_range_give_no_depth() {
     // A level camera sees the floor at grazing angles near the horizon and beyond 4 m.
     let mut sim = common::sim("");
-    assert!(sim.head(&interfaces::HeadCommand { pan_rad: 0.0, tilt_rad: 0.0 }).outcome.is_reached());
+    assert!(
+        sim.head(&interfaces::HeadCommand {
+            pan_rad: 0.0,
+            tilt_rad: 0.0
+        })
+        .outcome
+        .is_reached()
+    );
     let t = sim.world.t_map_base() * t_base_camera_of(&sim.world);
     let i = interfaces::Intrinsics::kinect(160, 120);
-    let img = cast_image(&sim.world, &t, [i.fx as f32, i.fy as f32, i.cx as f32, i.cy as f32], 160, 120);
+    let img = cast_image(
+        &sim.world,
+        &t,
+        [i.fx as f32, i.fy as f32, i.cx as f32, i.cy as f32],
+        160,
+        120,
+    );
     let depth = NoiseModel::default().apply(&img, 1, 0);
     let mut checked = 0;
     for (k, z) in img.depth_m.iter().enumerate() {
         if z.is_finite() && (*z > 4.0 || img.cos_incidence[k] < 80f32.to_radians().cos()) {
-            assert_eq!(depth[k], 0, "pixel {k} at {z} m, cos {}", img.cos_incidence[k]);
+            assert_eq!(
+                depth[k], 0,
+                "pixel {k} at {z} m, cos {}",
+                img.cos_incidence[k]
+            );
             checked += 1;
         }
     }
@@ -94,7 +135,10 @@ fn grazing_floor_and_far_range_give_no_depth() {
 
 #[test]
 fn object_edges_lose_depth() {
-    let text = format!("{}{}", common::TABLE, r#"
+    let text = format!(
+        "{}{}",
+        common::TABLE,
+        r#"
 [[object]]
 name = "box"
 shape = { box = { size_m = [0.1, 0.1, 0.2] } }
@@ -102,9 +146,17 @@ mass_kg = 0.3
 colour = [10, 200, 10]
 on = "table"
 placement = { fixed = { x_m = 0.7, y_m = 0.0 } }
-"#);
+"#
+    );
     let mut sim = common::sim(&text);
-    assert!(sim.head(&interfaces::HeadCommand { pan_rad: 0.0, tilt_rad: 0.7 }).outcome.is_reached());
+    assert!(
+        sim.head(&interfaces::HeadCommand {
+            pan_rad: 0.0,
+            tilt_rad: 0.7
+        })
+        .outcome
+        .is_reached()
+    );
     let r = render(&sim.world, &NoiseModel::default(), 640, 480, 2, 0);
     let exact = render(&sim.world, &NoiseModel::exact(), 640, 480, 2, 0);
     let d = r.frame.depth_mm();
@@ -114,7 +166,10 @@ placement = { fixed = { x_m = 0.7, y_m = 0.0 } }
     for v in 1..479 {
         for u in 1..639 {
             let k = v * 640 + u;
-            if r.ids[k] != id && (r.ids[k - 1] == id || r.ids[k + 1] == id) && exact.frame.depth_mm()[k] > 0 {
+            if r.ids[k] != id
+                && (r.ids[k - 1] == id || r.ids[k + 1] == id)
+                && exact.frame.depth_mm()[k] > 0
+            {
                 band += 1;
                 missing += usize::from(d[k] == 0);
             }

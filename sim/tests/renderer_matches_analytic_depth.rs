@@ -19,7 +19,10 @@ placement = { fixed = { x_m = 1.55, y_m = 0.0 } }
 "#;
 
 fn level_head(sim: &mut sim::Simulation) {
-    let r = sim.head(&interfaces::HeadCommand { pan_rad: 0.0, tilt_rad: 0.0 });
+    let r = sim.head(&interfaces::HeadCommand {
+        pan_rad: 0.0,
+        tilt_rad: 0.0,
+    });
     assert!(r.outcome.is_reached());
 }
 
@@ -33,9 +36,20 @@ fn plane_at_known_distance_renders_exact_depth() {
     let depth = r.frame.depth_mm();
     let panel_id = (sim.world.body_id("panel").unwrap() + 1) as u16;
     let on_panel: Vec<usize> = (0..depth.len()).filter(|k| r.ids[*k] == panel_id).collect();
-    assert!(on_panel.len() > 200_000, "panel covers most of the image: {}", on_panel.len());
-    let worst = on_panel.iter().map(|k| (i32::from(depth[*k]) - expected_mm).abs()).max().unwrap();
-    assert!(worst <= 1, "plane depth off by {worst} mm (expected {expected_mm} mm everywhere)");
+    assert!(
+        on_panel.len() > 200_000,
+        "panel covers most of the image: {}",
+        on_panel.len()
+    );
+    let worst = on_panel
+        .iter()
+        .map(|k| (i32::from(depth[*k]) - expected_mm).abs())
+        .max()
+        .unwrap();
+    assert!(
+        worst <= 1,
+        "plane depth off by {worst} mm (expected {expected_mm} mm everywhere)"
+    );
 }
 
 #[test]
@@ -61,18 +75,31 @@ placement = { fixed = { x_m = 1.6, y_m = -0.1 } }
     let id = (sim.world.body_id("block").unwrap() + 1) as u16;
     let v = 240usize;
     let row = &r.ids[v * 640..(v + 1) * 640];
-    let first = row.iter().position(|x| *x == id).expect("the block is in view") as f64;
-    assert!((first - u_edge).abs() <= 1.0, "edge at column {first}, predicted {u_edge:.2}");
+    let first = row
+        .iter()
+        .position(|x| *x == id)
+        .expect("the block is in view") as f64;
+    assert!(
+        (first - u_edge).abs() <= 1.0,
+        "edge at column {first}, predicted {u_edge:.2}"
+    );
     let depth = r.frame.depth_mm();
     let face_mm = ((1.5 - f64::from(cam.x)) * 1000.0).round() as i32;
     let k = v * 640 + first as usize + 5;
-    assert!((i32::from(depth[k]) - face_mm).abs() <= 1, "{} vs {face_mm}", depth[k]);
+    assert!(
+        (i32::from(depth[k]) - face_mm).abs() <= 1,
+        "{} vs {face_mm}",
+        depth[k]
+    );
 }
 
 #[test]
 fn floor_and_table_are_where_the_geometry_says() {
     let mut sim = common::sim(common::TABLE);
-    let r = sim.head(&interfaces::HeadCommand { pan_rad: 0.0, tilt_rad: 0.9 });
+    let r = sim.head(&interfaces::HeadCommand {
+        pan_rad: 0.0,
+        tilt_rad: 0.9,
+    });
     assert!(r.outcome.is_reached());
     let frame = render(&sim.world, &NoiseModel::exact(), 160, 120, 1, 0);
     let table = (sim.world.body_id("table").unwrap() + 1) as u16;

@@ -13,7 +13,10 @@ fn read_u16_png(path: &Path) -> (u32, u32, Vec<u16>) {
     let info = reader.next_frame(&mut buf).unwrap();
     assert_eq!(info.bit_depth, png::BitDepth::Sixteen);
     assert_eq!(info.color_type, png::ColorType::Grayscale);
-    let values = buf[..info.buffer_size()].chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]])).collect();
+    let values = buf[..info.buffer_size()]
+        .chunks_exact(2)
+        .map(|c| u16::from_be_bytes([c[0], c[1]]))
+        .collect();
     (info.width, info.height, values)
 }
 
@@ -34,20 +37,42 @@ placement = { fixed = { x_m = 0.7, y_m = 0.0 } }
 "#
     );
     let mut sim = common::sim(&text);
-    sim.head(&interfaces::HeadCommand { pan_rad: 0.0, tilt_rad: 0.8 });
+    sim.head(&interfaces::HeadCommand {
+        pan_rad: 0.0,
+        tilt_rad: 0.8,
+    });
     let dir = std::env::temp_dir().join(format!("mantis-sim-snapshot-{}", std::process::id()));
     let written = sim::snapshot::write(&mut sim, &dir, 160, 120).unwrap();
     assert_eq!(written.len(), 6);
     let (w, h, depth) = read_u16_png(&dir.join("depth.png"));
     assert_eq!((w, h), (160, 120));
     let (_, _, ids) = read_u16_png(&dir.join("ids.png"));
-    let intr: toml::Table = std::fs::read_to_string(dir.join("intrinsics.toml")).unwrap().parse().unwrap();
+    let intr: toml::Table = std::fs::read_to_string(dir.join("intrinsics.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
     assert_eq!(intr["depth_scale"].as_float(), Some(1000.0));
     assert_eq!(intr["fx"].as_float(), Some(525.0 / 4.0));
-    let camera: toml::Table = std::fs::read_to_string(dir.join("camera.toml")).unwrap().parse().unwrap();
-    assert!(camera["t_base_camera"]["position"].as_array().unwrap().len() == 3);
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("ground_truth.json")).unwrap()).unwrap();
-    let cup = truth["bodies"].as_array().unwrap().iter().find(|b| b["name"] == "cup").unwrap();
+    let camera: toml::Table = std::fs::read_to_string(dir.join("camera.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        camera["t_base_camera"]["position"]
+            .as_array()
+            .unwrap()
+            .len()
+            == 3
+    );
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("ground_truth.json")).unwrap())
+            .unwrap();
+    let cup = truth["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["name"] == "cup")
+        .unwrap();
     assert_eq!(cup["label"], "mug");
     let id = cup["id"].as_u64().unwrap() as u16;
     let cup_pixels: Vec<usize> = (0..ids.len()).filter(|k| ids[*k] == id).collect();
@@ -59,10 +84,20 @@ placement = { fixed = { x_m = 0.7, y_m = 0.0 } }
     let fx = 525.0 / 4.0;
     let mean_u = cup_pixels.iter().map(|k| (k % 160) as f64).sum::<f64>() / cup_pixels.len() as f64;
     let predicted_u = 79.5 + fx * cx / cz;
-    assert!((mean_u - predicted_u).abs() < 3.0, "{mean_u} vs {predicted_u}");
-    let valid: Vec<u16> = cup_pixels.iter().map(|k| depth[*k]).filter(|d| *d > 0).collect();
+    assert!(
+        (mean_u - predicted_u).abs() < 3.0,
+        "{mean_u} vs {predicted_u}"
+    );
+    let valid: Vec<u16> = cup_pixels
+        .iter()
+        .map(|k| depth[*k])
+        .filter(|d| *d > 0)
+        .collect();
     let mean_z = valid.iter().map(|d| f64::from(*d)).sum::<f64>() / valid.len() as f64 / 1000.0;
-    assert!((mean_z - cz).abs() < 0.06, "depth {mean_z} vs the cup's centre at {cz}");
+    assert!(
+        (mean_z - cz).abs() < 0.06,
+        "depth {mean_z} vs the cup's centre at {cz}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

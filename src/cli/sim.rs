@@ -33,7 +33,10 @@ pub struct Args {
 fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("`{s}` is not a resolution; expected WIDTHxHEIGHT, e.g. 640x480");
     let (w, h) = s.split_once('x').ok_or_else(bad)?;
-    let (w, h) = (w.parse::<u32>().map_err(|_| bad())?, h.parse::<u32>().map_err(|_| bad())?);
+    let (w, h) = (
+        w.parse::<u32>().map_err(|_| bad())?,
+        h.parse::<u32>().map_err(|_| bad())?,
+    );
     if (16..=1280).contains(&w) && (12..=960).contains(&h) {
         Ok((w, h))
     } else {
@@ -59,7 +62,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     };
     if let Some(speed) = args.speed {
-        anyhow::ensure!(speed.is_finite() && speed >= 0.0, "--speed {speed} must be a finite number >= 0");
+        anyhow::ensure!(
+            speed.is_finite() && speed >= 0.0,
+            "--speed {speed} must be a finite number >= 0"
+        );
         simulation = simulation.with_speed(speed);
     }
     if let Some(dir) = &args.snapshot {
@@ -75,7 +81,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if keys.robot() != scenario.file.scenario.robot {
         tracing::warn!(scenario = %scenario.file.scenario.robot, serving = %keys.robot(), "serving under --robot, not the scenario's robot name");
     }
-    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().context("cannot start the async runtime")?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?;
     runtime.block_on(async move {
         let session = args.zenoh.options().open().await?;
         let service = sim::serve(&session, &keys, simulation).await?;
@@ -84,9 +93,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             scenario.file.scenario.name,
             keys.robot()
         );
-        tokio::signal::ctrl_c().await.context("cannot wait for Ctrl-C")?;
+        tokio::signal::ctrl_c()
+            .await
+            .context("cannot wait for Ctrl-C")?;
         let (report, time_s) = service.with_simulation(|s| (s.score(), s.clock().now_s()));
-        println!("simulated time {time_s:.1} s; score {} of {}", report.points, report.max);
+        println!(
+            "simulated time {time_s:.1} s; score {} of {}",
+            report.points, report.max
+        );
         for item in &report.items {
             println!("  {:>4} / {:<4} {}", item.points, item.max, item.task);
         }

@@ -12,9 +12,9 @@ use parry3d::math::{Pose as Iso, Vector};
 use super::path::{angle_diff, lerp, phase_at};
 use crate::convert::{iso_from_pose, rotation_from_rpy, rpy};
 use crate::physics::sweep::{Motion, sweep};
+use crate::robot::Robot;
 use crate::robot::kinematics::shoulder_base;
 use crate::robot::limits::within;
-use crate::robot::Robot;
 use crate::simulation::Simulation;
 use crate::world::BodyState;
 
@@ -33,32 +33,82 @@ impl Simulation {
         if !cmd.target.is_finite() {
             return Err("arm target pose must be finite".to_owned());
         }
-        if !(cmd.speed_mps > 0.0) {
-            return Err(format!("arm speed_mps {} m/s must be > 0 (limit {} m/s)", cmd.speed_mps, l.arm_speed_mps));
+        if cmd.speed_mps.is_nan() || cmd.speed_mps <= 0.0 {
+            return Err(format!(
+                "arm speed_mps {} m/s must be > 0 (limit {} m/s)",
+                cmd.speed_mps, l.arm_speed_mps
+            ));
         }
         within("arm speed_mps", cmd.speed_mps, 0.0, l.arm_speed_mps, "m/s")?;
         if cmd.pitch == OrientationChange::AlongLine {
             return Err("arm pitch change `along_line` is not supported by this driver; use `at_start` or `at_end`".to_owned());
         }
         for g in &cmd.guards {
-            within(&format!("guard {} below_m", g.sensor), g.below_m, 0.0, l.ir_range_m, "m")?;
+            within(
+                &format!("guard {} below_m", g.sensor),
+                g.below_m,
+                0.0,
+                l.ir_range_m,
+                "m",
+            )?;
         }
         let o = rpy(&target.rotation);
-        within("arm target roll", f64::from(o.0), -l.roll_rad, l.roll_rad, "rad (tilt with cmd/pour)")?;
-        within("arm target pitch", f64::from(o.1), l.pitch_rad[0], l.pitch_rad[1], "rad")?;
+        within(
+            "arm target roll",
+            f64::from(o.0),
+            -l.roll_rad,
+            l.roll_rad,
+            "rad (tilt with cmd/pour)",
+        )?;
+        within(
+            "arm target pitch",
+            f64::from(o.1),
+            l.pitch_rad[0],
+            l.pitch_rad[1],
+            "rad",
+        )?;
         let r = &self.world.robot;
         let g = self.world.geometry.arm(cmd.arm);
         let yaw_rel = angle_diff(r.torso_yaw_rad, o.2);
-        within(&format!("{} arm grasp yaw (relative to the torso)", cmd.arm), f64::from(yaw_rel), g.yaw_min_rad as f32, g.yaw_max_rad as f32, "rad")?;
-        let shoulder = shoulder_base(&self.world.geometry, cmd.arm, r.torso_lift_m, r.torso_yaw_rad);
+        within(
+            &format!("{} arm grasp yaw (relative to the torso)", cmd.arm),
+            f64::from(yaw_rel),
+            g.yaw_min_rad as f32,
+            g.yaw_max_rad as f32,
+            "rad",
+        )?;
+        let shoulder = shoulder_base(
+            &self.world.geometry,
+            cmd.arm,
+            r.torso_lift_m,
+            r.torso_yaw_rad,
+        );
         let reach = (g.upper_arm_m + g.forearm_m) as f32;
         let p0 = r.arm(cmd.arm).t_base_grasp.translation;
         let p1 = target.translation;
-        within(&format!("{} arm reach (target distance from the shoulder)", cmd.arm), f64::from((p1 - shoulder).length()), l.arm_min_reach_m, reach, "m")?;
+        within(
+            &format!("{} arm reach (target distance from the shoulder)", cmd.arm),
+            f64::from((p1 - shoulder).length()),
+            l.arm_min_reach_m,
+            reach,
+            "m",
+        )?;
         let closest = closest_on_segment(p0, p1, shoulder);
-        within(&format!("{} arm reach along the line (closest approach to the shoulder)", cmd.arm), f64::from((closest - shoulder).length()), l.arm_min_reach_m, f32::MAX, "m")?;
+        within(
+            &format!(
+                "{} arm reach along the line (closest approach to the shoulder)",
+                cmd.arm
+            ),
+            f64::from((closest - shoulder).length()),
+            l.arm_min_reach_m,
+            f32::MAX,
+            "m",
+        )?;
         if p1.z < 0.02 {
-            return Err(format!("arm target height {:.3} m is below the limit 0.02 m above the floor", p1.z));
+            return Err(format!(
+                "arm target height {:.3} m is below the limit 0.02 m above the floor",
+                p1.z
+            ));
         }
         Ok(())
     }
@@ -76,13 +126,32 @@ impl Simulation {
             self.slip_if_marked(arm);
         }
         let (r0, r1) = (rpy(&start.rotation), rpy(&target.rotation));
-        let (o0, o1) = (Rpy { roll: r0.0, pitch: r0.1, yaw: r0.2 }, Rpy { roll: r1.0, pitch: r1.1, yaw: r1.2 });
+        let (o0, o1) = (
+            Rpy {
+                roll: r0.0,
+                pitch: r0.1,
+                yaw: r0.2,
+            },
+            Rpy {
+                roll: r1.0,
+                pitch: r1.1,
+                yaw: r1.2,
+            },
+        );
         let dyaw = angle_diff(o0.yaw, o1.yaw);
         let dtilt = (o1.pitch - o0.pitch).abs().max((o1.roll - o0.roll).abs());
         let rate = self.limits.wrist_radps;
         let turn = |mode: OrientationChange, phase: OrientationChange| {
-            let yaw = if cmd.yaw == mode && mode == phase { dyaw.abs() } else { 0.0 };
-            let tilt = if cmd.pitch == mode && mode == phase { dtilt } else { 0.0 };
+            let yaw = if cmd.yaw == mode && mode == phase {
+                dyaw.abs()
+            } else {
+                0.0
+            };
+            let tilt = if cmd.pitch == mode && mode == phase {
+                dtilt
+            } else {
+                0.0
+            };
             yaw.max(tilt) / rate
         };
         let dist = (target.translation - start.translation).length();
@@ -99,8 +168,17 @@ impl Simulation {
             r
         };
         let travel = dist + (dyaw.abs() + dtilt) * 0.15;
-        let motion = Motion { at: &at, travel_m: travel, guards: Some((arm, &cmd.guards)) };
-        let result = sweep(&mut self.world, &motion, &self.contact, self.limits.ir_range_m);
+        let motion = Motion {
+            at: &at,
+            travel_m: travel,
+            guards: Some((arm, &cmd.guards)),
+        };
+        let result = sweep(
+            &mut self.world,
+            &motion,
+            &self.contact,
+            self.limits.ir_range_m,
+        );
         self.world.robot.arm_mut(arm).t_base_grasp = pose_at(result.s_stop);
         self.world.sync_held();
         let outcome = self.sweep_outcome(&result, &format!("cmd/arm {arm}"));
@@ -126,13 +204,26 @@ impl Simulation {
         }
         let (fall, _) = self.world.drop_to_rest(id);
         let name = self.world.bodies[id].name.clone();
-        self.world.event("dropped", &name, format!("{reason}; fell {fall:.2} m out of the {arm} gripper"));
+        self.world.event(
+            "dropped",
+            &name,
+            format!("{reason}; fell {fall:.2} m out of the {arm} gripper"),
+        );
     }
 }
 
 /// The grasp pose at `s` of a three-phase arm move.
 #[allow(clippy::too_many_arguments)]
-fn arm_pose_at(durations: &[f32; 3], s: f32, start: &Iso, target: &Iso, o0: Rpy, o1: Rpy, dyaw: f32, cmd: &ArmCommand) -> Iso {
+fn arm_pose_at(
+    durations: &[f32; 3],
+    s: f32,
+    start: &Iso,
+    target: &Iso,
+    o0: Rpy,
+    o1: Rpy,
+    dyaw: f32,
+    cmd: &ArmCommand,
+) -> Iso {
     let (phase, f) = phase_at(durations, s);
     let pos = match phase {
         0 => start.translation,
@@ -154,7 +245,11 @@ fn arm_pose_at(durations: &[f32; 3], s: f32, start: &Iso, target: &Iso, o0: Rpy,
         (_, 2) => f,
         _ => 0.0,
     };
-    let rotation = rotation_from_rpy(lerp(o0.roll, o1.roll, tilt_f), lerp(o0.pitch, o1.pitch, tilt_f), o0.yaw + dyaw * yaw_f);
+    let rotation = rotation_from_rpy(
+        lerp(o0.roll, o1.roll, tilt_f),
+        lerp(o0.pitch, o1.pitch, tilt_f),
+        o0.yaw + dyaw * yaw_f,
+    );
     Iso::from_parts(pos, rotation)
 }
 

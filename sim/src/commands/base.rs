@@ -22,18 +22,29 @@ impl Simulation {
         let l = self.limits;
         let speed = match cmd.max_speed_mps {
             None => l.base_speed_mps,
-            Some(v) if v > 0.0 => match within("base max_speed_mps", v, 0.0, l.base_speed_mps, "m/s") {
-                Ok(()) => v as f32,
-                Err(e) => return self.refuse(e),
-            },
-            Some(v) => return self.refuse(format!("base max_speed_mps {v} m/s must be > 0 (limit {} m/s)", l.base_speed_mps)),
+            Some(v) if v > 0.0 => {
+                match within("base max_speed_mps", v, 0.0, l.base_speed_mps, "m/s") {
+                    Ok(()) => v as f32,
+                    Err(e) => return self.refuse(e),
+                }
+            }
+            Some(v) => {
+                return self.refuse(format!(
+                    "base max_speed_mps {v} m/s must be > 0 (limit {} m/s)",
+                    l.base_speed_mps
+                ));
+            }
         };
         let (target, new_error) = match cmd.target {
             BaseTarget::Absolute(p) | BaseTarget::Relative(p) if !p.is_finite() => {
                 return self.refuse("base target must be finite".to_owned());
             }
             BaseTarget::Absolute(p) => {
-                let e = draw_localisation_error(&mut self.localisation_rng, self.settings.localisation_error_m as f32, self.settings.localisation_error_deg as f32);
+                let e = draw_localisation_error(
+                    &mut self.localisation_rng,
+                    self.settings.localisation_error_m as f32,
+                    self.settings.localisation_error_deg as f32,
+                );
                 let inverse = e.relative_to_self(&Pose2::default());
                 (p.compose(&inverse), Some(e))
             }
@@ -41,7 +52,13 @@ impl Simulation {
         };
         let start = self.world.robot.base_true;
         let dist = ((target.x_m - start.x_m).hypot(target.y_m - start.y_m)) as f32;
-        if let Err(e) = within("base move distance", f64::from(dist), 0.0, l.base_move_m, "m") {
+        if let Err(e) = within(
+            "base move distance",
+            f64::from(dist),
+            0.0,
+            l.base_move_m,
+            "m",
+        ) {
             return self.refuse(e);
         }
         let dyaw = angle_diff(start.yaw_rad as f32, target.yaw_rad as f32);
@@ -59,7 +76,11 @@ impl Simulation {
             r.base_true = pose_at(s);
             r
         };
-        let motion = Motion { at: &at, travel_m: dist + dyaw.abs() * TURN_LEVER_M, guards: None };
+        let motion = Motion {
+            at: &at,
+            travel_m: dist + dyaw.abs() * TURN_LEVER_M,
+            guards: None,
+        };
         let result = sweep(&mut self.world, &motion, &self.contact, l.ir_range_m);
         let end = pose_at(result.s_stop);
         self.world.robot.base_true = end;
@@ -81,7 +102,13 @@ impl Simulation {
     /// Records the doors whose opening the segment from `a` to `b` crosses.
     fn record_doors(&mut self, a: &Pose2, b: &Pose2) {
         let (p, q) = ([a.x_m as f32, a.y_m as f32], [b.x_m as f32, b.y_m as f32]);
-        let crossed: Vec<String> = self.world.doors.iter().filter(|d| segments_cross(p, q, d.a_m, d.b_m)).map(|d| d.name.clone()).collect();
+        let crossed: Vec<String> = self
+            .world
+            .doors
+            .iter()
+            .filter(|d| segments_cross(p, q, d.a_m, d.b_m))
+            .map(|d| d.name.clone())
+            .collect();
         for name in crossed {
             if self.world.doors_passed.insert(name.clone()) {
                 self.world.event("through_door", "robot", name);
@@ -92,7 +119,9 @@ impl Simulation {
 
 /// True when segment `p–q` crosses segment `a–b`.
 fn segments_cross(p: [f32; 2], q: [f32; 2], a: [f32; 2], b: [f32; 2]) -> bool {
-    let cross = |o: [f32; 2], u: [f32; 2], v: [f32; 2]| (u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0]);
+    let cross = |o: [f32; 2], u: [f32; 2], v: [f32; 2]| {
+        (u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0])
+    };
     let d1 = cross(a, b, p);
     let d2 = cross(a, b, q);
     let d3 = cross(p, q, a);

@@ -37,12 +37,20 @@ impl Simulation {
                     let grasp_pose = self.world.robot.t_map_grasp(arm);
                     self.world.bodies[id].state = BodyState::HeldByRobot(arm);
                     self.world.bodies[id].pose = grasp_pose * held.t_grasp_body;
-                    held.contents = self.contents_of(id).into_iter().map(|c| (c, grasp_pose.inv_mul(&self.world.bodies[c].pose))).collect();
+                    held.contents = self
+                        .contents_of(id)
+                        .into_iter()
+                        .map(|c| (c, grasp_pose.inv_mul(&self.world.bodies[c].pose)))
+                        .collect();
                     for (c, _) in &held.contents {
                         self.world.bodies[*c].state = BodyState::HeldByRobot(arm);
                     }
                     let name = self.world.bodies[id].name.clone();
-                    self.world.event("grasped", &name, format!("{arm} gripper, {:.3} m wide", closed.width_m));
+                    self.world.event(
+                        "grasped",
+                        &name,
+                        format!("{arm} gripper, {:.3} m wide", closed.width_m),
+                    );
                     self.world.robot.arm_mut(arm).held = Some(held);
                 } else if let Some(miss) = closed.miss {
                     tracing::debug!(%arm, %miss, "grasp missed");
@@ -54,23 +62,41 @@ impl Simulation {
 
     /// Bodies resting inside container `id`.
     fn contents_of(&self, id: usize) -> Vec<usize> {
-        (0..self.world.bodies.len()).filter(|b| *b != id && self.world.container_of(*b) == Some(id)).collect()
+        (0..self.world.bodies.len())
+            .filter(|b| *b != id && self.world.container_of(*b) == Some(id))
+            .collect()
     }
 
     /// Executes a pour: tilt the held container, hold, turn it back.
     pub fn pour(&mut self, cmd: &PourCommand) -> CommandResult {
         self.tick();
         let l = self.limits;
-        if let Err(e) = within("pour tilt_rad", cmd.tilt_rad, -l.pour_tilt_rad, l.pour_tilt_rad, "rad") {
+        if let Err(e) = within(
+            "pour tilt_rad",
+            cmd.tilt_rad,
+            -l.pour_tilt_rad,
+            l.pour_tilt_rad,
+            "rad",
+        ) {
             return self.refuse(e);
         }
-        let holds_container = self.world.robot.arm(cmd.arm).held.as_ref().is_some_and(|h| self.world.bodies[h.body].opening().is_some());
+        let holds_container = self
+            .world
+            .robot
+            .arm(cmd.arm)
+            .held
+            .as_ref()
+            .is_some_and(|h| self.world.bodies[h.body].opening().is_some());
         if !holds_container {
             return self.refuse(format!("pour needs a container in the {} gripper", cmd.arm));
         }
         let duration = 2.0 * cmd.tilt_rad.abs() as f32 / l.wrist_radps + l.pour_hold_s;
         if let Some(out) = pour::pour(&mut self.world, cmd.arm, cmd.tilt_rad as f32) {
-            tracing::debug!(poured = out.poured.len(), tilt_deg = out.tilt_from_vertical_rad.to_degrees(), "pour");
+            tracing::debug!(
+                poured = out.poured.len(),
+                tilt_deg = out.tilt_from_vertical_rad.to_degrees(),
+                "pour"
+            );
         }
         self.finish(CommandOutcome::Reached, f64::from(duration))
     }

@@ -1,6 +1,8 @@
 //! `cmd/torso`, `cmd/head`, `cmd/compliance` and `cmd/stop`.
 
-use interfaces::{CommandOutcome, CommandResult, ComplianceCommand, HeadCommand, StopCommand, TorsoCommand};
+use interfaces::{
+    CommandOutcome, CommandResult, ComplianceCommand, HeadCommand, StopCommand, TorsoCommand,
+};
 use parry3d::math::{Pose as Iso, Rotation, Vector};
 
 use super::path::{angle_diff, lerp};
@@ -16,7 +18,13 @@ impl Simulation {
         let r0 = self.world.robot.clone();
         let lift = cmd.lift_m.unwrap_or(f64::from(r0.torso_lift_m));
         let yaw = cmd.yaw_rad.unwrap_or(f64::from(r0.torso_yaw_rad));
-        if let Err(e) = within("torso lift_m", lift, l.lift_m[0], l.lift_m[1], "m").and(within("torso yaw_rad", yaw, l.torso_yaw_rad[0], l.torso_yaw_rad[1], "rad")) {
+        if let Err(e) = within("torso lift_m", lift, l.lift_m[0], l.lift_m[1], "m").and(within(
+            "torso yaw_rad",
+            yaw,
+            l.torso_yaw_rad[0],
+            l.torso_yaw_rad[1],
+            "rad",
+        )) {
             return self.refuse(e);
         }
         let (lift, yaw) = (lift as f32, yaw as f32);
@@ -26,12 +34,19 @@ impl Simulation {
             let mut r = r0.clone();
             r.torso_lift_m = lerp(r0.torso_lift_m, lift, s);
             r.torso_yaw_rad = r0.torso_yaw_rad + dyaw * s;
-            let turn = Iso::from_parts(Vector::new(0.0, 0.0, dlift * s), Rotation::from_rotation_z(dyaw * s));
+            let turn = Iso::from_parts(
+                Vector::new(0.0, 0.0, dlift * s),
+                Rotation::from_rotation_z(dyaw * s),
+            );
             r.right.t_base_grasp = turn * r0.right.t_base_grasp;
             r.left.t_base_grasp = turn * r0.left.t_base_grasp;
             r
         };
-        let motion = Motion { at: &at, travel_m: dlift.abs() + dyaw.abs() * 0.8, guards: None };
+        let motion = Motion {
+            at: &at,
+            travel_m: dlift.abs() + dyaw.abs() * 0.8,
+            guards: None,
+        };
         let result = sweep(&mut self.world, &motion, &self.contact, l.ir_range_m);
         self.world.robot = at(result.s_stop);
         self.world.sync_held();
@@ -44,11 +59,26 @@ impl Simulation {
     pub fn head(&mut self, cmd: &HeadCommand) -> CommandResult {
         self.tick();
         let l = self.limits;
-        if let Err(e) = within("head pan_rad", cmd.pan_rad, l.pan_rad[0], l.pan_rad[1], "rad").and(within("head tilt_rad", cmd.tilt_rad, l.tilt_rad[0], l.tilt_rad[1], "rad")) {
+        if let Err(e) = within(
+            "head pan_rad",
+            cmd.pan_rad,
+            l.pan_rad[0],
+            l.pan_rad[1],
+            "rad",
+        )
+        .and(within(
+            "head tilt_rad",
+            cmd.tilt_rad,
+            l.tilt_rad[0],
+            l.tilt_rad[1],
+            "rad",
+        )) {
             return self.refuse(e);
         }
         let r = &mut self.world.robot;
-        let d = (cmd.pan_rad as f32 - r.head_pan_rad).abs().max((cmd.tilt_rad as f32 - r.head_tilt_rad).abs());
+        let d = (cmd.pan_rad as f32 - r.head_pan_rad)
+            .abs()
+            .max((cmd.tilt_rad as f32 - r.head_tilt_rad).abs());
         r.head_pan_rad = cmd.pan_rad as f32;
         r.head_tilt_rad = cmd.tilt_rad as f32;
         self.finish(CommandOutcome::Reached, f64::from(d / l.head_radps))

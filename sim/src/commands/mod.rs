@@ -20,7 +20,11 @@ impl Simulation {
     pub(crate) fn finish(&mut self, outcome: CommandOutcome, duration_s: f64) -> CommandResult {
         self.world.time_s = self.clock.advance(duration_s);
         self.tick();
-        CommandResult { outcome, duration_s, state: self.state() }
+        CommandResult {
+            outcome,
+            duration_s,
+            state: self.state(),
+        }
     }
 
     /// A refusal: nothing moved, no time passed.
@@ -36,11 +40,18 @@ impl Simulation {
         }
         match &sweep.stop {
             SweepStop::Completed => CommandOutcome::Reached,
-            SweepStop::Guard { sensor, reading_m } => CommandOutcome::Guarded { sensor: *sensor, reading_m: f64::from(*reading_m) },
+            SweepStop::Guard { sensor, reading_m } => CommandOutcome::Guarded {
+                sensor: *sensor,
+                reading_m: f64::from(*reading_m),
+            },
             SweepStop::Collided { body, piece } => {
-                let with = body.map_or_else(|| "floor".to_owned(), |b| self.world.bodies[b].name.clone());
-                self.world.event("collision", &with, format!("{piece} during {command}"));
-                CommandOutcome::Collided { with: format!("{with} (touched by the {piece})") }
+                let with =
+                    body.map_or_else(|| "floor".to_owned(), |b| self.world.bodies[b].name.clone());
+                self.world
+                    .event("collision", &with, format!("{piece} during {command}"));
+                CommandOutcome::Collided {
+                    with: format!("{with} (touched by the {piece})"),
+                }
             }
         }
     }

@@ -32,15 +32,39 @@ struct FingerHit {
 }
 
 /// Casts one finger along its closing direction over the full opening against one body.
-fn finger_hit(world: &World, id: BodyId, finger_pose: &Iso, shape: &dyn parry3d::shape::Shape, dir_map: Vector, width_m: f32) -> Option<FingerHit> {
+fn finger_hit(
+    world: &World,
+    id: BodyId,
+    finger_pose: &Iso,
+    shape: &dyn parry3d::shape::Shape,
+    dir_map: Vector,
+    width_m: f32,
+) -> Option<FingerHit> {
     let body = &world.bodies[id];
     body.parts
         .iter()
         .filter_map(|p| {
             let pose = body.part_pose(p);
-            let opts = ShapeCastOptions { max_time_of_impact: width_m, stop_at_penetration: false, ..Default::default() };
-            let hit = query::cast_shapes(finger_pose, dir_map, shape, &pose, Vector::ZERO, p.shape.as_ref(), opts).ok()??;
-            Some(FingerHit { distance_m: hit.time_of_impact, normal_map: pose.rotation * hit.normal2, point_map: pose * hit.witness2 })
+            let opts = ShapeCastOptions {
+                max_time_of_impact: width_m,
+                stop_at_penetration: false,
+                ..Default::default()
+            };
+            let hit = query::cast_shapes(
+                finger_pose,
+                dir_map,
+                shape,
+                &pose,
+                Vector::ZERO,
+                p.shape.as_ref(),
+                opts,
+            )
+            .ok()??;
+            Some(FingerHit {
+                distance_m: hit.time_of_impact,
+                normal_map: pose.rotation * hit.normal2,
+                point_map: pose * hit.witness2,
+            })
         })
         .min_by(|a, b| a.distance_m.total_cmp(&b.distance_m))
 }
@@ -52,8 +76,13 @@ pub fn close(world: &World, arm: Arm, model: &ContactModel, payload_kg: f32) -> 
     let grasp = world.robot.t_map_grasp(arm);
     let pieces = hand_pieces(&world.geometry.gripper, width);
     let finger = |part| pieces.iter().find(|p| p.part == part);
-    let (Some(right), Some(left)) = (finger(HandPart::RightFinger), finger(HandPart::LeftFinger)) else {
-        return CloseOutcome { width_m: 0.0, held: None, miss: Some("no fingers".into()) };
+    let (Some(right), Some(left)) = (finger(HandPart::RightFinger), finger(HandPart::LeftFinger))
+    else {
+        return CloseOutcome {
+            width_m: 0.0,
+            held: None,
+            miss: Some("no fingers".into()),
+        };
     };
     let y_map = grasp.rotation * Vector::Y;
     let mut best: Option<(BodyId, FingerHit, FingerHit)> = None;
@@ -61,19 +90,43 @@ pub fn close(world: &World, arm: Arm, model: &ContactModel, payload_kg: f32) -> 
         if !body.is_movable() || matches!(body.state, BodyState::HeldByRobot(_)) {
             continue;
         }
-        let hr = finger_hit(world, id, &(grasp * right.t_grasp_part), right.shape.as_ref(), y_map, width);
-        let hl = finger_hit(world, id, &(grasp * left.t_grasp_part), left.shape.as_ref(), -y_map, width);
+        let hr = finger_hit(
+            world,
+            id,
+            &(grasp * right.t_grasp_part),
+            right.shape.as_ref(),
+            y_map,
+            width,
+        );
+        let hl = finger_hit(
+            world,
+            id,
+            &(grasp * left.t_grasp_part),
+            left.shape.as_ref(),
+            -y_map,
+            width,
+        );
         if let (Some(hr), Some(hl)) = (hr, hl)
-            && best.as_ref().is_none_or(|(_, r, l)| hr.distance_m + hl.distance_m < r.distance_m + l.distance_m)
+            && best
+                .as_ref()
+                .is_none_or(|(_, r, l)| hr.distance_m + hl.distance_m < r.distance_m + l.distance_m)
         {
             best = Some((id, hr, hl));
         }
     }
     let Some((id, hr, hl)) = best else {
-        return CloseOutcome { width_m: 0.0, held: None, miss: Some("the fingers closed on nothing".into()) };
+        return CloseOutcome {
+            width_m: 0.0,
+            held: None,
+            miss: Some("the fingers closed on nothing".into()),
+        };
     };
     let body = &world.bodies[id];
-    let squeeze = if body.deformable { 0.6 * (width - hr.distance_m - hl.distance_m) } else { 0.0 };
+    let squeeze = if body.deformable {
+        0.6 * (width - hr.distance_m - hl.distance_m)
+    } else {
+        0.0
+    };
     let width_m = (width - hr.distance_m - hl.distance_m - squeeze).max(0.0);
     if !body.deformable {
         let cone_cos = model.friction.atan().cos();
@@ -98,16 +151,36 @@ pub fn close(world: &World, arm: Arm, model: &ContactModel, payload_kg: f32) -> 
     object_pose.translation += shift;
     let mid = (hr.point_map + hl.point_map) / 2.0 + shift;
     let slip = slip_reason(world, id, &object_pose, mid, y_map, model, payload_kg);
-    CloseOutcome { width_m, held: Some(Held { body: id, t_grasp_body: grasp.inv_mul(&object_pose), slip, contents: Vec::new() }), miss: None }
+    CloseOutcome {
+        width_m,
+        held: Some(Held {
+            body: id,
+            t_grasp_body: grasp.inv_mul(&object_pose),
+            slip,
+            contents: Vec::new(),
+        }),
+        miss: None,
+    }
 }
 
 /// Why the body would slip out when lifted: over the payload, or a long body grasped across
 /// its principal axis whose gravity torque about the grasp axis exceeds the torsional friction
 /// of the two contact patches (`2 μ F r`).
-fn slip_reason(world: &World, id: BodyId, pose: &Iso, grasp_mid: Vector, axis: Vector, model: &ContactModel, payload_kg: f32) -> Option<String> {
+fn slip_reason(
+    world: &World,
+    id: BodyId,
+    pose: &Iso,
+    grasp_mid: Vector,
+    axis: Vector,
+    model: &ContactModel,
+    payload_kg: f32,
+) -> Option<String> {
     let body = &world.bodies[id];
     if body.mass_kg > payload_kg {
-        return Some(format!("{} weighs {:.2} kg, over the {payload_kg:.1} kg payload", body.name, body.mass_kg));
+        return Some(format!(
+            "{} weighs {:.2} kg, over the {payload_kg:.1} kg payload",
+            body.name, body.mass_kg
+        ));
     }
     if body.deformable {
         return None;

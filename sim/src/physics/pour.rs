@@ -25,11 +25,17 @@ pub struct PourOutcome {
 pub fn pour(world: &mut World, arm: Arm, tilt_rad: f32) -> Option<PourOutcome> {
     let held = world.robot.arm(arm).held.clone()?;
     let opening = world.bodies[held.body].opening()?.clone();
-    let tilted_grasp = world.robot.t_map_grasp(arm) * Iso::from_rotation(Rotation::from_rotation_x(tilt_rad));
+    let tilted_grasp =
+        world.robot.t_map_grasp(arm) * Iso::from_rotation(Rotation::from_rotation_x(tilt_rad));
     let pose = tilted_grasp * held.t_grasp_body;
     let up = pose.rotation * Vector::Z;
     let tilt_from_vertical = up.z.clamp(-1.0, 1.0).acos();
-    let mut outcome = PourOutcome { tilt_from_vertical_rad: tilt_from_vertical, spill_angle_rad: opening.spill_angle_rad, poured: Vec::new(), into: None };
+    let mut outcome = PourOutcome {
+        tilt_from_vertical_rad: tilt_from_vertical,
+        spill_angle_rad: opening.spill_angle_rad,
+        poured: Vec::new(),
+        into: None,
+    };
     if tilt_from_vertical < opening.spill_angle_rad || held.contents.is_empty() {
         return Some(outcome);
     }
@@ -48,7 +54,10 @@ pub fn pour(world: &mut World, arm: Arm, tilt_rad: f32) -> Option<PourOutcome> {
     let source = world.bodies[held.body].name.clone();
     for (k, (id, _)) in held.contents.iter().enumerate() {
         let landing = match target {
-            Some(t) => world.bodies[t].pose * Vector::new(0.01 * k as f32, 0.0, 0.0) + Vector::new(0.0, 0.0, 0.05 + 0.03 * k as f32),
+            Some(t) => {
+                world.bodies[t].pose * Vector::new(0.01 * k as f32, 0.0, 0.0)
+                    + Vector::new(0.0, 0.0, 0.05 + 0.03 * k as f32)
+            }
             None => lip + Vector::new(0.0, 0.0, -0.01),
         };
         let body = &mut world.bodies[*id];
@@ -64,7 +73,11 @@ pub fn pour(world: &mut World, arm: Arm, tilt_rad: f32) -> Option<PourOutcome> {
             }
             None => {
                 let place = world.describe_rest(*id, None);
-                world.event("dropped", &name, format!("spilled from {source}, landed {place}"));
+                world.event(
+                    "dropped",
+                    &name,
+                    format!("spilled from {source}, landed {place}"),
+                );
             }
         }
         outcome.poured.push(*id);
@@ -76,7 +89,12 @@ pub fn pour(world: &mut World, arm: Arm, tilt_rad: f32) -> Option<PourOutcome> {
 }
 
 /// The container (other than the source and its contents) whose opening lies under `lip`.
-fn target_below(world: &World, source: BodyId, contents: &[(BodyId, Iso)], lip: Vector) -> Option<BodyId> {
+fn target_below(
+    world: &World,
+    source: BodyId,
+    contents: &[(BodyId, Iso)],
+    lip: Vector,
+) -> Option<BodyId> {
     world.bodies.iter().enumerate().find_map(|(id, b)| {
         let o = b.opening()?;
         if id == source || contents.iter().any(|(c, _)| *c == id) {

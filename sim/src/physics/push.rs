@@ -51,8 +51,14 @@ fn base_half_and_com(world: &World, id: BodyId, dir: Vector) -> (f32, f32) {
     let body = &world.bodies[id];
     let local = body.local_aabb();
     let he = local.half_extents();
-    let axes = [body.pose.rotation * Vector::X, body.pose.rotation * Vector::Y, body.pose.rotation * Vector::Z];
-    let b = (0..3).map(|i| (axes[i].dot(dir)).abs() * he[i]).sum::<f32>();
+    let axes = [
+        body.pose.rotation * Vector::X,
+        body.pose.rotation * Vector::Y,
+        body.pose.rotation * Vector::Z,
+    ];
+    let b = (0..3)
+        .map(|i| (axes[i].dot(dir)).abs() * he[i])
+        .sum::<f32>();
     let aabb = body.aabb();
     (b, aabb.center().z - aabb.mins.z)
 }
@@ -60,7 +66,14 @@ fn base_half_and_com(world: &World, id: BodyId, dir: Vector) -> (f32, f32) {
 impl Push {
     /// Starts a push of `body` by `pusher` (whose bounding box is `pusher_aabb`), moving by
     /// `vel` per step. The push acts at the middle of the heights they share.
-    pub fn start(world: &World, body: BodyId, pusher: PieceOwner, pusher_aabb: &Aabb, vel: Vector, model: &ContactModel) -> Push {
+    pub fn start(
+        world: &World,
+        body: BodyId,
+        pusher: PieceOwner,
+        pusher_aabb: &Aabb,
+        vel: Vector,
+        model: &ContactModel,
+    ) -> Push {
         let dir = Vector::new(vel.x, vel.y, 0.0).normalize_or_zero();
         let (b, h_com) = base_half_and_com(world, body, dir);
         let target = &world.bodies[body];
@@ -69,11 +82,20 @@ impl Push {
         let contact_h = contact_z - t.mins.z;
         let upright = target.state == BodyState::Upright && !target.deformable;
         let mode = if upright && model.friction * contact_h > b && h_com > 0.0 {
-            PushMode::Tip { contact_h_m: contact_h, fall_ratio: b / h_com }
+            PushMode::Tip {
+                contact_h_m: contact_h,
+                fall_ratio: b / h_com,
+            }
         } else {
             PushMode::Slide
         };
-        Push { body, pusher, mode, dir, travel_m: 0.0 }
+        Push {
+            body,
+            pusher,
+            mode,
+            dir,
+            travel_m: 0.0,
+        }
     }
 
     /// The pusher moved by `delta` (map): slide along or tilt further, falling past the tipping point.
@@ -85,7 +107,10 @@ impl Push {
                 let b = &mut world.bodies[self.body];
                 b.pose.translation += self.dir * along;
             }
-            PushMode::Tip { contact_h_m, fall_ratio } => {
+            PushMode::Tip {
+                contact_h_m,
+                fall_ratio,
+            } => {
                 if self.travel_m / contact_h_m > fall_ratio {
                     topple(world, self.body, self.dir);
                     self.mode = PushMode::Fallen;
@@ -101,13 +126,25 @@ impl Push {
         let by = self.pusher.describe(world);
         match self.mode {
             PushMode::Fallen => world.event("knocked_over", &name, format!("by the {by}")),
-            PushMode::Tip { .. } => world.event("pushed", &name, format!("tilted by the {by} and stood back up")),
-            PushMode::Slide => world.event("pushed", &name, format!("{:.3} m by the {by}", self.travel_m)),
+            PushMode::Tip { .. } => world.event(
+                "pushed",
+                &name,
+                format!("tilted by the {by} and stood back up"),
+            ),
+            PushMode::Slide => world.event(
+                "pushed",
+                &name,
+                format!("{:.3} m by the {by}", self.travel_m),
+            ),
         }
         if let Some(fall) = settle(world, self.body)
             && fall > 0.05
         {
-            world.event("dropped", &name, format!("fell {fall:.2} m off its support after the push"));
+            world.event(
+                "dropped",
+                &name,
+                format!("fell {fall:.2} m off its support after the push"),
+            );
         }
     }
 }
@@ -133,7 +170,10 @@ pub fn topple(world: &mut World, id: BodyId, dir: Vector) {
 pub fn settle(world: &mut World, id: BodyId) -> Option<f32> {
     let aabb = world.bodies[id].aabb();
     let centre = aabb.center();
-    let ray = Ray::new(Vector::new(centre.x, centre.y, aabb.mins.z + 0.001), Vector::NEG_Z);
+    let ray = Ray::new(
+        Vector::new(centre.x, centre.y, aabb.mins.z + 0.001),
+        Vector::NEG_Z,
+    );
     let (below, _) = world.cast_ray(&ray, 20.0, Some(id))?;
     if below <= 0.02 {
         let (fall, _) = world.drop_to_rest(id);

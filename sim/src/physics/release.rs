@@ -30,12 +30,23 @@ pub fn drop_body(world: &mut World, id: BodyId, model: &ContactModel) {
     let settled = super::push::settle(world, id).unwrap_or(0.0);
     let name = world.bodies[id].name.clone();
     let place = world.describe_rest(id, onto);
-    let container = world.container_of(id).map(|c| (world.bodies[c].opening().map(|o| o.kind), world.bodies[c].name.clone()));
+    let container = world.container_of(id).map(|c| {
+        (
+            world.bodies[c].opening().map(|o| o.kind),
+            world.bodies[c].name.clone(),
+        )
+    });
     match container {
-        Some((Some(ContainerKind::TrashBin), bin)) => world.event("disposed", &name, format!("into {bin}")),
+        Some((Some(ContainerKind::TrashBin), bin)) => {
+            world.event("disposed", &name, format!("into {bin}"))
+        }
         Some((_, c)) => world.event("placed", &name, format!("into {c}")),
         None if fall + settled <= model.place_fall_m => world.event("placed", &name, place),
-        None => world.event("dropped", &name, format!("fell {:.2} m and landed {place}", fall + settled)),
+        None => world.event(
+            "dropped",
+            &name,
+            format!("fell {:.2} m and landed {place}", fall + settled),
+        ),
     }
 }
 

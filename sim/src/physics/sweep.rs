@@ -32,7 +32,9 @@ impl PieceOwner {
         match self {
             PieceOwner::Body(n) => (*n).to_owned(),
             PieceOwner::Hand(arm, part) => format!("{arm} {}", part.as_str()),
-            PieceOwner::Held(arm, id) => format!("{} held in the {arm} gripper", world.bodies[*id].name),
+            PieceOwner::Held(arm, id) => {
+                format!("{} held in the {arm} gripper", world.bodies[*id].name)
+            }
         }
     }
 }
@@ -50,7 +52,10 @@ pub struct Piece {
 
 impl std::fmt::Debug for Piece {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Piece").field("owner", &self.owner).field("pose", &self.pose).finish()
+        f.debug_struct("Piece")
+            .field("owner", &self.owner)
+            .field("pose", &self.pose)
+            .finish()
     }
 }
 
@@ -59,18 +64,30 @@ pub fn robot_pieces(world: &World, robot: &Robot) -> Vec<Piece> {
     let base = robot.t_map_base();
     let mut out: Vec<Piece> = body_pieces(robot.torso_lift_m, robot.torso_yaw_rad)
         .into_iter()
-        .map(|(n, shape, t)| Piece { owner: PieceOwner::Body(n), shape, pose: base * t })
+        .map(|(n, shape, t)| Piece {
+            owner: PieceOwner::Body(n),
+            shape,
+            pose: base * t,
+        })
         .collect();
     for arm in [Arm::Right, Arm::Left] {
         let a = robot.arm(arm);
         let grasp = base * a.t_base_grasp_actual();
         for h in hand_pieces(&world.geometry.gripper, a.width_m) {
-            out.push(Piece { owner: PieceOwner::Hand(arm, h.part), shape: h.shape, pose: grasp * h.t_grasp_part });
+            out.push(Piece {
+                owner: PieceOwner::Hand(arm, h.part),
+                shape: h.shape,
+                pose: grasp * h.t_grasp_part,
+            });
         }
         if let Some(held) = &a.held {
             let t = grasp * held.t_grasp_body;
             for p in &world.bodies[held.body].parts {
-                out.push(Piece { owner: PieceOwner::Held(arm, held.body), shape: p.shape.clone(), pose: t * p.local });
+                out.push(Piece {
+                    owner: PieceOwner::Held(arm, held.body),
+                    shape: p.shape.clone(),
+                    pose: t * p.local,
+                });
             }
         }
     }
@@ -122,7 +139,9 @@ pub struct Motion<'a> {
 
 impl std::fmt::Debug for Motion<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Motion").field("travel_m", &self.travel_m).finish()
+        f.debug_struct("Motion")
+            .field("travel_m", &self.travel_m)
+            .finish()
     }
 }
 
@@ -134,13 +153,22 @@ struct Contact {
 }
 
 /// Sweeps the motion through the world, moving pushed bodies as it goes.
-pub fn sweep(world: &mut World, motion: &Motion<'_>, model: &ContactModel, ir_range_m: f32) -> SweepOutcome {
+pub fn sweep(
+    world: &mut World,
+    motion: &Motion<'_>,
+    model: &ContactModel,
+    ir_range_m: f32,
+) -> SweepOutcome {
     let steps = ((motion.travel_m / model.step_m).ceil() as usize).clamp(1, 20_000);
     let mut pushes: Vec<Push> = Vec::new();
     let mut prev_robot = (motion.at)(0.0);
     let mut prev_reading = guard_readings(world, &prev_robot, motion, ir_range_m);
     if let Some((sensor, reading_m)) = fired(motion, &prev_reading) {
-        return SweepOutcome { s_stop: 0.0, stop: SweepStop::Guard { sensor, reading_m }, pushes };
+        return SweepOutcome {
+            s_stop: 0.0,
+            stop: SweepStop::Guard { sensor, reading_m },
+            pushes,
+        };
     }
     for i in 0..steps {
         let (s0, s1) = (i as f32 / steps as f32, (i + 1) as f32 / steps as f32);
@@ -151,15 +179,30 @@ pub fn sweep(world: &mut World, motion: &Motion<'_>, model: &ContactModel, ir_ra
         if let Some(c) = contact {
             let s_c = s0 + c.toi * (s1 - s0);
             let vel = p1[c.piece].pose.translation - p0[c.piece].pose.translation;
-            let pushable = c.body.is_some_and(|b| world.bodies[b].is_pushable()) && vel.z.abs() < vel.truncate().length();
+            let pushable = c.body.is_some_and(|b| world.bodies[b].is_pushable())
+                && vel.z.abs() < vel.truncate().length();
             match c.body {
                 Some(b) if pushable => {
                     let aabb = p0[c.piece].shape.compute_aabb(&p0[c.piece].pose);
-                    pushes.push(Push::start(world, b, p0[c.piece].owner.clone(), &aabb, vel, model));
+                    pushes.push(Push::start(
+                        world,
+                        b,
+                        p0[c.piece].owner.clone(),
+                        &aabb,
+                        vel,
+                        model,
+                    ));
                 }
                 body => {
                     let s_back = (s_c - 0.001 / motion.travel_m.max(1e-3)).max(0.0);
-                    return SweepOutcome { s_stop: s_back, stop: SweepStop::Collided { body, piece: p0[c.piece].owner.describe(world) }, pushes };
+                    return SweepOutcome {
+                        s_stop: s_back,
+                        stop: SweepStop::Collided {
+                            body,
+                            piece: p0[c.piece].owner.describe(world),
+                        },
+                        pushes,
+                    };
                 }
             }
         }
@@ -169,22 +212,45 @@ pub fn sweep(world: &mut World, motion: &Motion<'_>, model: &ContactModel, ir_ra
         }
         let reading = guard_readings(world, &robot1, motion, ir_range_m);
         if let Some((sensor, r1)) = fired(motion, &reading) {
-            let r0 = prev_reading.iter().find(|(s, _)| *s == sensor).map_or(r1, |(_, r)| *r);
-            let threshold = motion.guards.and_then(|(_, g)| g.iter().find(|g| g.sensor == sensor)).map_or(r1, |g| g.below_m as f32);
-            let frac = if r0 > r1 { ((r0 - threshold) / (r0 - r1)).clamp(0.0, 1.0) } else { 1.0 };
-            return SweepOutcome { s_stop: s0 + frac * (s1 - s0), stop: SweepStop::Guard { sensor, reading_m: r1.min(threshold) }, pushes };
+            let r0 = prev_reading
+                .iter()
+                .find(|(s, _)| *s == sensor)
+                .map_or(r1, |(_, r)| *r);
+            let threshold = motion
+                .guards
+                .and_then(|(_, g)| g.iter().find(|g| g.sensor == sensor))
+                .map_or(r1, |g| g.below_m as f32);
+            let frac = if r0 > r1 {
+                ((r0 - threshold) / (r0 - r1)).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            return SweepOutcome {
+                s_stop: s0 + frac * (s1 - s0),
+                stop: SweepStop::Guard {
+                    sensor,
+                    reading_m: r1.min(threshold),
+                },
+                pushes,
+            };
         }
         prev_robot = robot1;
         prev_reading = reading;
     }
-    SweepOutcome { s_stop: 1.0, stop: SweepStop::Completed, pushes }
+    SweepOutcome {
+        s_stop: 1.0,
+        stop: SweepStop::Completed,
+        pushes,
+    }
 }
 
 fn piece_delta(p0: &[Piece], p1: &[Piece], owner: &PieceOwner) -> Vector {
     p0.iter()
         .zip(p1)
         .find(|(a, _)| &a.owner == owner)
-        .map_or(Vector::ZERO, |(a, b)| b.pose.translation - a.pose.translation)
+        .map_or(Vector::ZERO, |(a, b)| {
+            b.pose.translation - a.pose.translation
+        })
 }
 
 /// The earliest contact of any moving piece with any body (or the floor) in this step.
@@ -199,7 +265,11 @@ fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> 
         if box1.mins.z < -1e-3 && box0.mins.z >= -1e-3 {
             let toi = (box0.mins.z / (box0.mins.z - box1.mins.z)).clamp(0.0, 1.0);
             if best.as_ref().is_none_or(|c| toi < c.toi) {
-                best = Some(Contact { toi, piece: i, body: None });
+                best = Some(Contact {
+                    toi,
+                    piece: i,
+                    body: None,
+                });
             }
         }
         for (id, body) in world.bodies.iter().enumerate() {
@@ -209,11 +279,26 @@ fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> 
             let limit = best.as_ref().map_or(1.0, |c| c.toi);
             for part in &body.parts {
                 let part_pose = body.part_pose(part);
-                let opts = ShapeCastOptions { max_time_of_impact: limit, stop_at_penetration: false, ..Default::default() };
-                if let Ok(Some(hit)) = query::cast_shapes(&a.pose, vel, a.shape.as_ref(), &part_pose, Vector::ZERO, part.shape.as_ref(), opts)
-                    && best.as_ref().is_none_or(|c| hit.time_of_impact < c.toi)
+                let opts = ShapeCastOptions {
+                    max_time_of_impact: limit,
+                    stop_at_penetration: false,
+                    ..Default::default()
+                };
+                if let Ok(Some(hit)) = query::cast_shapes(
+                    &a.pose,
+                    vel,
+                    a.shape.as_ref(),
+                    &part_pose,
+                    Vector::ZERO,
+                    part.shape.as_ref(),
+                    opts,
+                ) && best.as_ref().is_none_or(|c| hit.time_of_impact < c.toi)
                 {
-                    best = Some(Contact { toi: hit.time_of_impact, piece: i, body: Some(id) });
+                    best = Some(Contact {
+                        toi: hit.time_of_impact,
+                        piece: i,
+                        body: Some(id),
+                    });
                 }
             }
         }
@@ -229,12 +314,19 @@ fn intersects(a: &Aabb, b: &Aabb) -> bool {
 /// what a person holds (the person gives way), and the held object's own body.
 fn skip_body(world: &World, id: BodyId, owner: &PieceOwner, pushes: &[Push]) -> bool {
     let body = &world.bodies[id];
-    matches!(body.state, BodyState::HeldByRobot(_) | BodyState::HeldByPerson(_))
-        || pushes.iter().any(|p| p.body == id)
+    matches!(
+        body.state,
+        BodyState::HeldByRobot(_) | BodyState::HeldByPerson(_)
+    ) || pushes.iter().any(|p| p.body == id)
         || matches!(owner, PieceOwner::Held(_, b) if *b == id)
 }
 
-fn guard_readings(world: &World, robot: &Robot, motion: &Motion<'_>, range_m: f32) -> Vec<(IrSensor, f32)> {
+fn guard_readings(
+    world: &World,
+    robot: &Robot,
+    motion: &Motion<'_>,
+    range_m: f32,
+) -> Vec<(IrSensor, f32)> {
     let Some((arm, guards)) = motion.guards else {
         return Vec::new();
     };
@@ -242,7 +334,19 @@ fn guard_readings(world: &World, robot: &Robot, motion: &Motion<'_>, range_m: f3
     let grasp = robot.t_map_base() * a.t_base_grasp_actual();
     guards
         .iter()
-        .map(|g| (g.sensor, ir::reading(world, &world.geometry.gripper, &grasp, a.width_m, g.sensor, range_m)))
+        .map(|g| {
+            (
+                g.sensor,
+                ir::reading(
+                    world,
+                    &world.geometry.gripper,
+                    &grasp,
+                    a.width_m,
+                    g.sensor,
+                    range_m,
+                ),
+            )
+        })
         .collect()
 }
 

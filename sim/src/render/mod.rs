@@ -34,25 +34,52 @@ pub struct Rendered {
 /// The camera pose in the base frame for the robot's current torso and head.
 pub fn t_base_camera_of(world: &World) -> Iso {
     let r = &world.robot;
-    t_base_camera(r.torso_lift_m, r.torso_yaw_rad, r.head_pan_rad, r.head_tilt_rad)
+    t_base_camera(
+        r.torso_lift_m,
+        r.torso_yaw_rad,
+        r.head_pan_rad,
+        r.head_tilt_rad,
+    )
 }
 
 /// Renders the head camera's view at `width × height`: noisy depth (deterministic in `seed`
 /// and `sequence`), colour and ground-truth ids.
-pub fn render(world: &World, noise: &NoiseModel, width: u32, height: u32, seed: u64, sequence: u64) -> Rendered {
+pub fn render(
+    world: &World,
+    noise: &NoiseModel,
+    width: u32,
+    height: u32,
+    seed: u64,
+    sequence: u64,
+) -> Rendered {
     let t_base_cam = t_base_camera_of(world);
     let t_map_camera = world.t_map_base() * t_base_cam;
     let intrinsics = Intrinsics::kinect(width, height);
-    let intr = [intrinsics.fx as f32, intrinsics.fy as f32, intrinsics.cx as f32, intrinsics.cy as f32];
+    let intr = [
+        intrinsics.fx as f32,
+        intrinsics.fy as f32,
+        intrinsics.cx as f32,
+        intrinsics.cy as f32,
+    ];
     let img = cast_image(world, &t_map_camera, intr, width, height);
     let depth_mm = noise.apply(&img, seed, sequence);
     let rgb = colour_image(world, &img);
-    let mut frame = DepthFrame::from_depth_mm(width, height, &depth_mm, intrinsics, pose_from_iso(&t_base_cam));
+    let mut frame = DepthFrame::from_depth_mm(
+        width,
+        height,
+        &depth_mm,
+        intrinsics,
+        pose_from_iso(&t_base_cam),
+    );
     frame.t_map_base = world.robot.base_believed();
     frame.stamp_s = world.time_s;
     frame.sequence = sequence;
     frame.rgb = Some(rgb);
-    Rendered { frame, ids: img.ids, t_map_camera }
+    Rendered {
+        frame,
+        ids: img.ids,
+        t_map_camera,
+    }
 }
 
 /// Flat colours shaded by the incidence angle.
@@ -62,7 +89,10 @@ fn colour_image(world: &World, img: &RayImage) -> Vec<u8> {
         let base = match *id {
             0 => continue,
             FLOOR_ID => FLOOR_RGB,
-            i => world.bodies.get(usize::from(i) - 1).map_or([0; 3], |b| b.colour),
+            i => world
+                .bodies
+                .get(usize::from(i) - 1)
+                .map_or([0; 3], |b| b.colour),
         };
         let shade = 0.45 + 0.55 * img.cos_incidence[k];
         for c in 0..3 {

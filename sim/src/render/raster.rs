@@ -31,7 +31,14 @@ pub struct RayImage {
 
 /// Unnormalised ray directions in the optical frame with z = 1, so the ray parameter is the
 /// optical depth.
-pub fn pixel_rays(width: u32, height: u32, fx: f32, fy: f32, cx: f32, cy: f32) -> (Vec<f32>, Vec<f32>) {
+pub fn pixel_rays(
+    width: u32,
+    height: u32,
+    fx: f32,
+    fy: f32,
+    cx: f32,
+    cy: f32,
+) -> (Vec<f32>, Vec<f32>) {
     let xs = (0..width).map(|u| (u as f32 - cx) / fx).collect();
     let ys = (0..height).map(|v| (v as f32 - cy) / fy).collect();
     (xs, ys)
@@ -40,7 +47,13 @@ pub fn pixel_rays(width: u32, height: u32, fx: f32, fy: f32, cx: f32, cy: f32) -
 /// The screen rectangle `[u0, u1) × [v0, v1)` that a map-frame box covers, or `None` when it
 /// is entirely behind the camera or outside the image. Edges crossing the near plane are
 /// clipped to it, so a wall reaching behind the camera covers only what it shows.
-fn screen_rect(aabb: &Aabb, t_map_camera: &Iso, intr: [f32; 4], width: u32, height: u32) -> Option<[u32; 4]> {
+fn screen_rect(
+    aabb: &Aabb,
+    t_map_camera: &Iso,
+    intr: [f32; 4],
+    width: u32,
+    height: u32,
+) -> Option<[u32; 4]> {
     let [fx, fy, cx, cy] = intr;
     let corners: [Vector; 8] = std::array::from_fn(|i| {
         let corner = Vector::new(
@@ -81,7 +94,12 @@ fn screen_rect(aabb: &Aabb, t_map_camera: &Iso, intr: [f32; 4], width: u32, heig
         return None;
     }
     let clamp = |x: f32, hi: u32| x.clamp(0.0, hi as f32) as u32;
-    let r = [clamp(u0.floor(), width), clamp(v0.floor(), height), clamp(u1.ceil() + 1.0, width), clamp(v1.ceil() + 1.0, height)];
+    let r = [
+        clamp(u0.floor(), width),
+        clamp(v0.floor(), height),
+        clamp(u1.ceil() + 1.0, width),
+        clamp(v1.ceil() + 1.0, height),
+    ];
     (r[0] < r[2] && r[1] < r[3]).then_some(r)
 }
 
@@ -98,9 +116,21 @@ impl Silhouette {
         let corners: [Vector; 8] = std::array::from_fn(|i| {
             to_cam
                 * Vector::new(
-                    if i & 1 == 0 { local.mins.x } else { local.maxs.x },
-                    if i & 2 == 0 { local.mins.y } else { local.maxs.y },
-                    if i & 4 == 0 { local.mins.z } else { local.maxs.z },
+                    if i & 1 == 0 {
+                        local.mins.x
+                    } else {
+                        local.maxs.x
+                    },
+                    if i & 2 == 0 {
+                        local.mins.y
+                    } else {
+                        local.maxs.y
+                    },
+                    if i & 4 == 0 {
+                        local.mins.z
+                    } else {
+                        local.maxs.z
+                    },
                 )
         });
         let mut pts: Vec<[f32; 2]> = Vec::with_capacity(32);
@@ -121,12 +151,16 @@ impl Silhouette {
                 }
             }
         }
-        (!pts.is_empty()).then(|| Silhouette { hull: convex_hull(pts) })
+        (!pts.is_empty()).then(|| Silhouette {
+            hull: convex_hull(pts),
+        })
     }
 
     /// Rows `[v0, v1)` the silhouette covers in a `height`-row image.
     fn rows(&self, height: u32) -> (u32, u32) {
-        let (lo, hi) = self.hull.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| (lo.min(p[1]), hi.max(p[1])));
+        let (lo, hi) = self.hull.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+            (lo.min(p[1]), hi.max(p[1]))
+        });
         let clamp = |x: f32| x.clamp(0.0, height as f32) as u32;
         (clamp(lo.floor() - 1.0), clamp(hi.ceil() + 2.0))
     }
@@ -168,13 +202,21 @@ fn convex_hull(mut pts: Vec<[f32; 2]>) -> Vec<[f32; 2]> {
     if pts.len() < 3 {
         return pts;
     }
-    let cross = |o: [f32; 2], a: [f32; 2], b: [f32; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let cross = |o: [f32; 2], a: [f32; 2], b: [f32; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
     let mut hull: Vec<[f32; 2]> = Vec::with_capacity(2 * pts.len());
     for pass in 0..2 {
         let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &[f32; 2]>> = if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        let iter: Box<dyn Iterator<Item = &[f32; 2]>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
         for p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], *p) <= 0.0 {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], *p) <= 0.0
+            {
                 hull.pop();
             }
             hull.push(*p);
@@ -185,9 +227,21 @@ fn convex_hull(mut pts: Vec<[f32; 2]>) -> Vec<[f32; 2]> {
 }
 
 /// Casts every pixel's ray against the floor and every body of the world.
-pub fn cast_image(world: &World, t_map_camera: &Iso, intr: [f32; 4], width: u32, height: u32) -> RayImage {
+pub fn cast_image(
+    world: &World,
+    t_map_camera: &Iso,
+    intr: [f32; 4],
+    width: u32,
+    height: u32,
+) -> RayImage {
     let n = (width * height) as usize;
-    let mut img = RayImage { width, height, depth_m: vec![f32::INFINITY; n], cos_incidence: vec![0.0; n], ids: vec![0; n] };
+    let mut img = RayImage {
+        width,
+        height,
+        depth_m: vec![f32::INFINITY; n],
+        cos_incidence: vec![0.0; n],
+        ids: vec![0; n],
+    };
     let [fx, fy, cx, cy] = intr;
     let (xs, ys) = pixel_rays(width, height, fx, fy, cx, cy);
     cast_floor(&mut img, t_map_camera, &xs, &ys);
@@ -211,16 +265,27 @@ pub fn cast_image(world: &World, t_map_camera: &Iso, intr: [f32; 4], width: u32,
             for v in v0..v1 {
                 let (u0, u1) = sil.span(v as f32, width);
                 let row = (v * width) as usize;
-                let mut dir = m.col(1) * ys[v as usize] + m.col(2) + m.col(0) * ((u0 as f32 - cx) / fx);
+                let mut dir =
+                    m.col(1) * ys[v as usize] + m.col(2) + m.col(0) * ((u0 as f32 - cx) / fx);
                 let depth_row = &mut img.depth_m[row + u0 as usize..row + u1 as usize];
                 let cos_row = &mut img.cos_incidence[row + u0 as usize..row + u1 as usize];
                 let id_row = &mut img.ids[row + u0 as usize..row + u1 as usize];
-                for ((depth, cos), pid) in depth_row.iter_mut().zip(cos_row.iter_mut()).zip(id_row.iter_mut()) {
+                for ((depth, cos), pid) in depth_row
+                    .iter_mut()
+                    .zip(cos_row.iter_mut())
+                    .zip(id_row.iter_mut())
+                {
                     let limit = depth.min(FAR_M);
                     let hit = match fast {
                         FastShape::Box(half) => ray_box(half, origin, dir, limit),
-                        FastShape::Cylinder { half_height, radius } => ray_cylinder(half_height, radius, origin, dir, limit),
-                        FastShape::Other => part.shape.cast_local_ray_and_get_normal(&Ray::new(origin, dir), limit, true).map(|h| (h.time_of_impact, h.normal)),
+                        FastShape::Cylinder {
+                            half_height,
+                            radius,
+                        } => ray_cylinder(half_height, radius, origin, dir, limit),
+                        FastShape::Other => part
+                            .shape
+                            .cast_local_ray_and_get_normal(&Ray::new(origin, dir), limit, true)
+                            .map(|h| (h.time_of_impact, h.normal)),
                     };
                     if let Some((t, normal)) = hit {
                         *depth = t;
@@ -248,7 +313,10 @@ impl FastShape {
         if let Some(c) = shape.as_cuboid() {
             FastShape::Box(c.half_extents)
         } else if let Some(c) = shape.as_cylinder() {
-            FastShape::Cylinder { half_height: c.half_height, radius: c.radius }
+            FastShape::Cylinder {
+                half_height: c.half_height,
+                radius: c.radius,
+            }
         } else {
             FastShape::Other
         }
@@ -258,7 +326,13 @@ impl FastShape {
 /// Ray against a solid cylinder about the local y axis (parry's convention): the nearest
 /// entry within `max_t` and the outward normal there.
 #[inline(always)]
-pub fn ray_cylinder(half_height: f32, radius: f32, o: Vector, d: Vector, max_t: f32) -> Option<(f32, Vector)> {
+pub fn ray_cylinder(
+    half_height: f32,
+    radius: f32,
+    o: Vector,
+    d: Vector,
+    max_t: f32,
+) -> Option<(f32, Vector)> {
     let a = d.x * d.x + d.z * d.z;
     let b = 2.0 * (o.x * d.x + o.z * d.z);
     let c = o.x * o.x + o.z * o.z - radius * radius;
@@ -281,7 +355,11 @@ pub fn ray_cylinder(half_height: f32, radius: f32, o: Vector, d: Vector, max_t: 
         let cap = if o.y > 0.0 { half_height } else { -half_height };
         let t = (cap - o.y) / d.y;
         let p = o + d * t;
-        if t >= 0.0 && t <= max_t && p.x * p.x + p.z * p.z <= radius * radius && best.is_none_or(|(tb, _)| t < tb) {
+        if t >= 0.0
+            && t <= max_t
+            && p.x * p.x + p.z * p.z <= radius * radius
+            && best.is_none_or(|(tb, _)| t < tb)
+        {
             best = Some((t, Vector::new(0.0, cap.signum(), 0.0)));
         }
     }
@@ -356,15 +434,27 @@ mod tests {
         let cuboid = Cuboid::new(half);
         let mut hits = 0;
         for _ in 0..20_000 {
-            let o = Vector::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(0.5..2.0));
-            let target = Vector::new(rng.random_range(-0.4..0.4), rng.random_range(-0.2..0.2), rng.random_range(-0.05..0.05));
+            let o = Vector::new(
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+                rng.random_range(0.5..2.0),
+            );
+            let target = Vector::new(
+                rng.random_range(-0.4..0.4),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.05..0.05),
+            );
             let d = (target - o) * rng.random_range(0.5..2.0);
             let ours = ray_box(half, o, d, 10.0);
             let theirs = cuboid.cast_local_ray_and_get_normal(&Ray::new(o, d), 10.0, true);
             match (ours, theirs) {
                 (Some((t, n)), Some(h)) => {
                     hits += 1;
-                    assert!((t - h.time_of_impact).abs() < 1e-4, "{t} vs {}", h.time_of_impact);
+                    assert!(
+                        (t - h.time_of_impact).abs() < 1e-4,
+                        "{t} vs {}",
+                        h.time_of_impact
+                    );
                     assert!((n - h.normal).length() < 1e-4, "{n} vs {}", h.normal);
                 }
                 (None, None) => {}
@@ -383,10 +473,20 @@ mod tests {
         let inside = |p: Vector| p.x * p.x + p.z * p.z <= r * r && p.y.abs() <= h;
         let mut hits = 0;
         for _ in 0..2_000 {
-            let o = Vector::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(0.2..0.5));
-            let target = Vector::new(rng.random_range(-0.05..0.05), rng.random_range(-0.07..0.07), rng.random_range(-0.05..0.05));
+            let o = Vector::new(
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-0.5..0.5),
+                rng.random_range(0.2..0.5),
+            );
+            let target = Vector::new(
+                rng.random_range(-0.05..0.05),
+                rng.random_range(-0.07..0.07),
+                rng.random_range(-0.05..0.05),
+            );
             let d = (target - o).normalize();
-            let marched = (0..10_000).map(|i| i as f32 * 1e-4).find(|t| inside(o + d * *t));
+            let marched = (0..10_000)
+                .map(|i| i as f32 * 1e-4)
+                .find(|t| inside(o + d * *t));
             match (ray_cylinder(h, r, o, d, 10.0), marched) {
                 (Some((t, n)), Some(tm)) => {
                     hits += 1;
@@ -404,8 +504,13 @@ mod tests {
                     // Only rays grazing an edge by less than a marching step may disagree.
                     let t = ours.map(|(t, _)| t).or(marched).unwrap_or(0.0);
                     let p = o + d * t;
-                    let rim = ((p.x * p.x + p.z * p.z).sqrt() - r).abs().min((p.y.abs() - h).abs());
-                    assert!(rim < 1e-3, "disagree away from the rim at {p}: {ours:?} vs {marched:?}");
+                    let rim = ((p.x * p.x + p.z * p.z).sqrt() - r)
+                        .abs()
+                        .min((p.y.abs() - h).abs());
+                    assert!(
+                        rim < 1e-3,
+                        "disagree away from the rim at {p}: {ours:?} vs {marched:?}"
+                    );
                 }
             }
         }
@@ -414,7 +519,15 @@ mod tests {
 
     #[test]
     fn convex_hull_and_spans_cover_a_square() {
-        let s = Silhouette { hull: convex_hull(vec![[10.0, 10.0], [20.0, 10.0], [20.0, 20.0], [10.0, 20.0], [15.0, 15.0]]) };
+        let s = Silhouette {
+            hull: convex_hull(vec![
+                [10.0, 10.0],
+                [20.0, 10.0],
+                [20.0, 20.0],
+                [10.0, 20.0],
+                [15.0, 15.0],
+            ]),
+        };
         assert_eq!(s.hull.len(), 4);
         let (u0, u1) = s.span(15.0, 640);
         assert!(u0 <= 10 && u1 >= 21 && u0 >= 8 && u1 <= 23, "{u0} {u1}");

@@ -60,7 +60,9 @@ pub struct HandPiece {
 
 impl std::fmt::Debug for HandPiece {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("HandPiece").field("part", &self.part).finish()
+        f.debug_struct("HandPiece")
+            .field("part", &self.part)
+            .finish()
     }
 }
 
@@ -100,7 +102,10 @@ pub fn hand_pieces(g: &GripperGeometry, width_m: f32) -> Vec<HandPiece> {
         HandPiece {
             part: HandPart::Forearm,
             shape: SharedShape::capsule_x(FOREARM_LENGTH_M / 2.0, FOREARM_RADIUS_M),
-            t_grasp_part: at(-hl - PALM_DEPTH_M - FOREARM_RADIUS_M - FOREARM_LENGTH_M / 2.0, 0.0),
+            t_grasp_part: at(
+                -hl - PALM_DEPTH_M - FOREARM_RADIUS_M - FOREARM_LENGTH_M / 2.0,
+                0.0,
+            ),
         },
     ]
 }

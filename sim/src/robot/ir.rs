@@ -18,29 +18,53 @@ pub fn sensor_rays(g: &GripperGeometry, width_m: f32, sensor: IrSensor) -> ([Vec
     let y = finger_y(width_m);
     match sensor {
         IrSensor::TipDown => (
-            [Vector::new(hl - 0.01, y, -hz), Vector::new(hl - 0.01, -y, -hz)],
+            [
+                Vector::new(hl - 0.01, y, -hz),
+                Vector::new(hl - 0.01, -y, -hz),
+            ],
             Vector::NEG_Z,
         ),
-        IrSensor::TipForward => ([Vector::new(hl, y, 0.0), Vector::new(hl, -y, 0.0)], Vector::X),
-        IrSensor::Palm => ([Vector::new(-hl, 0.0, 0.0), Vector::new(-hl, 0.0, 0.0)], Vector::X),
+        IrSensor::TipForward => (
+            [Vector::new(hl, y, 0.0), Vector::new(hl, -y, 0.0)],
+            Vector::X,
+        ),
+        IrSensor::Palm => (
+            [Vector::new(-hl, 0.0, 0.0), Vector::new(-hl, 0.0, 0.0)],
+            Vector::X,
+        ),
     }
 }
 
 /// One sensor's reading for a grasp frame at `t_map_grasp`, metres (the range when nothing is seen).
-pub fn reading(world: &World, g: &GripperGeometry, t_map_grasp: &Iso, width_m: f32, sensor: IrSensor, range_m: f32) -> f32 {
+pub fn reading(
+    world: &World,
+    g: &GripperGeometry,
+    t_map_grasp: &Iso,
+    width_m: f32,
+    sensor: IrSensor,
+    range_m: f32,
+) -> f32 {
     let (origins, dir) = sensor_rays(g, width_m, sensor);
     let dir_map = t_map_grasp.rotation * dir;
     origins
         .iter()
         .map(|o| {
             let ray = Ray::new(t_map_grasp * *o, dir_map);
-            world.cast_ray(&ray, range_m, None).map_or(range_m, |(t, _)| t)
+            world
+                .cast_ray(&ray, range_m, None)
+                .map_or(range_m, |(t, _)| t)
         })
         .fold(range_m, f32::min)
 }
 
 /// All three readings.
-pub fn readings(world: &World, g: &GripperGeometry, t_map_grasp: &Iso, width_m: f32, range_m: f32) -> IrReadings {
+pub fn readings(
+    world: &World,
+    g: &GripperGeometry,
+    t_map_grasp: &Iso,
+    width_m: f32,
+    range_m: f32,
+) -> IrReadings {
     let r = |s| f64::from(reading(world, g, t_map_grasp, width_m, s, range_m));
     IrReadings {
         tip_down_m: r(IrSensor::TipDown),

@@ -31,7 +31,10 @@ pub fn home_pose(arm: Arm, lift_m: f32, yaw_rad: f32) -> Iso {
         Arm::Left => 1.0,
     };
     let p = Vector::new(0.2, side * 0.26, lift_m + 0.70 - 0.30);
-    Iso::from_parts(Rotation::from_rotation_z(yaw_rad) * p, Rotation::from_rotation_z(yaw_rad))
+    Iso::from_parts(
+        Rotation::from_rotation_z(yaw_rad) * p,
+        Rotation::from_rotation_z(yaw_rad),
+    )
 }
 
 /// The rotation from the head frame (x forward, z up) to the optical frame (z forward, y down).
@@ -46,7 +49,8 @@ pub fn head_to_optical() -> Rotation {
 /// Pose of the camera's optical frame in the base frame.
 pub fn t_base_camera(lift_m: f32, torso_yaw_rad: f32, pan_rad: f32, tilt_rad: f32) -> Iso {
     let joint = Vector::new(0.0, 0.0, lift_m + 0.70 + HEAD_ABOVE_SHOULDER_M);
-    let head = Rotation::from_rotation_z(torso_yaw_rad + pan_rad) * Rotation::from_rotation_y(tilt_rad);
+    let head =
+        Rotation::from_rotation_z(torso_yaw_rad + pan_rad) * Rotation::from_rotation_y(tilt_rad);
     let offset = head * Vector::from_array(CAMERA_IN_HEAD_M);
     Iso::from_parts(
         Rotation::from_rotation_z(torso_yaw_rad) * joint + offset,

@@ -79,6 +79,8 @@ pub fn within(name: &str, v: f64, lo: f32, hi: f32, unit: &str) -> Result<(), St
     if v.is_finite() && v >= f64::from(lo) - 1e-9 && v <= f64::from(hi) + 1e-9 {
         Ok(())
     } else {
-        Err(format!("{name} {v:.4} {unit} is outside the limit [{lo:.3}, {hi:.3}] {unit}"))
+        Err(format!(
+            "{name} {v:.4} {unit} is outside the limit [{lo:.3}, {hi:.3}] {unit}"
+        ))
     }
 }

@@ -123,13 +123,14 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 
 /// The line of the entry whose `name = "…"` is `name`.
 fn line_of_name(text: &str, name: &str) -> Option<usize> {
-    text.lines().position(|l| {
-        let t = l.trim();
-        t.starts_with("name")
-            && t.split_once('=')
-                .is_some_and(|(k, v)| k.trim() == "name" && v.trim().trim_matches('"') == name)
-    })
-    .map(|i| i + 1)
+    text.lines()
+        .position(|l| {
+            let t = l.trim();
+            t.starts_with("name")
+                && t.split_once('=')
+                    .is_some_and(|(k, v)| k.trim() == "name" && v.trim().trim_matches('"') == name)
+        })
+        .map(|i| i + 1)
 }
 
 #[cfg(test)]

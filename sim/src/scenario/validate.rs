@@ -50,7 +50,12 @@ fn in_range(entry: Option<&str>, field: String, v: f64, lo: f64, hi: f64) -> Che
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(fail(entry, field, v, &format!("a number from {lo} to {hi}")))
+        Err(fail(
+            entry,
+            field,
+            v,
+            &format!("a number from {lo} to {hi}"),
+        ))
     }
 }
 
@@ -64,11 +69,22 @@ pub(super) fn check(f: &ScenarioFile) -> Check {
         for k in 0..2 {
             finite(e, format!("{p}.min_m[{k}]"), r.min_m[k])?;
             if !(r.max_m[k].is_finite() && r.max_m[k] > r.min_m[k] + 0.5) {
-                return Err(fail(e, format!("{p}.max_m[{k}]"), r.max_m[k], "a number at least 0.5 above min_m"));
+                return Err(fail(
+                    e,
+                    format!("{p}.max_m[{k}]"),
+                    r.max_m[k],
+                    "a number at least 0.5 above min_m",
+                ));
             }
         }
         positive(&r.name, format!("{p}.wall_height_m"), r.wall_height_m)?;
-        in_range(e, format!("{p}.wall_thickness_m"), r.wall_thickness_m, 0.01, 0.5)?;
+        in_range(
+            e,
+            format!("{p}.wall_thickness_m"),
+            r.wall_thickness_m,
+            0.01,
+            0.5,
+        )?;
         for d in &r.doors {
             let dp = format!("room[{}].door[{}]", r.name, d.name);
             in_range(Some(&d.name), format!("{dp}.width_m"), d.width_m, 0.5, 3.0)?;
@@ -77,7 +93,13 @@ pub(super) fn check(f: &ScenarioFile) -> Check {
                 super::WallSide::East | super::WallSide::West => (r.min_m[1], r.max_m[1]),
             };
             let half = d.width_m / 2.0;
-            in_range(Some(&d.name), format!("{dp}.center_m"), d.center_m, lo + half, hi - half)?;
+            in_range(
+                Some(&d.name),
+                format!("{dp}.center_m"),
+                d.center_m,
+                lo + half,
+                hi - half,
+            )?;
         }
         let _ = i;
     }
@@ -86,7 +108,13 @@ pub(super) fn check(f: &ScenarioFile) -> Check {
     }
     for c in &f.containers {
         check_container(c)?;
-        check_support(&names, &c.name, &format!("container[{}].on", c.name), &c.on, f)?;
+        check_support(
+            &names,
+            &c.name,
+            &format!("container[{}].on", c.name),
+            &c.on,
+            f,
+        )?;
     }
     let held: BTreeSet<&str> = f.people.iter().filter_map(|p| p.holds.as_deref()).collect();
     for o in &f.objects {
@@ -104,10 +132,20 @@ pub(super) fn check(f: &ScenarioFile) -> Check {
 fn check_header(f: &ScenarioFile) -> Check {
     let s = &f.scenario;
     if s.name.trim().is_empty() {
-        return Err(fail(None, "scenario.name".into(), "\"\"", "a non-empty name"));
+        return Err(fail(
+            None,
+            "scenario.name".into(),
+            "\"\"",
+            "a non-empty name",
+        ));
     }
     if interfaces::Keys::new(&s.robot).is_err() {
-        return Err(fail(None, "scenario.robot".into(), &s.robot, "letters, digits, `_` and `-`"));
+        return Err(fail(
+            None,
+            "scenario.robot".into(),
+            &s.robot,
+            "letters, digits, `_` and `-`",
+        ));
     }
     positive("", "scenario.time_limit_s".into(), s.time_limit_s).map_err(|mut e| {
         e.entry = None;
@@ -118,16 +156,48 @@ fn check_header(f: &ScenarioFile) -> Check {
     finite(None, "scenario.start.yaw_deg".into(), s.start.yaw_deg)?;
     let sim = &f.sim;
     if sim.camera != [640, 480] && sim.camera != [160, 120] {
-        return Err(fail(None, "sim.camera".into(), format!("{:?}", sim.camera), "[640, 480] or [160, 120]"));
+        return Err(fail(
+            None,
+            "sim.camera".into(),
+            format!("{:?}", sim.camera),
+            "[640, 480] or [160, 120]",
+        ));
     }
-    in_range(None, "sim.camera_rate_hz".into(), sim.camera_rate_hz, 1.0, 60.0)?;
-    in_range(None, "sim.localisation_error_m".into(), sim.localisation_error_m, 0.0, 0.5)?;
-    in_range(None, "sim.localisation_error_deg".into(), sim.localisation_error_deg, 0.0, 20.0)?;
+    in_range(
+        None,
+        "sim.camera_rate_hz".into(),
+        sim.camera_rate_hz,
+        1.0,
+        60.0,
+    )?;
+    in_range(
+        None,
+        "sim.localisation_error_m".into(),
+        sim.localisation_error_m,
+        0.0,
+        0.5,
+    )?;
+    in_range(
+        None,
+        "sim.localisation_error_deg".into(),
+        sim.localisation_error_deg,
+        0.0,
+        20.0,
+    )?;
     in_range(None, "sim.speed".into(), sim.speed, 0.0, 1000.0)?;
     let p = &f.penalties;
-    for (field, v) in [("penalties.dropped", p.dropped), ("penalties.knocked_over", p.knocked_over), ("penalties.collision", p.collision)] {
+    for (field, v) in [
+        ("penalties.dropped", p.dropped),
+        ("penalties.knocked_over", p.knocked_over),
+        ("penalties.collision", p.collision),
+    ] {
         if v < 0 {
-            return Err(fail(None, field.into(), v, "points >= 0 (they are subtracted)"));
+            return Err(fail(
+                None,
+                field.into(),
+                v,
+                "points >= 0 (they are subtracted)",
+            ));
         }
     }
     Ok(())
@@ -140,7 +210,11 @@ fn check_names(f: &ScenarioFile) -> Result<BTreeSet<String>, FieldError> {
         .rooms
         .iter()
         .map(|r| ("room", &r.name))
-        .chain(f.rooms.iter().flat_map(|r| r.doors.iter().map(|d| ("door", &d.name))))
+        .chain(
+            f.rooms
+                .iter()
+                .flat_map(|r| r.doors.iter().map(|d| ("door", &d.name))),
+        )
         .chain(f.furniture.iter().map(|x| ("furniture", &x.name)))
         .chain(f.containers.iter().map(|x| ("container", &x.name)))
         .chain(f.objects.iter().map(|x| ("object", &x.name)))
@@ -149,12 +223,24 @@ fn check_names(f: &ScenarioFile) -> Result<BTreeSet<String>, FieldError> {
         let ok = !name.is_empty()
             && name != "floor"
             && !name.contains(':')
-            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
         if !ok {
-            return Err(fail(Some(name), format!("{table}.name"), format!("\"{name}\""), "letters, digits, `_` and `-`, not `floor`"));
+            return Err(fail(
+                Some(name),
+                format!("{table}.name"),
+                format!("\"{name}\""),
+                "letters, digits, `_` and `-`, not `floor`",
+            ));
         }
         if !names.insert(name.clone()) {
-            return Err(fail(Some(name), format!("{table}[{name}].name"), format!("\"{name}\""), "a name no other entry uses"));
+            return Err(fail(
+                Some(name),
+                format!("{table}[{name}].name"),
+                format!("\"{name}\""),
+                "a name no other entry uses",
+            ));
         }
     }
     Ok(names)
@@ -172,12 +258,22 @@ fn check_furniture(fu: &super::FurnitureSpec) -> Check {
     in_range(e, format!("{p}.height_m"), fu.height_m, lo, hi)?;
     in_range(e, format!("{p}.thickness_m"), fu.thickness_m, 0.005, 0.1)?;
     if fu.kind == FurnitureKind::Table && !fu.levels_m.is_empty() {
-        return Err(fail(e, format!("{p}.levels_m"), format!("{:?}", fu.levels_m), "no levels for a table (only shelves have them)"));
+        return Err(fail(
+            e,
+            format!("{p}.levels_m"),
+            format!("{:?}", fu.levels_m),
+            "no levels for a table (only shelves have them)",
+        ));
     }
     let mut below = 0.0;
     for (i, l) in fu.levels_m.iter().enumerate() {
         if !(l.is_finite() && *l >= below + fu.thickness_m + 0.1 && *l <= fu.height_m - 0.15) {
-            return Err(fail(e, format!("{p}.levels_m[{i}]"), l, "ascending heights at least 0.1 m apart and 0.15 m below height_m"));
+            return Err(fail(
+                e,
+                format!("{p}.levels_m[{i}]"),
+                l,
+                "ascending heights at least 0.1 m apart and 0.15 m below height_m",
+            ));
         }
         below = *l;
     }
@@ -188,27 +284,74 @@ fn check_shape(entry: &str, p: &str, s: &ShapeSpec) -> Check {
     match s {
         ShapeSpec::Box { size_m } => {
             for (i, v) in size_m.iter().enumerate() {
-                in_range(Some(entry), format!("{p}.shape.box.size_m[{i}]"), *v, 0.005, 2.0)?;
+                in_range(
+                    Some(entry),
+                    format!("{p}.shape.box.size_m[{i}]"),
+                    *v,
+                    0.005,
+                    2.0,
+                )?;
             }
         }
         ShapeSpec::Cylinder { radius_m, height_m } => {
-            in_range(Some(entry), format!("{p}.shape.cylinder.radius_m"), *radius_m, 0.003, 1.0)?;
-            in_range(Some(entry), format!("{p}.shape.cylinder.height_m"), *height_m, 0.005, 2.0)?;
+            in_range(
+                Some(entry),
+                format!("{p}.shape.cylinder.radius_m"),
+                *radius_m,
+                0.003,
+                1.0,
+            )?;
+            in_range(
+                Some(entry),
+                format!("{p}.shape.cylinder.height_m"),
+                *height_m,
+                0.005,
+                2.0,
+            )?;
         }
         ShapeSpec::Sphere { radius_m } => {
-            in_range(Some(entry), format!("{p}.shape.sphere.radius_m"), *radius_m, 0.003, 1.0)?;
+            in_range(
+                Some(entry),
+                format!("{p}.shape.sphere.radius_m"),
+                *radius_m,
+                0.003,
+                1.0,
+            )?;
         }
         ShapeSpec::Capsule { radius_m, length_m } => {
-            in_range(Some(entry), format!("{p}.shape.capsule.radius_m"), *radius_m, 0.003, 0.5)?;
-            in_range(Some(entry), format!("{p}.shape.capsule.length_m"), *length_m, 0.0, 2.0)?;
+            in_range(
+                Some(entry),
+                format!("{p}.shape.capsule.radius_m"),
+                *radius_m,
+                0.003,
+                0.5,
+            )?;
+            in_range(
+                Some(entry),
+                format!("{p}.shape.capsule.length_m"),
+                *length_m,
+                0.0,
+                2.0,
+            )?;
         }
         ShapeSpec::ConvexHull { points_m } => {
             if points_m.len() < 4 {
-                return Err(fail(Some(entry), format!("{p}.shape.convex_hull.points_m"), format!("{} points", points_m.len()), "at least 4 points not in one plane"));
+                return Err(fail(
+                    Some(entry),
+                    format!("{p}.shape.convex_hull.points_m"),
+                    format!("{} points", points_m.len()),
+                    "at least 4 points not in one plane",
+                ));
             }
             for (i, q) in points_m.iter().enumerate() {
                 for (k, v) in q.iter().enumerate() {
-                    in_range(Some(entry), format!("{p}.shape.convex_hull.points_m[{i}][{k}]"), *v, -1.0, 1.0)?;
+                    in_range(
+                        Some(entry),
+                        format!("{p}.shape.convex_hull.points_m[{i}][{k}]"),
+                        *v,
+                        -1.0,
+                        1.0,
+                    )?;
                 }
             }
         }
@@ -228,7 +371,12 @@ fn check_placement(entry: &str, p: &str, pl: &PlacementSpec) -> Check {
             for (name, r) in [("x_m", x_m), ("y_m", y_m), ("yaw_deg", yaw_deg)] {
                 finite(e, format!("{p}.placement.random.{name}[0]"), r[0])?;
                 if !(r[1].is_finite() && r[1] >= r[0]) {
-                    return Err(fail(e, format!("{p}.placement.random.{name}[1]"), r[1], "a finite number >= the range's first value"));
+                    return Err(fail(
+                        e,
+                        format!("{p}.placement.random.{name}[1]"),
+                        r[1],
+                        "a finite number >= the range's first value",
+                    ));
                 }
             }
         }
@@ -247,14 +395,38 @@ fn check_container(c: &super::ContainerSpec) -> Check {
             (size_m[0].min(size_m[1]) / 2.0, size_m[2])
         }
         ContainerShapeSpec::Cylinder { radius_m, height_m } => {
-            in_range(e, format!("{p}.shape.cylinder.radius_m"), *radius_m, 0.015, 0.75)?;
-            in_range(e, format!("{p}.shape.cylinder.height_m"), *height_m, 0.03, 1.5)?;
+            in_range(
+                e,
+                format!("{p}.shape.cylinder.radius_m"),
+                *radius_m,
+                0.015,
+                0.75,
+            )?;
+            in_range(
+                e,
+                format!("{p}.shape.cylinder.height_m"),
+                *height_m,
+                0.03,
+                1.5,
+            )?;
             (*radius_m, *height_m)
         }
     };
-    in_range(e, format!("{p}.wall_m"), c.wall_m, 0.001, (min_half / 3.0).min(height / 3.0))?;
+    in_range(
+        e,
+        format!("{p}.wall_m"),
+        c.wall_m,
+        0.001,
+        (min_half / 3.0).min(height / 3.0),
+    )?;
     positive(&c.name, format!("{p}.mass_kg"), c.mass_kg)?;
-    in_range(e, format!("{p}.spill_angle_deg"), c.spill_angle_deg, 5.0, 175.0)?;
+    in_range(
+        e,
+        format!("{p}.spill_angle_deg"),
+        c.spill_angle_deg,
+        5.0,
+        175.0,
+    )?;
     check_placement(&c.name, &p, &c.placement)
 }
 
@@ -266,14 +438,35 @@ fn check_object(o: &super::ObjectSpec, held_by_person: bool) -> Check {
     match (&o.on, &o.placement, held_by_person) {
         (Some(_), Some(pl), false) => check_placement(&o.name, &p, pl),
         (None, None, true) => Ok(()),
-        (_, _, true) => Err(fail(e, format!("{p}.on"), "given", "no `on` or `placement` for an object a person holds")),
-        (None, _, false) => Err(fail(e, format!("{p}.on"), "missing", "a furniture or container name, or `floor`")),
-        (Some(_), None, false) => Err(fail(e, format!("{p}.placement"), "missing", "`placement = { fixed = {…} }` or `{ random = {…} }`")),
+        (_, _, true) => Err(fail(
+            e,
+            format!("{p}.on"),
+            "given",
+            "no `on` or `placement` for an object a person holds",
+        )),
+        (None, _, false) => Err(fail(
+            e,
+            format!("{p}.on"),
+            "missing",
+            "a furniture or container name, or `floor`",
+        )),
+        (Some(_), None, false) => Err(fail(
+            e,
+            format!("{p}.placement"),
+            "missing",
+            "`placement = { fixed = {…} }` or `{ random = {…} }`",
+        )),
     }
 }
 
 /// `on` names `floor`, a furniture (shelves: `name:N`, N a level index) or a container.
-fn check_support(names: &BTreeSet<String>, entry: &str, field: &str, on: &str, f: &ScenarioFile) -> Check {
+fn check_support(
+    names: &BTreeSet<String>,
+    entry: &str,
+    field: &str,
+    on: &str,
+    f: &ScenarioFile,
+) -> Check {
     if on == "floor" {
         return Ok(());
     }
@@ -292,8 +485,23 @@ fn check_support(names: &BTreeSet<String>, entry: &str, field: &str, on: &str, f
     if ok {
         Ok(())
     } else {
-        let known = names.iter().filter(|n| f.furniture.iter().any(|x| &x.name == *n) || f.containers.iter().any(|x| &x.name == *n)).cloned().collect::<Vec<_>>().join(", ");
-        Err(fail(Some(entry), field.to_owned(), format!("\"{on}\""), &format!("`floor`, a furniture or container name ({known}), or `shelf:N` for a shelf level")))
+        let known = names
+            .iter()
+            .filter(|n| {
+                f.furniture.iter().any(|x| &x.name == *n)
+                    || f.containers.iter().any(|x| &x.name == *n)
+            })
+            .cloned()
+            .collect::<Vec<_>>()
+            .join(", ");
+        Err(fail(
+            Some(entry),
+            field.to_owned(),
+            format!("\"{on}\""),
+            &format!(
+                "`floor`, a furniture or container name ({known}), or `shelf:N` for a shelf level"
+            ),
+        ))
     }
 }
 
@@ -309,7 +517,12 @@ fn check_people(f: &ScenarioFile) -> Check {
         if let Some(h) = &pe.holds
             && !f.objects.iter().any(|o| &o.name == h)
         {
-            return Err(fail(e, format!("{p}.holds"), format!("\"{h}\""), "the name of an [[object]] without `on` and `placement`"));
+            return Err(fail(
+                e,
+                format!("{p}.holds"),
+                format!("\"{h}\""),
+                "the name of an [[object]] without `on` and `placement`",
+            ));
         }
     }
     Ok(())
@@ -318,35 +531,74 @@ fn check_people(f: &ScenarioFile) -> Check {
 fn check_operator(f: &ScenarioFile) -> Check {
     for (i, o) in f.operator.iter().enumerate() {
         let ok = !o.topic.is_empty()
-            && o.topic.split('/').all(|c| !c.is_empty() && c.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-'));
+            && o.topic.split('/').all(|c| {
+                !c.is_empty()
+                    && c.chars()
+                        .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-')
+            });
         if !ok {
-            return Err(fail(None, format!("operator[{i}].topic"), format!("\"{}\"", o.topic), "`/`-separated words of letters, digits, `_` and `-`"));
+            return Err(fail(
+                None,
+                format!("operator[{i}].topic"),
+                format!("\"{}\"", o.topic),
+                "`/`-separated words of letters, digits, `_` and `-`",
+            ));
         }
         if let super::OperatorWhen::At { time_s } = o.when {
-            in_range(None, format!("operator[{i}].when.at.time_s"), time_s, 0.0, 1e6)?;
+            in_range(
+                None,
+                format!("operator[{i}].when.at.time_s"),
+                time_s,
+                0.0,
+                1e6,
+            )?;
         }
     }
     Ok(())
 }
 
 fn check_score(f: &ScenarioFile) -> Check {
-    let object = |n: &str| f.objects.iter().any(|o| o.name == n) || f.containers.iter().any(|c| c.name == n);
+    let object =
+        |n: &str| f.objects.iter().any(|o| o.name == n) || f.containers.iter().any(|c| c.name == n);
     for (i, s) in f.score.iter().enumerate() {
         let p = format!("score[{i}]");
         if s.points <= 0 {
             return Err(fail(None, format!("{p}.points"), s.points, "points > 0"));
         }
-        let bad = |field: &str, v: &str, valid: &str| Err(fail(None, format!("{p}.predicate.{field}"), format!("\"{v}\""), valid));
+        let bad = |field: &str, v: &str, valid: &str| {
+            Err(fail(
+                None,
+                format!("{p}.predicate.{field}"),
+                format!("\"{v}\""),
+                valid,
+            ))
+        };
         match &s.predicate {
-            PredicateSpec::InContainer { object: o, container } => {
+            PredicateSpec::InContainer {
+                object: o,
+                container,
+            } => {
                 if !object(o) {
-                    return bad("in_container.object", o, "the name of an object or container");
+                    return bad(
+                        "in_container.object",
+                        o,
+                        "the name of an object or container",
+                    );
                 }
                 if !f.containers.iter().any(|c| &c.name == container) {
-                    return bad("in_container.container", container, "the name of a container");
+                    return bad(
+                        "in_container.container",
+                        container,
+                        "the name of a container",
+                    );
                 }
             }
-            PredicateSpec::OnSurface { object: o, surface, near, within_m } => {
+            PredicateSpec::OnSurface {
+                object: o,
+                surface,
+                near,
+                within_m,
+            } => {
                 if !object(o) {
                     return bad("on_surface.object", o, "the name of an object or container");
                 }
@@ -359,14 +611,20 @@ fn check_score(f: &ScenarioFile) -> Check {
                 {
                     return bad("on_surface.near", n, "the name of an object or container");
                 }
-                positive("", format!("{p}.predicate.on_surface.within_m"), *within_m).map_err(|mut e| {
-                    e.entry = None;
-                    e
-                })?;
+                positive("", format!("{p}.predicate.on_surface.within_m"), *within_m).map_err(
+                    |mut e| {
+                        e.entry = None;
+                        e
+                    },
+                )?;
             }
             PredicateSpec::HeldByPerson { object: o, person } => {
                 if !object(o) {
-                    return bad("held_by_person.object", o, "the name of an object or container");
+                    return bad(
+                        "held_by_person.object",
+                        o,
+                        "the name of an object or container",
+                    );
                 }
                 if !f.people.iter().any(|x| &x.name == person) {
                     return bad("held_by_person.person", person, "the name of a [[person]]");
@@ -375,18 +633,35 @@ fn check_score(f: &ScenarioFile) -> Check {
             PredicateSpec::RobotInRegion { min_m, max_m } => {
                 for k in 0..2 {
                     if !(min_m[k].is_finite() && max_m[k].is_finite() && max_m[k] > min_m[k]) {
-                        return Err(fail(None, format!("{p}.predicate.robot_in_region.max_m[{k}]"), max_m[k], "a finite number above min_m"));
+                        return Err(fail(
+                            None,
+                            format!("{p}.predicate.robot_in_region.max_m[{k}]"),
+                            max_m[k],
+                            "a finite number above min_m",
+                        ));
                     }
                 }
             }
             PredicateSpec::RobotThroughDoor { door } => {
-                if !f.rooms.iter().any(|r| r.doors.iter().any(|d| &d.name == door)) {
-                    return bad("robot_through_door.door", door, "the name of a [[room.door]]");
+                if !f
+                    .rooms
+                    .iter()
+                    .any(|r| r.doors.iter().any(|d| &d.name == door))
+                {
+                    return bad(
+                        "robot_through_door.door",
+                        door,
+                        "the name of a [[room.door]]",
+                    );
                 }
             }
             PredicateSpec::HeldByRobot { object: o, .. } => {
                 if !object(o) {
-                    return bad("held_by_robot.object", o, "the name of an object or container");
+                    return bad(
+                        "held_by_robot.object",
+                        o,
+                        "the name of an object or container",
+                    );
                 }
             }
         }

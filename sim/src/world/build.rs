@@ -8,7 +8,9 @@ use parry3d::math::{Pose as Iso, Rotation, Vector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::shapes::{container_parts, furniture_parts, object_parts, person_hand_local, person_parts, wall_part};
+use super::shapes::{
+    container_parts, furniture_parts, object_parts, person_hand_local, person_parts, wall_part,
+};
 use super::{Body, BodyKind, BodyState, Door, Person, Room, World, WorldError};
 use crate::robot::Robot;
 use crate::scenario::{DoorSpec, Pose2Spec, RoomSpec, Scenario, WallSide};
@@ -21,7 +23,11 @@ fn pose2(p: &Pose2Spec) -> Pose2 {
 }
 
 fn label_or_name(label: &str, name: &str) -> String {
-    if label.is_empty() { name.to_owned() } else { label.to_owned() }
+    if label.is_empty() {
+        name.to_owned()
+    } else {
+        label.to_owned()
+    }
 }
 
 impl World {
@@ -62,7 +68,10 @@ impl World {
                 state: BodyState::Upright,
             };
             if let Some(other) = world.first_overlap(&body, &body.pose, None) {
-                return Err(WorldError::Overlap { a: fu.name.clone(), b: world.bodies[other].name.clone() });
+                return Err(WorldError::Overlap {
+                    a: fu.name.clone(),
+                    b: world.bodies[other].name.clone(),
+                });
             }
             world.bodies.push(body);
         }
@@ -101,7 +110,11 @@ impl World {
                 _ => world.give_to_person(scenario, body)?,
             }
         }
-        world.place_robot(&mut rng, f.sim.localisation_error_m as f32, f.sim.localisation_error_deg as f32)?;
+        world.place_robot(
+            &mut rng,
+            f.sim.localisation_error_m as f32,
+            f.sim.localisation_error_deg as f32,
+        )?;
         Ok(world)
     }
 
@@ -124,7 +137,10 @@ impl World {
             let mut cursor = a[k];
             let mut parts = Vec::new();
             for d in doors {
-                let (lo, hi) = ((d.center_m - d.width_m / 2.0) as f32, (d.center_m + d.width_m / 2.0) as f32);
+                let (lo, hi) = (
+                    (d.center_m - d.width_m / 2.0) as f32,
+                    (d.center_m + d.width_m / 2.0) as f32,
+                );
                 let (mut pa, mut pb) = (a, b);
                 pa[k] = cursor;
                 pb[k] = lo;
@@ -134,7 +150,11 @@ impl World {
                 let (mut da, mut db) = (a, a);
                 da[k] = lo;
                 db[k] = hi;
-                self.doors.push(Door { name: d.name.clone(), a_m: da, b_m: db });
+                self.doors.push(Door {
+                    name: d.name.clone(),
+                    a_m: da,
+                    b_m: db,
+                });
                 cursor = hi;
             }
             if b[k] > cursor + 1e-3 {
@@ -155,7 +175,11 @@ impl World {
                 state: BodyState::Upright,
             });
         }
-        self.rooms.push(Room { name: room.name.clone(), min_m: [x0, y0], max_m: [x1, y1] });
+        self.rooms.push(Room {
+            name: room.name.clone(),
+            min_m: [x0, y0],
+            max_m: [x1, y1],
+        });
     }
 
     fn add_people(&mut self, scenario: &Scenario) -> Result<(), WorldError> {
@@ -173,7 +197,10 @@ impl World {
                 state: BodyState::Upright,
             };
             if let Some(other) = self.first_overlap(&body, &body.pose, None) {
-                return Err(WorldError::Overlap { a: p.name.clone(), b: self.bodies[other].name.clone() });
+                return Err(WorldError::Overlap {
+                    a: p.name.clone(),
+                    b: self.bodies[other].name.clone(),
+                });
             }
             self.bodies.push(body);
             self.people.push(Person {
@@ -193,14 +220,27 @@ impl World {
     /// Puts a body into the hand of the person whose `holds` names it.
     fn give_to_person(&mut self, scenario: &Scenario, mut body: Body) -> Result<(), WorldError> {
         let name = body.name.clone();
-        let holder = scenario.file.people.iter().position(|p| p.holds.as_deref() == Some(name.as_str()));
+        let holder = scenario
+            .file
+            .people
+            .iter()
+            .position(|p| p.holds.as_deref() == Some(name.as_str()));
         let Some(pi) = holder else {
-            return Err(WorldError::RestsOnNothing { body: name, support: "nothing (no `on`, and no person holds it)".to_owned(), x_m: 0.0, y_m: 0.0 });
+            return Err(WorldError::RestsOnNothing {
+                body: name,
+                support: "nothing (no `on`, and no person holds it)".to_owned(),
+                x_m: 0.0,
+                y_m: 0.0,
+            });
         };
         let person = &self.people[pi];
-        let hand = crate::convert::iso_from_pose2(&person.pose) * person_hand_local(person.height_m);
+        let hand =
+            crate::convert::iso_from_pose2(&person.pose) * person_hand_local(person.height_m);
         let lift = -body.local_aabb().mins.z + 0.02;
-        body.pose = Iso::from_parts(hand + Vector::new(0.0, 0.0, lift), Rotation::from_rotation_z(person.pose.yaw_rad as f32));
+        body.pose = Iso::from_parts(
+            hand + Vector::new(0.0, 0.0, lift),
+            Rotation::from_rotation_z(person.pose.yaw_rad as f32),
+        );
         body.state = BodyState::HeldByPerson(pi);
         self.bodies.push(body);
         let id = self.bodies.len() - 1;
@@ -209,15 +249,25 @@ impl World {
     }
 
     /// Draws the initial localisation error and checks the robot stands free.
-    fn place_robot(&mut self, rng: &mut ChaCha8Rng, error_m: f32, error_deg: f32) -> Result<(), WorldError> {
+    fn place_robot(
+        &mut self,
+        rng: &mut ChaCha8Rng,
+        error_m: f32,
+        error_deg: f32,
+    ) -> Result<(), WorldError> {
         self.robot.localisation_error = draw_localisation_error(rng, error_m, error_deg);
         let base = self.robot.t_map_base();
-        for (name, shape, t_base_part) in crate::robot::hand::body_pieces(self.robot.torso_lift_m, 0.0) {
+        for (name, shape, t_base_part) in
+            crate::robot::hand::body_pieces(self.robot.torso_lift_m, 0.0)
+        {
             let probe = Body {
                 name: name.to_owned(),
                 label: name.to_owned(),
                 kind: BodyKind::Wall,
-                parts: vec![super::Part { shape, local: t_base_part }],
+                parts: vec![super::Part {
+                    shape,
+                    local: t_base_part,
+                }],
                 pose: base,
                 colour: [0; 3],
                 mass_kg: 0.0,
@@ -225,7 +275,10 @@ impl World {
                 state: BodyState::Upright,
             };
             if let Some(other) = self.first_overlap(&probe, &base, None) {
-                return Err(WorldError::Overlap { a: format!("robot {name} at the start pose"), b: self.bodies[other].name.clone() });
+                return Err(WorldError::Overlap {
+                    a: format!("robot {name} at the start pose"),
+                    b: self.bodies[other].name.clone(),
+                });
             }
         }
         Ok(())
@@ -235,6 +288,16 @@ impl World {
 /// A localisation error drawn uniformly within the bounds: `[-error_m, error_m]` in x and y,
 /// `[-error_deg, error_deg]` in heading.
 pub fn draw_localisation_error(rng: &mut ChaCha8Rng, error_m: f32, error_deg: f32) -> Pose2 {
-    let mut u = |b: f64| if b > 0.0 { rng.random_range(-b..=b) } else { 0.0 };
-    Pose2::new(u(f64::from(error_m)), u(f64::from(error_m)), u(f64::from(error_deg)).to_radians())
+    let mut u = |b: f64| {
+        if b > 0.0 {
+            rng.random_range(-b..=b)
+        } else {
+            0.0
+        }
+    };
+    Pose2::new(
+        u(f64::from(error_m)),
+        u(f64::from(error_m)),
+        u(f64::from(error_deg)).to_radians(),
+    )
 }

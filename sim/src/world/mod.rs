@@ -17,7 +17,7 @@ use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose as Iso, Vector};
 use parry3d::query::{Ray, RayCast};
 
-pub use body::{Body, BodyId, BodyKind, BodyState, Opening, Part, Surface, PUSHABLE_MASS_KG};
+pub use body::{Body, BodyId, BodyKind, BodyState, Opening, PUSHABLE_MASS_KG, Part, Surface};
 pub use build::draw_localisation_error;
 pub use shapes::person_hand_local;
 
@@ -36,7 +36,9 @@ pub enum WorldError {
         b: String,
     },
     /// A body's centre is not above its support.
-    #[error("`{body}` at ({x_m:.3}, {y_m:.3}) rests on nothing: its centre is not above `{support}`")]
+    #[error(
+        "`{body}` at ({x_m:.3}, {y_m:.3}) rests on nothing: its centre is not above `{support}`"
+    )]
     RestsOnNothing {
         /// The body.
         body: String,
@@ -48,7 +50,9 @@ pub enum WorldError {
         y_m: f64,
     },
     /// Random placement found no free spot.
-    #[error("cannot place `{body}` on `{support}` within its random region: {tries} draws all overlapped or missed the support")]
+    #[error(
+        "cannot place `{body}` on `{support}` within its random region: {tries} draws all overlapped or missed the support"
+    )]
     NoFreeSpot {
         /// The body.
         body: String,
@@ -159,7 +163,12 @@ impl World {
 
     /// The nearest hit of a map-frame ray within `max_m` against every body and the floor,
     /// skipping `exclude`: distance along the (unit) ray and the body (`None` for the floor).
-    pub fn cast_ray(&self, ray: &Ray, max_m: f32, exclude: Option<BodyId>) -> Option<(f32, Option<BodyId>)> {
+    pub fn cast_ray(
+        &self,
+        ray: &Ray,
+        max_m: f32,
+        exclude: Option<BodyId>,
+    ) -> Option<(f32, Option<BodyId>)> {
         let mut best: Option<(f32, Option<BodyId>)> = None;
         let mut limit = max_m;
         if ray.dir.z < -1e-6 {

@@ -17,8 +17,16 @@ const CONTACT_SLACK_M: f32 = 0.002;
 impl World {
     /// The first body that `candidate` at `pose` intersects (lifted by a little, so resting on
     /// a support is not an intersection), skipping `skip`.
-    pub fn first_overlap(&self, candidate: &Body, pose: &Iso, skip: Option<BodyId>) -> Option<BodyId> {
-        let lifted = Iso::from_parts(pose.translation + Vector::new(0.0, 0.0, CONTACT_SLACK_M), pose.rotation);
+    pub fn first_overlap(
+        &self,
+        candidate: &Body,
+        pose: &Iso,
+        skip: Option<BodyId>,
+    ) -> Option<BodyId> {
+        let lifted = Iso::from_parts(
+            pose.translation + Vector::new(0.0, 0.0, CONTACT_SLACK_M),
+            pose.rotation,
+        );
         let aabb = candidate.aabb_at(&lifted);
         self.bodies.iter().enumerate().find_map(|(id, other)| {
             if Some(id) == skip || !aabb_overlap(&aabb, &other.aabb()) {
@@ -26,8 +34,13 @@ impl World {
             }
             let hit = candidate.parts.iter().any(|p| {
                 other.parts.iter().any(|q| {
-                    query::intersection_test(&(lifted * p.local), p.shape.as_ref(), &other.part_pose(q), q.shape.as_ref())
-                        .is_ok_and(|i| i.intersecting)
+                    query::intersection_test(
+                        &(lifted * p.local),
+                        p.shape.as_ref(),
+                        &other.part_pose(q),
+                        q.shape.as_ref(),
+                    )
+                    .is_ok_and(|i| i.intersecting)
                 })
             });
             hit.then_some(id)
@@ -35,7 +48,13 @@ impl World {
     }
 
     /// Places `body` on the support named `on` as `placement` says and adds it to the world.
-    pub fn place(&mut self, mut body: Body, on: &str, placement: &PlacementSpec, rng: &mut ChaCha8Rng) -> Result<BodyId, WorldError> {
+    pub fn place(
+        &mut self,
+        mut body: Body,
+        on: &str,
+        placement: &PlacementSpec,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<BodyId, WorldError> {
         let support = self.support(on).ok_or_else(|| WorldError::RestsOnNothing {
             body: body.name.clone(),
             support: on.to_owned(),
@@ -53,10 +72,18 @@ impl World {
             PlacementSpec::Fixed { x_m, y_m, yaw_deg } => {
                 let pose = pose_at(*x_m, *y_m, *yaw_deg);
                 if !self.support_contains(&support, pose.translation) {
-                    return Err(WorldError::RestsOnNothing { body: body.name.clone(), support: on.to_owned(), x_m: *x_m, y_m: *y_m });
+                    return Err(WorldError::RestsOnNothing {
+                        body: body.name.clone(),
+                        support: on.to_owned(),
+                        x_m: *x_m,
+                        y_m: *y_m,
+                    });
                 }
                 if let Some(other) = self.first_overlap(&body, &pose, None) {
-                    return Err(WorldError::Overlap { a: body.name.clone(), b: self.bodies[other].name.clone() });
+                    return Err(WorldError::Overlap {
+                        a: body.name.clone(),
+                        b: self.bodies[other].name.clone(),
+                    });
                 }
                 pose
             }
@@ -64,12 +91,18 @@ impl World {
                 let mut found = None;
                 for _ in 0..PLACEMENT_TRIES {
                     let pose = pose_at(draw(rng, *x_m), draw(rng, *y_m), draw(rng, *yaw_deg));
-                    if self.support_contains(&support, pose.translation) && self.first_overlap(&body, &pose, None).is_none() {
+                    if self.support_contains(&support, pose.translation)
+                        && self.first_overlap(&body, &pose, None).is_none()
+                    {
                         found = Some(pose);
                         break;
                     }
                 }
-                found.ok_or_else(|| WorldError::NoFreeSpot { body: body.name.clone(), support: on.to_owned(), tries: PLACEMENT_TRIES })?
+                found.ok_or_else(|| WorldError::NoFreeSpot {
+                    body: body.name.clone(),
+                    support: on.to_owned(),
+                    tries: PLACEMENT_TRIES,
+                })?
             }
         };
         body.pose = pose;
@@ -87,5 +120,10 @@ fn draw(rng: &mut ChaCha8Rng, range: [f64; 2]) -> f64 {
 }
 
 fn aabb_overlap(a: &parry3d::bounding_volume::Aabb, b: &parry3d::bounding_volume::Aabb) -> bool {
-    a.mins.x <= b.maxs.x && a.maxs.x >= b.mins.x && a.mins.y <= b.maxs.y && a.maxs.y >= b.mins.y && a.mins.z <= b.maxs.z && a.maxs.z >= b.mins.z
+    a.mins.x <= b.maxs.x
+        && a.maxs.x >= b.mins.x
+        && a.mins.y <= b.maxs.y
+        && a.maxs.y >= b.mins.y
+        && a.mins.z <= b.maxs.z
+        && a.maxs.z >= b.mins.z
 }

@@ -5,8 +5,8 @@ use std::f32::consts::FRAC_PI_2;
 use parry3d::math::{Pose as Iso, Rotation, Vector};
 use parry3d::shape::SharedShape;
 
-use super::body::{Opening, Part, Surface};
 use super::WorldError;
+use super::body::{Opening, Part, Surface};
 use crate::scenario::{ContainerShapeSpec, ContainerSpec, FurnitureKind, FurnitureSpec, ShapeSpec};
 
 fn part(shape: SharedShape, x: f32, y: f32, z: f32) -> Part {
@@ -35,9 +35,17 @@ pub fn object_parts(name: &str, shape: &ShapeSpec) -> Result<Vec<Part>, WorldErr
             0.0,
         )],
         ShapeSpec::Cylinder { radius_m, height_m } => {
-            vec![upright_cylinder(f(*height_m) / 2.0, f(*radius_m), 0.0, 0.0, 0.0)]
+            vec![upright_cylinder(
+                f(*height_m) / 2.0,
+                f(*radius_m),
+                0.0,
+                0.0,
+                0.0,
+            )]
         }
-        ShapeSpec::Sphere { radius_m } => vec![part(SharedShape::ball(f(*radius_m)), 0.0, 0.0, 0.0)],
+        ShapeSpec::Sphere { radius_m } => {
+            vec![part(SharedShape::ball(f(*radius_m)), 0.0, 0.0, 0.0)]
+        }
         ShapeSpec::Capsule { radius_m, length_m } => vec![part(
             SharedShape::capsule_x(f(*length_m) / 2.0, f(*radius_m)),
             0.0,
@@ -74,13 +82,37 @@ pub fn container_parts(c: &ContainerSpec) -> (Vec<Part>, Opening) {
     let spill = (c.spill_angle_deg as f32).to_radians();
     match &c.shape {
         ContainerShapeSpec::Box { size_m } => {
-            let (hx, hy, hz) = (size_m[0] as f32 / 2.0, size_m[1] as f32 / 2.0, size_m[2] as f32 / 2.0);
+            let (hx, hy, hz) = (
+                size_m[0] as f32 / 2.0,
+                size_m[1] as f32 / 2.0,
+                size_m[2] as f32 / 2.0,
+            );
             let parts = vec![
-                part(SharedShape::cuboid(hx, hy, w / 2.0), 0.0, 0.0, -hz + w / 2.0),
+                part(
+                    SharedShape::cuboid(hx, hy, w / 2.0),
+                    0.0,
+                    0.0,
+                    -hz + w / 2.0,
+                ),
                 part(SharedShape::cuboid(w / 2.0, hy, hz), hx - w / 2.0, 0.0, 0.0),
-                part(SharedShape::cuboid(w / 2.0, hy, hz), -hx + w / 2.0, 0.0, 0.0),
-                part(SharedShape::cuboid(hx - w, w / 2.0, hz), 0.0, hy - w / 2.0, 0.0),
-                part(SharedShape::cuboid(hx - w, w / 2.0, hz), 0.0, -hy + w / 2.0, 0.0),
+                part(
+                    SharedShape::cuboid(w / 2.0, hy, hz),
+                    -hx + w / 2.0,
+                    0.0,
+                    0.0,
+                ),
+                part(
+                    SharedShape::cuboid(hx - w, w / 2.0, hz),
+                    0.0,
+                    hy - w / 2.0,
+                    0.0,
+                ),
+                part(
+                    SharedShape::cuboid(hx - w, w / 2.0, hz),
+                    0.0,
+                    -hy + w / 2.0,
+                    0.0,
+                ),
             ];
             let opening = Opening {
                 kind: c.kind,
@@ -123,7 +155,14 @@ pub fn container_parts(c: &ContainerSpec) -> (Vec<Part>, Opening) {
 pub fn furniture_parts(fu: &FurnitureSpec) -> (Vec<Part>, Vec<Surface>) {
     let (hx, hy) = (fu.size_m[0] as f32 / 2.0, fu.size_m[1] as f32 / 2.0);
     let (h, t) = (fu.height_m as f32, fu.thickness_m as f32);
-    let board = |z_top: f32, hx: f32, hy: f32, y: f32| part(SharedShape::cuboid(hx, hy, t / 2.0), 0.0, y, z_top - t / 2.0);
+    let board = |z_top: f32, hx: f32, hy: f32, y: f32| {
+        part(
+            SharedShape::cuboid(hx, hy, t / 2.0),
+            0.0,
+            y,
+            z_top - t / 2.0,
+        )
+    };
     let mut surfaces = vec![Surface {
         name: fu.name.clone(),
         z_m: h,
@@ -149,9 +188,24 @@ pub fn furniture_parts(fu: &FurnitureSpec) -> (Vec<Part>, Vec<Surface>) {
             let inner_hx = hx - t;
             let inner_hy = hy - t / 2.0;
             let mut parts = vec![
-                part(SharedShape::cuboid(side, hy, h / 2.0), hx - side, 0.0, h / 2.0),
-                part(SharedShape::cuboid(side, hy, h / 2.0), -hx + side, 0.0, h / 2.0),
-                part(SharedShape::cuboid(inner_hx, side, h / 2.0), 0.0, hy - side, h / 2.0),
+                part(
+                    SharedShape::cuboid(side, hy, h / 2.0),
+                    hx - side,
+                    0.0,
+                    h / 2.0,
+                ),
+                part(
+                    SharedShape::cuboid(side, hy, h / 2.0),
+                    -hx + side,
+                    0.0,
+                    h / 2.0,
+                ),
+                part(
+                    SharedShape::cuboid(inner_hx, side, h / 2.0),
+                    0.0,
+                    hy - side,
+                    h / 2.0,
+                ),
                 board(h, inner_hx, inner_hy, -t / 2.0),
             ];
             surfaces[0].half_m = [inner_hx, inner_hy];
@@ -192,8 +246,18 @@ pub fn person_parts(height_m: f32) -> Vec<Part> {
     let body_top = height_m - 2.0 * head_r - 0.05;
     let hand = person_hand_local(height_m);
     vec![
-        part(SharedShape::capsule_z(body_top / 2.0 - 0.18, 0.18), 0.0, 0.0, body_top / 2.0),
+        part(
+            SharedShape::capsule_z(body_top / 2.0 - 0.18, 0.18),
+            0.0,
+            0.0,
+            body_top / 2.0,
+        ),
         part(SharedShape::ball(head_r), 0.0, 0.0, height_m - head_r),
-        part(SharedShape::capsule_x(0.12, 0.04), hand.x - 0.2, hand.y, hand.z - 0.05),
+        part(
+            SharedShape::capsule_x(0.12, 0.04),
+            hand.x - 0.2,
+            hand.y,
+            hand.z - 0.05,
+        ),
     ]
 }

@@ -24,17 +24,23 @@ impl World {
     /// Resolves a support name: `floor`, a furniture surface (`table`, `shelf:1`) or a container.
     pub fn support(&self, name: &str) -> Option<Support> {
         if name == "floor" {
-            return Some(Support { z_m: 0.0, owner: None, name: name.to_owned() });
+            return Some(Support {
+                z_m: 0.0,
+                owner: None,
+                name: name.to_owned(),
+            });
         }
         let base = name.split(':').next().unwrap_or(name);
         let id = self.body_id(base)?;
         let body = &self.bodies[id];
         match &body.kind {
-            BodyKind::Furniture { surfaces } => surfaces.iter().find(|s| s.name == name).map(|s| Support {
-                z_m: body.pose.translation.z + s.z_m,
-                owner: Some(id),
-                name: name.to_owned(),
-            }),
+            BodyKind::Furniture { surfaces } => {
+                surfaces.iter().find(|s| s.name == name).map(|s| Support {
+                    z_m: body.pose.translation.z + s.z_m,
+                    owner: Some(id),
+                    name: name.to_owned(),
+                })
+            }
             BodyKind::Container(o) if base == name => Some(Support {
                 z_m: (body.pose * Vector::new(0.0, 0.0, o.bottom_z_m)).z,
                 owner: Some(id),
@@ -48,7 +54,9 @@ impl World {
     pub fn support_contains(&self, support: &Support, p: Vector) -> bool {
         let Some(id) = support.owner else {
             return self.rooms.is_empty()
-                || self.rooms.iter().any(|r| p.x >= r.min_m[0] && p.x <= r.max_m[0] && p.y >= r.min_m[1] && p.y <= r.max_m[1]);
+                || self.rooms.iter().any(|r| {
+                    p.x >= r.min_m[0] && p.x <= r.max_m[0] && p.y >= r.min_m[1] && p.y <= r.max_m[1]
+                });
         };
         let body = &self.bodies[id];
         let local = body.pose.inverse_transform_point(p);
@@ -117,7 +125,10 @@ impl World {
                 continue;
             }
             let oa = other.aabb();
-            let overlaps_xy = oa.mins.x <= aabb.maxs.x && oa.maxs.x >= aabb.mins.x && oa.mins.y <= aabb.maxs.y && oa.maxs.y >= aabb.mins.y;
+            let overlaps_xy = oa.mins.x <= aabb.maxs.x
+                && oa.maxs.x >= aabb.mins.x
+                && oa.mins.y <= aabb.maxs.y
+                && oa.maxs.y >= aabb.mins.y;
             if !overlaps_xy || oa.mins.z > aabb.maxs.z {
                 continue;
             }
@@ -151,7 +162,10 @@ impl World {
     pub fn drop_to_rest(&mut self, id: BodyId) -> (f32, Option<BodyId>) {
         let (fall, onto) = self.clearance_below(id);
         let body = &mut self.bodies[id];
-        body.pose = Iso::from_parts(body.pose.translation - Vector::new(0.0, 0.0, fall), body.pose.rotation);
+        body.pose = Iso::from_parts(
+            body.pose.translation - Vector::new(0.0, 0.0, fall),
+            body.pose.rotation,
+        );
         (fall, onto)
     }
 

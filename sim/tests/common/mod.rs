@@ -1,7 +1,9 @@
 //! Scenario text and helpers shared by the sim's integration tests.
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
 
-use interfaces::{Arm, ArmCommand, CommandResult, GripperAction, GripperCommand, Guard, OrientationChange, Pose};
+use interfaces::{
+    Arm, ArmCommand, CommandResult, GripperAction, GripperCommand, Guard, OrientationChange, Pose,
+};
 use sim::{Scenario, Simulation};
 
 /// The `[scenario]` header with time frozen between commands and no localisation error.
@@ -40,22 +42,41 @@ pub fn level(x: f64, y: f64, z: f64, yaw_rad: f64) -> Pose {
 
 /// A linear arm move.
 pub fn arm_to(sim: &mut Simulation, arm: Arm, target: Pose, guards: Vec<Guard>) -> CommandResult {
-    sim.arm(&ArmCommand { arm, target, speed_mps: 0.2, yaw: OrientationChange::AlongLine, pitch: OrientationChange::AtStart, guards })
+    sim.arm(&ArmCommand {
+        arm,
+        target,
+        speed_mps: 0.2,
+        yaw: OrientationChange::AlongLine,
+        pitch: OrientationChange::AtStart,
+        guards,
+    })
 }
 
 /// Opens a gripper to `width_m`.
 pub fn open(sim: &mut Simulation, arm: Arm, width_m: f64) -> CommandResult {
-    sim.gripper(&GripperCommand { arm, action: GripperAction::Open { width_m } })
+    sim.gripper(&GripperCommand {
+        arm,
+        action: GripperAction::Open { width_m },
+    })
 }
 
 /// Closes a gripper.
 pub fn close(sim: &mut Simulation, arm: Arm) -> CommandResult {
-    sim.gripper(&GripperCommand { arm, action: GripperAction::Close })
+    sim.gripper(&GripperCommand {
+        arm,
+        action: GripperAction::Close,
+    })
 }
 
 /// A side grasp of an object centred at base-frame `(x, y)` whose support is at `support_z`:
 /// pre-grasp 0.1 m behind along +x, gripper 0.055 m above the support, open, approach, close.
-pub fn side_grasp(sim: &mut Simulation, arm: Arm, x: f64, y: f64, support_z: f64) -> (CommandResult, CommandResult) {
+pub fn side_grasp(
+    sim: &mut Simulation,
+    arm: Arm,
+    x: f64,
+    y: f64,
+    support_z: f64,
+) -> (CommandResult, CommandResult) {
     let z = support_z + 0.055;
     open(sim, arm, 0.11);
     let up = arm_to(sim, arm, level(0.25, y, z, 0.0), vec![]);
@@ -69,12 +90,20 @@ pub fn side_grasp(sim: &mut Simulation, arm: Arm, x: f64, y: f64, support_z: f64
 
 /// Lowers the torso so the shoulders are 0.05 m above `z` (within reach of a table top).
 pub fn torso_for(sim: &mut Simulation, z: f64) -> CommandResult {
-    let r = sim.torso(&interfaces::TorsoCommand { lift_m: Some(z + 0.05 - 0.70), yaw_rad: None });
+    let r = sim.torso(&interfaces::TorsoCommand {
+        lift_m: Some(z + 0.05 - 0.70),
+        yaw_rad: None,
+    });
     assert!(r.outcome.is_reached(), "torso: {}", r.outcome);
     r
 }
 
 /// Names of the world events of a kind.
 pub fn events(sim: &Simulation, kind: &str) -> Vec<String> {
-    sim.world.events.iter().filter(|e| e.kind == kind).map(|e| format!("{} {}", e.subject, e.detail)).collect()
+    sim.world
+        .events
+        .iter()
+        .filter(|e| e.kind == kind)
+        .map(|e| format!("{} {}", e.subject, e.detail))
+        .collect()
 }
