@@ -41,7 +41,7 @@ impl Default for NoiseModel {
         NoiseModel {
             focal_px: 580.0,
             baseline_m: 0.075,
-            disparity_sigma_px: 0.3,
+            disparity_sigma_px: 0.07,
             disparity_step_px: 0.125,
             min_range_m: 0.5,
             max_range_m: 4.0,

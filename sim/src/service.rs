@@ -165,31 +165,61 @@ pub async fn serve(
         state_pub,
         events_pub,
     });
-    let mut services = vec![
-        command::<BaseCommand>(session, keys.robot_cmd("base"), &shared, Simulation::base).await?,
-        command::<TorsoCommand>(session, keys.robot_cmd("torso"), &shared, Simulation::torso)
+    let mut services = command_services(session, keys, &shared).await?;
+    services.extend(query_services(session, keys, &shared, topics).await?);
+    let ticker = tokio::spawn(stream(
+        session.clone(),
+        keys.clone(),
+        shared.clone(),
+        depth_pub,
+    ));
+    Ok(SimService {
+        shared,
+        _services: services,
+        ticker,
+    })
+}
+
+/// The `robot/cmd/*` queryables.
+async fn command_services(
+    session: &Session,
+    keys: &Keys,
+    shared: &Arc<Shared>,
+) -> Result<Vec<Service>, ServiceError> {
+    Ok(vec![
+        command::<BaseCommand>(session, keys.robot_cmd("base"), shared, Simulation::base).await?,
+        command::<TorsoCommand>(session, keys.robot_cmd("torso"), shared, Simulation::torso)
             .await?,
-        command::<HeadCommand>(session, keys.robot_cmd("head"), &shared, Simulation::head).await?,
-        command::<ArmCommand>(session, keys.robot_cmd("arm"), &shared, Simulation::arm).await?,
+        command::<HeadCommand>(session, keys.robot_cmd("head"), shared, Simulation::head).await?,
+        command::<ArmCommand>(session, keys.robot_cmd("arm"), shared, Simulation::arm).await?,
         command::<GripperCommand>(
             session,
             keys.robot_cmd("gripper"),
-            &shared,
+            shared,
             Simulation::gripper,
         )
         .await?,
         command::<ComplianceCommand>(
             session,
             keys.robot_cmd("compliance"),
-            &shared,
+            shared,
             Simulation::compliance,
         )
         .await?,
-        command::<StopCommand>(session, keys.robot_cmd("stop"), &shared, Simulation::stop).await?,
-        command::<PourCommand>(session, keys.robot_cmd("pour"), &shared, Simulation::pour).await?,
-    ];
+        command::<StopCommand>(session, keys.robot_cmd("stop"), shared, Simulation::stop).await?,
+        command::<PourCommand>(session, keys.robot_cmd("pour"), shared, Simulation::pour).await?,
+    ])
+}
+
+/// The state query, the camera trigger and the operator's answers.
+async fn query_services(
+    session: &Session,
+    keys: &Keys,
+    shared: &Arc<Shared>,
+    topics: Vec<String>,
+) -> Result<Vec<Service>, ServiceError> {
     let s = shared.clone();
-    services.push(
+    let mut services = vec![
         interfaces::serve(session, &keys.robot_state_query(), move |_: IgnoredAny| {
             let s = s.clone();
             async move {
@@ -199,7 +229,7 @@ pub async fn serve(
             }
         })
         .await?,
-    );
+    ];
     let s = shared.clone();
     services.push(
         interfaces::serve(session, &keys.camera_trigger(), move |t: CameraTrigger| {
@@ -225,17 +255,7 @@ pub async fn serve(
             .await?,
         );
     }
-    let ticker = tokio::spawn(stream(
-        session.clone(),
-        keys.clone(),
-        shared.clone(),
-        depth_pub,
-    ));
-    Ok(SimService {
-        shared,
-        _services: services,
-        ticker,
-    })
+    Ok(services)
 }
 
 /// Renders one frame on demand.

@@ -20,9 +20,9 @@ use interfaces::Pose;
 use serde::Serialize;
 
 use crate::convert::pose_from_iso;
-use crate::render::FLOOR_ID;
+use crate::render::{FLOOR_ID, Rendered};
 use crate::simulation::Simulation;
-use crate::world::{BodyKind, BodyState};
+use crate::world::{BodyKind, BodyState, World};
 
 /// A snapshot that could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -125,38 +125,31 @@ pub fn write(
     std::fs::create_dir_all(dir).map_err(|e| write_err(dir, e))?;
     let r = sim.render(width, height);
     let f = &r.frame;
-    let mut written = Vec::new();
-    let mut out = |name: &str| {
-        let p = dir.join(name);
-        written.push(p.clone());
-        p
+    let path = |name: &str| dir.join(name);
+    let grey16 = |p: &Path, values: &[u16]| {
+        write_png(
+            p,
+            width,
+            height,
+            png::ColorType::Grayscale,
+            png::BitDepth::Sixteen,
+            &u16_be(values),
+        )
     };
-    write_png(
-        &out("depth.png"),
-        width,
-        height,
-        png::ColorType::Grayscale,
-        png::BitDepth::Sixteen,
-        &u16_be(&f.depth_mm()),
-    )?;
+    grey16(&path("depth.png"), &f.depth_mm())?;
+    grey16(&path("ids.png"), &r.ids)?;
+    let mut written = vec![path("depth.png"), path("ids.png")];
     if let Some(rgb) = &f.rgb {
         write_png(
-            &out("rgb.png"),
+            &path("rgb.png"),
             width,
             height,
             png::ColorType::Rgb,
             png::BitDepth::Eight,
             rgb,
         )?;
+        written.push(path("rgb.png"));
     }
-    write_png(
-        &out("ids.png"),
-        width,
-        height,
-        png::ColorType::Grayscale,
-        png::BitDepth::Sixteen,
-        &u16_be(&r.ids),
-    )?;
     let i = f.intrinsics;
     let intr = IntrinsicsFile {
         width,
@@ -167,19 +160,45 @@ pub fn write(
         cy: i.cy,
         depth_scale: 1000.0,
     };
-    let p = out("intrinsics.toml");
-    write_text(&p, &toml::to_string(&intr).map_err(|e| write_err(&p, e))?)?;
-    let world = &sim.world;
+    written.push(write_serialised(&path("intrinsics.toml"), || {
+        toml::to_string(&intr).map_err(|e| e.to_string())
+    })?);
     let cam = CameraFile {
         stamp_s: f.stamp_s,
         t_base_camera: f.t_base_camera,
         t_map_base: pose_from_iso(&crate::convert::iso_from_pose2(&f.t_map_base)),
-        t_map_base_true: pose_from_iso(&world.t_map_base()),
+        t_map_base_true: pose_from_iso(&sim.world.t_map_base()),
         t_map_camera_true: pose_from_iso(&r.t_map_camera),
     };
-    let p = out("camera.toml");
-    write_text(&p, &toml::to_string(&cam).map_err(|e| write_err(&p, e))?)?;
-    let bodies = world
+    written.push(write_serialised(&path("camera.toml"), || {
+        toml::to_string(&cam).map_err(|e| e.to_string())
+    })?);
+    let truth = TruthFile {
+        width,
+        height,
+        ids_png: "ids.png",
+        floor_id: FLOOR_ID,
+        bodies: truth_bodies(&sim.world, &r),
+    };
+    written.push(write_serialised(&path("ground_truth.json"), || {
+        serde_json::to_string_pretty(&truth).map_err(|e| e.to_string())
+    })?);
+    Ok(written)
+}
+
+/// Writes the text `serialise` makes; returns the path.
+fn write_serialised(
+    path: &Path,
+    serialise: impl FnOnce() -> Result<String, String>,
+) -> Result<PathBuf, SnapshotError> {
+    let text = serialise().map_err(|e| write_err(path, e))?;
+    write_text(path, &text)?;
+    Ok(path.to_owned())
+}
+
+/// Every body with its pose in the map and in the true camera frame.
+fn truth_bodies(world: &World, r: &Rendered) -> Vec<TruthBody> {
+    world
         .bodies
         .iter()
         .enumerate()
@@ -214,18 +233,5 @@ pub fn write(
                 pixels: r.ids.iter().filter(|x| **x == id).count(),
             }
         })
-        .collect();
-    let truth = TruthFile {
-        width,
-        height,
-        ids_png: "ids.png",
-        floor_id: FLOOR_ID,
-        bodies,
-    };
-    let p = out("ground_truth.json");
-    write_text(
-        &p,
-        &serde_json::to_string_pretty(&truth).map_err(|e| write_err(&p, e))?,
-    )?;
-    Ok(written)
+        .collect()
 }

@@ -68,6 +68,11 @@ fn depth_spread_grows_with_the_square_of_distance_as_modelled() {
         let predicted =
             (f64::from(model.depth_sigma_m(z as f32)).powi(2) + (0.001f64.powi(2) / 12.0)).sqrt();
         let ratio = sigma / predicted;
+        eprintln!(
+            "z {z:.3} m: mean {mean:.4} m, σ {:.2} mm, model {:.2} mm",
+            sigma * 1000.0,
+            predicted * 1000.0
+        );
         assert!(
             (0.8..1.25).contains(&ratio),
             "σ {sigma:.5} m at z {z:.2} m, model {predicted:.5} m"

@@ -67,40 +67,35 @@ impl Simulation {
             l.pitch_rad[1],
             "rad",
         )?;
-        let r = &self.world.robot;
         let g = self.world.geometry.arm(cmd.arm);
-        let yaw_rel = angle_diff(r.torso_yaw_rad, o.2);
+        let yaw_rel = angle_diff(self.world.robot.torso_yaw_rad, o.2);
+        let yaw_name = format!("{} arm grasp yaw (relative to the torso)", cmd.arm);
         within(
-            &format!("{} arm grasp yaw (relative to the torso)", cmd.arm),
+            &yaw_name,
             f64::from(yaw_rel),
             g.yaw_min_rad as f32,
             g.yaw_max_rad as f32,
             "rad",
         )?;
-        let shoulder = shoulder_base(
-            &self.world.geometry,
-            cmd.arm,
-            r.torso_lift_m,
-            r.torso_yaw_rad,
-        );
+        self.check_workspace(cmd.arm, target.translation)
+    }
+
+    /// The line from the current grasp position to `p1` stays within the arm's reach.
+    fn check_workspace(&self, arm: Arm, p1: Vector) -> Result<(), String> {
+        let r = &self.world.robot;
+        let g = self.world.geometry.arm(arm);
+        let shoulder = shoulder_base(&self.world.geometry, arm, r.torso_lift_m, r.torso_yaw_rad);
         let reach = (g.upper_arm_m + g.forearm_m) as f32;
-        let p0 = r.arm(cmd.arm).t_base_grasp.translation;
-        let p1 = target.translation;
-        within(
-            &format!("{} arm reach (target distance from the shoulder)", cmd.arm),
-            f64::from((p1 - shoulder).length()),
-            l.arm_min_reach_m,
-            reach,
-            "m",
-        )?;
+        let min = self.limits.arm_min_reach_m;
+        let p0 = r.arm(arm).t_base_grasp.translation;
+        let name = format!("{arm} arm reach (target distance from the shoulder)");
+        within(&name, f64::from((p1 - shoulder).length()), min, reach, "m")?;
         let closest = closest_on_segment(p0, p1, shoulder);
+        let name = format!("{arm} arm reach along the line (closest approach to the shoulder)");
         within(
-            &format!(
-                "{} arm reach along the line (closest approach to the shoulder)",
-                cmd.arm
-            ),
+            &name,
             f64::from((closest - shoulder).length()),
-            l.arm_min_reach_m,
+            min,
             f32::MAX,
             "m",
         )?;

@@ -16,42 +16,52 @@ use crate::world::draw_localisation_error;
 const TURN_LEVER_M: f32 = 0.8;
 
 impl Simulation {
+    /// The speed limit of a base command, or the refusal naming the limit.
+    fn base_speed(&self, cmd: &BaseCommand) -> Result<f32, String> {
+        let max = self.limits.base_speed_mps;
+        match cmd.max_speed_mps {
+            None => Ok(max),
+            Some(v) if v > 0.0 => {
+                within("base max_speed_mps", v, 0.0, max, "m/s").map(|()| v as f32)
+            }
+            Some(v) => Err(format!(
+                "base max_speed_mps {v} m/s must be > 0 (limit {max} m/s)"
+            )),
+        }
+    }
+
+    /// Where the base truly ends and, for absolute moves, the new localisation error.
+    fn base_target(&mut self, target: &BaseTarget) -> Result<(Pose2, Option<Pose2>), String> {
+        match *target {
+            BaseTarget::Absolute(p) | BaseTarget::Relative(p) if !p.is_finite() => {
+                Err("base target must be finite".to_owned())
+            }
+            BaseTarget::Absolute(p) => {
+                let s = &self.settings;
+                let e = draw_localisation_error(
+                    &mut self.localisation_rng,
+                    s.localisation_error_m as f32,
+                    s.localisation_error_deg as f32,
+                );
+                Ok((p.compose(&e.relative_to_self(&Pose2::default())), Some(e)))
+            }
+            BaseTarget::Relative(p) => Ok((self.world.robot.base_true.compose(&p), None)),
+        }
+    }
+
     /// Executes a base command.
     pub fn base(&mut self, cmd: &BaseCommand) -> CommandResult {
         self.tick();
         let l = self.limits;
-        let speed = match cmd.max_speed_mps {
-            None => l.base_speed_mps,
-            Some(v) if v > 0.0 => {
-                match within("base max_speed_mps", v, 0.0, l.base_speed_mps, "m/s") {
-                    Ok(()) => v as f32,
-                    Err(e) => return self.refuse(e),
-                }
-            }
-            Some(v) => {
-                return self.refuse(format!(
-                    "base max_speed_mps {v} m/s must be > 0 (limit {} m/s)",
-                    l.base_speed_mps
-                ));
-            }
-        };
-        let (target, new_error) = match cmd.target {
-            BaseTarget::Absolute(p) | BaseTarget::Relative(p) if !p.is_finite() => {
-                return self.refuse("base target must be finite".to_owned());
-            }
-            BaseTarget::Absolute(p) => {
-                let e = draw_localisation_error(
-                    &mut self.localisation_rng,
-                    self.settings.localisation_error_m as f32,
-                    self.settings.localisation_error_deg as f32,
-                );
-                let inverse = e.relative_to_self(&Pose2::default());
-                (p.compose(&inverse), Some(e))
-            }
-            BaseTarget::Relative(p) => (self.world.robot.base_true.compose(&p), None),
+        let (speed, (target, new_error)) = match self
+            .base_speed(cmd)
+            .and_then(|s| Ok((s, self.base_target(&cmd.target)?)))
+        {
+            Ok(v) => v,
+            Err(limit) => return self.refuse(limit),
         };
         let start = self.world.robot.base_true;
-        let dist = ((target.x_m - start.x_m).hypot(target.y_m - start.y_m)) as f32;
+        let dist = (target.x_m - start.x_m).hypot(target.y_m - start.y_m) as f32;
         if let Err(e) = within(
             "base move distance",
             f64::from(dist),
@@ -84,19 +94,24 @@ impl Simulation {
         let result = sweep(&mut self.world, &motion, &self.contact, l.ir_range_m);
         let end = pose_at(result.s_stop);
         self.world.robot.base_true = end;
-        match new_error {
-            Some(e) => self.world.robot.localisation_error = e,
-            None => {
-                // Odometry carries the belief along the same motion: believed ∘ done.
-                let done = start.relative_to_self(&end);
-                let undo = done.relative_to_self(&Pose2::default());
-                let e = self.world.robot.localisation_error;
-                self.world.robot.localisation_error = undo.compose(&e).compose(&done);
-            }
-        }
+        self.update_localisation(&start, &end, new_error);
         self.record_doors(&start, &end);
         let outcome = self.sweep_outcome(&result, "cmd/base");
         self.finish(outcome, f64::from(duration * result.s_stop))
+    }
+
+    /// After an absolute move localisation is off by the new error; after a relative one
+    /// odometry carries the belief along the same motion (believed ∘ done).
+    fn update_localisation(&mut self, start: &Pose2, end: &Pose2, new_error: Option<Pose2>) {
+        self.world.robot.localisation_error = match new_error {
+            Some(e) => e,
+            None => {
+                let done = start.relative_to_self(end);
+                let undo = done.relative_to_self(&Pose2::default());
+                undo.compose(&self.world.robot.localisation_error)
+                    .compose(&done)
+            }
+        };
     }
 
     /// Records the doors whose opening the segment from `a` to `b` crosses.

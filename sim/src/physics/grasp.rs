@@ -69,21 +69,13 @@ fn finger_hit(
         .min_by(|a, b| a.distance_m.total_cmp(&b.distance_m))
 }
 
-/// Closes the gripper of `arm` where it is.
-pub fn close(world: &World, arm: Arm, model: &ContactModel, payload_kg: f32) -> CloseOutcome {
-    let a = world.robot.arm(arm);
-    let width = a.width_m;
+/// The movable body both fingers touch first while closing, with each finger's contact.
+fn straddled_body(world: &World, arm: Arm) -> Option<(BodyId, FingerHit, FingerHit)> {
+    let width = world.robot.arm(arm).width_m;
     let grasp = world.robot.t_map_grasp(arm);
     let pieces = hand_pieces(&world.geometry.gripper, width);
-    let finger = |part| pieces.iter().find(|p| p.part == part);
-    let (Some(right), Some(left)) = (finger(HandPart::RightFinger), finger(HandPart::LeftFinger))
-    else {
-        return CloseOutcome {
-            width_m: 0.0,
-            held: None,
-            miss: Some("no fingers".into()),
-        };
-    };
+    let right = pieces.iter().find(|p| p.part == HandPart::RightFinger)?;
+    let left = pieces.iter().find(|p| p.part == HandPart::LeftFinger)?;
     let y_map = grasp.rotation * Vector::Y;
     let mut best: Option<(BodyId, FingerHit, FingerHit)> = None;
     for (id, body) in world.bodies.iter().enumerate() {
@@ -114,7 +106,31 @@ pub fn close(world: &World, arm: Arm, model: &ContactModel, payload_kg: f32) -> 
             best = Some((id, hr, hl));
         }
     }
-    let Some((id, hr, hl)) = best else {
+    best
+}
+
+/// Why the contacts do not hold: a contact normal outside the friction cone of its finger's
+/// closing direction.
+fn outside_cone(name: &str, hits: [(&str, FingerHit, Vector); 2], friction: f32) -> Option<String> {
+    let cone = friction.atan();
+    hits.iter().find_map(|(finger, hit, closing)| {
+        let c = -hit.normal_map.dot(*closing);
+        (c < cone.cos()).then(|| {
+            let angle = c.clamp(-1.0, 1.0).acos().to_degrees();
+            format!(
+                "{name} slipped out: the {finger} finger's contact is {angle:.1}° off the closing direction, outside the friction cone of {:.1}°",
+                cone.to_degrees()
+            )
+        })
+    })
+}
+
+/// Closes the gripper of `arm` where it is.
+pub fn close(world: &World, arm: Arm, model: &ContactModel, payload_kg: f32) -> CloseOutcome {
+    let width = world.robot.arm(arm).width_m;
+    let grasp = world.robot.t_map_grasp(arm);
+    let y_map = grasp.rotation * Vector::Y;
+    let Some((id, hr, hl)) = straddled_body(world, arm) else {
         return CloseOutcome {
             width_m: 0.0,
             held: None,
@@ -122,43 +138,36 @@ pub fn close(world: &World, arm: Arm, model: &ContactModel, payload_kg: f32) -> 
         };
     };
     let body = &world.bodies[id];
-    let squeeze = if body.deformable {
-        0.6 * (width - hr.distance_m - hl.distance_m)
-    } else {
-        0.0
-    };
-    let width_m = (width - hr.distance_m - hl.distance_m - squeeze).max(0.0);
-    if !body.deformable {
-        let cone_cos = model.friction.atan().cos();
-        for (name, hit, closing) in [("right", hr, y_map), ("left", hl, -y_map)] {
-            let c = -hit.normal_map.dot(closing);
-            if c < cone_cos {
-                let angle = c.clamp(-1.0, 1.0).acos().to_degrees();
-                return CloseOutcome {
-                    width_m: 0.0,
-                    held: None,
-                    miss: Some(format!(
-                        "{} slipped out: the {name} finger's contact is {angle:.1}° off the closing direction, outside the friction cone of {:.1}°",
-                        body.name,
-                        model.friction.atan().to_degrees()
-                    )),
-                };
-            }
-        }
+    let gap = width - hr.distance_m - hl.distance_m;
+    let squeeze = if body.deformable { 0.6 * gap } else { 0.0 };
+    let width_m = (gap - squeeze).max(0.0);
+    if !body.deformable
+        && let Some(miss) = outside_cone(
+            &body.name,
+            [("right", hr, y_map), ("left", hl, -y_map)],
+            model.friction,
+        )
+    {
+        return CloseOutcome {
+            width_m: 0.0,
+            held: None,
+            miss: Some(miss),
+        };
     }
     let shift = y_map * ((hr.distance_m - hl.distance_m) / 2.0) + Vector::new(0.0, 0.0, 0.002);
     let mut object_pose = body.pose;
     object_pose.translation += shift;
     let mid = (hr.point_map + hl.point_map) / 2.0 + shift;
     let slip = slip_reason(world, id, &object_pose, mid, y_map, model, payload_kg);
+    let held = Held {
+        body: id,
+        t_grasp_body: grasp.inv_mul(&object_pose),
+        slip,
+        contents: Vec::new(),
+    };
     CloseOutcome {
         width_m,
-        held: Some(Held {
-            body: id,
-            t_grasp_body: grasp.inv_mul(&object_pose),
-            slip,
-            contents: Vec::new(),
-        }),
+        held: Some(held),
         miss: None,
     }
 }

@@ -175,36 +175,14 @@ pub fn sweep(
         let robot1 = (motion.at)(s1);
         let p0 = robot_pieces(world, &prev_robot);
         let p1 = robot_pieces(world, &robot1);
-        let contact = first_contact(world, &p0, &p1, &pushes);
-        if let Some(c) = contact {
-            let s_c = s0 + c.toi * (s1 - s0);
-            let vel = p1[c.piece].pose.translation - p0[c.piece].pose.translation;
-            let pushable = c.body.is_some_and(|b| world.bodies[b].is_pushable())
-                && vel.z.abs() < vel.truncate().length();
-            match c.body {
-                Some(b) if pushable => {
-                    let aabb = p0[c.piece].shape.compute_aabb(&p0[c.piece].pose);
-                    pushes.push(Push::start(
-                        world,
-                        b,
-                        p0[c.piece].owner.clone(),
-                        &aabb,
-                        vel,
-                        model,
-                    ));
-                }
-                body => {
-                    let s_back = (s_c - 0.001 / motion.travel_m.max(1e-3)).max(0.0);
-                    return SweepOutcome {
-                        s_stop: s_back,
-                        stop: SweepStop::Collided {
-                            body,
-                            piece: p0[c.piece].owner.describe(world),
-                        },
-                        pushes,
-                    };
-                }
-            }
+        if let Some(stop) = contact_in_step(world, &p0, &p1, &mut pushes, model) {
+            let (s_c, stop) = stop;
+            let s_back = (s0 + s_c * (s1 - s0) - 0.001 / motion.travel_m.max(1e-3)).max(0.0);
+            return SweepOutcome {
+                s_stop: s_back,
+                stop,
+                pushes,
+            };
         }
         for push in &mut pushes {
             let delta = piece_delta(&p0, &p1, &push.pusher);
@@ -225,12 +203,13 @@ pub fn sweep(
             } else {
                 1.0
             };
+            let stop = SweepStop::Guard {
+                sensor,
+                reading_m: r1.min(threshold),
+            };
             return SweepOutcome {
                 s_stop: s0 + frac * (s1 - s0),
-                stop: SweepStop::Guard {
-                    sensor,
-                    reading_m: r1.min(threshold),
-                },
+                stop,
                 pushes,
             };
         }
@@ -241,6 +220,41 @@ pub fn sweep(
         s_stop: 1.0,
         stop: SweepStop::Completed,
         pushes,
+    }
+}
+
+/// Handles the first contact of one step: a pushable body hit sideways starts a push; anything
+/// else stops the motion, returned with the fraction of the step at contact.
+fn contact_in_step(
+    world: &World,
+    p0: &[Piece],
+    p1: &[Piece],
+    pushes: &mut Vec<Push>,
+    model: &ContactModel,
+) -> Option<(f32, SweepStop)> {
+    let c = first_contact(world, p0, p1, pushes)?;
+    let vel = p1[c.piece].pose.translation - p0[c.piece].pose.translation;
+    let sideways = vel.z.abs() < vel.truncate().length();
+    match c.body {
+        Some(b) if sideways && world.bodies[b].is_pushable() => {
+            let aabb = p0[c.piece].shape.compute_aabb(&p0[c.piece].pose);
+            pushes.push(Push::start(
+                world,
+                b,
+                p0[c.piece].owner.clone(),
+                &aabb,
+                vel,
+                model,
+            ));
+            None
+        }
+        body => Some((
+            c.toi,
+            SweepStop::Collided {
+                body,
+                piece: p0[c.piece].owner.describe(world),
+            },
+        )),
     }
 }
 
@@ -259,6 +273,10 @@ fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> 
     let aabbs = world.aabbs();
     for (i, (a, b)) in p0.iter().zip(p1).enumerate() {
         let vel = b.pose.translation - a.pose.translation;
+        if vel.length_squared() < 1e-14 {
+            // Pieces that do not move this step touch nothing new (a resting arm stays put).
+            continue;
+        }
         let box0 = a.shape.compute_aabb(&a.pose);
         let box1 = b.shape.compute_aabb(&b.pose);
         let swept = box0.merged(&box1);

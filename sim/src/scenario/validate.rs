@@ -558,113 +558,110 @@ fn check_operator(f: &ScenarioFile) -> Check {
 }
 
 fn check_score(f: &ScenarioFile) -> Check {
-    let object =
-        |n: &str| f.objects.iter().any(|o| o.name == n) || f.containers.iter().any(|c| c.name == n);
     for (i, s) in f.score.iter().enumerate() {
         let p = format!("score[{i}]");
         if s.points <= 0 {
             return Err(fail(None, format!("{p}.points"), s.points, "points > 0"));
         }
-        let bad = |field: &str, v: &str, valid: &str| {
-            Err(fail(
-                None,
-                format!("{p}.predicate.{field}"),
-                format!("\"{v}\""),
-                valid,
-            ))
-        };
-        match &s.predicate {
-            PredicateSpec::InContainer {
-                object: o,
-                container,
-            } => {
-                if !object(o) {
-                    return bad(
-                        "in_container.object",
-                        o,
-                        "the name of an object or container",
-                    );
-                }
-                if !f.containers.iter().any(|c| &c.name == container) {
-                    return bad(
-                        "in_container.container",
-                        container,
-                        "the name of a container",
-                    );
-                }
-            }
-            PredicateSpec::OnSurface {
-                object: o,
-                surface,
-                near,
-                within_m,
-            } => {
-                if !object(o) {
-                    return bad("on_surface.object", o, "the name of an object or container");
-                }
-                let base = surface.split(':').next().unwrap_or(surface);
-                if surface != "floor" && !f.furniture.iter().any(|x| x.name == base) {
-                    return bad("on_surface.surface", surface, "a furniture name or `floor`");
-                }
-                if let Some(n) = near
-                    && !object(n)
-                {
-                    return bad("on_surface.near", n, "the name of an object or container");
-                }
-                positive("", format!("{p}.predicate.on_surface.within_m"), *within_m).map_err(
-                    |mut e| {
-                        e.entry = None;
-                        e
-                    },
-                )?;
-            }
-            PredicateSpec::HeldByPerson { object: o, person } => {
-                if !object(o) {
-                    return bad(
-                        "held_by_person.object",
-                        o,
-                        "the name of an object or container",
-                    );
-                }
-                if !f.people.iter().any(|x| &x.name == person) {
-                    return bad("held_by_person.person", person, "the name of a [[person]]");
-                }
-            }
-            PredicateSpec::RobotInRegion { min_m, max_m } => {
-                for k in 0..2 {
-                    if !(min_m[k].is_finite() && max_m[k].is_finite() && max_m[k] > min_m[k]) {
-                        return Err(fail(
-                            None,
-                            format!("{p}.predicate.robot_in_region.max_m[{k}]"),
-                            max_m[k],
-                            "a finite number above min_m",
-                        ));
-                    }
-                }
-            }
-            PredicateSpec::RobotThroughDoor { door } => {
-                if !f
-                    .rooms
-                    .iter()
-                    .any(|r| r.doors.iter().any(|d| &d.name == door))
-                {
-                    return bad(
-                        "robot_through_door.door",
-                        door,
-                        "the name of a [[room.door]]",
-                    );
-                }
-            }
-            PredicateSpec::HeldByRobot { object: o, .. } => {
-                if !object(o) {
-                    return bad(
-                        "held_by_robot.object",
-                        o,
-                        "the name of an object or container",
-                    );
-                }
-            }
-        }
+        check_predicate(f, &p, &s.predicate)?;
     }
     Ok(())
+}
+
+const AN_OBJECT: &str = "the name of an object or container";
+
+/// Every name a predicate refers to exists, and its numbers are valid.
+fn check_predicate(f: &ScenarioFile, p: &str, predicate: &PredicateSpec) -> Check {
+    let object =
+        |n: &str| f.objects.iter().any(|o| o.name == n) || f.containers.iter().any(|c| c.name == n);
+    let surface = |n: &str| {
+        n == "floor"
+            || f.furniture
+                .iter()
+                .any(|x| Some(x.name.as_str()) == n.split(':').next())
+    };
+    let refs: Vec<(&str, &str, bool, &str)> = match predicate {
+        PredicateSpec::InContainer {
+            object: o,
+            container,
+        } => vec![
+            ("in_container.object", o, object(o), AN_OBJECT),
+            (
+                "in_container.container",
+                container,
+                f.containers.iter().any(|c| &c.name == container),
+                "the name of a container",
+            ),
+        ],
+        PredicateSpec::OnSurface {
+            object: o,
+            surface: s,
+            near,
+            within_m,
+        } => {
+            positive("", format!("{p}.predicate.on_surface.within_m"), *within_m).map_err(
+                |mut e| {
+                    e.entry = None;
+                    e
+                },
+            )?;
+            let mut refs = vec![
+                ("on_surface.object", o.as_str(), object(o), AN_OBJECT),
+                (
+                    "on_surface.surface",
+                    s.as_str(),
+                    surface(s),
+                    "a furniture name or `floor`",
+                ),
+            ];
+            if let Some(n) = near {
+                refs.push(("on_surface.near", n, object(n), AN_OBJECT));
+            }
+            refs
+        }
+        PredicateSpec::HeldByPerson { object: o, person } => vec![
+            ("held_by_person.object", o, object(o), AN_OBJECT),
+            (
+                "held_by_person.person",
+                person,
+                f.people.iter().any(|x| &x.name == person),
+                "the name of a [[person]]",
+            ),
+        ],
+        PredicateSpec::RobotInRegion { min_m, max_m } => {
+            for k in 0..2 {
+                if !(min_m[k].is_finite() && max_m[k].is_finite() && max_m[k] > min_m[k]) {
+                    return Err(fail(
+                        None,
+                        format!("{p}.predicate.robot_in_region.max_m[{k}]"),
+                        max_m[k],
+                        "a finite number above min_m",
+                    ));
+                }
+            }
+            Vec::new()
+        }
+        PredicateSpec::RobotThroughDoor { door } => {
+            vec![(
+                "robot_through_door.door",
+                door,
+                f.rooms
+                    .iter()
+                    .any(|r| r.doors.iter().any(|d| &d.name == door)),
+                "the name of a [[room.door]]",
+            )]
+        }
+        PredicateSpec::HeldByRobot { object: o, .. } => {
+            vec![("held_by_robot.object", o, object(o), AN_OBJECT)]
+        }
+    };
+    match refs.into_iter().find(|(_, _, ok, _)| !ok) {
+        Some((field, value, _, valid)) => Err(fail(
+            None,
+            format!("{p}.predicate.{field}"),
+            format!("\"{value}\""),
+            valid,
+        )),
+        None => Ok(()),
+    }
 }

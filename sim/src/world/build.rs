@@ -13,7 +13,9 @@ use super::shapes::{
 };
 use super::{Body, BodyKind, BodyState, Door, Person, Room, World, WorldError};
 use crate::robot::Robot;
-use crate::scenario::{DoorSpec, Pose2Spec, RoomSpec, Scenario, WallSide};
+use crate::scenario::{
+    ContainerSpec, DoorSpec, FurnitureSpec, ObjectSpec, Pose2Spec, RoomSpec, Scenario, WallSide,
+};
 
 /// Torso lift the robot starts with, metres.
 pub const START_LIFT_M: f32 = 0.35;
@@ -52,63 +54,14 @@ impl World {
             world.add_room(room);
         }
         for fu in &f.furniture {
-            let (parts, surfaces) = furniture_parts(fu);
-            let body = Body {
-                name: fu.name.clone(),
-                label: fu.name.clone(),
-                kind: BodyKind::Furniture { surfaces },
-                parts,
-                pose: Iso::from_parts(
-                    Vector::new(fu.center_m[0] as f32, fu.center_m[1] as f32, 0.0),
-                    Rotation::from_rotation_z((fu.yaw_deg as f32).to_radians()),
-                ),
-                colour: fu.colour,
-                mass_kg: 0.0,
-                deformable: false,
-                state: BodyState::Upright,
-            };
-            if let Some(other) = world.first_overlap(&body, &body.pose, None) {
-                return Err(WorldError::Overlap {
-                    a: fu.name.clone(),
-                    b: world.bodies[other].name.clone(),
-                });
-            }
-            world.bodies.push(body);
+            world.add_furniture(fu)?;
         }
         for c in &f.containers {
-            let (parts, opening) = container_parts(c);
-            let body = Body {
-                name: c.name.clone(),
-                label: label_or_name(&c.label, &c.name),
-                kind: BodyKind::Container(opening),
-                parts,
-                pose: Iso::IDENTITY,
-                colour: c.colour,
-                mass_kg: c.mass_kg as f32,
-                deformable: false,
-                state: BodyState::Upright,
-            };
-            world.place(body, &c.on, &c.placement, &mut rng)?;
+            world.add_container(c, &mut rng)?;
         }
         world.add_people(scenario)?;
         for o in &f.objects {
-            let body = Body {
-                name: o.name.clone(),
-                label: label_or_name(&o.label, &o.name),
-                kind: BodyKind::Object,
-                parts: object_parts(&o.name, &o.shape)?,
-                pose: Iso::IDENTITY,
-                colour: o.colour,
-                mass_kg: o.mass_kg as f32,
-                deformable: o.deformable,
-                state: BodyState::Upright,
-            };
-            match (&o.on, &o.placement) {
-                (Some(on), Some(placement)) => {
-                    world.place(body, on, placement, &mut rng)?;
-                }
-                _ => world.give_to_person(scenario, body)?,
-            }
+            world.add_object(scenario, o, &mut rng)?;
         }
         world.place_robot(
             &mut rng,
@@ -116,6 +69,72 @@ impl World {
             f.sim.localisation_error_deg as f32,
         )?;
         Ok(world)
+    }
+
+    fn add_furniture(&mut self, fu: &FurnitureSpec) -> Result<(), WorldError> {
+        let (parts, surfaces) = furniture_parts(fu);
+        let body = Body {
+            name: fu.name.clone(),
+            label: fu.name.clone(),
+            kind: BodyKind::Furniture { surfaces },
+            parts,
+            pose: Iso::from_parts(
+                Vector::new(fu.center_m[0] as f32, fu.center_m[1] as f32, 0.0),
+                Rotation::from_rotation_z((fu.yaw_deg as f32).to_radians()),
+            ),
+            colour: fu.colour,
+            mass_kg: 0.0,
+            deformable: false,
+            state: BodyState::Upright,
+        };
+        if let Some(other) = self.first_overlap(&body, &body.pose, None) {
+            return Err(WorldError::Overlap {
+                a: fu.name.clone(),
+                b: self.bodies[other].name.clone(),
+            });
+        }
+        self.bodies.push(body);
+        Ok(())
+    }
+
+    fn add_container(&mut self, c: &ContainerSpec, rng: &mut ChaCha8Rng) -> Result<(), WorldError> {
+        let (parts, opening) = container_parts(c);
+        let body = Body {
+            name: c.name.clone(),
+            label: label_or_name(&c.label, &c.name),
+            kind: BodyKind::Container(opening),
+            parts,
+            pose: Iso::IDENTITY,
+            colour: c.colour,
+            mass_kg: c.mass_kg as f32,
+            deformable: false,
+            state: BodyState::Upright,
+        };
+        self.place(body, &c.on, &c.placement, rng)?;
+        Ok(())
+    }
+
+    fn add_object(
+        &mut self,
+        scenario: &Scenario,
+        o: &ObjectSpec,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<(), WorldError> {
+        let body = Body {
+            name: o.name.clone(),
+            label: label_or_name(&o.label, &o.name),
+            kind: BodyKind::Object,
+            parts: object_parts(&o.name, &o.shape)?,
+            pose: Iso::IDENTITY,
+            colour: o.colour,
+            mass_kg: o.mass_kg as f32,
+            deformable: o.deformable,
+            state: BodyState::Upright,
+        };
+        match (&o.on, &o.placement) {
+            (Some(on), Some(placement)) => self.place(body, on, placement, rng).map(|_| ()),
+            _ => self.give_to_person(scenario, body),
+        }
     }
 
     fn add_room(&mut self, room: &RoomSpec) {
