@@ -75,3 +75,44 @@ impl OperatorScript {
         t
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    fn entry(topic: &str, text: &str, when: OperatorWhen) -> OperatorSpec {
+        OperatorSpec {
+            topic: topic.into(),
+            from: "referee".into(),
+            text: text.into(),
+            when,
+        }
+    }
+
+    #[test]
+    fn timed_messages_are_due_once_and_questions_get_answers_in_order() {
+        let mut script = OperatorScript::new(&[
+            entry("start", "go", OperatorWhen::At { time_s: 2.0 }),
+            entry("door", "left", OperatorWhen::Asked),
+            entry("door", "then right", OperatorWhen::Asked),
+        ]);
+        assert!(script.due(1.0).is_empty());
+        let due = script.due(2.5);
+        assert_eq!(due.len(), 1);
+        assert_eq!((due[0].0.as_str(), due[0].1.text.as_str()), ("start", "go"));
+        assert!(script.due(3.0).is_empty(), "sent once");
+        assert_eq!(script.asked_topics(), vec!["door".to_owned()]);
+        assert_eq!(script.answer("door").unwrap().text, "left");
+        assert_eq!(script.answer("door").unwrap().text, "then right");
+        assert_eq!(
+            script.answer("door").unwrap().text,
+            "then right",
+            "the last answer repeats"
+        );
+        assert!(
+            script.answer("start").is_none(),
+            "timed topics are not answered"
+        );
+    }
+}

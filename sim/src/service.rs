@@ -102,6 +102,11 @@ impl Drop for SimService {
 }
 
 impl SimService {
+    /// The simulated clock (share it with an in-process executive).
+    pub fn clock(&self) -> crate::Clock {
+        lock(&self.shared.sim).clock()
+    }
+
     /// Runs `f` on the simulation (for in-process callers: scoring, the clock, tests).
     pub fn with_simulation<R>(&self, f: impl FnOnce(&mut Simulation) -> R) -> R {
         f(&mut lock(&self.shared.sim))

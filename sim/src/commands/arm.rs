@@ -120,52 +120,16 @@ impl Simulation {
         if target.translation.z > start.translation.z + 0.01 {
             self.slip_if_marked(arm);
         }
-        let (r0, r1) = (rpy(&start.rotation), rpy(&target.rotation));
-        let (o0, o1) = (
-            Rpy {
-                roll: r0.0,
-                pitch: r0.1,
-                yaw: r0.2,
-            },
-            Rpy {
-                roll: r1.0,
-                pitch: r1.1,
-                yaw: r1.2,
-            },
-        );
-        let dyaw = angle_diff(o0.yaw, o1.yaw);
-        let dtilt = (o1.pitch - o0.pitch).abs().max((o1.roll - o0.roll).abs());
-        let rate = self.limits.wrist_radps;
-        let turn = |mode: OrientationChange, phase: OrientationChange| {
-            let yaw = if cmd.yaw == mode && mode == phase {
-                dyaw.abs()
-            } else {
-                0.0
-            };
-            let tilt = if cmd.pitch == mode && mode == phase {
-                dtilt
-            } else {
-                0.0
-            };
-            yaw.max(tilt) / rate
-        };
-        let dist = (target.translation - start.translation).length();
-        let durations = [
-            turn(OrientationChange::AtStart, OrientationChange::AtStart),
-            dist / cmd.speed_mps as f32,
-            turn(OrientationChange::AtEnd, OrientationChange::AtEnd),
-        ];
-        let pose_at = |s: f32| arm_pose_at(&durations, s, &start, &target, o0, o1, dyaw, cmd);
+        let path = ArmPath::new(start, target, cmd, self.limits.wrist_radps);
         let robot0 = self.world.robot.clone();
         let at = |s: f32| {
             let mut r: Robot = robot0.clone();
-            r.arm_mut(arm).t_base_grasp = pose_at(s);
+            r.arm_mut(arm).t_base_grasp = path.pose_at(s);
             r
         };
-        let travel = dist + (dyaw.abs() + dtilt) * 0.15;
         let motion = Motion {
             at: &at,
-            travel_m: travel,
+            travel_m: path.travel_m(),
             guards: Some((arm, &cmd.guards)),
         };
         let result = sweep(
@@ -174,11 +138,10 @@ impl Simulation {
             &self.contact,
             self.limits.ir_range_m,
         );
-        self.world.robot.arm_mut(arm).t_base_grasp = pose_at(result.s_stop);
+        self.world.robot.arm_mut(arm).t_base_grasp = path.pose_at(result.s_stop);
         self.world.sync_held();
         let outcome = self.sweep_outcome(&result, &format!("cmd/arm {arm}"));
-        let total: f32 = durations.iter().sum();
-        self.finish(outcome, f64::from(total * result.s_stop))
+        self.finish(outcome, f64::from(path.duration_s() * result.s_stop))
     }
 
     /// A grasp marked to slip loses its object as the lift begins.
@@ -207,45 +170,94 @@ impl Simulation {
     }
 }
 
-/// The grasp pose at `s` of a three-phase arm move.
-#[allow(clippy::too_many_arguments)]
-fn arm_pose_at(
-    durations: &[f32; 3],
-    s: f32,
-    start: &Iso,
-    target: &Iso,
+/// A three-phase arm move: orientation changes at the start, the line (with the yaw along it
+/// when asked), orientation changes at the end.
+#[derive(Debug, Clone, Copy)]
+struct ArmPath {
+    start: Iso,
+    target: Iso,
     o0: Rpy,
     o1: Rpy,
     dyaw: f32,
-    cmd: &ArmCommand,
-) -> Iso {
-    let (phase, f) = phase_at(durations, s);
-    let pos = match phase {
-        0 => start.translation,
-        1 => start.translation.lerp(target.translation, f),
-        _ => target.translation,
-    };
-    let yaw_f = match (cmd.yaw, phase) {
-        (OrientationChange::AtStart, 0) => f,
-        (OrientationChange::AtStart, _) => 1.0,
-        (OrientationChange::AlongLine, 0) => 0.0,
-        (OrientationChange::AlongLine, 1) => f,
-        (OrientationChange::AlongLine, _) => 1.0,
-        (OrientationChange::AtEnd, 2) => f,
-        (OrientationChange::AtEnd, _) => 0.0,
-    };
-    let tilt_f = match (cmd.pitch, phase) {
-        (OrientationChange::AtStart, 0) => f,
-        (OrientationChange::AtStart, _) => 1.0,
-        (_, 2) => f,
-        _ => 0.0,
-    };
-    let rotation = rotation_from_rpy(
-        lerp(o0.roll, o1.roll, tilt_f),
-        lerp(o0.pitch, o1.pitch, tilt_f),
-        o0.yaw + dyaw * yaw_f,
-    );
-    Iso::from_parts(pos, rotation)
+    dtilt: f32,
+    durations: [f32; 3],
+    yaw: OrientationChange,
+    pitch: OrientationChange,
+}
+
+impl ArmPath {
+    fn new(start: Iso, target: Iso, cmd: &ArmCommand, wrist_radps: f32) -> ArmPath {
+        let rpy_of = |iso: &Iso| {
+            let (roll, pitch, yaw) = rpy(&iso.rotation);
+            Rpy { roll, pitch, yaw }
+        };
+        let (o0, o1) = (rpy_of(&start), rpy_of(&target));
+        let dyaw = angle_diff(o0.yaw, o1.yaw);
+        let dtilt = (o1.pitch - o0.pitch).abs().max((o1.roll - o0.roll).abs());
+        let turn = |phase: OrientationChange| {
+            let yaw = if cmd.yaw == phase { dyaw.abs() } else { 0.0 };
+            let tilt = if cmd.pitch == phase { dtilt } else { 0.0 };
+            yaw.max(tilt) / wrist_radps
+        };
+        let dist = (target.translation - start.translation).length();
+        let durations = [
+            turn(OrientationChange::AtStart),
+            dist / cmd.speed_mps as f32,
+            turn(OrientationChange::AtEnd),
+        ];
+        ArmPath {
+            start,
+            target,
+            o0,
+            o1,
+            dyaw,
+            dtilt,
+            durations,
+            yaw: cmd.yaw,
+            pitch: cmd.pitch,
+        }
+    }
+
+    /// Largest distance a piece of the hand travels, metres (rotations counted at 0.15 m).
+    fn travel_m(&self) -> f32 {
+        (self.target.translation - self.start.translation).length()
+            + (self.dyaw.abs() + self.dtilt) * 0.15
+    }
+
+    /// Duration of the whole move, seconds.
+    fn duration_s(&self) -> f32 {
+        self.durations.iter().sum()
+    }
+
+    /// The grasp pose at `s ∈ [0, 1]`.
+    fn pose_at(&self, s: f32) -> Iso {
+        let (phase, f) = phase_at(&self.durations, s);
+        let pos = match phase {
+            0 => self.start.translation,
+            1 => self.start.translation.lerp(self.target.translation, f),
+            _ => self.target.translation,
+        };
+        let yaw_f = match (self.yaw, phase) {
+            (OrientationChange::AtStart, 0)
+            | (OrientationChange::AlongLine, 1)
+            | (OrientationChange::AtEnd, 2) => f,
+            (OrientationChange::AtStart, _) | (OrientationChange::AlongLine, 2) => 1.0,
+            _ => 0.0,
+        };
+        let tilt_f = match (self.pitch, phase) {
+            (OrientationChange::AtStart, 0) => f,
+            (OrientationChange::AtStart, _) => 1.0,
+            (_, 2) => f,
+            _ => 0.0,
+        };
+        let (o0, o1) = (self.o0, self.o1);
+        let rotation = rotation_from_rpy(
+            lerp(o0.roll, o1.roll, tilt_f),
+            lerp(o0.pitch, o1.pitch, tilt_f),
+            o0.yaw + self.dyaw * yaw_f,
+        );
+        Iso::from_parts(pos, rotation)
+    }
 }
 
 /// The point of segment `a–b` closest to `p`.
@@ -256,4 +268,41 @@ fn closest_on_segment(a: Vector, b: Vector, p: Vector) -> Vector {
         return a;
     }
     a + ab * ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use interfaces::Pose;
+
+    #[test]
+    fn pitch_turns_only_in_its_phase_and_yaw_along_the_line() {
+        let start = iso_from_pose(&Pose::from_xyz_rpy([0.3, -0.2, 0.8], 0.0, 0.0, 0.0));
+        let target = iso_from_pose(&Pose::from_xyz_rpy([0.5, -0.2, 0.9], 0.0, 0.7, 0.4));
+        let mut cmd = ArmCommand {
+            arm: Arm::Right,
+            target: Pose::IDENTITY,
+            speed_mps: 0.1,
+            yaw: OrientationChange::AlongLine,
+            pitch: OrientationChange::AtEnd,
+            guards: vec![],
+        };
+        let path = ArmPath::new(start, target, &cmd, 1.0);
+        let mid = path.pose_at(0.4);
+        let (_, pitch, yaw) = rpy(&mid.rotation);
+        assert!(pitch.abs() < 1e-5, "pitch waits for the end: {pitch}");
+        assert!(yaw > 0.05 && yaw < 0.35, "yaw turns along the line: {yaw}");
+        let (_, pitch, yaw) = rpy(&path.pose_at(1.0).rotation);
+        assert!((pitch - 0.7).abs() < 1e-4 && (yaw - 0.4).abs() < 1e-4);
+        cmd.pitch = OrientationChange::AtStart;
+        let path = ArmPath::new(start, target, &cmd, 1.0);
+        let early = path.pose_at(0.3);
+        assert!(
+            early.translation.x > 0.3,
+            "the line started after the pitch turn"
+        );
+        assert!((rpy(&early.rotation).1 - 0.7).abs() < 1e-4);
+        assert!((path.duration_s() - (0.7 + (0.04f32 + 0.01).sqrt() / 0.1)).abs() < 1e-3);
+    }
 }

@@ -4,6 +4,7 @@
 use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Mat3, Pose as Iso, Vector};
 use parry3d::query::Ray;
+use parry3d::shape::Shape;
 
 use crate::world::World;
 
@@ -245,59 +246,84 @@ pub fn cast_image(
     let [fx, fy, cx, cy] = intr;
     let (xs, ys) = pixel_rays(width, height, fx, fy, cx, cy);
     cast_floor(&mut img, t_map_camera, &xs, &ys);
-    let r_cam = Mat3::from_quat(t_map_camera.rotation);
+    let view = View {
+        t_map_camera,
+        r_cam: Mat3::from_quat(t_map_camera.rotation),
+        intr,
+        ys: &ys,
+    };
     for (id, body) in world.bodies.iter().enumerate() {
         if screen_rect(&body.aabb(), t_map_camera, intr, width, height).is_none() {
             continue;
         }
         let tag = u16::try_from(id + 1).unwrap_or(FLOOR_ID - 1);
         for part in &body.parts {
-            let pose = body.part_pose(part);
-            let local = part.shape.compute_local_aabb();
-            let Some(sil) = Silhouette::of(&local, &pose, t_map_camera, intr) else {
-                continue;
-            };
-            let origin = pose.inverse_transform_point(t_map_camera.translation);
-            let m = Mat3::from_quat(pose.rotation.inverse()) * r_cam;
-            let fast = FastShape::of(part.shape.as_ref());
-            let step = m.col(0) / fx;
-            let (v0, v1) = sil.rows(height);
-            for v in v0..v1 {
-                let (u0, u1) = sil.span(v as f32, width);
-                let row = (v * width) as usize;
-                let mut dir =
-                    m.col(1) * ys[v as usize] + m.col(2) + m.col(0) * ((u0 as f32 - cx) / fx);
-                let depth_row = &mut img.depth_m[row + u0 as usize..row + u1 as usize];
-                let cos_row = &mut img.cos_incidence[row + u0 as usize..row + u1 as usize];
-                let id_row = &mut img.ids[row + u0 as usize..row + u1 as usize];
-                for ((depth, cos), pid) in depth_row
-                    .iter_mut()
-                    .zip(cos_row.iter_mut())
-                    .zip(id_row.iter_mut())
-                {
-                    let limit = depth.min(FAR_M);
-                    let hit = match fast {
-                        FastShape::Box(half) => ray_box(half, origin, dir, limit),
-                        FastShape::Cylinder {
-                            half_height,
-                            radius,
-                        } => ray_cylinder(half_height, radius, origin, dir, limit),
-                        FastShape::Other => part
-                            .shape
-                            .cast_local_ray_and_get_normal(&Ray::new(origin, dir), limit, true)
-                            .map(|h| (h.time_of_impact, h.normal)),
-                    };
-                    if let Some((t, normal)) = hit {
-                        *depth = t;
-                        *cos = (normal.dot(dir) / dir.length()).abs();
-                        *pid = tag;
-                    }
-                    dir += step;
-                }
-            }
+            cast_part(
+                &mut img,
+                &view,
+                part.shape.as_ref(),
+                &body.part_pose(part),
+                tag,
+            );
         }
     }
     img
+}
+
+/// The camera as the inner loop needs it.
+struct View<'a> {
+    t_map_camera: &'a Iso,
+    r_cam: Mat3,
+    intr: [f32; 4],
+    ys: &'a [f32],
+}
+
+/// Casts the pixels inside one part's silhouette against it, keeping the nearer hits.
+fn cast_part(img: &mut RayImage, view: &View<'_>, shape: &dyn Shape, pose: &Iso, tag: u16) {
+    let [fx, _, cx, _] = view.intr;
+    let (width, height) = (img.width, img.height);
+    let Some(sil) = Silhouette::of(
+        &shape.compute_local_aabb(),
+        pose,
+        view.t_map_camera,
+        view.intr,
+    ) else {
+        return;
+    };
+    let origin = pose.inverse_transform_point(view.t_map_camera.translation);
+    let m = Mat3::from_quat(pose.rotation.inverse()) * view.r_cam;
+    let fast = FastShape::of(shape);
+    let step = m.col(0) / fx;
+    let (v0, v1) = sil.rows(height);
+    for v in v0..v1 {
+        let (u0, u1) = sil.span(v as f32, width);
+        let (a, b) = ((v * width + u0) as usize, (v * width + u1) as usize);
+        let mut dir =
+            m.col(1) * view.ys[v as usize] + m.col(2) + m.col(0) * ((u0 as f32 - cx) / fx);
+        let pixels = img.depth_m[a..b]
+            .iter_mut()
+            .zip(img.cos_incidence[a..b].iter_mut())
+            .zip(img.ids[a..b].iter_mut());
+        for ((depth, cos), pid) in pixels {
+            let limit = depth.min(FAR_M);
+            let hit = match fast {
+                FastShape::Box(half) => ray_box(half, origin, dir, limit),
+                FastShape::Cylinder {
+                    half_height,
+                    radius,
+                } => ray_cylinder(half_height, radius, origin, dir, limit),
+                FastShape::Other => shape
+                    .cast_local_ray_and_get_normal(&Ray::new(origin, dir), limit, true)
+                    .map(|h| (h.time_of_impact, h.normal)),
+            };
+            if let Some((t, normal)) = hit {
+                *depth = t;
+                *cos = (normal.dot(dir) / dir.length()).abs();
+                *pid = tag;
+            }
+            dir += step;
+        }
+    }
 }
 
 /// Shapes the inner loop casts with inlined analytic tests.
@@ -309,7 +335,7 @@ enum FastShape {
 }
 
 impl FastShape {
-    fn of(shape: &dyn parry3d::shape::Shape) -> FastShape {
+    fn of(shape: &dyn Shape) -> FastShape {
         if let Some(c) = shape.as_cuboid() {
             FastShape::Box(c.half_extents)
         } else if let Some(c) = shape.as_cylinder() {

@@ -154,6 +154,11 @@ fn check_header(f: &ScenarioFile) -> Check {
     finite(None, "scenario.start.x_m".into(), s.start.x_m)?;
     finite(None, "scenario.start.y_m".into(), s.start.y_m)?;
     finite(None, "scenario.start.yaw_deg".into(), s.start.yaw_deg)?;
+    check_settings(f)
+}
+
+/// The `[sim]` table and the penalties.
+fn check_settings(f: &ScenarioFile) -> Check {
     let sim = &f.sim;
     if sim.camera != [640, 480] && sim.camera != [160, 120] {
         return Err(fail(
@@ -281,80 +286,45 @@ fn check_furniture(fu: &super::FurnitureSpec) -> Check {
 }
 
 fn check_shape(entry: &str, p: &str, s: &ShapeSpec) -> Check {
-    match s {
-        ShapeSpec::Box { size_m } => {
-            for (i, v) in size_m.iter().enumerate() {
-                in_range(
-                    Some(entry),
-                    format!("{p}.shape.box.size_m[{i}]"),
-                    *v,
-                    0.005,
-                    2.0,
-                )?;
-            }
-        }
+    let e = Some(entry);
+    let ranges: Vec<(String, f64, f64, f64)> = match s {
+        ShapeSpec::Box { size_m } => (0..3)
+            .map(|i| (format!("box.size_m[{i}]"), size_m[i], 0.005, 2.0))
+            .collect(),
         ShapeSpec::Cylinder { radius_m, height_m } => {
-            in_range(
-                Some(entry),
-                format!("{p}.shape.cylinder.radius_m"),
-                *radius_m,
-                0.003,
-                1.0,
-            )?;
-            in_range(
-                Some(entry),
-                format!("{p}.shape.cylinder.height_m"),
-                *height_m,
-                0.005,
-                2.0,
-            )?;
+            vec![
+                ("cylinder.radius_m".into(), *radius_m, 0.003, 1.0),
+                ("cylinder.height_m".into(), *height_m, 0.005, 2.0),
+            ]
         }
-        ShapeSpec::Sphere { radius_m } => {
-            in_range(
-                Some(entry),
-                format!("{p}.shape.sphere.radius_m"),
-                *radius_m,
-                0.003,
-                1.0,
-            )?;
-        }
+        ShapeSpec::Sphere { radius_m } => vec![("sphere.radius_m".into(), *radius_m, 0.003, 1.0)],
         ShapeSpec::Capsule { radius_m, length_m } => {
-            in_range(
-                Some(entry),
-                format!("{p}.shape.capsule.radius_m"),
-                *radius_m,
-                0.003,
-                0.5,
-            )?;
-            in_range(
-                Some(entry),
-                format!("{p}.shape.capsule.length_m"),
-                *length_m,
-                0.0,
-                2.0,
-            )?;
+            vec![
+                ("capsule.radius_m".into(), *radius_m, 0.003, 0.5),
+                ("capsule.length_m".into(), *length_m, 0.0, 2.0),
+            ]
         }
         ShapeSpec::ConvexHull { points_m } => {
             if points_m.len() < 4 {
+                let n = format!("{} points", points_m.len());
                 return Err(fail(
-                    Some(entry),
+                    e,
                     format!("{p}.shape.convex_hull.points_m"),
-                    format!("{} points", points_m.len()),
+                    n,
                     "at least 4 points not in one plane",
                 ));
             }
+            let mut out = Vec::new();
             for (i, q) in points_m.iter().enumerate() {
-                for (k, v) in q.iter().enumerate() {
-                    in_range(
-                        Some(entry),
-                        format!("{p}.shape.convex_hull.points_m[{i}][{k}]"),
-                        *v,
-                        -1.0,
-                        1.0,
-                    )?;
-                }
+                out.extend(
+                    (0..3).map(|k| (format!("convex_hull.points_m[{i}][{k}]"), q[k], -1.0, 1.0)),
+                );
             }
+            out
         }
+    };
+    for (field, v, lo, hi) in ranges {
+        in_range(e, format!("{p}.shape.{field}"), v, lo, hi)?;
     }
     Ok(())
 }
@@ -568,66 +538,94 @@ fn check_score(f: &ScenarioFile) -> Check {
     Ok(())
 }
 
-const AN_OBJECT: &str = "the name of an object or container";
+/// What kind of entry a predicate's name must refer to.
+#[derive(Debug, Clone, Copy)]
+enum Ref {
+    Object,
+    Container,
+    Surface,
+    Person,
+    Door,
+}
+
+impl Ref {
+    fn exists(self, f: &ScenarioFile, n: &str) -> bool {
+        match self {
+            Ref::Object => {
+                f.objects.iter().any(|o| o.name == n) || f.containers.iter().any(|c| c.name == n)
+            }
+            Ref::Container => f.containers.iter().any(|c| c.name == n),
+            Ref::Surface => {
+                n == "floor"
+                    || f.furniture
+                        .iter()
+                        .any(|x| Some(x.name.as_str()) == n.split(':').next())
+            }
+            Ref::Person => f.people.iter().any(|x| x.name == n),
+            Ref::Door => f.rooms.iter().any(|r| r.doors.iter().any(|d| d.name == n)),
+        }
+    }
+
+    fn valid(self) -> &'static str {
+        match self {
+            Ref::Object => "the name of an object or container",
+            Ref::Container => "the name of a container",
+            Ref::Surface => "a furniture name (`shelf:N` for a level) or `floor`",
+            Ref::Person => "the name of a [[person]]",
+            Ref::Door => "the name of a [[room.door]]",
+        }
+    }
+}
+
+/// The names a predicate refers to: `(field, name, kind)`.
+fn references(predicate: &PredicateSpec) -> Vec<(&'static str, &str, Ref)> {
+    match predicate {
+        PredicateSpec::InContainer { object, container } => {
+            vec![
+                ("in_container.object", object, Ref::Object),
+                ("in_container.container", container, Ref::Container),
+            ]
+        }
+        PredicateSpec::OnSurface {
+            object,
+            surface,
+            near,
+            ..
+        } => {
+            let mut refs = vec![
+                ("on_surface.object", object.as_str(), Ref::Object),
+                ("on_surface.surface", surface.as_str(), Ref::Surface),
+            ];
+            refs.extend(near.as_deref().map(|n| ("on_surface.near", n, Ref::Object)));
+            refs
+        }
+        PredicateSpec::HeldByPerson { object, person } => {
+            vec![
+                ("held_by_person.object", object, Ref::Object),
+                ("held_by_person.person", person, Ref::Person),
+            ]
+        }
+        PredicateSpec::RobotInRegion { .. } => Vec::new(),
+        PredicateSpec::RobotThroughDoor { door } => {
+            vec![("robot_through_door.door", door, Ref::Door)]
+        }
+        PredicateSpec::HeldByRobot { object, .. } => {
+            vec![("held_by_robot.object", object, Ref::Object)]
+        }
+    }
+}
 
 /// Every name a predicate refers to exists, and its numbers are valid.
 fn check_predicate(f: &ScenarioFile, p: &str, predicate: &PredicateSpec) -> Check {
-    let object =
-        |n: &str| f.objects.iter().any(|o| o.name == n) || f.containers.iter().any(|c| c.name == n);
-    let surface = |n: &str| {
-        n == "floor"
-            || f.furniture
-                .iter()
-                .any(|x| Some(x.name.as_str()) == n.split(':').next())
-    };
-    let refs: Vec<(&str, &str, bool, &str)> = match predicate {
-        PredicateSpec::InContainer {
-            object: o,
-            container,
-        } => vec![
-            ("in_container.object", o, object(o), AN_OBJECT),
-            (
-                "in_container.container",
-                container,
-                f.containers.iter().any(|c| &c.name == container),
-                "the name of a container",
-            ),
-        ],
-        PredicateSpec::OnSurface {
-            object: o,
-            surface: s,
-            near,
-            within_m,
-        } => {
-            positive("", format!("{p}.predicate.on_surface.within_m"), *within_m).map_err(
-                |mut e| {
-                    e.entry = None;
-                    e
-                },
-            )?;
-            let mut refs = vec![
-                ("on_surface.object", o.as_str(), object(o), AN_OBJECT),
-                (
-                    "on_surface.surface",
-                    s.as_str(),
-                    surface(s),
-                    "a furniture name or `floor`",
-                ),
-            ];
-            if let Some(n) = near {
-                refs.push(("on_surface.near", n, object(n), AN_OBJECT));
-            }
-            refs
+    match predicate {
+        PredicateSpec::OnSurface { within_m, .. } if !(within_m.is_finite() && *within_m > 0.0) => {
+            return Err(fail(
+                None,
+                format!("{p}.predicate.on_surface.within_m"),
+                within_m,
+                "a finite number > 0",
+            ));
         }
-        PredicateSpec::HeldByPerson { object: o, person } => vec![
-            ("held_by_person.object", o, object(o), AN_OBJECT),
-            (
-                "held_by_person.person",
-                person,
-                f.people.iter().any(|x| &x.name == person),
-                "the name of a [[person]]",
-            ),
-        ],
         PredicateSpec::RobotInRegion { min_m, max_m } => {
             for k in 0..2 {
                 if !(min_m[k].is_finite() && max_m[k].is_finite() && max_m[k] > min_m[k]) {
@@ -639,28 +637,18 @@ fn check_predicate(f: &ScenarioFile, p: &str, predicate: &PredicateSpec) -> Chec
                     ));
                 }
             }
-            Vec::new()
         }
-        PredicateSpec::RobotThroughDoor { door } => {
-            vec![(
-                "robot_through_door.door",
-                door,
-                f.rooms
-                    .iter()
-                    .any(|r| r.doors.iter().any(|d| &d.name == door)),
-                "the name of a [[room.door]]",
-            )]
-        }
-        PredicateSpec::HeldByRobot { object: o, .. } => {
-            vec![("held_by_robot.object", o, object(o), AN_OBJECT)]
-        }
-    };
-    match refs.into_iter().find(|(_, _, ok, _)| !ok) {
-        Some((field, value, _, valid)) => Err(fail(
+        _ => {}
+    }
+    match references(predicate)
+        .into_iter()
+        .find(|(_, name, kind)| !kind.exists(f, name))
+    {
+        Some((field, name, kind)) => Err(fail(
             None,
             format!("{p}.predicate.{field}"),
-            format!("\"{value}\""),
-            valid,
+            format!("\"{name}\""),
+            kind.valid(),
         )),
         None => Ok(()),
     }

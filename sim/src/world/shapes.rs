@@ -79,75 +79,72 @@ const CYLINDER_WALL_SEGMENTS: usize = 16;
 /// The parts (bottom and walls) and the opening of a container, centred on its bounding box.
 pub fn container_parts(c: &ContainerSpec) -> (Vec<Part>, Opening) {
     let w = c.wall_m as f32;
-    let spill = (c.spill_angle_deg as f32).to_radians();
-    match &c.shape {
+    let (parts, inner_half_m, round, hz) = match &c.shape {
         ContainerShapeSpec::Box { size_m } => {
-            let (hx, hy, hz) = (
-                size_m[0] as f32 / 2.0,
-                size_m[1] as f32 / 2.0,
-                size_m[2] as f32 / 2.0,
-            );
-            let parts = vec![
-                part(
-                    SharedShape::cuboid(hx, hy, w / 2.0),
-                    0.0,
-                    0.0,
-                    -hz + w / 2.0,
-                ),
-                part(SharedShape::cuboid(w / 2.0, hy, hz), hx - w / 2.0, 0.0, 0.0),
-                part(
-                    SharedShape::cuboid(w / 2.0, hy, hz),
-                    -hx + w / 2.0,
-                    0.0,
-                    0.0,
-                ),
-                part(
-                    SharedShape::cuboid(hx - w, w / 2.0, hz),
-                    0.0,
-                    hy - w / 2.0,
-                    0.0,
-                ),
-                part(
-                    SharedShape::cuboid(hx - w, w / 2.0, hz),
-                    0.0,
-                    -hy + w / 2.0,
-                    0.0,
-                ),
-            ];
-            let opening = Opening {
-                kind: c.kind,
-                inner_half_m: [hx - w, hy - w],
-                round: false,
-                bottom_z_m: -hz + w,
-                rim_z_m: hz,
-                spill_angle_rad: spill,
-            };
-            (parts, opening)
+            let [hx, hy, hz] = size_m.map(|v| v as f32 / 2.0);
+            (open_box(hx, hy, hz, w), [hx - w, hy - w], false, hz)
         }
         ContainerShapeSpec::Cylinder { radius_m, height_m } => {
             let (r, hz) = (*radius_m as f32, *height_m as f32 / 2.0);
-            let mut parts = vec![upright_cylinder(w / 2.0, r, 0.0, 0.0, -hz + w / 2.0)];
-            let n = CYLINDER_WALL_SEGMENTS as f32;
-            let half_chord = (r - w / 2.0) * (std::f32::consts::PI / n).tan() + w / 2.0;
-            for i in 0..CYLINDER_WALL_SEGMENTS {
-                let a = i as f32 / n * std::f32::consts::TAU;
-                let centre = Vector::new(a.cos(), a.sin(), 0.0) * (r - w / 2.0);
-                parts.push(Part {
-                    shape: SharedShape::cuboid(w / 2.0, half_chord, hz),
-                    local: Iso::from_parts(centre, Rotation::from_rotation_z(a)),
-                });
-            }
-            let opening = Opening {
-                kind: c.kind,
-                inner_half_m: [r - w, r - w],
-                round: true,
-                bottom_z_m: -hz + w,
-                rim_z_m: hz,
-                spill_angle_rad: spill,
-            };
-            (parts, opening)
+            (open_cylinder(r, hz, w), [r - w, r - w], true, hz)
         }
+    };
+    let opening = Opening {
+        kind: c.kind,
+        inner_half_m,
+        round,
+        bottom_z_m: -hz + w,
+        rim_z_m: hz,
+        spill_angle_rad: (c.spill_angle_deg as f32).to_radians(),
+    };
+    (parts, opening)
+}
+
+/// A box open at the top: bottom and four walls of thickness `w`.
+fn open_box(hx: f32, hy: f32, hz: f32, w: f32) -> Vec<Part> {
+    vec![
+        part(
+            SharedShape::cuboid(hx, hy, w / 2.0),
+            0.0,
+            0.0,
+            -hz + w / 2.0,
+        ),
+        part(SharedShape::cuboid(w / 2.0, hy, hz), hx - w / 2.0, 0.0, 0.0),
+        part(
+            SharedShape::cuboid(w / 2.0, hy, hz),
+            -hx + w / 2.0,
+            0.0,
+            0.0,
+        ),
+        part(
+            SharedShape::cuboid(hx - w, w / 2.0, hz),
+            0.0,
+            hy - w / 2.0,
+            0.0,
+        ),
+        part(
+            SharedShape::cuboid(hx - w, w / 2.0, hz),
+            0.0,
+            -hy + w / 2.0,
+            0.0,
+        ),
+    ]
+}
+
+/// A cylinder open at the top: a bottom disc and a ring of wall segments.
+fn open_cylinder(r: f32, hz: f32, w: f32) -> Vec<Part> {
+    let mut parts = vec![upright_cylinder(w / 2.0, r, 0.0, 0.0, -hz + w / 2.0)];
+    let n = CYLINDER_WALL_SEGMENTS as f32;
+    let half_chord = (r - w / 2.0) * (std::f32::consts::PI / n).tan() + w / 2.0;
+    for i in 0..CYLINDER_WALL_SEGMENTS {
+        let a = i as f32 / n * std::f32::consts::TAU;
+        let centre = Vector::new(a.cos(), a.sin(), 0.0) * (r - w / 2.0);
+        parts.push(Part {
+            shape: SharedShape::cuboid(w / 2.0, half_chord, hz),
+            local: Iso::from_parts(centre, Rotation::from_rotation_z(a)),
+        });
     }
+    parts
 }
 
 /// The parts and surfaces of a table or shelf, in its frame (origin on the floor at the
@@ -155,72 +152,84 @@ pub fn container_parts(c: &ContainerSpec) -> (Vec<Part>, Opening) {
 pub fn furniture_parts(fu: &FurnitureSpec) -> (Vec<Part>, Vec<Surface>) {
     let (hx, hy) = (fu.size_m[0] as f32 / 2.0, fu.size_m[1] as f32 / 2.0);
     let (h, t) = (fu.height_m as f32, fu.thickness_m as f32);
-    let board = |z_top: f32, hx: f32, hy: f32, y: f32| {
+    match fu.kind {
+        FurnitureKind::Table => (
+            table_parts(hx, hy, h, t),
+            vec![Surface {
+                name: fu.name.clone(),
+                z_m: h,
+                half_m: [hx, hy],
+            }],
+        ),
+        FurnitureKind::Shelf => shelf_parts(fu, hx, hy, h, t),
+    }
+}
+
+/// A board of thickness `t` whose top is at `z_top`.
+fn board(z_top: f32, hx: f32, hy: f32, y: f32, t: f32) -> Part {
+    part(
+        SharedShape::cuboid(hx, hy, t / 2.0),
+        0.0,
+        y,
+        z_top - t / 2.0,
+    )
+}
+
+/// A top on four legs inset 2 cm from its corners.
+fn table_parts(hx: f32, hy: f32, h: f32, t: f32) -> Vec<Part> {
+    let leg = 0.025;
+    let leg_h = (h - t) / 2.0;
+    let mut parts = vec![board(h, hx, hy, 0.0, t)];
+    for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        parts.push(part(
+            SharedShape::cuboid(leg, leg, leg_h),
+            sx * (hx - leg - 0.02),
+            sy * (hy - leg - 0.02),
+            leg_h,
+        ));
+    }
+    parts
+}
+
+/// Two side panels, a back panel at +y, the top board and the lower boards.
+fn shelf_parts(fu: &FurnitureSpec, hx: f32, hy: f32, h: f32, t: f32) -> (Vec<Part>, Vec<Surface>) {
+    let side = t / 2.0;
+    let (inner_hx, inner_hy) = (hx - t, hy - t / 2.0);
+    let mut parts = vec![
         part(
-            SharedShape::cuboid(hx, hy, t / 2.0),
+            SharedShape::cuboid(side, hy, h / 2.0),
+            hx - side,
             0.0,
-            y,
-            z_top - t / 2.0,
-        )
-    };
+            h / 2.0,
+        ),
+        part(
+            SharedShape::cuboid(side, hy, h / 2.0),
+            -hx + side,
+            0.0,
+            h / 2.0,
+        ),
+        part(
+            SharedShape::cuboid(inner_hx, side, h / 2.0),
+            0.0,
+            hy - side,
+            h / 2.0,
+        ),
+        board(h, inner_hx, inner_hy, -t / 2.0, t),
+    ];
     let mut surfaces = vec![Surface {
         name: fu.name.clone(),
         z_m: h,
-        half_m: [hx, hy],
+        half_m: [inner_hx, inner_hy],
     }];
-    let parts = match fu.kind {
-        FurnitureKind::Table => {
-            let leg = 0.025;
-            let leg_h = (h - t) / 2.0;
-            let mut parts = vec![board(h, hx, hy, 0.0)];
-            for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-                parts.push(part(
-                    SharedShape::cuboid(leg, leg, leg_h),
-                    sx * (hx - leg - 0.02),
-                    sy * (hy - leg - 0.02),
-                    leg_h,
-                ));
-            }
-            parts
-        }
-        FurnitureKind::Shelf => {
-            let side = t / 2.0;
-            let inner_hx = hx - t;
-            let inner_hy = hy - t / 2.0;
-            let mut parts = vec![
-                part(
-                    SharedShape::cuboid(side, hy, h / 2.0),
-                    hx - side,
-                    0.0,
-                    h / 2.0,
-                ),
-                part(
-                    SharedShape::cuboid(side, hy, h / 2.0),
-                    -hx + side,
-                    0.0,
-                    h / 2.0,
-                ),
-                part(
-                    SharedShape::cuboid(inner_hx, side, h / 2.0),
-                    0.0,
-                    hy - side,
-                    h / 2.0,
-                ),
-                board(h, inner_hx, inner_hy, -t / 2.0),
-            ];
-            surfaces[0].half_m = [inner_hx, inner_hy];
-            for (i, l) in fu.levels_m.iter().enumerate() {
-                let z = *l as f32;
-                parts.push(board(z, inner_hx, inner_hy, -t / 2.0));
-                surfaces.push(Surface {
-                    name: format!("{}:{i}", fu.name),
-                    z_m: z,
-                    half_m: [inner_hx, inner_hy],
-                });
-            }
-            parts
-        }
-    };
+    for (i, l) in fu.levels_m.iter().enumerate() {
+        let z = *l as f32;
+        parts.push(board(z, inner_hx, inner_hy, -t / 2.0, t));
+        surfaces.push(Surface {
+            name: format!("{}:{i}", fu.name),
+            z_m: z,
+            half_m: [inner_hx, inner_hy],
+        });
+    }
     (parts, surfaces)
 }
 
