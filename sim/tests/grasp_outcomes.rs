@@ -495,3 +495,96 @@ fn the_robot_receives_what_a_person_holds_out() {
     );
     assert!(sim.world.people.iter().all(|p| p.holds.is_none()));
 }
+
+#[test]
+fn top_grasp_pitched_down_holds_a_small_box() {
+    let mut sim = with_table(&object(
+        "gum",
+        "{ box = { size_m = [0.06, 0.06, 0.08] } }",
+        0.1,
+        0.6,
+        -0.2,
+        0.0,
+    ));
+    let top = |x: f64, z: f64| {
+        interfaces::Pose::from_xyz_rpy([x, -0.2, z], 0.0, std::f64::consts::FRAC_PI_4, 0.0)
+    };
+    common::open(&mut sim, Arm::Right, 0.11);
+    for (x, z) in [(0.25, 0.93), (0.6, 0.93), (0.6, 0.83)] {
+        let r = common::arm_to(&mut sim, Arm::Right, top(x, z), vec![]);
+        assert!(r.outcome.is_reached(), "to ({x}, {z}): {}", r.outcome);
+    }
+    let (_, pitch, _) = sim.state().right.ee_pose.rpy();
+    assert!((pitch - std::f64::consts::FRAC_PI_4).abs() < 1e-4);
+    let closed = common::close(&mut sim, Arm::Right);
+    assert!(
+        closed.state.right.holding && (closed.state.right.gripper_width_m - 0.06).abs() < 0.002
+    );
+    let lift = common::arm_to(&mut sim, Arm::Right, top(0.6, 0.95), vec![]);
+    assert!(lift.outcome.is_reached() && lift.state.right.holding);
+    assert!(
+        common::events(&sim, "pushed").is_empty() && common::events(&sim, "collision").is_empty()
+    );
+}
+
+#[test]
+fn releasing_over_a_trash_bin_disposes() {
+    let bin = r#"
+[[container]]
+name = "trash"
+kind = "trash_bin"
+shape = { box = { size_m = [0.3, 0.3, 0.4] } }
+wall_m = 0.01
+mass_kg = 3.0
+colour = [80, 80, 80]
+on = "floor"
+placement = { fixed = { x_m = 0.2, y_m = -0.56 } }
+"#;
+    let mut sim = with_table(&format!(
+        "{}{bin}",
+        object(
+            "can",
+            "{ cylinder = { radius_m = 0.033, height_m = 0.12 } }",
+            0.05,
+            0.6,
+            -0.2,
+            0.0
+        )
+    ));
+    let (_, closed) = common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
+    assert!(closed.state.right.holding);
+    common::arm_to(
+        &mut sim,
+        Arm::Right,
+        common::level(0.6, -0.2, 0.9, 0.0),
+        vec![],
+    );
+    let off = common::arm_to(
+        &mut sim,
+        Arm::Right,
+        common::level(0.3, -0.45, 0.9, 0.0),
+        vec![],
+    );
+    assert!(off.outcome.is_reached(), "{}", off.outcome);
+    let over = common::arm_to(
+        &mut sim,
+        Arm::Right,
+        common::level(0.2, -0.56, 0.6, 0.0),
+        vec![],
+    );
+    assert!(over.outcome.is_reached(), "{}", over.outcome);
+    common::open(&mut sim, Arm::Right, 0.11);
+    assert_eq!(
+        common::events(&sim, "disposed"),
+        vec!["can into trash".to_owned()]
+    );
+    let inside = sim::scenario::PredicateSpec::InContainer {
+        object: "can".into(),
+        container: "trash".into(),
+    };
+    assert!(sim.world.holds(&inside));
+    assert!(
+        common::events(&sim, "dropped").is_empty(),
+        "disposing is not dropping"
+    );
+}

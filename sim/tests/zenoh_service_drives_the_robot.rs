@@ -33,6 +33,12 @@ placement = { fixed = { x_m = 0.6, y_m = -0.2 } }
 topic = "door"
 text = "take the left door"
 when = "asked"
+
+[[operator]]
+topic = "start"
+from = "referee"
+text = "go"
+when = { at = { time_s = 0.2 } }
 "#
     ))
 }
@@ -237,8 +243,22 @@ async fn zenoh_clients_drive_the_sim_through_its_queryables() {
 async fn frames_stream_only_while_someone_subscribes() {
     let session = ZenohOptions::default().open().await.unwrap();
     let keys = Keys::new("simstream").unwrap();
+    let spoken = session
+        .declare_subscriber(keys.operator("start"))
+        .await
+        .unwrap();
     let sim = scene().with_speed(1.0);
     let service = sim::serve(&session, &keys, sim).await.unwrap();
+    let said = tokio::time::timeout(T, spoken.recv_async())
+        .await
+        .unwrap()
+        .unwrap();
+    let said: OperatorMessage = codec::decode_zbytes(said.payload()).unwrap();
+    assert_eq!(
+        (said.from.as_str(), said.text.as_str()),
+        ("referee", "go"),
+        "sent at 0.2 s simulated"
+    );
     tokio::time::sleep(Duration::from_millis(300)).await;
     let rendered_unwatched = service.with_simulation(|s| s.frames_rendered());
     assert_eq!(rendered_unwatched, 0, "no subscriber, no frames");
