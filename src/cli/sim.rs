@@ -112,3 +112,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Ok(ExitCode::SUCCESS)
     })
 }
+
+/// The score sheet as the run ended.
+fn print_score(report: &sim::ScoreReport, time_s: f64) {
+    println!(
+        "simulated time {time_s:.1} s; score {} of {}",
+        report.points, report.max
+    );
+    for item in &report.items {
+        println!("  {:>4} / {:<4} {}", item.points, item.max, item.task);
+    }
+    for p in report.penalties.iter().filter(|p| p.count > 0) {
+        println!("  -{:>3}        {} × {}", p.points, p.count, p.kind);
+    }
+}

@@ -5,7 +5,7 @@
 use interfaces::Arm;
 use parry3d::math::{Pose as Iso, Rotation, Vector};
 
-use crate::world::{BodyId, BodyState, World};
+use crate::world::{BodyId, BodyState, Opening, World};
 
 /// What a pour did.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,16 +39,7 @@ pub fn pour(world: &mut World, arm: Arm, tilt_rad: f32) -> Option<PourOutcome> {
     if tilt_from_vertical < opening.spill_angle_rad || held.contents.is_empty() {
         return Some(outcome);
     }
-    let down_local = pose.rotation.inverse() * Vector::NEG_Z;
-    let horiz = Vector::new(down_local.x, down_local.y, 0.0).normalize_or_zero();
-    let lip_local = if opening.round {
-        horiz * opening.inner_half_m[0]
-    } else {
-        let tx = opening.inner_half_m[0] / horiz.x.abs().max(1e-6);
-        let ty = opening.inner_half_m[1] / horiz.y.abs().max(1e-6);
-        horiz * tx.min(ty)
-    } + Vector::new(0.0, 0.0, opening.rim_z_m);
-    let lip = pose * lip_local;
+    let lip = lip_point(&opening, &pose);
     let target = target_below(world, held.body, &held.contents, lip);
     outcome.into = target;
     let source = world.bodies[held.body].name.clone();
@@ -86,6 +77,20 @@ pub fn pour(world: &mut World, arm: Arm, tilt_rad: f32) -> Option<PourOutcome> {
         h.contents.clear();
     }
     Some(outcome)
+}
+
+/// The lowest point of the rim of a container at `pose`, in the map: where content leaves.
+fn lip_point(opening: &Opening, pose: &Iso) -> Vector {
+    let down_local = pose.rotation.inverse() * Vector::NEG_Z;
+    let horiz = Vector::new(down_local.x, down_local.y, 0.0).normalize_or_zero();
+    let edge = if opening.round {
+        horiz * opening.inner_half_m[0]
+    } else {
+        let tx = opening.inner_half_m[0] / horiz.x.abs().max(1e-6);
+        let ty = opening.inner_half_m[1] / horiz.y.abs().max(1e-6);
+        horiz * tx.min(ty)
+    };
+    pose * (edge + Vector::new(0.0, 0.0, opening.rim_z_m))
 }
 
 /// The container (other than the source and its contents) whose opening lies under `lip`.
