@@ -97,16 +97,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .await
             .context("cannot wait for Ctrl-C")?;
         let (report, time_s) = service.with_simulation(|s| (s.score(), s.clock().now_s()));
-        println!(
-            "simulated time {time_s:.1} s; score {} of {}",
-            report.points, report.max
-        );
-        for item in &report.items {
-            println!("  {:>4} / {:<4} {}", item.points, item.max, item.task);
-        }
-        for p in report.penalties.iter().filter(|p| p.count > 0) {
-            println!("  -{:>3}        {} × {}", p.points, p.count, p.kind);
-        }
+        print_score(&report, time_s);
         drop(service);
         session.close().await.map_err(|e| anyhow::anyhow!("{e}"))?;
         Ok(ExitCode::SUCCESS)
