@@ -63,45 +63,8 @@ fn in_range(entry: Option<&str>, field: String, v: f64, lo: f64, hi: f64) -> Che
 pub(super) fn check(f: &ScenarioFile) -> Check {
     check_header(f)?;
     let names = check_names(f)?;
-    for (i, r) in f.rooms.iter().enumerate() {
-        let e = Some(r.name.as_str());
-        let p = format!("room[{}]", r.name);
-        for k in 0..2 {
-            finite(e, format!("{p}.min_m[{k}]"), r.min_m[k])?;
-            if !(r.max_m[k].is_finite() && r.max_m[k] > r.min_m[k] + 0.5) {
-                return Err(fail(
-                    e,
-                    format!("{p}.max_m[{k}]"),
-                    r.max_m[k],
-                    "a number at least 0.5 above min_m",
-                ));
-            }
-        }
-        positive(&r.name, format!("{p}.wall_height_m"), r.wall_height_m)?;
-        in_range(
-            e,
-            format!("{p}.wall_thickness_m"),
-            r.wall_thickness_m,
-            0.01,
-            0.5,
-        )?;
-        for d in &r.doors {
-            let dp = format!("room[{}].door[{}]", r.name, d.name);
-            in_range(Some(&d.name), format!("{dp}.width_m"), d.width_m, 0.5, 3.0)?;
-            let (lo, hi) = match d.wall {
-                super::WallSide::North | super::WallSide::South => (r.min_m[0], r.max_m[0]),
-                super::WallSide::East | super::WallSide::West => (r.min_m[1], r.max_m[1]),
-            };
-            let half = d.width_m / 2.0;
-            in_range(
-                Some(&d.name),
-                format!("{dp}.center_m"),
-                d.center_m,
-                lo + half,
-                hi - half,
-            )?;
-        }
-        let _ = i;
+    for r in &f.rooms {
+        check_room(r)?;
     }
     for fu in &f.furniture {
         check_furniture(fu)?;
@@ -126,6 +89,48 @@ pub(super) fn check(f: &ScenarioFile) -> Check {
     check_people(f)?;
     check_operator(f)?;
     check_score(f)?;
+    Ok(())
+}
+
+/// A room's rectangle, walls and doors.
+fn check_room(r: &super::RoomSpec) -> Check {
+    let e = Some(r.name.as_str());
+    let p = format!("room[{}]", r.name);
+    for k in 0..2 {
+        finite(e, format!("{p}.min_m[{k}]"), r.min_m[k])?;
+        if !(r.max_m[k].is_finite() && r.max_m[k] > r.min_m[k] + 0.5) {
+            return Err(fail(
+                e,
+                format!("{p}.max_m[{k}]"),
+                r.max_m[k],
+                "a number at least 0.5 above min_m",
+            ));
+        }
+    }
+    positive(&r.name, format!("{p}.wall_height_m"), r.wall_height_m)?;
+    in_range(
+        e,
+        format!("{p}.wall_thickness_m"),
+        r.wall_thickness_m,
+        0.01,
+        0.5,
+    )?;
+    for d in &r.doors {
+        let dp = format!("room[{}].door[{}]", r.name, d.name);
+        in_range(Some(&d.name), format!("{dp}.width_m"), d.width_m, 0.5, 3.0)?;
+        let (lo, hi) = match d.wall {
+            super::WallSide::North | super::WallSide::South => (r.min_m[0], r.max_m[0]),
+            super::WallSide::East | super::WallSide::West => (r.min_m[1], r.max_m[1]),
+        };
+        let half = d.width_m / 2.0;
+        in_range(
+            Some(&d.name),
+            format!("{dp}.center_m"),
+            d.center_m,
+            lo + half,
+            hi - half,
+        )?;
+    }
     Ok(())
 }
 

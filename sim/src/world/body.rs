@@ -136,7 +136,7 @@ impl Body {
         self.is_movable() && self.mass_kg <= PUSHABLE_MASS_KG
     }
 
-    /// World pose of part `i`.
+    /// The map pose of one of the body's parts.
     pub fn part_pose(&self, part: &Part) -> Iso {
         self.pose * part.local
     }
