@@ -22,6 +22,8 @@ enum Command {
     Check(cli::check::Args),
     /// Serve grasp planning over Zenoh until Ctrl-C.
     Planner(cli::planner::Args),
+    /// Serve the simulated robot of a scenario over Zenoh, or write a camera snapshot.
+    Sim(cli::sim::Args),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Check(args) => cli::check::run(args),
         Command::Planner(args) => cli::planner::run(args),
+        Command::Sim(args) => cli::sim::run(args),
     };
     match outcome {
         Ok(code) => code,

@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod planner;
+pub mod sim;
 
 use std::path::PathBuf;
 
