@@ -1,0 +1,152 @@
+//! Observers: every status transition and blackboard write, with the tree clock's time.
+//!
+//! With no observer attached the tree does not even build these records; with one, a
+//! transition costs one virtual call (the time stamp is the tick's, read once per tick).
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use interfaces::NodeStatus;
+
+use crate::value::Value;
+
+/// A node changed status.
+#[derive(Debug, Clone, Copy)]
+pub struct Transition<'a> {
+    /// The node's uid.
+    pub uid: u32,
+    /// Its full path.
+    pub path: &'a str,
+    /// Status before.
+    pub previous: NodeStatus,
+    /// Status now (`Skipped` is reported although the node stays IDLE, as in BehaviorTree.CPP).
+    pub status: NodeStatus,
+    /// Why it failed, when it failed with a reason.
+    pub reason: Option<&'a str>,
+    /// Tree clock time of the tick.
+    pub stamp: Duration,
+}
+
+/// A blackboard entry was written (or removed: `value` is `None`).
+#[derive(Debug, Clone, Copy)]
+pub struct BlackboardWrite<'a> {
+    /// `/` for the root, the subtree path otherwise.
+    pub scope: &'a str,
+    /// The key.
+    pub key: &'a str,
+    /// The new value.
+    pub value: Option<&'a Value>,
+    /// Tree clock time of the tick.
+    pub stamp: Duration,
+}
+
+/// Sees what happens in a tree; attach with [`Tree::attach_observer`](crate::Tree::attach_observer).
+pub trait Observer: Send {
+    /// A node changed status.
+    fn on_transition(&mut self, transition: &Transition<'_>);
+    /// A blackboard entry was written.
+    fn on_blackboard_write(&mut self, _write: &BlackboardWrite<'_>) {}
+}
+
+impl<F: FnMut(&Transition<'_>) + Send> Observer for F {
+    fn on_transition(&mut self, transition: &Transition<'_>) {
+        self(transition)
+    }
+}
+
+/// An owned copy of a [`Transition`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedTransition {
+    /// The node's uid.
+    pub uid: u32,
+    /// Its path.
+    pub path: String,
+    /// Status before.
+    pub previous: NodeStatus,
+    /// Status now.
+    pub status: NodeStatus,
+    /// Failure reason.
+    pub reason: Option<String>,
+    /// Tree clock time.
+    pub stamp: Duration,
+}
+
+/// An owned copy of a [`BlackboardWrite`], with the value as JSON.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedWrite {
+    /// Scope path.
+    pub scope: String,
+    /// Key.
+    pub key: String,
+    /// Value as JSON (`null` when removed).
+    pub value: serde_json::Value,
+}
+
+#[derive(Debug, Default)]
+struct LogData {
+    transitions: Vec<RecordedTransition>,
+    writes: Vec<RecordedWrite>,
+}
+
+/// Records everything it observes; clone it before attaching to read the records later.
+#[derive(Debug, Clone, Default)]
+pub struct TransitionLog {
+    data: Arc<Mutex<LogData>>,
+}
+
+impl TransitionLog {
+    /// An empty log.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Every transition so far.
+    pub fn transitions(&self) -> Vec<RecordedTransition> {
+        self.data
+            .lock()
+            .map(|d| d.transitions.clone())
+            .unwrap_or_default()
+    }
+
+    /// Every blackboard write so far.
+    pub fn writes(&self) -> Vec<RecordedWrite> {
+        self.data
+            .lock()
+            .map(|d| d.writes.clone())
+            .unwrap_or_default()
+    }
+
+    /// Transitions of the node at `path`, as `(previous, status)`.
+    pub fn of(&self, path: &str) -> Vec<(NodeStatus, NodeStatus)> {
+        self.transitions()
+            .into_iter()
+            .filter(|t| t.path == path)
+            .map(|t| (t.previous, t.status))
+            .collect()
+    }
+}
+
+impl Observer for TransitionLog {
+    fn on_transition(&mut self, t: &Transition<'_>) {
+        if let Ok(mut d) = self.data.lock() {
+            d.transitions.push(RecordedTransition {
+                uid: t.uid,
+                path: t.path.to_string(),
+                previous: t.previous,
+                status: t.status,
+                reason: t.reason.map(str::to_string),
+                stamp: t.stamp,
+            });
+        }
+    }
+
+    fn on_blackboard_write(&mut self, w: &BlackboardWrite<'_>) {
+        if let Ok(mut d) = self.data.lock() {
+            d.writes.push(RecordedWrite {
+                scope: w.scope.to_string(),
+                key: w.key.to_string(),
+                value: w.value.map_or(serde_json::Value::Null, Value::to_json),
+            });
+        }
+    }
+}

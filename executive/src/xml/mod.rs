@@ -1,0 +1,5 @@
+//! BehaviorTree.CPP v4 XML: reading files with their includes, and building trees.
+
+pub(crate) mod build;
+mod construct;
+pub(crate) mod document;
