@@ -259,7 +259,6 @@ impl Builder<'_> {
             reason: None,
             failed_child: crate::tree::NO_NODE,
             stats: crate::tree::NodeStats::default(),
-            can_run: config.async_delay > 0,
         });
         self.info.push(info);
         (self.nodes.len() - 1) as u32
@@ -270,6 +269,15 @@ impl Tree {
     /// A test node: RUNNING for `async_delay`, then its scripts and its status.
     pub(crate) fn tick_test_leaf(&mut self, id: u32) -> NodeStatus {
         let now = self.now;
+        let Behavior::Test(t) = &mut self.nodes[id as usize].behavior else {
+            unreachable!("node is not a test node")
+        };
+        if t.deadline.is_none() && !t.delay.is_zero() {
+            self.fire_guards();
+            if !self.cleanups.is_empty() {
+                return NodeStatus::Running;
+            }
+        }
         let Behavior::Test(t) = &mut self.nodes[id as usize].behavior else {
             unreachable!("node is not a test node")
         };

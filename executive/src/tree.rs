@@ -118,8 +118,13 @@ pub(crate) struct Node {
     /// The child whose failure made this node fail.
     pub failed_child: u32,
     pub stats: NodeStats,
-    /// Whether this node or a descendant can keep running (see [`Behavior::can_run`]).
-    pub can_run: bool,
+}
+
+/// A running child of a reactive node, to be halted before a leaf starts elsewhere below it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Guard {
+    pub node: u32,
+    pub fired: bool,
 }
 
 /// Descriptive data of a node (cold data).
@@ -151,6 +156,8 @@ pub struct Tree {
     pub(crate) retick: bool,
     /// Cleanups of halted leaves still running; no leaf starts until they finish.
     pub(crate) cleanups: Vec<BoxFuture<'static, ()>>,
+    /// Running children of the reactive nodes being ticked (see `fire_guards`).
+    pub(crate) guards: Vec<Guard>,
     pub(crate) tree_id: String,
     pub(crate) ticks: u64,
 }

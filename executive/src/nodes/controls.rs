@@ -3,7 +3,7 @@
 use interfaces::NodeStatus;
 
 use super::{Behavior, SeqState};
-use crate::tree::Tree;
+use crate::tree::{Guard, Tree};
 
 macro_rules! state {
     ($tree:expr, $id:expr, $variant:ident) => {
@@ -126,8 +126,9 @@ impl Tree {
     }
 
     /// ReactiveSequence (`sequence`) and ReactiveFallback: every child from the first is
-    /// ticked again on every tick. Unlike BehaviorTree.CPP (its issue 1031), a child that
-    /// could start running is ticked only after the child running so far has been halted.
+    /// ticked again on every tick. Unlike BehaviorTree.CPP (its issue 1031), while a child
+    /// other than the running one is ticked, a leaf that starts inside it first halts the
+    /// running child (see [`Tree::fire_guards`]), so two children never run at once.
     pub(crate) fn tick_reactive(&mut self, id: u32, sequence: bool) -> NodeStatus {
         if self.status_of(id) == NodeStatus::Idle {
             *self.reactive_running(id) = None;
@@ -137,8 +138,7 @@ impl Tree {
         let mut all_skipped = true;
         for index in 0..n {
             let child = self.child(id, index);
-            self.halt_other_runner(id, index, child);
-            let status = self.execute(child);
+            let status = self.execute_guarded(id, index, child);
             all_skipped &= status == NodeStatus::Skipped;
             match (status, sequence) {
                 (NodeStatus::Running, _) => {
@@ -172,17 +172,30 @@ impl Tree {
         }
     }
 
-    /// Halts the reactive node's running child before a different child that could itself
-    /// start running is ticked, so two children never run at once.
-    fn halt_other_runner(&mut self, id: u32, index: u32, child: u32) {
-        let Some(running) = *self.reactive_running(id) else {
-            return;
+    /// Ticks a child of a reactive node; while it is not the running child, the running
+    /// one is guarded: it is halted as soon as a leaf inside `child` starts.
+    fn execute_guarded(&mut self, id: u32, index: u32, child: u32) -> NodeStatus {
+        let running = (*self.reactive_running(id)).filter(|r| *r != index);
+        let Some(running) = running else {
+            return self.execute(child);
         };
-        let fresh = self.status_of(child) != NodeStatus::Running;
-        if running != index && fresh && self.nodes[child as usize].can_run {
-            let c = self.child(id, running);
-            self.halt_child(c);
+        let guarded = self.child(id, running);
+        self.guards.push(Guard { node: guarded, fired: false });
+        let status = self.execute(child);
+        if self.guards.pop().is_some_and(|g| g.fired) {
             *self.reactive_running(id) = None;
+        }
+        status
+    }
+
+    /// A leaf is about to start: halt every running child that reactive ancestors guard.
+    pub(crate) fn fire_guards(&mut self) {
+        for k in 0..self.guards.len() {
+            if !self.guards[k].fired {
+                self.guards[k].fired = true;
+                let node = self.guards[k].node;
+                self.halt_child(node);
+            }
         }
     }
 

@@ -178,21 +178,3 @@ pub(crate) enum Behavior {
     Async(Box<AsyncLeaf>),
     Test(Box<TestLeaf>),
 }
-
-impl Behavior {
-    /// Whether ticking this node can start something that keeps running (an async leaf, a
-    /// timer, a loop): reactive controls halt their running child before ticking such a node.
-    pub fn can_run(&self) -> bool {
-        matches!(
-            self,
-            Behavior::Async(_)
-                | Behavior::Test(_)
-                | Behavior::Sleep(_)
-                | Behavior::Delay(_)
-                | Behavior::KeepRunningUntilFailure
-                | Behavior::Repeat { .. }
-                | Behavior::Retry { .. }
-                | Behavior::Loop(_)
-        )
-    }
-}

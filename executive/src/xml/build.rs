@@ -166,7 +166,6 @@ impl<'a> Builder<'a> {
             reason: None,
             failed_child: NO_NODE,
             stats: NodeStats::default(),
-            can_run: false,
         });
         self.info.push(info);
         (self.nodes.len() - 1) as u32
@@ -175,11 +174,9 @@ impl<'a> Builder<'a> {
     fn finish_children(&mut self, uid: u32, children: &[u32]) {
         let first = self.child_ids.len() as u32;
         self.child_ids.extend_from_slice(children);
-        let can_run = children.iter().any(|c| self.nodes[*c as usize].can_run);
         let node = &mut self.nodes[uid as usize];
         node.first_child = first;
         node.child_count = children.len() as u32;
-        node.can_run = node.behavior.can_run() || can_run;
     }
 
     fn info(
@@ -623,6 +620,7 @@ impl<'a> Builder<'a> {
             next_deadline: None,
             retick: false,
             cleanups: Vec::new(),
+            guards: Vec::new(),
             tree_id,
             ticks: 0,
         }
