@@ -11,13 +11,19 @@ use fixture::rig;
 fn timeout_halts_a_leaf_that_ignores_time() {
     let mut r = rig(r#"<Timeout msec="500"><Stubborn/></Timeout>"#);
     assert_eq!(r.tick(), Running);
-    assert_eq!(r.tree.next_deadline(), Some(std::time::Duration::from_millis(500)));
+    assert_eq!(
+        r.tree.next_deadline(),
+        Some(std::time::Duration::from_millis(500))
+    );
     r.advance_ms(499);
     assert_eq!(r.tick(), Running);
     r.advance_ms(1);
     assert_eq!(r.tick(), Failure);
     assert_eq!(r.events.take(), ["start Stubborn", "halted Stubborn"]);
-    assert_eq!(r.tree.failure_reason(0).unwrap(), "Timeout failed: timed out after 500 ms");
+    assert_eq!(
+        r.tree.failure_reason(0).unwrap(),
+        "Timeout failed: timed out after 500 ms"
+    );
 }
 
 #[test]
@@ -28,7 +34,10 @@ fn timeout_passes_the_childs_result_when_in_time() {
     assert_eq!(r.tick(), Success);
     // restarts with a fresh deadline
     assert_eq!(r.tick(), Running);
-    assert_eq!(r.tree.next_deadline(), Some(std::time::Duration::from_millis(600)));
+    assert_eq!(
+        r.tree.next_deadline(),
+        Some(std::time::Duration::from_millis(600))
+    );
 }
 
 #[test]

@@ -180,7 +180,10 @@ impl Tree {
             return self.execute(child);
         };
         let guarded = self.child(id, running);
-        self.guards.push(Guard { node: guarded, fired: false });
+        self.guards.push(Guard {
+            node: guarded,
+            fired: false,
+        });
         let status = self.execute(child);
         if self.guards.pop().is_some_and(|g| g.fired) {
             *self.reactive_running(id) = None;
@@ -535,12 +538,17 @@ impl Tree {
             _ => return None,
         };
         let variable = s.variable.as_ref()?.read(&self.board).ok()?;
+        let number = variable.trim().parse::<f64>().ok();
         s.cases
             .iter()
-            .position(|case| {
-                case.as_ref()
-                    .and_then(|c| c.read(&self.board).ok())
-                    .is_some_and(|c| switch_equal(&variable, &c))
+            .zip(&s.case_enums)
+            .position(|(case, enum_value)| {
+                let by_enum = matches!((number, enum_value), (Some(n), Some(e)) if n == *e as f64);
+                by_enum
+                    || case
+                        .as_ref()
+                        .and_then(|c| c.read(&self.board).ok())
+                        .is_some_and(|c| switch_equal(&variable, &c))
             })
             .map(|p| p as u32)
     }

@@ -131,7 +131,8 @@ impl Tree {
     /// A registered async leaf: started on its first tick (unless halted leaves are still
     /// cleaning up: then it waits, RUNNING), polled on later ticks.
     pub(crate) fn tick_async_leaf(&mut self, id: u32) -> NodeStatus {
-        let starting = matches!(&self.nodes[id as usize].behavior, Behavior::Async(l) if l.future.is_none());
+        let starting =
+            matches!(&self.nodes[id as usize].behavior, Behavior::Async(l) if l.future.is_none());
         if starting {
             self.fire_guards();
         }

@@ -71,6 +71,8 @@ pub(crate) struct TryCatchState {
 pub(crate) struct SwitchState {
     pub variable: Option<PortArg<String>>,
     pub cases: Vec<Option<PortArg<String>>>,
+    /// The enum value of each case written as a registered enum name.
+    pub case_enums: Vec<Option<i64>>,
     pub running: Option<u32>,
 }
 

@@ -415,8 +415,10 @@ impl<'a> Builder<'a> {
                 out.push((p.name.clone(), PortBinding::Slot(slot, key.to_string())));
                 continue;
             }
+            // An enum name stands for its number where the port's type wants a number.
+            let rejected = p.check.is_some_and(|check| check(&text).is_err());
             let text = match self.registry.enums.get(text.trim()) {
-                Some(v) if p.direction != PortDirection::Output => v.to_string(),
+                Some(v) if rejected && p.direction != PortDirection::Output => v.to_string(),
                 _ => text,
             };
             if p.direction == PortDirection::Output {

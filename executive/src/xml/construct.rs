@@ -86,6 +86,12 @@ impl Builder<'_> {
                 cases: (1..=cases)
                     .map(|k| Some(arg(bindings, &format!("case_{k}"))))
                     .collect(),
+                case_enums: (1..=cases)
+                    .map(|k| match binding(bindings, &format!("case_{k}")) {
+                        Some(PortBinding::Literal(t)) => self.registry.enums.get(t.trim()).copied(),
+                        _ => None,
+                    })
+                    .collect(),
                 running: None,
             })),
             Builtin::Inverter => Behavior::Inverter,
