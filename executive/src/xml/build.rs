@@ -357,7 +357,7 @@ impl<'a> Builder<'a> {
             }
             if n.starts_with('_') {
                 let hint = did_you_mean(&nearest(n, SCRIPT_ATTRS));
-                self.diag(a.loc, format!("unknown attribute `{n}`{hint}"));
+                self.diag(a.name_loc, format!("unknown attribute `{n}`{hint}"));
                 continue;
             }
             if model.port_named(n).is_none() {
@@ -369,7 +369,7 @@ impl<'a> Builder<'a> {
                     ports.join(", ")
                 };
                 self.diag(
-                    a.loc,
+                    a.name_loc,
                     format!(
                         "`{}` has no port `{n}`{hint} (its ports: {declared})",
                         model.id
@@ -506,7 +506,9 @@ impl<'a> Builder<'a> {
             .add_scope(scope, path.to_string(), remaps, autoremap);
         for (port, value) in literals {
             let slot = self.layout.local_slot(child_scope, &port);
-            self.inits.push((slot, Value::str(&value)));
+            let declared = self.subtree_port_type(id, &port);
+            self.inits
+                .push((slot, typed_literal(&value, declared.as_deref())));
         }
         self.stack.push(id.to_string());
         let child = self.build_tree_root(def, child_scope, &format!("{path}/"), Some(uid));
@@ -546,7 +548,7 @@ impl<'a> Builder<'a> {
             if n == "ID" || n == "name" || n.starts_with('_') {
                 if n.starts_with('_') && !SCRIPT_ATTRS.contains(&n) && !IGNORED_ATTRS.contains(&n) {
                     self.diag(
-                        a.loc,
+                        a.name_loc,
                         format!(
                             "unknown attribute `{n}`{}",
                             did_you_mean(&nearest(n, SCRIPT_ATTRS))
@@ -562,7 +564,7 @@ impl<'a> Builder<'a> {
                     "subtree `{id}` declares no port `{n}`{hint} (declared in <TreeNodesModel>: {})",
                     declared.join(", ")
                 );
-                self.diag(a.loc, msg);
+                self.diag(a.name_loc, msg);
             }
             add(n, &a.value, &mut remaps);
         }
@@ -572,6 +574,15 @@ impl<'a> Builder<'a> {
             }
         }
         (remaps, literals)
+    }
+
+    fn subtree_port_type(&self, id: &str, port: &str) -> Option<String> {
+        self.project
+            .models
+            .iter()
+            .find(|(m, _)| m.kind == NodeKind::SubTree && m.id == id)
+            .and_then(|(m, _)| m.port_named(port))
+            .map(|p| p.type_name.clone())
     }
 
     fn build_tree_root(
@@ -627,6 +638,26 @@ impl<'a> Builder<'a> {
             ticks: 0,
         }
     }
+}
+
+/// A literal remapped into a subtree: typed when `<TreeNodesModel>` declares a number or
+/// bool type for the port, a string otherwise (as BehaviorTree.CPP stores it).
+fn typed_literal(text: &str, declared: Option<&str>) -> Value {
+    let t = declared.unwrap_or("").to_ascii_lowercase();
+    let parsed = if t == "bool" {
+        parse_bool(text).ok().map(Value::Bool)
+    } else if t.contains("double") || t.contains("float") {
+        text.trim().parse::<f64>().ok().map(Value::Double)
+    } else if t.contains("int")
+        || t.contains("long")
+        || t.contains("unsigned")
+        || t.contains("size_t")
+    {
+        text.trim().parse::<i64>().ok().map(Value::Int)
+    } else {
+        None
+    };
+    parsed.unwrap_or_else(|| Value::str(text))
 }
 
 fn diagnostics(project: &Project, diags: &[(Loc, String)]) -> Vec<Diagnostic> {

@@ -19,6 +19,8 @@ pub(crate) struct Attr {
     pub value: String,
     /// Where the value starts.
     pub loc: Loc,
+    /// Where the attribute's name starts.
+    pub name_loc: Loc,
 }
 
 #[derive(Debug, Clone)]
@@ -315,6 +317,7 @@ fn convert(lines: &LineIndex<'_>, node: roxmltree::Node<'_, '_>) -> Element {
             name: a.name().to_string(),
             value: a.value().to_string(),
             loc: lines.loc(a.range_value().start),
+            name_loc: lines.loc(a.range_qname().start),
         })
         .collect();
     let mut text = String::new();

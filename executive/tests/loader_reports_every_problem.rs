@@ -1,0 +1,140 @@
+//! Loading reports every problem at once, each with file:line:column and what would be valid.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod fixture;
+
+use executive::TreeOptions;
+use fixture::{load_error, main_tree, registry, trees_dir};
+
+#[test]
+fn every_problem_of_a_broken_file_is_reported_with_its_position() {
+    let path = trees_dir().join("broken.xml");
+    let err = registry()
+        .load_file(&path, &TreeOptions::default())
+        .unwrap_err();
+    let file = path.display().to_string();
+    let got: Vec<String> = err
+        .diagnostics
+        .iter()
+        .map(|d| d.to_string().replace(&file, "broken.xml"))
+        .collect();
+    for line in &got {
+        println!("{line}");
+    }
+    let expected = [
+        "broken.xml:3:5: unknown node `Sequense`; did you mean `Sequence`?",
+        "broken.xml:4:22: port `msec` of `Timeout` (u64): `soon` is not an integer",
+        "broken.xml:5:15: `Work` has no port `mesc`; did you mean `msec`? (its ports: msec, cleanup_msec, result)",
+        "broken.xml:7:7: `Inverter` is a decorator and needs exactly 1 children, found 0",
+        "broken.xml:8:29: script error in `code`: expected an operand, found the end of the script",
+        "broken.xml:9:7: unknown subtree `Pik`; did you mean `Pick`?",
+        "broken.xml:10:26: subtree `Pick` declares no port `objekt`; did you mean `object`? (declared in <TreeNodesModel>: object)",
+        "broken.xml:11:7: `Repeat` is missing its required port `num_cycles` (i64: repetitions, -1 for ever)",
+        "broken.xml:12:7: `AlwaysSuccess` is a action and needs no children, found 1",
+    ];
+    assert_eq!(got, expected);
+}
+
+#[test]
+fn malformed_xml_is_reported_at_its_position() {
+    let got = load_error(
+        "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"M\">\n    <Sequence>\n  </BehaviorTree>\n</root>",
+    );
+    assert_eq!(got.len(), 1);
+    assert!(
+        got[0].starts_with("<string>:4:3: not well-formed XML"),
+        "{got:?}"
+    );
+}
+
+#[test]
+fn include_cycles_are_reported() {
+    let err = registry()
+        .load_file(&trees_dir().join("cycle_a.xml"), &TreeOptions::default())
+        .unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("include cycle:"), "{text}");
+    assert!(
+        text.contains("cycle_a.xml -> ") && text.contains("cycle_b.xml"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_subtree_that_contains_itself_is_reported() {
+    let got = load_error(
+        r#"<root BTCPP_format="4" main_tree_to_execute="A">
+<BehaviorTree ID="A"><SubTree ID="B"/></BehaviorTree>
+<BehaviorTree ID="B"><SubTree ID="A"/></BehaviorTree>
+</root>"#,
+    );
+    assert_eq!(
+        got,
+        ["<string>:3:22: subtree `A` contains itself: A -> B -> A"]
+    );
+}
+
+#[test]
+fn wrong_literal_types_and_output_literals_are_reported() {
+    let got = load_error(&main_tree(
+        r#"<Sequence><Parallel success_count="two"><Flag value="maybe"/></Parallel><LoopInt queue="1;x" value="v"><Note text="a"/></LoopInt></Sequence>"#,
+    ));
+    assert_eq!(
+        got,
+        [
+            "<string>:1:83: port `success_count` of `Parallel` (i64): `two` is not an integer",
+            "<string>:1:101: port `value` of `Flag` (bool): `maybe` is not a bool (valid: true, false, 1, 0)",
+            "<string>:1:136: port `queue` of `LoopInt` (std::vector<i64>): `x` is not an integer",
+            "<string>:1:148: output port `value` of `LoopInt` must name a blackboard entry, like `{value}`; found `v`",
+        ]
+    );
+}
+
+#[test]
+fn main_tree_must_exist_and_be_unambiguous() {
+    let got = load_error(
+        r#"<root BTCPP_format="4" main_tree_to_execute="Mian"><BehaviorTree ID="Main"><AlwaysSuccess/></BehaviorTree></root>"#,
+    );
+    assert_eq!(
+        got,
+        [
+            "<string>:1:46: main_tree_to_execute=\"Mian\" names no <BehaviorTree>; did you mean `Main`? (trees: Main)"
+        ]
+    );
+    let got = load_error(
+        r#"<root BTCPP_format="4"><BehaviorTree ID="A"><AlwaysSuccess/></BehaviorTree><BehaviorTree ID="B"><AlwaysSuccess/></BehaviorTree></root>"#,
+    );
+    assert_eq!(
+        got,
+        ["<string>:1:1: several trees (A, B) and no main_tree_to_execute on <root>"]
+    );
+    let got = load_error(
+        r#"<root BTCPP_format="3"><BehaviorTree ID="A"><AlwaysSuccess/></BehaviorTree></root>"#,
+    );
+    assert_eq!(
+        got,
+        ["<string>:1:21: BTCPP_format=\"3\" is not supported; this loader reads format \"4\""]
+    );
+}
+
+#[test]
+fn explicit_form_and_compact_form_load_alike() {
+    let xml = main_tree(
+        r#"<Control ID="Sequence"><Action ID="Note" text="a"/><Condition ID="Flag" value="true"/><Decorator ID="Inverter"><Condition ID="Flag" value="false"/></Decorator></Control>"#,
+    );
+    let mut r = fixture::rig_xml(&xml);
+    assert_eq!(r.tick(), executive::NodeStatus::Success);
+    let got = load_error(&main_tree(r#"<Condition ID="Note" text="a"/>"#));
+    assert_eq!(
+        got,
+        ["<string>:1:48: `Note` is registered as action but written as <Condition>"]
+    );
+}
+
+#[test]
+fn check_validates_every_tree_of_a_library_file() {
+    let summary = registry()
+        .check_file(&trees_dir().join("lib/greet.xml"), &TreeOptions::default())
+        .unwrap();
+    assert_eq!(summary.trees, ["Greet"]);
+}
