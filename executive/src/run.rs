@@ -100,6 +100,7 @@ impl Tree {
             if status != NodeStatus::Running {
                 break status;
             }
+            let wait = self.next_wait(&options, tick_started);
             tokio::select! {
                 biased;
                 () = &mut stop => {
@@ -111,7 +112,7 @@ impl Tree {
                         elapsed: self.clock.now().saturating_sub(start),
                     };
                 }
-                () = self.wait_for_next_tick(&options, tick_started) => {}
+                () = wait => {}
             }
         };
         RunOutcome {
@@ -124,25 +125,38 @@ impl Tree {
         }
     }
 
-    async fn wait_for_next_tick(&self, options: &RunOptions, tick_started: Duration) {
-        if let Some(period) = options.tick_period {
-            self.clock.sleep_until(tick_started + period).await;
-            return;
-        }
-        if self.retick {
-            tokio::task::yield_now().await;
-            return;
-        }
-        let woken = self.wake.notify.notified();
-        match self.next_deadline {
-            Some(deadline) => {
-                let timer = self.clock.sleep_until(deadline);
-                tokio::select! {
-                    () = woken => {}
-                    () = timer => {}
-                }
+    /// What to wait for before the next tick; owns its parts, so the tree is not borrowed
+    /// while it waits.
+    fn next_wait(
+        &self,
+        options: &RunOptions,
+        tick_started: Duration,
+    ) -> impl Future<Output = ()> + Send + 'static {
+        let clock = Arc::clone(&self.clock);
+        let wake = Arc::clone(&self.wake);
+        let period = options.tick_period;
+        let retick = self.retick;
+        let deadline = self.next_deadline;
+        async move {
+            if let Some(period) = period {
+                clock.sleep_until(tick_started + period).await;
+                return;
             }
-            None => woken.await,
+            if retick {
+                tokio::task::yield_now().await;
+                return;
+            }
+            let woken = wake.notify.notified();
+            match deadline {
+                Some(deadline) => {
+                    let timer = clock.sleep_until(deadline);
+                    tokio::select! {
+                        () = woken => {}
+                        () = timer => {}
+                    }
+                }
+                None => woken.await,
+            }
         }
     }
 
