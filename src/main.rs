@@ -20,6 +20,8 @@ struct Cli {
 enum Command {
     /// Validate behavior-tree files against the registered node models.
     Check(cli::check::Args),
+    /// Run a behavior tree standalone (exit 0 SUCCESS, 1 FAILURE, 2 load error).
+    Exec(cli::exec::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
     cli::init_tracing();
     let outcome = match cli.command {
         Command::Check(args) => cli::check::run(args),
+        Command::Exec(args) => cli::exec::run(args),
     };
     match outcome {
         Ok(code) => code,

@@ -1,6 +1,7 @@
 //! One module per subcommand; shared command-line pieces live here.
 
 pub mod check;
+pub mod exec;
 
 use std::path::PathBuf;
 
@@ -38,6 +39,12 @@ impl ZenohArgs {
     pub fn keys(&self) -> anyhow::Result<interfaces::Keys> {
         Ok(interfaces::Keys::new(&self.robot)?)
     }
+}
+
+/// Every node `check` and `exec` know: the built-ins of BehaviorTree.CPP now; the skills
+/// crate adds its leaves here.
+pub fn registry() -> executive::Registry {
+    executive::Registry::with_builtins()
 }
 
 /// Logs to stderr, filtered by `RUST_LOG` (warnings by default).

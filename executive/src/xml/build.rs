@@ -211,6 +211,7 @@ impl<'a> Builder<'a> {
         parent: Option<u32>,
     ) -> u32 {
         let (mut id, explicit) = self.node_id(elem);
+        let mut substituted = false;
         let name = elem
             .attr("name")
             .map_or_else(|| id.clone(), |a| a.value.clone());
@@ -225,7 +226,10 @@ impl<'a> Builder<'a> {
                 let config = config.clone();
                 return self.build_test_leaf(elem, &id, &config, scope, &path, parent);
             }
-            Some(Substitution::Id(other)) => id = other.clone(),
+            Some(Substitution::Id(other)) => {
+                id = other.clone();
+                substituted = true;
+            }
             None => {}
         }
         if elem.tag == "SubTree" {
@@ -250,7 +254,7 @@ impl<'a> Builder<'a> {
             _ => None,
         };
         self.check_children(elem, &id, model.kind, builtin);
-        let bindings = self.bind_ports(elem, model, scope);
+        let bindings = self.bind_ports(elem, model, scope, substituted);
         let scripts = self.node_scripts(elem, scope);
         let behavior = match implementation {
             Implementation::Builtin(b) => self.construct(*b, elem, &bindings, scope),
@@ -342,14 +346,15 @@ impl<'a> Builder<'a> {
         };
         if !ok {
             let msg = format!(
-                "`{id}` is a {} and needs {expected} children, found {n}",
+                "`{id}` is {} {} and needs {expected} children, found {n}",
+                if kind == NodeKind::Action { "an" } else { "a" },
                 kind.as_str()
             );
             self.diag(elem.loc, msg);
         }
     }
 
-    fn check_attribute_names(&mut self, elem: &Element, model: &NodeModel) {
+    fn check_attribute_names(&mut self, elem: &Element, model: &NodeModel, substituted: bool) {
         for a in &elem.attrs {
             let n = a.name.as_str();
             if n == "name" || n == "ID" || SCRIPT_ATTRS.contains(&n) || IGNORED_ATTRS.contains(&n) {
@@ -360,7 +365,7 @@ impl<'a> Builder<'a> {
                 self.diag(a.name_loc, format!("unknown attribute `{n}`{hint}"));
                 continue;
             }
-            if model.port_named(n).is_none() {
+            if model.port_named(n).is_none() && !substituted {
                 let hint = did_you_mean(&nearest(n, model.ports.iter().map(|p| p.name.as_str())));
                 let ports: Vec<&str> = model.ports.iter().map(|p| p.name.as_str()).collect();
                 let declared = if ports.is_empty() {
@@ -386,8 +391,11 @@ impl<'a> Builder<'a> {
         elem: &Element,
         model: &NodeModel,
         scope: ScopeId,
+        substituted: bool,
     ) -> Vec<(String, PortBinding)> {
-        self.check_attribute_names(elem, model);
+        // A node substituted by another ID keeps its attributes; those the substitute does
+        // not declare are ignored.
+        self.check_attribute_names(elem, model, substituted);
         let mut out = Vec::with_capacity(model.ports.len());
         for p in &model.ports {
             let (text, loc) = match (elem.attr(&p.name), &p.default) {

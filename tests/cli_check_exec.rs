@@ -1,0 +1,171 @@
+//! End-to-end tests of `mantis check` and `mantis exec`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mantis(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .args(args)
+        .output()
+        .expect("run mantis")
+}
+
+fn tree(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/trees")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn executive_tree(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("executive/tests/trees")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+fn temp_file(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("mantis-cli-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn check_accepts_a_valid_tree_with_a_summary() {
+    let out = mantis(&["check", &tree("count_to_three.xml")]);
+    assert_eq!(out.status.code(), Some(0), "{}", stdout(&out));
+    assert!(
+        stdout(&out).contains("ok: 1 tree(s) [Count], main tree Count with 8 nodes"),
+        "{}",
+        stdout(&out)
+    );
+}
+
+#[test]
+fn check_prints_every_problem_and_exits_1() {
+    let file = executive_tree("broken.xml");
+    let out = mantis(&["check", &file, &tree("count_to_three.xml")]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = stdout(&out);
+    assert!(
+        text.contains(&format!(
+            "{file}:3:5: unknown node `Sequense`; did you mean `Sequence`?"
+        )),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!(
+            "{file}:11:7: `Repeat` is missing its required port `num_cycles`"
+        )),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!("{file}:5:9: unknown node `Work`")),
+        "{text}"
+    );
+    assert!(text.contains("broken.xml: 12 problem(s)"), "{text}");
+    assert!(
+        text.contains("count_to_three.xml: ok"),
+        "the valid file is still checked: {text}"
+    );
+}
+
+#[test]
+fn check_models_prints_groot2_tree_nodes_model() {
+    let out = mantis(&["check", "--models", "--with-builtins"]);
+    assert_eq!(out.status.code(), Some(0));
+    let text = stdout(&out);
+    assert!(text.contains("<TreeNodesModel>"), "{text}");
+    assert!(text.contains("<Decorator ID=\"Timeout\">"), "{text}");
+    assert!(
+        text.contains("<input_port name=\"msec\" type=\"u64\">"),
+        "{text}"
+    );
+}
+
+#[test]
+fn exec_runs_a_tree_and_writes_the_blackboard() {
+    let out_file = temp_file("bb.json");
+    let out = mantis(&[
+        "exec",
+        &tree("count_to_three.xml"),
+        "--blackboard-out",
+        &out_file.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stdout(&out));
+    assert!(stdout(&out).starts_with("SUCCESS\n"), "{}", stdout(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+    assert_eq!(
+        json,
+        serde_json::json!({"done": "true", "label": "count", "n": 3, "ratio": 0.25})
+    );
+    std::fs::remove_file(out_file).unwrap();
+}
+
+#[test]
+fn exec_with_mock_rules_runs_a_tree_of_unregistered_skills() {
+    let out_file = temp_file("mock.json");
+    let out = mantis(&[
+        "exec",
+        &tree("fetch_with_skills.xml"),
+        "--mock",
+        &tree("fetch_rules.json"),
+        "--blackboard-out",
+        &out_file.display().to_string(),
+        "--summary",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stdout(&out));
+    assert!(
+        stdout(&out).contains("side_grasp (GraspObject)"),
+        "{}",
+        stdout(&out)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+    assert_eq!(
+        json,
+        serde_json::json!({"at_table": true, "fetched": "cup", "slipped": true})
+    );
+    std::fs::remove_file(out_file).unwrap();
+}
+
+#[test]
+fn exec_exits_1_on_failure_with_the_reason() {
+    let out = mantis(&[
+        "exec",
+        &tree("fetch_with_skills.xml"),
+        "--mock",
+        &tree("fetch_rules_fail.json"),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stdout(&out)
+            .starts_with("FAILURE: top_grasp failed: substituted test node returned FAILURE"),
+        "{}",
+        stdout(&out)
+    );
+}
+
+#[test]
+fn exec_exits_2_on_a_load_error() {
+    let out = mantis(&["exec", &tree("fetch_with_skills.xml")]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("unknown node `ApproachTable`"), "{err}");
+    let bad_rules = temp_file("bad.json");
+    std::fs::write(&bad_rules, "{\"SubstitutionRules\": 3}").unwrap();
+    let out = mantis(&[
+        "exec",
+        &tree("count_to_three.xml"),
+        "--mock",
+        &bad_rules.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_file(bad_rules).unwrap();
+}
