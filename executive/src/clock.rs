@@ -56,7 +56,7 @@ impl Clock for WallClock {
 struct ManualState {
     now: Duration,
     next_id: u64,
-    waiters: Vec<(u64, Duration, Waker)>,
+    waiters: std::collections::HashMap<u64, (Duration, Waker)>,
 }
 
 /// A clock that moves only when told to: the simulator's clock (call [`ManualClock::set`]
@@ -94,10 +94,17 @@ impl ManualClock {
                 s.now = now;
             }
             let current = s.now;
-            let (due, keep): (Vec<_>, Vec<_>) =
-                s.waiters.drain(..).partition(|(_, t, _)| *t <= current);
-            s.waiters = keep;
-            due.into_iter().map(|(_, _, w)| w).collect()
+            let due_ids: Vec<u64> = s
+                .waiters
+                .iter()
+                .filter(|(_, (t, _))| *t <= current)
+                .map(|(id, _)| *id)
+                .collect();
+            due_ids
+                .into_iter()
+                .filter_map(|id| s.waiters.remove(&id))
+                .map(|(_, w)| w)
+                .collect()
         };
         for waker in due {
             waker.wake();
@@ -138,7 +145,7 @@ struct ManualSleep {
 impl Drop for ManualSleep {
     fn drop(&mut self) {
         if let Ok(mut s) = self.state.lock() {
-            s.waiters.retain(|(id, _, _)| *id != self.id);
+            s.waiters.remove(&self.id);
         }
     }
 }
@@ -152,8 +159,14 @@ impl Future for ManualSleep {
             return Poll::Ready(());
         }
         let id = self.id;
-        s.waiters.retain(|(other, _, _)| *other != id);
-        s.waiters.push((id, self.deadline, cx.waker().clone()));
+        let deadline = self.deadline;
+        match s.waiters.get_mut(&id) {
+            Some((_, w)) if w.will_wake(cx.waker()) => {}
+            Some((_, w)) => *w = cx.waker().clone(),
+            None => {
+                s.waiters.insert(id, (deadline, cx.waker().clone()));
+            }
+        }
         Poll::Pending
     }
 }

@@ -35,7 +35,8 @@ impl Tree {
         } else {
             self.set_status(id, status);
         }
-        if self.observed && self.board.shared.dirty.swap(false, Ordering::AcqRel) {
+        if self.observed && self.board.shared.dirty.load(Ordering::Relaxed) {
+            self.board.shared.dirty.store(false, Ordering::Relaxed);
             self.flush_blackboard();
         }
         status
@@ -178,6 +179,7 @@ impl Tree {
     }
 
     /// Sets a status; counts it for the summary and tells the observers.
+    #[inline]
     pub(crate) fn set_status(&mut self, id: u32, status: NodeStatus) {
         let now = self.now;
         let node = &mut self.nodes[id as usize];
@@ -202,6 +204,7 @@ impl Tree {
         }
     }
 
+    #[inline(never)]
     fn notify(&mut self, id: u32, previous: NodeStatus, status: NodeStatus) {
         let reason = if status == NodeStatus::Failure {
             self.nodes[id as usize].reason.as_deref()
@@ -221,6 +224,8 @@ impl Tree {
         }
     }
 
+    #[cold]
+    #[inline(never)]
     fn flush_blackboard(&mut self) {
         let mut data = self.board.shared.lock();
         let written = std::mem::take(&mut data.written);
@@ -244,6 +249,7 @@ impl Tree {
     }
 
     /// BehaviorTree.CPP's `haltChild`: halts the child if it runs, then resets it to IDLE.
+    #[inline]
     pub(crate) fn halt_child(&mut self, child: u32) {
         if self.status_of(child) == NodeStatus::Running {
             self.halt_node(child);

@@ -293,14 +293,17 @@ impl Tree {
         )
     }
 
+    #[inline]
     pub(crate) fn child(&self, id: u32, k: u32) -> u32 {
         self.child_ids[(self.nodes[id as usize].first_child + k) as usize]
     }
 
+    #[inline]
     pub(crate) fn child_count(&self, id: u32) -> u32 {
         self.nodes[id as usize].child_count
     }
 
+    #[inline]
     pub(crate) fn status_of(&self, id: u32) -> NodeStatus {
         self.nodes[id as usize].status
     }
@@ -311,6 +314,7 @@ impl Tree {
     }
 
     /// This node failed because `child` did: inherit its reason.
+    #[inline]
     pub(crate) fn fail_from(&mut self, id: u32, child: u32) {
         let reason = self.nodes[child as usize].reason.clone();
         let node = &mut self.nodes[id as usize];

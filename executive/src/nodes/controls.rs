@@ -16,6 +16,7 @@ macro_rules! state {
 pub(crate) use state;
 
 impl Tree {
+    #[inline]
     fn seq_state(&mut self, id: u32) -> &mut SeqState {
         match &mut self.nodes[id as usize].behavior {
             Behavior::Sequence(s) | Behavior::Fallback(s) => s,

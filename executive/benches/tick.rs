@@ -1,0 +1,54 @@
+//! `tick_1001_nodes`: one complete tick of the 1001-node tree, without and with observers.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use executive::{NodeStatus, Transition, TreeOptions};
+
+#[path = "tree_1001.rs"]
+mod tree_1001;
+
+fn tick(c: &mut Criterion) {
+    let registry = tree_1001::registry();
+    let xml = tree_1001::xml();
+    let options = TreeOptions::default();
+
+    let mut plain = registry.load_str(&xml, &options).unwrap();
+    assert_eq!(plain.len(), 1001);
+    let mut group = c.benchmark_group("tick");
+    group.throughput(Throughput::Elements(1001));
+    group.bench_function("tick_1001_nodes", |b| {
+        b.iter(|| assert_eq!(black_box(plain.tick_once()), NodeStatus::Success))
+    });
+
+    let mut counted = registry.load_str(&xml, &options).unwrap();
+    let mut transitions = 0u64;
+    let mut seen = 0u64;
+    counted.attach_observer(Box::new(move |t: &Transition<'_>| {
+        seen += 1;
+        black_box((seen, t.uid, t.status));
+    }));
+    group.bench_function("tick_1001_nodes_observed", |b| {
+        b.iter(|| assert_eq!(black_box(counted.tick_once()), NodeStatus::Success))
+    });
+
+    let mut messaged = registry.load_str(&xml, &options).unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let mut sequence = 0u64;
+    messaged.attach_observer(Box::new(move |t: &Transition<'_>| {
+        sequence += 1;
+        let _ = tx.send(t.to_message(1, sequence));
+    }));
+    group.bench_function("tick_1001_nodes_observed_messages", |b| {
+        b.iter(|| {
+            assert_eq!(black_box(messaged.tick_once()), NodeStatus::Success);
+            transitions += rx.try_iter().count() as u64;
+        })
+    });
+    group.finish();
+    black_box(transitions);
+}
+
+criterion_group!(benches, tick);
+criterion_main!(benches);
