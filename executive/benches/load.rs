@@ -6,7 +6,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use executive::TreeOptions;
 
-#[path = "tree_1001.rs"]
+#[path = "fixture/tree_1001.rs"]
 mod tree_1001;
 
 fn load(c: &mut Criterion) {

@@ -6,7 +6,7 @@ use std::hint::black_box;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use executive::{NodeStatus, Transition, TreeOptions};
 
-#[path = "tree_1001.rs"]
+#[path = "fixture/tree_1001.rs"]
 mod tree_1001;
 
 fn tick(c: &mut Criterion) {

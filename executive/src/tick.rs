@@ -188,10 +188,8 @@ impl Tree {
             return;
         }
         node.status = status;
-        if prev == NodeStatus::Running {
-            if let Some(since) = node.stats.running_since.take() {
-                node.stats.running += now.saturating_sub(since);
-            }
+        if let (NodeStatus::Running, Some(since)) = (prev, node.stats.running_since.take()) {
+            node.stats.running += now.saturating_sub(since);
         }
         match status {
             NodeStatus::Running => node.stats.running_since = Some(now),

@@ -357,12 +357,10 @@ impl Tree {
         if l.child_running {
             return Ok(false);
         }
-        if l.current.is_none() {
-            if let LoopQueue::Slot(slot) = l.queue {
-                let element = l.element;
-                let items = self.board.read_slot(slot, |v| queue_items(v, element))?;
-                state!(self, id, Loop).current = Some(items);
-            }
+        if let (None, LoopQueue::Slot(slot)) = (&l.current, &l.queue) {
+            let (slot, element) = (*slot, l.element);
+            let items = self.board.read_slot(slot, |v| queue_items(v, element))?;
+            state!(self, id, Loop).current = Some(items);
         }
         let l = state!(self, id, Loop);
         let Some(item) = l.current.as_mut().and_then(VecDeque::pop_front) else {

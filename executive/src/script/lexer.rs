@@ -63,17 +63,9 @@ pub(crate) fn tokenize(src: &str) -> Result<Vec<Token>, ScriptSyntaxError> {
                 t
             }
             c if c.is_ascii_alphabetic() || c == b'_' || c == b'@' && next_is_name(bytes, i) => {
-                let mut j = i + 1;
-                while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_') {
-                    j += 1;
-                }
-                let word = &src[i..j];
-                i = j;
-                match word {
-                    "true" => Tok::Bool(true),
-                    "false" => Tok::Bool(false),
-                    _ => Tok::Name(word.to_string()),
-                }
+                let (t, next) = word(src, i);
+                i = next;
+                t
             }
             _ => {
                 let rest = &src[i..];
@@ -98,6 +90,21 @@ pub(crate) fn tokenize(src: &str) -> Result<Vec<Token>, ScriptSyntaxError> {
         offset: src.len(),
     });
     Ok(out)
+}
+
+/// A name or `true`/`false`; `@` may start a root key.
+fn word(src: &str, start: usize) -> (Tok, usize) {
+    let bytes = src.as_bytes();
+    let mut j = start + 1;
+    while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_') {
+        j += 1;
+    }
+    let tok = match &src[start..j] {
+        "true" => Tok::Bool(true),
+        "false" => Tok::Bool(false),
+        w => Tok::Name(w.to_string()),
+    };
+    (tok, j)
 }
 
 fn next_is_name(bytes: &[u8], i: usize) -> bool {

@@ -128,13 +128,14 @@ impl Parser<'_> {
     }
 
     fn eat_op(&mut self, ops: &[&'static str]) -> Option<&'static str> {
-        if let Tok::Op(op) = self.peek() {
-            if let Some(found) = ops.iter().find(|o| **o == *op) {
-                self.pos += 1;
-                return Some(found);
-            }
+        let Tok::Op(op) = self.peek() else {
+            return None;
+        };
+        let found = ops.iter().find(|o| **o == *op).copied();
+        if found.is_some() {
+            self.pos += 1;
         }
-        None
+        found
     }
 
     fn statement(&mut self) -> Result<Expr, ScriptSyntaxError> {

@@ -256,31 +256,42 @@ impl<'a> Builder<'a> {
         self.check_children(elem, &id, model.kind, builtin);
         let bindings = self.bind_ports(elem, model, scope, substituted);
         let scripts = self.node_scripts(elem, scope);
-        let behavior = match implementation {
+        let behavior = self.behavior_of(implementation, elem, bindings, scope, &path);
+        let info = Self::info(elem, &id, &name, model.kind, &path, parent);
+        let uid = self.push(behavior, scripts, info);
+        self.build_children(uid, elem, scope, prefix);
+        uid
+    }
+
+    fn behavior_of(
+        &mut self,
+        implementation: &Implementation,
+        elem: &Element,
+        bindings: Vec<(String, PortBinding)>,
+        scope: ScopeId,
+        path: &Arc<str>,
+    ) -> Behavior {
+        match implementation {
             Implementation::Builtin(b) => self.construct(*b, elem, &bindings, scope),
             Implementation::Async(run) => Behavior::Async(Box::new(AsyncLeaf {
                 run: Arc::clone(run),
-                ctx: self.leaf_context(&path, bindings),
+                ctx: self.leaf_context(path, bindings),
                 future: None,
             })),
             Implementation::Sync(run) => Behavior::Sync(Box::new(SyncLeaf {
                 run: Arc::clone(run),
-                ctx: self.leaf_context(&path, bindings),
+                ctx: self.leaf_context(path, bindings),
             })),
-        };
-        let uid = self.push(
-            behavior,
-            scripts,
-            Self::info(elem, &id, &name, model.kind, &path, parent),
-        );
-        let prefix = prefix.to_string();
+        }
+    }
+
+    fn build_children(&mut self, uid: u32, elem: &Element, scope: ScopeId, prefix: &str) {
         let children: Vec<u32> = elem
             .children
             .iter()
-            .map(|c| self.build_node(c, scope, &prefix, Some(uid)))
+            .map(|c| self.build_node(c, scope, prefix, Some(uid)))
             .collect();
         self.finish_children(uid, &children);
-        uid
     }
 
     /// Keeps validating below an unknown node.

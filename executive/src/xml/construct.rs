@@ -94,6 +94,19 @@ impl Builder<'_> {
                     .collect(),
                 running: None,
             })),
+            other => self.construct_decorator_or_leaf(other, elem, bindings, scope),
+        }
+    }
+
+    /// Decorators and leaves among the built-ins.
+    fn construct_decorator_or_leaf(
+        &mut self,
+        b: Builtin,
+        elem: &Element,
+        bindings: &Bindings,
+        scope: ScopeId,
+    ) -> Behavior {
+        match b {
             Builtin::Inverter => Behavior::Inverter,
             Builtin::ForceSuccess => Behavior::ForceSuccess,
             Builtin::ForceFailure => Behavior::ForceFailure,
@@ -133,6 +146,7 @@ impl Builder<'_> {
                 Some(s) => Behavior::ScriptCondition(Box::new(s)),
                 None => Behavior::AlwaysFailure,
             },
+            _ => Behavior::AlwaysFailure,
         }
     }
 
