@@ -36,7 +36,7 @@ impl Transition<'_> {
             sequence,
             stamp_s: self.stamp.as_secs_f64(),
             uid: self.uid,
-            path: self.path.to_string(),
+            path: self.path().to_string(),
             previous: self.previous,
             status: self.status,
             reason: self.reason.map(str::to_string),

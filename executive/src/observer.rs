@@ -8,15 +8,14 @@ use std::time::Duration;
 
 use interfaces::NodeStatus;
 
+use crate::tree::NodeInfo;
 use crate::value::Value;
 
 /// A node changed status.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct Transition<'a> {
     /// The node's uid.
     pub uid: u32,
-    /// Its full path.
-    pub path: &'a str,
     /// Status before.
     pub previous: NodeStatus,
     /// Status now (`Skipped` is reported although the node stays IDLE, as in BehaviorTree.CPP).
@@ -25,6 +24,27 @@ pub struct Transition<'a> {
     pub reason: Option<&'a str>,
     /// Tree clock time of the tick.
     pub stamp: Duration,
+    pub(crate) nodes: &'a [NodeInfo],
+}
+
+impl std::fmt::Debug for Transition<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Transition")
+            .field("uid", &self.uid)
+            .field("path", &self.path())
+            .field("previous", &self.previous)
+            .field("status", &self.status)
+            .field("reason", &self.reason)
+            .field("stamp", &self.stamp)
+            .finish()
+    }
+}
+
+impl<'a> Transition<'a> {
+    /// The node's full path (looked up only when asked, to keep observers cheap).
+    pub fn path(&self) -> &'a str {
+        self.nodes.get(self.uid as usize).map_or("", |n| &n.path)
+    }
 }
 
 /// A blackboard entry was written (or removed: `value` is `None`).
@@ -131,7 +151,7 @@ impl Observer for TransitionLog {
         if let Ok(mut d) = self.data.lock() {
             d.transitions.push(RecordedTransition {
                 uid: t.uid,
-                path: t.path.to_string(),
+                path: t.path().to_string(),
                 previous: t.previous,
                 status: t.status,
                 reason: t.reason.map(str::to_string),

@@ -211,7 +211,7 @@ impl Tree {
         };
         let transition = Transition {
             uid: id,
-            path: &self.info[id as usize].path,
+            nodes: &self.info,
             previous,
             status,
             reason,

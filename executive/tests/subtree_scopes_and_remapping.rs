@@ -107,3 +107,15 @@ fn includes_are_resolved_relative_to_the_including_file() {
     assert_eq!(tree.tick_once(), Success);
     assert_eq!(tree.get::<String>("greeting").unwrap(), "hello world");
 }
+
+#[test]
+fn equals_remaps_a_port_to_the_entry_of_the_same_name() {
+    let mut r = rig_xml(
+        r#"<root BTCPP_format="4" main_tree_to_execute="Main">
+             <BehaviorTree ID="Main"><Sequence><Script code="goal := 'door'"/><SubTree ID="Go" goal="{=}" reached="{=}"/></Sequence></BehaviorTree>
+             <BehaviorTree ID="Go"><Script code="reached := goal .. ' reached'"/></BehaviorTree>
+           </root>"#,
+    );
+    assert_eq!(r.tick(), Success);
+    assert_eq!(r.tree.get::<String>("reached").unwrap(), "door reached");
+}
