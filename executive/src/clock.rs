@@ -20,7 +20,8 @@ pub trait Clock: Send + Sync + 'static {
     fn sleep_until(&self, deadline: Duration) -> BoxFuture<'static, ()>;
 }
 
-/// Wall time, starting at zero when the clock is made; sleeps use tokio's timer.
+/// Wall time, starting at zero when the clock is made; sleeps use tokio's timer, so a tree on
+/// this clock runs inside a tokio runtime with time enabled.
 #[derive(Debug, Clone)]
 pub struct WallClock {
     start: Instant,
@@ -47,8 +48,11 @@ impl Clock for WallClock {
     }
 
     fn sleep_until(&self, deadline: Duration) -> BoxFuture<'static, ()> {
-        let at = self.start + deadline;
-        Box::pin(tokio::time::sleep_until(tokio::time::Instant::from_std(at)))
+        match self.start.checked_add(deadline) {
+            Some(at) => Box::pin(tokio::time::sleep_until(tokio::time::Instant::from_std(at))),
+            // Beyond what an Instant can hold: never.
+            None => Box::pin(std::future::pending()),
+        }
     }
 }
 

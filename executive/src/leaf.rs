@@ -239,7 +239,7 @@ impl LeafContext {
 
     /// Sleeps for `duration` on the tree's clock (simulated time in simulation).
     pub fn sleep(&self, duration: Duration) -> BoxFuture<'static, ()> {
-        let deadline = self.now() + duration;
+        let deadline = self.now().saturating_add(duration);
         self.shared.clock.sleep_until(deadline)
     }
 

@@ -281,7 +281,7 @@ impl Tree {
         let Behavior::Test(t) = &mut self.nodes[id as usize].behavior else {
             unreachable!("node is not a test node")
         };
-        let deadline = *t.deadline.get_or_insert(now + t.delay);
+        let deadline = *t.deadline.get_or_insert(now.saturating_add(t.delay));
         if now < deadline {
             self.wake_at(deadline);
             return NodeStatus::Running;

@@ -139,7 +139,7 @@ impl Tree {
         let deadline = self.next_deadline;
         async move {
             if let Some(period) = period {
-                clock.sleep_until(tick_started + period).await;
+                clock.sleep_until(tick_started.saturating_add(period)).await;
                 return;
             }
             if retick {

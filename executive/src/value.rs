@@ -185,21 +185,21 @@ impl PortValue for bool {
     }
 }
 
-fn parse_integer(text: &str) -> Result<i64, String> {
+fn parse_integer(text: &str) -> Result<i128, String> {
     let t = text.trim();
     let parsed = if let Some(hex) = t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
-        i64::from_str_radix(hex, 16).ok()
+        i128::from_str_radix(hex, 16).ok()
     } else {
-        t.parse::<i64>().ok()
+        t.parse::<i128>().ok()
     };
     parsed.ok_or_else(|| format!("`{t}` is not an integer"))
 }
 
-fn integer_from_value(value: &Value) -> Result<i64, String> {
+fn integer_from_value(value: &Value) -> Result<i128, String> {
     match value {
-        Value::Bool(b) => Ok(i64::from(*b)),
-        Value::Int(i) => Ok(*i),
-        Value::Double(d) if d.fract() == 0.0 && d.abs() < 9.0e15 => Ok(*d as i64),
+        Value::Bool(b) => Ok(i128::from(*b)),
+        Value::Int(i) => Ok(i128::from(*i)),
+        Value::Double(d) if d.fract() == 0.0 && d.abs() < 9.0e15 => Ok(*d as i128),
         Value::Str(s) => parse_integer(s),
         other => mismatch(other, "an integer"),
     }

@@ -61,3 +61,14 @@ fn sleep_is_running_for_its_duration() {
     assert_eq!(r.tick(), Success);
     assert_eq!(r.events.take(), ["after"]);
 }
+
+#[test]
+fn an_enormous_duration_does_not_overflow_the_clock() {
+    // Regression: `now + Duration::from_millis(u64::MAX)` overflowed and panicked.
+    let mut r = rig(
+        r#"<Timeout msec="18446744073709551615"><Sleep msec="18446744073709551615"/></Timeout>"#,
+    );
+    assert_eq!(r.tick(), Running);
+    r.advance_ms(1000);
+    assert_eq!(r.tick(), Running);
+}

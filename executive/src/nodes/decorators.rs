@@ -173,7 +173,7 @@ impl Tree {
         let deadline = if msec == 0 {
             Duration::MAX
         } else {
-            now + Duration::from_millis(msec)
+            now.saturating_add(Duration::from_millis(msec))
         };
         t.deadline = Some(deadline);
         t.msec_now = msec;

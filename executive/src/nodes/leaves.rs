@@ -29,7 +29,7 @@ impl Tree {
                 if msec == 0 {
                     return NodeStatus::Success;
                 }
-                let d = now + Duration::from_millis(msec);
+                let d = now.saturating_add(Duration::from_millis(msec));
                 if let Behavior::Sleep(t) = &mut self.nodes[id as usize].behavior {
                     t.deadline = Some(d);
                 }
