@@ -68,9 +68,16 @@ pub(crate) enum Expr {
 /// Parses `src`; names are resolved through `names`.
 pub(crate) fn parse(src: &str, names: &mut dyn NameResolver) -> Result<Script, ScriptSyntaxError> {
     let tokens = tokenize(src)?;
+    if let Some(t) = tokens.get(MAX_TOKENS) {
+        return Err(ScriptSyntaxError {
+            offset: t.offset,
+            message: format!("the script is longer than {MAX_TOKENS} tokens; split it"),
+        });
+    }
     let mut p = Parser {
         tokens,
         pos: 0,
+        depth: 0,
         names,
     };
     let mut statements = Vec::new();
@@ -90,9 +97,16 @@ pub(crate) fn parse(src: &str, names: &mut dyn NameResolver) -> Result<Script, S
     Ok(Script { statements })
 }
 
+/// Longest script (bounds the depth of operator chains, which evaluation recurses into).
+const MAX_TOKENS: usize = 2000;
+
+/// Deepest nesting of parentheses, unary operators and assignments.
+const MAX_NESTING: usize = 64;
+
 struct Parser<'a> {
     tokens: Vec<Token>,
     pos: usize,
+    depth: usize,
     names: &'a mut dyn NameResolver,
 }
 
@@ -139,6 +153,19 @@ impl Parser<'_> {
     }
 
     fn statement(&mut self) -> Result<Expr, ScriptSyntaxError> {
+        self.depth += 1;
+        let result = if self.depth > MAX_NESTING {
+            Err(self.error(&format!(
+                "expression nested deeper than {MAX_NESTING} levels"
+            )))
+        } else {
+            self.statement_inner()
+        };
+        self.depth -= 1;
+        result
+    }
+
+    fn statement_inner(&mut self) -> Result<Expr, ScriptSyntaxError> {
         let assign = match (self.peek(), self.peek_at(1)) {
             (Tok::Name(name), Tok::Op(op)) => assign_op(op).map(|a| (name.clone(), a)),
             _ => None,
@@ -252,14 +279,21 @@ impl Parser<'_> {
     }
 
     fn unary(&mut self) -> Result<Expr, ScriptSyntaxError> {
+        if self.depth > MAX_NESTING {
+            return Err(self.error(&format!(
+                "expression nested deeper than {MAX_NESTING} levels"
+            )));
+        }
         let op = match self.eat_op(&["-", "!", "~"]) {
             Some("-") => UnaryOp::Negate,
             Some("!") => UnaryOp::Not,
             Some(_) => UnaryOp::Complement,
             None => return self.atom(),
         };
-        let operand = self.unary()?;
-        Ok(Expr::Unary(op, Box::new(operand)))
+        self.depth += 1;
+        let operand = self.unary();
+        self.depth -= 1;
+        Ok(Expr::Unary(op, Box::new(operand?)))
     }
 
     fn atom(&mut self) -> Result<Expr, ScriptSyntaxError> {

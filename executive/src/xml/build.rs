@@ -28,6 +28,8 @@ const SCRIPT_ATTRS: [&str; 8] = [
     "_onHalted",
     "_post",
 ];
+/// Deepest chain of subtrees (with the element depth limit, bounds the tick's recursion).
+const MAX_SUBTREE_DEPTH: usize = 32;
 const IGNORED_ATTRS: [&str; 4] = ["_description", "_uid", "_fullpath", "_autoremap"];
 
 pub(crate) struct Builder<'a> {
@@ -501,6 +503,14 @@ impl<'a> Builder<'a> {
             self.diag(elem.loc, format!("unknown subtree `{id}`{hint}"));
             return self.build_placeholder(elem, id, &name, scope, path, parent);
         };
+        if self.stack.len() >= MAX_SUBTREE_DEPTH {
+            let msg = format!(
+                "subtrees are nested deeper than {MAX_SUBTREE_DEPTH} levels: {}",
+                self.stack.join(" -> ")
+            );
+            self.diag(elem.loc, msg);
+            return self.build_placeholder(elem, id, &name, scope, path, parent);
+        }
         if self.stack.iter().any(|s| s == id) {
             let chain = format!("{} -> {id}", self.stack.join(" -> "));
             self.diag(elem.loc, format!("subtree `{id}` contains itself: {chain}"));

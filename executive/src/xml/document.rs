@@ -147,7 +147,15 @@ impl Project {
             }
         };
         let lines = LineIndex::new(text, file);
-        let root = convert(&lines, doc.root_element());
+        let mut too_deep = None;
+        let root = convert(&lines, doc.root_element(), 0, &mut too_deep);
+        if let Some(loc) = too_deep {
+            self.diag(
+                loc,
+                format!("elements are nested deeper than {MAX_DEPTH} levels"),
+            );
+            return;
+        }
         self.read_root(root, base, top);
     }
 
@@ -310,7 +318,15 @@ impl<'a> LineIndex<'a> {
     }
 }
 
-fn convert(lines: &LineIndex<'_>, node: roxmltree::Node<'_, '_>) -> Element {
+/// Deepest element nesting read (keeps the recursive builder and ticks within the stack).
+const MAX_DEPTH: usize = 128;
+
+fn convert(
+    lines: &LineIndex<'_>,
+    node: roxmltree::Node<'_, '_>,
+    depth: usize,
+    too_deep: &mut Option<Loc>,
+) -> Element {
     let attrs = node
         .attributes()
         .map(|a| Attr {
@@ -323,8 +339,10 @@ fn convert(lines: &LineIndex<'_>, node: roxmltree::Node<'_, '_>) -> Element {
     let mut text = String::new();
     let mut children = Vec::new();
     for c in node.children() {
-        if c.is_element() {
-            children.push(convert(lines, c));
+        if c.is_element() && depth >= MAX_DEPTH {
+            too_deep.get_or_insert(lines.loc(c.range().start));
+        } else if c.is_element() {
+            children.push(convert(lines, c, depth + 1, too_deep));
         } else if c.is_text() {
             text.push_str(c.text().unwrap_or(""));
         }

@@ -1,0 +1,70 @@
+//! Whatever a file or a script contains, loading reports problems instead of panicking.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod fixture;
+
+use executive::TreeOptions;
+use fixture::{main_tree, registry};
+use proptest::prelude::*;
+
+fn load(xml: &str) -> Result<executive::Tree, executive::LoadError> {
+    registry().load_str(xml, &TreeOptions::default())
+}
+
+#[test]
+fn deep_nesting_is_an_error_not_a_stack_overflow() {
+    let depth = 20_000;
+    let xml = main_tree(&format!(
+        "{}<AlwaysSuccess/>{}",
+        "<Inverter>".repeat(depth),
+        "</Inverter>".repeat(depth)
+    ));
+    let err = load(&xml).expect_err("too deep");
+    assert!(
+        err.to_string().contains("nested deeper than 128 levels"),
+        "{err}"
+    );
+    let script = format!("x := {}1{}", "(".repeat(500), ")".repeat(500));
+    let err = load(&main_tree(&format!(r#"<Script code="{script}"/>"#))).expect_err("too deep");
+    assert!(
+        err.to_string().contains("nested deeper than 64 levels"),
+        "{err}"
+    );
+    let err = load(&main_tree(&format!(
+        r#"<Script code="x := {}1"/>"#,
+        "-".repeat(500)
+    )))
+    .expect_err("too deep");
+    assert!(
+        err.to_string().contains("nested deeper than 64 levels"),
+        "{err}"
+    );
+    let err = load(&main_tree(&format!(
+        r#"<Script code="x := 1{}"/>"#,
+        " + 1".repeat(5000)
+    )))
+    .expect_err("too long");
+    assert!(err.to_string().contains("longer than 2000 tokens"), "{err}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn any_script_text_loads_or_fails_cleanly_and_runs_without_panicking(code in "[a-z0-9 :=+*/.&|^!~?<>()';-]{0,40}") {
+        let escaped = code.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('\'', "&apos;");
+        if let Ok(mut tree) = load(&main_tree(&format!(r#"<Script code="{escaped}"/>"#))) {
+            let _ = tree.tick_once();
+        }
+    }
+
+    #[test]
+    fn any_attribute_values_load_or_fail_cleanly(a in "\\PC{0,12}", b in "\\PC{0,12}") {
+        let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('"', "&quot;");
+        let xml = main_tree(&format!(
+            r#"<Sequence><Timeout msec="{}"><Work msec="{}"/></Timeout><Switch2 variable="{}" case_1="{}" case_2="x"><Note text="a"/><Note text="b"/><Note text="c"/></Switch2></Sequence>"#,
+            esc(&a), esc(&b), esc(&a), esc(&b)
+        ));
+        let _ = load(&xml);
+    }
+}
