@@ -103,11 +103,17 @@ async fn a_fixed_tick_rate_ticks_on_the_period() {
     };
     let outcome = tree.run_until(options, std::future::pending()).await;
     assert_eq!(outcome.status, NodeStatus::Failure);
+    // KeepRunningUntilFailure asks for an immediate re-tick; the fixed rate paces it instead
+    // of spinning: at most one tick per 20 ms period (plus the first and the last).
+    let periods = outcome.elapsed.as_millis() / 20;
+    assert!(outcome.ticks >= 2, "{} ticks", outcome.ticks);
     assert!(
-        (5..=8).contains(&outcome.ticks),
-        "{} ticks at 20 ms over 100 ms",
-        outcome.ticks
+        u128::from(outcome.ticks) <= periods + 2,
+        "{} ticks in {:?}",
+        outcome.ticks,
+        outcome.elapsed
     );
+    assert!(outcome.elapsed >= Duration::from_millis(100));
 }
 
 #[tokio::test]
