@@ -24,6 +24,8 @@ enum Command {
     Planner(cli::planner::Args),
     /// Serve the simulated robot of a scenario over Zenoh, or write a camera snapshot.
     Sim(cli::sim::Args),
+    /// Run a behavior tree standalone (exit 0 SUCCESS, 1 FAILURE, 2 load error).
+    Exec(cli::exec::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Command::Check(args) => cli::check::run(args),
         Command::Planner(args) => cli::planner::run(args),
         Command::Sim(args) => cli::sim::run(args),
+        Command::Exec(args) => cli::exec::run(args),
     };
     match outcome {
         Ok(code) => code,

@@ -3,6 +3,7 @@
 pub mod check;
 pub mod planner;
 pub mod sim;
+pub mod exec;
 
 use std::path::PathBuf;
 
@@ -40,6 +41,12 @@ impl ZenohArgs {
     pub fn keys(&self) -> anyhow::Result<interfaces::Keys> {
         Ok(interfaces::Keys::new(&self.robot)?)
     }
+}
+
+/// Every node `check` and `exec` know: the built-ins of BehaviorTree.CPP now; the skills
+/// crate adds its leaves here.
+pub fn registry() -> executive::Registry {
+    executive::Registry::with_builtins()
 }
 
 /// Logs to stderr, filtered by `RUST_LOG` (warnings by default).
