@@ -128,6 +128,8 @@ pub(crate) struct RunState {
 pub(crate) struct LeafShared {
     pub path: Arc<str>,
     pub ports: Vec<(String, PortBinding)>,
+    /// Input and inout port names in model order, for [`LeafInputs`] tuples.
+    pub inputs: Vec<String>,
     pub board: Arc<SharedBoard>,
     pub clock: Arc<dyn Clock>,
     pub resources: Arc<Resources>,
@@ -208,6 +210,18 @@ impl LeafContext {
         }
     }
 
+    /// Reads the `index`-th input port of the model (inputs and inouts, in declaration order).
+    pub fn nth_input<T: PortValue>(&self, index: usize) -> Result<T, PortError> {
+        match self.shared.inputs.get(index) {
+            Some(name) => self.input(name),
+            None => Err(PortError::UnknownPort {
+                node: self.shared.path.to_string(),
+                port: format!("#{index}"),
+                declared: self.shared.inputs.join(", "),
+            }),
+        }
+    }
+
     /// Writes an output port; a port left unconnected in the file drops the value.
     pub fn output<T: PortValue>(&self, port: &str, value: T) -> Result<(), PortError> {
         match self.binding(port)? {
@@ -277,6 +291,44 @@ impl LeafContext {
     }
 }
 
+/// Typed inputs read before a leaf function starts: `()` or a tuple of up to four
+/// [`PortValue`]s, read from the model's input ports in declaration order.
+///
+/// ```
+/// # use executive::{LeafContext, LeafError, NodeModel, Registry};
+/// let mut registry = Registry::with_builtins();
+/// registry.register_async_with(
+///     NodeModel::action("Wave").input::<String>("arm", "").input_default::<u32>("times", "2", ""),
+///     |(arm, times): (String, u32), _ctx: LeafContext| async move {
+///         if times > 5 { Err(format!("{arm}: {times} waves is too many")) } else { Ok(()) }
+///     },
+/// ).unwrap();
+/// ```
+pub trait LeafInputs: Sized + Send + 'static {
+    /// Reads the inputs from the context.
+    fn read(ctx: &LeafContext) -> Result<Self, PortError>;
+}
+
+impl LeafInputs for () {
+    fn read(_ctx: &LeafContext) -> Result<Self, PortError> {
+        Ok(())
+    }
+}
+
+macro_rules! tuple_inputs {
+    ($($t:ident $i:tt),+) => {
+        impl<$($t: PortValue),+> LeafInputs for ($($t,)+) {
+            fn read(ctx: &LeafContext) -> Result<Self, PortError> {
+                Ok(($(ctx.nth_input::<$t>($i)?,)+))
+            }
+        }
+    };
+}
+tuple_inputs!(A 0);
+tuple_inputs!(A 0, B 1);
+tuple_inputs!(A 0, B 1, C 2);
+tuple_inputs!(A 0, B 1, C 2, D 3);
+
 /// The boxed future of a running leaf.
 pub(crate) type LeafFuture = BoxFuture<'static, (NodeStatus, Option<String>)>;
 /// Starts an async leaf.
@@ -293,6 +345,27 @@ where
     Fut::Output: IntoLeafStatus,
 {
     Arc::new(move |ctx| run(ctx).map(IntoLeafStatus::into_leaf_status).boxed())
+}
+
+/// Wraps an async function of typed inputs and the context.
+pub(crate) fn async_leaf_with_inputs<I, F, Fut>(run: F) -> AsyncLeafFn
+where
+    I: LeafInputs,
+    F: Fn(I, LeafContext) -> Fut + Send + Sync + 'static,
+    Fut: Future + Send + 'static,
+    Fut::Output: IntoLeafStatus,
+{
+    let run = Arc::new(run);
+    Arc::new(move |ctx: LeafContext| {
+        let run = Arc::clone(&run);
+        async move {
+            match I::read(&ctx) {
+                Ok(inputs) => run(inputs, ctx).await.into_leaf_status(),
+                Err(e) => (NodeStatus::Failure, Some(e.to_string())),
+            }
+        }
+        .boxed()
+    })
 }
 
 /// Wraps a synchronous function.

@@ -65,7 +65,7 @@ mod xml;
 
 pub use clock::{Clock, ManualClock, WallClock};
 pub use interfaces::NodeStatus;
-pub use leaf::{IntoLeafStatus, LeafContext, LeafError, PortError};
+pub use leaf::{IntoLeafStatus, LeafContext, LeafError, LeafInputs, PortError};
 pub use mock::{MockError, Substitution, SubstitutionRules, TestNodeConfig};
 pub use model::{NodeKind, NodeModel, PortDirection, PortModel, tree_nodes_model_xml};
 pub use observer::{

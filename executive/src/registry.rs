@@ -7,7 +7,8 @@ use std::sync::Arc;
 
 use crate::clock::{Clock, WallClock};
 use crate::leaf::{
-    AsyncLeafFn, IntoLeafStatus, LeafContext, SyncLeafFn, async_leaf_fn, sync_leaf_fn,
+    AsyncLeafFn, IntoLeafStatus, LeafContext, LeafInputs, SyncLeafFn, async_leaf_fn,
+    async_leaf_with_inputs, sync_leaf_fn,
 };
 use crate::mock::SubstitutionRules;
 use crate::model::{NodeKind, NodeModel, tree_nodes_model_xml};
@@ -193,6 +194,22 @@ impl Registry {
         Fut::Output: IntoLeafStatus,
     {
         self.insert_leaf(model, Implementation::Async(async_leaf_fn(run)))
+    }
+
+    /// Registers an async leaf whose function also takes typed inputs (see [`LeafInputs`]):
+    /// they are read before it starts; a port that cannot be read fails the node.
+    pub fn register_async_with<I, F, Fut>(
+        &mut self,
+        model: NodeModel,
+        run: F,
+    ) -> Result<&mut Self, RegistryError>
+    where
+        I: LeafInputs,
+        F: Fn(I, LeafContext) -> Fut + Send + Sync + 'static,
+        Fut: Future + Send + 'static,
+        Fut::Output: IntoLeafStatus,
+    {
+        self.insert_leaf(model, Implementation::Async(async_leaf_with_inputs(run)))
     }
 
     /// Registers a synchronous leaf: `run` completes within the tick.

@@ -80,3 +80,46 @@ fn a_missing_resource_is_named() {
         "{reason}"
     );
 }
+
+#[test]
+fn typed_inputs_are_read_before_the_leaf_starts() {
+    let mut registry = Registry::with_builtins();
+    registry
+        .register_async_with(
+            NodeModel::action("Pour")
+                .input::<String>("into", "container")
+                .output::<f64>("poured_l", "")
+                .input_default::<f64>("volume_l", "0.2", "litres"),
+            |(into, volume_l): (String, f64), ctx: LeafContext| async move {
+                if volume_l > 0.5 {
+                    return Err(format!("{into} holds 0.5 l, asked to pour {volume_l} l"));
+                }
+                ctx.output("poured_l", volume_l).map_err(|e| e.to_string())
+            },
+        )
+        .unwrap();
+    let run = |attrs: &str| {
+        let xml = main_tree(&format!(r#"<Pour into="cup" poured_l="{{out}}" {attrs}/>"#));
+        let mut tree = registry.load_str(&xml, &TreeOptions::default()).unwrap();
+        let outcome = futures::executor::block_on(tree.run());
+        (outcome, tree.get::<f64>("out").ok())
+    };
+    let (ok, out) = run("");
+    assert_eq!(
+        (ok.status, out),
+        (NodeStatus::Success, Some(0.2)),
+        "inputs in model order: into, volume_l"
+    );
+    let (too_much, _) = run(r#"volume_l="0.8""#);
+    assert_eq!(
+        too_much.reason.as_deref(),
+        Some("Pour failed: cup holds 0.5 l, asked to pour 0.8 l")
+    );
+    let (unset, _) = run(r#"volume_l="{nothing}""#);
+    assert_eq!(
+        unset.reason.as_deref(),
+        Some(
+            "Pour failed: node Pour: input port `volume_l` reads blackboard entry `nothing`, which is not set"
+        )
+    );
+}

@@ -258,7 +258,13 @@ impl<'a> Builder<'a> {
         self.check_children(elem, &id, model.kind, builtin);
         let bindings = self.bind_ports(elem, model, scope, substituted);
         let scripts = self.node_scripts(elem, scope);
-        let behavior = self.behavior_of(implementation, elem, bindings, scope, &path);
+        let inputs: Vec<String> = model
+            .ports
+            .iter()
+            .filter(|p| p.direction != PortDirection::Output)
+            .map(|p| p.name.clone())
+            .collect();
+        let behavior = self.behavior_of(implementation, elem, (bindings, inputs), scope, &path);
         let info = Self::info(elem, &id, &name, model.kind, &path, parent);
         let uid = self.push(behavior, scripts, info);
         self.build_children(uid, elem, scope, prefix);
@@ -269,7 +275,7 @@ impl<'a> Builder<'a> {
         &mut self,
         implementation: &Implementation,
         elem: &Element,
-        bindings: Vec<(String, PortBinding)>,
+        (bindings, inputs): (Vec<(String, PortBinding)>, Vec<String>),
         scope: ScopeId,
         path: &Arc<str>,
     ) -> Behavior {
@@ -277,12 +283,12 @@ impl<'a> Builder<'a> {
             Implementation::Builtin(b) => self.construct(*b, elem, &bindings, scope),
             Implementation::Async(run) => Behavior::Async(Box::new(AsyncLeaf {
                 run: Arc::clone(run),
-                ctx: self.leaf_context(path, bindings),
+                ctx: self.leaf_context(path, bindings, inputs),
                 future: None,
             })),
             Implementation::Sync(run) => Behavior::Sync(Box::new(SyncLeaf {
                 run: Arc::clone(run),
-                ctx: self.leaf_context(path, bindings),
+                ctx: self.leaf_context(path, bindings, inputs),
             })),
         }
     }
@@ -323,11 +329,17 @@ impl<'a> Builder<'a> {
         uid
     }
 
-    fn leaf_context(&self, path: &Arc<str>, ports: Vec<(String, PortBinding)>) -> LeafContext {
+    fn leaf_context(
+        &self,
+        path: &Arc<str>,
+        ports: Vec<(String, PortBinding)>,
+        inputs: Vec<String>,
+    ) -> LeafContext {
         LeafContext {
             shared: Arc::new(LeafShared {
                 path: Arc::clone(path),
                 ports,
+                inputs,
                 board: Arc::clone(&self.board),
                 clock: Arc::clone(&self.options.clock),
                 resources: Arc::clone(&self.options.resources),
