@@ -74,6 +74,7 @@ pub struct OrganizedCloud {
     z: Vec<f32>,
     rgb: Option<Vec<[u8; 3]>>,
     labels: Option<Vec<u32>>,
+    intrinsics: Option<Intrinsics>,
 }
 
 impl std::fmt::Debug for OrganizedCloud {
@@ -137,7 +138,7 @@ impl OrganizedCloud {
                 *pz = f32::NAN;
             }
         }
-        Ok(OrganizedCloud {
+        let mut cloud = OrganizedCloud {
             width,
             height,
             x,
@@ -145,7 +146,10 @@ impl OrganizedCloud {
             z,
             rgb: None,
             labels: None,
-        })
+            intrinsics: None,
+        };
+        cloud.intrinsics = cloud.fitted_intrinsics();
+        Ok(cloud)
     }
 
     /// Back-projects a depth image through pinhole intrinsics.
@@ -199,6 +203,7 @@ impl OrganizedCloud {
             z,
             rgb: None,
             labels: None,
+            intrinsics: Some(*intrinsics),
         })
     }
 
@@ -271,7 +276,31 @@ impl OrganizedCloud {
             z: pick(&self.z),
             rgb,
             labels,
+            intrinsics: self.intrinsics.map(|i| {
+                let s = step as f64;
+                Intrinsics {
+                    fx: i.fx / s,
+                    fy: i.fy / s,
+                    cx: i.cx / s,
+                    cy: i.cy / s,
+                }
+            }),
         })
+    }
+
+    /// The pinhole intrinsics of the image: those it was back-projected with, or for clouds
+    /// read as points (PCD) a least-squares fit; `None` when no fit was possible.
+    pub fn intrinsics(&self) -> Option<Intrinsics> {
+        self.intrinsics
+    }
+
+    /// Angle subtended by one pixel, radians (`1 / fx`); for a cloud without intrinsics, that of
+    /// a Kinect-like camera of the same width.
+    pub fn pixel_angle_rad(&self) -> f32 {
+        let fx = self
+            .intrinsics
+            .map_or(525.0 * self.width as f64 / 640.0, |i| i.fx);
+        (1.0 / fx) as f32
     }
 
     /// Image width in pixels.
@@ -334,7 +363,7 @@ impl OrganizedCloud {
         self.z.iter().filter(|z| !z.is_nan()).count()
     }
 
-    /// Least-squares pinhole intrinsics of the cloud (`col = fx·x/z + cx`, `row = fy·y/z + cy`),
+    /// Least-squares pinhole intrinsics of the points (`col = fx·x/z + cx`, `row = fy·y/z + cy`),
     /// for projecting results back into the image; `None` with fewer than 16 points or a
     /// degenerate fit.
     pub fn fitted_intrinsics(&self) -> Option<Intrinsics> {

@@ -1,0 +1,610 @@
+//! Surface normals from integral images (Holzer et al., as the seed paper uses them).
+//!
+//! For a pixel `(r, c)` and radius `R`, the horizontal tangent is the mean of the valid points in
+//! the half window right of the pixel minus the mean of those left of it (rows `r-R..=r+R`); the
+//! vertical tangent likewise below minus above. Each mean is a box sum of an integral image of
+//! the points and of a validity count, four lookups whatever `R` is, so the cost is linear in the
+//! number of pixels and independent of `R`. The normal is the cross product of the two tangents,
+//! turned towards the camera (`n · p < 0`).
+//!
+//! A pixel gets no normal (NaN) when it is a hole, when its window holds too few valid points
+//! or an empty half, or when its window crosses a depth discontinuity: an integral image of
+//! edge marks counts, per window, the pixels whose depth differs from the previous valid pixel in
+//! their row or column by more than `max_depth_change_factor × z × pixel angle × gap`. Gaps over
+//! holes count, so the shadow band a Kinect leaves behind an object's edge does not hide the jump.
+//!
+//! Only `2R + 2` rows of the integral image are alive at a time (a ring buffer): the rows a
+//! window needs are computed once, just before they are first needed, which keeps the working
+//! set in cache. The sums are fixed point (50 µm units) in wrapping `i32` arithmetic: the
+//! integral values themselves overflow, but a window sum, a difference of four of them, is exact
+//! modulo 2³² and fits in `i32`, so every window sum is exact, and the integer lanes are twice
+//! as wide in SIMD as `f64` ones would be. Coordinates beyond 90 m take no part.
+
+use crate::cloud::OrganizedCloud;
+
+/// Parameters of the normal estimation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NormalParams {
+    /// Half size of the averaging window: `(2R + 1)²` pixels.
+    pub radius_px: usize,
+    /// Largest depth change between neighbouring valid pixels that is still one surface, as a
+    /// multiple of `z × pixel angle` (the lateral size of a pixel at that depth); 10 tolerates
+    /// surfaces seen at grazing angles up to about 84° and Kinect quantisation.
+    pub max_depth_change_factor: f32,
+    /// Smallest fraction of valid pixels in the window.
+    pub min_valid_fraction: f32,
+}
+
+impl NormalParams {
+    /// Parameters for an image `width` pixels wide: a radius of `width / 80` pixels (8 at
+    /// 640x480, 2 at 160x120), i.e. about the same patch of surface at every resolution.
+    pub fn for_width(width: usize) -> Self {
+        NormalParams {
+            radius_px: (width / 80).clamp(1, 16),
+            max_depth_change_factor: 10.0,
+            min_valid_fraction: 0.3,
+        }
+    }
+}
+
+/// One normal per pixel in the camera's optical frame, unit length, NaN where there is none.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Normals {
+    width: usize,
+    height: usize,
+    nx: Vec<f32>,
+    ny: Vec<f32>,
+    nz: Vec<f32>,
+}
+
+impl Normals {
+    /// Image width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Image height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// x components, row-major, NaN without a normal.
+    pub fn nx(&self) -> &[f32] {
+        &self.nx
+    }
+
+    /// y components, row-major, NaN without a normal.
+    pub fn ny(&self) -> &[f32] {
+        &self.ny
+    }
+
+    /// z components, row-major, NaN without a normal.
+    pub fn nz(&self) -> &[f32] {
+        &self.nz
+    }
+
+    /// The normal at row-major pixel index `i`.
+    pub fn get(&self, i: usize) -> Option<[f32; 3]> {
+        let nx = *self.nx.get(i)?;
+        if nx.is_nan() {
+            None
+        } else {
+            Some([nx, self.ny[i], self.nz[i]])
+        }
+    }
+
+    /// Number of pixels with a normal.
+    pub fn count(&self) -> usize {
+        self.nx.iter().filter(|v| !v.is_nan()).count()
+    }
+
+    fn reset(&mut self, width: usize, height: usize) {
+        self.width = width;
+        self.height = height;
+        for channel in [&mut self.nx, &mut self.ny, &mut self.nz] {
+            channel.clear();
+            channel.resize(width * height, f32::NAN);
+        }
+    }
+}
+
+/// Channels of the integral image: sums of x, y, z, of the validity count and of edge marks.
+const CHANNELS: usize = 5;
+const VALID: usize = 3;
+const EDGES: usize = 4;
+
+/// Fixed-point unit of the coordinate sums, metres (50 µm, far below any depth sensor's noise).
+const UNIT_M: f32 = 5e-5;
+/// Points farther than this from the camera along any axis take no part (so that no window sum
+/// can leave the `i32` range: 33² points × 90 m / 50 µm < 2³¹).
+const MAX_COORD_M: f32 = 90.0;
+/// Largest radius the fixed-point bound above allows.
+const MAX_RADIUS: usize = 16;
+
+/// Integral-image normal estimator; keeps its buffers between frames (no allocation per frame
+/// once warmed up).
+///
+/// The ring holds `2R + 2` integral-image rows, channel-major per row. For each image row the
+/// estimator forms three bands of column prefix sums (the full window height, the rows above the
+/// pixel, the rows below), and from them, with shifted slices, the four half-window sums of every
+/// pixel; the per-pixel arithmetic is then a branch-free loop over flat `f32` slices.
+#[derive(Debug, Default)]
+pub struct IntegralNormals {
+    ring: Vec<i32>,
+    ring_rows: usize,
+    /// Depth and rows since the last valid pixel of each column (for vertical edge marks).
+    column_last_z: Vec<f32>,
+    column_gap: Vec<u32>,
+    /// Column prefix sums, `CHANNELS × (width + 1)`, of the window band, above and below.
+    strip: Vec<i32>,
+    upper: Vec<i32>,
+    lower: Vec<i32>,
+    /// Half-window sums of the interior pixels of one row: 16 arrays (left, right, up, down for
+    /// x, y, z, count) and the full window's count and edge count.
+    halves: Vec<f32>,
+}
+
+/// Integral-image rows bounding the window of image row `centre`.
+#[derive(Debug, Clone, Copy)]
+struct WindowRows {
+    top: usize,
+    centre: usize,
+    bottom: usize,
+}
+
+impl IntegralNormals {
+    /// A new estimator.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Estimates the normals of `cloud` into `out`.
+    pub fn estimate(&mut self, cloud: &OrganizedCloud, params: &NormalParams, out: &mut Normals) {
+        let (width, height) = (cloud.width(), cloud.height());
+        let radius = params.radius_px.clamp(1, MAX_RADIUS);
+        let w = width + 1;
+        out.reset(width, height);
+        self.ring_rows = 2 * radius + 2;
+        reset(&mut self.ring, self.ring_rows * CHANNELS * w, 0);
+        reset(&mut self.column_last_z, width, f32::NAN);
+        reset(&mut self.column_gap, width, 0);
+        for band in [&mut self.strip, &mut self.upper, &mut self.lower] {
+            reset(band, CHANNELS * w, 0);
+        }
+        let interior = width.saturating_sub(2 * radius);
+        reset(&mut self.halves, 18 * interior, 0.0);
+        let edge_factor = params.max_depth_change_factor * cloud.pixel_angle_rad();
+        let side = (2 * radius + 1) as f32;
+        let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
+        // Integral row k covers image rows 0..k; row 0 is zero (the ring starts zeroed).
+        let mut built = 0usize;
+        for r in 0..height {
+            let bottom = (r + radius + 1).min(height);
+            while built < bottom {
+                self.build_row(cloud, built, edge_factor);
+                built += 1;
+            }
+            self.bands(WindowRows {
+                top: r.saturating_sub(radius),
+                centre: r,
+                bottom,
+            });
+            self.row_normals(cloud, r, radius, min_valid, out);
+        }
+    }
+
+    /// Computes integral row `row + 1` from row `row` and image row `row`, marking edges.
+    fn build_row(&mut self, cloud: &OrganizedCloud, row: usize, edge_factor: f32) {
+        let width = cloud.width();
+        let w = width + 1;
+        let start = row * width;
+        let (xs, ys, zs) = (
+            &cloud.x()[start..start + width],
+            &cloud.y()[start..start + width],
+            &cloud.z()[start..start + width],
+        );
+        let above = (row % self.ring_rows) * CHANNELS * w;
+        let here = ((row + 1) % self.ring_rows) * CHANNELS * w;
+        let mut run = [0i32; CHANNELS];
+        let mut last_z = f32::NAN;
+        let mut gap = 0u32;
+        for ch in 0..CHANNELS {
+            self.ring[here + ch * w] = 0;
+        }
+        let to_units = 1.0 / UNIT_M;
+        for c in 0..width {
+            let (x, y, z) = (xs[c], ys[c], zs[c]);
+            // NaN fails the comparison: holes and far points take no part.
+            let usable = x.abs() < MAX_COORD_M && y.abs() < MAX_COORD_M && z.abs() < MAX_COORD_M;
+            if usable {
+                let row_jump = (z - last_z).abs() > edge_factor * z * (gap + 1) as f32;
+                let col_z = self.column_last_z[c];
+                let col_jump =
+                    (z - col_z).abs() > edge_factor * z * (self.column_gap[c] + 1) as f32;
+                // Comparisons with NaN are false: no previous valid pixel, no edge.
+                run[EDGES] = run[EDGES].wrapping_add(i32::from(row_jump || col_jump));
+                run[0] = run[0].wrapping_add((x * to_units) as i32);
+                run[1] = run[1].wrapping_add((y * to_units) as i32);
+                run[2] = run[2].wrapping_add((z * to_units) as i32);
+                run[VALID] = run[VALID].wrapping_add(1);
+                last_z = z;
+                gap = 0;
+                self.column_last_z[c] = z;
+                self.column_gap[c] = 0;
+            } else {
+                gap = gap.saturating_add(1);
+                self.column_gap[c] = self.column_gap[c].saturating_add(1);
+            }
+            for (ch, value) in run.iter().enumerate() {
+                let k = ch * w + c + 1;
+                self.ring[here + k] = self.ring[above + k].wrapping_add(*value);
+            }
+        }
+    }
+
+    /// Fills the three bands of column prefix sums for one image row.
+    fn bands(&mut self, rows: WindowRows) {
+        let w = self.column_last_z.len() + 1;
+        let row_len = CHANNELS * w;
+        let slot = |k: usize| (k % self.ring_rows) * row_len;
+        let ring = &self.ring[..];
+        let t = &ring[slot(rows.top)..slot(rows.top) + row_len];
+        let m0 = &ring[slot(rows.centre)..slot(rows.centre) + row_len];
+        let m1 = &ring[slot(rows.centre + 1)..slot(rows.centre + 1) + row_len];
+        let b = &ring[slot(rows.bottom)..slot(rows.bottom) + row_len];
+        for (k, ((s, u), d)) in self
+            .strip
+            .iter_mut()
+            .zip(self.upper.iter_mut())
+            .zip(self.lower.iter_mut())
+            .enumerate()
+        {
+            *s = b[k].wrapping_sub(t[k]);
+            *u = m0[k].wrapping_sub(t[k]);
+            *d = b[k].wrapping_sub(m1[k]);
+        }
+    }
+
+    /// Normals of one image row: a vectorisable loop over the interior columns, whose windows
+    /// lie inside the image, and a clamped scalar path for the `R` columns at each side.
+    fn row_normals(
+        &mut self,
+        cloud: &OrganizedCloud,
+        r: usize,
+        radius: usize,
+        min_valid: f32,
+        out: &mut Normals,
+    ) {
+        let width = cloud.width();
+        let w = width + 1;
+        let start = r * width;
+        let centre = Centre {
+            x: &cloud.x()[start..start + width],
+            y: &cloud.y()[start..start + width],
+            z: &cloud.z()[start..start + width],
+        };
+        let interior = width.saturating_sub(2 * radius);
+        if interior > 0 {
+            self.interior_halves(radius, interior);
+            let h = &self.halves[..];
+            let a = |k: usize| &h[k * interior..(k + 1) * interior];
+            let sums = InteriorSums {
+                x: [a(0), a(1), a(2), a(3)],
+                y: [a(4), a(5), a(6), a(7)],
+                z: [a(8), a(9), a(10), a(11)],
+                n: [a(12), a(13), a(14), a(15)],
+                full_valid: a(16),
+                full_edges: a(17),
+            };
+            let span = start + radius..start + radius + interior;
+            let shifted = Centre {
+                x: &centre.x[radius..radius + interior],
+                y: &centre.y[radius..radius + interior],
+                z: &centre.z[radius..radius + interior],
+            };
+            interior_kernel(
+                &sums,
+                &shifted,
+                min_valid,
+                [
+                    &mut out.nx[span.clone()],
+                    &mut out.ny[span.clone()],
+                    &mut out.nz[span],
+                ],
+            );
+        }
+        let bands = Bands {
+            strip: &self.strip,
+            upper: &self.upper,
+            lower: &self.lower,
+            w,
+        };
+        let left_border = 0..radius.min(width);
+        let right_border = (radius + interior).max(radius.min(width))..width;
+        for c in left_border.chain(right_border) {
+            let (l, rr) = (c.saturating_sub(radius), (c + radius + 1).min(width));
+            let diff = |a: i32, b: i32| a.wrapping_sub(b) as f32;
+            let full_valid = diff(bands.strip(VALID, rr), bands.strip(VALID, l));
+            let full_edges = diff(bands.strip(EDGES, rr), bands.strip(EDGES, l));
+            let halves = std::array::from_fn(|ch| {
+                [
+                    diff(bands.strip(ch, c), bands.strip(ch, l)),
+                    diff(bands.strip(ch, rr), bands.strip(ch, c + 1)),
+                    diff(bands.upper(ch, rr), bands.upper(ch, l)),
+                    diff(bands.lower(ch, rr), bands.lower(ch, l)),
+                ]
+            });
+            let ok = full_edges == 0.0 && full_valid >= min_valid;
+            let n = normal_kernel(halves, [centre.x[c], centre.y[c], centre.z[c]], ok);
+            out.nx[start + c] = n[0];
+            out.ny[start + c] = n[1];
+            out.nz[start + c] = n[2];
+        }
+    }
+
+    /// Half-window sums of the interior pixels `c = R + i` from shifted slices of the bands.
+    fn interior_halves(&mut self, radius: usize, n: usize) {
+        let w = self.column_last_z.len() + 1;
+        let (strip, upper, lower) = (&self.strip[..], &self.upper[..], &self.lower[..]);
+        let mut outs = self.halves.chunks_exact_mut(n);
+        for ch in 0..4 {
+            let s = &strip[ch * w..(ch + 1) * w];
+            let u = &upper[ch * w..(ch + 1) * w];
+            let d = &lower[ch * w..(ch + 1) * w];
+            let pairs: [(&[i32], usize, usize); 4] = [
+                (s, radius, 0),                  // left: S[c] − S[c−R]
+                (s, 2 * radius + 1, radius + 1), // right: S[c+R+1] − S[c+1]
+                (u, 2 * radius + 1, 0),          // up
+                (d, 2 * radius + 1, 0),          // down
+            ];
+            for (band, hi, lo) in pairs {
+                let Some(dst) = outs.next() else { return };
+                shifted_difference(&band[hi..hi + n], &band[lo..lo + n], dst);
+            }
+        }
+        for ch in [VALID, EDGES] {
+            let s = &strip[ch * w..(ch + 1) * w];
+            let Some(dst) = outs.next() else { return };
+            shifted_difference(&s[2 * radius + 1..2 * radius + 1 + n], &s[..n], dst);
+        }
+    }
+}
+
+fn reset<T: Copy>(buffer: &mut Vec<T>, len: usize, value: T) {
+    buffer.clear();
+    buffer.resize(len, value);
+}
+
+/// `dst[i] = hi[i] − lo[i]` as `f32`: the operands are wrapped integral values, their
+/// difference is an exact window sum.
+fn shifted_difference(hi: &[i32], lo: &[i32], dst: &mut [f32]) {
+    for ((d, h), l) in dst.iter_mut().zip(hi).zip(lo) {
+        *d = h.wrapping_sub(*l) as f32;
+    }
+}
+
+/// The centre points of a run of pixels.
+#[derive(Debug, Clone, Copy)]
+struct Centre<'a> {
+    x: &'a [f32],
+    y: &'a [f32],
+    z: &'a [f32],
+}
+
+/// Row bands with channel-major indexing.
+#[derive(Debug, Clone, Copy)]
+struct Bands<'a> {
+    strip: &'a [i32],
+    upper: &'a [i32],
+    lower: &'a [i32],
+    w: usize,
+}
+
+impl Bands<'_> {
+    fn strip(&self, ch: usize, k: usize) -> i32 {
+        self.strip[ch * self.w + k]
+    }
+    fn upper(&self, ch: usize, k: usize) -> i32 {
+        self.upper[ch * self.w + k]
+    }
+    fn lower(&self, ch: usize, k: usize) -> i32 {
+        self.lower[ch * self.w + k]
+    }
+}
+
+/// Half-window sums of a run of interior pixels: per channel `[left, right, up, down]`.
+#[derive(Debug, Clone, Copy)]
+struct InteriorSums<'a> {
+    x: [&'a [f32]; 4],
+    y: [&'a [f32]; 4],
+    z: [&'a [f32]; 4],
+    n: [&'a [f32]; 4],
+    full_valid: &'a [f32],
+    full_edges: &'a [f32],
+}
+
+fn interior_kernel(
+    sums: &InteriorSums<'_>,
+    centre: &Centre<'_>,
+    min_valid: f32,
+    out: [&mut [f32]; 3],
+) {
+    let [nx, ny, nz] = out;
+    let n = nx.len();
+    // Equal lengths let the compiler drop the bounds checks and vectorise the loop.
+    let (ny, nz) = (&mut ny[..n], &mut nz[..n]);
+    let (px, py, pz) = (&centre.x[..n], &centre.y[..n], &centre.z[..n]);
+    let (sx, sy, sz, sn) = (
+        cut(sums.x, n),
+        cut(sums.y, n),
+        cut(sums.z, n),
+        cut(sums.n, n),
+    );
+    let (full_valid, full_edges) = (&sums.full_valid[..n], &sums.full_edges[..n]);
+    for i in 0..n {
+        let halves = [
+            [sx[0][i], sx[1][i], sx[2][i], sx[3][i]],
+            [sy[0][i], sy[1][i], sy[2][i], sy[3][i]],
+            [sz[0][i], sz[1][i], sz[2][i], sz[3][i]],
+            [sn[0][i], sn[1][i], sn[2][i], sn[3][i]],
+        ];
+        let ok = full_edges[i] == 0.0 && full_valid[i] >= min_valid;
+        let v = normal_kernel(halves, [px[i], py[i], pz[i]], ok);
+        nx[i] = v[0];
+        ny[i] = v[1];
+        nz[i] = v[2];
+    }
+}
+
+/// The first `n` values of each of four slices.
+fn cut(a: [&[f32]; 4], n: usize) -> [&[f32]; 4] {
+    a.map(|s| &s[..n])
+}
+
+/// The unit normal of one pixel from its half-window sums `[channel][left, right, up, down]`
+/// (channels x, y, z, count), oriented towards the camera at the origin; NaN when `ok` is
+/// false, the centre is a hole, a half window is empty or the tangents are parallel.
+///
+/// The tangents are the differences of the half-window means, each scaled by the product of
+/// the two counts (`right·n_left − left·n_right`): same direction, no division. Branch-free,
+/// so the loop over a row vectorises.
+#[inline(always)]
+fn normal_kernel(h: [[f32; 4]; 4], point: [f32; 3], ok: bool) -> [f32; 3] {
+    let [cl, cr, cu, cd] = h[3];
+    let th = [0, 1, 2].map(|k| h[k][1] * cl - h[k][0] * cr);
+    let tv = [0, 1, 2].map(|k| h[k][3] * cu - h[k][2] * cd);
+    let n = [
+        th[1] * tv[2] - th[2] * tv[1],
+        th[2] * tv[0] - th[0] * tv[2],
+        th[0] * tv[1] - th[1] * tv[0],
+    ];
+    let norm_sq = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    let facing = n[0] * point[0] + n[1] * point[1] + n[2] * point[2];
+    let inv = 1.0 / norm_sq.sqrt();
+    let scale = if facing > 0.0 { -inv } else { inv };
+    // `point[2] >= 0.0` is false for a hole (NaN).
+    let keep =
+        ok && point[2] >= 0.0 && cl > 0.0 && cr > 0.0 && cu > 0.0 && cd > 0.0 && norm_sq > 1e-30;
+    let scale = if keep { scale } else { f32::NAN };
+    [n[0] * scale, n[1] * scale, n[2] * scale]
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::cloud::DepthRange;
+    use interfaces::Intrinsics;
+
+    fn plane_cloud(
+        width: usize,
+        height: usize,
+        depth: impl Fn(usize, usize) -> f64,
+    ) -> OrganizedCloud {
+        let intr = Intrinsics::kinect(width as u32, height as u32);
+        let d: Vec<u16> = (0..width * height)
+            .map(|i| depth(i / width, i % width).round() as u16)
+            .collect();
+        OrganizedCloud::from_depth(width, height, &d, 1000.0, &intr, DepthRange::default()).unwrap()
+    }
+
+    fn estimate(cloud: &OrganizedCloud, radius: usize) -> Normals {
+        let mut out = Normals::default();
+        let params = NormalParams {
+            radius_px: radius,
+            ..NormalParams::for_width(cloud.width())
+        };
+        IntegralNormals::new().estimate(cloud, &params, &mut out);
+        out
+    }
+
+    /// Depth (mm) of the plane `n · p = d` along the ray of pixel (row, col).
+    fn plane_depth(n: [f64; 3], d: f64, intr: &Intrinsics, row: usize, col: usize) -> f64 {
+        let ray = [
+            (col as f64 - intr.cx) / intr.fx,
+            (row as f64 - intr.cy) / intr.fy,
+            1.0,
+        ];
+        1000.0 * d / (n[0] * ray[0] + n[1] * ray[1] + n[2] * ray[2])
+    }
+
+    #[test]
+    fn fronto_parallel_plane_faces_the_camera() {
+        let cloud = plane_cloud(64, 48, |_, _| 1500.0);
+        let normals = estimate(&cloud, 3);
+        let n = normals.get(24 * 64 + 32).unwrap();
+        assert!((n[2] + 1.0).abs() < 1e-6, "{n:?}");
+        // Border pixels whose half windows are empty get none.
+        assert!(normals.get(24 * 64).is_none());
+    }
+
+    #[test]
+    fn tilted_plane_normal_is_recovered_at_every_radius() {
+        let intr = Intrinsics::kinect(80, 60);
+        let true_n = {
+            let v = [0.0f64, -0.8, -0.6];
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            [v[0] / l, v[1] / l, v[2] / l]
+        };
+        // Plane through (0, 0, 1.2) with that normal: n · p = n_z · 1.2.
+        let d = true_n[2] * 1.2;
+        let cloud = plane_cloud(80, 60, |r, c| plane_depth(true_n, d, &intr, r, c));
+        for radius in [1, 2, 4, 7] {
+            let normals = estimate(&cloud, radius);
+            let n = normals.get(30 * 80 + 40).unwrap();
+            let dot: f64 = (0..3).map(|k| f64::from(n[k]) * true_n[k]).sum();
+            // Millimetre quantisation tilts small windows more.
+            let tol = if radius == 1 { 0.985 } else { 0.998 };
+            assert!(dot > tol, "radius {radius}: {n:?} · {true_n:?} = {dot}");
+        }
+    }
+
+    #[test]
+    fn depth_discontinuity_and_holes_give_no_normal() {
+        // Left part at 1 m, right part at 1.5 m, a band of holes between.
+        let cloud = plane_cloud(320, 40, |_, c| match c {
+            0..=149 => 1000.0,
+            150..=151 => 0.0,
+            _ => 1500.0,
+        });
+        let normals = estimate(&cloud, 3);
+        let row = 20 * 320;
+        // Windows reaching across the hole band to the other side have no normal.
+        for c in 149..=152 {
+            assert!(normals.get(row + c).is_none(), "col {c}");
+        }
+        assert!(normals.get(row + 145).is_some());
+        assert!(normals.get(row + 160).is_some());
+        // Without the band, the jump alone is caught too.
+        let step = plane_cloud(320, 40, |_, c| if c < 150 { 1000.0 } else { 1500.0 });
+        let normals = estimate(&step, 3);
+        for c in 147..=152 {
+            assert!(normals.get(row + c).is_none(), "col {c}");
+        }
+        assert!(normals.get(row + 140).is_some() && normals.get(row + 160).is_some());
+    }
+
+    #[test]
+    fn too_few_valid_pixels_give_no_normal() {
+        // Only every third pixel valid: 1/9 of the window, below the 0.3 minimum.
+        let cloud = plane_cloud(40, 40, |r, c| {
+            if r % 3 == 0 && c % 3 == 0 {
+                1000.0
+            } else {
+                0.0
+            }
+        });
+        let normals = estimate(&cloud, 3);
+        assert_eq!(normals.count(), 0);
+    }
+
+    #[test]
+    fn small_and_large_radius_agree_on_a_plane() {
+        let cloud = plane_cloud(160, 120, |r, _| 900.0 + r as f64 * 2.0);
+        let a = estimate(&cloud, 2);
+        let b = estimate(&cloud, 12);
+        let (na, nb) = (a.get(60 * 160 + 80).unwrap(), b.get(60 * 160 + 80).unwrap());
+        let dot: f32 = (0..3).map(|k| na[k] * nb[k]).sum();
+        assert!(dot > 0.999, "{na:?} {nb:?}");
+    }
+}

@@ -1,0 +1,478 @@
+//! The horizontal support plane: points with vertical normals in a region of interest, RANSAC
+//! constrained by the normals, least-squares refinement.
+//!
+//! Candidates are the pixels whose normal (in the base frame) lies within `max_normal_angle_deg`
+//! of vertical and whose point lies inside the [`RegionOfInterest`]. RANSAC draws three
+//! candidates per hypothesis from a seeded ChaCha generator (same input, same plane), rejects
+//! hypotheses whose normal is not within the same angle of vertical, and scores the rest on a
+//! fixed random subset of the candidates ("efficient RANSAC": the score of a hypothesis costs a
+//! bounded number of tests, whatever the image size): a candidate supports a hypothesis when it
+//! lies within `inlier_distance_m` of it and its own normal agrees within the angle. The best
+//! hypothesis's inliers among all candidates are then fitted by least squares (the plane through
+//! their centroid normal to the direction of least variance), twice.
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::base_frame::BaseFrame;
+use crate::cloud::OrganizedCloud;
+use crate::normals::Normals;
+
+/// The part of the scene the support plane is searched in, in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RegionOfInterest {
+    /// Lowest plane height considered, metres (base frame z).
+    pub min_height_m: f32,
+    /// Highest plane height considered, metres.
+    pub max_height_m: f32,
+    /// Largest horizontal distance from the base origin, metres.
+    pub max_distance_m: f32,
+}
+
+impl RegionOfInterest {
+    /// For a robot whose base frame is on the floor: tables and shelves 0.2–1.5 m high within
+    /// 2.5 m.
+    pub fn robot() -> Self {
+        RegionOfInterest {
+            min_height_m: 0.2,
+            max_height_m: 1.5,
+            max_distance_m: 2.5,
+        }
+    }
+
+    /// For the estimated frame of a file without pose (origin at the camera): any support
+    /// 0.1–3 m below the camera within 3.5 m.
+    pub fn below_camera() -> Self {
+        RegionOfInterest {
+            min_height_m: -3.0,
+            max_height_m: -0.1,
+            max_distance_m: 3.5,
+        }
+    }
+}
+
+/// Parameters of the plane search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneParams {
+    /// Largest angle between a candidate's normal (and the plane's) and vertical, degrees.
+    pub max_normal_angle_deg: f32,
+    /// Largest distance of an inlier from the plane, metres.
+    pub inlier_distance_m: f32,
+    /// RANSAC hypotheses drawn.
+    pub iterations: u32,
+    /// Candidates each hypothesis is scored on.
+    pub score_sample: usize,
+    /// Fewest inliers a plane needs, as a fraction of the image's pixels.
+    pub min_inlier_fraction: f32,
+    /// Seed of the hypothesis generator.
+    pub seed: u64,
+}
+
+impl Default for PlaneParams {
+    fn default() -> Self {
+        PlaneParams {
+            max_normal_angle_deg: 15.0,
+            inlier_distance_m: 0.015,
+            iterations: 100,
+            score_sample: 1500,
+            min_inlier_fraction: 0.005,
+            seed: 7,
+        }
+    }
+}
+
+/// A fitted plane `normal · p = offset_m` in the base frame and its inliers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneFit {
+    /// Unit normal, pointing up (positive z).
+    pub normal: [f64; 3],
+    /// Offset along the normal, metres: the plane's height at the origin for a level plane.
+    pub offset_m: f64,
+    /// Row-major pixel indices of the inliers.
+    pub inlier_pixels: Vec<u32>,
+    /// Candidates (vertical normals in the region of interest) the search started from.
+    pub candidates: usize,
+}
+
+impl PlaneFit {
+    /// Signed height of a base-frame point above the plane, metres.
+    #[inline]
+    pub fn height_of(&self, p: [f32; 3]) -> f64 {
+        self.normal[0] * f64::from(p[0])
+            + self.normal[1] * f64::from(p[1])
+            + self.normal[2] * f64::from(p[2])
+            - self.offset_m
+    }
+
+    /// Height of the plane below the base-frame point `(x, y)`, metres.
+    pub fn z_at(&self, x: f64, y: f64) -> f64 {
+        (self.offset_m - self.normal[0] * x - self.normal[1] * y) / self.normal[2]
+    }
+}
+
+/// Why no plane was found; the text goes into the scene's `note`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NoPlane {
+    /// Too few points with vertical normals inside the region of interest.
+    #[error(
+        "no plane in view: {found} points with a vertical normal in the region of interest, need {needed}"
+    )]
+    TooFewCandidates {
+        /// Candidates found.
+        found: usize,
+        /// Candidates needed.
+        needed: usize,
+    },
+    /// The best plane has too few inliers.
+    #[error("no plane in view: the best horizontal plane has {found} inliers, need {needed}")]
+    TooFewInliers {
+        /// Inliers of the best plane.
+        found: usize,
+        /// Inliers needed.
+        needed: usize,
+    },
+}
+
+/// Plane search with reusable candidate buffers.
+#[derive(Debug, Default)]
+pub struct PlaneFinder {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+    normal_x: Vec<f32>,
+    normal_y: Vec<f32>,
+    normal_z: Vec<f32>,
+    pixel: Vec<u32>,
+    sample: Vec<u32>,
+    inliers: Vec<u32>,
+}
+
+/// A plane hypothesis `n · p = d` in `f32`.
+#[derive(Debug, Clone, Copy)]
+struct Hypothesis {
+    n: [f32; 3],
+    d: f32,
+}
+
+impl PlaneFinder {
+    /// A new finder.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Finds the horizontal support plane of `cloud` in the base frame `base`.
+    pub fn find(
+        &mut self,
+        cloud: &OrganizedCloud,
+        normals: &Normals,
+        base: &BaseFrame,
+        roi: &RegionOfInterest,
+        params: &PlaneParams,
+    ) -> Result<PlaneFit, NoPlane> {
+        let cos_max = params.max_normal_angle_deg.to_radians().cos();
+        self.collect_candidates(cloud, normals, base, roi, cos_max);
+        let needed = ((params.min_inlier_fraction * cloud.len() as f32).ceil() as usize).max(3);
+        let found = self.pixel.len();
+        if found < needed {
+            return Err(NoPlane::TooFewCandidates { found, needed });
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+        self.draw_sample(&mut rng, params.score_sample);
+        let mut best: Option<(usize, Hypothesis)> = None;
+        for _ in 0..params.iterations {
+            let Some(h) = self.hypothesis(&mut rng, cos_max) else {
+                continue;
+            };
+            let score = self.score(&h, params.inlier_distance_m, cos_max);
+            if best.is_none_or(|(s, _)| score > s) {
+                best = Some((score, h));
+            }
+        }
+        let Some((_, mut plane)) = best else {
+            return Err(NoPlane::TooFewInliers { found: 0, needed });
+        };
+        for _ in 0..2 {
+            self.select_inliers(&plane, params.inlier_distance_m, cos_max);
+            if self.inliers.len() < 3 {
+                break;
+            }
+            plane = self.least_squares();
+        }
+        self.select_inliers(&plane, params.inlier_distance_m, cos_max);
+        if self.inliers.len() < needed {
+            return Err(NoPlane::TooFewInliers {
+                found: self.inliers.len(),
+                needed,
+            });
+        }
+        Ok(PlaneFit {
+            normal: plane.n.map(f64::from),
+            offset_m: f64::from(plane.d),
+            inlier_pixels: self
+                .inliers
+                .iter()
+                .map(|&k| self.pixel[k as usize])
+                .collect(),
+            candidates: found,
+        })
+    }
+
+    /// Collects the pixels with a vertical normal inside the region of interest, in base
+    /// coordinates.
+    fn collect_candidates(
+        &mut self,
+        cloud: &OrganizedCloud,
+        normals: &Normals,
+        base: &BaseFrame,
+        roi: &RegionOfInterest,
+        cos_max: f32,
+    ) {
+        for v in [
+            &mut self.x,
+            &mut self.y,
+            &mut self.z,
+            &mut self.normal_x,
+            &mut self.normal_y,
+            &mut self.normal_z,
+        ] {
+            v.clear();
+        }
+        self.pixel.clear();
+        let up = base.up_in_camera();
+        let (nx, ny, nz) = (normals.nx(), normals.ny(), normals.nz());
+        let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
+        let max_d2 = roi.max_distance_m * roi.max_distance_m;
+        for i in 0..nx.len().min(xs.len()) {
+            let vertical = up[0] * nx[i] + up[1] * ny[i] + up[2] * nz[i];
+            // NaN (no normal) fails the comparison.
+            if !(vertical >= cos_max) {
+                continue;
+            }
+            let p = base.point_to_base([xs[i], ys[i], zs[i]]);
+            let inside = p[2] >= roi.min_height_m
+                && p[2] <= roi.max_height_m
+                && p[0] * p[0] + p[1] * p[1] <= max_d2;
+            if inside {
+                let n = base.direction_to_base([nx[i], ny[i], nz[i]]);
+                self.x.push(p[0]);
+                self.y.push(p[1]);
+                self.z.push(p[2]);
+                self.normal_x.push(n[0]);
+                self.normal_y.push(n[1]);
+                self.normal_z.push(n[2]);
+                self.pixel.push(i as u32);
+            }
+        }
+    }
+
+    fn draw_sample(&mut self, rng: &mut ChaCha8Rng, size: usize) {
+        let n = self.pixel.len();
+        self.sample.clear();
+        if n <= size {
+            self.sample.extend(0..n as u32);
+        } else {
+            self.sample
+                .extend((0..size).map(|_| rng.random_range(0..n) as u32));
+        }
+    }
+
+    fn point(&self, k: usize) -> [f32; 3] {
+        [self.x[k], self.y[k], self.z[k]]
+    }
+
+    /// The plane through three random candidates, if it is within the angle of horizontal.
+    fn hypothesis(&self, rng: &mut ChaCha8Rng, cos_max: f32) -> Option<Hypothesis> {
+        let n = self.pixel.len();
+        let (i, j, k) = (
+            rng.random_range(0..n),
+            rng.random_range(0..n),
+            rng.random_range(0..n),
+        );
+        if i == j || j == k || i == k {
+            return None;
+        }
+        let (a, b, c) = (self.point(i), self.point(j), self.point(k));
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let cross = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        let len = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
+        if !(len > 1e-9) {
+            return None;
+        }
+        let s = if cross[2] < 0.0 {
+            -1.0 / len
+        } else {
+            1.0 / len
+        };
+        let normal = cross.map(|c| c * s);
+        if normal[2] < cos_max {
+            return None;
+        }
+        Some(Hypothesis {
+            n: normal,
+            d: normal[0] * a[0] + normal[1] * a[1] + normal[2] * a[2],
+        })
+    }
+
+    fn supports(&self, h: &Hypothesis, k: usize, distance_m: f32, cos_max: f32) -> bool {
+        let dist = h.n[0] * self.x[k] + h.n[1] * self.y[k] + h.n[2] * self.z[k] - h.d;
+        let agree =
+            h.n[0] * self.normal_x[k] + h.n[1] * self.normal_y[k] + h.n[2] * self.normal_z[k];
+        dist.abs() <= distance_m && agree >= cos_max
+    }
+
+    fn score(&self, h: &Hypothesis, distance_m: f32, cos_max: f32) -> usize {
+        self.sample
+            .iter()
+            .filter(|&&k| self.supports(h, k as usize, distance_m, cos_max))
+            .count()
+    }
+
+    fn select_inliers(&mut self, h: &Hypothesis, distance_m: f32, cos_max: f32) {
+        let mut inliers = std::mem::take(&mut self.inliers);
+        inliers.clear();
+        inliers.extend(
+            (0..self.pixel.len())
+                .filter(|&k| self.supports(h, k, distance_m, cos_max))
+                .map(|k| k as u32),
+        );
+        self.inliers = inliers;
+    }
+
+    /// The least-squares plane of the current inliers.
+    fn least_squares(&self) -> Hypothesis {
+        let count = self.inliers.len() as f64;
+        let mut mean = Vector3::zeros();
+        for &k in &self.inliers {
+            let p = self.point(k as usize);
+            mean += Vector3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+        }
+        mean /= count;
+        let mut cov = Matrix3::zeros();
+        for &k in &self.inliers {
+            let p = self.point(k as usize);
+            let d = Vector3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])) - mean;
+            cov += d * d.transpose();
+        }
+        let eigen = SymmetricEigen::new(cov);
+        let smallest = eigen.eigenvalues.imin();
+        let mut n: Vector3<f64> = eigen.eigenvectors.column(smallest).into_owned();
+        if n.z < 0.0 {
+            n = -n;
+        }
+        Hypothesis {
+            n: [n.x as f32, n.y as f32, n.z as f32],
+            d: n.dot(&mean) as f32,
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::base_frame::UpSource;
+    use crate::cloud::DepthRange;
+    use crate::normals::{IntegralNormals, NormalParams};
+    use interfaces::Intrinsics;
+
+    /// A camera 1.2 m above the floor looking down 45° at a table top 0.75 m high and 0.8 m
+    /// deep (starting 0.5 m ahead), the floor around it. Returns the cloud and "up".
+    fn table_scene(width: usize, height: usize) -> (OrganizedCloud, [f64; 3]) {
+        let intr = Intrinsics::kinect(width as u32, height as u32);
+        let pitch = 45f64.to_radians();
+        let up = [0.0, -pitch.cos(), -pitch.sin()];
+        let fwd = [0.0, -pitch.sin(), pitch.cos()];
+        let depth: Vec<u16> = (0..width * height)
+            .map(|i| {
+                let (r, c) = ((i / width) as f64, (i % width) as f64);
+                let ray = [(c - intr.cx) / intr.fx, (r - intr.cy) / intr.fy, 1.0];
+                let dot = |a: [f64; 3]| a[0] * ray[0] + a[1] * ray[1] + a[2] * ray[2];
+                let down = -dot(up);
+                if down <= 0.0 {
+                    return 0;
+                }
+                // The table top is 0.45 m below the camera, the floor 1.2 m.
+                let t_table = 0.45 / down;
+                let ahead = t_table * dot(fwd);
+                let t = if (0.5..1.3).contains(&ahead) {
+                    t_table
+                } else {
+                    1.2 / down
+                };
+                (t * 1000.0).min(60000.0) as u16
+            })
+            .collect();
+        let cloud =
+            OrganizedCloud::from_depth(width, height, &depth, 1000.0, &intr, DepthRange::default())
+                .unwrap();
+        (cloud, up)
+    }
+
+    fn find(
+        cloud: &OrganizedCloud,
+        up: [f64; 3],
+        roi: RegionOfInterest,
+        seed: u64,
+    ) -> Result<PlaneFit, NoPlane> {
+        let mut normals = Normals::default();
+        IntegralNormals::new().estimate(
+            cloud,
+            &NormalParams::for_width(cloud.width()),
+            &mut normals,
+        );
+        let base = BaseFrame::from_up(up, UpSource::Given).unwrap();
+        let params = PlaneParams {
+            seed,
+            ..PlaneParams::default()
+        };
+        PlaneFinder::new().find(cloud, &normals, &base, &roi, &params)
+    }
+
+    #[test]
+    fn finds_the_table_top_and_refines_its_height() {
+        let (cloud, up) = table_scene(160, 120);
+        // Only heights within 0.2 m around the table, in the camera-centred frame.
+        let roi = RegionOfInterest {
+            min_height_m: -0.6,
+            max_height_m: -0.3,
+            max_distance_m: 3.0,
+        };
+        let fit = find(&cloud, up, roi, 7).unwrap();
+        assert!((fit.offset_m + 0.45).abs() < 0.003, "{}", fit.offset_m);
+        assert!(fit.normal[2] > 0.9999, "{:?}", fit.normal);
+        assert!(fit.inlier_pixels.len() > 1000);
+    }
+
+    #[test]
+    fn largest_horizontal_plane_wins_and_the_seed_makes_it_repeatable() {
+        let (cloud, up) = table_scene(160, 120);
+        let a = find(&cloud, up, RegionOfInterest::below_camera(), 3).unwrap();
+        let b = find(&cloud, up, RegionOfInterest::below_camera(), 3).unwrap();
+        assert_eq!(a, b);
+        // The floor covers more of this image than the table.
+        assert!((a.offset_m + 1.2).abs() < 0.01, "{}", a.offset_m);
+    }
+
+    #[test]
+    fn no_plane_in_the_region_says_why() {
+        let (cloud, up) = table_scene(160, 120);
+        let roi = RegionOfInterest {
+            min_height_m: 0.5,
+            max_height_m: 2.0,
+            max_distance_m: 3.0,
+        };
+        let e = find(&cloud, up, roi, 7).unwrap_err();
+        assert!(
+            matches!(e, NoPlane::TooFewCandidates { found: 0, .. }),
+            "{e}"
+        );
+        assert!(e.to_string().contains("no plane in view"));
+    }
+}
