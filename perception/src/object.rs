@@ -1,0 +1,234 @@
+//! Per-object properties: centroid, height above the plane, principal axes of the horizontal
+//! footprint, the bounding box along them, mean colour.
+//!
+//! The principal axes come from the *occupied cells* of a 5 mm grid over the object's
+//! horizontal projection, not from the points themselves: a depth camera samples the faces it
+//! sees unevenly (a side face seen edge-on projects onto a dense line), and weighting by cells
+//! measures the footprint's shape instead of the sampling density.
+
+use crate::plane::PlaneFit;
+use crate::tabletop::PointsAbove;
+
+/// One segmented object, base frame (z up), metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentedObject {
+    /// Mean of the points.
+    pub centroid_m: [f64; 3],
+    /// Centre of the bounding box: along the axes in x-y, halfway between plane and top in z.
+    pub box_center_m: [f64; 3],
+    /// `[length along axes[0], width along axes[1], height]`.
+    pub extents_m: [f64; 3],
+    /// Principal axes of the footprint; `axes[0]` the major one, `axes[1]` it turned +90°.
+    pub axes: [[f64; 2]; 2],
+    /// Height of the top above the plane.
+    pub height_m: f64,
+    /// The points.
+    pub points_base: Vec<[f32; 3]>,
+    /// Their row-major pixel indices, same order.
+    pub pixels: Vec<u32>,
+    /// Mean colour of the pixels, when the image had colour.
+    pub mean_rgb: Option<[u8; 3]>,
+}
+
+/// Footprint grid cell, metres.
+const CELL_M: f64 = 0.005;
+/// Largest grid side; wider objects use coarser cells.
+const MAX_GRID: usize = 256;
+
+/// Describes the object made of the points `members` (indices into `points`).
+pub fn describe(
+    points: &PointsAbove,
+    members: &[u32],
+    plane: &PlaneFit,
+    rgb: Option<&[[u8; 3]]>,
+) -> SegmentedObject {
+    let mut sum = [0.0f64; 3];
+    let mut top = 0.0f64;
+    let mut points_base = Vec::with_capacity(members.len());
+    let mut pixels = Vec::with_capacity(members.len());
+    let mut colour = [0u64; 3];
+    for &k in members {
+        let k = k as usize;
+        let p = [points.x[k], points.y[k], points.z[k]];
+        for a in 0..3 {
+            sum[a] += f64::from(p[a]);
+        }
+        top = top.max(f64::from(points.height[k]));
+        points_base.push(p);
+        let pixel = points.pixel[k];
+        pixels.push(pixel);
+        if let Some(c) = rgb.and_then(|rgb| rgb.get(pixel as usize)) {
+            for a in 0..3 {
+                colour[a] += u64::from(c[a]);
+            }
+        }
+    }
+    let count = members.len().max(1) as f64;
+    let centroid_m = sum.map(|s| s / count);
+    let axes = footprint_axes(&points_base);
+    let (lo, hi) = extent_along(&points_base, &axes);
+    let mid = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
+    let cx = axes[0][0] * mid[0] + axes[1][0] * mid[1];
+    let cy = axes[0][1] * mid[0] + axes[1][1] * mid[1];
+    let mean_rgb = rgb.map(|_| colour.map(|c| (c as f64 / count).round() as u8));
+    SegmentedObject {
+        centroid_m,
+        box_center_m: [cx, cy, plane.z_at(cx, cy) + top / 2.0],
+        extents_m: [hi[0] - lo[0], hi[1] - lo[1], top],
+        axes,
+        height_m: top,
+        points_base,
+        pixels,
+        mean_rgb,
+    }
+}
+
+/// Principal axes of the occupied footprint cells.
+fn footprint_axes(points: &[[f32; 3]]) -> [[f64; 2]; 2] {
+    let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for a in 0..2 {
+            min[a] = min[a].min(f64::from(p[a]));
+            max[a] = max[a].max(f64::from(p[a]));
+        }
+    }
+    let span = (max[0] - min[0]).max(max[1] - min[1]);
+    if !span.is_finite() {
+        return [[1.0, 0.0], [0.0, 1.0]];
+    }
+    let cell = CELL_M.max(span / (MAX_GRID - 1) as f64);
+    let side = [
+        ((max[0] - min[0]) / cell) as usize + 1,
+        ((max[1] - min[1]) / cell) as usize + 1,
+    ];
+    let mut occupied = vec![false; side[0] * side[1]];
+    for p in points {
+        let i = ((f64::from(p[0]) - min[0]) / cell) as usize;
+        let j = ((f64::from(p[1]) - min[1]) / cell) as usize;
+        if let Some(o) = occupied.get_mut(j.min(side[1] - 1) * side[0] + i.min(side[0] - 1)) {
+            *o = true;
+        }
+    }
+    let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for (k, _) in occupied.iter().enumerate().filter(|(_, o)| **o) {
+        let (x, y) = ((k % side[0]) as f64 * cell, (k / side[0]) as f64 * cell);
+        n += 1.0;
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        syy += y * y;
+        sxy += x * y;
+    }
+    let (mx, my) = (sx / n, sy / n);
+    let (cxx, cyy, cxy) = (sxx / n - mx * mx, syy / n - my * my, sxy / n - mx * my);
+    // Major axis of the 2x2 covariance: angle ½·atan2(2cxy, cxx − cyy).
+    let angle = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
+    let (s, c) = angle.sin_cos();
+    let mut major = [c, s];
+    if major[0] < 0.0 || (major[0] == 0.0 && major[1] < 0.0) {
+        major = [-major[0], -major[1]];
+    }
+    [major, [-major[1], major[0]]]
+}
+
+/// Smallest and largest coordinate of the points along each axis.
+fn extent_along(points: &[[f32; 3]], axes: &[[f64; 2]; 2]) -> ([f64; 2], [f64; 2]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        let (x, y) = (f64::from(p[0]), f64::from(p[1]));
+        for a in 0..2 {
+            let t = axes[a][0] * x + axes[a][1] * y;
+            lo[a] = lo[a].min(t);
+            hi[a] = hi[a].max(t);
+        }
+    }
+    if points.is_empty() {
+        return ([0.0; 2], [0.0; 2]);
+    }
+    (lo, hi)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    /// The visible surface of a box `l × w × h` standing on z = 0, turned by `yaw`: its top and
+    /// one dense side face, sampled on a 2 mm grid.
+    fn box_points(l: f64, w: f64, h: f64, yaw: f64, centre: [f64; 2]) -> PointsAbove {
+        let mut out = PointsAbove::default();
+        let (s, c) = yaw.sin_cos();
+        let mut push = |u: f64, v: f64, z: f64| {
+            out.x.push((centre[0] + c * u - s * v) as f32);
+            out.y.push((centre[1] + s * u + c * v) as f32);
+            out.z.push(z as f32);
+            out.height.push(z as f32);
+            out.pixel.push(out.pixel.len() as u32);
+        };
+        let steps =
+            |len: f64| (0..=(len / 0.002) as usize).map(move |k| k as f64 * 0.002 - len / 2.0);
+        for u in steps(l) {
+            for v in steps(w) {
+                push(u, v, h);
+            }
+        }
+        // A side face seen edge-on: many points on one line of the footprint.
+        for u in steps(l) {
+            for k in 0..((h / 0.001) as usize) {
+                push(u, -w / 2.0, k as f64 * 0.001);
+            }
+        }
+        out
+    }
+
+    fn flat_plane() -> PlaneFit {
+        PlaneFit {
+            normal: [0.0, 0.0, 1.0],
+            offset_m: 0.0,
+            inlier_pixels: vec![],
+            candidates: 0,
+        }
+    }
+
+    #[test]
+    fn box_extents_axes_and_centre() {
+        for yaw in [0.0f64, 0.4, 1.2, -0.7] {
+            let pts = box_points(0.16, 0.08, 0.1, yaw, [0.5, -0.2]);
+            let members: Vec<u32> = (0..pts.len() as u32).collect();
+            let o = describe(&pts, &members, &flat_plane(), None);
+            let e = o.extents_m;
+            assert!(
+                (e[0] - 0.16).abs() < 0.003 && (e[1] - 0.08).abs() < 0.003,
+                "yaw {yaw}: {e:?}"
+            );
+            assert!((e[2] - 0.1).abs() < 1e-6 && (o.height_m - 0.1).abs() < 1e-6);
+            // The major axis is the box's long side (up to sign).
+            let dot = o.axes[0][0] * yaw.cos() + o.axes[0][1] * yaw.sin();
+            assert!(dot.abs() > 0.999, "yaw {yaw}: {:?}", o.axes);
+            assert!(
+                (o.box_center_m[0] - 0.5).abs() < 0.002 && (o.box_center_m[1] + 0.2).abs() < 0.002
+            );
+            assert!((o.box_center_m[2] - 0.05).abs() < 1e-6);
+            assert_eq!(o.pixels.len(), o.points_base.len());
+            assert!(o.mean_rgb.is_none());
+        }
+    }
+
+    #[test]
+    fn mean_colour_of_the_pixels() {
+        let pts = box_points(0.02, 0.02, 0.02, 0.0, [0.0, 0.0]);
+        let members: Vec<u32> = (0..pts.len() as u32).collect();
+        let rgb: Vec<[u8; 3]> = (0..pts.len())
+            .map(|i| {
+                if i % 2 == 0 {
+                    [200, 0, 10]
+                } else {
+                    [100, 50, 10]
+                }
+            })
+            .collect();
+        let o = describe(&pts, &members, &flat_plane(), Some(&rgb));
+        let [r, g, b] = o.mean_rgb.unwrap();
+        assert!((149..=151).contains(&r) && (24..=26).contains(&g) && b == 10);
+    }
+}

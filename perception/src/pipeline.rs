@@ -1,0 +1,397 @@
+//! The whole pipeline of one frame, stage by stage, with timings.
+//!
+//! normals (organized cloud, integral-image normals) → plane (base frame, vertical points in
+//! the region of interest, RANSAC, hull, points above inside the hull) → objects (Euclidean
+//! clusters, sizes filtered, properties). A frame that cannot be segmented (no valid depth, no
+//! "up", no plane) gives an empty [`Scene`] whose `note` says why; only a malformed frame
+//! (wrong buffer size, unusable intrinsics or pose) is an error.
+
+use std::time::Instant;
+
+use interfaces::{DepthFrame, StageTimings};
+
+use crate::base_frame::{BaseFrame, Orientation};
+use crate::cloud::{CloudError, DepthRange, OrganizedCloud};
+use crate::clustering::EuclideanClusterer;
+use crate::hull::ConvexHull;
+use crate::normals::{IntegralNormals, NormalParams, Normals};
+use crate::object::{SegmentedObject, describe};
+use crate::plane::{PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
+use crate::tabletop::{PointsAbove, TabletopParams, points_above, support_hull};
+
+/// Every parameter of the pipeline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PerceptionParams {
+    /// Depths kept from depth images.
+    pub depth_range: DepthRange,
+    /// Normal estimation; `None` picks [`NormalParams::for_width`] of each image.
+    pub normals: Option<NormalParams>,
+    /// Region of interest when the camera pose is known (robot base frame).
+    pub roi_posed: RegionOfInterest,
+    /// Region of interest in the estimated frame of a file without pose.
+    pub roi_estimated: RegionOfInterest,
+    /// Plane search.
+    pub plane: PlaneParams,
+    /// Height band above the plane.
+    pub tabletop: TabletopParams,
+    /// Gap that separates two objects, metres. The default, 5 cm, keeps the walls of a bowl or
+    /// pot that occlusion separates by 3.5 cm together (mOSD learn36) but joins a laptop and a
+    /// box 2.8 cm apart (the grabber frame needs 2.5 cm); see the clustering module.
+    pub cluster_tolerance_m: f32,
+    /// Fewest points of an object, as a fraction of the image's pixels (0.0015: 460 at 640x480,
+    /// 28 at 160x120: a 2 cm cube at 1 m).
+    pub min_cluster_fraction: f32,
+    /// Most points of an object, as a fraction of the image's pixels.
+    pub max_cluster_fraction: f32,
+    /// Report clusters cut by the edge of the sensor's view (a pixel within
+    /// `edge_margin_fraction × width` of the first or last valid pixel of its row or column) as
+    /// obstacle points instead of objects: their extent is unknown.
+    pub drop_cut_objects: bool,
+    /// Margin of the cut test, as a fraction of the image width (at least 2 pixels).
+    pub edge_margin_fraction: f32,
+}
+
+impl Default for PerceptionParams {
+    fn default() -> Self {
+        PerceptionParams {
+            depth_range: DepthRange::default(),
+            normals: None,
+            roi_posed: RegionOfInterest::robot(),
+            roi_estimated: RegionOfInterest::below_camera(),
+            plane: PlaneParams::default(),
+            tabletop: TabletopParams::default(),
+            cluster_tolerance_m: 0.05,
+            min_cluster_fraction: 0.0015,
+            max_cluster_fraction: 0.25,
+            drop_cut_objects: true,
+            edge_margin_fraction: 0.01,
+        }
+    }
+}
+
+/// The support plane of a scene and its hull.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Support {
+    /// The fitted plane and its inliers.
+    pub fit: PlaneFit,
+    /// Convex hull of the inliers in the base frame's x-y plane.
+    pub hull: ConvexHull,
+}
+
+/// The segmentation of one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Image width in pixels.
+    pub width: usize,
+    /// Image height in pixels.
+    pub height: usize,
+    /// The base frame everything is expressed in; `None` when it could not be found.
+    pub base: Option<BaseFrame>,
+    /// The support plane, if found.
+    pub support: Option<Support>,
+    /// Objects in the order of their first pixel.
+    pub objects: Vec<SegmentedObject>,
+    /// Points above the plane in clusters too small or too large to be objects.
+    pub other_points: Vec<[f32; 3]>,
+    /// Why the scene is empty, when it is.
+    pub note: Option<String>,
+    /// Time per stage.
+    pub timings: StageTimings,
+}
+
+impl Scene {
+    fn empty(width: usize, height: usize, note: String) -> Self {
+        Scene {
+            width,
+            height,
+            base: None,
+            support: None,
+            objects: Vec::new(),
+            other_points: Vec::new(),
+            note: Some(note),
+            timings: StageTimings::default(),
+        }
+    }
+}
+
+/// A frame that cannot be perceived at all.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PerceiveError {
+    /// The frame is malformed.
+    #[error("depth frame {sequence}: {source}")]
+    Frame {
+        /// The frame's sequence number.
+        sequence: u64,
+        /// What is wrong with it.
+        source: CloudError,
+    },
+}
+
+/// The pipeline with its parameters and reusable buffers: allocate once, perceive every frame.
+#[derive(Debug, Default)]
+pub struct Perception {
+    params: PerceptionParams,
+    estimator: IntegralNormals,
+    normals: Normals,
+    planes: PlaneFinder,
+    above: PointsAbove,
+    clusterer: EuclideanClusterer,
+    members: Vec<u32>,
+    starts: Vec<u32>,
+    view: ViewExtent,
+}
+
+fn ms_since(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+impl Perception {
+    /// A pipeline with these parameters.
+    pub fn new(params: PerceptionParams) -> Self {
+        Perception {
+            params,
+            ..Self::default()
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PerceptionParams {
+        &self.params
+    }
+
+    /// The normals of the last perceived image.
+    pub fn normals(&self) -> &Normals {
+        &self.normals
+    }
+
+    /// Perceives a robot depth frame, placed by its camera pose; the cloud's construction counts
+    /// into the normals stage.
+    pub fn perceive_frame(
+        &mut self,
+        frame: &DepthFrame,
+    ) -> Result<(Scene, OrganizedCloud), PerceiveError> {
+        let started = Instant::now();
+        let cloud =
+            OrganizedCloud::from_frame(frame, self.params.depth_range).map_err(|source| {
+                PerceiveError::Frame {
+                    sequence: frame.sequence,
+                    source,
+                }
+            })?;
+        let build_ms = ms_since(started);
+        let mut scene = self.perceive(&cloud, Orientation::Pose(frame.t_base_camera));
+        scene.timings.normals_ms += build_ms;
+        scene.timings.total_ms += build_ms;
+        Ok((scene, cloud))
+    }
+
+    /// Perceives an organized cloud in the camera frame.
+    pub fn perceive(&mut self, cloud: &OrganizedCloud, orientation: Orientation) -> Scene {
+        let (width, height) = (cloud.width(), cloud.height());
+        let started = Instant::now();
+        if cloud.valid_count() == 0 {
+            return Scene::empty(
+                width,
+                height,
+                "all depth invalid: no pixel holds a reading".into(),
+            );
+        }
+        let normal_params = self
+            .params
+            .normals
+            .unwrap_or_else(|| NormalParams::for_width(width));
+        self.estimator
+            .estimate(cloud, &normal_params, &mut self.normals);
+        let normals_ms = ms_since(started);
+
+        let plane_started = Instant::now();
+        let base = match BaseFrame::resolve(orientation, &self.normals) {
+            Ok(base) => base,
+            Err(e) => {
+                let mut scene = Scene::empty(width, height, e.to_string());
+                scene.timings = timings(normals_ms, ms_since(plane_started), 0.0);
+                return scene;
+            }
+        };
+        let roi = match orientation {
+            Orientation::Pose(_) => self.params.roi_posed,
+            _ => self.params.roi_estimated,
+        };
+        let fit = match self
+            .planes
+            .find(cloud, &self.normals, &base, &roi, &self.params.plane)
+        {
+            Ok(fit) => fit,
+            Err(e) => {
+                let mut scene = Scene::empty(width, height, e.to_string());
+                scene.base = Some(base);
+                scene.timings = timings(normals_ms, ms_since(plane_started), 0.0);
+                return scene;
+            }
+        };
+        let hull = support_hull(cloud, &base, &fit);
+        points_above(
+            cloud,
+            &base,
+            &fit,
+            &hull,
+            &self.params.tabletop,
+            &mut self.above,
+        );
+        let plane_ms = ms_since(plane_started);
+
+        let objects_started = Instant::now();
+        let mut scene = Scene {
+            width,
+            height,
+            base: Some(base),
+            support: None,
+            objects: Vec::new(),
+            other_points: Vec::new(),
+            note: None,
+            timings: StageTimings::default(),
+        };
+        if let Err(note) = self.objects(cloud, &fit, &mut scene) {
+            scene.note = Some(note);
+        }
+        if scene.objects.is_empty() && scene.note.is_none() {
+            scene.note = Some(format!(
+                "no objects on the plane: {} points above it",
+                self.above.len()
+            ));
+        }
+        scene.support = Some(Support { fit, hull });
+        scene.timings = timings(normals_ms, plane_ms, ms_since(objects_started));
+        scene
+    }
+
+    /// Clusters the points above the plane and describes each cluster of acceptable size.
+    fn objects(
+        &mut self,
+        cloud: &OrganizedCloud,
+        fit: &PlaneFit,
+        scene: &mut Scene,
+    ) -> Result<(), String> {
+        let above = &self.above;
+        self.clusterer
+            .cluster(
+                &above.x,
+                &above.y,
+                &above.z,
+                self.params.cluster_tolerance_m,
+            )
+            .map_err(|e| e.to_string())?;
+        let labels = self.clusterer.labels();
+        let components = self.clusterer.component_count();
+        // Group point indices by label (counting sort).
+        self.starts.clear();
+        self.starts.resize(components + 1, 0);
+        for &l in labels {
+            self.starts[l as usize + 1] += 1;
+        }
+        for c in 0..components {
+            self.starts[c + 1] += self.starts[c];
+        }
+        self.members.clear();
+        self.members.resize(labels.len(), 0);
+        let mut cursor: Vec<u32> = self.starts[..components].to_vec();
+        for (i, &l) in labels.iter().enumerate() {
+            self.members[cursor[l as usize] as usize] = i as u32;
+            cursor[l as usize] += 1;
+        }
+        let pixels = (cloud.width() * cloud.height()) as f32;
+        let min = ((self.params.min_cluster_fraction * pixels) as usize).max(3);
+        let max = ((self.params.max_cluster_fraction * pixels) as usize).max(min);
+        if self.params.drop_cut_objects {
+            self.view.measure(cloud);
+        }
+        let margin = ((self.params.edge_margin_fraction * cloud.width() as f32) as u32).max(2);
+        for c in 0..components {
+            let members = &self.members[self.starts[c] as usize..self.starts[c + 1] as usize];
+            let cut = self.params.drop_cut_objects
+                && members.iter().any(|&k| {
+                    self.view
+                        .near_edge(above.pixel[k as usize], cloud.width(), margin)
+                });
+            if (min..=max).contains(&members.len()) && !cut {
+                scene
+                    .objects
+                    .push(describe(above, members, fit, cloud.rgb()));
+            } else {
+                scene.other_points.extend(members.iter().map(|&k| {
+                    [
+                        above.x[k as usize],
+                        above.y[k as usize],
+                        above.z[k as usize],
+                    ]
+                }));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Where the valid data of each row and column begins and ends.
+#[derive(Debug, Default)]
+struct ViewExtent {
+    row_first: Vec<u32>,
+    row_last: Vec<u32>,
+    col_first: Vec<u32>,
+    col_last: Vec<u32>,
+}
+
+impl ViewExtent {
+    fn measure(&mut self, cloud: &OrganizedCloud) {
+        let (w, h) = (cloud.width(), cloud.height());
+        for (v, len, fill) in [
+            (&mut self.row_first, h, u32::MAX),
+            (&mut self.row_last, h, 0),
+            (&mut self.col_first, w, u32::MAX),
+            (&mut self.col_last, w, 0),
+        ] {
+            v.clear();
+            v.resize(len, fill);
+        }
+        let zs = cloud.z();
+        for r in 0..h {
+            for c in 0..w {
+                if zs[r * w + c].is_nan() {
+                    continue;
+                }
+                let (r32, c32) = (r as u32, c as u32);
+                self.row_first[r] = self.row_first[r].min(c32);
+                self.row_last[r] = self.row_last[r].max(c32);
+                self.col_first[c] = self.col_first[c].min(r32);
+                self.col_last[c] = self.col_last[c].max(r32);
+            }
+        }
+    }
+
+    /// True when `pixel` lies within `margin` pixels of where its row's or column's data ends.
+    fn near_edge(&self, pixel: u32, width: usize, margin: u32) -> bool {
+        let (r, c) = (pixel as usize / width, pixel as usize % width);
+        let (r32, c32) = (r as u32, c as u32);
+        let (Some(&rf), Some(&rl), Some(&cf), Some(&cl)) = (
+            self.row_first.get(r),
+            self.row_last.get(r),
+            self.col_first.get(c),
+            self.col_last.get(c),
+        ) else {
+            return true;
+        };
+        c32 < rf.saturating_add(margin)
+            || c32.saturating_add(margin) > rl
+            || r32 < cf.saturating_add(margin)
+            || r32.saturating_add(margin) > cl
+    }
+}
+
+fn timings(normals_ms: f64, plane_ms: f64, objects_ms: f64) -> StageTimings {
+    StageTimings {
+        normals_ms,
+        plane_ms,
+        objects_ms,
+        total_ms: normals_ms + plane_ms + objects_ms,
+    }
+}

@@ -1,0 +1,220 @@
+//! The support's extent and what stands on it: the convex hull of the plane's inliers, and the
+//! points above the plane whose horizontal projection lies inside that hull.
+//!
+//! The hull is computed from the extreme inliers of every image row and column rather than from
+//! all inliers: an image row is a plane through the optical centre, so the inliers of one row lie
+//! on one line of the support plane, and only the two ends of that line can be hull vertices. The
+//! reduction is exact for a pinhole camera and points on the plane; sensor noise moves the
+//! dropped points by about the noise along that line. It makes the hull cost `O(rows + cols)`
+//! instead of sorting 10⁵ inliers.
+
+use crate::base_frame::BaseFrame;
+use crate::cloud::OrganizedCloud;
+use crate::hull::ConvexHull;
+use crate::plane::PlaneFit;
+
+/// Which points count as standing on the support.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TabletopParams {
+    /// Lowest height above the plane, metres (above the plane's inlier band and its noise).
+    pub min_height_m: f32,
+    /// Highest height above the plane, metres.
+    pub max_height_m: f32,
+}
+
+impl Default for TabletopParams {
+    fn default() -> Self {
+        TabletopParams {
+            min_height_m: 0.015,
+            max_height_m: 0.6,
+        }
+    }
+}
+
+/// Points above the support plane inside its hull, base frame, structure of arrays.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PointsAbove {
+    /// x, metres.
+    pub x: Vec<f32>,
+    /// y, metres.
+    pub y: Vec<f32>,
+    /// z, metres.
+    pub z: Vec<f32>,
+    /// Height above the plane, metres.
+    pub height: Vec<f32>,
+    /// Row-major pixel index.
+    pub pixel: Vec<u32>,
+}
+
+impl PointsAbove {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.pixel.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.pixel.is_empty()
+    }
+
+    fn clear(&mut self) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        self.height.clear();
+        self.pixel.clear();
+    }
+}
+
+/// The convex hull, in the base frame's x-y plane, of the plane's inliers (see the module docs).
+pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) -> ConvexHull {
+    let (width, height) = (cloud.width(), cloud.height());
+    let mut row_ends = vec![(u32::MAX, 0u32); height];
+    let mut col_ends = vec![(u32::MAX, 0u32); width];
+    for &p in &plane.inlier_pixels {
+        let (r, c) = (p as usize / width, p as usize % width);
+        let (Some(re), Some(ce)) = (row_ends.get_mut(r), col_ends.get_mut(c)) else {
+            continue;
+        };
+        *re = (re.0.min(c as u32), re.1.max(c as u32));
+        *ce = (ce.0.min(r as u32), ce.1.max(r as u32));
+    }
+    let mut extremes: Vec<[f64; 2]> = Vec::with_capacity(2 * (width + height));
+    let mut push = |r: usize, c: usize| {
+        if let Some(p) = cloud.point(r * width + c) {
+            let b = base.point_to_base(p);
+            extremes.push([f64::from(b[0]), f64::from(b[1])]);
+        }
+    };
+    for (r, &(lo, hi)) in row_ends.iter().enumerate() {
+        if lo != u32::MAX {
+            push(r, lo as usize);
+            push(r, hi as usize);
+        }
+    }
+    for (c, &(lo, hi)) in col_ends.iter().enumerate() {
+        if lo != u32::MAX {
+            push(lo as usize, c);
+            push(hi as usize, c);
+        }
+    }
+    ConvexHull::of_points(&extremes)
+}
+
+/// Collects into `out` the points whose height above `plane` is within the band of `params` and
+/// whose horizontal projection lies inside `hull`.
+pub fn points_above(
+    cloud: &OrganizedCloud,
+    base: &BaseFrame,
+    plane: &PlaneFit,
+    hull: &ConvexHull,
+    params: &TabletopParams,
+    out: &mut PointsAbove,
+) {
+    out.clear();
+    // Height above the plane as one affine function of the camera-frame point:
+    // h = n · (R p + t) − d = (Rᵀ n) · p + (n · t − d).
+    let n = plane.normal.map(|v| v as f32);
+    let r = &base.rotation;
+    let w: [f32; 3] = std::array::from_fn(|k| n[0] * r[0][k] + n[1] * r[1][k] + n[2] * r[2][k]);
+    let t = &base.translation;
+    let w0 = n[0] * t[0] + n[1] * t[1] + n[2] * t[2] - plane.offset_m as f32;
+    let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
+    for i in 0..xs.len().min(ys.len()).min(zs.len()) {
+        let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
+        // NaN (a hole) fails both comparisons.
+        if !(h > params.min_height_m && h <= params.max_height_m) {
+            continue;
+        }
+        let p = base.point_to_base([xs[i], ys[i], zs[i]]);
+        if !hull.contains([f64::from(p[0]), f64::from(p[1])]) {
+            continue;
+        }
+        out.x.push(p[0]);
+        out.y.push(p[1]);
+        out.z.push(p[2]);
+        out.height.push(h);
+        out.pixel.push(i as u32);
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::base_frame::UpSource;
+
+    /// A 20x10 cloud seen straight down from 1 m (up = −z in the camera frame): a table square
+    /// at depth 1 m in columns 2..18, rows 1..9, a 5 cm block on it at columns 8..10, and one
+    /// raised point outside the table (column 0).
+    fn scene() -> (OrganizedCloud, BaseFrame, PlaneFit) {
+        let (w, h) = (20usize, 10usize);
+        let mut x = vec![f32::NAN; w * h];
+        let mut y = vec![f32::NAN; w * h];
+        let mut z = vec![f32::NAN; w * h];
+        let mut inliers = Vec::new();
+        for r in 0..h {
+            for c in 0..w {
+                let i = r * w + c;
+                let on_table = (2..18).contains(&c) && (1..9).contains(&r);
+                let depth = if (8..10).contains(&c) && (4..6).contains(&r) {
+                    0.95
+                } else if on_table {
+                    inliers.push(i as u32);
+                    1.0
+                } else if c == 0 && r == 5 {
+                    0.9
+                } else {
+                    continue;
+                };
+                x[i] = (c as f32 - 10.0) * 0.01;
+                y[i] = (r as f32 - 5.0) * 0.01;
+                z[i] = depth;
+            }
+        }
+        let cloud = OrganizedCloud::from_xyz(w, h, x, y, z).unwrap();
+        let base = BaseFrame::from_up([0.0, 0.0, -1.0], UpSource::Given).unwrap();
+        let plane = PlaneFit {
+            normal: [0.0, 0.0, 1.0],
+            offset_m: -1.0,
+            inlier_pixels: inliers,
+            candidates: 0,
+        };
+        (cloud, base, plane)
+    }
+
+    #[test]
+    fn hull_spans_the_table_from_its_row_and_column_ends() {
+        let (cloud, base, plane) = scene();
+        let hull = support_hull(&cloud, &base, &plane);
+        // 16 x 8 pixels of 1 cm, corner to corner: 0.15 m by 0.07 m.
+        assert!((hull.area() - 0.15 * 0.07).abs() < 1e-6, "{}", hull.area());
+        assert_eq!(hull.vertices().len(), 4);
+    }
+
+    #[test]
+    fn only_raised_points_inside_the_hull_are_kept() {
+        let (cloud, base, plane) = scene();
+        let hull = support_hull(&cloud, &base, &plane);
+        let mut out = PointsAbove::default();
+        points_above(
+            &cloud,
+            &base,
+            &plane,
+            &hull,
+            &TabletopParams::default(),
+            &mut out,
+        );
+        let mut pixels = out.pixel.clone();
+        pixels.sort_unstable();
+        assert_eq!(pixels, vec![4 * 20 + 8, 4 * 20 + 9, 5 * 20 + 8, 5 * 20 + 9]);
+        assert!(out.height.iter().all(|h| (h - 0.05).abs() < 1e-5));
+        // Lower the band's ceiling below the block: nothing is left.
+        let low = TabletopParams {
+            max_height_m: 0.04,
+            ..TabletopParams::default()
+        };
+        points_above(&cloud, &base, &plane, &hull, &low, &mut out);
+        assert!(out.is_empty());
+    }
+}
