@@ -167,10 +167,11 @@ const CONE_COS: f32 = 0.342; // cos 70°
 const BIN: f32 = 0.04;
 /// Cosine of the angle within which normals join the dominant cluster's mean (8°).
 const CLUSTER_COS: f32 = 0.990;
-/// Fewest normals the dominant cluster must have.
-const MIN_CLUSTER: usize = 200;
+/// Fewest normals the dominant cluster must have (among the ≤ 20 000 sampled).
+const MIN_CLUSTER: usize = 100;
 
-/// Estimates "up" in the camera frame: the mean of the dominant cluster of normals among those
+/// Estimates "up" in the camera frame from about 20 000 normals sampled on a regular grid: the
+/// mean of the dominant cluster of normals among those
 /// within 70° of the image's up direction (−y: a camera is upright within that), found as the
 /// fullest cell of a histogram over the normals' x and z components (3×3 smoothed) and refined
 /// by three mean-shift steps over the normals within 8° of the current mean.
@@ -181,9 +182,16 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     const SIDE: usize = (2.0 / BIN) as usize + 1;
     let mut histogram = vec![0u32; SIDE * SIDE];
     let cell = |v: f32| (((v + 1.0) / BIN) as usize).min(SIDE - 1);
+    // About 20 000 normals suffice: take every `stride`-th pixel of every `stride`-th row.
+    let (width, height) = (normals.width(), normals.height());
+    let stride = ((width * height / 20_000) as f64).sqrt().floor().max(1.0) as usize;
+    let picked: Vec<usize> = (0..height)
+        .step_by(stride)
+        .flat_map(|r| (0..width).step_by(stride).map(move |c| r * width + c))
+        .collect();
     let (nx, ny, nz) = (normals.nx(), normals.ny(), normals.nz());
     let mut in_cone = 0usize;
-    for i in 0..nx.len() {
+    for &i in &picked {
         // NaN fails the comparison.
         if -ny[i] > CONE_COS {
             histogram[cell(nz[i]) * SIDE + cell(nx[i])] += 1;
@@ -216,7 +224,7 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     for _ in 0..3 {
         let mut sum = [0.0f64; 3];
         support = 0;
-        for i in 0..nx.len() {
+        for &i in &picked {
             let dot = nx[i] * mean[0] + ny[i] * mean[1] + nz[i] * mean[2];
             if dot > CLUSTER_COS {
                 sum[0] += f64::from(nx[i]);

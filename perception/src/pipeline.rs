@@ -237,6 +237,7 @@ impl Perception {
             &fit,
             &hull,
             &self.params.tabletop,
+            roi.max_distance_m,
             &mut self.above,
         );
         let plane_ms = ms_since(plane_started);

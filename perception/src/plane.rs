@@ -42,12 +42,12 @@ impl RegionOfInterest {
     }
 
     /// For the estimated frame of a file without pose (origin at the camera): any support
-    /// 0.1–3 m below the camera within 3.5 m.
+    /// 0.1–3 m below the camera within 1.5 m (an arm's reach from where the robot would stand).
     pub fn below_camera() -> Self {
         RegionOfInterest {
             min_height_m: -3.0,
             max_height_m: -0.1,
-            max_distance_m: 3.5,
+            max_distance_m: 1.5,
         }
     }
 }
@@ -59,8 +59,11 @@ pub struct PlaneParams {
     pub max_normal_angle_deg: f32,
     /// Largest distance of an inlier from the plane, metres.
     pub inlier_distance_m: f32,
-    /// RANSAC hypotheses drawn.
+    /// Most RANSAC hypotheses drawn; fewer when the best one's support makes it unlikely, at
+    /// `confidence`, that a better one remains (the usual adaptive stopping rule).
     pub iterations: u32,
+    /// Probability of having drawn one all-inlier sample when stopping early.
+    pub confidence: f64,
     /// Candidates each hypothesis is scored on.
     pub score_sample: usize,
     /// Fewest inliers a plane needs, as a fraction of the image's pixels.
@@ -74,8 +77,9 @@ impl Default for PlaneParams {
         PlaneParams {
             max_normal_angle_deg: 15.0,
             inlier_distance_m: 0.015,
-            iterations: 100,
-            score_sample: 1500,
+            iterations: 200,
+            confidence: 0.999,
+            score_sample: 1000,
             min_inlier_fraction: 0.005,
             seed: 7,
         }
@@ -181,26 +185,29 @@ impl PlaneFinder {
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         self.draw_sample(&mut rng, params.score_sample);
         let mut best: Option<(usize, Hypothesis)> = None;
-        for _ in 0..params.iterations {
+        let mut needed_iterations = params.iterations;
+        let mut drawn = 0u32;
+        while drawn < needed_iterations {
+            drawn += 1;
             let Some(h) = self.hypothesis(&mut rng, cos_max) else {
                 continue;
             };
             let score = self.score(&h, params.inlier_distance_m, cos_max);
             if best.is_none_or(|(s, _)| score > s) {
                 best = Some((score, h));
+                let ratio = score as f64 / self.sample.len().max(1) as f64;
+                needed_iterations =
+                    needed_iterations.min(adaptive_iterations(ratio, params.confidence));
             }
         }
         let Some((_, mut plane)) = best else {
             return Err(NoPlane::TooFewInliers { found: 0, needed });
         };
-        for _ in 0..2 {
-            self.select_inliers(&plane, params.inlier_distance_m, cos_max);
-            if self.inliers.len() < 3 {
-                break;
-            }
-            plane = self.least_squares();
-        }
         self.select_inliers(&plane, params.inlier_distance_m, cos_max);
+        if self.inliers.len() >= 3 {
+            plane = self.least_squares();
+            self.select_inliers(&plane, params.inlier_distance_m, cos_max);
+        }
         if self.inliers.len() < needed {
             return Err(NoPlane::TooFewInliers {
                 found: self.inliers.len(),
@@ -345,21 +352,47 @@ impl PlaneFinder {
         self.inliers = inliers;
     }
 
-    /// The least-squares plane of the current inliers.
+    /// The least-squares plane of the current inliers (one pass: moments about the first
+    /// inlier, which keeps them small).
     fn least_squares(&self) -> Hypothesis {
         let count = self.inliers.len() as f64;
-        let mut mean = Vector3::zeros();
+        let o = self.point(self.inliers[0] as usize);
+        let (mut s, mut ss) = ([0.0f64; 3], [0.0f64; 6]);
         for &k in &self.inliers {
             let p = self.point(k as usize);
-            mean += Vector3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+            let d = [
+                f64::from(p[0] - o[0]),
+                f64::from(p[1] - o[1]),
+                f64::from(p[2] - o[2]),
+            ];
+            for a in 0..3 {
+                s[a] += d[a];
+            }
+            ss[0] += d[0] * d[0];
+            ss[1] += d[0] * d[1];
+            ss[2] += d[0] * d[2];
+            ss[3] += d[1] * d[1];
+            ss[4] += d[1] * d[2];
+            ss[5] += d[2] * d[2];
         }
-        mean /= count;
-        let mut cov = Matrix3::zeros();
-        for &k in &self.inliers {
-            let p = self.point(k as usize);
-            let d = Vector3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])) - mean;
-            cov += d * d.transpose();
-        }
+        let m = s.map(|v| v / count);
+        let c = |k: usize, a: usize, b: usize| ss[k] / count - m[a] * m[b];
+        let cov = Matrix3::new(
+            c(0, 0, 0),
+            c(1, 0, 1),
+            c(2, 0, 2),
+            c(1, 0, 1),
+            c(3, 1, 1),
+            c(4, 1, 2),
+            c(2, 0, 2),
+            c(4, 1, 2),
+            c(5, 2, 2),
+        );
+        let mean = Vector3::new(
+            m[0] + f64::from(o[0]),
+            m[1] + f64::from(o[1]),
+            m[2] + f64::from(o[2]),
+        );
         let eigen = SymmetricEigen::new(cov);
         let smallest = eigen.eigenvalues.imin();
         let mut n: Vector3<f64> = eigen.eigenvectors.column(smallest).into_owned();
@@ -373,11 +406,33 @@ impl PlaneFinder {
     }
 }
 
+/// Hypotheses needed to draw one all-inlier sample of three with probability `confidence`
+/// when a fraction `inlier_ratio` of the candidates are inliers.
+fn adaptive_iterations(inlier_ratio: f64, confidence: f64) -> u32 {
+    let all_inliers = inlier_ratio.clamp(0.0, 1.0).powi(3);
+    if all_inliers >= 1.0 {
+        return 1;
+    }
+    if all_inliers <= 0.0 {
+        return u32::MAX;
+    }
+    let n = (1.0 - confidence).ln() / (1.0 - all_inliers).ln();
+    n.ceil().clamp(1.0, f64::from(u32::MAX)) as u32
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
     use crate::base_frame::UpSource;
+
+    #[test]
+    fn adaptive_iterations_follow_the_textbook_formula() {
+        // w = 0.5: 1 − 0.125 per draw; 0.875^n < 0.01 from n = 35.
+        assert_eq!(adaptive_iterations(0.5, 0.99), 35);
+        assert_eq!(adaptive_iterations(1.0, 0.99), 1);
+        assert_eq!(adaptive_iterations(0.0, 0.99), u32::MAX);
+    }
     use crate::cloud::DepthRange;
     use crate::normals::{IntegralNormals, NormalParams};
     use interfaces::Intrinsics;

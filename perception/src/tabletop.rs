@@ -101,16 +101,19 @@ pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) 
     ConvexHull::of_points(&extremes)
 }
 
-/// Collects into `out` the points whose height above `plane` is within the band of `params` and
-/// whose horizontal projection lies inside `hull`.
+/// Collects into `out` the points whose height above `plane` is within the band of `params`,
+/// whose horizontal distance from the base origin is at most `max_distance_m` (the region of
+/// interest) and whose horizontal projection lies inside `hull`.
 pub fn points_above(
     cloud: &OrganizedCloud,
     base: &BaseFrame,
     plane: &PlaneFit,
     hull: &ConvexHull,
     params: &TabletopParams,
+    max_distance_m: f32,
     out: &mut PointsAbove,
 ) {
+    let max_d2 = max_distance_m * max_distance_m;
     out.clear();
     // Height above the plane as one affine function of the camera-frame point:
     // h = n · (R p + t) − d = (Rᵀ n) · p + (n · t − d).
@@ -127,7 +130,8 @@ pub fn points_above(
             continue;
         }
         let p = base.point_to_base([xs[i], ys[i], zs[i]]);
-        if !hull.contains([f64::from(p[0]), f64::from(p[1])]) {
+        if p[0] * p[0] + p[1] * p[1] > max_d2 || !hull.contains([f64::from(p[0]), f64::from(p[1])])
+        {
             continue;
         }
         out.x.push(p[0]);
@@ -203,6 +207,7 @@ mod tests {
             &plane,
             &hull,
             &TabletopParams::default(),
+            10.0,
             &mut out,
         );
         let mut pixels = out.pixel.clone();
@@ -214,7 +219,7 @@ mod tests {
             max_height_m: 0.04,
             ..TabletopParams::default()
         };
-        points_above(&cloud, &base, &plane, &hull, &low, &mut out);
+        points_above(&cloud, &base, &plane, &hull, &low, 10.0, &mut out);
         assert!(out.is_empty());
     }
 }
