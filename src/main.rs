@@ -20,6 +20,8 @@ struct Cli {
 enum Command {
     /// Validate behavior-tree files against the registered node models.
     Check(cli::check::Args),
+    /// One-shot table-top perception of a PCD file or a 16-bit PNG depth image.
+    Perceive(cli::perceive::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
     cli::init_tracing();
     let outcome = match cli.command {
         Command::Check(args) => cli::check::run(args),
+        Command::Perceive(args) => cli::perceive::run(args),
     };
     match outcome {
         Ok(code) => code,

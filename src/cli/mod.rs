@@ -1,6 +1,7 @@
 //! One module per subcommand; shared command-line pieces live here.
 
 pub mod check;
+pub mod perceive;
 
 use std::path::PathBuf;
 

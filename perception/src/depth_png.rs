@@ -1,0 +1,281 @@
+//! Reader for 16-bit PNG depth images with an intrinsics file.
+//!
+//! The intrinsics file is TOML (or JSON, by the `.json` extension) with the pinhole parameters
+//! of the depth image and its depth scale:
+//!
+//! ```toml
+//! fx = 525.0            # focal length along x, pixels
+//! fy = 525.0            # focal length along y, pixels
+//! cx = 319.5            # principal point x, pixels
+//! cy = 239.5            # principal point y, pixels
+//! depth_scale = 1000.0  # depth units per metre: 1000 = millimetres, 5000 = TUM RGB-D
+//! ```
+//!
+//! A pixel of value 0 is no reading.
+
+use std::path::{Path, PathBuf};
+
+use interfaces::Intrinsics;
+use serde::Deserialize;
+
+use crate::cloud::{CloudError, DepthRange, OrganizedCloud};
+
+/// The contents of an intrinsics file.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntrinsicsFile {
+    /// Focal length along x, pixels.
+    pub fx: f64,
+    /// Focal length along y, pixels.
+    pub fy: f64,
+    /// Principal point x, pixels.
+    pub cx: f64,
+    /// Principal point y, pixels.
+    pub cy: f64,
+    /// Depth units per metre (1000 for millimetres, 5000 for TUM).
+    pub depth_scale: f64,
+}
+
+/// A depth image or intrinsics file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DepthPngError {
+    /// A file could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The PNG is not a single-channel 16-bit image.
+    #[error("{path}: {found}; a depth image must be 16-bit greyscale")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What it is instead.
+        found: String,
+    },
+    /// The intrinsics file does not parse.
+    #[error("{path}: {message}")]
+    Intrinsics {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message (with line and column).
+        message: String,
+    },
+    /// No intrinsics file was given or found beside the image.
+    #[error(
+        "no intrinsics for {image}: give --intrinsics FILE, or put {stem_toml} or intrinsics.toml beside it"
+    )]
+    NoIntrinsics {
+        /// The image.
+        image: PathBuf,
+        /// The image-named candidate.
+        stem_toml: PathBuf,
+    },
+    /// The cloud could not be built (zero or NaN intrinsics, bad scale).
+    #[error("{path}: {source}")]
+    Cloud {
+        /// The intrinsics file.
+        path: PathBuf,
+        /// What is wrong.
+        source: CloudError,
+    },
+}
+
+/// Reads an intrinsics file (TOML, or JSON by extension).
+pub fn read_intrinsics(path: &Path) -> Result<IntrinsicsFile, DepthPngError> {
+    let text = std::fs::read_to_string(path).map_err(|e| DepthPngError::Io {
+        path: path.to_owned(),
+        message: e.to_string(),
+    })?;
+    let parsed = if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+    {
+        serde_json::from_str(&text).map_err(|e| e.to_string())
+    } else {
+        toml::from_str(&text).map_err(|e| e.to_string())
+    };
+    parsed.map_err(|message| DepthPngError::Intrinsics {
+        path: path.to_owned(),
+        message,
+    })
+}
+
+/// The intrinsics file for `image`: `explicit` if given, else `<image stem>.toml` or
+/// `intrinsics.toml` in the image's directory.
+pub fn find_intrinsics(image: &Path, explicit: Option<&Path>) -> Result<PathBuf, DepthPngError> {
+    if let Some(p) = explicit {
+        return Ok(p.to_owned());
+    }
+    let stem_toml = image.with_extension("toml");
+    let shared = image.with_file_name("intrinsics.toml");
+    [stem_toml.clone(), shared]
+        .into_iter()
+        .find(|p| p.is_file())
+        .ok_or(DepthPngError::NoIntrinsics {
+            image: image.to_owned(),
+            stem_toml,
+        })
+}
+
+/// Reads a 16-bit PNG depth image and back-projects it with the intrinsics file.
+pub fn read_depth_png(
+    image: &Path,
+    intrinsics_path: &Path,
+    range: DepthRange,
+) -> Result<OrganizedCloud, DepthPngError> {
+    let intrinsics = read_intrinsics(intrinsics_path)?;
+    let (width, height, depth) = read_png_u16(image)?;
+    let pinhole = Intrinsics {
+        fx: intrinsics.fx,
+        fy: intrinsics.fy,
+        cx: intrinsics.cx,
+        cy: intrinsics.cy,
+    };
+    OrganizedCloud::from_depth(
+        width,
+        height,
+        &depth,
+        intrinsics.depth_scale,
+        &pinhole,
+        range,
+    )
+    .map_err(|source| DepthPngError::Cloud {
+        path: intrinsics_path.to_owned(),
+        source,
+    })
+}
+
+fn read_png_u16(path: &Path) -> Result<(usize, usize, Vec<u16>), DepthPngError> {
+    let io = |message: String| DepthPngError::Io {
+        path: path.to_owned(),
+        message,
+    };
+    let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::IDENTITY);
+    let mut reader = decoder.read_info().map_err(|e| io(e.to_string()))?;
+    let (colour, depth) = reader.output_color_type();
+    if colour != png::ColorType::Grayscale || depth != png::BitDepth::Sixteen {
+        return Err(DepthPngError::Format {
+            path: path.to_owned(),
+            found: format!("{colour:?} at {depth:?} bits"),
+        });
+    }
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| io("image too large".into()))?;
+    let mut buf = vec![0u8; size];
+    let info = reader.next_frame(&mut buf).map_err(|e| io(e.to_string()))?;
+    let (width, height) = (info.width as usize, info.height as usize);
+    // PNG stores 16-bit samples big-endian.
+    let values = buf[..info.buffer_size()]
+        .chunks_exact(2)
+        .map(|c| u16::from_be_bytes([c[0], c[1]]))
+        .collect();
+    Ok((width, height, values))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    fn write_png(path: &Path, width: u32, height: u32, depth: &[u16]) {
+        let file = std::fs::File::create(path).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(png::BitDepth::Sixteen);
+        let mut w = enc.write_header().unwrap();
+        let bytes: Vec<u8> = depth.iter().flat_map(|d| d.to_be_bytes()).collect();
+        w.write_image_data(&bytes).unwrap();
+    }
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!(
+            "perception-depth-png-{name}-{}",
+            std::process::id()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn tum_scale_and_millimetres() {
+        let dir = temp_dir("scale");
+        let image = dir.join("depth.png");
+        write_png(
+            &image,
+            4,
+            2,
+            &[0, 5000, 10000, 5000, 5000, 5000, 5000, 5000],
+        );
+        std::fs::write(
+            dir.join("depth.toml"),
+            "fx = 2.0\nfy = 2.0\ncx = 1.5\ncy = 0.5\ndepth_scale = 5000.0\n",
+        )
+        .unwrap();
+        let found = find_intrinsics(&image, None).unwrap();
+        let cloud = read_depth_png(&image, &found, DepthRange::default()).unwrap();
+        assert!(cloud.point(0).is_none());
+        assert!((cloud.point(1).unwrap()[2] - 1.0).abs() < 1e-6);
+        assert!((cloud.point(2).unwrap()[2] - 2.0).abs() < 1e-6);
+        let json = dir.join("mm.json");
+        std::fs::write(
+            &json,
+            r#"{"fx": 2, "fy": 2, "cx": 1.5, "cy": 0.5, "depth_scale": 1000}"#,
+        )
+        .unwrap();
+        let cloud = read_depth_png(&image, &json, DepthRange::default()).unwrap();
+        assert!((cloud.point(1).unwrap()[2] - 5.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_intrinsics_and_images_are_named() {
+        let dir = temp_dir("bad");
+        let image = dir.join("d.png");
+        write_png(&image, 2, 1, &[1000, 1000]);
+        let bad = dir.join("bad.toml");
+        std::fs::write(
+            &bad,
+            "fx = 0.0\nfy = 1.0\ncx = 0.0\ncy = 0.0\ndepth_scale = 1000.0\n",
+        )
+        .unwrap();
+        let e = read_depth_png(&image, &bad, DepthRange::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bad.toml") && e.contains("fx"), "{e}");
+        std::fs::write(&bad, "fx = 1.0\nfy = \n").unwrap();
+        let e = read_intrinsics(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.toml") && e.contains("line 2"), "{e}");
+        let e = find_intrinsics(&dir.join("nothing.png"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--intrinsics"), "{e}");
+        let rgb = dir.join("rgb.png");
+        let file = std::fs::File::create(&rgb).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), 1, 1);
+        enc.set_color(png::ColorType::Rgb);
+        enc.write_header()
+            .unwrap()
+            .write_image_data(&[1, 2, 3])
+            .unwrap();
+        let e = read_depth_png(&rgb, &dir.join("mm.toml"), DepthRange::default()).unwrap_err();
+        assert!(matches!(
+            e,
+            DepthPngError::Io { .. } | DepthPngError::Format { .. }
+        ));
+        std::fs::write(
+            dir.join("ok.toml"),
+            "fx = 1.0\nfy = 1.0\ncx = 0.0\ncy = 0.0\ndepth_scale = 1000.0\n",
+        )
+        .unwrap();
+        let e = read_depth_png(&rgb, &dir.join("ok.toml"), DepthRange::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("16-bit"), "{e}");
+    }
+}

@@ -1,0 +1,257 @@
+//! `mantis perceive FILE`: one-shot table-top perception of an organized PCD file or a 16-bit
+//! PNG depth image (with an intrinsics file), printed as text or as the JSON of DESIGN.md
+//! ("Machine-readable output").
+//!
+//! The command is built to be extended: [`perceive_file`] returns the perceived scene with its
+//! organized image and median timings, [`scene_json`] turns it into the JSON object, to which
+//! other steps (grasp planning) can add keys.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context;
+use interfaces::StageTimings;
+use perception::{
+    DepthRange, OrganizedCloud, Orientation, Perception, PerceptionParams, Scene, find_intrinsics,
+    read_depth_png, read_pcd,
+};
+use serde_json::{Map, Value, json};
+
+/// Arguments of `mantis perceive`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    /// Organized point cloud (.pcd: ascii, binary or binary_compressed) or 16-bit depth image
+    /// (.png, with an intrinsics file).
+    pub file: PathBuf,
+    /// "Up" in the camera's optical frame (x right, y down, z forward), e.g. 0,-1,0; estimated
+    /// from the dominant planar normals when absent.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_up, allow_hyphen_values = true)]
+    pub up: Option<[f64; 3]>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a picture of the segmentation (objects over the depth image, hull, box axes).
+    #[arg(long, value_name = "OUT.png")]
+    pub render: Option<PathBuf>,
+    /// Run the pipeline N times and report the median time of each stage.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
+    /// Intrinsics of a PNG depth image (TOML or JSON: fx, fy, cx, cy, depth_scale); default
+    /// `<FILE stem>.toml` or `intrinsics.toml` beside the image.
+    #[arg(long, value_name = "FILE")]
+    pub intrinsics: Option<PathBuf>,
+    /// Gap that separates objects, metres (default 0.05).
+    #[arg(long, value_name = "M")]
+    pub cluster_tolerance: Option<f32>,
+}
+
+fn parse_up(text: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(format!(
+            "`{text}` is not X,Y,Z; give three numbers, e.g. 0,-1,0"
+        ));
+    };
+    let number = |s: &str| {
+        s.parse::<f64>()
+            .map_err(|_| format!("`{s}` in `{text}` is not a number"))
+    };
+    let up = [number(x)?, number(y)?, number(z)?];
+    if up.iter().any(|v| !v.is_finite()) || up.iter().all(|v| *v == 0.0) {
+        return Err(format!(
+            "`{text}` is not a direction; give finite numbers, not all zero"
+        ));
+    }
+    Ok(up)
+}
+
+/// The result of perceiving a file: its organized image, the scene of the last run and the
+/// median timings over all runs.
+#[derive(Debug)]
+pub struct Perceived {
+    /// The organized cloud the scene was segmented from.
+    pub cloud: OrganizedCloud,
+    /// The scene (base frame: the estimated one, or the one `--up` defines).
+    pub scene: Scene,
+    /// Median time of each stage over the runs.
+    pub timings: StageTimings,
+}
+
+/// Reads `file` as PCD or PNG depth.
+pub fn read_cloud(file: &Path, intrinsics: Option<&Path>) -> anyhow::Result<OrganizedCloud> {
+    let extension = file
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("pcd") => Ok(read_pcd(file)?),
+        Some("png") => {
+            let intrinsics = find_intrinsics(file, intrinsics)?;
+            Ok(read_depth_png(file, &intrinsics, DepthRange::default())?)
+        }
+        _ => anyhow::bail!(
+            "{}: unknown file type; give an organized .pcd or a 16-bit .png depth image",
+            file.display()
+        ),
+    }
+}
+
+/// Perceives the file `args.file` `args.repeat` times.
+pub fn perceive_file(args: &Args) -> anyhow::Result<Perceived> {
+    let cloud = read_cloud(&args.file, args.intrinsics.as_deref())?;
+    let mut params = PerceptionParams::default();
+    if let Some(t) = args.cluster_tolerance {
+        anyhow::ensure!(
+            t.is_finite() && t > 0.0,
+            "--cluster-tolerance {t} must be a positive distance in metres"
+        );
+        params.cluster_tolerance_m = t;
+    }
+    let orientation = args.up.map_or(Orientation::Estimate, Orientation::Up);
+    let mut perception = Perception::new(params);
+    let mut runs = Vec::with_capacity(args.repeat as usize);
+    let mut scene = perception.perceive(&cloud, orientation);
+    runs.push(scene.timings);
+    for _ in 1..args.repeat {
+        scene = perception.perceive(&cloud, orientation);
+        runs.push(scene.timings);
+    }
+    Ok(Perceived {
+        cloud,
+        timings: median_timings(&runs),
+        scene,
+    })
+}
+
+fn median_timings(runs: &[StageTimings]) -> StageTimings {
+    let median = |f: fn(&StageTimings) -> f64| {
+        let mut v: Vec<f64> = runs.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(0.0)
+    };
+    StageTimings {
+        normals_ms: median(|t| t.normals_ms),
+        plane_ms: median(|t| t.plane_ms),
+        objects_ms: median(|t| t.objects_ms),
+        total_ms: median(|t| t.total_ms),
+    }
+}
+
+fn round(v: f64, digits: i32) -> f64 {
+    let s = 10f64.powi(digits);
+    (v * s).round() / s
+}
+
+/// The JSON object of DESIGN.md's "Machine-readable output" (without `grasps`), plus `note`,
+/// `up_camera` (base z in the camera frame), and per object `box_center_m` and `mean_rgb`.
+pub fn scene_json(p: &Perceived) -> Map<String, Value> {
+    let scene = &p.scene;
+    let mm = |v: &[f64]| v.iter().map(|x| round(*x, 4)).collect::<Vec<_>>();
+    let plane = scene.support.as_ref().map(|s| {
+        json!({
+            "normal": mm(&s.fit.normal),
+            "height_m": round(s.fit.offset_m, 4),
+            "inliers": s.fit.inlier_pixels.len(),
+            "hull": s.hull.vertices().iter().map(|v| mm(v)).collect::<Vec<_>>(),
+        })
+    });
+    let objects: Vec<Value> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .map(|(id, o)| {
+            json!({
+                "id": id,
+                "centroid_m": mm(&o.centroid_m),
+                "box_center_m": mm(&o.box_center_m),
+                "extents_m": mm(&o.extents_m),
+                "axes": o.axes.iter().map(|a| mm(a)).collect::<Vec<_>>(),
+                "height_m": round(o.height_m, 4),
+                "points": o.points_base.len(),
+                "mean_rgb": o.mean_rgb,
+                "pixels": o.pixels,
+            })
+        })
+        .collect();
+    let t = &p.timings;
+    let mut out = Map::new();
+    out.insert(
+        "frame".into(),
+        json!({"width": scene.width, "height": scene.height}),
+    );
+    out.insert("plane".into(), plane.unwrap_or(Value::Null));
+    out.insert("objects".into(), Value::Array(objects));
+    out.insert(
+        "timings_ms".into(),
+        json!({
+            "normals": round(t.normals_ms, 3),
+            "plane": round(t.plane_ms, 3),
+            "objects": round(t.objects_ms, 3),
+            "total": round(t.total_ms, 3),
+        }),
+    );
+    out.insert(
+        "note".into(),
+        scene.note.clone().map_or(Value::Null, Value::String),
+    );
+    out.insert(
+        "up_camera".into(),
+        scene.base.map_or(Value::Null, |b| {
+            json!(b.up_in_camera().map(|v| round(f64::from(v), 4)))
+        }),
+    );
+    out
+}
+
+fn print_text(p: &Perceived) {
+    let scene = &p.scene;
+    println!("frame {}x{}", scene.width, scene.height);
+    match &scene.support {
+        Some(s) => println!(
+            "plane: height {:.3} m, normal [{:.3}, {:.3}, {:.3}], {} inliers, hull of {} vertices",
+            s.fit.offset_m,
+            s.fit.normal[0],
+            s.fit.normal[1],
+            s.fit.normal[2],
+            s.fit.inlier_pixels.len(),
+            s.hull.vertices().len()
+        ),
+        None => println!("plane: none"),
+    }
+    for (id, o) in scene.objects.iter().enumerate() {
+        println!(
+            "object {id}: centre [{:.3}, {:.3}, {:.3}] m, extents {:.3} x {:.3} x {:.3} m, height {:.3} m, {} points",
+            o.box_center_m[0],
+            o.box_center_m[1],
+            o.box_center_m[2],
+            o.extents_m[0],
+            o.extents_m[1],
+            o.extents_m[2],
+            o.height_m,
+            o.points_base.len()
+        );
+    }
+    if let Some(note) = &scene.note {
+        println!("note: {note}");
+    }
+    let t = &p.timings;
+    println!(
+        "timings (median of runs): normals {:.2} ms, plane {:.2} ms, objects {:.2} ms, total {:.2} ms",
+        t.normals_ms, t.plane_ms, t.objects_ms, t.total_ms
+    );
+}
+
+/// Runs `mantis perceive`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let perceived = perceive_file(&args)?;
+    if let Some(out) = &args.render {
+        let picture = perception::render(&perceived.cloud, &perceived.scene);
+        perception::write_png(&picture, out).with_context(|| "--render")?;
+    }
+    if args.json {
+        println!("{}", Value::Object(scene_json(&perceived)));
+    } else {
+        print_text(&perceived);
+    }
+    Ok(ExitCode::SUCCESS)
+}
