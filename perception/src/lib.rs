@@ -13,6 +13,7 @@ mod pipeline;
 mod plane;
 mod render;
 mod tabletop;
+mod tracker;
 
 pub use base_frame::{BaseFrame, Orientation, UpError, UpSource, estimate_up};
 pub use cloud::{CloudError, DepthRange, OrganizedCloud};
@@ -30,3 +31,4 @@ pub use pipeline::{PerceiveError, Perception, PerceptionParams, Scene, Support};
 pub use plane::{NoPlane, PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
 pub use render::{Picture, RenderError, render, write_png};
 pub use tabletop::{PointsAbove, TabletopParams, points_above, support_hull};
+pub use tracker::{Detection, Track, TrackedDetection, Tracker, TrackerCounts, TrackerParams};
