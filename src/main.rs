@@ -22,6 +22,8 @@ enum Command {
     Check(cli::check::Args),
     /// One-shot table-top perception of a PCD file or a 16-bit PNG depth image.
     Perceive(cli::perceive::Args),
+    /// The perception service: depth frames in, tracked objects out, queries answered.
+    Perception(cli::perception::Args),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Check(args) => cli::check::run(args),
         Command::Perceive(args) => cli::perceive::run(args),
+        Command::Perception(args) => cli::perception::run(args),
     };
     match outcome {
         Ok(code) => code,

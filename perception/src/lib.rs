@@ -12,6 +12,7 @@ mod pcd;
 mod pipeline;
 mod plane;
 mod render;
+pub mod service;
 mod tabletop;
 mod tracker;
 

@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod perceive;
+pub mod perception;
 
 use std::path::PathBuf;
 

@@ -30,6 +30,7 @@ pub enum Solid {
 
 impl Solid {
     /// Centre of the solid, base frame, for a table top at `table_m`.
+    #[allow(dead_code)] // Not every test crate that includes this module uses it.
     pub fn centre(&self, table_m: f64) -> [f64; 3] {
         match *self {
             Solid::Box { x, y, height, .. } | Solid::Cylinder { x, y, height, .. } => {
@@ -39,6 +40,7 @@ impl Solid {
     }
 
     /// Extents `[long side, short side, height]`.
+    #[allow(dead_code)]
     pub fn extents(&self) -> [f64; 3] {
         match *self {
             Solid::Box {
