@@ -106,8 +106,8 @@ fn stages(c: &mut Criterion) {
                 members
                     .iter()
                     .filter(|m| m.len() > 20)
-                    .map(|m| describe_object(a, m, &prepared.fit, cloud.rgb()))
-                    .count()
+                    .map(|m| describe_object(a, m, &prepared.fit, cloud.rgb()).height_m)
+                    .sum::<f64>()
             })
         });
         let _ = prepared.base;

@@ -350,9 +350,12 @@ fn offset_key(key: u64, dx: i64, dy: i64, dz: i64) -> u64 {
     (axis(2 * AXIS_BITS, dx) << (2 * AXIS_BITS)) | (axis(AXIS_BITS, dy) << AXIS_BITS) | axis(0, dz)
 }
 
+/// A cell offset along x, y, z.
+type Offset = (i64, i64, i64);
+
 /// Offsets of the cells "ahead" of a cell in its 5×5×5 neighbourhood (each unordered pair of
 /// cells is visited once): the 13 within one step, then the 49 of the outer shell.
-fn forward_offsets() -> (Vec<(i64, i64, i64)>, Vec<(i64, i64, i64)>) {
+fn forward_offsets() -> (Vec<Offset>, Vec<Offset>) {
     let (mut inner, mut outer) = (Vec::new(), Vec::new());
     for dx in -2i64..=2 {
         for dy in -2i64..=2 {

@@ -1,4 +1,38 @@
-//! Real-time table-top perception (Sec. IV-A of the seed paper).
+//! Real-time table-top perception (Sec. IV-A of the seed paper): depth image → normals →
+//! horizontal support plane → objects on it → tracks.
+//!
+//! Data enters as an [`OrganizedCloud`] (built from a robot [`interfaces::DepthFrame`], a PCD
+//! file with [`read_pcd`] or a 16-bit PNG with [`read_depth_png`]) and leaves as a [`Scene`]
+//! (plane, hull, objects with their points and pixels, stage timings), which
+//! [`scene_message`] turns into the [`interfaces::SceneObjects`] the [`service`] publishes.
+//!
+//! Stages, one module each: `cloud` (holes stay holes), `normals` (integral images, O(1) per
+//! pixel whatever the window), `base_frame` (camera pose, or "up" estimated from the dominant
+//! normals), `plane` (vertical normals in a region of interest, seeded RANSAC, least squares),
+//! `hull` and `tabletop` (convex hull, points above the plane inside it), `clustering`
+//! (Euclidean clustering equal to single linkage, voxel hash), `object` (centroid, height,
+//! principal axes, box, colour), `tracker`; `pipeline` runs them in order.
+//!
+//! ```
+//! use interfaces::{DepthFrame, Intrinsics, Pose};
+//! use perception::{Perception, PerceptionParams};
+//!
+//! // A camera 1 m above a floor, looking straight down (optical z = −z of the base).
+//! let t_base_camera = Pose::from_xyz_rpy([0.0, 0.0, 1.0], std::f64::consts::PI, 0.0, 0.0);
+//! let (w, h) = (80, 60);
+//! // A 20 cm high block in the middle of the floor.
+//! let depth: Vec<u16> = (0..w * h)
+//!     .map(|i| if (30..50).contains(&(i % w)) && (20..40).contains(&(i / w)) { 800 } else { 1000 })
+//!     .collect();
+//! let frame = DepthFrame::from_depth_mm(w as u32, h as u32, &depth, Intrinsics::kinect(80, 60), t_base_camera);
+//! let mut params = PerceptionParams::default();
+//! params.roi_posed.min_height_m = -0.1; // the support is the floor here
+//! let (scene, _cloud) = Perception::new(params).perceive_frame(&frame).unwrap();
+//! let plane = scene.support.as_ref().unwrap();
+//! assert!(plane.fit.offset_m.abs() < 0.01);
+//! assert_eq!(scene.objects.len(), 1);
+//! assert!((scene.objects[0].height_m - 0.2).abs() < 0.01);
+//! ```
 mod base_frame;
 mod cloud;
 mod clustering;

@@ -253,8 +253,8 @@ impl PlaneFinder {
         let max_d2 = roi.max_distance_m * roi.max_distance_m;
         for i in 0..nx.len().min(xs.len()) {
             let vertical = up[0] * nx[i] + up[1] * ny[i] + up[2] * nz[i];
-            // NaN (no normal) fails the comparison.
-            if !(vertical >= cos_max) {
+            // No normal: NaN.
+            if vertical.is_nan() || vertical < cos_max {
                 continue;
             }
             let p = base.point_to_base([xs[i], ys[i], zs[i]]);
@@ -309,7 +309,7 @@ impl PlaneFinder {
             u[0] * v[1] - u[1] * v[0],
         ];
         let len = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
-        if !(len > 1e-9) {
+        if len.is_nan() || len <= 1e-9 {
             return None;
         }
         let s = if cross[2] < 0.0 {

@@ -101,9 +101,8 @@ pub fn render(cloud: &OrganizedCloud, scene: &Scene) -> Picture {
         picture.rgb[3 * i..3 * i + 3].copy_from_slice(&[grey, grey, grey]);
     }
     let tint = |picture: &mut Picture, i: usize, colour: [u8; 3], keep: f32| {
-        for a in 0..3 {
-            let v = &mut picture.rgb[3 * i + a];
-            *v = (keep * f32::from(*v) + (1.0 - keep) * f32::from(colour[a])) as u8;
+        for (v, c) in picture.rgb[3 * i..3 * i + 3].iter_mut().zip(colour) {
+            *v = (keep * f32::from(*v) + (1.0 - keep) * f32::from(c)) as u8;
         }
     };
     if let Some(support) = &scene.support {

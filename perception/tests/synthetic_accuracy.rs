@@ -57,7 +57,7 @@ struct Errors {
     extents_m: Vec<f64>,
 }
 
-fn nearest<'a>(objects: &'a [SegmentedObject], centre: [f64; 3]) -> &'a SegmentedObject {
+fn nearest(objects: &[SegmentedObject], centre: [f64; 3]) -> &SegmentedObject {
     let d =
         |o: &SegmentedObject| (o.box_center_m[0] - centre[0]).hypot(o.box_center_m[1] - centre[1]);
     objects.iter().min_by(|a, b| d(a).total_cmp(&d(b))).unwrap()
