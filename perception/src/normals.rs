@@ -203,13 +203,51 @@ impl IntegralNormals {
             &cloud.y()[start..start + width],
             &cloud.z()[start..start + width],
         );
-        let above = (row % self.ring_rows) * CHANNELS * w;
-        let here = ((row + 1) % self.ring_rows) * CHANNELS * w;
+        let row_len = CHANNELS * w;
+        let (above_slot, here_slot) = (row % self.ring_rows, (row + 1) % self.ring_rows);
+        // Two different slots of the ring: the previous integral row and the one to write.
+        let (above, here): (&[i32], &mut [i32]) = if above_slot < here_slot {
+            let (lo, hi) = self.ring.split_at_mut(here_slot * row_len);
+            (
+                &lo[above_slot * row_len..above_slot * row_len + row_len],
+                &mut hi[..row_len],
+            )
+        } else {
+            let (lo, hi) = self.ring.split_at_mut(above_slot * row_len);
+            (
+                &hi[..row_len],
+                &mut lo[here_slot * row_len..here_slot * row_len + row_len],
+            )
+        };
+        let mut here_ch = here.chunks_exact_mut(w);
+        let (Some(hx), Some(hy), Some(hz), Some(hn), Some(he)) = (
+            here_ch.next(),
+            here_ch.next(),
+            here_ch.next(),
+            here_ch.next(),
+            here_ch.next(),
+        ) else {
+            return;
+        };
+        let mut above_ch = above.chunks_exact(w);
+        let (Some(ax), Some(ay), Some(az), Some(an), Some(ae)) = (
+            above_ch.next(),
+            above_ch.next(),
+            above_ch.next(),
+            above_ch.next(),
+            above_ch.next(),
+        ) else {
+            return;
+        };
+        let (col_z, col_gap) = (
+            &mut self.column_last_z[..width],
+            &mut self.column_gap[..width],
+        );
         let mut run = [0i32; CHANNELS];
         let mut last_z = f32::NAN;
         let mut gap = 0u32;
-        for ch in 0..CHANNELS {
-            self.ring[here + ch * w] = 0;
+        for h in [&mut *hx, &mut *hy, &mut *hz, &mut *hn, &mut *he] {
+            h[0] = 0;
         }
         let to_units = 1.0 / UNIT_M;
         for c in 0..width {
@@ -218,9 +256,7 @@ impl IntegralNormals {
             let usable = x.abs() < MAX_COORD_M && y.abs() < MAX_COORD_M && z.abs() < MAX_COORD_M;
             if usable {
                 let row_jump = (z - last_z).abs() > edge_factor * z * (gap + 1) as f32;
-                let col_z = self.column_last_z[c];
-                let col_jump =
-                    (z - col_z).abs() > edge_factor * z * (self.column_gap[c] + 1) as f32;
+                let col_jump = (z - col_z[c]).abs() > edge_factor * z * (col_gap[c] + 1) as f32;
                 // Comparisons with NaN are false: no previous valid pixel, no edge.
                 run[EDGES] = run[EDGES].wrapping_add(i32::from(row_jump || col_jump));
                 run[0] = run[0].wrapping_add((x * to_units) as i32);
@@ -229,16 +265,18 @@ impl IntegralNormals {
                 run[VALID] = run[VALID].wrapping_add(1);
                 last_z = z;
                 gap = 0;
-                self.column_last_z[c] = z;
-                self.column_gap[c] = 0;
+                col_z[c] = z;
+                col_gap[c] = 0;
             } else {
                 gap = gap.saturating_add(1);
-                self.column_gap[c] = self.column_gap[c].saturating_add(1);
+                col_gap[c] = col_gap[c].saturating_add(1);
             }
-            for (ch, value) in run.iter().enumerate() {
-                let k = ch * w + c + 1;
-                self.ring[here + k] = self.ring[above + k].wrapping_add(*value);
-            }
+            let k = c + 1;
+            hx[k] = ax[k].wrapping_add(run[0]);
+            hy[k] = ay[k].wrapping_add(run[1]);
+            hz[k] = az[k].wrapping_add(run[2]);
+            hn[k] = an[k].wrapping_add(run[VALID]);
+            he[k] = ae[k].wrapping_add(run[EDGES]);
         }
     }
 
@@ -441,7 +479,39 @@ fn interior_kernel(
         cut(sums.n, n),
     );
     let (full_valid, full_edges) = (&sums.full_valid[..n], &sums.full_edges[..n]);
-    for i in 0..n {
+    // Blocks of `LANES` pixels in fixed-size arrays, which the compiler keeps in SIMD registers;
+    // the remainder one by one.
+    let blocks = n / LANES;
+    for b in 0..blocks {
+        let at = b * LANES;
+        let load = |s: &[f32]| -> [f32; LANES] {
+            let mut a = [0.0; LANES];
+            a.copy_from_slice(&s[at..at + LANES]);
+            a
+        };
+        let quad = |a: [&[f32]; 4]| [load(a[0]), load(a[1]), load(a[2]), load(a[3])];
+        let (hx, hy, hz, hn) = (quad(sx), quad(sy), quad(sz), quad(sn));
+        let (cx, cy, cz) = (load(px), load(py), load(pz));
+        let (fv, fe) = (load(full_valid), load(full_edges));
+        let mut out = [[0.0f32; LANES]; 3];
+        for l in 0..LANES {
+            let halves = [
+                [hx[0][l], hx[1][l], hx[2][l], hx[3][l]],
+                [hy[0][l], hy[1][l], hy[2][l], hy[3][l]],
+                [hz[0][l], hz[1][l], hz[2][l], hz[3][l]],
+                [hn[0][l], hn[1][l], hn[2][l], hn[3][l]],
+            ];
+            let ok = fe[l] == 0.0 && fv[l] >= min_valid;
+            let v = normal_kernel(halves, [cx[l], cy[l], cz[l]], ok);
+            out[0][l] = v[0];
+            out[1][l] = v[1];
+            out[2][l] = v[2];
+        }
+        nx[at..at + LANES].copy_from_slice(&out[0]);
+        ny[at..at + LANES].copy_from_slice(&out[1]);
+        nz[at..at + LANES].copy_from_slice(&out[2]);
+    }
+    for i in blocks * LANES..n {
         let halves = [
             [sx[0][i], sx[1][i], sx[2][i], sx[3][i]],
             [sy[0][i], sy[1][i], sy[2][i], sy[3][i]],
@@ -455,6 +525,9 @@ fn interior_kernel(
         nz[i] = v[2];
     }
 }
+
+/// Pixels per block of the vectorised kernel.
+const LANES: usize = 8;
 
 /// The first `n` values of each of four slices.
 fn cut(a: [&[f32]; 4], n: usize) -> [&[f32]; 4] {

@@ -327,6 +327,7 @@ impl PlaneFinder {
         })
     }
 
+    #[inline]
     fn supports(&self, h: &Hypothesis, k: usize, distance_m: f32, cos_max: f32) -> bool {
         let dist = h.n[0] * self.x[k] + h.n[1] * self.y[k] + h.n[2] * self.z[k] - h.d;
         let agree =
@@ -335,21 +336,29 @@ impl PlaneFinder {
     }
 
     fn score(&self, h: &Hypothesis, distance_m: f32, cos_max: f32) -> usize {
-        self.sample
-            .iter()
-            .filter(|&&k| self.supports(h, k as usize, distance_m, cos_max))
-            .count()
+        let mut count = 0;
+        for &k in &self.sample {
+            count += usize::from(self.supports(h, k as usize, distance_m, cos_max));
+        }
+        count
     }
 
     fn select_inliers(&mut self, h: &Hypothesis, distance_m: f32, cos_max: f32) {
-        let mut inliers = std::mem::take(&mut self.inliers);
-        inliers.clear();
-        inliers.extend(
-            (0..self.pixel.len())
-                .filter(|&k| self.supports(h, k, distance_m, cos_max))
-                .map(|k| k as u32),
+        self.inliers.clear();
+        let n = self.pixel.len();
+        let (x, y, z) = (&self.x[..n], &self.y[..n], &self.z[..n]);
+        let (nx, ny, nz) = (
+            &self.normal_x[..n],
+            &self.normal_y[..n],
+            &self.normal_z[..n],
         );
-        self.inliers = inliers;
+        for k in 0..n {
+            let dist = h.n[0] * x[k] + h.n[1] * y[k] + h.n[2] * z[k] - h.d;
+            let agree = h.n[0] * nx[k] + h.n[1] * ny[k] + h.n[2] * nz[k];
+            if dist.abs() <= distance_m && agree >= cos_max {
+                self.inliers.push(k as u32);
+            }
+        }
     }
 
     /// The least-squares plane of the current inliers (one pass: moments about the first
