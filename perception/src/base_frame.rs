@@ -180,56 +180,42 @@ const MIN_CLUSTER: usize = 100;
 /// normal; a wall facing the camera lies about 90° from −y and falls outside the cone.
 pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     const SIDE: usize = (2.0 / BIN) as usize + 1;
-    let mut histogram = vec![0u32; SIDE * SIDE];
     let cell = |v: f32| (((v + 1.0) / BIN) as usize).min(SIDE - 1);
-    // About 20 000 normals suffice: take every `stride`-th pixel of every `stride`-th row.
+    // About 20 000 normals suffice: every `stride`-th pixel of every `stride`-th row.
     let (width, height) = (normals.width(), normals.height());
     let stride = ((width * height / 20_000) as f64).sqrt().floor().max(1.0) as usize;
-    let picked: Vec<usize> = (0..height)
-        .step_by(stride)
-        .flat_map(|r| (0..width).step_by(stride).map(move |c| r * width + c))
-        .collect();
     let (nx, ny, nz) = (normals.nx(), normals.ny(), normals.nz());
-    let mut in_cone = 0usize;
-    for &i in &picked {
-        // NaN fails the comparison.
-        if -ny[i] > CONE_COS {
-            histogram[cell(nz[i]) * SIDE + cell(nx[i])] += 1;
-            in_cone += 1;
-        }
-    }
-    if in_cone < MIN_CLUSTER {
-        return Err(UpError::TooFewNormals {
-            found: in_cone,
-            needed: MIN_CLUSTER,
-        });
-    }
-    let mut best = (0u32, 0usize, 0usize);
-    for r in 1..SIDE - 1 {
-        for c in 1..SIDE - 1 {
-            let sum: u32 = (r - 1..=r + 1)
-                .flat_map(|rr| (c - 1..=c + 1).map(move |cc| rr * SIDE + cc))
-                .map(|k| histogram[k])
-                .sum();
-            if sum > best.0 {
-                best = (sum, r, c);
+    let mut cone: Vec<[f32; 3]> = Vec::with_capacity(width * height / (stride * stride) + 1);
+    let mut histogram = [[0u32; SIDE]; SIDE];
+    for r in (0..height).step_by(stride) {
+        for i in (r * width..(r + 1) * width).step_by(stride) {
+            // NaN fails the comparison.
+            if -ny[i] > CONE_COS {
+                histogram[cell(nz[i])][cell(nx[i])] += 1;
+                cone.push([nx[i], ny[i], nz[i]]);
             }
         }
     }
+    if cone.len() < MIN_CLUSTER {
+        return Err(UpError::TooFewNormals {
+            found: cone.len(),
+            needed: MIN_CLUSTER,
+        });
+    }
+    let (bz, bx) = fullest_cell(&histogram);
     let centre = |k: usize| (k as f32 + 0.5) * BIN - 1.0;
-    let (bz, bx) = (centre(best.1), centre(best.2));
+    let (bz, bx) = (centre(bz), centre(bx));
     let by = -(1.0 - bx * bx - bz * bz).max(0.0).sqrt();
     let mut mean = [bx, by, bz];
     let mut support = 0usize;
     for _ in 0..3 {
         let mut sum = [0.0f64; 3];
         support = 0;
-        for &i in &picked {
-            let dot = nx[i] * mean[0] + ny[i] * mean[1] + nz[i] * mean[2];
-            if dot > CLUSTER_COS {
-                sum[0] += f64::from(nx[i]);
-                sum[1] += f64::from(ny[i]);
-                sum[2] += f64::from(nz[i]);
+        for n in &cone {
+            if n[0] * mean[0] + n[1] * mean[1] + n[2] * mean[2] > CLUSTER_COS {
+                sum[0] += f64::from(n[0]);
+                sum[1] += f64::from(n[1]);
+                sum[2] += f64::from(n[2]);
                 support += 1;
             }
         }
@@ -237,11 +223,7 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
         if support == 0 || norm == 0.0 {
             break;
         }
-        mean = [
-            (sum[0] / norm) as f32,
-            (sum[1] / norm) as f32,
-            (sum[2] / norm) as f32,
-        ];
+        mean = sum.map(|v| (v / norm) as f32);
     }
     if support < MIN_CLUSTER {
         return Err(UpError::TooFewNormals {
@@ -250,6 +232,38 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
         });
     }
     Ok(mean.map(f64::from))
+}
+
+/// The cell `(row, col)` whose 3×3 neighbourhood holds the most counts (from a summed-area
+/// table of the histogram).
+fn fullest_cell<const SIDE: usize>(histogram: &[[u32; SIDE]; SIDE]) -> (usize, usize) {
+    let mut area = [[0u32; SIDE]; SIDE];
+    for r in 0..SIDE {
+        let mut row = 0u32;
+        for c in 0..SIDE {
+            row += histogram[r][c];
+            area[r][c] = row + if r > 0 { area[r - 1][c] } else { 0 };
+        }
+    }
+    // Sum over rows r0..=r1, cols c0..=c1.
+    let sum = |r0: usize, r1: usize, c0: usize, c1: usize| {
+        let at = |r: Option<usize>, c: Option<usize>| match (r, c) {
+            (Some(r), Some(c)) => area[r][c],
+            _ => 0,
+        };
+        let (rb, cb) = (r0.checked_sub(1), c0.checked_sub(1));
+        at(Some(r1), Some(c1)) + at(rb, cb) - at(rb, Some(c1)) - at(Some(r1), cb)
+    };
+    let mut best = (0u32, 0usize, 0usize);
+    for r in 1..SIDE - 1 {
+        for c in 1..SIDE - 1 {
+            let s = sum(r - 1, r + 1, c - 1, c + 1);
+            if s > best.0 {
+                best = (s, r, c);
+            }
+        }
+    }
+    (best.1, best.2)
 }
 
 #[cfg(test)]

@@ -64,35 +64,6 @@ impl ConvexHull {
         0.5 * twice
     }
 
-    /// Area of the intersection with `other`, square metres (Sutherland–Hodgman clipping of one
-    /// convex polygon by the other).
-    pub fn intersection_area(&self, other: &ConvexHull) -> f64 {
-        if self.vertices.len() < 3 || other.vertices.len() < 3 {
-            return 0.0;
-        }
-        let mut poly = self.vertices.clone();
-        let clip = &other.vertices;
-        for i in 0..clip.len() {
-            let (a, b) = (clip[i], clip[(i + 1) % clip.len()]);
-            let input = std::mem::take(&mut poly);
-            for j in 0..input.len() {
-                let (p, q) = (input[j], input[(j + 1) % input.len()]);
-                let (sp, sq) = (cross(a, b, p), cross(a, b, q));
-                if sp >= 0.0 {
-                    poly.push(p);
-                }
-                if (sp >= 0.0) != (sq >= 0.0) {
-                    let t = sp / (sp - sq);
-                    poly.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
-                }
-            }
-            if poly.len() < 3 {
-                return 0.0;
-            }
-        }
-        ConvexHull { vertices: poly }.area()
-    }
-
     /// True when `p` lies inside or on the boundary; `O(log n)` by bisecting the fan of
     /// triangles around the first vertex.
     pub fn contains(&self, p: [f64; 2]) -> bool {
@@ -146,17 +117,6 @@ mod tests {
         assert!((h.area() - 1.0).abs() < 1e-12);
         assert!(h.contains([0.5, 0.5]) && h.contains([1.0, 0.3]) && h.contains([0.0, 0.0]));
         assert!(!h.contains([1.01, 0.5]) && !h.contains([-0.1, -0.1]) && !h.contains([0.5, 1.2]));
-    }
-
-    #[test]
-    fn intersection_of_overlapping_squares() {
-        let a = ConvexHull::of_points(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]);
-        let b = ConvexHull::of_points(&[[1.0, 1.0], [3.0, 1.0], [3.0, 3.0], [1.0, 3.0]]);
-        assert!((a.intersection_area(&b) - 1.0).abs() < 1e-12);
-        assert!((b.intersection_area(&a) - 1.0).abs() < 1e-12);
-        let far = ConvexHull::of_points(&[[5.0, 5.0], [6.0, 5.0], [6.0, 6.0]]);
-        assert_eq!(a.intersection_area(&far), 0.0);
-        assert!((a.intersection_area(&a) - 4.0).abs() < 1e-12);
     }
 
     #[test]
