@@ -17,7 +17,7 @@ use crate::hull::ConvexHull;
 use crate::normals::{IntegralNormals, NormalParams, Normals};
 use crate::object::{SegmentedObject, describe};
 use crate::plane::{PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
-use crate::tabletop::{PointsAbove, TabletopParams, points_above, support_hull};
+use crate::tabletop::{PointsAbove, TabletopParams, absorb_low_points, points_above, support_hull};
 
 /// Every parameter of the pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -140,6 +140,7 @@ pub struct Perception {
     members: Vec<u32>,
     starts: Vec<u32>,
     view: ViewExtent,
+    object: PointsAbove,
 }
 
 fn ms_since(t: Instant) -> f64 {
@@ -253,7 +254,7 @@ impl Perception {
             note: None,
             timings: StageTimings::default(),
         };
-        if let Err(note) = self.objects(cloud, &fit, &mut scene) {
+        if let Err(note) = self.objects(cloud, &base, &fit, &mut scene) {
             scene.note = Some(note);
         }
         if scene.objects.is_empty() && scene.note.is_none() {
@@ -271,6 +272,7 @@ impl Perception {
     fn objects(
         &mut self,
         cloud: &OrganizedCloud,
+        base: &BaseFrame,
         fit: &PlaneFit,
         scene: &mut Scene,
     ) -> Result<(), String> {
@@ -316,9 +318,23 @@ impl Perception {
                         .near_edge(above.pixel[k as usize], cloud.width(), margin)
                 });
             if (min..=max).contains(&members.len()) && !cut {
-                scene
-                    .objects
-                    .push(describe(above, members, fit, cloud.rgb()));
+                let object = &mut self.object;
+                object.clear();
+                for &k in members {
+                    let k = k as usize;
+                    object.x.push(above.x[k]);
+                    object.y.push(above.y[k]);
+                    object.z.push(above.z[k]);
+                    object.height.push(above.height[k]);
+                    object.pixel.push(above.pixel[k]);
+                }
+                let band = (
+                    self.params.tabletop.bottom_min_height_m,
+                    self.params.tabletop.min_height_m,
+                );
+                absorb_low_points(cloud, base, fit, band, object);
+                let all: Vec<u32> = (0..object.len() as u32).collect();
+                scene.objects.push(describe(object, &all, fit, cloud.rgb()));
             } else {
                 scene.other_points.extend(members.iter().map(|&k| {
                     [

@@ -20,6 +20,9 @@ pub struct TabletopParams {
     pub min_height_m: f32,
     /// Highest height above the plane, metres.
     pub max_height_m: f32,
+    /// Lowest height of a point inside an object's footprint that still joins the object (its
+    /// inner bottom), metres; above the table's noise.
+    pub bottom_min_height_m: f32,
 }
 
 impl Default for TabletopParams {
@@ -27,6 +30,7 @@ impl Default for TabletopParams {
         TabletopParams {
             min_height_m: 0.015,
             max_height_m: 0.6,
+            bottom_min_height_m: 0.006,
         }
     }
 }
@@ -57,7 +61,8 @@ impl PointsAbove {
         self.pixel.is_empty()
     }
 
-    fn clear(&mut self) {
+    /// Removes every point.
+    pub fn clear(&mut self) {
         self.x.clear();
         self.y.clear();
         self.z.clear();
@@ -142,6 +147,91 @@ pub fn points_above(
     }
 }
 
+/// Width of the x-bins of a footprint, metres.
+const FOOTPRINT_BIN_M: f32 = 0.005;
+
+/// The convex hull of the horizontal projection of `points`, from the smallest and largest y in
+/// each 5 mm bin of x (a subset of the points, so the hull lies inside the true one and within
+/// one bin of it), in linear time.
+pub fn footprint_hull(points: &PointsAbove) -> ConvexHull {
+    let min_x = points.x.iter().copied().fold(f32::INFINITY, f32::min);
+    let max_x = points.x.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    if !(max_x >= min_x) {
+        return ConvexHull::default();
+    }
+    let bins = (((max_x - min_x) / FOOTPRINT_BIN_M) as usize + 1).min(4096);
+    // Per bin: (smallest y, its x, largest y, its x).
+    let mut ends = vec![(f32::INFINITY, 0.0f32, f32::NEG_INFINITY, 0.0f32); bins];
+    for (&x, &y) in points.x.iter().zip(&points.y) {
+        let b = (((x - min_x) / FOOTPRINT_BIN_M) as usize).min(bins - 1);
+        let e = &mut ends[b];
+        if y < e.0 {
+            *e = (y, x, e.2, e.3);
+        }
+        if y > e.2 {
+            *e = (e.0, e.1, y, x);
+        }
+    }
+    let extremes: Vec<[f64; 2]> = ends
+        .iter()
+        .filter(|e| e.0.is_finite())
+        .flat_map(|e| {
+            [
+                [f64::from(e.1), f64::from(e.0)],
+                [f64::from(e.3), f64::from(e.2)],
+            ]
+        })
+        .collect();
+    ConvexHull::of_points(&extremes)
+}
+
+/// Adds to `object` the points of its image box that lie between `min_height_m` and
+/// `max_height_m` above the plane inside its footprint: the inner bottom of a pot or bowl, which
+/// the height band leaves to the table. The lower bound keeps out the table itself, visible
+/// under an overhanging rim, whose points scatter around height 0 by the sensor noise.
+pub fn absorb_low_points(
+    cloud: &OrganizedCloud,
+    base: &BaseFrame,
+    plane: &PlaneFit,
+    (min_height_m, max_height_m): (f32, f32),
+    object: &mut PointsAbove,
+) {
+    let footprint = footprint_hull(object);
+    if footprint.area() <= 0.0 {
+        return;
+    }
+    let width = cloud.width();
+    let (mut r0, mut r1, mut c0, mut c1) = (usize::MAX, 0, usize::MAX, 0);
+    for &p in &object.pixel {
+        let (r, c) = (p as usize / width, p as usize % width);
+        (r0, r1, c0, c1) = (r0.min(r), r1.max(r), c0.min(c), c1.max(c));
+    }
+    if r0 > r1 {
+        return;
+    }
+    let n = plane.normal.map(|v| v as f32);
+    for r in r0..=r1 {
+        for c in c0..=c1 {
+            let i = r * width + c;
+            let Some(p_cam) = cloud.point(i) else {
+                continue;
+            };
+            let p = base.point_to_base(p_cam);
+            let h = n[0] * p[0] + n[1] * p[1] + n[2] * p[2] - plane.offset_m as f32;
+            if h > min_height_m
+                && h <= max_height_m
+                && footprint.contains([f64::from(p[0]), f64::from(p[1])])
+            {
+                object.x.push(p[0]);
+                object.y.push(p[1]);
+                object.z.push(p[2]);
+                object.height.push(h);
+                object.pixel.push(i as u32);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
@@ -185,6 +275,49 @@ mod tests {
             candidates: 0,
         };
         (cloud, base, plane)
+    }
+
+    #[test]
+    fn low_points_inside_a_footprint_join_the_object() {
+        let (cloud, base, plane) = scene();
+        // An "object" made of a ring of raised pixels around (row 5, col 10), whose middle
+        // pixel lies 1 cm above the table.
+        let mut x = cloud.x().to_vec();
+        let mut y = cloud.y().to_vec();
+        let mut z = cloud.z().to_vec();
+        let mut object = PointsAbove::default();
+        for r in 3..8 {
+            for c in 12..17 {
+                let i = r * 20 + c;
+                let ring = r == 3 || r == 7 || c == 12 || c == 16;
+                z[i] = if ring { 0.9 } else { 0.99 };
+                x[i] = (c as f32 - 10.0) * 0.01;
+                y[i] = (r as f32 - 5.0) * 0.01;
+            }
+        }
+        let cloud = OrganizedCloud::from_xyz(20, 10, x, y, z).unwrap();
+        for r in 3..8 {
+            for c in 12..17 {
+                let i = r * 20 + c;
+                if r == 3 || r == 7 || c == 12 || c == 16 {
+                    let p = base.point_to_base(cloud.point(i).unwrap());
+                    object.x.push(p[0]);
+                    object.y.push(p[1]);
+                    object.z.push(p[2]);
+                    object.height.push(0.1);
+                    object.pixel.push(i as u32);
+                }
+            }
+        }
+        let before = object.len();
+        absorb_low_points(&cloud, &base, &plane, (0.005, 0.015), &mut object);
+        // The 3 x 3 inner pixels at 1 cm join; the table outside the ring does not.
+        assert_eq!(object.len(), before + 9);
+        assert!(
+            object.height[before..]
+                .iter()
+                .all(|h| (h - 0.01).abs() < 1e-4)
+        );
     }
 
     #[test]
