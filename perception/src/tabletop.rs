@@ -156,7 +156,7 @@ const FOOTPRINT_BIN_M: f32 = 0.005;
 pub fn footprint_hull(points: &PointsAbove) -> ConvexHull {
     let min_x = points.x.iter().copied().fold(f32::INFINITY, f32::min);
     let max_x = points.x.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    if !(max_x >= min_x) {
+    if points.is_empty() || max_x < min_x {
         return ConvexHull::default();
     }
     let bins = (((max_x - min_x) / FOOTPRINT_BIN_M) as usize + 1).min(4096);
