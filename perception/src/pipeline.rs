@@ -370,17 +370,19 @@ impl ViewExtent {
             v.clear();
             v.resize(len, fill);
         }
-        let zs = cloud.z();
+        // Scan in from each end; a scan stops at the first valid pixel, so this touches few
+        // pixels besides those of empty rows and columns.
+        let valid = |r: usize, c: usize| !cloud.z()[r * w + c].is_nan();
         for r in 0..h {
-            for c in 0..w {
-                if zs[r * w + c].is_nan() {
-                    continue;
-                }
-                let (r32, c32) = (r as u32, c as u32);
-                self.row_first[r] = self.row_first[r].min(c32);
-                self.row_last[r] = self.row_last[r].max(c32);
-                self.col_first[c] = self.col_first[c].min(r32);
-                self.col_last[c] = self.col_last[c].max(r32);
+            if let Some(first) = (0..w).find(|&c| valid(r, c)) {
+                self.row_first[r] = first as u32;
+                self.row_last[r] = (first..w).rev().find(|&c| valid(r, c)).unwrap_or(first) as u32;
+            }
+        }
+        for c in 0..w {
+            if let Some(first) = (0..h).find(|&r| valid(r, c)) {
+                self.col_first[c] = first as u32;
+                self.col_last[c] = (first..h).rev().find(|&r| valid(r, c)).unwrap_or(first) as u32;
             }
         }
     }

@@ -120,13 +120,7 @@ pub fn points_above(
 ) {
     let max_d2 = max_distance_m * max_distance_m;
     out.clear();
-    // Height above the plane as one affine function of the camera-frame point:
-    // h = n · (R p + t) − d = (Rᵀ n) · p + (n · t − d).
-    let n = plane.normal.map(|v| v as f32);
-    let r = &base.rotation;
-    let w: [f32; 3] = std::array::from_fn(|k| n[0] * r[0][k] + n[1] * r[1][k] + n[2] * r[2][k]);
-    let t = &base.translation;
-    let w0 = n[0] * t[0] + n[1] * t[1] + n[2] * t[2] - plane.offset_m as f32;
+    let (w, w0) = height_function(base, plane);
     let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
     for i in 0..xs.len().min(ys.len()).min(zs.len()) {
         let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
@@ -209,19 +203,17 @@ pub fn absorb_low_points(
     if r0 > r1 {
         return;
     }
-    let n = plane.normal.map(|v| v as f32);
+    let (w, w0) = height_function(base, plane);
+    let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
     for r in r0..=r1 {
-        for c in c0..=c1 {
-            let i = r * width + c;
-            let Some(p_cam) = cloud.point(i) else {
+        for i in r * width + c0..=r * width + c1 {
+            let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
+            // NaN (a hole) fails the comparisons.
+            if !(h > min_height_m && h <= max_height_m) {
                 continue;
-            };
-            let p = base.point_to_base(p_cam);
-            let h = n[0] * p[0] + n[1] * p[1] + n[2] * p[2] - plane.offset_m as f32;
-            if h > min_height_m
-                && h <= max_height_m
-                && footprint.contains([f64::from(p[0]), f64::from(p[1])])
-            {
+            }
+            let p = base.point_to_base([xs[i], ys[i], zs[i]]);
+            if footprint.contains([f64::from(p[0]), f64::from(p[1])]) {
                 object.x.push(p[0]);
                 object.y.push(p[1]);
                 object.z.push(p[2]);
@@ -230,6 +222,19 @@ pub fn absorb_low_points(
             }
         }
     }
+}
+
+/// Height above `plane` as one affine function of the camera-frame point:
+/// `h = n · (R p + t) − d = (Rᵀ n) · p + (n · t − d)`.
+fn height_function(base: &BaseFrame, plane: &PlaneFit) -> ([f32; 3], f32) {
+    let n = plane.normal.map(|v| v as f32);
+    let r = &base.rotation;
+    let w: [f32; 3] = std::array::from_fn(|k| n[0] * r[0][k] + n[1] * r[1][k] + n[2] * r[2][k]);
+    let t = &base.translation;
+    (
+        w,
+        n[0] * t[0] + n[1] * t[1] + n[2] * t[2] - plane.offset_m as f32,
+    )
 }
 
 #[cfg(test)]
