@@ -26,6 +26,10 @@ enum Command {
     Sim(cli::sim::Args),
     /// Run a behavior tree standalone (exit 0 SUCCESS, 1 FAILURE, 2 load error).
     Exec(cli::exec::Args),
+    /// One-shot table-top perception of a PCD file or a 16-bit PNG depth image.
+    Perceive(cli::perceive::Args),
+    /// The perception service: depth frames in, tracked objects out, queries answered.
+    Perception(cli::perception::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +47,8 @@ fn main() -> ExitCode {
         Command::Planner(args) => cli::planner::run(args),
         Command::Sim(args) => cli::sim::run(args),
         Command::Exec(args) => cli::exec::run(args),
+        Command::Perceive(args) => cli::perceive::run(args),
+        Command::Perception(args) => cli::perception::run(args),
     };
     match outcome {
         Ok(code) => code,

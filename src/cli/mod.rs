@@ -4,6 +4,8 @@ pub mod check;
 pub mod planner;
 pub mod sim;
 pub mod exec;
+pub mod perceive;
+pub mod perception;
 
 use std::path::PathBuf;
 

@@ -1,0 +1,363 @@
+//! The support's extent and what stands on it: the convex hull of the plane's inliers, and the
+//! points above the plane whose horizontal projection lies inside that hull.
+//!
+//! The hull is computed from the extreme inliers of every image row and column rather than from
+//! all inliers: an image row is a plane through the optical centre, so the inliers of one row lie
+//! on one line of the support plane, and only the two ends of that line can be hull vertices. The
+//! reduction is exact for a pinhole camera and points on the plane; sensor noise moves the
+//! dropped points by about the noise along that line. It makes the hull cost `O(rows + cols)`
+//! instead of sorting 10⁵ inliers.
+
+use crate::base_frame::BaseFrame;
+use crate::cloud::OrganizedCloud;
+use crate::hull::ConvexHull;
+use crate::plane::PlaneFit;
+
+/// Which points count as standing on the support.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TabletopParams {
+    /// Lowest height above the plane, metres (above the plane's inlier band and its noise).
+    pub min_height_m: f32,
+    /// Highest height above the plane, metres.
+    pub max_height_m: f32,
+    /// Lowest height of a point inside an object's footprint that still joins the object (its
+    /// inner bottom), metres; above the table's noise.
+    pub bottom_min_height_m: f32,
+}
+
+impl Default for TabletopParams {
+    fn default() -> Self {
+        TabletopParams {
+            min_height_m: 0.015,
+            max_height_m: 0.6,
+            bottom_min_height_m: 0.006,
+        }
+    }
+}
+
+/// Points above the support plane inside its hull, base frame, structure of arrays.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PointsAbove {
+    /// x, metres.
+    pub x: Vec<f32>,
+    /// y, metres.
+    pub y: Vec<f32>,
+    /// z, metres.
+    pub z: Vec<f32>,
+    /// Height above the plane, metres.
+    pub height: Vec<f32>,
+    /// Row-major pixel index.
+    pub pixel: Vec<u32>,
+}
+
+impl PointsAbove {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.pixel.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.pixel.is_empty()
+    }
+
+    /// Removes every point.
+    pub fn clear(&mut self) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        self.height.clear();
+        self.pixel.clear();
+    }
+}
+
+/// The convex hull, in the base frame's x-y plane, of the plane's inliers (see the module docs).
+pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) -> ConvexHull {
+    let (width, height) = (cloud.width(), cloud.height());
+    let mut row_ends = vec![(u32::MAX, 0u32); height];
+    let mut col_ends = vec![(u32::MAX, 0u32); width];
+    for &p in &plane.inlier_pixels {
+        let (r, c) = (p as usize / width, p as usize % width);
+        let (Some(re), Some(ce)) = (row_ends.get_mut(r), col_ends.get_mut(c)) else {
+            continue;
+        };
+        *re = (re.0.min(c as u32), re.1.max(c as u32));
+        *ce = (ce.0.min(r as u32), ce.1.max(r as u32));
+    }
+    let mut extremes: Vec<[f64; 2]> = Vec::with_capacity(2 * (width + height));
+    let mut push = |r: usize, c: usize| {
+        if let Some(p) = cloud.point(r * width + c) {
+            let b = base.point_to_base(p);
+            extremes.push([f64::from(b[0]), f64::from(b[1])]);
+        }
+    };
+    for (r, &(lo, hi)) in row_ends.iter().enumerate() {
+        if lo != u32::MAX {
+            push(r, lo as usize);
+            push(r, hi as usize);
+        }
+    }
+    for (c, &(lo, hi)) in col_ends.iter().enumerate() {
+        if lo != u32::MAX {
+            push(lo as usize, c);
+            push(hi as usize, c);
+        }
+    }
+    ConvexHull::of_points(&extremes)
+}
+
+/// Collects into `out` the points whose height above `plane` is within the band of `params`,
+/// whose horizontal distance from the base origin is at most `max_distance_m` (the region of
+/// interest) and whose horizontal projection lies inside `hull`.
+pub fn points_above(
+    cloud: &OrganizedCloud,
+    base: &BaseFrame,
+    plane: &PlaneFit,
+    hull: &ConvexHull,
+    params: &TabletopParams,
+    max_distance_m: f32,
+    out: &mut PointsAbove,
+) {
+    let max_d2 = max_distance_m * max_distance_m;
+    out.clear();
+    let (w, w0) = height_function(base, plane);
+    let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
+    for i in 0..xs.len().min(ys.len()).min(zs.len()) {
+        let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
+        // NaN (a hole) fails both comparisons.
+        if !(h > params.min_height_m && h <= params.max_height_m) {
+            continue;
+        }
+        let p = base.point_to_base([xs[i], ys[i], zs[i]]);
+        if p[0] * p[0] + p[1] * p[1] > max_d2 || !hull.contains([f64::from(p[0]), f64::from(p[1])])
+        {
+            continue;
+        }
+        out.x.push(p[0]);
+        out.y.push(p[1]);
+        out.z.push(p[2]);
+        out.height.push(h);
+        out.pixel.push(i as u32);
+    }
+}
+
+/// Width of the x-bins of a footprint, metres.
+const FOOTPRINT_BIN_M: f32 = 0.005;
+
+/// The convex hull of the horizontal projection of `points`, from the smallest and largest y in
+/// each 5 mm bin of x (a subset of the points, so the hull lies inside the true one and within
+/// one bin of it), in linear time.
+pub fn footprint_hull(points: &PointsAbove) -> ConvexHull {
+    let min_x = points.x.iter().copied().fold(f32::INFINITY, f32::min);
+    let max_x = points.x.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    if points.is_empty() || max_x < min_x {
+        return ConvexHull::default();
+    }
+    let bins = (((max_x - min_x) / FOOTPRINT_BIN_M) as usize + 1).min(4096);
+    // Per bin: (smallest y, its x, largest y, its x).
+    let mut ends = vec![(f32::INFINITY, 0.0f32, f32::NEG_INFINITY, 0.0f32); bins];
+    for (&x, &y) in points.x.iter().zip(&points.y) {
+        let b = (((x - min_x) / FOOTPRINT_BIN_M) as usize).min(bins - 1);
+        let e = &mut ends[b];
+        if y < e.0 {
+            *e = (y, x, e.2, e.3);
+        }
+        if y > e.2 {
+            *e = (e.0, e.1, y, x);
+        }
+    }
+    let extremes: Vec<[f64; 2]> = ends
+        .iter()
+        .filter(|e| e.0.is_finite())
+        .flat_map(|e| {
+            [
+                [f64::from(e.1), f64::from(e.0)],
+                [f64::from(e.3), f64::from(e.2)],
+            ]
+        })
+        .collect();
+    ConvexHull::of_points(&extremes)
+}
+
+/// Adds to `object` the points of its image box that lie between `min_height_m` and
+/// `max_height_m` above the plane inside its footprint: the inner bottom of a pot or bowl, which
+/// the height band leaves to the table. The lower bound keeps out the table itself, visible
+/// under an overhanging rim, whose points scatter around height 0 by the sensor noise.
+pub fn absorb_low_points(
+    cloud: &OrganizedCloud,
+    base: &BaseFrame,
+    plane: &PlaneFit,
+    (min_height_m, max_height_m): (f32, f32),
+    object: &mut PointsAbove,
+) {
+    let footprint = footprint_hull(object);
+    if footprint.area() <= 0.0 {
+        return;
+    }
+    let width = cloud.width();
+    let (mut r0, mut r1, mut c0, mut c1) = (usize::MAX, 0, usize::MAX, 0);
+    for &p in &object.pixel {
+        let (r, c) = (p as usize / width, p as usize % width);
+        (r0, r1, c0, c1) = (r0.min(r), r1.max(r), c0.min(c), c1.max(c));
+    }
+    if r0 > r1 {
+        return;
+    }
+    let (w, w0) = height_function(base, plane);
+    let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
+    for r in r0..=r1 {
+        for i in r * width + c0..=r * width + c1 {
+            let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
+            // NaN (a hole) fails the comparisons.
+            if !(h > min_height_m && h <= max_height_m) {
+                continue;
+            }
+            let p = base.point_to_base([xs[i], ys[i], zs[i]]);
+            if footprint.contains([f64::from(p[0]), f64::from(p[1])]) {
+                object.x.push(p[0]);
+                object.y.push(p[1]);
+                object.z.push(p[2]);
+                object.height.push(h);
+                object.pixel.push(i as u32);
+            }
+        }
+    }
+}
+
+/// Height above `plane` as one affine function of the camera-frame point:
+/// `h = n · (R p + t) − d = (Rᵀ n) · p + (n · t − d)`.
+fn height_function(base: &BaseFrame, plane: &PlaneFit) -> ([f32; 3], f32) {
+    let n = plane.normal.map(|v| v as f32);
+    let r = &base.rotation;
+    let w: [f32; 3] = std::array::from_fn(|k| n[0] * r[0][k] + n[1] * r[1][k] + n[2] * r[2][k]);
+    let t = &base.translation;
+    (
+        w,
+        n[0] * t[0] + n[1] * t[1] + n[2] * t[2] - plane.offset_m as f32,
+    )
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::base_frame::UpSource;
+
+    /// A 20x10 cloud seen straight down from 1 m (up = −z in the camera frame): a table square
+    /// at depth 1 m in columns 2..18, rows 1..9, a 5 cm block on it at columns 8..10, and one
+    /// raised point outside the table (column 0).
+    fn scene() -> (OrganizedCloud, BaseFrame, PlaneFit) {
+        let (w, h) = (20usize, 10usize);
+        let mut x = vec![f32::NAN; w * h];
+        let mut y = vec![f32::NAN; w * h];
+        let mut z = vec![f32::NAN; w * h];
+        let mut inliers = Vec::new();
+        for r in 0..h {
+            for c in 0..w {
+                let i = r * w + c;
+                let on_table = (2..18).contains(&c) && (1..9).contains(&r);
+                let depth = if (8..10).contains(&c) && (4..6).contains(&r) {
+                    0.95
+                } else if on_table {
+                    inliers.push(i as u32);
+                    1.0
+                } else if c == 0 && r == 5 {
+                    0.9
+                } else {
+                    continue;
+                };
+                x[i] = (c as f32 - 10.0) * 0.01;
+                y[i] = (r as f32 - 5.0) * 0.01;
+                z[i] = depth;
+            }
+        }
+        let cloud = OrganizedCloud::from_xyz(w, h, x, y, z).unwrap();
+        let base = BaseFrame::from_up([0.0, 0.0, -1.0], UpSource::Given).unwrap();
+        let plane = PlaneFit {
+            normal: [0.0, 0.0, 1.0],
+            offset_m: -1.0,
+            inlier_pixels: inliers,
+            candidates: 0,
+        };
+        (cloud, base, plane)
+    }
+
+    #[test]
+    fn low_points_inside_a_footprint_join_the_object() {
+        let (cloud, base, plane) = scene();
+        // An "object" made of a ring of raised pixels around (row 5, col 10), whose middle
+        // pixel lies 1 cm above the table.
+        let mut x = cloud.x().to_vec();
+        let mut y = cloud.y().to_vec();
+        let mut z = cloud.z().to_vec();
+        let mut object = PointsAbove::default();
+        for r in 3..8 {
+            for c in 12..17 {
+                let i = r * 20 + c;
+                let ring = r == 3 || r == 7 || c == 12 || c == 16;
+                z[i] = if ring { 0.9 } else { 0.99 };
+                x[i] = (c as f32 - 10.0) * 0.01;
+                y[i] = (r as f32 - 5.0) * 0.01;
+            }
+        }
+        let cloud = OrganizedCloud::from_xyz(20, 10, x, y, z).unwrap();
+        for r in 3..8 {
+            for c in 12..17 {
+                let i = r * 20 + c;
+                if r == 3 || r == 7 || c == 12 || c == 16 {
+                    let p = base.point_to_base(cloud.point(i).unwrap());
+                    object.x.push(p[0]);
+                    object.y.push(p[1]);
+                    object.z.push(p[2]);
+                    object.height.push(0.1);
+                    object.pixel.push(i as u32);
+                }
+            }
+        }
+        let before = object.len();
+        absorb_low_points(&cloud, &base, &plane, (0.005, 0.015), &mut object);
+        // The 3 x 3 inner pixels at 1 cm join; the table outside the ring does not.
+        assert_eq!(object.len(), before + 9);
+        assert!(
+            object.height[before..]
+                .iter()
+                .all(|h| (h - 0.01).abs() < 1e-4)
+        );
+    }
+
+    #[test]
+    fn hull_spans_the_table_from_its_row_and_column_ends() {
+        let (cloud, base, plane) = scene();
+        let hull = support_hull(&cloud, &base, &plane);
+        // 16 x 8 pixels of 1 cm, corner to corner: 0.15 m by 0.07 m.
+        assert!((hull.area() - 0.15 * 0.07).abs() < 1e-6, "{}", hull.area());
+        assert_eq!(hull.vertices().len(), 4);
+    }
+
+    #[test]
+    fn only_raised_points_inside_the_hull_are_kept() {
+        let (cloud, base, plane) = scene();
+        let hull = support_hull(&cloud, &base, &plane);
+        let mut out = PointsAbove::default();
+        points_above(
+            &cloud,
+            &base,
+            &plane,
+            &hull,
+            &TabletopParams::default(),
+            10.0,
+            &mut out,
+        );
+        let mut pixels = out.pixel.clone();
+        pixels.sort_unstable();
+        assert_eq!(pixels, vec![4 * 20 + 8, 4 * 20 + 9, 5 * 20 + 8, 5 * 20 + 9]);
+        assert!(out.height.iter().all(|h| (h - 0.05).abs() < 1e-5));
+        // Lower the band's ceiling below the block: nothing is left.
+        let low = TabletopParams {
+            max_height_m: 0.04,
+            ..TabletopParams::default()
+        };
+        points_above(&cloud, &base, &plane, &hull, &low, 10.0, &mut out);
+        assert!(out.is_empty());
+    }
+}
