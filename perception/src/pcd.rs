@@ -127,13 +127,142 @@ fn header_error(path: &Path, line: usize, message: impl Into<String>) -> PcdErro
     }
 }
 
+/// Header values seen so far.
+#[derive(Debug, Default)]
+struct HeaderLines {
+    fields: Vec<String>,
+    sizes: Vec<usize>,
+    kinds: Vec<char>,
+    counts: Option<Vec<usize>>,
+    width: Option<usize>,
+    height: Option<usize>,
+    points: Option<usize>,
+}
+
+impl HeaderLines {
+    /// Takes one `KEY values…` line; `DATA` returns the encoding.
+    fn take(
+        &mut self,
+        key: &str,
+        values: &[&str],
+        path: &Path,
+        line: usize,
+    ) -> Result<Option<Encoding>, PcdError> {
+        let parse_usize = |v: &str| -> Result<usize, PcdError> {
+            v.parse::<usize>().map_err(|_| {
+                header_error(
+                    path,
+                    line,
+                    format!("`{key}` value `{v}` is not a non-negative integer"),
+                )
+            })
+        };
+        let first = || parse_usize(values.first().copied().unwrap_or(""));
+        match key {
+            "VERSION" | "VIEWPOINT" => {}
+            "FIELDS" | "COLUMNS" => self.fields = values.iter().map(|s| (*s).to_owned()).collect(),
+            "SIZE" => {
+                self.sizes = values
+                    .iter()
+                    .map(|v| parse_usize(v))
+                    .collect::<Result<_, _>>()?
+            }
+            "TYPE" => {
+                self.kinds = values
+                    .iter()
+                    .map(|v| match *v {
+                        "F" => Ok('F'),
+                        "U" => Ok('U'),
+                        "I" => Ok('I'),
+                        other => Err(header_error(
+                            path,
+                            line,
+                            format!("TYPE `{other}` is not one of F, U, I"),
+                        )),
+                    })
+                    .collect::<Result<_, _>>()?;
+            }
+            "COUNT" => {
+                self.counts = Some(
+                    values
+                        .iter()
+                        .map(|v| parse_usize(v))
+                        .collect::<Result<_, _>>()?,
+                )
+            }
+            "WIDTH" => self.width = Some(first()?),
+            "HEIGHT" => self.height = Some(first()?),
+            "POINTS" => self.points = Some(first()?),
+            "DATA" => {
+                return match values.first().copied() {
+                    Some("ascii") => Ok(Some(Encoding::Ascii)),
+                    Some("binary") => Ok(Some(Encoding::Binary)),
+                    Some("binary_compressed") => Ok(Some(Encoding::BinaryCompressed)),
+                    other => Err(header_error(
+                        path,
+                        line,
+                        format!(
+                            "DATA `{}` is not one of ascii, binary, binary_compressed",
+                            other.unwrap_or("")
+                        ),
+                    )),
+                };
+            }
+            other => {
+                return Err(header_error(
+                    path,
+                    line,
+                    format!(
+                        "unknown header key `{other}`; expected VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, VIEWPOINT, POINTS or DATA"
+                    ),
+                ));
+            }
+        }
+        Ok(None)
+    }
+
+    /// The header, once `DATA` has been read on line `line`.
+    fn finish(
+        self,
+        encoding: Encoding,
+        data_start: usize,
+        path: &Path,
+        line: usize,
+    ) -> Result<Header, PcdError> {
+        let counts = self.counts.unwrap_or_else(|| vec![1; self.fields.len()]);
+        let fields = assemble_fields(self.fields, self.sizes, self.kinds, counts, path, line)?;
+        let width = self
+            .width
+            .ok_or_else(|| header_error(path, line, "WIDTH is missing before DATA"))?;
+        let height = self
+            .height
+            .ok_or_else(|| header_error(path, line, "HEIGHT is missing before DATA"))?;
+        if let Some(points) = self.points
+            && points != width.saturating_mul(height)
+        {
+            return Err(header_error(
+                path,
+                line,
+                format!(
+                    "POINTS {points} differs from WIDTH × HEIGHT = {}",
+                    width.saturating_mul(height)
+                ),
+            ));
+        }
+        Ok(Header {
+            fields,
+            width,
+            height,
+            encoding,
+            data_start,
+            lines: line,
+        })
+    }
+}
+
 /// Reads the header lines up to and including `DATA`.
 fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, PcdError> {
-    let mut fields: Vec<String> = Vec::new();
-    let mut sizes: Vec<usize> = Vec::new();
-    let mut kinds: Vec<char> = Vec::new();
-    let mut counts: Option<Vec<usize>> = None;
-    let (mut width, mut height, mut points) = (None, None, None);
+    let mut seen = HeaderLines::default();
     let mut offset = 0usize;
     let mut line_no = 0usize;
     while offset < bytes.len() {
@@ -158,100 +287,8 @@ fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, PcdError> {
         let mut words = text.split_whitespace();
         let key = words.next().unwrap_or_default();
         let values: Vec<&str> = words.collect();
-        let parse_usize = |v: &str| -> Result<usize, PcdError> {
-            v.parse::<usize>().map_err(|_| {
-                header_error(
-                    path,
-                    line_no,
-                    format!("`{key}` value `{v}` is not a non-negative integer"),
-                )
-            })
-        };
-        match key {
-            "VERSION" | "VIEWPOINT" => {}
-            "FIELDS" | "COLUMNS" => fields = values.iter().map(|s| (*s).to_owned()).collect(),
-            "SIZE" => {
-                sizes = values
-                    .iter()
-                    .map(|v| parse_usize(v))
-                    .collect::<Result<_, _>>()?
-            }
-            "TYPE" => {
-                kinds = values
-                    .iter()
-                    .map(|v| match *v {
-                        "F" | "U" | "I" => Ok(v.chars().next().unwrap_or('F')),
-                        other => Err(header_error(
-                            path,
-                            line_no,
-                            format!("TYPE `{other}` is not one of F, U, I"),
-                        )),
-                    })
-                    .collect::<Result<_, _>>()?;
-            }
-            "COUNT" => {
-                counts = Some(
-                    values
-                        .iter()
-                        .map(|v| parse_usize(v))
-                        .collect::<Result<_, _>>()?,
-                )
-            }
-            "WIDTH" => width = Some(parse_usize(values.first().copied().unwrap_or(""))?),
-            "HEIGHT" => height = Some(parse_usize(values.first().copied().unwrap_or(""))?),
-            "POINTS" => points = Some(parse_usize(values.first().copied().unwrap_or(""))?),
-            "DATA" => {
-                let encoding = match values.first().copied() {
-                    Some("ascii") => Encoding::Ascii,
-                    Some("binary") => Encoding::Binary,
-                    Some("binary_compressed") => Encoding::BinaryCompressed,
-                    other => {
-                        return Err(header_error(
-                            path,
-                            line_no,
-                            format!(
-                                "DATA `{}` is not one of ascii, binary, binary_compressed",
-                                other.unwrap_or("")
-                            ),
-                        ));
-                    }
-                };
-                let counts = counts.unwrap_or_else(|| vec![1; fields.len()]);
-                let fields = assemble_fields(fields, sizes, kinds, counts, path, line_no)?;
-                let width = width
-                    .ok_or_else(|| header_error(path, line_no, "WIDTH is missing before DATA"))?;
-                let height = height
-                    .ok_or_else(|| header_error(path, line_no, "HEIGHT is missing before DATA"))?;
-                if let Some(points) = points
-                    && points != width.saturating_mul(height)
-                {
-                    return Err(header_error(
-                        path,
-                        line_no,
-                        format!(
-                            "POINTS {points} differs from WIDTH × HEIGHT = {}",
-                            width.saturating_mul(height)
-                        ),
-                    ));
-                }
-                return Ok(Header {
-                    fields,
-                    width,
-                    height,
-                    encoding,
-                    data_start: offset,
-                    lines: line_no,
-                });
-            }
-            other => {
-                return Err(header_error(
-                    path,
-                    line_no,
-                    format!(
-                        "unknown header key `{other}`; expected VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, VIEWPOINT, POINTS or DATA"
-                    ),
-                ));
-            }
+        if let Some(encoding) = seen.take(key, &values, path, line_no)? {
+            return seen.finish(encoding, offset, path, line_no);
         }
     }
     Err(header_error(

@@ -287,22 +287,7 @@ impl Perception {
             .map_err(|e| e.to_string())?;
         let labels = self.clusterer.labels();
         let components = self.clusterer.component_count();
-        // Group point indices by label (counting sort).
-        self.starts.clear();
-        self.starts.resize(components + 1, 0);
-        for &l in labels {
-            self.starts[l as usize + 1] += 1;
-        }
-        for c in 0..components {
-            self.starts[c + 1] += self.starts[c];
-        }
-        self.members.clear();
-        self.members.resize(labels.len(), 0);
-        let mut cursor: Vec<u32> = self.starts[..components].to_vec();
-        for (i, &l) in labels.iter().enumerate() {
-            self.members[cursor[l as usize] as usize] = i as u32;
-            cursor[l as usize] += 1;
-        }
+        group_by_label(labels, components, &mut self.starts, &mut self.members);
         let pixels = (cloud.width() * cloud.height()) as f32;
         let min = ((self.params.min_cluster_fraction * pixels) as usize).max(3);
         let max = ((self.params.max_cluster_fraction * pixels) as usize).max(min);
@@ -346,6 +331,31 @@ impl Perception {
             }
         }
         Ok(())
+    }
+}
+
+/// Groups point indices by label (counting sort): label `c` owns
+/// `members[starts[c]..starts[c + 1]]`, in increasing index order.
+fn group_by_label(
+    labels: &[u32],
+    components: usize,
+    starts: &mut Vec<u32>,
+    members: &mut Vec<u32>,
+) {
+    starts.clear();
+    starts.resize(components + 1, 0);
+    for &l in labels {
+        starts[l as usize + 1] += 1;
+    }
+    for c in 0..components {
+        starts[c + 1] += starts[c];
+    }
+    members.clear();
+    members.resize(labels.len(), 0);
+    let mut cursor: Vec<u32> = starts[..components].to_vec();
+    for (i, &l) in labels.iter().enumerate() {
+        members[cursor[l as usize] as usize] = i as u32;
+        cursor[l as usize] += 1;
     }
 }
 

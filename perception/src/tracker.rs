@@ -145,6 +145,30 @@ impl Tracker {
         }
     }
 
+    /// Greedy association by increasing distance within the gate (ties: lower indices): the
+    /// track of each detection, if any.
+    fn associate(&self, in_map: &[[f64; 3]]) -> Vec<Option<usize>> {
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (t, track) in self.tracks.iter().enumerate() {
+            for (d, c) in in_map.iter().enumerate() {
+                let dist = distance(track.centroid_map_m, *c);
+                if dist <= self.params.gate_m {
+                    pairs.push((dist, t, d));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut track_of: Vec<Option<usize>> = vec![None; in_map.len()];
+        let mut taken = vec![false; self.tracks.len()];
+        for (_, t, d) in pairs {
+            if !taken[t] && track_of[d].is_none() {
+                taken[t] = true;
+                track_of[d] = Some(t);
+            }
+        }
+        track_of
+    }
+
     /// Updates the tracks with the detections of one frame taken with the base at `t_map_base`;
     /// returns, per detection, its track.
     pub fn update(
@@ -156,24 +180,10 @@ impl Tracker {
             .iter()
             .map(|d| to_map(t_map_base, d.centroid_m))
             .collect();
-        // Greedy association by increasing distance within the gate (ties: lower indices).
-        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-        for (t, track) in self.tracks.iter().enumerate() {
-            for (d, c) in in_map.iter().enumerate() {
-                let dist = distance(track.centroid_map_m, *c);
-                if dist <= self.params.gate_m {
-                    pairs.push((dist, t, d));
-                }
-            }
-        }
-        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-        let mut track_of: Vec<Option<usize>> = vec![None; detections.len()];
+        let mut track_of = self.associate(&in_map);
         let mut matched = vec![false; self.tracks.len()];
-        for (_, t, d) in pairs {
-            if !matched[t] && track_of[d].is_none() {
-                matched[t] = true;
-                track_of[d] = Some(t);
-            }
+        for t in track_of.iter().flatten() {
+            matched[*t] = true;
         }
         let w = self.params.smoothing.clamp(1e-3, 1.0);
         for (t, track) in self.tracks.iter_mut().enumerate() {
@@ -219,8 +229,22 @@ impl Tracker {
                 self.births += 1;
             }
         }
-        // Every detection has a track by now.
-        let out = track_of
+        let out = self.tracked(&track_of, t_map_base);
+        let death = self.params.death_frames.max(1);
+        let deaths = self
+            .tracks
+            .iter()
+            .filter(|t| t.misses >= death && t.born)
+            .count();
+        self.tracks.retain(|t| t.misses < death);
+        self.deaths += deaths as u64;
+        out
+    }
+
+    /// The tracks of the detections (every detection has one after an update), in the base
+    /// frame of `t_map_base`.
+    fn tracked(&self, track_of: &[Option<usize>], t_map_base: &Pose2) -> Vec<TrackedDetection> {
+        track_of
             .iter()
             .filter_map(|t| t.and_then(|t| self.tracks.get(t)))
             .map(|track| TrackedDetection {
@@ -233,16 +257,7 @@ impl Tracker {
                     extents_m: track.extents_m,
                 },
             })
-            .collect();
-        let death = self.params.death_frames.max(1);
-        let deaths = self
-            .tracks
-            .iter()
-            .filter(|t| t.misses >= death && t.born)
-            .count();
-        self.tracks.retain(|t| t.misses < death);
-        self.deaths += deaths as u64;
-        out
+            .collect()
     }
 }
 
