@@ -18,6 +18,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run a scenario: world, robot, perception, planner and executive in one process.
+    Run(cli::run::Args),
     /// Validate behavior-tree files against the registered node models.
     Check(cli::check::Args),
     /// Serve grasp planning over Zenoh until Ctrl-C.
@@ -43,6 +45,7 @@ fn main() -> ExitCode {
     };
     cli::init_tracing();
     let outcome = match cli.command {
+        Command::Run(args) => cli::run::run(args),
         Command::Check(args) => cli::check::run(args),
         Command::Planner(args) => cli::planner::run(args),
         Command::Sim(args) => cli::sim::run(args),

@@ -128,8 +128,9 @@ pub struct RobotGeometry {
 impl RobotGeometry {
     /// The Cosero-like default: shoulders 0.2 m either side of the torso axis, 0.3 m upper arm,
     /// 0.33 m forearm to the grasp centre, a 0.12 m opening, the paper's 0.08 m preferred width.
-    /// The shoulders are placed for a lift of 0.35 m (shoulder height 1.05 m, 0.3 m above a
-    /// 0.75 m table).
+    /// Shoulder height is lift + 0.45 m, so the 0.9 m lift puts the shoulders between 0.45 m
+    /// (grasps from the floor) and 1.35 m (a 1.0 m shelf); the defaults place them for a lift
+    /// of 0.60 m (shoulder height 1.05 m, 0.3 m above a 0.75 m table).
     ///
     /// The collision shapes are chosen so that the planner's 2-D checks contain the open
     /// gripper swept along its approach: `open_radius_m` r_g = 0.14 m is the open gripper's
@@ -137,8 +138,8 @@ impl RobotGeometry {
     /// the forearm cone opens α = 65° so that, beyond r_g, it still covers the open gripper's
     /// 0.07 m half-width over the 0.1 m approach (tan 32.5° × 0.12 m ≥ 0.07 m).
     pub fn cosero() -> Self {
-        let lift_m = 0.35;
-        let shoulder_height_over_lift_m = 0.70;
+        let lift_m = 0.60;
+        let shoulder_height_over_lift_m = 0.45;
         let z = lift_m + shoulder_height_over_lift_m;
         let right = ArmGeometry {
             arm: Arm::Right,

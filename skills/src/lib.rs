@@ -1,1 +1,57 @@
-//! skills
+//! The leaf nodes of mantis trees: skills that perceive, plan and move the robot over Zenoh.
+//!
+//! Every skill is an async function registered with a node model (typed ports, so
+//! `mantis check` and Groot2 see it). Skills reach perception, the planner and the robot only
+//! through a [`RobotLink`] (typed Zenoh calls with explicit timeouts) supplied to the tree as a
+//! resource; they never link those crates. A failing skill returns a [`SkillError`] whose text
+//! names what went wrong ("premature contact: the tip_forward IR sensor read 0.011 m …"), and
+//! the engine prefixes it with the node's path.
+//!
+//! | skill | does |
+//! | --- | --- |
+//! | `ApproachTable`, `AlignToObject` | the coarse-to-fine table approach |
+//! | `PerceiveScene`, `SelectObject`, `SceneHasObject` | perception and object choice |
+//! | `PlanGrasp`, `ExecuteGrasp` | grasp planning and the side/top primitives |
+//! | `PlaceOnSurface`, `PutInto`, `PourInto`, `IsHolding` | after the grasp |
+//! | `HandOver` | giving an object to a person |
+//! | `WaitForInstruction` | asking the operator |
+//! | `MoveBase`, `MoveBaseRelative`, `SetTorso`, `LookAt`, `ArmHome`, `GoThroughDoor` | the body |
+//!
+//! ```
+//! let mut registry = executive::Registry::with_builtins();
+//! skills::register(&mut registry).unwrap();
+//! assert!(registry.model("ExecuteGrasp").is_some());
+//! ```
+
+mod approach;
+mod error;
+mod grasp_log;
+mod grasp_plan;
+mod grasp_primitives;
+mod link;
+mod manipulation;
+mod motion;
+mod navigation;
+mod operator;
+mod people;
+mod scene;
+mod selection;
+mod table_edge;
+mod values;
+
+pub use error::SkillError;
+pub use grasp_log::{GraspAttempt, GraspLog};
+pub use link::{RobotLink, Timeouts};
+pub use values::{ArmChoice, Colour, Held, KindChoice, Object, PlannedGrasp, Preference, Scene};
+
+/// Registers every skill in `registry`.
+pub fn register(registry: &mut executive::Registry) -> Result<(), executive::RegistryError> {
+    navigation::register(registry)?;
+    approach::register(registry)?;
+    scene::register(registry)?;
+    grasp_plan::register(registry)?;
+    manipulation::register(registry)?;
+    people::register(registry)?;
+    operator::register(registry)?;
+    Ok(())
+}

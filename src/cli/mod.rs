@@ -1,11 +1,15 @@
 //! One module per subcommand; shared command-line pieces live here.
 
 pub mod check;
-pub mod planner;
-pub mod sim;
 pub mod exec;
 pub mod perceive;
 pub mod perception;
+pub mod planner;
+mod progress;
+pub mod run;
+mod run_report;
+pub mod sim;
+mod sim_time;
 
 use std::path::PathBuf;
 
@@ -45,16 +49,21 @@ impl ZenohArgs {
     }
 }
 
-/// Every node `check` and `exec` know: the built-ins of BehaviorTree.CPP now; the skills
-/// crate adds its leaves here.
+/// Every node `check`, `exec` and `run` know: the built-ins of BehaviorTree.CPP and the skills.
 pub fn registry() -> executive::Registry {
-    executive::Registry::with_builtins()
+    let mut registry = executive::Registry::with_builtins();
+    if let Err(e) = skills::register(&mut registry) {
+        // Skill IDs are fixed in the code: a clash is a programming error caught by the tests.
+        tracing::error!(error = %e, "cannot register the skills");
+    }
+    registry
 }
 
-/// Logs to stderr, filtered by `RUST_LOG` (warnings by default).
+/// Logs to stderr, filtered by `RUST_LOG` (warnings by default; Zenoh's own only from errors,
+/// since it warns about settings mantis makes on purpose, such as gossip scouting off).
 pub fn init_tracing() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn,zenoh=error"));
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)

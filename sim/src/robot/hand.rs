@@ -113,7 +113,7 @@ pub fn hand_pieces(g: &GripperGeometry, width_m: f32) -> Vec<HandPiece> {
 /// The base and torso as `(name, shape, pose in the base frame)` for a torso lift.
 pub fn body_pieces(lift_m: f32, torso_yaw_rad: f32) -> Vec<(&'static str, SharedShape, Iso)> {
     let [bx, by, bz] = BASE_HALF_M;
-    let torso_top = lift_m + 0.70 + 0.1;
+    let torso_top = lift_m + super::kinematics::SHOULDER_OVER_LIFT_M + 0.1;
     let torso_half_h = (torso_top - 2.0 * bz) / 2.0;
     vec![
         (

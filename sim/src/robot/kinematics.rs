@@ -1,12 +1,16 @@
 //! Frames of the robot in its base frame (x forward, y left, z up, origin on the floor).
 //!
-//! Shoulders sit at `(0, ±0.2)` at height `lift + 0.70` and turn with the torso yaw about the
+//! Shoulders sit at `(0, ±0.2)` at height `lift + 0.45` and turn with the torso yaw about the
 //! base z axis ([`interfaces::RobotGeometry::cosero`]). The head's pan-tilt joint is 0.35 m
 //! above the shoulders; the camera's optical frame (x right, y down, z forward) sits 0.06 m in
 //! front of and 0.05 m above the tilt axis.
 
 use interfaces::{Arm, RobotGeometry};
 use parry3d::math::{Mat3, Pose as Iso, Rotation, Vector};
+
+/// Shoulder height above the torso lift's zero, metres; the same as
+/// [`RobotGeometry::cosero`]'s `shoulder_height_over_lift_m` (a test checks it).
+pub const SHOULDER_OVER_LIFT_M: f32 = 0.45;
 
 /// Height of the pan-tilt joint above the shoulders, metres.
 pub const HEAD_ABOVE_SHOULDER_M: f32 = 0.35;
@@ -30,7 +34,7 @@ pub fn home_pose(arm: Arm, lift_m: f32, yaw_rad: f32) -> Iso {
         Arm::Right => -1.0,
         Arm::Left => 1.0,
     };
-    let p = Vector::new(0.2, side * 0.26, lift_m + 0.70 - 0.30);
+    let p = Vector::new(0.2, side * 0.26, lift_m + SHOULDER_OVER_LIFT_M - 0.30);
     Iso::from_parts(
         Rotation::from_rotation_z(yaw_rad) * p,
         Rotation::from_rotation_z(yaw_rad),
@@ -48,7 +52,11 @@ pub fn head_to_optical() -> Rotation {
 
 /// Pose of the camera's optical frame in the base frame.
 pub fn t_base_camera(lift_m: f32, torso_yaw_rad: f32, pan_rad: f32, tilt_rad: f32) -> Iso {
-    let joint = Vector::new(0.0, 0.0, lift_m + 0.70 + HEAD_ABOVE_SHOULDER_M);
+    let joint = Vector::new(
+        0.0,
+        0.0,
+        lift_m + SHOULDER_OVER_LIFT_M + HEAD_ABOVE_SHOULDER_M,
+    );
     let head =
         Rotation::from_rotation_z(torso_yaw_rad + pan_rad) * Rotation::from_rotation_y(tilt_rad);
     let offset = head * Vector::from_array(CAMERA_IN_HEAD_M);
@@ -62,6 +70,12 @@ pub fn t_base_camera(lift_m: f32, torso_yaw_rad: f32, pan_rad: f32, tilt_rad: f3
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shoulder_height_matches_the_planner_geometry() {
+        let g = RobotGeometry::cosero();
+        assert!((g.shoulder_height_over_lift_m as f32 - SHOULDER_OVER_LIFT_M).abs() < 1e-6);
+    }
 
     #[test]
     fn camera_looks_forward_and_down_when_tilted() {

@@ -76,7 +76,8 @@ impl Default for RobotLimits {
 
 /// `Err` naming the limit when `v` is outside `[lo, hi]` or not finite.
 pub fn within(name: &str, v: f64, lo: f32, hi: f32, unit: &str) -> Result<(), String> {
-    if v.is_finite() && v >= f64::from(lo) - 1e-9 && v <= f64::from(hi) + 1e-9 {
+    // Limits are f32: allow their rounding (0.12_f32 is 0.1199999973 as f64).
+    if v.is_finite() && v >= f64::from(lo) - 1e-6 && v <= f64::from(hi) + 1e-6 {
         Ok(())
     } else {
         Err(format!(

@@ -1,0 +1,179 @@
+//! The coarse-to-fine approach of the seed paper: drive to the table's approximate pose in the
+//! map, then set the torso height and the distance to the table from the perceived plane and
+//! its edge, then align sideways so the chosen object comes into the arm's workspace.
+
+use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
+use interfaces::{Arm, BaseTarget, HeadCommand, Pose2, TorsoCommand};
+
+use crate::error::{SkillError, require_reached};
+use crate::link::RobotLink;
+use crate::navigation::{drive, stop_on_halt};
+use crate::scene::{find_again, look_towards, perceive_plane};
+use crate::table_edge::near_edge;
+use crate::values::{ArmChoice, Object, Scene};
+
+/// Lateral offset of the object from the grasping arm's shoulder that `AlignToObject` aims
+/// for, towards the robot's middle, metres.
+const INWARD_OF_SHOULDER_M: f64 = 0.06;
+/// Closest the base origin may come to a table edge, metres (half the base plus a margin).
+const MIN_EDGE_DISTANCE_M: f64 = 0.34;
+/// Edges turned further than this are not trusted for a heading correction, radians.
+const MAX_EDGE_YAW_RAD: f64 = 0.3;
+
+/// Registers `ApproachTable` and `AlignToObject`.
+pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
+    registry.register_async(
+        NodeModel::action("ApproachTable")
+            .describe(
+                "Coarse-to-fine approach: drive to the approximate pose in the map, set the \
+                 torso height from the perceived support plane, then square up to its edge at \
+                 the given distance. Works for the floor too (no edge: distance is kept).",
+            )
+            .input::<Pose2>("approach", "approximate pose in front of the surface (map)")
+            .input_default::<f64>("edge_distance_m", "0.36", "base origin to the edge, metres")
+            .input_default::<f64>(
+                "shoulder_above_m",
+                "0.30",
+                "shoulder height above the surface to set the torso for, metres",
+            )
+            .input_default::<f64>("tilt_rad", "0.75", "head tilt while perceiving, radians")
+            .output::<f64>(
+                "surface_height_m",
+                "height of the perceived surface in the base frame",
+            )
+            .output::<Scene>("scene", "the scene perceived at the final pose"),
+        approach_table,
+    )?;
+    registry.register_async(
+        NodeModel::action("AlignToObject")
+            .describe(
+                "Move the base sideways (and forward while the table edge allows) so the object \
+                 comes into the workspace of the arm that will grasp it; re-perceives and finds \
+                 the object again.",
+            )
+            .inout::<Object>("object", "the object; updated to its pose after the move")
+            .inout::<Scene>("scene", "the scene; updated after the move")
+            .input_default::<ArmChoice>("arm", "auto", "right, left, or auto (the nearer shoulder)")
+            .input_default::<f64>(
+                "reach_m",
+                "0.48",
+                "preferred distance of the object ahead, metres",
+            )
+            .output::<String>("chosen_arm", "the arm the object was aligned to"),
+        align_to_object,
+    )?;
+    Ok(())
+}
+
+async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
+    let approach: Pose2 = ctx.input("approach")?;
+    let edge_distance_m: f64 = ctx.input("edge_distance_m")?;
+    let shoulder_above_m: f64 = ctx.input("shoulder_above_m")?;
+    let tilt_rad: f64 = ctx.input("tilt_rad")?;
+    let link = ctx.resource::<RobotLink>()?.clone();
+    stop_on_halt(&ctx, &link);
+
+    // Coarse: the map pose, with whatever error localisation has.
+    drive(&link, BaseTarget::Absolute(approach), "drive to the table").await?;
+    let head = link
+        .head(&HeadCommand {
+            pan_rad: 0.0,
+            tilt_rad,
+        })
+        .await?;
+    require_reached(head, "look at the table")?;
+    let scene = perceive_plane(&link, "after driving to the table").await?;
+    let Some(plane) = &scene.plane else {
+        return Err(SkillError::Task("no support plane in view".into()).into());
+    };
+
+    // Fine 1: torso height from the plane.
+    let geometry = link.geometry();
+    let lift_m =
+        (plane.height_m + shoulder_above_m - geometry.shoulder_height_over_lift_m).clamp(0.0, 0.9);
+    let torso = link
+        .torso(&TorsoCommand {
+            lift_m: Some(lift_m),
+            yaw_rad: None,
+        })
+        .await?;
+    require_reached(torso, "set the torso height for the table")?;
+    let scene = perceive_plane(&link, "after setting the torso height").await?;
+
+    // Fine 2: distance and heading from the plane's edge.
+    let edge = scene.plane.as_ref().and_then(|p| near_edge(&p.hull));
+    let scene = match edge {
+        Some(edge) if edge.distance_m < 1.5 => {
+            let yaw = if edge.yaw_rad.abs() <= MAX_EDGE_YAW_RAD {
+                edge.yaw_rad
+            } else {
+                0.0
+            };
+            let dx = edge.distance_m - edge_distance_m.max(MIN_EDGE_DISTANCE_M);
+            if dx.abs() > 0.005 || yaw.abs() > 0.01 {
+                let delta = Pose2::new(dx, 0.0, yaw);
+                drive(&link, BaseTarget::Relative(delta), "move to the table edge").await?;
+                perceive_plane(&link, "at the table edge").await?
+            } else {
+                scene
+            }
+        }
+        _ => scene,
+    };
+    let height = scene.plane.as_ref().map(|p| p.height_m).unwrap_or_default();
+    ctx.output("surface_height_m", height)?;
+    ctx.output("scene", Scene(scene))?;
+    Ok(())
+}
+
+/// The shoulder-relative lateral target for an arm.
+fn lateral_target_m(link: &RobotLink, arm: Arm) -> f64 {
+    let y = link.geometry().arm(arm).shoulder_base_m[1];
+    y - y.signum() * INWARD_OF_SHOULDER_M
+}
+
+async fn align_to_object(ctx: LeafContext) -> Result<(), LeafError> {
+    let Object(object) = ctx.input("object")?;
+    let Scene(scene) = ctx.input("scene")?;
+    let choice: ArmChoice = ctx.input("arm")?;
+    let reach_m: f64 = ctx.input("reach_m")?;
+    let link = ctx.resource::<RobotLink>()?.clone();
+    stop_on_halt(&ctx, &link);
+
+    let [x, y, _] = object.centroid_m;
+    let arm = match choice {
+        ArmChoice::Right => Arm::Right,
+        ArmChoice::Left => Arm::Left,
+        ArmChoice::Auto if y >= 0.0 => Arm::Left,
+        ArmChoice::Auto => Arm::Right,
+    };
+    let dy = y - lateral_target_m(&link, arm);
+    // Forward only as far as the table edge allows.
+    let edge_m = scene
+        .plane
+        .as_ref()
+        .and_then(|p| near_edge(&p.hull))
+        .map_or(f64::INFINITY, |e| e.distance_m);
+    let dx = (x - reach_m).min(edge_m - MIN_EDGE_DISTANCE_M).max(0.0);
+    let expected = [x - dx, y - dy];
+    let scene = if dx.abs() > 0.005 || dy.abs() > 0.005 {
+        let delta = Pose2::new(dx, dy, 0.0);
+        drive(&link, BaseTarget::Relative(delta), "align with the object").await?;
+        look_towards(&link, expected).await?;
+        perceive_plane(&link, "after aligning with the object").await?
+    } else {
+        scene
+    };
+    let found = find_again(&scene, expected, &object).ok_or_else(|| {
+        SkillError::Task(format!(
+            "lost the object after aligning: nothing near ({:.2}, {:.2}) m among {} objects",
+            expected[0],
+            expected[1],
+            scene.objects.len()
+        ))
+    })?;
+    ctx.output("object", Object(found))?;
+    ctx.output("scene", Scene(scene))?;
+    ctx.output("chosen_arm", arm.as_str().to_owned())?;
+    Ok(())
+}

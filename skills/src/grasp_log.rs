@@ -1,0 +1,50 @@
+//! A record of every grasp attempt of a run, for score sheets and the paper's Table II.
+
+use std::sync::{Arc, Mutex, PoisonError};
+
+use interfaces::{Arm, GraspKind};
+use serde::Serialize;
+
+/// One execution of a grasp primitive.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraspAttempt {
+    /// Side or top.
+    pub kind: GraspKind,
+    /// The arm.
+    pub arm: Arm,
+    /// Whether the object was held and lifted.
+    pub success: bool,
+    /// Why it failed.
+    pub reason: Option<String>,
+    /// The grasp position in the map as the robot believed it, metres.
+    pub position_map_m: [f64; 3],
+    /// Tree clock time when it ended, seconds.
+    pub stamp_s: f64,
+}
+
+/// The attempts of a run; supply it as a tree resource to have `ExecuteGrasp` fill it.
+#[derive(Debug, Clone, Default)]
+pub struct GraspLog(Arc<Mutex<Vec<GraspAttempt>>>);
+
+impl GraspLog {
+    /// An empty log.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Appends an attempt.
+    pub fn push(&self, attempt: GraspAttempt) {
+        self.0
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .push(attempt);
+    }
+
+    /// Every attempt so far, in order.
+    pub fn attempts(&self) -> Vec<GraspAttempt> {
+        self.0
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
+    }
+}

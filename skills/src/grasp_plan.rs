@@ -1,0 +1,84 @@
+//! `PlanGrasp`: ask the planner for a grasp on the chosen object, with every other point above
+//! the plane as obstacles.
+
+use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
+use interfaces::{GraspRequest, PointSet};
+
+use crate::error::SkillError;
+use crate::link::RobotLink;
+use crate::values::{ArmChoice, KindChoice, Object, PlannedGrasp, Scene};
+
+/// Registers `PlanGrasp`.
+pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
+    registry.register_async(
+        NodeModel::action("PlanGrasp")
+            .describe(
+                "Plan a feasible, collision-free grasp on the object; the other objects and \
+                 points above the plane are obstacles.",
+            )
+            .input::<Scene>("scene", "the perceived scene")
+            .input::<Object>("object", "the object to grasp")
+            .input_default::<KindChoice>("kind", "any", "any, side or top")
+            .input_default::<ArmChoice>("arm", "auto", "auto, right or left")
+            .output::<PlannedGrasp>("grasp", "the chosen grasp"),
+        plan_grasp,
+    )?;
+    Ok(())
+}
+
+/// Every point above the plane that is not the object's.
+pub(crate) fn obstacles(scene: &interfaces::SceneObjects, object_id: u32) -> PointSet {
+    let mut bytes = scene.other_points.xyz_le_f32.clone();
+    for o in scene.objects.iter().filter(|o| o.id != object_id) {
+        bytes.extend_from_slice(&o.points.xyz_le_f32);
+    }
+    PointSet { xyz_le_f32: bytes }
+}
+
+async fn plan_grasp(ctx: LeafContext) -> Result<(), LeafError> {
+    let Scene(scene) = ctx.input("scene")?;
+    let Object(object) = ctx.input("object")?;
+    let kind: KindChoice = ctx.input("kind")?;
+    let arm: ArmChoice = ctx.input("arm")?;
+    let link = ctx.resource::<RobotLink>()?.clone();
+    let Some(plane) = &scene.plane else {
+        return Err(SkillError::Task("the scene has no support plane".into()).into());
+    };
+    if object.points.is_empty() {
+        return Err(SkillError::Task(format!(
+            "object #{} carries no points (perceive with points)",
+            object.id
+        ))
+        .into());
+    }
+    let state = link.state().await?;
+    let mut geometry = link.geometry().with_lift(state.torso_lift_m);
+    geometry.right.shoulder_base_m = state.right.shoulder_base_m;
+    geometry.left.shoulder_base_m = state.left.shoulder_base_m;
+    let request = GraspRequest {
+        object: object.points.clone(),
+        obstacles: obstacles(&scene, object.id),
+        support_height_m: plane.height_m,
+        geometry: Some(geometry),
+        kinds: kind.kinds(),
+        arms: arm.arms(),
+        with_candidates: false,
+    };
+    let plan = link.plan(&request).await?;
+    let Some(grasp) = plan.chosen else {
+        let mut reasons: Vec<(String, u32)> = plan.rejected.into_iter().collect();
+        reasons.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let listed: Vec<String> = reasons.iter().map(|(r, n)| format!("{n} × {r}")).collect();
+        return Err(SkillError::Task(format!(
+            "no feasible grasp on object #{} at ({:.2}, {:.2}) m: {} candidates, rejected {}",
+            object.id,
+            object.centroid_m[0],
+            object.centroid_m[1],
+            plan.candidate_count,
+            listed.join(", ")
+        ))
+        .into());
+    };
+    ctx.output("grasp", PlannedGrasp(grasp))?;
+    Ok(())
+}

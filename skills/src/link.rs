@@ -1,0 +1,209 @@
+//! The skills' connection to the robot and the services: typed calls over Zenoh with explicit
+//! timeouts, each failure turned into a [`SkillError`] that names what went wrong.
+
+use std::time::Duration;
+
+use interfaces::service::call;
+use interfaces::zenoh::Session;
+use interfaces::{
+    ArmCommand, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame,
+    GraspPlan, GraspRequest, GripperCommand, HeadCommand, Keys, PerceptionQuery, PourCommand,
+    RobotGeometry, RobotState, SceneObjects, StopCommand, TorsoCommand,
+};
+
+use crate::error::SkillError;
+
+/// How long the skills wait for each kind of call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timeouts {
+    /// A robot command: the reply comes when the motion ends, which on a real robot takes seconds.
+    pub command: Duration,
+    /// A perception query (with a fresh frame: capture plus segmentation).
+    pub perception: Duration,
+    /// A grasp plan.
+    pub planner: Duration,
+    /// A state query.
+    pub state: Duration,
+}
+
+impl Default for Timeouts {
+    fn default() -> Self {
+        Timeouts {
+            command: Duration::from_secs(60),
+            perception: Duration::from_secs(5),
+            planner: Duration::from_secs(5),
+            state: Duration::from_secs(2),
+        }
+    }
+}
+
+/// A handle on the robot, perception and the planner, shared by every skill of a tree.
+#[derive(Debug, Clone)]
+pub struct RobotLink {
+    session: Session,
+    keys: Keys,
+    timeouts: Timeouts,
+    geometry: RobotGeometry,
+}
+
+impl RobotLink {
+    /// A link over `session` to the robot whose keys are `keys`, with the Cosero-like
+    /// geometry ([`RobotGeometry::cosero`]).
+    pub fn new(session: Session, keys: Keys, timeouts: Timeouts) -> Self {
+        RobotLink {
+            session,
+            keys,
+            timeouts,
+            geometry: RobotGeometry::cosero(),
+        }
+    }
+
+    /// The same link for a robot of another geometry.
+    pub fn with_geometry(mut self, geometry: RobotGeometry) -> Self {
+        self.geometry = geometry;
+        self
+    }
+
+    /// The robot's geometry (shoulders placed for the default lift; see
+    /// [`RobotGeometry::with_lift`]).
+    pub fn geometry(&self) -> &RobotGeometry {
+        &self.geometry
+    }
+
+    /// The key expressions in use.
+    pub fn keys(&self) -> &Keys {
+        &self.keys
+    }
+
+    /// The Zenoh session.
+    pub fn session(&self) -> &Session {
+        &self.session
+    }
+
+    /// The timeouts in use.
+    pub fn timeouts(&self) -> &Timeouts {
+        &self.timeouts
+    }
+
+    async fn command<C: serde::Serialize>(
+        &self,
+        name: &'static str,
+        cmd: &C,
+    ) -> Result<CommandResult, SkillError> {
+        call(
+            &self.session,
+            &self.keys.robot_cmd(name),
+            cmd,
+            self.timeouts.command,
+        )
+        .await
+        .map_err(|source| SkillError::Call {
+            what: "the robot driver",
+            source,
+        })
+    }
+
+    /// Drives the base; the reply comes when the base stops.
+    pub async fn base(&self, cmd: &BaseCommand) -> Result<CommandResult, SkillError> {
+        self.command("base", cmd).await
+    }
+
+    /// Moves the torso lift and yaw.
+    pub async fn torso(&self, cmd: &TorsoCommand) -> Result<CommandResult, SkillError> {
+        self.command("torso", cmd).await
+    }
+
+    /// Points the head.
+    pub async fn head(&self, cmd: &HeadCommand) -> Result<CommandResult, SkillError> {
+        self.command("head", cmd).await
+    }
+
+    /// A linear end-effector move, possibly guarded by IR sensors.
+    pub async fn arm(&self, cmd: &ArmCommand) -> Result<CommandResult, SkillError> {
+        self.command("arm", cmd).await
+    }
+
+    /// Opens or closes a gripper.
+    pub async fn gripper(&self, cmd: &GripperCommand) -> Result<CommandResult, SkillError> {
+        self.command("gripper", cmd).await
+    }
+
+    /// Sets an arm's compliance.
+    pub async fn compliance(&self, cmd: &ComplianceCommand) -> Result<CommandResult, SkillError> {
+        self.command("compliance", cmd).await
+    }
+
+    /// Tilts a held container to pour and turns it back.
+    pub async fn pour(&self, cmd: &PourCommand) -> Result<CommandResult, SkillError> {
+        self.command("pour", cmd).await
+    }
+
+    /// Stops every motion.
+    pub async fn stop(&self) -> Result<CommandResult, SkillError> {
+        self.command("stop", &StopCommand {}).await
+    }
+
+    /// The robot's current state.
+    pub async fn state(&self) -> Result<RobotState, SkillError> {
+        call(
+            &self.session,
+            &self.keys.robot_state_query(),
+            &(),
+            self.timeouts.state,
+        )
+        .await
+        .map_err(|source| SkillError::Call {
+            what: "the robot driver",
+            source,
+        })
+    }
+
+    /// One depth frame captured now.
+    pub async fn capture(&self) -> Result<DepthFrame, SkillError> {
+        call(
+            &self.session,
+            &self.keys.camera_trigger(),
+            &CameraTrigger::default(),
+            self.timeouts.perception,
+        )
+        .await
+        .map_err(|source| SkillError::Call {
+            what: "the robot's camera",
+            source,
+        })
+    }
+
+    /// The scene perceived in a frame captured now, with every object's points.
+    pub async fn perceive(&self) -> Result<SceneObjects, SkillError> {
+        let query = PerceptionQuery {
+            with_points: true,
+            fresh: true,
+        };
+        call(
+            &self.session,
+            &self.keys.perception_query(),
+            &query,
+            self.timeouts.perception,
+        )
+        .await
+        .map_err(|source| SkillError::Call {
+            what: "perception",
+            source,
+        })
+    }
+
+    /// A grasp plan for one object.
+    pub async fn plan(&self, request: &GraspRequest) -> Result<GraspPlan, SkillError> {
+        call(
+            &self.session,
+            &self.keys.planner_grasp(),
+            request,
+            self.timeouts.planner,
+        )
+        .await
+        .map_err(|source| SkillError::Call {
+            what: "the grasp planner",
+            source,
+        })
+    }
+}

@@ -1,0 +1,307 @@
+//! Grasping, placing, putting into containers and pouring: the arm skills built on the
+//! primitives.
+
+use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
+use interfaces::{Arm, Guard, IrSensor, OrientationChange, Pose, Pose2, PourCommand};
+
+use crate::error::{SkillError, require_reached};
+use crate::grasp_log::{GraspAttempt, GraspLog};
+use crate::grasp_primitives;
+use crate::motion::{APPROACH_SPEED_MPS, ArmMotion, TRANSFER_SPEED_MPS, shifted};
+use crate::navigation::{move_home, stop_on_halt};
+use crate::values::{ArmChoice, Held, Object, PlannedGrasp};
+
+/// Height of a held object's bottom above the surface when it is released, metres.
+const PLACE_CLEARANCE_M: f64 = 0.01;
+/// Height of a held object's bottom above a container's rim when it is dropped, metres.
+const DROP_CLEARANCE_M: f64 = 0.03;
+/// Height of the pre-place pose above the place pose, metres.
+const ABOVE_M: f64 = 0.08;
+
+/// Registers `ExecuteGrasp`, `PlaceOnSurface`, `PutInto`, `PourInto` and `IsHolding`.
+pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
+    registry.register_async(
+        NodeModel::action("ExecuteGrasp")
+            .describe(
+                "Run the side- or top-grasp primitive of a planned grasp: open, pre-grasp, \
+                 guarded approach (abort and retreat on premature IR contact), close, check, \
+                 lift, move back.",
+            )
+            .input::<PlannedGrasp>("grasp", "the planned grasp")
+            .input::<Object>("object", "the object being grasped")
+            .input::<f64>("surface_height_m", "height of the surface it stands on")
+            .output::<Held>("held", "what the arm now holds"),
+        execute_grasp,
+    )?;
+    registry.register_async(
+        NodeModel::action("PlaceOnSurface")
+            .describe(
+                "Put the held object down: above the spot, lower until the finger-tip IR \
+                 sensors see the surface, open, withdraw.",
+            )
+            .input::<Held>("held", "what the arm holds")
+            .input::<f64>(
+                "surface_height_m",
+                "height of the surface in the base frame",
+            )
+            .input_optional::<Pose2>("position", "spot x;y;0 in the base frame")
+            .input_optional::<Object>("near", "place next to this object instead")
+            .input_default::<Pose2>("offset", "0;0.15;0", "offset from `near`, x;y;0 metres"),
+        place_on_surface,
+    )?;
+    registry.register_async(
+        NodeModel::action("PutInto")
+            .describe(
+                "Drop the held object into a container (bowl, basket, trash bin) and withdraw.",
+            )
+            .input::<Held>("held", "what the arm holds")
+            .input::<Object>("container", "the perceived container")
+            .input::<f64>(
+                "surface_height_m",
+                "height of the surface the container stands on",
+            ),
+        put_into,
+    )?;
+    registry.register_async(
+        NodeModel::action("PourInto")
+            .describe(
+                "Pour the held container's content into another: hold it beside the target so \
+                 that, tilted, its opening is over the target's, tilt, turn back.",
+            )
+            .input::<Held>("held", "the held container (a bottle, a cup)")
+            .input::<Object>("container", "the perceived target container")
+            .input::<f64>(
+                "surface_height_m",
+                "height of the surface the target stands on",
+            )
+            .input_default::<f64>("tilt_deg", "110", "tilt of the held container, degrees"),
+        pour_into,
+    )?;
+    registry.register_async(
+        NodeModel::condition("IsHolding")
+            .describe("SUCCESS when the arm's gripper holds something.")
+            .input_default::<ArmChoice>("arm", "auto", "right, left, or auto (either)"),
+        is_holding,
+    )?;
+    Ok(())
+}
+
+async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
+    let PlannedGrasp(grasp) = ctx.input("grasp")?;
+    let Object(object) = ctx.input("object")?;
+    let surface_height_m: f64 = ctx.input("surface_height_m")?;
+    let link = ctx.resource::<crate::RobotLink>()?.clone();
+    stop_on_halt(&ctx, &link);
+    let motion = ArmMotion::new(&link, grasp.arm);
+    let outcome = grasp_primitives::execute(&motion, &grasp, surface_height_m).await;
+    if let Ok(log) = ctx.resource::<GraspLog>() {
+        let t_map_base = link.state().await.map(|s| s.t_map_base).unwrap_or_default();
+        let p = grasp.grasp_pose.position;
+        let (s, c) = t_map_base.yaw_rad.sin_cos();
+        log.push(GraspAttempt {
+            kind: grasp.kind,
+            arm: grasp.arm,
+            success: outcome.is_ok(),
+            reason: outcome.as_ref().err().map(ToString::to_string),
+            position_map_m: [
+                t_map_base.x_m + c * p[0] - s * p[1],
+                t_map_base.y_m + s * p[0] + c * p[1],
+                p[2],
+            ],
+            stamp_s: ctx.now().as_secs_f64(),
+        });
+    }
+    let done = outcome?;
+    ctx.output(
+        "held",
+        Held {
+            arm: grasp.arm,
+            grasp,
+            extents_m: object.extents_m,
+            grip_height_m: done.grip_height_m,
+            mean_rgb: object.mean_rgb,
+        },
+    )?;
+    Ok(())
+}
+
+/// The gripper pose that puts the held object's bottom `bottom_z_m` high at `xy`, with the
+/// orientation it was grasped with.
+fn holding_pose(held: &Held, xy: [f64; 2], bottom_z_m: f64) -> Pose {
+    Pose {
+        position: [xy[0], xy[1], bottom_z_m + held.grip_height_m],
+        orientation: held.grasp.grasp_pose.orientation,
+    }
+}
+
+async fn place_on_surface(ctx: LeafContext) -> Result<(), LeafError> {
+    let held: Held = ctx.input("held")?;
+    let surface_height_m: f64 = ctx.input("surface_height_m")?;
+    let xy = if ctx.has_input("near") {
+        let Object(near) = ctx.input("near")?;
+        let offset: Pose2 = ctx.input("offset")?;
+        [
+            near.box_center_m[0] + offset.x_m,
+            near.box_center_m[1] + offset.y_m,
+        ]
+    } else if ctx.has_input("position") {
+        let p: Pose2 = ctx.input("position")?;
+        [p.x_m, p.y_m]
+    } else {
+        return Err(SkillError::Task("PlaceOnSurface needs `position` or `near`".into()).into());
+    };
+    let link = ctx.resource::<crate::RobotLink>()?.clone();
+    stop_on_halt(&ctx, &link);
+    let motion = ArmMotion::new(&link, held.arm);
+    let target = holding_pose(&held, xy, surface_height_m + PLACE_CLEARANCE_M);
+    let above = shifted(&target, [0.0, 0.0, ABOVE_M]);
+    motion
+        .line_to(
+            above,
+            TRANSFER_SPEED_MPS,
+            OrientationChange::AtStart,
+            "move above the spot",
+        )
+        .await?;
+    // The finger tips' lower edge is half the gripper height below the grasp frame.
+    let tips_above_surface_m =
+        held.grip_height_m + PLACE_CLEARANCE_M - link.geometry().gripper.height_m / 2.0;
+    let guard = Guard {
+        sensor: IrSensor::TipDown,
+        below_m: (tips_above_surface_m - 0.004).max(0.003),
+    };
+    let lowered = motion
+        .line(
+            target,
+            APPROACH_SPEED_MPS,
+            OrientationChange::AtStart,
+            vec![guard],
+        )
+        .await?;
+    if !matches!(
+        lowered.outcome,
+        interfaces::CommandOutcome::Reached | interfaces::CommandOutcome::Guarded { .. }
+    ) {
+        return Err(SkillError::Robot {
+            step: "lower onto the surface".into(),
+            outcome: lowered.outcome,
+        }
+        .into());
+    }
+    release_and_withdraw(&motion, ABOVE_M).await
+}
+
+/// Opens the gripper, rises by `up_m` and goes home.
+async fn release_and_withdraw(motion: &ArmMotion, up_m: f64) -> Result<(), LeafError> {
+    let link = motion.link();
+    motion.open(link.geometry().gripper.max_opening_m).await?;
+    let here = motion.pose().await?;
+    motion
+        .line_to(
+            shifted(&here, [0.0, 0.0, up_m]),
+            APPROACH_SPEED_MPS,
+            OrientationChange::AtStart,
+            "withdraw from the released object",
+        )
+        .await?;
+    move_home(link, motion.arm()).await
+}
+
+async fn put_into(ctx: LeafContext) -> Result<(), LeafError> {
+    let held: Held = ctx.input("held")?;
+    let Object(container) = ctx.input("container")?;
+    let surface_height_m: f64 = ctx.input("surface_height_m")?;
+    let link = ctx.resource::<crate::RobotLink>()?.clone();
+    stop_on_halt(&ctx, &link);
+    let motion = ArmMotion::new(&link, held.arm);
+    let rim_z = surface_height_m + container.height_m;
+    let xy = [container.box_center_m[0], container.box_center_m[1]];
+    let target = holding_pose(&held, xy, rim_z + DROP_CLEARANCE_M);
+    let above = shifted(&target, [0.0, 0.0, ABOVE_M]);
+    motion
+        .line_to(
+            above,
+            TRANSFER_SPEED_MPS,
+            OrientationChange::AtStart,
+            "move above the container",
+        )
+        .await?;
+    motion
+        .line_to(
+            target,
+            APPROACH_SPEED_MPS,
+            OrientationChange::AtStart,
+            "lower into the container",
+        )
+        .await?;
+    release_and_withdraw(&motion, ABOVE_M).await
+}
+
+async fn pour_into(ctx: LeafContext) -> Result<(), LeafError> {
+    let held: Held = ctx.input("held")?;
+    let Object(target) = ctx.input("container")?;
+    let surface_height_m: f64 = ctx.input("surface_height_m")?;
+    let tilt_rad = ctx.input::<f64>("tilt_deg")?.to_radians();
+    let link = ctx.resource::<crate::RobotLink>()?.clone();
+    stop_on_halt(&ctx, &link);
+    let motion = ArmMotion::new(&link, held.arm);
+    // The held container's opening, `a` above the grasp frame, swings towards the grasp −y
+    // as the wrist rolls: put the grasp frame `a·sin(tilt)` to the +y side of the target.
+    let a = (held.extents_m[2] - held.grip_height_m).max(0.02);
+    let (_, _, yaw) = held.grasp.grasp_pose.rpy();
+    let y_axis = [-yaw.sin(), yaw.cos()];
+    let side = a * tilt_rad.sin();
+    let rim_z = surface_height_m + target.height_m;
+    let pour_pose = Pose {
+        position: [
+            target.box_center_m[0] + side * y_axis[0],
+            target.box_center_m[1] + side * y_axis[1],
+            rim_z + 0.04 - a * tilt_rad.cos().min(0.0),
+        ],
+        orientation: held.grasp.grasp_pose.orientation,
+    };
+    let above = shifted(&pour_pose, [0.0, 0.0, 0.05]);
+    motion
+        .line_to(
+            above,
+            TRANSFER_SPEED_MPS,
+            OrientationChange::AtStart,
+            "move beside the container",
+        )
+        .await?;
+    motion
+        .line_to(
+            pour_pose,
+            APPROACH_SPEED_MPS,
+            OrientationChange::AtStart,
+            "move to the pouring pose",
+        )
+        .await?;
+    let poured = link
+        .pour(&PourCommand {
+            arm: held.arm,
+            tilt_rad,
+        })
+        .await?;
+    require_reached(poured, "pour")?;
+    motion
+        .line_to(
+            above,
+            APPROACH_SPEED_MPS,
+            OrientationChange::AtStart,
+            "withdraw after pouring",
+        )
+        .await?;
+    Ok(())
+}
+
+async fn is_holding(ctx: LeafContext) -> Result<bool, LeafError> {
+    let choice: ArmChoice = ctx.input("arm")?;
+    let link = ctx.resource::<crate::RobotLink>()?.clone();
+    let state = link.state().await?;
+    Ok(match choice {
+        ArmChoice::Auto => state.right.holding || state.left.holding,
+        ArmChoice::Right => state.arm(Arm::Right).holding,
+        ArmChoice::Left => state.arm(Arm::Left).holding,
+    })
+}

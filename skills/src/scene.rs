@@ -1,0 +1,213 @@
+//! Perceiving the scene and choosing an object in it.
+
+use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
+use interfaces::{HeadCommand, PerceivedObject, SceneObjects};
+
+use crate::error::{SkillError, require_reached};
+use crate::link::RobotLink;
+use crate::selection::{Criteria, select};
+use crate::values::{Colour, Object, Preference, Scene};
+
+/// Registers `PerceiveScene`, `SelectObject` and `SceneHasObject`.
+pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
+    registry.register_async(
+        NodeModel::action("PerceiveScene")
+            .describe("Perceive the support plane and the objects on it in a frame captured now.")
+            .input_default::<u32>("min_objects", "1", "fail when fewer objects are seen")
+            .output::<Scene>("scene", "the perceived scene")
+            .output::<f64>("surface_height_m", "height of the support plane"),
+        perceive_scene,
+    )?;
+    let selector = |model: NodeModel| {
+        model
+            .inout::<Scene>("scene", "the perceived scene")
+            .input_default::<Preference>(
+                "prefer",
+                "closest",
+                "closest, largest, smallest, tallest or flattest",
+            )
+            .input_default::<Colour>("colour", "any", "any, a colour name, or r;g;b to match")
+            .input_default::<f64>(
+                "colour_tolerance_deg",
+                "14",
+                "allowed hue difference, degrees",
+            )
+            .input_optional::<f64>("min_height_m", "objects lower than this are ignored")
+            .input_optional::<f64>("max_height_m", "objects taller than this are ignored")
+            .input_optional::<f64>(
+                "min_extent_m",
+                "objects whose footprint is smaller are ignored",
+            )
+            .input_optional::<f64>(
+                "max_extent_m",
+                "objects whose footprint is larger are ignored",
+            )
+    };
+    registry.register_async(
+        selector(NodeModel::action("SelectObject"))
+            .describe(
+                "Choose an object of the scene: filtered by colour and size, ranked by preference.",
+            )
+            .output::<Object>("object", "the chosen object"),
+        select_object,
+    )?;
+    registry.register_async(
+        selector(NodeModel::action("SearchObject"))
+            .describe(
+                "Look for an object: for each head pan in turn, perceive and select; stops at \
+                 the first view where an object passes the filters.",
+            )
+            .input_default::<Vec<f64>>(
+                "pans_rad",
+                "0;0.45;-0.45;0.8;-0.8",
+                "head pans to try in order, radians (positive left)",
+            )
+            .input_default::<f64>("tilt_rad", "0.75", "head tilt while searching, radians")
+            .output::<Object>("object", "the chosen object")
+            .output::<f64>("surface_height_m", "height of the support plane"),
+        search_object,
+    )?;
+    registry.register_sync(
+        selector(NodeModel::condition("SceneHasObject"))
+            .describe("SUCCESS when the scene holds an object that passes the filters."),
+        scene_has_object,
+    )?;
+    Ok(())
+}
+
+/// Perceives a fresh frame and requires a support plane in it.
+pub(crate) async fn perceive_plane(
+    link: &RobotLink,
+    when: &str,
+) -> Result<SceneObjects, SkillError> {
+    let scene = link.perceive().await?;
+    if scene.plane.is_none() {
+        let why = scene
+            .note
+            .clone()
+            .unwrap_or_else(|| "no plane found".into());
+        return Err(SkillError::Task(format!(
+            "no support plane in view {when}: {why}"
+        )));
+    }
+    Ok(scene)
+}
+
+async fn perceive_scene(ctx: LeafContext) -> Result<(), LeafError> {
+    let min_objects: u32 = ctx.input("min_objects")?;
+    let link = ctx.resource::<RobotLink>()?.clone();
+    let scene = perceive_plane(&link, "").await?;
+    let height = scene.plane.as_ref().map(|p| p.height_m).unwrap_or_default();
+    if (scene.objects.len() as u32) < min_objects {
+        return Err(SkillError::Task(format!(
+            "perceived {} objects on the surface at {height:.2} m, need {min_objects}",
+            scene.objects.len()
+        ))
+        .into());
+    }
+    ctx.output("surface_height_m", height)?;
+    ctx.output("scene", Scene(scene))?;
+    Ok(())
+}
+
+fn criteria(ctx: &LeafContext) -> Result<Criteria, LeafError> {
+    let optional = |port: &str| -> Result<Option<f64>, LeafError> {
+        Ok(if ctx.has_input(port) {
+            Some(ctx.input(port)?)
+        } else {
+            None
+        })
+    };
+    Ok(Criteria {
+        prefer: ctx.input("prefer")?,
+        colour: if ctx.has_input("colour") {
+            ctx.input::<Colour>("colour")?.0
+        } else {
+            None
+        },
+        colour_tolerance_deg: ctx.input("colour_tolerance_deg")?,
+        min_height_m: optional("min_height_m")?,
+        max_height_m: optional("max_height_m")?,
+        min_extent_m: optional("min_extent_m")?,
+        max_extent_m: optional("max_extent_m")?,
+    })
+}
+
+async fn select_object(ctx: LeafContext) -> Result<(), LeafError> {
+    let Scene(scene) = ctx.input("scene")?;
+    let criteria = criteria(&ctx)?;
+    let object = select(&scene.objects, &criteria).map_err(SkillError::Task)?;
+    ctx.output("object", Object(object.clone()))?;
+    Ok(())
+}
+
+async fn search_object(ctx: LeafContext) -> Result<(), LeafError> {
+    let pans: Vec<f64> = ctx.input("pans_rad")?;
+    let tilt_rad: f64 = ctx.input("tilt_rad")?;
+    let criteria = criteria(&ctx)?;
+    let link = ctx.resource::<RobotLink>()?.clone();
+    let mut last = String::from("no head pans to try");
+    for pan_rad in pans {
+        let head = link.head(&HeadCommand { pan_rad, tilt_rad }).await?;
+        require_reached(head, "turn the head")?;
+        let scene = match perceive_plane(&link, &format!("with the head at {pan_rad:.2} rad")).await
+        {
+            Ok(scene) => scene,
+            Err(e) => {
+                last = e.to_string();
+                continue;
+            }
+        };
+        match select(&scene.objects, &criteria) {
+            Ok(object) => {
+                let object = object.clone();
+                let height = scene.plane.as_ref().map(|p| p.height_m).unwrap_or_default();
+                ctx.output("object", Object(object))?;
+                ctx.output("surface_height_m", height)?;
+                ctx.output("scene", Scene(scene))?;
+                return Ok(());
+            }
+            Err(e) => last = format!("with the head at {pan_rad:.2} rad: {e}"),
+        }
+    }
+    Err(SkillError::Task(format!("searched every head pan; last view: {last}")).into())
+}
+
+/// Turns the head towards a point of the base frame, keeping its tilt.
+pub(crate) async fn look_towards(link: &RobotLink, xy: [f64; 2]) -> Result<(), SkillError> {
+    let state = link.state().await?;
+    let pan_rad = xy[1].atan2(xy[0]).clamp(-1.5, 1.5);
+    let head = link
+        .head(&HeadCommand {
+            pan_rad,
+            tilt_rad: state.head_tilt_rad,
+        })
+        .await?;
+    require_reached(head, "turn the head").map(|_| ())
+}
+
+fn scene_has_object(ctx: &LeafContext) -> Result<bool, LeafError> {
+    let Scene(scene) = ctx.input("scene")?;
+    let criteria = criteria(ctx)?;
+    Ok(select(&scene.objects, &criteria).is_ok())
+}
+
+/// The object of `scene` nearest to where `previous` is expected now (base frame, metres),
+/// if one lies within 0.12 m of it.
+pub(crate) fn find_again(
+    scene: &SceneObjects,
+    expected_xy: [f64; 2],
+    previous: &PerceivedObject,
+) -> Option<PerceivedObject> {
+    let size = |o: &PerceivedObject| o.extents_m[0].max(o.extents_m[1]);
+    scene
+        .objects
+        .iter()
+        .map(|o| {
+            let d = (o.centroid_m[0] - expected_xy[0]).hypot(o.centroid_m[1] - expected_xy[1]);
+            (d + 0.5 * (size(o) - size(previous)).abs(), d, o)
+        })
+        .filter(|(_, d, _)| *d < 0.12)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, _, o)| o.clone())
+}

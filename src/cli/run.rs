@@ -1,0 +1,184 @@
+//! `mantis run SCENARIO`: the main job. The simulated world and robot, perception, the grasp
+//! planner and the executive in one process on one in-process Zenoh session; the scenario's
+//! tree runs against them until it ends or the scenario's time limit passes on the simulated
+//! clock; then the score sheet, the simulated and the wall time.
+//!
+//! Exit codes: 0 the task succeeded, 1 it failed (with the reason), 2 bad input.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use executive::{NodeStatus, Resources, RunOptions, TreeOptions};
+use interfaces::Keys;
+use interfaces::zenoh::Session;
+use skills::{GraspLog, RobotLink, Timeouts};
+
+use super::ZenohArgs;
+use super::progress::Progress;
+use super::run_report::{GraspReport, RunReport};
+use super::sim_time::SimTime;
+
+/// Arguments of `mantis run`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Seed for placements, localisation error and sensor noise (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Simulated seconds per wall second while the robot waits (default: the scenario's).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Print the score sheet as JSON (DESIGN.md, "Machine-readable output") on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Zenoh options (the robot name comes from the scenario).
+    #[command(flatten)]
+    pub zenoh: ZenohArgs,
+}
+
+/// The services of one run, kept alive while the tree runs.
+struct Services {
+    sim: sim::SimService,
+    _perception: perception::service::PerceptionService,
+    _planner: interfaces::Service,
+}
+
+async fn start_services(
+    session: &Session,
+    keys: &Keys,
+    simulation: sim::Simulation,
+) -> anyhow::Result<Services> {
+    let sim = sim::serve(session, keys, simulation)
+        .await
+        .context("cannot start the simulated robot")?;
+    let perception = perception::service::start(
+        session,
+        perception::service::ServiceConfig::new(keys.clone()),
+    )
+    .await
+    .context("cannot start perception")?;
+    let planner =
+        planner::service::serve_planner(session, keys, planner::service::PlannerConfig::default())
+            .await
+            .context("cannot start the grasp planner")?;
+    Ok(Services {
+        sim,
+        _perception: perception,
+        _planner: planner,
+    })
+}
+
+/// Loads the scenario and its world; a bad file is exit code 2 with the error printed.
+fn load(args: &Args) -> Result<(sim::Scenario, sim::Simulation, u64), ExitCode> {
+    let scenario = sim::Scenario::load(&args.scenario).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })?;
+    let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
+    let mut simulation = sim::Simulation::new(&scenario, seed).map_err(|e| {
+        eprintln!("error: {}: {e}", args.scenario.display());
+        ExitCode::from(2)
+    })?;
+    if let Some(speed) = args.speed {
+        if !(speed.is_finite() && speed >= 0.0) {
+            eprintln!("error: --speed {speed} must be a finite number >= 0");
+            return Err(ExitCode::from(2));
+        }
+        simulation = simulation.with_speed(speed);
+    }
+    Ok((scenario, simulation, seed))
+}
+
+/// Runs `mantis run`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let (scenario, simulation, seed) = match load(&args) {
+        Ok(loaded) => loaded,
+        Err(code) => return Ok(code),
+    };
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?;
+    let report = runtime.block_on(run_scenario(&args, &scenario, simulation, seed))?;
+    let Some(report) = report else {
+        return Ok(ExitCode::from(2));
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&report.to_json())?);
+    } else {
+        print!("{}", report.to_text());
+    }
+    Ok(if report.success {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// One run of the scenario's tree; `None` when the tree does not load (reported already).
+async fn run_scenario(
+    args: &Args,
+    scenario: &sim::Scenario,
+    simulation: sim::Simulation,
+    seed: u64,
+) -> anyhow::Result<Option<RunReport>> {
+    let wall = Instant::now();
+    let keys = Keys::new(&scenario.file.scenario.robot)?;
+    let session = args
+        .zenoh
+        .options()
+        .open()
+        .await
+        .context("cannot open the Zenoh session")?;
+    let services = start_services(&session, &keys, simulation).await?;
+    let clock = SimTime(services.sim.clock());
+    let grasps = GraspLog::new();
+    let link = RobotLink::new(session.clone(), keys.clone(), Timeouts::default());
+    let options = TreeOptions::default()
+        .with_clock(clock.clone())
+        .with_resources(Resources::new().with(link).with(grasps.clone()));
+    let tree_path = scenario.tree_path();
+    let mut tree = match super::registry().load_file(&tree_path, &options) {
+        Ok(tree) => tree,
+        Err(e) => {
+            eprintln!("{e}");
+            eprintln!(
+                "{}: {} problem(s); not run",
+                tree_path.display(),
+                e.diagnostics.len()
+            );
+            return Ok(None);
+        }
+    };
+    tree.attach_observer(Box::new(Progress::new(&tree.nodes())));
+    let limit_s = scenario.file.scenario.time_limit_s;
+    let deadline = executive::Clock::sleep_until(&clock, Duration::from_secs_f64(limit_s));
+    let outcome = tree.run_until(RunOptions::default(), deadline).await;
+    let sim_time_s = services.sim.clock().now_s();
+    let (score, attempts) = services.sim.with_simulation(|s| {
+        let attempts = GraspReport::from_attempts(&grasps.attempts(), &s.world);
+        (s.score(), attempts)
+    });
+    let timed_out = outcome.status != NodeStatus::Success && sim_time_s >= limit_s;
+    let reason = if timed_out {
+        Some(format!(
+            "the time limit of {limit_s} s passed before the task was done"
+        ))
+    } else {
+        outcome.reason.clone()
+    };
+    Ok(Some(RunReport {
+        scenario: scenario.file.scenario.name.clone(),
+        seed,
+        success: outcome.status == NodeStatus::Success,
+        reason,
+        score,
+        sim_time_s,
+        wall_time_s: wall.elapsed().as_secs_f64(),
+        grasps: attempts,
+    }))
+}
