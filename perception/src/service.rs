@@ -38,6 +38,10 @@ pub struct ServiceConfig {
     pub tracker: TrackerParams,
     /// How long a `fresh` query waits for the camera trigger.
     pub trigger_timeout: Duration,
+    /// Subscribe to the camera stream. Off, the service perceives only the frames `fresh`
+    /// queries trigger (and publishes their scenes): what an in-process run needs, since the
+    /// camera then renders nothing nobody asked for.
+    pub subscribe: bool,
 }
 
 impl ServiceConfig {
@@ -48,6 +52,7 @@ impl ServiceConfig {
             params: PerceptionParams::default(),
             tracker: TrackerParams::default(),
             trigger_timeout: Duration::from_secs(2),
+            subscribe: true,
         }
     }
 }
@@ -95,7 +100,7 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 pub struct PerceptionService {
     shared: Arc<Shared>,
     worker: tokio::task::JoinHandle<()>,
-    _subscriber: interfaces::zenoh::pubsub::Subscriber<()>,
+    _subscriber: Option<interfaces::zenoh::pubsub::Subscriber<()>>,
     _query: service::Service,
 }
 
@@ -139,11 +144,18 @@ pub async fn start(
         .await
         .map_err(declare_error(keys.perception_objects()))?;
     let inbox = shared.clone();
-    let subscriber = session
-        .declare_subscriber(keys.camera_depth())
-        .callback(move |sample| park(&inbox, sample.payload()))
-        .await
-        .map_err(declare_error(keys.camera_depth()))?;
+    let subscriber = if config.subscribe {
+        let s = session
+            .declare_subscriber(keys.camera_depth())
+            .callback(move |sample| park(&inbox, sample.payload()))
+            .await
+            .map_err(declare_error(keys.camera_depth()))?;
+        Some(s)
+    } else {
+        None
+    };
+    let publisher = Arc::new(publisher);
+    let fresh_publisher = publisher.clone();
     let worker_state = shared.clone();
     let worker = tokio::spawn(async move {
         loop {
@@ -152,18 +164,13 @@ pub async fn start(
                 continue;
             };
             let state = worker_state.clone();
-            let Ok(scene) = tokio::task::spawn_blocking(move || process(&state, frame)).await
+            let Ok(scene) =
+                tokio::task::spawn_blocking(move || process(&state, frame, Tracking::Tracked))
+                    .await
             else {
                 continue;
             };
-            match codec::encode(&without_points(&scene)) {
-                Ok(bytes) => {
-                    if let Err(e) = publisher.put(bytes).await {
-                        tracing::warn!(error = %e, "cannot publish the scene");
-                    }
-                }
-                Err(e) => tracing::warn!(error = %e, "cannot encode the scene"),
-            }
+            publish(&publisher, &scene).await;
         }
     });
     let query_state = shared.clone();
@@ -177,7 +184,18 @@ pub async fn start(
             let state = query_state.clone();
             let session = query_session.clone();
             let keys = query_keys.clone();
-            async move { Ok::<_, String>(answer(&state, &session, &keys, request, timeout).await) }
+            let publisher = fresh_publisher.clone();
+            async move {
+                let scene = answer(&state, &session, &keys, request, timeout).await;
+                if request.fresh {
+                    publish(&publisher, &scene).await;
+                }
+                Ok::<_, String>(if request.with_points {
+                    scene
+                } else {
+                    without_points(&scene)
+                })
+            }
         },
     )
     .await
@@ -191,6 +209,28 @@ pub async fn start(
         _subscriber: subscriber,
         _query: query,
     })
+}
+
+/// Publishes a scene without its points.
+async fn publish(publisher: &interfaces::zenoh::pubsub::Publisher<'static>, scene: &SceneObjects) {
+    match codec::encode(&without_points(scene)) {
+        Ok(bytes) => {
+            if let Err(e) = publisher.put(bytes).await {
+                tracing::warn!(error = %e, "cannot publish the scene");
+            }
+        }
+        Err(e) => tracing::warn!(error = %e, "cannot encode the scene"),
+    }
+}
+
+/// Which objects of a frame a scene reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Tracking {
+    /// Born tracks with their smoothed state (the stream).
+    Tracked,
+    /// Every object as this frame measured it, with its track's id (fresh queries: a skill
+    /// acts on what it sees now, not on a history averaged over a move).
+    Measured,
 }
 
 /// Parks a frame in the mailbox, counting the one it replaces; undecodable payloads are parked
@@ -215,7 +255,7 @@ fn park(shared: &Shared, payload: &interfaces::zenoh::bytes::ZBytes) {
 }
 
 /// Perceives a frame, tracks its objects and stores the scene (with points) as the latest.
-fn process(shared: &Shared, frame: DepthFrame) -> SceneObjects {
+fn process(shared: &Shared, frame: DepthFrame, tracking: Tracking) -> SceneObjects {
     let dropped = shared.dropped.load(Ordering::Relaxed);
     let scene = {
         let mut engine = lock(&shared.engine);
@@ -239,12 +279,14 @@ fn process(shared: &Shared, frame: DepthFrame) -> SceneObjects {
                     .objects
                     .iter()
                     .zip(&tracked)
-                    .filter(|(_, t)| t.born)
+                    .filter(|(_, t)| t.born || tracking == Tracking::Measured)
                     .map(|(o, t)| {
                         let mut m = object_message(o, t.id, t.age_frames, true);
-                        m.centroid_m = t.smoothed.centroid_m;
-                        m.box_center_m = t.smoothed.box_center_m;
-                        m.extents_m = t.smoothed.extents_m;
+                        if tracking == Tracking::Tracked {
+                            m.centroid_m = t.smoothed.centroid_m;
+                            m.box_center_m = t.smoothed.box_center_m;
+                            m.extents_m = t.smoothed.extents_m;
+                        }
                         m
                     })
                     .collect();
@@ -308,7 +350,11 @@ async fn answer(
         {
             Ok(frame) => {
                 let state = shared.clone();
-                match tokio::task::spawn_blocking(move || process(&state, frame)).await {
+                match tokio::task::spawn_blocking(move || {
+                    process(&state, frame, Tracking::Measured)
+                })
+                .await
+                {
                     Ok(scene) => scene,
                     Err(e) => {
                         note_scene(format!("perception of the triggered frame failed: {e}"), 0)
@@ -328,9 +374,5 @@ async fn answer(
             )
         })
     };
-    if request.with_points {
-        scene
-    } else {
-        without_points(&scene)
-    }
+    scene
 }

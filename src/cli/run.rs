@@ -54,12 +54,13 @@ async fn start_services(
     let sim = sim::serve(session, keys, simulation)
         .await
         .context("cannot start the simulated robot")?;
-    let perception = perception::service::start(
-        session,
-        perception::service::ServiceConfig::new(keys.clone()),
-    )
-    .await
-    .context("cannot start perception")?;
+    // Perception works on the frames the skills ask for; it does not subscribe to the camera
+    // stream, so the simulator renders nothing nobody reads and the run depends on its seed.
+    let mut config = perception::service::ServiceConfig::new(keys.clone());
+    config.subscribe = false;
+    let perception = perception::service::start(session, config)
+        .await
+        .context("cannot start perception")?;
     let planner =
         planner::service::serve_planner(session, keys, planner::service::PlannerConfig::default())
             .await
