@@ -26,8 +26,51 @@ pub struct SegmentedObject {
     pub points_base: Vec<[f32; 3]>,
     /// Their row-major pixel indices, same order.
     pub pixels: Vec<u32>,
-    /// Mean colour of the pixels, when the image had colour.
+    /// Mean colour of the pixels of the object's dominant chromaticity, when the image had
+    /// colour (so what an object contains or stands in front of does not tint it).
     pub mean_rgb: Option<[u8; 3]>,
+}
+
+/// Chromaticity bins per axis of the dominant-colour histogram.
+const CHROMA_BINS: usize = 8;
+
+/// Accumulates colours by chromaticity (r and g over r+g+b), so shading does not split one
+/// surface's colour over several bins.
+#[derive(Debug)]
+struct ColourHistogram {
+    count: [u32; CHROMA_BINS * CHROMA_BINS],
+    sum: [[u64; 3]; CHROMA_BINS * CHROMA_BINS],
+}
+
+impl ColourHistogram {
+    fn new() -> Self {
+        ColourHistogram {
+            count: [0; CHROMA_BINS * CHROMA_BINS],
+            sum: [[0; 3]; CHROMA_BINS * CHROMA_BINS],
+        }
+    }
+
+    fn add(&mut self, c: [u8; 3]) {
+        let total = u32::from(c[0]) + u32::from(c[1]) + u32::from(c[2]);
+        let bin = |v: u8| -> usize {
+            if total == 0 {
+                0
+            } else {
+                ((u32::from(v) * CHROMA_BINS as u32) / (total + 1)) as usize
+            }
+        };
+        let i = bin(c[0]) * CHROMA_BINS + bin(c[1]);
+        self.count[i] += 1;
+        for a in 0..3 {
+            self.sum[i][a] += u64::from(c[a]);
+        }
+    }
+
+    /// The mean colour of the fullest bin.
+    fn dominant(&self) -> Option<[u8; 3]> {
+        let (i, &n) = self.count.iter().enumerate().max_by_key(|(_, n)| **n)?;
+        (n > 0).then(|| self.sum[i].map(|s| (s as f64 / f64::from(n)).round() as u8))
+    }
 }
 
 /// Footprint grid cell, metres.
@@ -46,7 +89,7 @@ pub fn describe(
     let mut top = 0.0f64;
     let mut points_base = Vec::with_capacity(members.len());
     let mut pixels = Vec::with_capacity(members.len());
-    let mut colour = [0u64; 3];
+    let mut colour = ColourHistogram::new();
     for &k in members {
         let k = k as usize;
         let p = [points.x[k], points.y[k], points.z[k]];
@@ -58,9 +101,7 @@ pub fn describe(
         let pixel = points.pixel[k];
         pixels.push(pixel);
         if let Some(c) = rgb.and_then(|rgb| rgb.get(pixel as usize)) {
-            for a in 0..3 {
-                colour[a] += u64::from(c[a]);
-            }
+            colour.add(*c);
         }
     }
     let count = members.len().max(1) as f64;
@@ -70,7 +111,7 @@ pub fn describe(
     let mid = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
     let cx = axes[0][0] * mid[0] + axes[1][0] * mid[1];
     let cy = axes[0][1] * mid[0] + axes[1][1] * mid[1];
-    let mean_rgb = rgb.map(|_| colour.map(|c| (c as f64 / count).round() as u8));
+    let mean_rgb = rgb.and_then(|_| colour.dominant());
     SegmentedObject {
         centroid_m,
         box_center_m: [cx, cy, plane.z_at(cx, cy) + top / 2.0],
@@ -215,20 +256,23 @@ mod tests {
     }
 
     #[test]
-    fn mean_colour_of_the_pixels() {
+    fn colour_of_the_dominant_chromaticity() {
+        // A brown basket seen at two shadings, with a green box inside on 40 % of the pixels:
+        // the colour is the basket's, whatever the shading, not a brown-green mix.
         let pts = box_points(0.02, 0.02, 0.02, 0.0, [0.0, 0.0]);
         let members: Vec<u32> = (0..pts.len() as u32).collect();
         let rgb: Vec<[u8; 3]> = (0..pts.len())
-            .map(|i| {
-                if i % 2 == 0 {
-                    [200, 0, 10]
-                } else {
-                    [100, 50, 10]
-                }
+            .map(|i| match i % 5 {
+                0 | 1 => [40, 170, 60],
+                2 => [120, 70, 30],
+                _ => [60, 35, 15],
             })
             .collect();
         let o = describe(&pts, &members, &flat_plane(), Some(&rgb));
         let [r, g, b] = o.mean_rgb.unwrap();
-        assert!((149..=151).contains(&r) && (24..=26).contains(&g) && b == 10);
+        assert!(
+            (85..=95).contains(&r) && (50..=55).contains(&g) && (20..=25).contains(&b),
+            "{r} {g} {b}"
+        );
     }
 }

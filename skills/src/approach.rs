@@ -148,13 +148,14 @@ async fn align_to_object(ctx: LeafContext) -> Result<(), LeafError> {
         ArmChoice::Auto => Arm::Right,
     };
     let dy = y - lateral_target_m(&link, arm);
-    // Forward only as far as the table edge allows.
-    let edge_m = scene
-        .plane
-        .as_ref()
-        .and_then(|p| near_edge(&p.hull))
-        .map_or(f64::INFINITY, |e| e.distance_m);
-    let dx = (x - reach_m).min(edge_m - MIN_EDGE_DISTANCE_M).max(0.0);
+    // Forward only as far as a table edge seen ahead allows; back off if it is too near.
+    let edge = scene.plane.as_ref().and_then(|p| near_edge(&p.hull));
+    let dx = match edge {
+        Some(e) if e.yaw_rad.abs() <= MAX_EDGE_YAW_RAD && e.distance_m < 1.0 => (x - reach_m)
+            .max(0.0)
+            .min(e.distance_m - MIN_EDGE_DISTANCE_M),
+        _ => 0.0,
+    };
     let expected = [x - dx, y - dy];
     let scene = if dx.abs() > 0.005 || dy.abs() > 0.005 {
         let delta = Pose2::new(dx, dy, 0.0);

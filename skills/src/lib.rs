@@ -24,6 +24,7 @@
 //! ```
 
 mod approach;
+mod container_drop;
 mod error;
 mod grasp_log;
 mod grasp_plan;

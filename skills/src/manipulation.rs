@@ -4,12 +4,13 @@
 use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
 use interfaces::{Arm, Guard, IrSensor, OrientationChange, Pose, Pose2, PourCommand};
 
+use crate::container_drop::{DropSpot, drop_spot};
 use crate::error::{SkillError, require_reached};
 use crate::grasp_log::{GraspAttempt, GraspLog};
 use crate::grasp_primitives;
 use crate::motion::{APPROACH_SPEED_MPS, ArmMotion, TRANSFER_SPEED_MPS, shifted};
 use crate::navigation::{move_home, stop_on_halt};
-use crate::values::{ArmChoice, Held, Object, PlannedGrasp};
+use crate::values::{ArmChoice, Held, Object, PlannedGrasp, Scene};
 
 /// Height of a held object's bottom above the surface when it is released, metres.
 const PLACE_CLEARANCE_M: f64 = 0.01;
@@ -52,10 +53,12 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
     registry.register_async(
         NodeModel::action("PutInto")
             .describe(
-                "Drop the held object into a container (bowl, basket, trash bin) and withdraw.",
+                "Drop the held object into a container (bowl, basket, trash bin) from above \
+                 whatever already sticks out of it, and withdraw.",
             )
             .input::<Held>("held", "what the arm holds")
             .input::<Object>("container", "the perceived container")
+            .input_optional::<Scene>("scene", "the scene the container was perceived in")
             .input::<f64>(
                 "surface_height_m",
                 "height of the surface the container stands on",
@@ -213,9 +216,40 @@ async fn put_into(ctx: LeafContext) -> Result<(), LeafError> {
     let surface_height_m: f64 = ctx.input("surface_height_m")?;
     let link = ctx.resource::<crate::RobotLink>()?.clone();
     stop_on_halt(&ctx, &link);
+    let scene = if ctx.has_input("scene") {
+        Some(ctx.input::<Scene>("scene")?.0)
+    } else {
+        None
+    };
     let motion = ArmMotion::new(&link, held.arm);
-    let rim_z = surface_height_m + container.height_m;
-    let xy = [container.box_center_m[0], container.box_center_m[1]];
+    let held_radius_m = held.extents_m[0].max(held.extents_m[1]) / 2.0;
+    let spot = match &scene {
+        Some(scene) => {
+            let shoulder = link.state().await?.arm(held.arm).shoulder_base_m;
+            // The highest the hand may have to go over this container, and the horizontal
+            // reach that leaves the arm there.
+            let top_z = surface_height_m + container.height_m.max(0.2) + held.grip_height_m;
+            let dz = top_z + DROP_CLEARANCE_M + ABOVE_M - shoulder[2];
+            let arm = link.geometry().arm(held.arm);
+            let reach = (arm.upper_arm_m + arm.forearm_m - 0.02).max(0.0);
+            let reach_xy = (reach * reach - dz * dz).max(0.0).sqrt();
+            let from = [shoulder[0], shoulder[1]];
+            drop_spot(
+                scene,
+                &container,
+                surface_height_m,
+                held_radius_m,
+                from,
+                reach_xy,
+            )
+        }
+        None => DropSpot {
+            xy_m: [container.box_center_m[0], container.box_center_m[1]],
+            clear_height_m: container.height_m,
+        },
+    };
+    let rim_z = surface_height_m + spot.clear_height_m;
+    let xy = spot.xy_m;
     let target = holding_pose(&held, xy, rim_z + DROP_CLEARANCE_M);
     let above = shifted(&target, [0.0, 0.0, ABOVE_M]);
     motion

@@ -137,20 +137,33 @@ pub(crate) fn home_pose(link: &RobotLink, arm: Arm, lift_m: f64) -> Pose {
     Pose::from_xyz_rpy([0.2, side * 0.26, s[2] - 0.30], 0.0, 0.0, 0.0)
 }
 
+/// Moves an arm home: back at its current height to above the rest pose, then down, so the
+/// hand never cuts through the table's edge on the way.
 pub(crate) async fn move_home(link: &RobotLink, arm: Arm) -> Result<(), LeafError> {
     let state = link.state().await?;
     let target = home_pose(link, arm, state.torso_lift_m);
-    let result = link
-        .arm(&ArmCommand {
-            arm,
-            target,
-            speed_mps: 0.3,
-            yaw: OrientationChange::AlongLine,
-            pitch: OrientationChange::AtEnd,
-            guards: vec![],
-        })
-        .await?;
-    require_reached(result, &format!("move the {arm} arm home"))?;
+    let here = state.arm(arm).ee_pose;
+    let above = Pose {
+        position: [
+            target.position[0],
+            target.position[1],
+            here.position[2].max(target.position[2]),
+        ],
+        ..target
+    };
+    for (waypoint, step) in [(above, "withdraw the arm"), (target, "lower the arm home")] {
+        let result = link
+            .arm(&ArmCommand {
+                arm,
+                target: waypoint,
+                speed_mps: 0.3,
+                yaw: OrientationChange::AlongLine,
+                pitch: OrientationChange::AtStart,
+                guards: vec![],
+            })
+            .await?;
+        require_reached(result, &format!("{step} ({arm})"))?;
+    }
     Ok(())
 }
 

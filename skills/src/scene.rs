@@ -42,6 +42,11 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
                 "max_extent_m",
                 "objects whose footprint is larger are ignored",
             )
+            .input_default::<bool>(
+                "skip_contained",
+                "true",
+                "ignore objects lying inside a larger object (a basket's contents)",
+            )
     };
     registry.register_async(
         selector(NodeModel::action("SelectObject"))
@@ -81,6 +86,15 @@ pub(crate) async fn perceive_plane(
     when: &str,
 ) -> Result<SceneObjects, SkillError> {
     let scene = link.perceive().await?;
+    if tracing::enabled!(tracing::Level::DEBUG) {
+        let seen: Vec<String> = scene
+            .objects
+            .iter()
+            .map(crate::selection::describe)
+            .collect();
+        let plane = scene.plane.as_ref().map(|p| p.height_m);
+        tracing::debug!(when, ?plane, objects = %seen.join("; "), "perceived");
+    }
     if scene.plane.is_none() {
         let why = scene
             .note
@@ -130,6 +144,7 @@ fn criteria(ctx: &LeafContext) -> Result<Criteria, LeafError> {
         max_height_m: optional("max_height_m")?,
         min_extent_m: optional("min_extent_m")?,
         max_extent_m: optional("max_extent_m")?,
+        skip_contained: ctx.input("skip_contained")?,
     })
 }
 
@@ -207,7 +222,7 @@ pub(crate) fn find_again(
             let d = (o.centroid_m[0] - expected_xy[0]).hypot(o.centroid_m[1] - expected_xy[1]);
             (d + 0.5 * (size(o) - size(previous)).abs(), d, o)
         })
-        .filter(|(_, d, _)| *d < 0.12)
+        .filter(|(_, d, o)| *d < 0.12 + size(o).max(size(previous)) / 2.0)
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, _, o)| o.clone())
 }

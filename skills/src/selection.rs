@@ -21,6 +21,8 @@ pub struct Criteria {
     pub min_extent_m: Option<f64>,
     /// Largest largest horizontal extent, metres.
     pub max_extent_m: Option<f64>,
+    /// Skip objects lying inside a larger object's footprint (what was put into a basket).
+    pub skip_contained: bool,
 }
 
 /// The angle between two colours seen as directions in RGB space, degrees; brightness (the
@@ -38,7 +40,8 @@ pub fn colour_angle_deg(a: [u8; 3], b: [u8; 3]) -> f64 {
     cos.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
-fn describe(o: &PerceivedObject) -> String {
+/// One line about an object, for messages and logs.
+pub(crate) fn describe(o: &PerceivedObject) -> String {
     let colour = o.mean_rgb.map_or("no colour".to_owned(), |c| {
         format!("rgb {};{};{}", c[0], c[1], c[2])
     });
@@ -46,6 +49,23 @@ fn describe(o: &PerceivedObject) -> String {
         "#{} at ({:.2}, {:.2}) m, {:.2} m tall, {:.2} m long, {colour}",
         o.id, o.centroid_m[0], o.centroid_m[1], o.height_m, o.extents_m[0]
     )
+}
+
+/// True when `o`'s centre lies inside the footprint of a larger object of `objects`.
+fn contained(o: &PerceivedObject, objects: &[PerceivedObject]) -> bool {
+    let size = |x: &PerceivedObject| x.extents_m[0] * x.extents_m[1];
+    objects.iter().any(|c| {
+        if c.id == o.id || size(c) <= size(o) {
+            return false;
+        }
+        let (dx, dy) = (
+            o.centroid_m[0] - c.box_center_m[0],
+            o.centroid_m[1] - c.box_center_m[1],
+        );
+        let [a0, a1] = c.axes;
+        (dx * a0[0] + dy * a0[1]).abs() <= c.extents_m[0] / 2.0
+            && (dx * a1[0] + dy * a1[1]).abs() <= c.extents_m[1] / 2.0
+    })
 }
 
 fn passes(o: &PerceivedObject, c: &Criteria) -> bool {
@@ -81,6 +101,7 @@ pub fn select<'a>(
     objects
         .iter()
         .filter(|o| passes(o, criteria))
+        .filter(|o| !(criteria.skip_contained && contained(o, objects)))
         .min_by(|a, b| rank(a, criteria.prefer).total_cmp(&rank(b, criteria.prefer)))
         .ok_or_else(|| {
             if objects.is_empty() {
@@ -154,7 +175,22 @@ mod tests {
             max_height_m: None,
             min_extent_m: None,
             max_extent_m: None,
+            skip_contained: true,
         }
+    }
+
+    #[test]
+    fn objects_inside_a_basket_are_skipped() {
+        let mut basket = object(0, [0.5, 0.4], 0.09, [92, 54, 23]);
+        basket.extents_m = [0.30, 0.22, 0.09];
+        let can = object(1, [0.52, 0.38], 0.13, [47, 70, 156]);
+        let cup = object(2, [0.6, -0.45], 0.10, [165, 23, 23]);
+        let mut c = criteria(Preference::Closest);
+        c.max_extent_m = Some(0.16);
+        let objects = vec![basket, can, cup];
+        assert_eq!(select(&objects, &c).unwrap().id, 2);
+        c.skip_contained = false;
+        assert_eq!(select(&objects, &c).unwrap().id, 1);
     }
 
     #[test]

@@ -160,9 +160,9 @@ async fn run_scenario(
     let deadline = executive::Clock::sleep_until(&clock, Duration::from_secs_f64(limit_s));
     let outcome = tree.run_until(RunOptions::default(), deadline).await;
     let sim_time_s = services.sim.clock().now_s();
-    let (score, attempts) = services.sim.with_simulation(|s| {
+    let (score, attempts, events) = services.sim.with_simulation(|s| {
         let attempts = GraspReport::from_attempts(&grasps.attempts(), &s.world);
-        (s.score(), attempts)
+        (s.score(), attempts, s.world.events.clone())
     });
     let timed_out = outcome.status != NodeStatus::Success && sim_time_s >= limit_s;
     let reason = if timed_out {
@@ -181,5 +181,6 @@ async fn run_scenario(
         sim_time_s,
         wall_time_s: wall.elapsed().as_secs_f64(),
         grasps: attempts,
+        events,
     }))
 }

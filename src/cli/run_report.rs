@@ -86,6 +86,8 @@ pub struct RunReport {
     pub wall_time_s: f64,
     /// Every grasp attempt.
     pub grasps: Vec<GraspReport>,
+    /// What happened in the world (grasped, placed, dropped, collisions …), in order.
+    pub events: Vec<interfaces::WorldEvent>,
 }
 
 impl RunReport {
@@ -122,6 +124,8 @@ impl RunReport {
             "sim_time_s": round3(self.sim_time_s),
             "wall_time_s": round3(self.wall_time_s),
             "grasps": grasps,
+            "events": self.events.iter().map(|e| json!({"stamp_s": round3(e.stamp_s),
+                "kind": e.kind, "subject": e.subject, "detail": e.detail})).collect::<Vec<_>>(),
         })
     }
 
@@ -156,6 +160,16 @@ impl RunReport {
                     }
                     None => out.push('\n'),
                 }
+            }
+        }
+        if !self.events.is_empty() {
+            let _ = writeln!(out, "\nworld events");
+            for e in &self.events {
+                let _ = writeln!(
+                    out,
+                    "  {:7.1} s  {:<13} {} {}",
+                    e.stamp_s, e.kind, e.subject, e.detail
+                );
             }
         }
         let _ = writeln!(

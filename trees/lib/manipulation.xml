@@ -37,7 +37,7 @@
     <Sequence>
       <SearchObject scene="{scene}" colour="{container_colour}" prefer="largest" object="{container}" surface_height_m="{surface_height_m}"/>
       <AlignToObject object="{container}" scene="{scene}" arm="{arm}"/>
-      <PutInto held="{held}" container="{container}" surface_height_m="{surface_height_m}"/>
+      <PutInto held="{held}" container="{container}" scene="{scene}" surface_height_m="{surface_height_m}"/>
     </Sequence>
   </BehaviorTree>
 
