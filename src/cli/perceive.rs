@@ -4,7 +4,13 @@
 //!
 //! The command is built to be extended: [`perceive_file`] returns the perceived scene with its
 //! organized image and median timings, [`scene_json`] turns it into the JSON object, to which
-//! other steps (grasp planning) can add keys.
+//! other steps add keys. `--grasps` plans a grasp for every object ([`grasps`]; the robot
+//! stands as [`robot_placement`] says) and, with `--render`, draws the plans next to the
+//! segmentation ([`grasp_picture`]).
+
+mod grasp_picture;
+mod grasps;
+mod robot_placement;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -16,6 +22,8 @@ use perception::{
     read_depth_png, read_pcd,
 };
 use serde_json::{Map, Value, json};
+
+use self::robot_placement::RobotPlacement;
 
 /// Arguments of `mantis perceive`.
 #[derive(Debug, Clone, clap::Args)]
@@ -43,6 +51,26 @@ pub struct Args {
     /// Gap that separates objects, metres (default 0.05).
     #[arg(long, value_name = "M")]
     pub cluster_tolerance: Option<f32>,
+    /// Plan a grasp for every object (seed paper, Sec. V) and print the choice and the
+    /// rejections by reason; with --json the `grasps` array, with --render a top-down panel
+    /// per object next to the segmentation.
+    #[arg(long)]
+    pub grasps: bool,
+    /// With --grasps, list every candidate with its score or rejection reason.
+    #[arg(long, requires = "grasps")]
+    pub candidates: bool,
+    /// With --grasps, the robot's base origin this far ahead of the camera along the
+    /// horizontal viewing direction, metres (0: straight below the camera).
+    #[arg(
+        long,
+        value_name = "M",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub robot_ahead: f64,
+    /// With --grasps, the shoulders' height above the support plane, metres.
+    #[arg(long, value_name = "M", default_value_t = 0.30)]
+    pub shoulder_above_plane: f64,
 }
 
 fn parse_up(text: &str) -> Result<[f64; 3], String> {
@@ -243,15 +271,34 @@ fn print_text(p: &Perceived) {
 
 /// Runs `mantis perceive`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let placement = RobotPlacement {
+        base_ahead_m: args.robot_ahead,
+        shoulder_above_support_m: args.shoulder_above_plane,
+    };
+    placement.validate()?;
     let perceived = perceive_file(&args)?;
+    let with_candidates = args.candidates || args.render.is_some();
+    let grasps = args
+        .grasps
+        .then(|| grasps::plan_scene(&perceived.scene, &placement, with_candidates, args.repeat));
     if let Some(out) = &args.render {
-        let picture = perception::render(&perceived.cloud, &perceived.scene);
+        let mut picture = perception::render(&perceived.cloud, &perceived.scene);
+        if let Some(grasps) = &grasps {
+            picture = grasp_picture::compose(&picture, &perceived.scene, grasps);
+        }
         perception::write_png(&picture, out).with_context(|| "--render")?;
     }
     if args.json {
-        println!("{}", Value::Object(scene_json(&perceived)));
+        let mut out = scene_json(&perceived);
+        if let Some(grasps) = &grasps {
+            grasps::add_to_json(&mut out, grasps, args.candidates);
+        }
+        println!("{}", Value::Object(out));
     } else {
         print_text(&perceived);
+        if let Some(grasps) = &grasps {
+            grasps::print_text(grasps, args.candidates, args.repeat);
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
