@@ -157,7 +157,7 @@ fn exec_exits_2_on_a_load_error() {
     let out = mantis(&["exec", &tree("fetch_with_skills.xml")]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("unknown node `ApproachTable`"), "{err}");
+    assert!(err.contains("unknown node `GraspObject`"), "{err}");
     let bad_rules = temp_file("bad.json");
     std::fs::write(&bad_rules, "{\"SubstitutionRules\": 3}").unwrap();
     let out = mantis(&[

@@ -84,6 +84,9 @@ pub struct Grasp {
 pub enum RejectReason {
     /// The object is wider across the closing direction than the gripper opens.
     GraspWidth,
+    /// The jaws would meet a box-like object's faces at a slant (a yaw clamped to the arm's
+    /// limit): outside the friction cone, it would slip.
+    ContactAngle,
     /// The object is too low for a side grasp.
     ObjectHeight,
     /// The grasp is outside the arm's reach from the shoulder.
@@ -103,6 +106,7 @@ impl RejectReason {
     pub fn as_str(self) -> &'static str {
         match self {
             RejectReason::GraspWidth => "grasp_width",
+            RejectReason::ContactAngle => "contact_angle",
             RejectReason::ObjectHeight => "object_height",
             RejectReason::Reachability => "reachability",
             RejectReason::ShoulderCollision => "shoulder_collision",

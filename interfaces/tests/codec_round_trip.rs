@@ -74,6 +74,7 @@ fn change() -> impl Strategy<Value = OrientationChange> {
 fn reason() -> impl Strategy<Value = RejectReason> {
     prop_oneof![
         Just(RejectReason::GraspWidth),
+        Just(RejectReason::ContactAngle),
         Just(RejectReason::ObjectHeight),
         Just(RejectReason::Reachability),
         Just(RejectReason::ShoulderCollision),

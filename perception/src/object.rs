@@ -61,8 +61,8 @@ impl ColourHistogram {
         };
         let i = bin(c[0]) * CHROMA_BINS + bin(c[1]);
         self.count[i] += 1;
-        for a in 0..3 {
-            self.sum[i][a] += u64::from(c[a]);
+        for (s, v) in self.sum[i].iter_mut().zip(c) {
+            *s += u64::from(v);
         }
     }
 
@@ -270,9 +270,7 @@ mod tests {
             .collect();
         let o = describe(&pts, &members, &flat_plane(), Some(&rgb));
         let [r, g, b] = o.mean_rgb.unwrap();
-        assert!(
-            (85..=95).contains(&r) && (50..=55).contains(&g) && (20..=25).contains(&b),
-            "{r} {g} {b}"
-        );
+        // Both brown shadings fall into one chromaticity bin: their mean, (120 + 2·60) / 3 …
+        assert!((r, g, b) == (80, 47, 20), "{r} {g} {b}");
     }
 }

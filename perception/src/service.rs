@@ -343,7 +343,7 @@ async fn answer(
     request: PerceptionQuery,
     timeout: Duration,
 ) -> SceneObjects {
-    let scene = if request.fresh {
+    if request.fresh {
         let trigger = CameraTrigger { resolution: None };
         match service::call::<_, DepthFrame>(session, &keys.camera_trigger(), &trigger, timeout)
             .await
@@ -373,6 +373,5 @@ async fn answer(
                 shared.dropped.load(Ordering::Relaxed),
             )
         })
-    };
-    scene
+    }
 }

@@ -28,7 +28,7 @@ pub struct TabletopParams {
 impl Default for TabletopParams {
     fn default() -> Self {
         TabletopParams {
-            min_height_m: 0.015,
+            min_height_m: 0.008,
             max_height_m: 0.6,
             bottom_min_height_m: 0.006,
         }

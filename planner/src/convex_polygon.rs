@@ -97,6 +97,22 @@ impl ConvexPolygon {
     }
 
     /// The vertices, counter-clockwise.
+    /// Area, square metres (shoelace formula; 0 without an area).
+    pub(crate) fn area_m2(&self) -> f64 {
+        let v = &self.vertices();
+        let n = v.len();
+        if n < 3 {
+            return 0.0;
+        }
+        let twice: f64 = (0..n)
+            .map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % n]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum();
+        twice.abs() / 2.0
+    }
+
     pub(crate) fn vertices(&self) -> &[[f64; 2]] {
         &self.vertices
     }

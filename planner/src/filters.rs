@@ -20,6 +20,30 @@ pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> boo
     width_m.is_some_and(|w| w <= gripper.max_opening_m)
 }
 
+/// Hull area over bounding-box area below which a footprint counts as round (a circle fills
+/// π/4 ≈ 0.79 of its box, a rectangle all of it).
+const ROUND_FILL: f64 = 0.9;
+
+/// True when the fingers meet the object's faces square enough to hold it: always for a round
+/// footprint, else when the closing direction is within `max_contact_angle_rad` of a principal
+/// axis (a yaw clamped to the arm's limit can turn the jaws against a box's faces).
+pub(crate) fn contacts_hold(c: &Candidate, fp: &Footprint, max_contact_angle_rad: f64) -> bool {
+    let box_m2 = fp.extents_m[0] * fp.extents_m[1];
+    if box_m2 <= 0.0 || fp.hull.area_m2() < ROUND_FILL * box_m2 {
+        return true;
+    }
+    let (s, co) = c.yaw_rad.sin_cos();
+    let closing = [-s, co];
+    let [a0, _] = fp.axes;
+    // Angle between the closing direction and the nearer principal axis, folded into [0, π/4].
+    let along = (closing[0] * a0[0] + closing[1] * a0[1])
+        .abs()
+        .clamp(0.0, 1.0)
+        .acos();
+    let off = along.min(std::f64::consts::FRAC_PI_2 - along);
+    off <= max_contact_angle_rad
+}
+
 /// True when the object is tall enough for the grasp kind (side grasps need a minimum height).
 pub(crate) fn tall_enough(kind: GraspKind, height_m: f64, geometry: &RobotGeometry) -> bool {
     kind == GraspKind::Top || height_m >= geometry.side_grasp_min_height_m
@@ -84,7 +108,7 @@ pub(crate) fn gripper_clear(grid: &ObstacleGrid, c: &Candidate, gripper: &Grippe
 }
 
 /// The first feasibility filter the candidate fails, in the order excluded kind, grasp
-/// width, object height, reachability; `None` when it passes them all.
+/// width, object height, reachability, contact angle; `None` when it passes them all.
 pub(crate) fn feasibility_rejection(
     c: &Candidate,
     fp: &Footprint,
@@ -99,6 +123,8 @@ pub(crate) fn feasibility_rejection(
         Some(RejectReason::ObjectHeight)
     } else if !reachable(geometry.arm(c.arm), c) {
         Some(RejectReason::Reachability)
+    } else if !contacts_hold(c, fp, opts.max_contact_angle_rad) {
+        Some(RejectReason::ContactAngle)
     } else {
         None
     }

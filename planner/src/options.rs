@@ -28,6 +28,9 @@ pub struct PlannerOptions {
     pub robot_center_m: [f64; 2],
     /// Cell size of the 2-D obstacle grid, metres (0.025).
     pub obstacle_cell_m: f64,
+    /// Largest angle between the closing direction and a box-like object's principal axis,
+    /// radians (20°: inside the friction cone of μ ≈ 0.5, 26.6°).
+    pub max_contact_angle_rad: f64,
     /// Grasp kinds to consider; both when empty. Others are rejected as `excluded`.
     pub kinds: Vec<GraspKind>,
     /// Arms to consider; both when empty.
@@ -47,6 +50,7 @@ impl Default for PlannerOptions {
             top_tip_clearance_m: 0.005,
             robot_center_m: [0.0, 0.0],
             obstacle_cell_m: 0.025,
+            max_contact_angle_rad: 20f64.to_radians(),
             kinds: Vec::new(),
             arms: Vec::new(),
             with_candidates: false,
@@ -93,6 +97,14 @@ impl PlannerOptions {
         if !(self.obstacle_cell_m.is_finite() && (0.005..=0.5).contains(&self.obstacle_cell_m)) {
             let v = self.obstacle_cell_m.to_string();
             return bad("obstacle_cell_m", v, "a cell size in 0.005..=0.5 metres");
+        }
+        let a = self.max_contact_angle_rad;
+        if !(a.is_finite() && (0.0..=std::f64::consts::FRAC_PI_4).contains(&a)) {
+            return bad(
+                "max_contact_angle_rad",
+                a.to_string(),
+                "an angle in 0..=π/4 radians",
+            );
         }
         Ok(())
     }

@@ -83,11 +83,36 @@ fn every_candidate_stays_within_its_arms_limits() {
 
 #[test]
 fn yaw_beyond_the_right_arms_range_goes_to_the_left_arm() {
-    // The long side at −60°: the right arm reaches it only at its 90° limit (closing 30° off
-    // the short side); the left arm approaches along the long side unclamped.
-    let (right, _) = plan_filter_box(-60.0, vec![Arm::Right], 24);
-    let yaw = right.grasp_pose.rpy().2.to_degrees();
-    assert!((75.0..=90.0 + 1e-9).contains(&yaw), "right arm yaw {yaw}°");
+    // The long side at −60°: the right arm reaches it only at its 90° limit, closing 30° off
+    // the box's faces, beyond the 20° contact-angle limit (the jaws would slip off the
+    // corners); the left arm approaches along the long side unclamped.
+    let sc = scene(
+        table_ii_object("filter box", RIGHT_ARM_SPOT, (-60.0f64).to_radians()),
+        vec![],
+        24,
+    );
+    let opts = PlannerOptions {
+        arms: vec![Arm::Right],
+        ..Default::default()
+    };
+    let p = plan(
+        &sc.object,
+        &sc.obstacles,
+        TABLE_Z_M,
+        &RobotGeometry::cosero(),
+        &opts,
+    )
+    .unwrap();
+    assert!(
+        p.chosen.as_ref().is_none_or(|g| g.kind != GraspKind::Side),
+        "{:?}",
+        p.chosen
+    );
+    assert!(
+        p.rejected.get("contact_angle").is_some_and(|n| *n > 0),
+        "{:?}",
+        p.rejected
+    );
     let (both, _) = plan_filter_box(-60.0, vec![], 24);
     assert_eq!(both.arm, Arm::Left);
     assert!(!both.yaw_clamped);

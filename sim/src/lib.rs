@@ -55,7 +55,9 @@ pub mod world;
 pub use clock::Clock;
 pub use noise::NoiseModel;
 pub use operator::OperatorScript;
-pub use scenario::{Scenario, ScenarioError};
+pub use scenario::{
+    PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial, TrialsSpec,
+};
 pub use score::{ItemScore, PenaltyScore, ScoreReport, ScoreSheet};
 pub use service::{ServiceError, SimService, serve};
 pub use simulation::Simulation;

@@ -150,7 +150,11 @@ fn example_scenarios_load_and_build() {
     names.sort();
     assert!(names.len() >= 3, "{names:?}");
     for path in names {
-        let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let mut scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        if let Some(first) = scenario.trials().into_iter().next() {
+            // A trials scenario builds one trial at a time: its objects share one spot.
+            scenario = first.scenario;
+        }
         let sim = Simulation::new(&scenario, scenario.file.scenario.seed)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let report = sim.score();

@@ -331,7 +331,7 @@ placement = { fixed = { x_m = 0.63, y_m = -0.3 } }
     let (_, closed) = common::side_grasp(&mut sim, Arm::Right, 0.5, -0.2, 0.75);
     assert!(closed.state.right.holding);
     let up = sim.torso(&interfaces::TorsoCommand {
-        lift_m: Some(0.26),
+        lift_m: Some(0.51),
         yaw_rad: None,
     });
     assert!(up.outcome.is_reached(), "{}", up.outcome);
@@ -473,7 +473,7 @@ fn the_robot_receives_what_a_person_holds_out() {
     let p = t_base.inverse_transform_point(c);
     let (x, y, z) = (f64::from(p.x), f64::from(p.y), f64::from(p.z));
     let lift = sim.torso(&interfaces::TorsoCommand {
-        lift_m: Some(z - 0.72),
+        lift_m: Some(z - 0.47),
         yaw_rad: None,
     });
     assert!(lift.outcome.is_reached());

@@ -75,7 +75,7 @@ async fn zenoh_clients_drive_the_sim_through_its_queryables() {
         &session,
         &keys.robot_cmd("torso"),
         &TorsoCommand {
-            lift_m: Some(0.155),
+            lift_m: Some(0.405),
             yaw_rad: None,
         },
         T,

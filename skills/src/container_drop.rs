@@ -102,9 +102,8 @@ pub fn drop_spot(
             let from_arm = (p[0] - reach_from_xy_m[0]).hypot(p[1] - reach_from_xy_m[1]);
             // Roomiest among the reachable spots (any spot while none is reachable).
             let reachable = from_arm <= reach_xy_m;
-            if (reachable && (!roomiest_reachable || c > roomiest.1 + 1e-9))
-                || (!reachable && !roomiest_reachable && c > roomiest.1 + 1e-9)
-            {
+            let roomier = c > roomiest.1 + 1e-9;
+            if (reachable && !roomiest_reachable) || (reachable == roomiest_reachable && roomier) {
                 roomiest = (p, c);
                 roomiest_reachable = reachable;
             }

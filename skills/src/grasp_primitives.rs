@@ -19,6 +19,8 @@ use crate::motion::{APPROACH_SPEED_MPS, ArmMotion, TRANSFER_SPEED_MPS, distance_
 const READY_ABOVE_SUPPORT_M: f64 = 0.15;
 /// How far the object is lifted after closing, metres.
 const LIFT_M: f64 = 0.06;
+/// Height of a carried object's bottom above the surface it was taken from, metres.
+const CARRY_CLEARANCE_M: f64 = 0.10;
 /// A finger-tip reading below this is premature contact, metres.
 const TIP_CONTACT_M: f64 = 0.015;
 /// A palm reading below this means the object is between the fingers, metres.
@@ -130,10 +132,15 @@ pub async fn execute(
         )
         .await?;
     // Back to the start pose, or above it when it is lower than the table: a held object
-    // must not be carried under the table top.
+    // must not be carried under the table top, and a tall one hangs below the gripper.
+    let carry_z = ready.position[2].max(support_height_m + grip_height_m + CARRY_CLEARANCE_M);
+    let carry = Pose {
+        position: [ready.position[0], ready.position[1], carry_z],
+        ..ready
+    };
     motion
         .line_to(
-            ready,
+            carry,
             TRANSFER_SPEED_MPS,
             OrientationChange::AtEnd,
             "move back with the object",

@@ -10,6 +10,7 @@ pub mod run;
 mod run_report;
 pub mod sim;
 mod sim_time;
+mod trials;
 
 use std::path::PathBuf;
 

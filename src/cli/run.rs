@@ -19,6 +19,7 @@ use super::ZenohArgs;
 use super::progress::Progress;
 use super::run_report::{GraspReport, RunReport};
 use super::sim_time::SimTime;
+use super::trials;
 
 /// Arguments of `mantis run`.
 #[derive(Debug, clap::Args)]
@@ -72,39 +73,53 @@ async fn start_services(
     })
 }
 
-/// Loads the scenario and its world; a bad file is exit code 2 with the error printed.
-fn load(args: &Args) -> Result<(sim::Scenario, sim::Simulation, u64), ExitCode> {
-    let scenario = sim::Scenario::load(&args.scenario).map_err(|e| {
-        eprintln!("error: {e}");
+/// Builds the world of `scenario` with `seed` at the speed `--speed` asks for; a world that
+/// cannot be built is reported and becomes exit code 2.
+fn build_world(
+    args: &Args,
+    scenario: &sim::Scenario,
+    seed: u64,
+    what: &str,
+) -> Result<sim::Simulation, ExitCode> {
+    let simulation = sim::Simulation::new(scenario, seed).map_err(|e| {
+        eprintln!("error: {}{what}: {e}", args.scenario.display());
         ExitCode::from(2)
     })?;
-    let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
-    let mut simulation = sim::Simulation::new(&scenario, seed).map_err(|e| {
-        eprintln!("error: {}: {e}", args.scenario.display());
-        ExitCode::from(2)
-    })?;
-    if let Some(speed) = args.speed {
-        if !(speed.is_finite() && speed >= 0.0) {
-            eprintln!("error: --speed {speed} must be a finite number >= 0");
-            return Err(ExitCode::from(2));
-        }
-        simulation = simulation.with_speed(speed);
-    }
-    Ok((scenario, simulation, seed))
+    Ok(match args.speed {
+        Some(speed) => simulation.with_speed(speed),
+        None => simulation,
+    })
 }
 
 /// Runs `mantis run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let (scenario, simulation, seed) = match load(&args) {
-        Ok(loaded) => loaded,
-        Err(code) => return Ok(code),
+    let scenario = match sim::Scenario::load(&args.scenario) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(2));
+        }
     };
+    if let Some(speed) = args.speed
+        && !(speed.is_finite() && speed >= 0.0)
+    {
+        eprintln!("error: --speed {speed} must be a finite number >= 0");
+        return Ok(ExitCode::from(2));
+    }
+    let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
-    let report = runtime.block_on(run_scenario(&args, &scenario, simulation, seed))?;
+    if let Some(spec) = scenario.file.trials.clone() {
+        return run_trials(&args, &scenario, &spec, seed, &runtime);
+    }
+    let simulation = match build_world(&args, &scenario, seed, "") {
+        Ok(s) => s,
+        Err(code) => return Ok(code),
+    };
+    let report = runtime.block_on(run_scenario(&args, &scenario, simulation, seed, true))?;
     let Some(report) = report else {
         return Ok(ExitCode::from(2));
     };
@@ -120,12 +135,82 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
 }
 
+/// The trials of a `[trials]` scenario, one run of the tree each; prints the paper's table.
+fn run_trials(
+    args: &Args,
+    scenario: &sim::Scenario,
+    spec: &sim::TrialsSpec,
+    seed: u64,
+    runtime: &tokio::runtime::Runtime,
+) -> anyhow::Result<ExitCode> {
+    let mut done = Vec::new();
+    for sim::Trial {
+        object,
+        index: k,
+        yaw_deg,
+        scenario: trial,
+    } in scenario.trials()
+    {
+        let i = spec.objects.iter().position(|o| *o == object).unwrap_or(0);
+        let trial_seed = seed + 1000 * i as u64 + u64::from(k);
+        let mut simulation = match sim::Simulation::new(&trial, trial_seed) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!(
+                    "error: {}: trial {object} #{k}: {e}",
+                    args.scenario.display()
+                );
+                return Ok(ExitCode::from(2));
+            }
+        };
+        if let Some(speed) = args.speed {
+            simulation = simulation.with_speed(speed);
+        }
+        let Some(report) =
+            runtime.block_on(run_scenario(args, &trial, simulation, trial_seed, false))?
+        else {
+            return Ok(ExitCode::from(2));
+        };
+        let result = trials::TrialResult {
+            object: object.clone(),
+            yaw_deg,
+            kind: report.grasps.last().map(|g| g.kind),
+            success: report.score.items.iter().all(|i| i.points == i.max),
+            reason: report.reason.clone(),
+        };
+        let verdict = if result.success { "held" } else { "FAILED" };
+        eprintln!(
+            "{object:<14} {:>5.1}°  {:<5} {verdict}  ({:.1} s simulated, {:.2} s wall)",
+            result.yaw_deg,
+            result.kind.map_or("-", |k| k.as_str()),
+            report.sim_time_s,
+            report.wall_time_s
+        );
+        done.push(result);
+    }
+    let name = &scenario.file.scenario.name;
+    let json = trials::to_json(name, seed, &done, spec.min_successes);
+    if args.json {
+        println!("{}", serde_json::to_string(&json)?);
+    } else {
+        print!("{}", trials::to_text(&done, &spec.objects));
+    }
+    let ok = done.iter().filter(|t| t.success).count();
+    Ok(if ok >= spec.min_successes as usize {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
 /// One run of the scenario's tree; `None` when the tree does not load (reported already).
+/// `progress` prints the finished sub-tasks as they happen.
 async fn run_scenario(
     args: &Args,
     scenario: &sim::Scenario,
     simulation: sim::Simulation,
     seed: u64,
+    progress: bool,
 ) -> anyhow::Result<Option<RunReport>> {
     let wall = Instant::now();
     let keys = Keys::new(&scenario.file.scenario.robot)?;
@@ -155,7 +240,9 @@ async fn run_scenario(
             return Ok(None);
         }
     };
-    tree.attach_observer(Box::new(Progress::new(&tree.nodes())));
+    if progress {
+        tree.attach_observer(Box::new(Progress::new(&tree.nodes())));
+    }
     let limit_s = scenario.file.scenario.time_limit_s;
     let deadline = executive::Clock::sleep_until(&clock, Duration::from_secs_f64(limit_s));
     let outcome = tree.run_until(RunOptions::default(), deadline).await;

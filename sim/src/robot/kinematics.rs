@@ -91,9 +91,9 @@ mod tests {
     #[test]
     fn shoulders_follow_lift_and_yaw() {
         let g = RobotGeometry::cosero();
-        let s = shoulder_base(&g, Arm::Right, 0.35, 0.0);
+        let s = shoulder_base(&g, Arm::Right, 0.60, 0.0);
         assert!((s - Vector::new(0.0, -0.2, 1.05)).length() < 1e-6);
-        let turned = shoulder_base(&g, Arm::Right, 0.35, std::f32::consts::FRAC_PI_2);
+        let turned = shoulder_base(&g, Arm::Right, 0.60, std::f32::consts::FRAC_PI_2);
         assert!((turned - Vector::new(0.2, 0.0, 1.05)).length() < 1e-5);
     }
 }

@@ -13,7 +13,7 @@ pub use schema::{
     ContainerKind, ContainerShapeSpec, ContainerSpec, DoorSpec, FurnitureKind, FurnitureSpec,
     ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PersonSpec, PlacementSpec, Pose2Spec,
     PredicateSpec, RoomSpec, ScenarioFile, ScenarioInfo, ScoreItemSpec, ShapeSpec, SimSettings,
-    WallSide,
+    TrialsSpec, WallSide,
 };
 
 /// A scenario that could not be loaded.
@@ -111,6 +111,75 @@ impl Scenario {
         let dir = self.path.parent().unwrap_or(Path::new("."));
         dir.join(&self.file.scenario.tree)
     }
+
+    /// The trials of a scenario with a `[trials]` table, in order: for each listed object,
+    /// `per_object` scenarios with only that object, turned evenly through the yaw range, and
+    /// scored on whether the robot holds it. Empty for a scenario without trials.
+    pub fn trials(&self) -> Vec<Trial> {
+        let Some(t) = &self.file.trials else {
+            return Vec::new();
+        };
+        let n = t.per_object.max(1);
+        let mut trials = Vec::new();
+        for object in &t.objects {
+            for k in 0..n {
+                let yaw_deg = if n == 1 {
+                    t.yaw_deg[0]
+                } else {
+                    t.yaw_deg[0] + (t.yaw_deg[1] - t.yaw_deg[0]) * f64::from(k) / f64::from(n - 1)
+                };
+                trials.push(Trial {
+                    object: object.clone(),
+                    index: k,
+                    yaw_deg,
+                    scenario: self.alone(object, yaw_deg),
+                });
+            }
+        }
+        trials
+    }
+
+    /// This scenario with only `object`, at `yaw_deg`, scored on whether the robot holds it.
+    fn alone(&self, object: &str, yaw_deg: f64) -> Scenario {
+        let mut s = self.clone();
+        s.file.trials = None;
+        s.file.objects.retain(|o| o.name == object);
+        for o in &mut s.file.objects {
+            o.placement = match o.placement {
+                Some(PlacementSpec::Fixed { x_m, y_m, .. }) => {
+                    Some(PlacementSpec::Fixed { x_m, y_m, yaw_deg })
+                }
+                Some(PlacementSpec::Random { x_m, y_m, .. }) => Some(PlacementSpec::Random {
+                    x_m,
+                    y_m,
+                    yaw_deg: [yaw_deg, yaw_deg],
+                }),
+                None => None,
+            };
+        }
+        s.file.score = vec![ScoreItemSpec {
+            task: format!("hold the {object}"),
+            points: 1,
+            predicate: PredicateSpec::HeldByRobot {
+                object: object.to_owned(),
+                arm: None,
+            },
+        }];
+        s
+    }
+}
+
+/// One trial of a scenario's `[trials]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// The object tried.
+    pub object: String,
+    /// The trial's index among the object's trials, from 0.
+    pub index: u32,
+    /// The object's yaw, degrees.
+    pub yaw_deg: f64,
+    /// The world of the trial: that object alone.
+    pub scenario: Scenario,
 }
 
 /// Line and column (from 1) of a byte offset.

@@ -38,6 +38,24 @@ pub struct ScenarioFile {
     /// Penalties counted from world events.
     #[serde(default)]
     pub penalties: PenaltySpec,
+    /// Repeated trials instead of one run (the seed paper's Table II).
+    #[serde(default)]
+    pub trials: Option<TrialsSpec>,
+}
+
+/// The `[trials]` table: run the tree once per object and orientation, each object alone on
+/// its support, turned evenly through `yaw_deg`, and count the grasps that hold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialsSpec {
+    /// The `[[object]]` names to try, in order.
+    pub objects: Vec<String>,
+    /// Trials per object.
+    pub per_object: u32,
+    /// Yaw range the orientations cover, degrees.
+    pub yaw_deg: [f64; 2],
+    /// Trials that must hold for the run to succeed.
+    pub min_successes: u32,
 }
 
 /// The `[scenario]` table.

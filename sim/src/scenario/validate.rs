@@ -89,6 +89,47 @@ pub(super) fn check(f: &ScenarioFile) -> Check {
     check_people(f)?;
     check_operator(f)?;
     check_score(f)?;
+    check_trials(f)?;
+    Ok(())
+}
+
+fn check_trials(f: &ScenarioFile) -> Check {
+    let Some(t) = &f.trials else {
+        return Ok(());
+    };
+    if t.objects.is_empty() {
+        return Err(fail(
+            None,
+            "trials.objects".into(),
+            "[]",
+            "at least one [[object]] name",
+        ));
+    }
+    for (i, name) in t.objects.iter().enumerate() {
+        if !f.objects.iter().any(|o| &o.name == name) {
+            return Err(fail(
+                None,
+                format!("trials.objects[{i}]"),
+                name,
+                "the name of an [[object]]",
+            ));
+        }
+    }
+    if t.per_object == 0 {
+        return Err(fail(None, "trials.per_object".into(), 0, "at least 1"));
+    }
+    for k in 0..2 {
+        finite(None, format!("trials.yaw_deg[{k}]"), t.yaw_deg[k])?;
+    }
+    let total = t.per_object as usize * t.objects.len();
+    if t.min_successes as usize > total {
+        return Err(fail(
+            None,
+            "trials.min_successes".into(),
+            t.min_successes,
+            &format!("at most the number of trials ({total})"),
+        ));
+    }
     Ok(())
 }
 

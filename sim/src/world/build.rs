@@ -18,7 +18,7 @@ use crate::scenario::{
 };
 
 /// Torso lift the robot starts with, metres.
-pub const START_LIFT_M: f32 = 0.35;
+pub const START_LIFT_M: f32 = 0.60;
 
 fn pose2(p: &Pose2Spec) -> Pose2 {
     Pose2::new(p.x_m, p.y_m, p.yaw_deg.to_radians())

@@ -91,7 +91,7 @@ pub fn side_grasp(
 /// Lowers the torso so the shoulders are 0.05 m above `z` (within reach of a table top).
 pub fn torso_for(sim: &mut Simulation, z: f64) -> CommandResult {
     let r = sim.torso(&interfaces::TorsoCommand {
-        lift_m: Some(z + 0.05 - 0.70),
+        lift_m: Some(z + 0.05 - 0.45),
         yaw_rad: None,
     });
     assert!(r.outcome.is_reached(), "torso: {}", r.outcome);

@@ -1,0 +1,122 @@
+//! `mantis run` on a scenario with a `[trials]` table: the seed paper's Table II with the full
+//! system. Each object of the table is tried alone on its support, turned evenly through the
+//! yaw range, through the simulated robot, perception, the planner and the grasp primitives;
+//! a trial succeeds when the robot ends holding the object. Prints success / trials per grasp
+//! type per object, as the paper's table.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use interfaces::GraspKind;
+use serde_json::json;
+
+/// The paper's Table II: (object, side successes / trials, top successes / trials).
+const PAPER: [(&str, [u32; 4]); 8] = [
+    ("filter_box", [10, 10, 0, 0]),
+    ("tea_box", [1, 1, 9, 9]),
+    ("banana", [0, 0, 10, 10]),
+    ("cup", [10, 10, 0, 0]),
+    ("chewing_gums", [0, 0, 10, 10]),
+    ("tissues", [0, 0, 9, 10]),
+    ("cloth", [3, 3, 7, 7]),
+    ("pen", [0, 0, 10, 10]),
+];
+
+/// One trial's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialResult {
+    /// The object.
+    pub object: String,
+    /// Its yaw, degrees.
+    pub yaw_deg: f64,
+    /// The kind of the last grasp executed, if any.
+    pub kind: Option<GraspKind>,
+    /// The robot holds the object at the end.
+    pub success: bool,
+    /// Why not.
+    pub reason: Option<String>,
+}
+
+/// Counts per object and kind: `[side ok, side trials, top ok, top trials, none]`.
+fn table(trials: &[TrialResult]) -> BTreeMap<String, [u32; 5]> {
+    let mut t: BTreeMap<String, [u32; 5]> = BTreeMap::new();
+    for trial in trials {
+        let row = t.entry(trial.object.clone()).or_default();
+        let ok = u32::from(trial.success);
+        match trial.kind {
+            Some(GraspKind::Side) => {
+                row[0] += ok;
+                row[1] += 1;
+            }
+            Some(GraspKind::Top) => {
+                row[2] += ok;
+                row[3] += 1;
+            }
+            None => row[4] += 1,
+        }
+    }
+    t
+}
+
+/// The table as text, with the paper's figures beside it.
+pub fn to_text(trials: &[TrialResult], order: &[String]) -> String {
+    let t = table(trials);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "\n{:<14} {:>10} {:>10} {:>9}   paper: side   top",
+        "object", "side-grasp", "top-grasp", "no grasp"
+    );
+    for name in order {
+        let row = t.get(name).copied().unwrap_or_default();
+        let paper = PAPER
+            .iter()
+            .find(|(n, _)| *n == name.as_str())
+            .map(|(_, p)| *p);
+        let paper = paper.map_or(String::new(), |p| {
+            format!("{:>2} / {:<2} {:>2} / {:<2}", p[0], p[1], p[2], p[3])
+        });
+        let _ = writeln!(
+            out,
+            "{name:<14} {:>5} / {:<3} {:>4} / {:<3} {:>9}   {paper}",
+            row[0], row[1], row[2], row[3], row[4]
+        );
+    }
+    let ok = trials.iter().filter(|t| t.success).count();
+    let _ = writeln!(
+        out,
+        "\n{ok} of {} grasps held (the paper: 79 of 80)",
+        trials.len()
+    );
+    for t in trials.iter().filter(|t| !t.success) {
+        let reason = t.reason.as_deref().unwrap_or("no reason given");
+        let _ = writeln!(out, "  failed: {} at {:.0}°: {reason}", t.object, t.yaw_deg);
+    }
+    out
+}
+
+/// The trials as JSON.
+pub fn to_json(
+    name: &str,
+    seed: u64,
+    trials: &[TrialResult],
+    min_successes: u32,
+) -> serde_json::Value {
+    let ok = trials.iter().filter(|t| t.success).count();
+    let rows: Vec<serde_json::Value> = table(trials)
+        .into_iter()
+        .map(|(object, r)| {
+            json!({"object": object, "side": {"success": r[0], "trials": r[1]},
+                   "top": {"success": r[2], "trials": r[3]}, "no_grasp": r[4]})
+        })
+        .collect();
+    let each: Vec<serde_json::Value> = trials
+        .iter()
+        .map(|t| {
+            json!({"object": t.object, "yaw_deg": t.yaw_deg, "kind": t.kind.map(GraspKind::as_str),
+                   "success": t.success, "reason": t.reason})
+        })
+        .collect();
+    json!({"scenario": name, "seed": seed, "success": ok >= min_successes as usize,
+           "successes": ok, "trials": trials.len(), "table": rows, "runs": each})
+}
