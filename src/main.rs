@@ -26,6 +26,10 @@ enum Command {
     Sim(cli::sim::Args),
     /// Run a behavior tree standalone (exit 0 SUCCESS, 1 FAILURE, 2 load error).
     Exec(cli::exec::Args),
+    /// Watch a running executive over Zenoh (terminal UI, or one line per event with --plain).
+    Monitor(cli::monitor::Args),
+    /// Print the timeline of a recorded run (MCAP), optionally re-running perception.
+    Replay(cli::replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +47,8 @@ fn main() -> ExitCode {
         Command::Planner(args) => cli::planner::run(args),
         Command::Sim(args) => cli::sim::run(args),
         Command::Exec(args) => cli::exec::run(args),
+        Command::Monitor(args) => cli::monitor::run(args),
+        Command::Replay(args) => cli::replay::run(args),
     };
     match outcome {
         Ok(code) => code,

@@ -1,10 +1,15 @@
-//! `tick_1001_nodes`: one complete tick of the 1001-node tree, without and with observers.
+//! `tick_1001_nodes`: one complete tick of the 1001-node tree, without and with observers,
+//! with the monitor publisher attached, and with the publisher and the MCAP recorder.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use executive::{NodeStatus, Transition, TreeOptions};
+use executive::{
+    MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions, Recorder, Transition, Tree,
+    TreeOptions,
+};
+use interfaces::{Keys, ZenohOptions};
 
 #[path = "fixture/tree_1001.rs"]
 mod tree_1001;
@@ -46,8 +51,73 @@ fn tick(c: &mut Criterion) {
             transitions += rx.try_iter().count() as u64;
         })
     });
+    monitored(
+        &mut group,
+        registry.load_str(&xml, &options).unwrap(),
+        false,
+    );
+    monitored(&mut group, registry.load_str(&xml, &options).unwrap(), true);
     group.finish();
     black_box(transitions);
+}
+
+/// The tree with a monitor publisher (and the recorder) on an in-process Zenoh session; the
+/// publishing and recording tasks run on a background runtime, the tick on the bench thread.
+fn monitored(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    mut tree: Tree,
+    record: bool,
+) {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap();
+    let keys = Keys::new("bench").unwrap();
+    let path = std::env::temp_dir().join(format!("mantis-bench-{}.mcap", std::process::id()));
+    let _ = std::fs::remove_file(&path);
+    let (publisher, recorder) = runtime.block_on(async {
+        let session = ZenohOptions::default().open().await.unwrap();
+        let recorder = if record {
+            Some(
+                Recorder::start(&session, &keys, &path, RecordOptions::default())
+                    .await
+                    .unwrap(),
+            )
+        } else {
+            None
+        };
+        let publisher = MonitorPublisher::start(&session, &keys, &tree, MonitorOptions::default())
+            .await
+            .unwrap();
+        (publisher, recorder)
+    });
+    tree.attach_observer(Box::new(publisher.observer()));
+    let name = if record {
+        "tick_1001_nodes_monitored_recorded"
+    } else {
+        "tick_1001_nodes_monitored"
+    };
+    group.bench_function(name, |b| {
+        b.iter(|| assert_eq!(black_box(tree.tick_once()), NodeStatus::Success))
+    });
+    let dropped = publisher.dropped();
+    let outcome = runtime.block_on(tree.run());
+    let report = runtime
+        .block_on(publisher.finish(&outcome, tree.clock().now()))
+        .unwrap();
+    eprintln!(
+        "{name}: published {} transitions, dropped {dropped} while ticking flat out",
+        report.transitions
+    );
+    if let Some(recorder) = recorder {
+        let summary = runtime.block_on(recorder.finish()).unwrap();
+        eprintln!(
+            "{name}: recorded {:?}, dropped {}",
+            summary.counts, summary.dropped
+        );
+        let _ = std::fs::remove_file(&path);
+    }
 }
 
 criterion_group!(benches, tick);

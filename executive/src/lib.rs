@@ -49,9 +49,11 @@ mod clock;
 mod leaf;
 mod mock;
 mod model;
+mod monitor_publisher;
 mod monitoring;
 mod nodes;
 mod observer;
+pub mod recorder;
 mod registry;
 mod resources;
 mod run;
@@ -68,9 +70,13 @@ pub use interfaces::NodeStatus;
 pub use leaf::{IntoLeafStatus, LeafContext, LeafError, PortError};
 pub use mock::{MockError, Substitution, SubstitutionRules, TestNodeConfig};
 pub use model::{NodeKind, NodeModel, PortDirection, PortModel, tree_nodes_model_xml};
+pub use monitor_publisher::{
+    MonitorError, MonitorObserver, MonitorOptions, MonitorPublisher, MonitorReport,
+};
 pub use observer::{
     BlackboardWrite, Observer, RecordedTransition, RecordedWrite, Transition, TransitionLog,
 };
+pub use recorder::{RecordError, RecordOptions, RecordSummary, Recorder};
 pub use registry::{Registry, RegistryError, TreeOptions};
 pub use resources::Resources;
 pub use run::{RunOptions, RunOutcome};

@@ -66,6 +66,9 @@ pub trait Observer: Send {
     fn on_transition(&mut self, transition: &Transition<'_>);
     /// A blackboard entry was written.
     fn on_blackboard_write(&mut self, _write: &BlackboardWrite<'_>) {}
+    /// A tick (or a halt from outside a tick) is over: observers that batch what they saw
+    /// hand the batch on here, so nothing waits while the tree sleeps.
+    fn on_tick_end(&mut self) {}
 }
 
 impl<F: FnMut(&Transition<'_>) + Send> Observer for F {

@@ -53,7 +53,18 @@ impl Tree {
         self.next_deadline = None;
         self.retick = false;
         self.ticks += 1;
-        self.execute(0)
+        let status = self.execute(0);
+        self.end_observed_tick();
+        status
+    }
+
+    /// Tells the observers that a tick or a halt is over.
+    fn end_observed_tick(&mut self) {
+        if self.observed {
+            for o in &mut self.observers {
+                o.on_tick_end();
+            }
+        }
     }
 
     /// The time at which the last tick asked to be ticked again (a timer), if any.
@@ -163,6 +174,7 @@ impl Tree {
     /// Halts every running node and awaits their cleanups (the user's stop).
     pub async fn halt(&mut self) {
         self.halt_root();
+        self.end_observed_tick();
         self.finish_cleanups().await;
     }
 }

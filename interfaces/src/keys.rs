@@ -85,6 +85,10 @@ impl Keys {
     pub fn planner_grasp(&self) -> String {
         self.key("planner/grasp")
     }
+    /// Published grasp plans: every plan the planner service answered with.
+    pub fn planner_plans(&self) -> String {
+        self.key("planner/plans")
+    }
     /// Published node transitions.
     pub fn executive_status(&self) -> String {
         self.key("executive/status")
@@ -104,6 +108,10 @@ impl Keys {
     /// Liveliness token of a running executive.
     pub fn executive_alive(&self) -> String {
         self.key("executive/alive")
+    }
+    /// Published service calls of the skills, with their latency ([`ServiceCall`](crate::ServiceCall)).
+    pub fn executive_calls(&self) -> String {
+        self.key("executive/calls")
     }
     /// Every executive key: `executive/**`.
     pub fn executive_all(&self) -> String {

@@ -39,8 +39,8 @@ pub use grasp::{
 };
 pub use keys::{Keys, RobotNameError};
 pub use monitoring::{
-    BlackboardChange, NodeStatus, NodeTransition, OperatorMessage, RunOutcome, TreeNodeInfo,
-    TreeStructure, WorldEvent,
+    BlackboardChange, NodeStatus, NodeTransition, OperatorMessage, RunOutcome, ServiceCall,
+    TreeNodeInfo, TreeStructure, WorldEvent,
 };
 pub use perception::{PerceivedObject, PerceptionQuery, SceneObjects, StageTimings, SupportPlane};
 pub use robot::{
@@ -51,7 +51,7 @@ pub use robot::{
 pub use robot_model::{
     Arm, ArmGeometry, GeometryError, GripperGeometry, RankingWeights, RobotGeometry,
 };
-pub use service::{CallError, ServeError, Service, call, serve};
+pub use service::{CallError, ServeError, Service, call, call_reported, serve};
 pub use zenoh_config::{ZenohConfigError, ZenohOptions};
 
 /// Re-export of the Zenoh crate, so every part links the same version.

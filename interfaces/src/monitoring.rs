@@ -121,6 +121,26 @@ pub struct RunOutcome {
     pub dropped_messages: u64,
 }
 
+/// One service call a skill made, published on `executive/calls` for monitors and the replay.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ServiceCall {
+    /// The service's key expression.
+    pub key: String,
+    /// When the call started, wall-clock seconds since the Unix epoch.
+    pub started_unix_s: f64,
+    /// Time from the request to the reply (or the error), milliseconds.
+    pub latency_ms: f64,
+    /// Why the call failed (the [`CallError`](crate::CallError) text); `None` when it succeeded.
+    pub error: Option<String>,
+}
+
+impl ServiceCall {
+    /// True when the call returned a reply.
+    pub fn ok(&self) -> bool {
+        self.error.is_none()
+    }
+}
+
 /// A message from a person or an operator on `operator/<topic>` (for example which door to take).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct OperatorMessage {

@@ -15,6 +15,7 @@ use zenoh::Session;
 use zenoh::query::{ConsolidationMode, QueryTarget};
 
 use crate::codec::{self, CodecError};
+use crate::monitoring::ServiceCall;
 
 /// What a service sends back instead of a reply when it cannot answer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -211,6 +212,58 @@ where
         key: key.to_owned(),
         source,
     })
+}
+
+/// [`call`], then publishes a [`ServiceCall`] record of it (latency, error) on `calls_key`
+/// (normally [`Keys::executive_calls`](crate::Keys::executive_calls)), so that recorders and
+/// `mantis replay` see every call with its latency.
+///
+/// The record is published whatever the call's result; a record that cannot be published is
+/// logged (debug) and does not change the result.
+pub async fn call_reported<Req, Rep>(
+    session: &Session,
+    calls_key: &str,
+    key: &str,
+    request: &Req,
+    timeout: Duration,
+) -> Result<Rep, CallError>
+where
+    Req: Serialize + ?Sized,
+    Rep: DeserializeOwned,
+{
+    let started_unix_s = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64());
+    let started = Instant::now();
+    let result = call(session, key, request, timeout).await;
+    let record = ServiceCall {
+        key: key.to_owned(),
+        started_unix_s,
+        latency_ms: started.elapsed().as_secs_f64() * 1e3,
+        error: result.as_ref().err().map(ToString::to_string),
+    };
+    if let Err(e) = publish_call_record(session, calls_key, &record).await {
+        tracing::debug!(key = %calls_key, error = %e, "cannot publish the service call record");
+    }
+    result
+}
+
+/// Publishes one [`ServiceCall`] record on `calls_key`, for callers that time their calls
+/// themselves.
+pub async fn publish_call_record(
+    session: &Session,
+    calls_key: &str,
+    record: &ServiceCall,
+) -> Result<(), CallError> {
+    let send_error = |message: String| CallError::Send {
+        key: calls_key.to_owned(),
+        message,
+    };
+    let bytes = codec::encode(record).map_err(|e| send_error(e.to_string()))?;
+    session
+        .put(calls_key, bytes)
+        .await
+        .map_err(|e| send_error(e.to_string()))
 }
 
 /// [`call`] without the codec: sends raw bytes and returns the raw reply bytes.

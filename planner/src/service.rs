@@ -72,25 +72,43 @@ pub fn answer(request: &GraspRequest, config: &PlannerConfig) -> Result<GraspPla
 /// Serves `keys.planner_grasp()` on `session` until the returned [`Service`] is dropped.
 ///
 /// Each request is planned on tokio's blocking pool so that large point sets do not stall
-/// the runtime. Must be called inside a tokio runtime.
+/// the runtime. Every plan answered is also published on `keys.planner_plans()`, for
+/// monitors and recorders. Must be called inside a tokio runtime.
 pub async fn serve_planner(
     session: &Session,
     keys: &Keys,
     config: PlannerConfig,
 ) -> Result<Service, ServeError> {
     let config = std::sync::Arc::new(config);
+    let publish = (session.clone(), keys.planner_plans());
     interfaces::serve(
         session,
         &keys.planner_grasp(),
         move |request: GraspRequest| {
             let config = config.clone();
+            let (session, plans_key) = publish.clone();
             async move {
-                match tokio::task::spawn_blocking(move || answer(&request, &config)).await {
-                    Ok(result) => result.map_err(|e| e.to_string()),
-                    Err(join) => Err(format!("planning task failed: {join}")),
-                }
+                let plan =
+                    match tokio::task::spawn_blocking(move || answer(&request, &config)).await {
+                        Ok(result) => result.map_err(|e| e.to_string())?,
+                        Err(join) => return Err(format!("planning task failed: {join}")),
+                    };
+                publish_plan(&session, &plans_key, &plan).await;
+                Ok(plan)
             }
         },
     )
     .await
+}
+
+/// Publishes a plan for monitors; a plan that cannot be published is logged, the reply
+/// still goes out.
+async fn publish_plan(session: &Session, key: &str, plan: &GraspPlan) {
+    let sent = match interfaces::codec::encode(plan) {
+        Ok(bytes) => session.put(key, bytes).await.map_err(|e| e.to_string()),
+        Err(e) => Err(e.to_string()),
+    };
+    if let Err(e) = sent {
+        tracing::debug!(key, error = %e, "cannot publish the grasp plan");
+    }
 }

@@ -1,14 +1,21 @@
-//! `mantis exec TREE [--mock RULES.json] [--blackboard-out FILE.json]`: run a tree standalone.
+//! `mantis exec TREE [--mock RULES.json] [--blackboard-out FILE.json] [--record FILE.mcap]
+//! [--foxglove]`: run a tree standalone, published for monitors over Zenoh.
 //!
 //! Exit codes: 0 the tree ended in SUCCESS (or SKIPPED), 1 in FAILURE (or was stopped with
 //! Ctrl-C), 2 the tree or the rules could not be loaded.
 
-use std::path::PathBuf;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use executive::{NodeStatus, RunOptions, SubstitutionRules, TreeOptions};
+use executive::{
+    MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions, Recorder, RunOptions,
+    SubstitutionRules, TransitionLog, Tree, TreeOptions,
+};
+use interfaces::Keys;
+use interfaces::zenoh::Session;
 
 /// Arguments of `mantis exec`.
 #[derive(Debug, clap::Args)]
@@ -27,44 +34,65 @@ pub struct Args {
     /// Print the per-node run summary (ticks, successes, failures, time running).
     #[arg(long)]
     pub summary: bool,
+    /// Zenoh session options; the run is published under mantis/<robot>/executive/.
+    #[command(flatten)]
+    pub zenoh: super::ZenohArgs,
+    /// Record every Zenoh message of the run under mantis/<robot>/** to this MCAP file
+    /// (it must not exist yet).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
+    /// Serve the recorded channels live on a Foxglove WebSocket server on 127.0.0.1.
+    #[arg(long)]
+    pub foxglove: bool,
+    /// Port of the Foxglove WebSocket server (0: any free port).
+    #[arg(long, default_value_t = 8765, value_name = "PORT")]
+    pub foxglove_port: u16,
+    /// Wait up to this long for a remote subscriber of executive/status (a monitor)
+    /// before the first tick.
+    #[arg(long, value_name = "SECONDS")]
+    pub wait_for_monitor: Option<f64>,
+    /// Write every node transition as one JSON object per line (the run's own record).
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub log_transitions: Option<PathBuf>,
 }
 
-/// Runs `mantis exec`.
-pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+fn load(args: &Args) -> Result<Tree, ExitCode> {
     let mut options = TreeOptions::default();
     if let Some(path) = &args.mock {
         match SubstitutionRules::from_file(path) {
             Ok(rules) => options = options.with_substitutions(rules),
             Err(e) => {
                 eprintln!("error: {e}");
-                return Ok(ExitCode::from(2));
+                return Err(ExitCode::from(2));
             }
         }
     }
-    let mut tree = match super::registry().load_file(&args.tree, &options) {
-        Ok(t) => t,
-        Err(e) => {
+    super::registry()
+        .load_file(&args.tree, &options)
+        .map_err(|e| {
             eprintln!("{e}");
             eprintln!(
                 "{}: {} problem(s); not run",
                 args.tree.display(),
                 e.diagnostics.len()
             );
-            return Ok(ExitCode::from(2));
-        }
+            ExitCode::from(2)
+        })
+}
+
+/// Runs `mantis exec`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut tree = match load(&args) {
+        Ok(t) => t,
+        Err(code) => return Ok(code),
     };
-    let run_options = RunOptions {
-        tick_period: args.tick_period_ms.map(Duration::from_millis),
-    };
-    let runtime = tokio::runtime::Builder::new_current_thread()
+    let keys = args.zenoh.keys()?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
-    let outcome = runtime.block_on(tree.run_until(run_options, async {
-        if tokio::signal::ctrl_c().await.is_err() {
-            std::future::pending::<()>().await;
-        }
-    }));
+    let outcome = runtime.block_on(run_published(&args, &keys, &mut tree))?;
     match &outcome.reason {
         Some(reason) => println!("{}: {reason}", outcome.status),
         None => println!("{}", outcome.status),
@@ -86,4 +114,132 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         NodeStatus::Failure => ExitCode::from(1),
         _ => ExitCode::SUCCESS,
     })
+}
+
+/// Starts the recorder (first, so that it sees the structure) when asked for one.
+async fn start_recorder(
+    args: &Args,
+    session: &Session,
+    keys: &Keys,
+) -> anyhow::Result<Option<Recorder>> {
+    let options = RecordOptions {
+        foxglove_port: args.foxglove.then_some(args.foxglove_port),
+        ..RecordOptions::default()
+    };
+    let recorder = match (&args.record, args.foxglove) {
+        (Some(path), _) => Some(Recorder::start(session, keys, path, options).await?),
+        (None, true) => Some(Recorder::live(session, keys, options).await?),
+        (None, false) => None,
+    };
+    if let Some(path) = &args.record {
+        eprintln!("mantis exec: recording to {}", path.display());
+    }
+    if let Some(port) = recorder.as_ref().and_then(Recorder::foxglove_port) {
+        eprintln!("mantis exec: Foxglove WebSocket on ws://127.0.0.1:{port}");
+    }
+    Ok(recorder)
+}
+
+/// Opens the session, publishes (and records) the run, runs it, and stops everything.
+async fn run_published(
+    args: &Args,
+    keys: &Keys,
+    tree: &mut Tree,
+) -> anyhow::Result<executive::RunOutcome> {
+    let session = args.zenoh.options().open().await?;
+    let recorder = start_recorder(args, &session, keys).await?;
+    let publisher =
+        MonitorPublisher::start(&session, keys, tree, MonitorOptions::default()).await?;
+    tree.attach_observer(Box::new(publisher.observer()));
+    let log = args.log_transitions.as_ref().map(|_| TransitionLog::new());
+    if let Some(log) = &log {
+        tree.attach_observer(Box::new(log.clone()));
+    }
+    if let Some(seconds) = args.wait_for_monitor {
+        let limit = Duration::try_from_secs_f64(seconds)
+            .map_err(|e| anyhow::anyhow!("--wait-for-monitor {seconds}: {e}"))?;
+        wait_for_monitor(&session, keys, limit).await?;
+    }
+    let run_options = RunOptions {
+        tick_period: args.tick_period_ms.map(Duration::from_millis),
+    };
+    let outcome = tree
+        .run_until(run_options, async {
+            if tokio::signal::ctrl_c().await.is_err() {
+                std::future::pending::<()>().await;
+            }
+        })
+        .await;
+    let report = publisher.finish(&outcome, tree.clock().now()).await?;
+    if report.dropped > 0 {
+        eprintln!(
+            "mantis exec: monitoring dropped {} of {} messages (slow subscriber)",
+            report.dropped,
+            report.dropped + report.transitions + report.writes
+        );
+    }
+    if let Some(recorder) = recorder {
+        let summary = recorder.finish().await?;
+        if summary.dropped > 0 {
+            eprintln!(
+                "mantis exec: the recording dropped {} messages",
+                summary.dropped
+            );
+        }
+    }
+    if let (Some(path), Some(log)) = (&args.log_transitions, &log) {
+        write_transitions(path, log)?;
+    }
+    session
+        .close()
+        .await
+        .map_err(|e| anyhow::anyhow!("cannot close the Zenoh session: {e}"))?;
+    Ok(outcome)
+}
+
+/// Waits until a subscriber outside this process matches `executive/status`, at most `limit`.
+async fn wait_for_monitor(session: &Session, keys: &Keys, limit: Duration) -> anyhow::Result<()> {
+    let key = keys.executive_status();
+    let probe = session
+        .declare_publisher(key.clone())
+        .allowed_destination(interfaces::zenoh::sample::Locality::Remote)
+        .await
+        .map_err(|e| anyhow::anyhow!("cannot declare a publisher on `{key}`: {e}"))?;
+    let deadline = Instant::now() + limit;
+    loop {
+        let matching = probe
+            .matching_status()
+            .await
+            .map_err(|e| anyhow::anyhow!("cannot ask who subscribes to `{key}`: {e}"))?
+            .matching();
+        if matching {
+            return Ok(());
+        }
+        if Instant::now() >= deadline {
+            eprintln!("mantis exec: no monitor subscribed within {limit:?}; running anyway");
+            return Ok(());
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+/// Writes the transitions as JSON lines: sequence, stamp_s, uid, path, previous, status, reason.
+fn write_transitions(path: &Path, log: &TransitionLog) -> anyhow::Result<()> {
+    let mut out = std::io::BufWriter::new(
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?,
+    );
+    for (sequence, t) in log.transitions().iter().enumerate() {
+        let line = serde_json::json!({
+            "sequence": sequence,
+            "stamp_s": t.stamp.as_secs_f64(),
+            "uid": t.uid,
+            "path": t.path,
+            "previous": t.previous,
+            "status": t.status,
+            "reason": t.reason,
+        });
+        writeln!(out, "{line}").with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    out.flush()
+        .with_context(|| format!("cannot write {}", path.display()))
 }

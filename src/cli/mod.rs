@@ -1,9 +1,11 @@
 //! One module per subcommand; shared command-line pieces live here.
 
 pub mod check;
-pub mod planner;
-pub mod sim;
 pub mod exec;
+pub mod monitor;
+pub mod planner;
+pub mod replay;
+pub mod sim;
 
 use std::path::PathBuf;
 

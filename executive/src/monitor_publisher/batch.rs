@@ -1,0 +1,243 @@
+//! The ticking side of the monitor publisher: an [`Observer`] that stores what it sees in a
+//! compact batch and hands the batch to a bounded queue at the end of each tick.
+//!
+//! A transition costs a comparison and an 8-byte push (no allocation, no lock); the tick's
+//! stamp is stored once per tick and failure reasons beside the batch. At the end of a tick
+//! the batch goes to the queue under `try_lock`, so the tick never waits for the publishing
+//! task: when the queue is full or busy, the batch waits in the observer or, past the queue's
+//! capacity, is dropped and counted. Sequence numbers are given at observation time, so the
+//! receivers see a gap where messages were dropped.
+
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use interfaces::NodeStatus;
+
+use crate::observer::{BlackboardWrite, Observer, Transition};
+use crate::value::Value;
+
+/// One transition as the observer stores it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PackedTransition {
+    pub uid: u32,
+    pub previous: NodeStatus,
+    pub status: NodeStatus,
+}
+
+/// A blackboard write, owned.
+#[derive(Debug, Clone)]
+pub(crate) struct PendingWrite {
+    pub sequence: u64,
+    pub stamp: Duration,
+    pub scope: String,
+    pub key: String,
+    pub value_json: String,
+}
+
+/// What one or more ticks produced, in columns.
+#[derive(Debug, Default)]
+pub(crate) struct Batch {
+    /// Sequence number of `transitions[0]`; the others follow without gaps.
+    pub first_sequence: u64,
+    pub transitions: Vec<PackedTransition>,
+    /// `(index of the first transition with this stamp, stamp)`, increasing indices.
+    pub stamps: Vec<(u32, Duration)>,
+    /// `(index, reason)` of the transitions to FAILURE that carry a reason.
+    pub reasons: Vec<(u32, Box<str>)>,
+    pub writes: Vec<PendingWrite>,
+}
+
+impl Batch {
+    fn is_empty(&self) -> bool {
+        self.transitions.is_empty() && self.writes.is_empty()
+    }
+
+    fn clear(&mut self) {
+        self.transitions.clear();
+        self.stamps.clear();
+        self.reasons.clear();
+        self.writes.clear();
+    }
+
+    /// Every transition with its sequence number, stamp and reason.
+    pub fn for_each_transition(
+        &self,
+        mut f: impl FnMut(u64, Duration, &PackedTransition, Option<&str>),
+    ) {
+        let mut stamp_at = 0;
+        let mut reason_at = 0;
+        for (i, t) in self.transitions.iter().enumerate() {
+            let i = i as u32;
+            while self.stamps.get(stamp_at + 1).is_some_and(|(k, _)| *k <= i) {
+                stamp_at += 1;
+            }
+            let stamp = self.stamps.get(stamp_at).map_or(Duration::ZERO, |s| s.1);
+            let reason = match self.reasons.get(reason_at) {
+                Some((k, r)) if *k == i => {
+                    reason_at += 1;
+                    Some(&**r)
+                }
+                _ => None,
+            };
+            f(self.first_sequence + u64::from(i), stamp, t, reason);
+        }
+    }
+}
+
+/// Batches waiting for the publishing task, plus emptied ones to reuse.
+#[derive(Debug, Default)]
+pub(crate) struct Queue {
+    pub batches: VecDeque<Batch>,
+    /// Transitions and writes in `batches`.
+    pub queued: usize,
+    pub spare: Vec<Batch>,
+}
+
+/// What the observer and the publishing task share.
+#[derive(Debug, Default)]
+pub(crate) struct Shared {
+    pub queue: Mutex<Queue>,
+    pub wake: tokio::sync::Notify,
+    pub closing: AtomicBool,
+    pub dropped_transitions: AtomicU64,
+    pub dropped_writes: AtomicU64,
+}
+
+impl Shared {
+    /// Takes every queued batch (the task's side).
+    pub fn take(&self) -> VecDeque<Batch> {
+        match self.queue.lock() {
+            Ok(mut q) => {
+                q.queued = 0;
+                std::mem::take(&mut q.batches)
+            }
+            Err(_) => VecDeque::new(),
+        }
+    }
+
+    /// Gives published batches back for reuse.
+    pub fn recycle(&self, batches: impl IntoIterator<Item = Batch>) {
+        if let Ok(mut q) = self.queue.lock() {
+            for mut b in batches {
+                if q.spare.len() < 8 {
+                    b.clear();
+                    q.spare.push(b);
+                }
+            }
+        }
+    }
+
+    /// Transitions and writes dropped so far.
+    pub fn dropped(&self) -> u64 {
+        self.dropped_transitions.load(Ordering::Relaxed)
+            + self.dropped_writes.load(Ordering::Relaxed)
+    }
+}
+
+/// The [`Observer`] of a [`MonitorPublisher`](crate::MonitorPublisher): attach it with
+/// [`Tree::attach_observer`](crate::Tree::attach_observer).
+#[derive(Debug)]
+pub struct MonitorObserver {
+    shared: Arc<Shared>,
+    batch: Batch,
+    capacity: usize,
+    next_sequence: u64,
+    next_write_sequence: u64,
+}
+
+impl MonitorObserver {
+    pub(crate) fn new(shared: Arc<Shared>, capacity: usize) -> Self {
+        Self {
+            shared,
+            batch: Batch::default(),
+            capacity: capacity.max(1),
+            next_sequence: 0,
+            next_write_sequence: 0,
+        }
+    }
+
+    fn pending(&self) -> usize {
+        self.batch.transitions.len() + self.batch.writes.len()
+    }
+
+    /// Drops the local batch, counting what it held.
+    fn drop_batch(&mut self) {
+        let s = &self.shared;
+        s.dropped_transitions
+            .fetch_add(self.batch.transitions.len() as u64, Ordering::Relaxed);
+        s.dropped_writes
+            .fetch_add(self.batch.writes.len() as u64, Ordering::Relaxed);
+        self.batch.clear();
+    }
+
+    /// Moves the local batch to the queue if the queue is free and has room.
+    fn hand_over(&mut self) {
+        if self.batch.is_empty() {
+            return;
+        }
+        let Ok(mut queue) = self.shared.queue.try_lock() else {
+            if self.pending() > self.capacity {
+                self.drop_batch();
+            }
+            return;
+        };
+        if queue.queued + self.pending() > self.capacity {
+            drop(queue);
+            self.drop_batch();
+            return;
+        }
+        let fresh = queue.spare.pop().unwrap_or_default();
+        let was_empty = queue.batches.is_empty();
+        queue.queued += self.pending();
+        queue
+            .batches
+            .push_back(std::mem::replace(&mut self.batch, fresh));
+        drop(queue);
+        if was_empty {
+            self.shared.wake.notify_one();
+        }
+    }
+}
+
+impl Observer for MonitorObserver {
+    #[inline]
+    fn on_transition(&mut self, t: &Transition<'_>) {
+        let b = &mut self.batch;
+        if b.transitions.is_empty() {
+            b.first_sequence = self.next_sequence;
+        }
+        let index = b.transitions.len() as u32;
+        if b.stamps.last().is_none_or(|s| s.1 != t.stamp) {
+            b.stamps.push((index, t.stamp));
+        }
+        if let Some(reason) = t.reason {
+            b.reasons.push((index, reason.into()));
+        }
+        b.transitions.push(PackedTransition {
+            uid: t.uid,
+            previous: t.previous,
+            status: t.status,
+        });
+        self.next_sequence += 1;
+    }
+
+    fn on_blackboard_write(&mut self, w: &BlackboardWrite<'_>) {
+        self.batch.writes.push(PendingWrite {
+            sequence: self.next_write_sequence,
+            stamp: w.stamp,
+            scope: w.scope.to_string(),
+            key: w.key.to_string(),
+            value_json: w
+                .value
+                .map_or(serde_json::Value::Null, Value::to_json)
+                .to_string(),
+        });
+        self.next_write_sequence += 1;
+    }
+
+    fn on_tick_end(&mut self) {
+        self.hand_over();
+    }
+}

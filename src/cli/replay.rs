@@ -1,0 +1,230 @@
+//! `mantis replay FILE.mcap [--perception]`: the timeline of a recorded run.
+//!
+//! Reads the CBOR channels the recorder wrote (one per Zenoh key expression) and prints, in
+//! recording order, the tree's structure, every node transition, every service call with its
+//! latency and the outcome, then a summary. A file whose recording process was killed has no
+//! summary section: it is read up to its last complete chunk and the replay says so.
+//! `--perception` runs perception again on every recorded depth frame and compares the result
+//! with the objects recorded for that frame.
+//!
+//! Exit codes: 0 the file was read (even if it ends early), 2 it cannot be read at all.
+
+mod compare;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use interfaces::{
+    DepthFrame, NodeStatus, NodeTransition, RunOutcome, SceneObjects, ServiceCall, TreeStructure,
+    codec,
+};
+
+/// Arguments of `mantis replay`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The recording (written by `--record` on `mantis exec` or `mantis run`).
+    pub file: PathBuf,
+    /// Run perception again on the recorded depth frames and compare with the recorded objects.
+    #[arg(long)]
+    pub perception: bool,
+}
+
+/// One recorded message of interest, in recording order.
+enum Entry {
+    Structure(TreeStructure),
+    Transition(NodeTransition),
+    Call(ServiceCall),
+    Outcome(RunOutcome),
+    Frame(Box<DepthFrame>),
+    Scene(Box<SceneObjects>),
+}
+
+/// What was read from a recording.
+struct Recording {
+    /// `(log time in ns, entry)`.
+    entries: Vec<(u64, Entry)>,
+    messages: u64,
+    channels: BTreeMap<String, u64>,
+    undecodable: Vec<String>,
+    /// Why reading stopped before the end of a complete file.
+    ended_early: Option<String>,
+}
+
+/// The part of a key expression after `mantis/<robot>/`.
+fn suffix(topic: &str) -> Option<&str> {
+    let rest = topic.strip_prefix("mantis/")?;
+    rest.split_once('/').map(|(_, s)| s)
+}
+
+fn decode_entry(topic: &str, data: &[u8]) -> Option<Result<Entry, codec::CodecError>> {
+    let entry = match suffix(topic)? {
+        "executive/structure" => codec::decode(data).map(Entry::Structure),
+        "executive/status" => codec::decode(data).map(Entry::Transition),
+        "executive/calls" => codec::decode(data).map(Entry::Call),
+        "executive/outcome" => codec::decode(data).map(Entry::Outcome),
+        "robot/camera/depth" => codec::decode(data).map(|f| Entry::Frame(Box::new(f))),
+        "perception/objects" => codec::decode(data).map(|s| Entry::Scene(Box::new(s))),
+        _ => return None,
+    };
+    Some(entry)
+}
+
+fn read_recording(path: &Path) -> anyhow::Result<Recording> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let stream = mcap::MessageStream::new(&bytes)
+        .with_context(|| format!("{} is not an MCAP file", path.display()))?;
+    let mut r = Recording {
+        entries: Vec::new(),
+        messages: 0,
+        channels: BTreeMap::new(),
+        undecodable: Vec::new(),
+        ended_early: None,
+    };
+    for message in stream {
+        let message = match message {
+            Ok(m) => m,
+            Err(e) => {
+                r.ended_early = Some(e.to_string());
+                break;
+            }
+        };
+        r.messages += 1;
+        let topic = &message.channel.topic;
+        *r.channels.entry(topic.clone()).or_default() += 1;
+        if message.channel.message_encoding != "cbor" {
+            continue;
+        }
+        match decode_entry(topic, &message.data) {
+            Some(Ok(entry)) => r.entries.push((message.log_time, entry)),
+            Some(Err(e)) => r
+                .undecodable
+                .push(format!("{topic} at {} ns: {e}", message.log_time)),
+            None => {}
+        }
+    }
+    Ok(r)
+}
+
+fn describe_transition(t: &NodeTransition) -> String {
+    let mut line = format!("{}: {} -> {}", t.path, t.previous, t.status);
+    if let Some(reason) = &t.reason {
+        line.push_str(&format!(" ({reason})"));
+    }
+    line
+}
+
+/// Prints the timeline; times are seconds since the first recorded message.
+fn print_timeline(r: &Recording) {
+    let start = r.entries.first().map_or(0, |(t, _)| *t);
+    println!("{:>9}  {:>9}  event", "t_s", "tree_s");
+    for (log_time, entry) in &r.entries {
+        let t_s = log_time.saturating_sub(start) as f64 / 1e9;
+        let (tree_s, text) = match entry {
+            Entry::Structure(s) => (
+                None,
+                format!("structure {} ({} nodes)", s.tree_id, s.nodes.len()),
+            ),
+            Entry::Transition(t) => (Some(t.stamp_s), describe_transition(t)),
+            Entry::Call(c) => (
+                None,
+                format!(
+                    "call {} {:.1} ms {}",
+                    c.key,
+                    c.latency_ms,
+                    c.error.as_deref().unwrap_or("ok")
+                ),
+            ),
+            Entry::Outcome(o) => (
+                Some(o.stamp_s),
+                match &o.reason {
+                    Some(reason) => format!("outcome {}: {reason}", o.status),
+                    None => format!("outcome {}", o.status),
+                },
+            ),
+            Entry::Frame(_) | Entry::Scene(_) => continue,
+        };
+        let tree = tree_s.map_or("-".to_owned(), |s| format!("{s:.3}"));
+        println!("{t_s:>9.3}  {tree:>9}  {text}");
+    }
+}
+
+fn print_summary(r: &Recording) {
+    let mut transitions = 0u64;
+    let mut failures = 0u64;
+    let mut frames = 0u64;
+    let mut scenes = 0u64;
+    let mut calls: BTreeMap<&str, (u64, f64, f64, u64)> = BTreeMap::new();
+    let mut outcome = None;
+    for (_, e) in &r.entries {
+        match e {
+            Entry::Transition(t) => {
+                transitions += 1;
+                failures += u64::from(t.status == NodeStatus::Failure);
+            }
+            Entry::Call(c) => {
+                let s = calls.entry(&c.key).or_insert((0, 0.0, 0.0, 0));
+                s.0 += 1;
+                s.1 += c.latency_ms;
+                s.2 = s.2.max(c.latency_ms);
+                s.3 += u64::from(!c.ok());
+            }
+            Entry::Outcome(o) => outcome = Some(o),
+            Entry::Frame(_) => frames += 1,
+            Entry::Scene(_) => scenes += 1,
+            Entry::Structure(_) => {}
+        }
+    }
+    println!(
+        "summary: {} messages on {} channels; {transitions} transitions ({failures} to FAILURE), \
+         {frames} depth frames, {scenes} scenes",
+        r.messages,
+        r.channels.len()
+    );
+    for (key, (n, total, max, errors)) in &calls {
+        println!(
+            "calls {key}: {n}, mean {:.1} ms, max {max:.1} ms, {errors} failed",
+            total / *n as f64
+        );
+    }
+    match outcome {
+        Some(o) => println!(
+            "outcome: {}{} ({} monitoring messages dropped)",
+            o.status,
+            o.reason
+                .as_ref()
+                .map_or(String::new(), |r| format!(": {r}")),
+            o.dropped_messages
+        ),
+        None => println!("outcome: none recorded (the run did not finish while recording)"),
+    }
+    for u in &r.undecodable {
+        println!("undecodable: {u}");
+    }
+    if let Some(e) = &r.ended_early {
+        println!(
+            "note: the file ends early ({e}); it was read up to its last complete chunk \
+             (the recording process was probably killed)"
+        );
+    }
+}
+
+/// Runs `mantis replay`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let recording = read_recording(&args.file)?;
+    print_timeline(&recording);
+    print_summary(&recording);
+    if args.perception {
+        let frames = recording.entries.iter().filter_map(|(_, e)| match e {
+            Entry::Frame(f) => Some(&**f),
+            _ => None,
+        });
+        let scenes = recording.entries.iter().filter_map(|(_, e)| match e {
+            Entry::Scene(s) => Some(&**s),
+            _ => None,
+        });
+        return compare::run(frames, scenes);
+    }
+    Ok(ExitCode::SUCCESS)
+}
