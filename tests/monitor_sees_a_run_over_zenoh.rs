@@ -121,7 +121,7 @@ fn a_monitor_in_another_process_receives_the_structure_and_every_transition() {
     assert!(
         lines
             .iter()
-            .any(|l| l.starts_with("blackboard ") && l.contains("key=\"done\" value=true")),
+            .any(|l| l.starts_with("blackboard ") && l.contains("key=\"done\" value=\"true\"")),
         "{lines:?}"
     );
     let _ = std::fs::remove_file(record);
