@@ -3,6 +3,9 @@
 //! executive that authenticates as `executive` can.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "support/child.rs"]
+mod child;
+
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -191,4 +194,60 @@ async fn a_wrong_password_gets_nothing() {
     .await
     .unwrap_err();
     assert!(matches!(err, CallError::NoService { .. }), "{err:?}");
+}
+
+/// `mantis monitor --zenoh-config config/zenoh/monitor.json5` watches a `mantis exec` that runs
+/// with the robot's configuration (user/password and access control): it gets the structure,
+/// every transition and the outcome.
+#[test]
+fn the_monitor_command_watches_a_run_under_the_read_only_configuration() {
+    let endpoint = format!("tcp/127.0.0.1:{}", child::free_port());
+    let mut exec = child::Mantis::start(&[
+        "exec",
+        &child::tree("monitored_run.xml"),
+        "--robot",
+        "acl3",
+        "--zenoh-config",
+        "config/zenoh/robot.json5",
+        "--listen",
+        &endpoint,
+        "--wait-for-monitor",
+        "20",
+    ]);
+    let mut monitor = child::Mantis::start(&[
+        "monitor",
+        "--plain",
+        "--until-outcome",
+        "--robot",
+        "acl3",
+        "--zenoh-config",
+        "config/zenoh/monitor.json5",
+        "--connect",
+        &endpoint,
+    ]);
+    let limit = Duration::from_secs(30);
+    assert_eq!(
+        monitor.finish(limit),
+        Some(0),
+        "{}",
+        monitor.seen.join("\n")
+    );
+    assert_eq!(exec.finish(limit), Some(0));
+    let lines = &monitor.seen;
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("structure ") && l.ends_with("nodes=10")),
+        "{lines:?}"
+    );
+    let transitions: Vec<&String> = lines
+        .iter()
+        .filter(|l| l.starts_with("transition "))
+        .collect();
+    assert_eq!(transitions.len(), 41, "{lines:?}");
+    assert!(!lines.iter().any(|l| l.starts_with("gap ")), "{lines:?}");
+    assert!(
+        lines.last().unwrap().contains("status=SUCCESS dropped=0"),
+        "{lines:?}"
+    );
 }
