@@ -34,10 +34,10 @@ pub struct Args {
     /// Print the per-node run summary (ticks, successes, failures, time running).
     #[arg(long)]
     pub summary: bool,
-    /// Zenoh session options; the run is published under mantis/<robot>/executive/.
+    /// Zenoh session options; the run is published under `mantis/<robot>/executive/`.
     #[command(flatten)]
     pub zenoh: super::ZenohArgs,
-    /// Record every Zenoh message of the run under mantis/<robot>/** to this MCAP file
+    /// Record every Zenoh message of the run under `mantis/<robot>/**` to this MCAP file
     /// (it must not exist yet).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,

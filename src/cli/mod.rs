@@ -23,7 +23,7 @@ pub struct ZenohArgs {
     /// A full Zenoh json5 configuration file (TLS, user/password, access control).
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
-    /// The robot's name: every key expression starts with mantis/<robot>/.
+    /// The robot's name: every key expression starts with `mantis/<robot>/`.
     #[arg(long, default_value = "cosero")]
     pub robot: String,
 }

@@ -144,7 +144,7 @@ fn plane_entity(plane: &SupportPlane, ns: u64) -> SceneEntity {
     if let Some((first, rest)) = points.split_first() {
         let triangles = rest
             .windows(2)
-            .flat_map(|w| [first.clone(), w[0].clone(), w[1].clone()])
+            .flat_map(|w| [*first, w[0], w[1]])
             .collect();
         e.triangles.push(TriangleListPrimitive {
             points: triangles,
