@@ -51,6 +51,7 @@ fn tick(c: &mut Criterion) {
             transitions += rx.try_iter().count() as u64;
         })
     });
+    monitor_observer(&mut group, registry.load_str(&xml, &options).unwrap());
     monitored(
         &mut group,
         registry.load_str(&xml, &options).unwrap(),
@@ -59,6 +60,37 @@ fn tick(c: &mut Criterion) {
     monitored(&mut group, registry.load_str(&xml, &options).unwrap(), true);
     group.finish();
     black_box(transitions);
+}
+
+/// The monitor publisher's cost on the ticking thread: the observer records every
+/// transition and hands the batch over at the end of the tick, but the queue is smaller than
+/// one tick's batch, so every batch is dropped and the publishing task stays idle instead of
+/// competing for the machine's two cores.
+fn monitor_observer(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    mut tree: Tree,
+) {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap();
+    let keys = Keys::new("bench-observer").unwrap();
+    let options = MonitorOptions {
+        queue_capacity: 1000,
+        ..MonitorOptions::default()
+    };
+    let publisher = runtime.block_on(async {
+        let session = ZenohOptions::default().open().await.unwrap();
+        MonitorPublisher::start(&session, &keys, &tree, options)
+            .await
+            .unwrap()
+    });
+    tree.attach_observer(Box::new(publisher.observer()));
+    group.bench_function("tick_1001_nodes_monitor_observer", |b| {
+        b.iter(|| assert_eq!(black_box(tree.tick_once()), NodeStatus::Success))
+    });
+    assert!(publisher.dropped() > 0);
 }
 
 /// The tree with a monitor publisher (and the recorder) on an in-process Zenoh session; the

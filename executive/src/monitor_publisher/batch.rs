@@ -143,8 +143,9 @@ pub struct MonitorObserver {
     shared: Arc<Shared>,
     batch: Batch,
     capacity: usize,
-    next_sequence: u64,
     next_write_sequence: u64,
+    /// No transition seen since the last tick ended.
+    new_tick: bool,
 }
 
 impl MonitorObserver {
@@ -153,13 +154,21 @@ impl MonitorObserver {
             shared,
             batch: Batch::default(),
             capacity: capacity.max(1),
-            next_sequence: 0,
             next_write_sequence: 0,
+            new_tick: true,
         }
     }
 
     fn pending(&self) -> usize {
         self.batch.transitions.len() + self.batch.writes.len()
+    }
+
+    /// Starts a new batch after the current one was handed over or dropped: its transitions
+    /// are numbered from where the last one ended.
+    fn next_batch(&mut self) {
+        let sequence = self.batch.first_sequence + self.batch.transitions.len() as u64;
+        self.batch.clear();
+        self.batch.first_sequence = sequence;
     }
 
     /// Drops the local batch, counting what it held.
@@ -169,7 +178,7 @@ impl MonitorObserver {
             .fetch_add(self.batch.transitions.len() as u64, Ordering::Relaxed);
         s.dropped_writes
             .fetch_add(self.batch.writes.len() as u64, Ordering::Relaxed);
-        self.batch.clear();
+        self.next_batch();
     }
 
     /// Moves the local batch to the queue if the queue is free and has room.
@@ -188,7 +197,8 @@ impl MonitorObserver {
             self.drop_batch();
             return;
         }
-        let fresh = queue.spare.pop().unwrap_or_default();
+        let mut fresh = queue.spare.pop().unwrap_or_default();
+        fresh.first_sequence = self.batch.first_sequence + self.batch.transitions.len() as u64;
         let was_empty = queue.batches.is_empty();
         queue.queued += self.pending();
         queue
@@ -205,12 +215,13 @@ impl Observer for MonitorObserver {
     #[inline]
     fn on_transition(&mut self, t: &Transition<'_>) {
         let b = &mut self.batch;
-        if b.transitions.is_empty() {
-            b.first_sequence = self.next_sequence;
-        }
         let index = b.transitions.len() as u32;
-        if b.stamps.last().is_none_or(|s| s.1 != t.stamp) {
-            b.stamps.push((index, t.stamp));
+        // One stamp per tick: every transition of a tick carries the tick's time.
+        if self.new_tick {
+            self.new_tick = false;
+            if b.stamps.last().is_none_or(|s| s.1 != t.stamp) {
+                b.stamps.push((index, t.stamp));
+            }
         }
         if let Some(reason) = t.reason {
             b.reasons.push((index, reason.into()));
@@ -220,7 +231,6 @@ impl Observer for MonitorObserver {
             previous: t.previous,
             status: t.status,
         });
-        self.next_sequence += 1;
     }
 
     fn on_blackboard_write(&mut self, w: &BlackboardWrite<'_>) {
@@ -238,6 +248,50 @@ impl Observer for MonitorObserver {
     }
 
     fn on_tick_end(&mut self) {
+        self.new_tick = true;
         self.hand_over();
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    fn packed(uid: u32, status: NodeStatus) -> PackedTransition {
+        PackedTransition {
+            uid,
+            previous: NodeStatus::Idle,
+            status,
+        }
+    }
+
+    #[test]
+    fn columns_give_each_transition_its_sequence_stamp_and_reason() {
+        let batch = Batch {
+            first_sequence: 10,
+            transitions: vec![
+                packed(0, NodeStatus::Running),
+                packed(1, NodeStatus::Failure),
+                packed(2, NodeStatus::Running),
+                packed(3, NodeStatus::Failure),
+            ],
+            stamps: vec![(0, Duration::from_millis(5)), (2, Duration::from_millis(9))],
+            reasons: vec![(3, "too wide".into())],
+            writes: Vec::new(),
+        };
+        let mut seen = Vec::new();
+        batch.for_each_transition(|seq, stamp, t, reason| {
+            seen.push((seq, stamp.as_millis(), t.uid, reason.map(str::to_owned)));
+        });
+        assert_eq!(
+            seen,
+            [
+                (10, 5, 0, None),
+                (11, 5, 1, None),
+                (12, 9, 2, None),
+                (13, 9, 3, Some("too wide".to_owned())),
+            ]
+        );
     }
 }

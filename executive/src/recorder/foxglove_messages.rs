@@ -142,10 +142,7 @@ fn plane_entity(plane: &SupportPlane, ns: u64) -> SceneEntity {
         .collect();
     let mut e = entity("support_plane".to_owned(), ns);
     if let Some((first, rest)) = points.split_first() {
-        let triangles = rest
-            .windows(2)
-            .flat_map(|w| [*first, w[0], w[1]])
-            .collect();
+        let triangles = rest.windows(2).flat_map(|w| [*first, w[0], w[1]]).collect();
         e.triangles.push(TriangleListPrimitive {
             points: triangles,
             color: rgba(0.3, 0.5, 0.9, 0.35),
