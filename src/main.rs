@@ -32,6 +32,10 @@ enum Command {
     Perceive(cli::perceive::Args),
     /// The perception service: depth frames in, tracked objects out, queries answered.
     Perception(cli::perception::Args),
+    /// Watch a running executive over Zenoh (terminal UI, or one line per event with --plain).
+    Monitor(cli::monitor::Args),
+    /// Print the timeline of a recorded run (MCAP), optionally re-running perception.
+    Replay(cli::replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +56,8 @@ fn main() -> ExitCode {
         Command::Exec(args) => cli::exec::run(args),
         Command::Perceive(args) => cli::perceive::run(args),
         Command::Perception(args) => cli::perception::run(args),
+        Command::Monitor(args) => cli::monitor::run(args),
+        Command::Replay(args) => cli::replay::run(args),
     };
     match outcome {
         Ok(code) => code,

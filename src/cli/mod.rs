@@ -2,10 +2,12 @@
 
 pub mod check;
 pub mod exec;
+pub mod monitor;
 pub mod perceive;
 pub mod perception;
 pub mod planner;
 mod progress;
+pub mod replay;
 pub mod run;
 mod run_report;
 pub mod sim;
