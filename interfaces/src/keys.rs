@@ -117,6 +117,10 @@ impl Keys {
     pub fn world_events(&self) -> String {
         self.key("sim/events")
     }
+    /// Query: the simulated run's score sheet as it stands.
+    pub fn sim_score(&self) -> String {
+        self.key("sim/score")
+    }
 }
 
 #[cfg(test)]

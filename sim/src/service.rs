@@ -2,7 +2,9 @@
 //!
 //! Queryables: `robot/cmd/{base,torso,head,arm,gripper,compliance,stop,pour}` (reply with a
 //! [`CommandResult`] when the motion ends), `robot/camera/trigger` (renders one frame now),
-//! `robot/state/query`, and `operator/<topic>` for every topic the scenario answers when asked.
+//! `robot/state/query`, `sim/score` (the score sheet as it stands, a
+//! [`ScoreReport`](crate::ScoreReport)), and `operator/<topic>` for every topic the scenario
+//! answers when asked.
 //! Publications: `robot/state` after every command and at the camera rate, `robot/camera/depth`
 //! at the simulated camera rate while something subscribes, `sim/events`, and the timed
 //! `operator/<topic>` messages. Malformed requests get an error reply; the sim keeps serving.
@@ -19,6 +21,7 @@ use interfaces::{
 };
 use serde::de::{DeserializeOwned, IgnoredAny};
 
+use crate::score::ScoreReport;
 use crate::simulation::Simulation;
 
 /// Largest image a trigger may ask for, pixels.
@@ -235,6 +238,18 @@ async fn query_services(
         })
         .await?,
     ];
+    let s = shared.clone();
+    services.push(
+        interfaces::serve(session, &keys.sim_score(), move |_: IgnoredAny| {
+            let s = s.clone();
+            async move {
+                let mut sim = lock(&s.sim);
+                sim.tick();
+                Ok::<ScoreReport, String>(sim.score())
+            }
+        })
+        .await?,
+    );
     let s = shared.clone();
     services.push(
         interfaces::serve(session, &keys.camera_trigger(), move |t: CameraTrigger| {

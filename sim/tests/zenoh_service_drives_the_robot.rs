@@ -235,6 +235,9 @@ async fn zenoh_clients_drive_the_sim_through_its_queryables() {
 
     let score = service.with_simulation(|s| s.score());
     assert_eq!(score.penalties.iter().map(|p| p.count).sum::<usize>(), 0);
+    // The score sheet over Zenoh, for a `mantis sim` in another process.
+    let asked: sim::ScoreReport = call(&session, &keys.sim_score(), &(), T).await.unwrap();
+    assert_eq!(asked, score);
     drop(service);
     session.close().await.unwrap();
 }

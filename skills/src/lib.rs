@@ -34,6 +34,7 @@ mod motion;
 mod navigation;
 mod operator;
 mod people;
+mod robot_clock;
 mod scene;
 mod selection;
 mod table_edge;
@@ -42,6 +43,7 @@ mod values;
 pub use error::SkillError;
 pub use grasp_log::{GraspAttempt, GraspLog};
 pub use link::{RobotLink, Timeouts};
+pub use robot_clock::RobotClock;
 pub use values::{ArmChoice, Colour, Held, KindChoice, Object, PlannedGrasp, Preference, Scene};
 
 /// Registers every skill in `registry`.

@@ -1,4 +1,6 @@
-//! `mantis exec TREE [--mock RULES.json] [--blackboard-out FILE.json]`: run a tree standalone.
+//! `mantis exec TREE [--mock RULES.json] [--blackboard-out FILE.json]`: run a tree standalone;
+//! a tree of skills runs against the robot and the services reached over Zenoh
+//! (`--connect`, see [`super::exec_robot`]), on the robot's clock.
 //!
 //! Exit codes: 0 the tree ended in SUCCESS (or SKIPPED), 1 in FAILURE (or was stopped with
 //! Ctrl-C), 2 the tree or the rules could not be loaded.
@@ -27,6 +29,9 @@ pub struct Args {
     /// Print the per-node run summary (ticks, successes, failures, time running).
     #[arg(long)]
     pub summary: bool,
+    /// How a tree of skills reaches the robot and the services, and which clock it runs on.
+    #[command(flatten)]
+    pub robot: super::exec_robot::RobotArgs,
 }
 
 /// Runs `mantis exec`.
@@ -41,7 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    let mut tree = match super::registry().load_file(&args.tree, &options) {
+    let tree = match super::registry().load_file(&args.tree, &options) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("{e}");
@@ -56,10 +61,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let run_options = RunOptions {
         tick_period: args.tick_period_ms.map(Duration::from_millis),
     };
-    let runtime = tokio::runtime::Builder::new_current_thread()
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
+    let (mut tree, robot) = runtime.block_on(super::exec_robot::connect(
+        &args.robot,
+        tree,
+        &args.tree,
+        &options,
+    ))?;
     let outcome = runtime.block_on(tree.run_until(run_options, async {
         if tokio::signal::ctrl_c().await.is_err() {
             std::future::pending::<()>().await;
@@ -74,6 +86,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         outcome.ticks,
         outcome.elapsed.as_secs_f64()
     );
+    if let Some(robot) = robot {
+        print!("{}", robot.grasp_lines());
+        runtime.block_on(robot.close());
+    }
     if args.summary {
         print!("{}", tree.summary());
     }

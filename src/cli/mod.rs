@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod exec;
+pub mod exec_robot;
 pub mod perceive;
 pub mod perception;
 pub mod planner;

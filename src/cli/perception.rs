@@ -16,6 +16,10 @@ pub struct Args {
     /// How long a fresh query waits for the camera trigger, milliseconds.
     #[arg(long, value_name = "MS", default_value_t = 2000)]
     pub trigger_timeout_ms: u64,
+    /// Do not subscribe to the camera stream: perceive only the frames fresh queries trigger
+    /// (as `mantis run` does; the camera then renders nothing nobody asked for).
+    #[arg(long)]
+    pub no_stream: bool,
 }
 
 /// Runs the service until Ctrl-C.
@@ -26,6 +30,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let session = args.zenoh.options().open().await?;
         let mut config = ServiceConfig::new(keys.clone());
         config.trigger_timeout = Duration::from_millis(args.trigger_timeout_ms);
+        config.subscribe = !args.no_stream;
         let service = start(&session, config).await?;
         eprintln!(
             "perception: frames from {}, scenes on {}, queries on {}; Ctrl-C stops",

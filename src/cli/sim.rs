@@ -1,5 +1,7 @@
-//! `mantis sim SCENARIO`: serve the simulated robot of a scenario over Zenoh until Ctrl-C, or
-//! write one snapshot of its depth camera with `--snapshot DIR`.
+//! `mantis sim SCENARIO`: serve the simulated robot of a scenario over Zenoh until Ctrl-C or
+//! SIGTERM, then print the score sheet; or write one snapshot of its depth camera with
+//! `--snapshot DIR`. While it serves, `mantis/<robot>/sim/score` answers with the score sheet
+//! as it stands.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -93,15 +95,32 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             scenario.file.scenario.name,
             keys.robot()
         );
-        tokio::signal::ctrl_c()
-            .await
-            .context("cannot wait for Ctrl-C")?;
+        stop_signal().await?;
         let (report, time_s) = service.with_simulation(|s| (s.score(), s.clock().now_s()));
         print_score(&report, time_s);
         drop(service);
         session.close().await.map_err(|e| anyhow::anyhow!("{e}"))?;
         Ok(ExitCode::SUCCESS)
     })
+}
+
+/// Waits for Ctrl-C (SIGINT) or, on Unix, SIGTERM: either ends the serving with the score.
+async fn stop_signal() -> anyhow::Result<()> {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        let mut term = signal(SignalKind::terminate()).context("cannot wait for SIGTERM")?;
+        tokio::select! {
+            interrupted = tokio::signal::ctrl_c() => interrupted.context("cannot wait for Ctrl-C"),
+            _ = term.recv() => Ok(()),
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        tokio::signal::ctrl_c()
+            .await
+            .context("cannot wait for Ctrl-C")
+    }
 }
 
 /// The score sheet as the run ended.

@@ -1,0 +1,331 @@
+//! The robot's clock as the executive's clock, for trees that run in another process than the
+//! robot (`mantis exec` against `mantis sim` or a real driver).
+//!
+//! The driver stamps every [`RobotState`] it publishes on `mantis/<robot>/robot/state` with its
+//! own clock (`stamp_s`: simulated time in simulation). Between two states the clock
+//! extrapolates: now = the latest stamp + the wall time since it arrived × the robot clock's
+//! rate, estimated as the median of recent stamp-over-wall ratios, so the jumps of a simulator
+//! (its clock leaps by a command's duration) do not distort it, and a frozen simulator (rate 0)
+//! freezes the tree's time too. The time never goes backwards: a stamp older than the latest
+//! (a late sample, or a driver restarted at 0) is ignored.
+
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+use futures::future::BoxFuture;
+use interfaces::zenoh::pubsub::Subscriber;
+use interfaces::{CallError, RobotState, codec};
+use tokio::sync::Notify;
+
+use crate::error::SkillError;
+use crate::link::RobotLink;
+
+/// Longest wall-clock nap between two looks at the time while sleeping.
+const MAX_NAP: Duration = Duration::from_millis(20);
+/// Shortest wall interval between two states that counts as a rate sample.
+const MIN_RATE_INTERVAL: Duration = Duration::from_millis(20);
+/// Rate samples the median is taken over.
+const RATE_WINDOW: usize = 15;
+/// Rate samples needed before the estimate replaces the assumed rate.
+const MIN_RATE_SAMPLES: usize = 3;
+/// The rate assumed until enough samples arrived: a real robot's clock runs with the wall.
+const ASSUMED_RATE: f64 = 1.0;
+/// Pause between two state queries while the robot's queryable is not yet known.
+const DISCOVERY_NAP: Duration = Duration::from_millis(50);
+
+/// The estimate behind [`RobotClock`]: the latest stamp, when it arrived, and the rate.
+#[derive(Debug, Clone)]
+pub(crate) struct ClockEstimate {
+    latest_s: f64,
+    latest_at: Instant,
+    anchor_s: f64,
+    anchor_at: Instant,
+    rates: VecDeque<f64>,
+    rate: f64,
+    reported_s: f64,
+    /// False until the first stamp arrived: that one starts the estimate afresh.
+    seeded: bool,
+}
+
+impl ClockEstimate {
+    /// An estimate that starts from the stamp `stamp_s` seen at `at`.
+    pub(crate) fn new(stamp_s: f64, at: Instant) -> Self {
+        let stamp_s = if stamp_s.is_finite() { stamp_s } else { 0.0 };
+        ClockEstimate {
+            latest_s: stamp_s,
+            latest_at: at,
+            anchor_s: stamp_s,
+            anchor_at: at,
+            rates: VecDeque::with_capacity(RATE_WINDOW),
+            rate: ASSUMED_RATE,
+            reported_s: stamp_s,
+            seeded: true,
+        }
+    }
+
+    /// An estimate at 0 that the first observed stamp replaces.
+    pub(crate) fn waiting(at: Instant) -> Self {
+        ClockEstimate {
+            seeded: false,
+            ..ClockEstimate::new(0.0, at)
+        }
+    }
+
+    /// Takes in a stamp seen at `at`; returns whether it moved the clock.
+    pub(crate) fn observe(&mut self, stamp_s: f64, at: Instant) -> bool {
+        if !stamp_s.is_finite() {
+            return false;
+        }
+        if !self.seeded {
+            *self = ClockEstimate::new(stamp_s, at);
+            return true;
+        }
+        if stamp_s < self.latest_s {
+            return false;
+        }
+        self.latest_s = stamp_s;
+        self.latest_at = at;
+        let wall = at.saturating_duration_since(self.anchor_at);
+        if wall >= MIN_RATE_INTERVAL {
+            let ratio = ((stamp_s - self.anchor_s) / wall.as_secs_f64()).max(0.0);
+            if self.rates.len() == RATE_WINDOW {
+                self.rates.pop_front();
+            }
+            self.rates.push_back(ratio);
+            self.anchor_s = stamp_s;
+            self.anchor_at = at;
+            if self.rates.len() >= MIN_RATE_SAMPLES {
+                self.rate = median(&self.rates);
+            }
+        }
+        true
+    }
+
+    /// The robot's time at `at`, seconds; never less than a time reported before.
+    pub(crate) fn now_s(&mut self, at: Instant) -> f64 {
+        let since = at.saturating_duration_since(self.latest_at).as_secs_f64();
+        let now_s = (self.latest_s + self.rate * since).max(self.reported_s);
+        self.reported_s = now_s;
+        now_s
+    }
+
+    /// Robot seconds per wall second.
+    pub(crate) fn rate(&self) -> f64 {
+        self.rate
+    }
+}
+
+fn median(values: &VecDeque<f64>) -> f64 {
+    let mut sorted: Vec<f64> = values.iter().copied().collect();
+    sorted.sort_by(f64::total_cmp);
+    let mid = sorted.len() / 2;
+    match (sorted.get(mid.wrapping_sub(1)), sorted.get(mid)) {
+        (Some(a), Some(b)) if sorted.len() % 2 == 0 => 0.5 * (a + b),
+        (_, Some(b)) => *b,
+        _ => ASSUMED_RATE,
+    }
+}
+
+#[derive(Debug)]
+struct Shared {
+    estimate: Mutex<ClockEstimate>,
+    changed: Notify,
+}
+
+impl Shared {
+    fn with<R>(&self, f: impl FnOnce(&mut ClockEstimate) -> R) -> R {
+        f(&mut self.estimate.lock().unwrap_or_else(PoisonError::into_inner))
+    }
+}
+
+/// The executive's clock following the robot's published clock; clones share one subscription.
+///
+/// Times are the robot's own (`stamp_s`, seconds since its epoch), so a tree's Timeout, Delay
+/// and Sleep, and the stamps in the [`GraspLog`](crate::GraspLog), count the robot's time:
+/// simulated seconds against `mantis sim`. Dropping the last clone ends the subscription.
+#[derive(Clone)]
+pub struct RobotClock {
+    shared: Arc<Shared>,
+    _subscriber: Arc<Subscriber<()>>,
+}
+
+impl std::fmt::Debug for RobotClock {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RobotClock")
+            .field("now_s", &self.now_s())
+            .field("rate", &self.rate())
+            .finish()
+    }
+}
+
+impl RobotClock {
+    /// Subscribes to the robot state of `link`'s robot and starts from the state the driver
+    /// answers with.
+    ///
+    /// While the driver's state queryable is not yet known to the session (a session that
+    /// has just connected) the query is repeated for up to the link's state timeout.
+    ///
+    /// # Errors
+    /// [`SkillError::Task`] when the subscription cannot be declared, and the driver's
+    /// [`SkillError::Call`] when it does not answer within the state timeout.
+    pub async fn start(link: &RobotLink) -> Result<RobotClock, SkillError> {
+        let key = link.keys().robot_state();
+        let shared = Arc::new(Shared {
+            estimate: Mutex::new(ClockEstimate::waiting(Instant::now())),
+            changed: Notify::new(),
+        });
+        let inbox = shared.clone();
+        let subscriber = link
+            .session()
+            .declare_subscriber(key.clone())
+            .callback(move |sample| {
+                let Ok(state) = codec::decode_zbytes::<RobotState>(sample.payload()) else {
+                    tracing::debug!(key = %sample.key_expr(), "undecodable robot state ignored");
+                    return;
+                };
+                if inbox.with(|e| e.observe(state.stamp_s, Instant::now())) {
+                    inbox.changed.notify_waiters();
+                }
+            })
+            .await
+            .map_err(|e| SkillError::Task(format!("cannot subscribe to `{key}`: {e}")))?;
+        let first = first_state(link).await?;
+        shared.with(|e| e.observe(first.stamp_s, Instant::now()));
+        Ok(RobotClock {
+            shared,
+            _subscriber: Arc::new(subscriber),
+        })
+    }
+
+    /// The robot's time now, seconds.
+    pub fn now_s(&self) -> f64 {
+        self.shared.with(|e| e.now_s(Instant::now()))
+    }
+
+    /// The estimated rate of the robot's clock, robot seconds per wall second (1 for a real
+    /// robot, the simulation's speed between commands for `mantis sim`).
+    pub fn rate(&self) -> f64 {
+        self.shared.with(|e| e.rate())
+    }
+}
+
+/// The driver's state, asked until its queryable is known or the state timeout passed.
+async fn first_state(link: &RobotLink) -> Result<RobotState, SkillError> {
+    let give_up = Instant::now() + link.timeouts().state;
+    loop {
+        match link.state().await {
+            Err(SkillError::Call {
+                source: CallError::NoService { .. },
+                ..
+            }) if Instant::now() < give_up => tokio::time::sleep(DISCOVERY_NAP).await,
+            answered => return answered,
+        }
+    }
+}
+
+impl executive::Clock for RobotClock {
+    fn now(&self) -> Duration {
+        Duration::from_secs_f64(self.now_s().max(0.0))
+    }
+
+    fn sleep_until(&self, deadline: Duration) -> BoxFuture<'static, ()> {
+        let shared = self.shared.clone();
+        let deadline_s = deadline.as_secs_f64();
+        Box::pin(async move {
+            loop {
+                let changed = shared.changed.notified();
+                tokio::pin!(changed);
+                changed.as_mut().enable();
+                let (now_s, rate) = shared.with(|e| (e.now_s(Instant::now()), e.rate()));
+                let left_s = deadline_s - now_s;
+                if left_s <= 0.0 {
+                    return;
+                }
+                let nap = if rate > 0.0 {
+                    Duration::from_secs_f64((left_s / rate).min(MAX_NAP.as_secs_f64()))
+                } else {
+                    MAX_NAP
+                };
+                tokio::select! {
+                    () = tokio::time::sleep(nap) => {}
+                    () = &mut changed => {}
+                }
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    fn ms(n: u64) -> Duration {
+        Duration::from_millis(n)
+    }
+
+    #[test]
+    fn extrapolates_at_the_rate_of_the_stamps() {
+        let t0 = Instant::now();
+        let mut e = ClockEstimate::new(10.0, t0);
+        for i in 1..=10u64 {
+            // The robot's clock runs at twice the wall's.
+            assert!(e.observe(10.0 + 2.0 * 0.033 * i as f64, t0 + ms(33 * i)));
+        }
+        assert!((e.rate() - 2.0).abs() < 1e-6, "{}", e.rate());
+        let now = e.now_s(t0 + ms(330 + 100));
+        assert!((now - (10.0 + 0.66 + 0.2)).abs() < 1e-6, "{now}");
+    }
+
+    #[test]
+    fn a_simulator_jump_is_followed_but_does_not_change_the_rate() {
+        let t0 = Instant::now();
+        let mut e = ClockEstimate::new(0.0, t0);
+        for i in 1..=6u64 {
+            e.observe(0.033 * i as f64, t0 + ms(33 * i));
+        }
+        // A 3-second base move completes in a few wall milliseconds.
+        e.observe(0.198 + 3.0, t0 + ms(200));
+        for i in 1..=6u64 {
+            e.observe(3.198 + 0.033 * i as f64, t0 + ms(200 + 33 * i));
+        }
+        assert!((e.rate() - 1.0).abs() < 0.05, "{}", e.rate());
+        let now = e.now_s(t0 + ms(398));
+        assert!((now - 3.396).abs() < 1e-3, "{now}");
+    }
+
+    #[test]
+    fn a_frozen_robot_clock_freezes_the_tree_time() {
+        let t0 = Instant::now();
+        let mut e = ClockEstimate::new(5.0, t0);
+        for i in 1..=5u64 {
+            e.observe(5.0, t0 + ms(40 * i));
+        }
+        assert_eq!(e.rate(), 0.0);
+        assert_eq!(e.now_s(t0 + ms(5_000)), 5.0);
+    }
+
+    #[test]
+    fn time_never_goes_backwards() {
+        let t0 = Instant::now();
+        let mut e = ClockEstimate::new(1.0, t0);
+        let later = e.now_s(t0 + ms(500));
+        assert!((later - 1.5).abs() < 1e-9, "{later}");
+        // An older stamp (a late sample, or a restarted driver) is ignored…
+        assert!(!e.observe(0.2, t0 + ms(600)));
+        // …and a stamp below what was reported already does not pull the time back.
+        assert!(e.observe(1.1, t0 + ms(600)));
+        assert!(e.now_s(t0 + ms(601)) >= later);
+        assert!(!e.observe(f64::NAN, t0 + ms(700)));
+    }
+
+    #[test]
+    fn the_first_stamp_starts_a_waiting_estimate() {
+        let t0 = Instant::now();
+        let mut e = ClockEstimate::waiting(t0);
+        assert!(e.observe(42.0, t0 + ms(900)));
+        assert_eq!(e.rate(), ASSUMED_RATE);
+        assert_eq!(e.now_s(t0 + ms(900)), 42.0);
+    }
+}

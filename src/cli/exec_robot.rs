@@ -1,0 +1,144 @@
+//! What `mantis exec` needs to run a tree of skills against a robot in other processes: a
+//! Zenoh session, the skills' resources (a [`RobotLink`] and a [`GraspLog`]) and the clock the
+//! tree counts its time on: the robot's ([`RobotClock`]) or the wall's.
+//!
+//! A tree without skills (or whose skills are all substituted by test nodes) needs none of it
+//! and runs offline, as before.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Context as _;
+use executive::{Resources, Substitution, SubstitutionRules, Tree, TreeOptions};
+use interfaces::zenoh::Session;
+use skills::{GraspLog, RobotClock, RobotLink, Timeouts};
+
+use super::ZenohArgs;
+
+/// Which clock a tree's Timeout, Delay, Sleep and skills count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ClockChoice {
+    /// The robot's when the tree uses skills and the robot answers, the wall's otherwise.
+    Auto,
+    /// The robot's published clock (simulated time against `mantis sim`); the robot must answer.
+    Robot,
+    /// Wall time from the start of `mantis exec`.
+    Wall,
+}
+
+/// The options of `mantis exec` for reaching the robot and the services.
+#[derive(Debug, clap::Args)]
+pub struct RobotArgs {
+    /// Zenoh options: where the robot, perception and the planner are reached.
+    #[command(flatten)]
+    pub zenoh: ZenohArgs,
+    /// The tree's clock.
+    #[arg(long, value_enum, default_value_t = ClockChoice::Auto)]
+    pub clock: ClockChoice,
+}
+
+/// The session and resources a tree of skills runs on; close it when the tree has ended.
+#[derive(Debug)]
+pub struct RobotConnection {
+    session: Session,
+    grasps: GraspLog,
+}
+
+impl RobotConnection {
+    /// One line per grasp attempt of the run (empty when there was none).
+    pub fn grasp_lines(&self) -> String {
+        let mut text = String::new();
+        for a in self.grasps.attempts() {
+            let outcome = match &a.reason {
+                None if a.success => "held".to_owned(),
+                None => "not held".to_owned(),
+                Some(reason) => format!("failed: {reason}"),
+            };
+            let _ = writeln!(
+                text,
+                "grasp at {:.1} s: {} with the {} arm, {outcome}",
+                a.stamp_s, a.kind, a.arm
+            );
+        }
+        text
+    }
+
+    /// Closes the Zenoh session.
+    pub async fn close(self) {
+        if let Err(e) = self.session.close().await {
+            tracing::warn!(error = %e, "cannot close the Zenoh session");
+        }
+    }
+}
+
+/// True when a node of `tree` is a skill that runs as itself (not replaced by a test node).
+fn uses_skills(tree: &Tree, rules: Option<&SubstitutionRules>) -> bool {
+    let mut skills_only = executive::Registry::empty();
+    if skills::register(&mut skills_only).is_err() {
+        return true;
+    }
+    tree.nodes().iter().any(|node| {
+        let substitute = rules.and_then(|r| r.lookup(&node.path));
+        let runs_as_itself = !matches!(substitute, Some(Substitution::Test(_)));
+        runs_as_itself && skills_only.model(&node.id).is_some()
+    })
+}
+
+/// Connects `tree` to the robot when it needs to: when it uses skills, or `--clock robot`.
+///
+/// Returns the tree to run, rebuilt from `path` with the skills' resources and the chosen clock
+/// added to `options`, and the connection to close afterwards; the tree as it was and no
+/// connection when it needs neither.
+///
+/// # Errors
+/// The Zenoh session does not open, or `--clock robot` and the robot does not answer.
+pub async fn connect(
+    args: &RobotArgs,
+    tree: Tree,
+    path: &Path,
+    options: &TreeOptions,
+) -> anyhow::Result<(Tree, Option<RobotConnection>)> {
+    let skilled = uses_skills(&tree, options.substitutions.as_ref());
+    if !skilled && args.clock != ClockChoice::Robot {
+        return Ok((tree, None));
+    }
+    let keys = args.zenoh.keys()?;
+    let session = args
+        .zenoh
+        .options()
+        .open()
+        .await
+        .context("cannot open the Zenoh session")?;
+    let link = RobotLink::new(session.clone(), keys, Timeouts::default());
+    let grasps = GraspLog::new();
+    let mut options = options
+        .clone()
+        .with_resources(Resources::new().with(link.clone()).with(grasps.clone()));
+    if let Some(clock) = robot_clock(args.clock, &link).await? {
+        options = options.with_clock(clock);
+    }
+    let tree = super::registry()
+        .load_file(path, &options)
+        .map_err(|e| anyhow::anyhow!("{e}"))
+        .with_context(|| format!("{} changed while loading", path.display()))?;
+    Ok((tree, Some(RobotConnection { session, grasps })))
+}
+
+/// The robot's clock unless `--clock wall`; with `auto`, the wall clock when the robot does
+/// not answer (the skills then report the missing driver themselves).
+async fn robot_clock(choice: ClockChoice, link: &RobotLink) -> anyhow::Result<Option<RobotClock>> {
+    match choice {
+        ClockChoice::Wall => Ok(None),
+        ClockChoice::Robot => RobotClock::start(link)
+            .await
+            .map(Some)
+            .context("--clock robot: cannot follow the robot's clock"),
+        ClockChoice::Auto => match RobotClock::start(link).await {
+            Ok(clock) => Ok(Some(clock)),
+            Err(e) => {
+                eprintln!("warning: the tree runs on the wall clock: {e}");
+                Ok(None)
+            }
+        },
+    }
+}
