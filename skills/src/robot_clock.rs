@@ -116,15 +116,14 @@ impl ClockEstimate {
     }
 }
 
+/// The middle value (the upper one of the two middles for an even count).
 fn median(values: &VecDeque<f64>) -> f64 {
     let mut sorted: Vec<f64> = values.iter().copied().collect();
     sorted.sort_by(f64::total_cmp);
-    let mid = sorted.len() / 2;
-    match (sorted.get(mid.wrapping_sub(1)), sorted.get(mid)) {
-        (Some(a), Some(b)) if sorted.len() % 2 == 0 => 0.5 * (a + b),
-        (_, Some(b)) => *b,
-        _ => ASSUMED_RATE,
-    }
+    sorted
+        .get(sorted.len() / 2)
+        .copied()
+        .unwrap_or(ASSUMED_RATE)
 }
 
 #[derive(Debug)]
