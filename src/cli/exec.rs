@@ -1,5 +1,7 @@
 //! `mantis exec TREE [--mock RULES.json] [--blackboard-out FILE.json] [--record FILE.mcap]
-//! [--foxglove]`: run a tree standalone, published for monitors over Zenoh.
+//! [--foxglove]`: run a tree standalone, published for monitors over Zenoh; a tree of skills
+//! runs against the robot and the services reached over Zenoh (`--connect`, see
+//! [`super::exec_robot`]), on the robot's clock.
 //!
 //! Exit codes: 0 the tree ended in SUCCESS (or SKIPPED), 1 in FAILURE (or was stopped with
 //! Ctrl-C), 2 the tree or the rules could not be loaded.
@@ -16,6 +18,8 @@ use executive::{
 };
 use interfaces::Keys;
 use interfaces::zenoh::Session;
+
+use super::exec_robot::{ClockChoice, RobotConnection};
 
 /// Arguments of `mantis exec`.
 #[derive(Debug, clap::Args)]
@@ -54,9 +58,12 @@ pub struct Args {
     /// Write every node transition as one JSON object per line (the run's own record).
     #[arg(long, value_name = "FILE.jsonl")]
     pub log_transitions: Option<PathBuf>,
+    /// The tree's clock.
+    #[arg(long, value_enum, default_value_t = ClockChoice::Auto)]
+    pub clock: ClockChoice,
 }
 
-fn load(args: &Args) -> Result<Tree, ExitCode> {
+fn load(args: &Args) -> Result<(Tree, TreeOptions), ExitCode> {
     let mut options = TreeOptions::default();
     if let Some(path) = &args.mock {
         match SubstitutionRules::from_file(path) {
@@ -69,6 +76,7 @@ fn load(args: &Args) -> Result<Tree, ExitCode> {
     }
     super::registry()
         .load_file(&args.tree, &options)
+        .map(|tree| (tree, options.clone()))
         .map_err(|e| {
             eprintln!("{e}");
             eprintln!(
@@ -82,8 +90,8 @@ fn load(args: &Args) -> Result<Tree, ExitCode> {
 
 /// Runs `mantis exec`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let mut tree = match load(&args) {
-        Ok(t) => t,
+    let (tree, options) = match load(&args) {
+        Ok(loaded) => loaded,
         Err(code) => return Ok(code),
     };
     let keys = args.zenoh.keys()?;
@@ -92,7 +100,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
-    let outcome = runtime.block_on(run_published(&args, &keys, &mut tree))?;
+    let (outcome, tree, robot) = runtime.block_on(run_published(&args, &keys, tree, &options))?;
     match &outcome.reason {
         Some(reason) => println!("{}: {reason}", outcome.status),
         None => println!("{}", outcome.status),
@@ -102,6 +110,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         outcome.ticks,
         outcome.elapsed.as_secs_f64()
     );
+    if let Some(robot) = robot {
+        print!("{}", robot.grasp_lines());
+    }
     if args.summary {
         print!("{}", tree.summary());
     }
@@ -140,16 +151,20 @@ async fn start_recorder(
     Ok(recorder)
 }
 
-/// Opens the session, publishes (and records) the run, runs it, and stops everything.
+/// Opens the session, connects a tree of skills to the robot, publishes (and records) the
+/// run, runs it, and stops everything.
 async fn run_published(
     args: &Args,
     keys: &Keys,
-    tree: &mut Tree,
-) -> anyhow::Result<executive::RunOutcome> {
+    tree: Tree,
+    options: &TreeOptions,
+) -> anyhow::Result<(executive::RunOutcome, Tree, Option<RobotConnection>)> {
     let session = args.zenoh.options().open().await?;
+    let (mut tree, robot) =
+        super::exec_robot::connect(args.clock, &session, keys, tree, &args.tree, options).await?;
     let recorder = start_recorder(args, &session, keys).await?;
     let publisher =
-        MonitorPublisher::start(&session, keys, tree, MonitorOptions::default()).await?;
+        MonitorPublisher::start(&session, keys, &tree, MonitorOptions::default()).await?;
     tree.attach_observer(Box::new(publisher.observer()));
     let log = args.log_transitions.as_ref().map(|_| TransitionLog::new());
     if let Some(log) = &log {
@@ -194,7 +209,7 @@ async fn run_published(
         .close()
         .await
         .map_err(|e| anyhow::anyhow!("cannot close the Zenoh session: {e}"))?;
-    Ok(outcome)
+    Ok((outcome, tree, robot))
 }
 
 /// Waits until a subscriber outside this process matches `executive/status`, at most `limit`.
