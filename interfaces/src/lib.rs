@@ -42,7 +42,10 @@ pub use monitoring::{
     BlackboardChange, NodeStatus, NodeTransition, OperatorMessage, RunOutcome, ServiceCall,
     TreeNodeInfo, TreeStructure, WorldEvent,
 };
-pub use perception::{PerceivedObject, PerceptionQuery, SceneObjects, StageTimings, SupportPlane};
+pub use perception::{
+    BaseBox, PerceivedObject, PerceptionQuery, SceneObjects, StageTimings, SupportBand,
+    SupportPlane,
+};
 pub use robot::{
     ArmCommand, ArmState, BaseCommand, BaseTarget, CameraTrigger, CommandOutcome, CommandResult,
     ComplianceCommand, GripperAction, GripperCommand, Guard, HeadCommand, IrReadings, IrSensor,

@@ -84,10 +84,43 @@ pub struct SceneObjects {
 }
 
 /// A request for the latest scene.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct PerceptionQuery {
     /// Include each object's points and pixels.
     pub with_points: bool,
     /// Perceive a new frame, triggered now, instead of returning the latest one.
     pub fresh: bool,
+    /// With `fresh`: look for the support plane in this height band instead of the service's
+    /// (tables and shelves); for example the floor, `-0.05..0.1`. Absent: the service's band.
+    #[serde(default)]
+    pub support: Option<SupportBand>,
+    /// With `fresh`: boxes of the base frame whose points are ignored, as a robot self-filter
+    /// ignores the robot's own hands and what they hold.
+    #[serde(default)]
+    pub exclude: Vec<BaseBox>,
+}
+
+/// An axis-aligned box of the base frame, metres.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct BaseBox {
+    /// Smallest corner.
+    pub min_m: [f64; 3],
+    /// Largest corner.
+    pub max_m: [f64; 3],
+}
+
+impl BaseBox {
+    /// True when the point lies inside (or on) the box.
+    pub fn contains(&self, p: [f64; 3]) -> bool {
+        (0..3).all(|k| p[k] >= self.min_m[k] && p[k] <= self.max_m[k])
+    }
+}
+
+/// Heights of the base frame (z up, metres) between which a support plane is looked for.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SupportBand {
+    /// Lowest plane height, metres.
+    pub min_height_m: f64,
+    /// Highest plane height, metres.
+    pub max_height_m: f64,
 }

@@ -349,7 +349,14 @@ proptest! {
     #[test]
     fn perception_messages(s in scene(), with_points in any::<bool>(), fresh in any::<bool>()) {
         round_trip(&s);
-        round_trip(&PerceptionQuery { with_points, fresh });
+        round_trip(&PerceptionQuery {
+            with_points,
+            fresh,
+            support: fresh.then_some(interfaces::SupportBand {
+                min_height_m: -0.05,
+                max_height_m: 0.1,
+            }),
+        });
     }
 
     #[test]

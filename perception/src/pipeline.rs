@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use interfaces::{DepthFrame, StageTimings};
+use interfaces::{BaseBox, DepthFrame, StageTimings};
 
 use crate::base_frame::{BaseFrame, Orientation};
 use crate::cloud::{CloudError, DepthRange, OrganizedCloud};
@@ -141,6 +141,7 @@ pub struct Perception {
     starts: Vec<u32>,
     view: ViewExtent,
     object: PointsAbove,
+    excluded: Vec<BaseBox>,
 }
 
 fn ms_since(t: Instant) -> f64 {
@@ -159,6 +160,18 @@ impl Perception {
     /// The parameters.
     pub fn params(&self) -> &PerceptionParams {
         &self.params
+    }
+
+    /// Replaces the region of interest of posed frames (the band where support planes are
+    /// looked for).
+    pub fn set_roi_posed(&mut self, roi: RegionOfInterest) {
+        self.params.roi_posed = roi;
+    }
+
+    /// Boxes of the base frame whose points are ignored from now on (the robot's hands and
+    /// what they hold: a self-filter); empty to ignore none.
+    pub fn set_excluded(&mut self, boxes: Vec<BaseBox>) {
+        self.excluded = boxes;
     }
 
     /// The normals of the last perceived image.
@@ -241,6 +254,7 @@ impl Perception {
             roi.max_distance_m,
             &mut self.above,
         );
+        self.above.remove_inside(&self.excluded);
         let plane_ms = ms_since(plane_started);
 
         let objects_started = Instant::now();

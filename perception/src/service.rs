@@ -18,13 +18,14 @@ use std::time::Duration;
 
 use interfaces::zenoh::Session;
 use interfaces::{
-    CameraTrigger, DepthFrame, Keys, PerceptionQuery, PointSet, SceneObjects, StageTimings, codec,
-    service,
+    BaseBox, CameraTrigger, DepthFrame, Keys, PerceptionQuery, PointSet, SceneObjects,
+    StageTimings, SupportBand, codec, service,
 };
 use tokio::sync::Notify;
 
 use crate::message::{FrameStamp, object_message, scene_message_with};
 use crate::pipeline::{Perception, PerceptionParams};
+use crate::plane::RegionOfInterest;
 use crate::tracker::{Detection, Tracker, TrackerParams};
 
 /// How the service runs.
@@ -164,9 +165,10 @@ pub async fn start(
                 continue;
             };
             let state = worker_state.clone();
-            let Ok(scene) =
-                tokio::task::spawn_blocking(move || process(&state, frame, Tracking::Tracked))
-                    .await
+            let Ok(scene) = tokio::task::spawn_blocking(move || {
+                process(&state, frame, Tracking::Tracked, None, Vec::new())
+            })
+            .await
             else {
                 continue;
             };
@@ -186,11 +188,12 @@ pub async fn start(
             let keys = query_keys.clone();
             let publisher = fresh_publisher.clone();
             async move {
+                let (fresh, with_points) = (request.fresh, request.with_points);
                 let scene = answer(&state, &session, &keys, request, timeout).await;
-                if request.fresh {
+                if fresh {
                     publish(&publisher, &scene).await;
                 }
-                Ok::<_, String>(if request.with_points {
+                Ok::<_, String>(if with_points {
                     scene
                 } else {
                     without_points(&scene)
@@ -254,8 +257,15 @@ fn park(shared: &Shared, payload: &interfaces::zenoh::bytes::ZBytes) {
     shared.wake.notify_one();
 }
 
-/// Perceives a frame, tracks its objects and stores the scene (with points) as the latest.
-fn process(shared: &Shared, frame: DepthFrame, tracking: Tracking) -> SceneObjects {
+/// Perceives a frame (looking for the support plane in `support` when given), tracks its
+/// objects and stores the scene (with points) as the latest.
+fn process(
+    shared: &Shared,
+    frame: DepthFrame,
+    tracking: Tracking,
+    support: Option<SupportBand>,
+    exclude: Vec<BaseBox>,
+) -> SceneObjects {
     let dropped = shared.dropped.load(Ordering::Relaxed);
     let scene = {
         let mut engine = lock(&shared.engine);
@@ -263,7 +273,19 @@ fn process(shared: &Shared, frame: DepthFrame, tracking: Tracking) -> SceneObjec
             perception,
             tracker,
         } = &mut *engine;
-        match perception.perceive_frame(&frame) {
+        let configured = perception.params().roi_posed;
+        if let Some(band) = support {
+            perception.set_roi_posed(RegionOfInterest {
+                min_height_m: band.min_height_m as f32,
+                max_height_m: band.max_height_m as f32,
+                ..configured
+            });
+        }
+        perception.set_excluded(exclude);
+        let perceived = perception.perceive_frame(&frame);
+        perception.set_roi_posed(configured);
+        perception.set_excluded(Vec::new());
+        match perceived {
             Ok((scene, _cloud)) => {
                 let detections: Vec<Detection> = scene
                     .objects
@@ -343,6 +365,20 @@ async fn answer(
     request: PerceptionQuery,
     timeout: Duration,
 ) -> SceneObjects {
+    if let Some(band) = request.support
+        && !(band.min_height_m.is_finite()
+            && band.max_height_m.is_finite()
+            && band.min_height_m < band.max_height_m)
+    {
+        return note_scene(
+            format!(
+                "bad query: support band min_height_m {} .. max_height_m {} must be finite \
+                 with min below max",
+                band.min_height_m, band.max_height_m
+            ),
+            shared.dropped.load(Ordering::Relaxed),
+        );
+    }
     if request.fresh {
         let trigger = CameraTrigger { resolution: None };
         match service::call::<_, DepthFrame>(session, &keys.camera_trigger(), &trigger, timeout)
@@ -351,7 +387,13 @@ async fn answer(
             Ok(frame) => {
                 let state = shared.clone();
                 match tokio::task::spawn_blocking(move || {
-                    process(&state, frame, Tracking::Measured)
+                    process(
+                        &state,
+                        frame,
+                        Tracking::Measured,
+                        request.support,
+                        request.exclude,
+                    )
                 })
                 .await
                 {

@@ -8,6 +8,8 @@
 //! dropped points by about the noise along that line. It makes the hull cost `O(rows + cols)`
 //! instead of sorting 10⁵ inliers.
 
+use interfaces::BaseBox;
+
 use crate::base_frame::BaseFrame;
 use crate::cloud::OrganizedCloud;
 use crate::hull::ConvexHull;
@@ -18,6 +20,10 @@ use crate::plane::PlaneFit;
 pub struct TabletopParams {
     /// Lowest height above the plane, metres (above the plane's inlier band and its noise).
     pub min_height_m: f32,
+    /// The lowest height grows with the square of the depth by this factor, 1/metres, as a
+    /// structured-light sensor's depth noise does (about 3σ of a Kinect's, 1.4e-3·z², plus half
+    /// its quantisation step): a floor seen 2 m away is noisier than a table top at 1 m.
+    pub noise_height_per_m2: f32,
     /// Highest height above the plane, metres.
     pub max_height_m: f32,
     /// Lowest height of a point inside an object's footprint that still joins the object (its
@@ -29,6 +35,7 @@ impl Default for TabletopParams {
     fn default() -> Self {
         TabletopParams {
             min_height_m: 0.008,
+            noise_height_per_m2: 0.008,
             max_height_m: 0.6,
             bottom_min_height_m: 0.006,
         }
@@ -51,6 +58,35 @@ pub struct PointsAbove {
 }
 
 impl PointsAbove {
+    /// Drops the points inside any of `boxes` (base frame).
+    pub fn remove_inside(&mut self, boxes: &[BaseBox]) {
+        if boxes.is_empty() {
+            return;
+        }
+        let mut kept = 0;
+        for i in 0..self.len() {
+            let p = [
+                f64::from(self.x[i]),
+                f64::from(self.y[i]),
+                f64::from(self.z[i]),
+            ];
+            if boxes.iter().any(|b| b.contains(p)) {
+                continue;
+            }
+            self.x[kept] = self.x[i];
+            self.y[kept] = self.y[i];
+            self.z[kept] = self.z[i];
+            self.height[kept] = self.height[i];
+            self.pixel[kept] = self.pixel[i];
+            kept += 1;
+        }
+        self.x.truncate(kept);
+        self.y.truncate(kept);
+        self.z.truncate(kept);
+        self.height.truncate(kept);
+        self.pixel.truncate(kept);
+    }
+
     /// Number of points.
     pub fn len(&self) -> usize {
         self.pixel.len()
@@ -124,8 +160,11 @@ pub fn points_above(
     let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
     for i in 0..xs.len().min(ys.len()).min(zs.len()) {
         let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
+        let lowest = params
+            .min_height_m
+            .max(params.noise_height_per_m2 * zs[i] * zs[i]);
         // NaN (a hole) fails both comparisons.
-        if !(h > params.min_height_m && h <= params.max_height_m) {
+        if !(h > lowest && h <= params.max_height_m) {
             continue;
         }
         let p = base.point_to_base([xs[i], ys[i], zs[i]]);
@@ -359,5 +398,27 @@ mod tests {
         };
         points_above(&cloud, &base, &plane, &hull, &low, 10.0, &mut out);
         assert!(out.is_empty());
+    }
+
+    #[test]
+    fn points_inside_excluded_boxes_are_dropped_in_order() {
+        let mut points = PointsAbove::default();
+        for (i, x) in [0.1f32, 0.5, 0.9, 1.3].into_iter().enumerate() {
+            points.x.push(x);
+            points.y.push(0.0);
+            points.z.push(0.8);
+            points.height.push(0.05);
+            points.pixel.push(i as u32);
+        }
+        let hand = BaseBox {
+            min_m: [0.4, -0.1, 0.7],
+            max_m: [1.0, 0.1, 0.9],
+        };
+        points.remove_inside(&[hand]);
+        assert_eq!(points.x, vec![0.1, 1.3]);
+        assert_eq!(points.pixel, vec![0, 3]);
+        assert_eq!(points.len(), 2);
+        points.remove_inside(&[]);
+        assert_eq!(points.len(), 2);
     }
 }

@@ -73,6 +73,7 @@ async fn publish_and_wait(
             PerceptionQuery {
                 with_points: true,
                 fresh: false,
+                ..Default::default()
             },
         )
         .await;
@@ -185,6 +186,7 @@ async fn service_tracks_answers_fresh_queries_and_survives_bad_frames() {
         PerceptionQuery {
             with_points: false,
             fresh: true,
+            ..Default::default()
         },
     )
     .await;
@@ -206,6 +208,7 @@ async fn service_tracks_answers_fresh_queries_and_survives_bad_frames() {
         PerceptionQuery {
             with_points: false,
             fresh: true,
+            ..Default::default()
         },
     )
     .await;

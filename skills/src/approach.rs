@@ -3,12 +3,12 @@
 //! its edge, then align sideways so the chosen object comes into the arm's workspace.
 
 use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
-use interfaces::{Arm, BaseTarget, HeadCommand, Pose2, TorsoCommand};
+use interfaces::{Arm, BaseTarget, HeadCommand, Pose2, SupportBand, TorsoCommand};
 
 use crate::error::{SkillError, require_reached};
 use crate::link::RobotLink;
 use crate::navigation::{drive, stop_on_halt};
-use crate::scene::{find_again, look_towards, perceive_plane};
+use crate::scene::{find_again, look_at_point, look_towards, perceive_plane};
 use crate::table_edge::near_edge;
 use crate::values::{ArmChoice, Object, Scene};
 
@@ -17,6 +17,11 @@ use crate::values::{ArmChoice, Object, Scene};
 const INWARD_OF_SHOULDER_M: f64 = 0.06;
 /// Closest the base origin may come to a table edge, metres (half the base plus a margin).
 const MIN_EDGE_DISTANCE_M: f64 = 0.34;
+/// A support plane lower than this is the floor, metres.
+const FLOOR_BELOW_M: f64 = 0.1;
+/// Nearest the base centre comes to an object on the floor (the base's half length and a
+/// margin for the localisation and perception error), metres.
+const FLOOR_CLEARANCE_M: f64 = 0.40;
 /// Edges turned further than this are not trusted for a heading correction, radians.
 const MAX_EDGE_YAW_RAD: f64 = 0.3;
 
@@ -82,7 +87,7 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
         })
         .await?;
     require_reached(head, "look at the table")?;
-    let scene = perceive_plane(&link, "after driving to the table").await?;
+    let scene = perceive_plane(&link, "after driving to the table", None).await?;
     let Some(plane) = &scene.plane else {
         return Err(SkillError::Task("no support plane in view".into()).into());
     };
@@ -98,7 +103,7 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
         })
         .await?;
     require_reached(torso, "set the torso height for the table")?;
-    let scene = perceive_plane(&link, "after setting the torso height").await?;
+    let scene = perceive_plane(&link, "after setting the torso height", None).await?;
 
     // Fine 2: distance and heading from the plane's edge.
     let edge = scene.plane.as_ref().and_then(|p| near_edge(&p.hull));
@@ -113,7 +118,7 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
             if dx.abs() > 0.005 || yaw.abs() > 0.01 {
                 let delta = Pose2::new(dx, 0.0, yaw);
                 drive(&link, BaseTarget::Relative(delta), "move to the table edge").await?;
-                perceive_plane(&link, "at the table edge").await?
+                perceive_plane(&link, "at the table edge", None).await?
             } else {
                 scene
             }
@@ -150,7 +155,25 @@ async fn align_to_object(ctx: LeafContext) -> Result<(), LeafError> {
     let dy = y - lateral_target_m(&link, arm);
     // Forward only as far as a table edge seen ahead allows; back off if it is too near.
     let edge = scene.plane.as_ref().and_then(|p| near_edge(&p.hull));
+    let on_floor = scene
+        .plane
+        .as_ref()
+        .is_some_and(|p| p.height_m < FLOOR_BELOW_M);
     let dx = match edge {
+        // On the floor there is no edge to stand at: bring the object to the preferred reach,
+        // backing off when it is nearer, keeping the base's front clear of it.
+        _ if on_floor => {
+            // Its nearest point (the perceived centroid of an open bin lies towards its far
+            // wall, the side the camera sees inside).
+            let half = object.extents_m[0].max(object.extents_m[1]) / 2.0;
+            let nearest_x = object
+                .points
+                .to_points()
+                .ok()
+                .and_then(|ps| ps.iter().map(|p| f64::from(p[0])).reduce(f64::min))
+                .map_or(x - half, |n| n.min(x - half));
+            (x - reach_m).min(nearest_x - FLOOR_CLEARANCE_M)
+        }
         Some(e) if e.yaw_rad.abs() <= MAX_EDGE_YAW_RAD && e.distance_m < 1.0 => (x - reach_m)
             .max(0.0)
             .min(e.distance_m - MIN_EDGE_DISTANCE_M),
@@ -160,8 +183,18 @@ async fn align_to_object(ctx: LeafContext) -> Result<(), LeafError> {
     let scene = if dx.abs() > 0.005 || dy.abs() > 0.005 {
         let delta = Pose2::new(dx, dy, 0.0);
         drive(&link, BaseTarget::Relative(delta), "align with the object").await?;
-        look_towards(&link, expected).await?;
-        perceive_plane(&link, "after aligning with the object").await?
+        if on_floor {
+            // Near an object on the floor the view must drop to keep it whole.
+            look_at_point(&link, [expected[0], expected[1], object.height_m / 2.0]).await?;
+        } else {
+            look_towards(&link, expected).await?;
+        }
+        // The same support as before the move (the base frame's heights do not change).
+        let support = scene.plane.as_ref().map(|p| SupportBand {
+            min_height_m: p.height_m - 0.1,
+            max_height_m: p.height_m + 0.1,
+        });
+        perceive_plane(&link, "after aligning with the object", support).await?
     } else {
         scene
     };

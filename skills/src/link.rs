@@ -6,12 +6,18 @@ use std::time::Duration;
 use interfaces::service::call;
 use interfaces::zenoh::Session;
 use interfaces::{
-    ArmCommand, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame,
+    ArmCommand, BaseBox, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame,
     GraspPlan, GraspRequest, GripperCommand, HeadCommand, Keys, PerceptionQuery, PourCommand,
-    RobotGeometry, RobotState, SceneObjects, StopCommand, TorsoCommand,
+    RobotGeometry, RobotState, SceneObjects, StopCommand, SupportBand, TorsoCommand,
 };
 
 use crate::error::SkillError;
+
+/// Half sizes (horizontal, vertical) of the self-filter box around an empty gripper, metres.
+const SELF_FILTER_HAND_M: [f64; 2] = [0.08, 0.08];
+/// Half sizes of the self-filter box around a gripper that holds something (a carton held low
+/// reaches 0.13 m above the grasp), metres.
+const SELF_FILTER_HOLDING_M: [f64; 2] = [0.12, 0.15];
 
 /// How long the skills wait for each kind of call.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -174,10 +180,31 @@ impl RobotLink {
     }
 
     /// The scene perceived in a frame captured now, with every object's points.
-    pub async fn perceive(&self) -> Result<SceneObjects, SkillError> {
+    ///
+    /// The hands and what they hold are filtered out of the view (a self-filter): boxes around
+    /// each gripper, larger around one that holds something.
+    pub async fn perceive(&self, support: Option<SupportBand>) -> Result<SceneObjects, SkillError> {
+        let state = self.state().await?;
+        let exclude = [&state.right, &state.left]
+            .into_iter()
+            .map(|arm| {
+                let p = arm.ee_pose.position;
+                let [hx, hz] = if arm.holding {
+                    SELF_FILTER_HOLDING_M
+                } else {
+                    SELF_FILTER_HAND_M
+                };
+                BaseBox {
+                    min_m: [p[0] - hx, p[1] - hx, p[2] - hz],
+                    max_m: [p[0] + hx, p[1] + hx, p[2] + hz],
+                }
+            })
+            .collect();
         let query = PerceptionQuery {
             with_points: true,
             fresh: true,
+            support,
+            exclude,
         };
         call(
             &self.session,

@@ -18,6 +18,10 @@ const PLACE_CLEARANCE_M: f64 = 0.01;
 const DROP_CLEARANCE_M: f64 = 0.03;
 /// Height of the pre-place pose above the place pose, metres.
 const ABOVE_M: f64 = 0.08;
+/// Gap left between a placed object and the object it is placed next to, metres.
+const NEAR_GAP_M: f64 = 0.02;
+/// How much wider than the grasp the gripper opens to release, metres.
+const RELEASE_MARGIN_M: f64 = 0.03;
 
 /// Registers `ExecuteGrasp`, `PlaceOnSurface`, `PutInto`, `PourInto` and `IsHolding`.
 pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
@@ -47,7 +51,7 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
             )
             .input_optional::<Pose2>("position", "spot x;y;0 in the base frame")
             .input_optional::<Object>("near", "place next to this object instead")
-            .input_default::<Pose2>("offset", "0;0.15;0", "offset from `near`, x;y;0 metres"),
+            .input_default::<Pose2>("offset", "0;0.15;0", "direction and least distance from `near`, x;y;0 metres (lengthened so the held object clears it)"),
         place_on_surface,
     )?;
     registry.register_async(
@@ -143,9 +147,18 @@ async fn place_on_surface(ctx: LeafContext) -> Result<(), LeafError> {
     let xy = if ctx.has_input("near") {
         let Object(near) = ctx.input("near")?;
         let offset: Pose2 = ctx.input("offset")?;
+        // Lengthen the offset so that the held object, turned any way, clears `near`.
+        let radius = |e: [f64; 3]| e[0].max(e[1]) / 2.0;
+        let clear = radius(near.extents_m) + radius(held.extents_m) + NEAR_GAP_M;
+        let length = offset.x_m.hypot(offset.y_m);
+        let scale = if length > 1e-6 {
+            (clear / length).max(1.0)
+        } else {
+            1.0
+        };
         [
-            near.box_center_m[0] + offset.x_m,
-            near.box_center_m[1] + offset.y_m,
+            near.box_center_m[0] + scale * offset.x_m,
+            near.box_center_m[1] + scale * offset.y_m,
         ]
     } else if ctx.has_input("position") {
         let p: Pose2 = ctx.input("position")?;
@@ -191,13 +204,17 @@ async fn place_on_surface(ctx: LeafContext) -> Result<(), LeafError> {
         }
         .into());
     }
-    release_and_withdraw(&motion, ABOVE_M).await
+    release_and_withdraw(&motion, &held, ABOVE_M).await
 }
 
 /// Opens the gripper, rises by `up_m` and goes home.
-async fn release_and_withdraw(motion: &ArmMotion, up_m: f64) -> Result<(), LeafError> {
+/// Opens just wider than the grasp (so the fingers do not sweep into what stands beside the
+/// object), lifts the hand by `up_m` and moves the arm home.
+async fn release_and_withdraw(motion: &ArmMotion, held: &Held, up_m: f64) -> Result<(), LeafError> {
     let link = motion.link();
-    motion.open(link.geometry().gripper.max_opening_m).await?;
+    let opening =
+        (held.grasp.width_m + RELEASE_MARGIN_M).min(link.geometry().gripper.max_opening_m);
+    motion.open(opening).await?;
     let here = motion.pose().await?;
     motion
         .line_to(
@@ -250,6 +267,13 @@ async fn put_into(ctx: LeafContext) -> Result<(), LeafError> {
     };
     let rim_z = surface_height_m + spot.clear_height_m;
     let xy = spot.xy_m;
+    tracing::debug!(
+        ?xy,
+        rim_z,
+        box_center = ?container.box_center_m,
+        extents = ?container.extents_m,
+        "drop spot"
+    );
     let target = holding_pose(&held, xy, rim_z + DROP_CLEARANCE_M);
     let above = shifted(&target, [0.0, 0.0, ABOVE_M]);
     motion
@@ -268,7 +292,7 @@ async fn put_into(ctx: LeafContext) -> Result<(), LeafError> {
             "lower into the container",
         )
         .await?;
-    release_and_withdraw(&motion, ABOVE_M).await
+    release_and_withdraw(&motion, &held, ABOVE_M).await
 }
 
 async fn pour_into(ctx: LeafContext) -> Result<(), LeafError> {

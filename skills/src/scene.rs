@@ -1,7 +1,7 @@
 //! Perceiving the scene and choosing an object in it.
 
 use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
-use interfaces::{HeadCommand, PerceivedObject, SceneObjects};
+use interfaces::{HeadCommand, PerceivedObject, SceneObjects, SupportBand};
 
 use crate::error::{SkillError, require_reached};
 use crate::link::RobotLink;
@@ -11,7 +11,7 @@ use crate::values::{Colour, Object, Preference, Scene};
 /// Registers `PerceiveScene`, `SelectObject` and `SceneHasObject`.
 pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
     registry.register_async(
-        NodeModel::action("PerceiveScene")
+        with_support_ports(NodeModel::action("PerceiveScene"))
             .describe("Perceive the support plane and the objects on it in a frame captured now.")
             .input_default::<u32>("min_objects", "1", "fail when fewer objects are seen")
             .output::<Scene>("scene", "the perceived scene")
@@ -57,7 +57,7 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
         select_object,
     )?;
     registry.register_async(
-        selector(NodeModel::action("SearchObject"))
+        with_support_ports(selector(NodeModel::action("SearchObject")))
             .describe(
                 "Look for an object: for each head pan in turn, perceive and select; stops at \
                  the first view where an object passes the filters.",
@@ -80,12 +80,14 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
     Ok(())
 }
 
-/// Perceives a fresh frame and requires a support plane in it.
+/// Perceives a fresh frame and requires a support plane in it (in `support` when given, else
+/// in perception's band for tables and shelves).
 pub(crate) async fn perceive_plane(
     link: &RobotLink,
     when: &str,
+    support: Option<SupportBand>,
 ) -> Result<SceneObjects, SkillError> {
-    let scene = link.perceive().await?;
+    let scene = link.perceive(support).await?;
     if tracing::enabled!(tracing::Level::DEBUG) {
         let seen: Vec<String> = scene
             .objects
@@ -93,7 +95,7 @@ pub(crate) async fn perceive_plane(
             .map(crate::selection::describe)
             .collect();
         let plane = scene.plane.as_ref().map(|p| p.height_m);
-        tracing::debug!(when, ?plane, objects = %seen.join("; "), "perceived");
+        tracing::debug!(when, ?plane, note = ?scene.note, others = scene.other_points.xyz_le_f32.len() / 12, objects = %seen.join("; "), "perceived");
     }
     if scene.plane.is_none() {
         let why = scene
@@ -110,7 +112,7 @@ pub(crate) async fn perceive_plane(
 async fn perceive_scene(ctx: LeafContext) -> Result<(), LeafError> {
     let min_objects: u32 = ctx.input("min_objects")?;
     let link = ctx.resource::<RobotLink>()?.clone();
-    let scene = perceive_plane(&link, "").await?;
+    let scene = perceive_plane(&link, "", support_band(&ctx)?).await?;
     let height = scene.plane.as_ref().map(|p| p.height_m).unwrap_or_default();
     if (scene.objects.len() as u32) < min_objects {
         return Err(SkillError::Task(format!(
@@ -122,6 +124,50 @@ async fn perceive_scene(ctx: LeafContext) -> Result<(), LeafError> {
     ctx.output("surface_height_m", height)?;
     ctx.output("scene", Scene(scene))?;
     Ok(())
+}
+
+/// The support band of the `support_min_m` and `support_max_m` ports: both or neither.
+fn support_band(ctx: &LeafContext) -> Result<Option<SupportBand>, LeafError> {
+    match (
+        ctx.has_input("support_min_m"),
+        ctx.has_input("support_max_m"),
+    ) {
+        (false, false) => Ok(None),
+        (true, true) => {
+            let band = SupportBand {
+                min_height_m: ctx.input("support_min_m")?,
+                max_height_m: ctx.input("support_max_m")?,
+            };
+            if band.min_height_m < band.max_height_m {
+                Ok(Some(band))
+            } else {
+                Err(SkillError::Task(format!(
+                    "support_min_m {} must be below support_max_m {}",
+                    band.min_height_m, band.max_height_m
+                ))
+                .into())
+            }
+        }
+        _ => Err(SkillError::Task(
+            "give both support_min_m and support_max_m (the support plane's height band), or \
+             neither"
+                .into(),
+        )
+        .into()),
+    }
+}
+
+/// The optional ports of a support band.
+fn with_support_ports(model: NodeModel) -> NodeModel {
+    model
+        .input_optional::<f64>(
+            "support_min_m",
+            "lowest support plane height to look for, metres (-0.05 with 0.1 for the floor)",
+        )
+        .input_optional::<f64>(
+            "support_max_m",
+            "highest support plane height to look for, metres (default: tables and shelves)",
+        )
 }
 
 fn criteria(ctx: &LeafContext) -> Result<Criteria, LeafError> {
@@ -160,13 +206,14 @@ async fn search_object(ctx: LeafContext) -> Result<(), LeafError> {
     let pans: Vec<f64> = ctx.input("pans_rad")?;
     let tilt_rad: f64 = ctx.input("tilt_rad")?;
     let criteria = criteria(&ctx)?;
+    let support = support_band(&ctx)?;
     let link = ctx.resource::<RobotLink>()?.clone();
     let mut last = String::from("no head pans to try");
     for pan_rad in pans {
         let head = link.head(&HeadCommand { pan_rad, tilt_rad }).await?;
         require_reached(head, "turn the head")?;
-        let scene = match perceive_plane(&link, &format!("with the head at {pan_rad:.2} rad")).await
-        {
+        let view = format!("with the head at {pan_rad:.2} rad");
+        let scene = match perceive_plane(&link, &view, support).await {
             Ok(scene) => scene,
             Err(e) => {
                 last = e.to_string();
@@ -199,6 +246,21 @@ pub(crate) async fn look_towards(link: &RobotLink, xy: [f64; 2]) -> Result<(), S
         })
         .await?;
     require_reached(head, "turn the head").map(|_| ())
+}
+
+/// Height of the depth camera above the shoulders of a Cosero-like robot (the pan-tilt joint
+/// 0.35 m above them, the optical centre 0.05 m above the joint), metres.
+const CAMERA_ABOVE_SHOULDER_M: f64 = 0.40;
+
+/// Points the head at a point of the base frame: pan towards it, tilt down to it from the
+/// camera's height.
+pub(crate) async fn look_at_point(link: &RobotLink, p: [f64; 3]) -> Result<(), SkillError> {
+    let state = link.state().await?;
+    let camera_z = state.right.shoulder_base_m[2] + CAMERA_ABOVE_SHOULDER_M;
+    let pan_rad = p[1].atan2(p[0]).clamp(-1.5, 1.5);
+    let tilt_rad = (camera_z - p[2]).atan2(p[0].hypot(p[1])).clamp(0.0, 1.3);
+    let head = link.head(&HeadCommand { pan_rad, tilt_rad }).await?;
+    require_reached(head, "point the head").map(|_| ())
 }
 
 fn scene_has_object(ctx: &LeafContext) -> Result<bool, LeafError> {

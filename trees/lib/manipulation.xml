@@ -4,7 +4,8 @@
 <root BTCPP_format="4">
 
   <!-- Pick up an object chosen by colour (or `any`) and preference, with the recovery users
-       expect: perceive again and re-align after a failed attempt, try the other grasp type. -->
+       expect: perceive again and re-align after a failed attempt, try the other grasp type,
+       then the other arm. -->
   <BehaviorTree ID="PickUp">
     <RetryUntilSuccessful num_attempts="3">
       <Sequence>
@@ -25,6 +26,16 @@
             <PerceiveScene scene="{scene}" surface_height_m="{surface_height_m}"/>
             <SelectObject scene="{scene}" colour="{colour}" prefer="{prefer}" max_extent_m="{max_extent_m}" object="{object}"/>
             <PlanGrasp scene="{scene}" object="{object}" kind="side" arm="auto" grasp="{grasp}"/>
+            <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
+          </Sequence>
+          <Sequence name="grasp with the other arm">
+            <IfThenElse>
+              <ScriptCondition code="arm == 'right'"/>
+              <Script code="other_arm := 'left'"/>
+              <Script code="other_arm := 'right'"/>
+            </IfThenElse>
+            <AlignToObject object="{object}" scene="{scene}" arm="{other_arm}" chosen_arm="{arm}"/>
+            <PlanGrasp scene="{scene}" object="{object}" kind="{kind}" arm="{arm}" grasp="{grasp}"/>
             <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
           </Sequence>
         </Fallback>
