@@ -8,7 +8,9 @@ use interfaces::{Arm, BaseTarget, HeadCommand, Pose2, SupportBand, TorsoCommand}
 use crate::error::{SkillError, require_reached};
 use crate::link::RobotLink;
 use crate::navigation::{drive, stop_on_halt};
-use crate::scene::{find_again, look_at_point, look_towards, perceive_plane};
+use crate::scene::{
+    find_again, look_at_point, look_towards, perceive_plane, support_band, with_support_ports,
+};
 use crate::table_edge::near_edge;
 use crate::values::{ArmChoice, Object, Scene};
 
@@ -21,14 +23,14 @@ const MIN_EDGE_DISTANCE_M: f64 = 0.34;
 const FLOOR_BELOW_M: f64 = 0.1;
 /// Nearest the base centre comes to an object on the floor (the base's half length and a
 /// margin for the localisation and perception error), metres.
-const FLOOR_CLEARANCE_M: f64 = 0.40;
+const FLOOR_CLEARANCE_M: f64 = 0.45;
 /// Edges turned further than this are not trusted for a heading correction, radians.
 const MAX_EDGE_YAW_RAD: f64 = 0.3;
 
 /// Registers `ApproachTable` and `AlignToObject`.
 pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
     registry.register_async(
-        NodeModel::action("ApproachTable")
+        with_support_ports(NodeModel::action("ApproachTable"))
             .describe(
                 "Coarse-to-fine approach: drive to the approximate pose in the map, set the \
                  torso height from the perceived support plane, then square up to its edge at \
@@ -75,6 +77,7 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
     let edge_distance_m: f64 = ctx.input("edge_distance_m")?;
     let shoulder_above_m: f64 = ctx.input("shoulder_above_m")?;
     let tilt_rad: f64 = ctx.input("tilt_rad")?;
+    let support = support_band(&ctx)?;
     let link = ctx.resource::<RobotLink>()?.clone();
     stop_on_halt(&ctx, &link);
 
@@ -87,7 +90,7 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
         })
         .await?;
     require_reached(head, "look at the table")?;
-    let scene = perceive_plane(&link, "after driving to the table", None).await?;
+    let scene = perceive_plane(&link, "after driving to the table", support).await?;
     let Some(plane) = &scene.plane else {
         return Err(SkillError::Task("no support plane in view".into()).into());
     };
@@ -103,7 +106,7 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
         })
         .await?;
     require_reached(torso, "set the torso height for the table")?;
-    let scene = perceive_plane(&link, "after setting the torso height", None).await?;
+    let scene = perceive_plane(&link, "after setting the torso height", support).await?;
 
     // Fine 2: distance and heading from the plane's edge.
     let edge = scene.plane.as_ref().and_then(|p| near_edge(&p.hull));
@@ -118,7 +121,7 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
             if dx.abs() > 0.005 || yaw.abs() > 0.01 {
                 let delta = Pose2::new(dx, 0.0, yaw);
                 drive(&link, BaseTarget::Relative(delta), "move to the table edge").await?;
-                perceive_plane(&link, "at the table edge", None).await?
+                perceive_plane(&link, "at the table edge", support).await?
             } else {
                 scene
             }

@@ -127,7 +127,7 @@ async fn perceive_scene(ctx: LeafContext) -> Result<(), LeafError> {
 }
 
 /// The support band of the `support_min_m` and `support_max_m` ports: both or neither.
-fn support_band(ctx: &LeafContext) -> Result<Option<SupportBand>, LeafError> {
+pub(crate) fn support_band(ctx: &LeafContext) -> Result<Option<SupportBand>, LeafError> {
     match (
         ctx.has_input("support_min_m"),
         ctx.has_input("support_max_m"),
@@ -158,7 +158,7 @@ fn support_band(ctx: &LeafContext) -> Result<Option<SupportBand>, LeafError> {
 }
 
 /// The optional ports of a support band.
-fn with_support_ports(model: NodeModel) -> NodeModel {
+pub(crate) fn with_support_ports(model: NodeModel) -> NodeModel {
     model
         .input_optional::<f64>(
             "support_min_m",

@@ -9,7 +9,7 @@
   <BehaviorTree ID="PickUp">
     <RetryUntilSuccessful num_attempts="3">
       <Sequence>
-        <SearchObject scene="{scene}" colour="{colour}" prefer="{prefer}" max_extent_m="{max_extent_m}" object="{object}" surface_height_m="{surface_height_m}"/>
+        <SearchObject scene="{scene}" colour="{colour}" prefer="{prefer}" max_extent_m="{max_extent_m}" object="{object}" surface_height_m="{surface_height_m}" support_min_m="{support_min_m}" support_max_m="{support_max_m}"/>
         <AlignToObject object="{object}" scene="{scene}" arm="{arm_choice}" chosen_arm="{arm}"/>
         <Fallback>
           <Sequence name="grasp">
@@ -17,13 +17,13 @@
             <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
           </Sequence>
           <Sequence name="grasp from the top instead">
-            <PerceiveScene scene="{scene}" surface_height_m="{surface_height_m}"/>
+            <PerceiveScene scene="{scene}" surface_height_m="{surface_height_m}" support_min_m="{support_min_m}" support_max_m="{support_max_m}"/>
             <SelectObject scene="{scene}" colour="{colour}" prefer="{prefer}" max_extent_m="{max_extent_m}" object="{object}"/>
             <PlanGrasp scene="{scene}" object="{object}" kind="top" arm="{arm}" grasp="{grasp}"/>
             <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
           </Sequence>
           <Sequence name="grasp from the side instead">
-            <PerceiveScene scene="{scene}" surface_height_m="{surface_height_m}"/>
+            <PerceiveScene scene="{scene}" surface_height_m="{surface_height_m}" support_min_m="{support_min_m}" support_max_m="{support_max_m}"/>
             <SelectObject scene="{scene}" colour="{colour}" prefer="{prefer}" max_extent_m="{max_extent_m}" object="{object}"/>
             <PlanGrasp scene="{scene}" object="{object}" kind="side" arm="auto" grasp="{grasp}"/>
             <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
@@ -59,6 +59,8 @@
       <input_port name="max_extent_m" type="double" default="0.16">ignore larger things (containers)</input_port>
       <input_port name="kind" type="GraspKindChoice" default="any">grasp kind to try first</input_port>
       <input_port name="arm_choice" type="ArmChoice" default="auto">arm to use</input_port>
+      <input_port name="support_min_m" type="double" default="0.2">lowest support height to look at (tables and shelves by default; -0.05 with 0.1 for the floor)</input_port>
+      <input_port name="support_max_m" type="double" default="1.5">highest support height to look at</input_port>
       <output_port name="held" type="Held">what the arm holds afterwards</output_port>
       <output_port name="arm" type="String">the arm used</output_port>
       <output_port name="surface_height_m" type="double">height of the surface</output_port>

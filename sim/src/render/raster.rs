@@ -253,6 +253,9 @@ pub fn cast_image(
         ys: &ys,
     };
     for (id, body) in world.bodies.iter().enumerate() {
+        if body.depth_invisible {
+            continue;
+        }
         if screen_rect(&body.aabb(), t_map_camera, intr, width, height).is_none() {
             continue;
         }

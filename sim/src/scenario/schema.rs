@@ -387,6 +387,10 @@ pub struct ObjectSpec {
     /// Rigid, or deformable like cloth (grasps of deformable objects need no friction cone).
     #[serde(default)]
     pub deformable: bool,
+    /// The depth camera gets no reading from it, as from glass or matte black surfaces; the
+    /// IR distance sensors and contacts still do.
+    #[serde(default)]
+    pub depth_invisible: bool,
     /// What it rests on: furniture (`name` or `name:N` for a shelf level), a container, or
     /// `floor`. Absent when a person holds it.
     #[serde(default)]

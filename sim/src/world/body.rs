@@ -118,6 +118,9 @@ pub struct Body {
     pub mass_kg: f32,
     /// Deformable like cloth.
     pub deformable: bool,
+    /// The depth camera gets no reading from it (glass, matte black); the IR distance sensors
+    /// and contacts still do.
+    pub depth_invisible: bool,
     /// Where it is.
     pub state: BodyState,
 }

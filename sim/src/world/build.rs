@@ -85,6 +85,7 @@ impl World {
             colour: fu.colour,
             mass_kg: 0.0,
             deformable: false,
+            depth_invisible: false,
             state: BodyState::Upright,
         };
         if let Some(other) = self.first_overlap(&body, &body.pose, None) {
@@ -108,6 +109,7 @@ impl World {
             colour: c.colour,
             mass_kg: c.mass_kg as f32,
             deformable: false,
+            depth_invisible: false,
             state: BodyState::Upright,
         };
         self.place(body, &c.on, &c.placement, rng)?;
@@ -129,6 +131,7 @@ impl World {
             colour: o.colour,
             mass_kg: o.mass_kg as f32,
             deformable: o.deformable,
+            depth_invisible: o.depth_invisible,
             state: BodyState::Upright,
         };
         match (&o.on, &o.placement) {
@@ -191,6 +194,7 @@ impl World {
                 colour: room.colour,
                 mass_kg: 0.0,
                 deformable: false,
+                depth_invisible: false,
                 state: BodyState::Upright,
             });
         }
@@ -213,6 +217,7 @@ impl World {
                 colour: p.colour,
                 mass_kg: 0.0,
                 deformable: false,
+                depth_invisible: false,
                 state: BodyState::Upright,
             };
             if let Some(other) = self.first_overlap(&body, &body.pose, None) {
@@ -291,6 +296,7 @@ impl World {
                 colour: [0; 3],
                 mass_kg: 0.0,
                 deformable: false,
+                depth_invisible: false,
                 state: BodyState::Upright,
             };
             if let Some(other) = self.first_overlap(&probe, &base, None) {
