@@ -393,3 +393,56 @@ fn a_recording_killed_with_sigkill_reads_up_to_its_last_chunk() {
     assert!(text.contains("outcome: none recorded"), "{text}");
     let _ = std::fs::remove_file(&file);
 }
+
+#[test]
+fn a_scenario_run_records_every_message_and_reads_back() {
+    let file = temp_path("scenario_run.mcap");
+    let file_arg = file.to_string_lossy().into_owned();
+    let scenario = child::root().join("scenarios/pick_and_place.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .arg("run")
+        .arg(&scenario)
+        .args(["--seed", "3", "--record", &file_arg])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&file).unwrap();
+    let (topics, transitions, problems) = read_with_mcap_crate(&bytes);
+    assert!(problems.is_empty(), "{problems:?}");
+    assert!(!transitions.is_empty());
+    // The depth frames the skills triggered, the scenes and grasp plans, the robot's state.
+    for wanted in ["/camera/depth", "/perception/scene", "/tf"] {
+        assert!(
+            topics.get(wanted).is_some_and(|n| *n > 0),
+            "{wanted}: {topics:?}"
+        );
+    }
+    assert!(
+        topics.keys().any(|t| t.ends_with("/planner/plans"))
+            && topics.contains_key("/planner/grasps"),
+        "{topics:?}"
+    );
+    let py = read_with_python(&file);
+    assert_eq!(py["complete"], true);
+    assert_eq!(py["errors"], serde_json::json!([]), "{py}");
+    assert_eq!(
+        py["messages"].as_u64().unwrap() as usize,
+        topics.values().sum::<usize>()
+    );
+
+    // A second run refuses to overwrite the recording.
+    let again = Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .arg("run")
+        .arg(&scenario)
+        .args(["--record", &file_arg])
+        .output()
+        .unwrap();
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("the file exists"));
+    let _ = std::fs::remove_file(&file);
+}

@@ -10,7 +10,10 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use executive::{NodeStatus, Resources, RunOptions, TreeOptions};
+use executive::{
+    MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions, Recorder, Resources, RunOptions,
+    TreeOptions,
+};
 use interfaces::Keys;
 use interfaces::zenoh::Session;
 use skills::{GraspLog, RobotLink, Timeouts};
@@ -35,6 +38,10 @@ pub struct Args {
     /// Print the score sheet as JSON (DESIGN.md, "Machine-readable output") on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Record every Zenoh message of the run under `mantis/<robot>/**`, plus Foxglove
+    /// channels, to this MCAP file (it must not exist yet; not with a `[trials]` scenario).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
     /// Zenoh options (the robot name comes from the scenario).
     #[command(flatten)]
     pub zenoh: ZenohArgs,
@@ -105,6 +112,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     {
         eprintln!("error: --speed {speed} must be a finite number >= 0");
         return Ok(ExitCode::from(2));
+    }
+    if let Some(path) = &args.record {
+        if scenario.file.trials.is_some() {
+            eprintln!(
+                "error: --record records one run; {} has [trials] (one run per trial)",
+                args.scenario.display()
+            );
+            return Ok(ExitCode::from(2));
+        }
+        if path.exists() {
+            eprintln!(
+                "error: --record {}: the file exists; give a new file name",
+                path.display()
+            );
+            return Ok(ExitCode::from(2));
+        }
     }
     let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
     let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -243,10 +266,35 @@ async fn run_scenario(
     if progress {
         tree.attach_observer(Box::new(Progress::new(&tree.nodes())));
     }
+    // The recorder first, so that it sees the tree's structure; then the run is published for
+    // monitors (`mantis monitor` over `--listen`/`--connect`) as `mantis exec` publishes it.
+    let recorder = match &args.record {
+        Some(path) => Some(
+            Recorder::start(&session, &keys, path, RecordOptions::default())
+                .await
+                .with_context(|| format!("cannot record to {}", path.display()))?,
+        ),
+        None => None,
+    };
+    let publisher =
+        MonitorPublisher::start(&session, &keys, &tree, MonitorOptions::default()).await?;
+    tree.attach_observer(Box::new(publisher.observer()));
     let limit_s = scenario.file.scenario.time_limit_s;
     let deadline = executive::Clock::sleep_until(&clock, Duration::from_secs_f64(limit_s));
     let outcome = tree.run_until(RunOptions::default(), deadline).await;
     let sim_time_s = services.sim.clock().now_s();
+    publisher
+        .finish(&outcome, executive::Clock::now(&clock))
+        .await?;
+    if let Some(recorder) = recorder {
+        let summary = recorder.finish().await?;
+        if summary.dropped > 0 {
+            eprintln!(
+                "mantis run: the recording dropped {} messages",
+                summary.dropped
+            );
+        }
+    }
     let (score, attempts, events) = services.sim.with_simulation(|s| {
         let attempts = GraspReport::from_attempts(&grasps.attempts(), &s.world);
         (s.score(), attempts, s.world.events.clone())
