@@ -356,6 +356,14 @@ proptest! {
                 min_height_m: -0.05,
                 max_height_m: 0.1,
             }),
+            exclude: if with_points {
+                vec![interfaces::BaseBox {
+                    min_m: [0.1, -0.3, 0.6],
+                    max_m: [0.3, -0.1, 0.9],
+                }]
+            } else {
+                Vec::new()
+            },
         });
     }
 
