@@ -7,6 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use std::hint::black_box;
+use std::sync::Arc;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -85,6 +86,16 @@ async fn raw_get(client: &Session, key: &str, payload: Vec<u8>) -> Vec<u8> {
     reply.result().unwrap().payload().to_bytes().into_owned()
 }
 
+/// A frame shared between the driver and its replies, serialized as the frame itself.
+#[derive(Clone)]
+struct LatestFrame(Arc<DepthFrame>);
+
+impl serde::Serialize for LatestFrame {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(s)
+    }
+}
+
 fn bench_transport(c: &mut Criterion, rt: &Runtime, shm: bool) {
     let transport = if shm { "shm" } else { "tcp" };
     let (server, client) = pair(rt, shm);
@@ -100,7 +111,9 @@ fn bench_transport(c: &mut Criterion, rt: &Runtime, shm: bool) {
             |req: serde_bytes::ByteBuf| async move { Ok::<_, String>(req) },
         ))
         .unwrap();
-    let served_frame = frame.clone();
+    // The camera driver keeps its latest frame shared and serves it: the reply is encoded
+    // from it, one copy of the depth bytes, as raw Zenoh's queryable copies its reply bytes.
+    let served_frame = LatestFrame(Arc::new(frame.clone()));
     let _typed_depth = rt
         .block_on(serve(
             &server,

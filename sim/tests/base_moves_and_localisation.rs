@@ -19,6 +19,16 @@ fn scenario(name: &str) -> Scenario {
     .unwrap()
 }
 
+/// A scenario of `tests/fixtures/`.
+fn fixture(name: &str) -> Scenario {
+    Scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures")
+            .join(name),
+    )
+    .unwrap()
+}
+
 fn drive(sim: &mut Simulation, target: BaseTarget) -> interfaces::CommandResult {
     sim.base(&BaseCommand {
         target,
@@ -30,7 +40,7 @@ fn drive(sim: &mut Simulation, target: BaseTarget) -> interfaces::CommandResult 
 fn absolute_moves_end_off_by_a_bounded_seeded_error() {
     let mut errors = Vec::new();
     for seed in 0..8 {
-        let mut sim = Simulation::new(&scenario("shelf_and_pour.toml"), seed)
+        let mut sim = Simulation::new(&fixture("two_rooms.toml"), seed)
             .unwrap()
             .with_speed(0.0);
         let start = sim.world.robot.base_true;
@@ -74,7 +84,7 @@ fn absolute_moves_end_off_by_a_bounded_seeded_error() {
 
 #[test]
 fn relative_moves_are_exact_in_the_base_frame() {
-    let mut sim = Simulation::new(&scenario("shelf_and_pour.toml"), 3).unwrap();
+    let mut sim = Simulation::new(&fixture("two_rooms.toml"), 3).unwrap();
     let before = sim.world.robot.base_true;
     let believed_before = sim.state().t_map_base;
     let r = drive(&mut sim, BaseTarget::Relative(Pose2::new(0.2, 0.1, 0.0)));
@@ -87,7 +97,7 @@ fn relative_moves_are_exact_in_the_base_frame() {
 
 #[test]
 fn walls_stop_the_base_and_doors_are_recorded() {
-    let mut sim = Simulation::new(&scenario("shelf_and_pour.toml"), 3).unwrap();
+    let mut sim = Simulation::new(&fixture("two_rooms.toml"), 3).unwrap();
     // Through the dining door at y = 0 into the dining room.
     let r = drive(&mut sim, BaseTarget::Absolute(Pose2::new(3.0, 0.0, 0.0)));
     assert!(r.outcome.is_reached(), "{}", r.outcome);
@@ -110,7 +120,7 @@ fn walls_stop_the_base_and_doors_are_recorded() {
 
 #[test]
 fn out_of_limit_base_commands_are_refused() {
-    let mut sim = Simulation::new(&scenario("shelf_and_pour.toml"), 3).unwrap();
+    let mut sim = Simulation::new(&fixture("two_rooms.toml"), 3).unwrap();
     let r = sim.base(&BaseCommand {
         target: BaseTarget::Relative(Pose2::new(1.0, 0.0, 0.0)),
         max_speed_mps: Some(2.0),
