@@ -23,7 +23,7 @@ const MIN_EDGE_DISTANCE_M: f64 = 0.34;
 const FLOOR_BELOW_M: f64 = 0.1;
 /// Nearest the base centre comes to an object on the floor (the base's half length and a
 /// margin for the localisation and perception error), metres.
-const FLOOR_CLEARANCE_M: f64 = 0.45;
+const FLOOR_CLEARANCE_M: f64 = 0.40;
 /// Edges turned further than this are not trusted for a heading correction, radians.
 const MAX_EDGE_YAW_RAD: f64 = 0.3;
 

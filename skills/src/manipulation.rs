@@ -246,7 +246,9 @@ async fn put_into(ctx: LeafContext) -> Result<(), LeafError> {
             // The highest the hand may have to go over this container, and the horizontal
             // reach that leaves the arm there.
             let top_z = surface_height_m + container.height_m.max(0.2) + held.grip_height_m;
-            let dz = top_z + DROP_CLEARANCE_M + ABOVE_M - shoulder[2];
+            // Both the pose above the container and the drop pose must be within reach.
+            let dz_drop = top_z + DROP_CLEARANCE_M - shoulder[2];
+            let dz = dz_drop.abs().max((dz_drop + ABOVE_M).abs());
             let arm = link.geometry().arm(held.arm);
             let reach = (arm.upper_arm_m + arm.forearm_m - 0.02).max(0.0);
             let reach_xy = (reach * reach - dz * dz).max(0.0).sqrt();
@@ -276,6 +278,20 @@ async fn put_into(ctx: LeafContext) -> Result<(), LeafError> {
     );
     let target = holding_pose(&held, xy, rim_z + DROP_CLEARANCE_M);
     let above = shifted(&target, [0.0, 0.0, ABOVE_M]);
+    // Rise first when the hand is lower than the pose above the container, so that the held
+    // object does not sweep through the container's wall on the way.
+    let here = motion.pose().await?;
+    let rise_m = above.position[2] - here.position[2];
+    if rise_m > 0.01 {
+        motion
+            .line_to(
+                shifted(&here, [0.0, 0.0, rise_m]),
+                TRANSFER_SPEED_MPS,
+                OrientationChange::AtEnd,
+                "rise above the container's rim",
+            )
+            .await?;
+    }
     motion
         .line_to(
             above,
