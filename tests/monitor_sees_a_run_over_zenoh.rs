@@ -189,12 +189,19 @@ fn the_monitor_follows_a_restarted_executive() {
     let one = monitor.wait_for(LIMIT, |l| l.starts_with("structure "));
     monitor.wait_for(LIMIT, |l| l.starts_with("outcome "));
     assert_eq!(first.finish(LIMIT), Some(0));
-    monitor.wait_for(LIMIT, |l| l == "gone");
+    // The liveliness token's end can overtake the last messages of the run.
+    if !monitor.has_seen(|l| l == "gone") {
+        monitor.wait_for(LIMIT, |l| l == "gone");
+    }
 
     let mut second = run(&endpoint);
-    monitor.wait_for(LIMIT, |l| l == "alive");
-    let two = monitor.wait_for(LIMIT, |l| l.starts_with("structure "));
+    // The new run's structure; its liveliness line may come before or after it.
+    let two = monitor.wait_for(LIMIT, |l| l.starts_with("structure ") && l != one);
     assert_ne!(one, two, "a restarted executive is a new run");
+    let alive = |m: &Mantis| m.count_seen(|l| l == "alive");
+    if alive(&monitor) < 2 {
+        monitor.wait_for(LIMIT, |l| l == "alive");
+    }
     monitor.wait_for(LIMIT, |l| {
         l.starts_with("outcome ") && l.contains("SUCCESS")
     });

@@ -92,6 +92,7 @@ pub struct PerceptionQuery {
     pub fresh: bool,
     /// With `fresh`: look for the support plane in this height band instead of the service's
     /// (tables and shelves); for example the floor, `-0.05..0.1`. Absent: the service's band.
+    /// Robot frames carry their camera pose; the band and `exclude` apply to them only.
     #[serde(default)]
     pub support: Option<SupportBand>,
     /// With `fresh`: boxes of the base frame whose points are ignored, as a robot self-filter

@@ -327,11 +327,7 @@ impl Perception {
                     object.height.push(above.height[k]);
                     object.pixel.push(above.pixel[k]);
                 }
-                let band = (
-                    self.params.tabletop.bottom_min_height_m,
-                    self.params.tabletop.min_height_m,
-                );
-                absorb_low_points(cloud, base, fit, band, object);
+                absorb_low_points(cloud, base, fit, &self.params.tabletop, object);
                 let all: Vec<u32> = (0..object.len() as u32).collect();
                 scene.objects.push(describe(object, &all, fit, cloud.rgb()));
             } else {

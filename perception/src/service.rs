@@ -365,6 +365,19 @@ async fn answer(
     request: PerceptionQuery,
     timeout: Duration,
 ) -> SceneObjects {
+    if let Some((i, b)) = request.exclude.iter().enumerate().find(|(_, b)| {
+        !(0..3)
+            .all(|k| b.min_m[k].is_finite() && b.max_m[k].is_finite() && b.min_m[k] <= b.max_m[k])
+    }) {
+        return note_scene(
+            format!(
+                "bad query: exclude[{i}] min_m {:?} .. max_m {:?} must be finite with each \
+                 min at most its max",
+                b.min_m, b.max_m
+            ),
+            shared.dropped.load(Ordering::Relaxed),
+        );
+    }
     if let Some(band) = request.support
         && !(band.min_height_m.is_finite()
             && band.max_height_m.is_finite()

@@ -21,14 +21,24 @@ pub struct TabletopParams {
     /// Lowest height above the plane, metres (above the plane's inlier band and its noise).
     pub min_height_m: f32,
     /// The lowest height grows with the square of the depth by this factor, 1/metres, as a
-    /// structured-light sensor's depth noise does (about 3σ of a Kinect's, 1.4e-3·z², plus half
-    /// its quantisation step): a floor seen 2 m away is noisier than a table top at 1 m.
+    /// structured-light sensor's depth noise does (a Kinect's σ is about 1.4e-3·z², its
+    /// quantisation step about 2.9e-3·z²; 0.008 is about 4σ plus a step, so the floor's noise
+    /// 2 m away, seen obliquely, stays below it): the same 8 mm within 1 m.
     pub noise_height_per_m2: f32,
     /// Highest height above the plane, metres.
     pub max_height_m: f32,
     /// Lowest height of a point inside an object's footprint that still joins the object (its
     /// inner bottom), metres; above the table's noise.
     pub bottom_min_height_m: f32,
+}
+
+impl TabletopParams {
+    /// The lowest height above the plane of an object point at camera depth `z_m`: the fixed
+    /// minimum, or the sensor's noise at that depth when it is larger.
+    #[inline]
+    pub fn lowest_height_m(&self, z_m: f32) -> f32 {
+        self.min_height_m.max(self.noise_height_per_m2 * z_m * z_m)
+    }
 }
 
 impl Default for TabletopParams {
@@ -160,9 +170,7 @@ pub fn points_above(
     let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
     for i in 0..xs.len().min(ys.len()).min(zs.len()) {
         let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
-        let lowest = params
-            .min_height_m
-            .max(params.noise_height_per_m2 * zs[i] * zs[i]);
+        let lowest = params.lowest_height_m(zs[i]);
         // NaN (a hole) fails both comparisons.
         if !(h > lowest && h <= params.max_height_m) {
             continue;
@@ -226,7 +234,7 @@ pub fn absorb_low_points(
     cloud: &OrganizedCloud,
     base: &BaseFrame,
     plane: &PlaneFit,
-    (min_height_m, max_height_m): (f32, f32),
+    params: &TabletopParams,
     object: &mut PointsAbove,
 ) {
     let footprint = footprint_hull(object);
@@ -248,7 +256,7 @@ pub fn absorb_low_points(
         for i in r * width + c0..=r * width + c1 {
             let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
             // NaN (a hole) fails the comparisons.
-            if !(h > min_height_m && h <= max_height_m) {
+            if !(h > params.bottom_min_height_m && h <= params.lowest_height_m(zs[i])) {
                 continue;
             }
             let p = base.point_to_base([xs[i], ys[i], zs[i]]);
@@ -354,7 +362,12 @@ mod tests {
             }
         }
         let before = object.len();
-        absorb_low_points(&cloud, &base, &plane, (0.005, 0.015), &mut object);
+        let band = TabletopParams {
+            min_height_m: 0.015,
+            bottom_min_height_m: 0.005,
+            ..TabletopParams::default()
+        };
+        absorb_low_points(&cloud, &base, &plane, &band, &mut object);
         // The 3 x 3 inner pixels at 1 cm join; the table outside the ring does not.
         assert_eq!(object.len(), before + 9);
         assert!(
@@ -398,6 +411,15 @@ mod tests {
         };
         points_above(&cloud, &base, &plane, &hull, &low, 10.0, &mut out);
         assert!(out.is_empty());
+    }
+
+    #[test]
+    fn the_lowest_height_grows_with_the_square_of_the_depth() {
+        let p = TabletopParams::default();
+        assert_eq!(p.lowest_height_m(0.6), p.min_height_m);
+        assert_eq!(p.lowest_height_m(1.0), p.min_height_m);
+        assert!((p.lowest_height_m(2.0) - 4.0 * p.noise_height_per_m2).abs() < 1e-6);
+        assert!(p.lowest_height_m(2.0) > 3.0 * p.min_height_m);
     }
 
     #[test]

@@ -108,8 +108,13 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
     require_reached(torso, "set the torso height for the table")?;
     let scene = perceive_plane(&link, "after setting the torso height", support).await?;
 
-    // Fine 2: distance and heading from the plane's edge.
-    let edge = scene.plane.as_ref().and_then(|p| near_edge(&p.hull));
+    // Fine 2: distance and heading from the plane's edge. The floor has none: the nearest
+    // edge of its outline is only where the view meets it.
+    let edge = scene
+        .plane
+        .as_ref()
+        .filter(|p| p.height_m >= FLOOR_BELOW_M)
+        .and_then(|p| near_edge(&p.hull));
     let scene = match edge {
         Some(edge) if edge.distance_m < 1.5 => {
             let yaw = if edge.yaw_rad.abs() <= MAX_EDGE_YAW_RAD {

@@ -13,9 +13,7 @@ use interfaces::{
 
 use crate::error::SkillError;
 
-/// Half sizes (horizontal, vertical) of the self-filter box around an empty gripper, metres.
-const SELF_FILTER_HAND_M: [f64; 2] = [0.08, 0.08];
-/// Half sizes of the self-filter box around a gripper that holds something (a carton held low
+/// Half sizes (horizontal, vertical) of the self-filter box around a gripper that holds something (a carton held low
 /// reaches 0.13 m above the grasp), metres.
 const SELF_FILTER_HOLDING_M: [f64; 2] = [0.12, 0.15];
 
@@ -181,19 +179,16 @@ impl RobotLink {
 
     /// The scene perceived in a frame captured now, with every object's points.
     ///
-    /// The hands and what they hold are filtered out of the view (a self-filter): boxes around
-    /// each gripper, larger around one that holds something.
+    /// A hand that holds something is filtered out of the view with what it holds (a
+    /// self-filter). Empty hands are not: after a failed grasp one waits near the object.
     pub async fn perceive(&self, support: Option<SupportBand>) -> Result<SceneObjects, SkillError> {
         let state = self.state().await?;
         let exclude = [&state.right, &state.left]
             .into_iter()
+            .filter(|arm| arm.holding)
             .map(|arm| {
                 let p = arm.ee_pose.position;
-                let [hx, hz] = if arm.holding {
-                    SELF_FILTER_HOLDING_M
-                } else {
-                    SELF_FILTER_HAND_M
-                };
+                let [hx, hz] = SELF_FILTER_HOLDING_M;
                 BaseBox {
                     min_m: [p[0] - hx, p[1] - hx, p[2] - hz],
                     max_m: [p[0] + hx, p[1] + hx, p[2] + hz],

@@ -207,7 +207,6 @@ async fn place_on_surface(ctx: LeafContext) -> Result<(), LeafError> {
     release_and_withdraw(&motion, &held, ABOVE_M).await
 }
 
-/// Opens the gripper, rises by `up_m` and goes home.
 /// Opens just wider than the grasp (so the fingers do not sweep into what stands beside the
 /// object), lifts the hand by `up_m` and moves the arm home.
 async fn release_and_withdraw(motion: &ArmMotion, held: &Held, up_m: f64) -> Result<(), LeafError> {

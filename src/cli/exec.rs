@@ -4,7 +4,8 @@
 //! [`super::exec_robot`]), on the robot's clock.
 //!
 //! Exit codes: 0 the tree ended in SUCCESS (or SKIPPED), 1 in FAILURE (or was stopped with
-//! Ctrl-C), 2 the tree or the rules could not be loaded.
+//! Ctrl-C), 2 the tree or the rules could not be loaded, the Zenoh session did not open, or
+//! `--clock robot` found no robot answering.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -185,21 +186,24 @@ async fn run_published(
             }
         })
         .await;
-    let report = publisher.finish(&outcome, tree.clock().now()).await?;
-    if report.dropped > 0 {
-        eprintln!(
+    // The tree's outcome stands whatever happens to its monitoring and recording.
+    match publisher.finish(&outcome, tree.clock().now()).await {
+        Ok(report) if report.dropped > 0 => eprintln!(
             "mantis exec: monitoring dropped {} of {} messages (slow subscriber)",
             report.dropped,
             report.dropped + report.transitions + report.writes
-        );
+        ),
+        Ok(_) => {}
+        Err(e) => eprintln!("warning: cannot publish the run's outcome for monitors: {e}"),
     }
     if let Some(recorder) = recorder {
-        let summary = recorder.finish().await?;
-        if summary.dropped > 0 {
-            eprintln!(
+        match recorder.finish().await {
+            Ok(summary) if summary.dropped > 0 => eprintln!(
                 "mantis exec: the recording dropped {} messages",
                 summary.dropped
-            );
+            ),
+            Ok(_) => {}
+            Err(e) => eprintln!("warning: the recording did not finish cleanly: {e}"),
         }
     }
     if let (Some(path), Some(log)) = (&args.log_transitions, &log) {

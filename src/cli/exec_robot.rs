@@ -95,7 +95,12 @@ pub async fn connect(
     let tree = super::registry()
         .load_file(path, &options)
         .map_err(|e| anyhow::anyhow!("{e}"))
-        .with_context(|| format!("{} changed while loading", path.display()))?;
+        .with_context(|| {
+            format!(
+                "cannot load {} again with the robot's resources and clock",
+                path.display()
+            )
+        })?;
     Ok((tree, Some(RobotConnection { grasps })))
 }
 

@@ -175,7 +175,9 @@ fn run_trials(
     } in scenario.trials()
     {
         let i = spec.objects.iter().position(|o| *o == object).unwrap_or(0);
-        let trial_seed = seed + 1000 * i as u64 + u64::from(k);
+        let trial_seed = seed
+            .wrapping_add(1000 * i as u64)
+            .wrapping_add(u64::from(k));
         let mut simulation = match sim::Simulation::new(&trial, trial_seed) {
             Ok(s) => s,
             Err(e) => {
@@ -283,16 +285,21 @@ async fn run_scenario(
     let deadline = executive::Clock::sleep_until(&clock, Duration::from_secs_f64(limit_s));
     let outcome = tree.run_until(RunOptions::default(), deadline).await;
     let sim_time_s = services.sim.clock().now_s();
-    publisher
+    // The run's result stands whatever happens to its monitoring and recording.
+    if let Err(e) = publisher
         .finish(&outcome, executive::Clock::now(&clock))
-        .await?;
+        .await
+    {
+        eprintln!("warning: cannot publish the run's outcome for monitors: {e}");
+    }
     if let Some(recorder) = recorder {
-        let summary = recorder.finish().await?;
-        if summary.dropped > 0 {
-            eprintln!(
-                "mantis run: the recording dropped {} messages",
+        match recorder.finish().await {
+            Ok(summary) if summary.dropped > 0 => eprintln!(
+                "warning: the recording dropped {} messages",
                 summary.dropped
-            );
+            ),
+            Ok(_) => {}
+            Err(e) => eprintln!("warning: the recording did not finish cleanly: {e}"),
         }
     }
     let (score, attempts, events) = services.sim.with_simulation(|s| {

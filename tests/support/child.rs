@@ -68,6 +68,16 @@ impl Mantis {
         }
     }
 
+    /// How many lines read so far satisfy `pred`.
+    pub fn count_seen(&self, pred: impl Fn(&str) -> bool) -> usize {
+        self.seen.iter().filter(|l| pred(l)).count()
+    }
+
+    /// True when a line read so far satisfies `pred`.
+    pub fn has_seen(&self, pred: impl Fn(&str) -> bool) -> bool {
+        self.seen.iter().any(|l| pred(l))
+    }
+
     /// Reads lines until one satisfies `pred` (returned) or `limit` passes (panics).
     pub fn wait_for(&mut self, limit: Duration, pred: impl Fn(&str) -> bool) -> String {
         let deadline = Instant::now() + limit;

@@ -25,10 +25,11 @@
           <Sequence name="grasp from the side instead">
             <PerceiveScene scene="{scene}" surface_height_m="{surface_height_m}" support_min_m="{support_min_m}" support_max_m="{support_max_m}"/>
             <SelectObject scene="{scene}" colour="{colour}" prefer="{prefer}" max_extent_m="{max_extent_m}" object="{object}"/>
-            <PlanGrasp scene="{scene}" object="{object}" kind="side" arm="auto" grasp="{grasp}"/>
+            <PlanGrasp scene="{scene}" object="{object}" kind="side" arm="{arm_choice}" grasp="{grasp}"/>
             <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
           </Sequence>
           <Sequence name="grasp with the other arm">
+            <ScriptCondition name="any arm may grasp" code="arm_choice == 'auto'"/>
             <IfThenElse>
               <ScriptCondition code="arm == 'right'"/>
               <Script code="other_arm := 'left'"/>

@@ -114,7 +114,7 @@ impl Scenario {
 
     /// The trials of a scenario with a `[trials]` table, in order: for each listed object,
     /// `per_object` scenarios with only that object, turned evenly through the yaw range, and
-    /// scored on whether the robot holds it. Empty for a scenario without trials.
+    /// scored on whether the robot holds it (with the table's `arm`, when it names one). Empty for a scenario without trials.
     pub fn trials(&self) -> Vec<Trial> {
         let Some(t) = &self.file.trials else {
             return Vec::new();
@@ -132,7 +132,7 @@ impl Scenario {
                     object: object.clone(),
                     index: k,
                     yaw_deg,
-                    scenario: self.alone(object, yaw_deg),
+                    scenario: self.alone(object, yaw_deg, t.arm),
                 });
             }
         }
@@ -140,7 +140,7 @@ impl Scenario {
     }
 
     /// This scenario with only `object`, at `yaw_deg`, scored on whether the robot holds it.
-    fn alone(&self, object: &str, yaw_deg: f64) -> Scenario {
+    fn alone(&self, object: &str, yaw_deg: f64, arm: Option<interfaces::Arm>) -> Scenario {
         let mut s = self.clone();
         s.file.trials = None;
         s.file.objects.retain(|o| o.name == object);
@@ -162,7 +162,7 @@ impl Scenario {
             points: 1,
             predicate: PredicateSpec::HeldByRobot {
                 object: object.to_owned(),
-                arm: None,
+                arm,
             },
         }];
         s

@@ -56,6 +56,9 @@ pub struct TrialsSpec {
     pub yaw_deg: [f64; 2],
     /// Trials that must hold for the run to succeed.
     pub min_successes: u32,
+    /// The arm that must hold the object (`right` or `left`); either when absent.
+    #[serde(default)]
+    pub arm: Option<interfaces::Arm>,
 }
 
 /// The `[scenario]` table.
