@@ -99,6 +99,11 @@ pub struct PerceptionQuery {
     /// ignores the robot's own hands and what they hold.
     #[serde(default)]
     pub exclude: Vec<BaseBox>,
+    /// With `fresh`: free space instead of a table top — no support plane is looked for, the
+    /// objects are the clusters of points inside this box (an object a person holds out), and
+    /// the reported plane is the box's bottom.
+    #[serde(default)]
+    pub region: Option<BaseBox>,
 }
 
 /// An axis-aligned box of the base frame, metres.

@@ -364,6 +364,10 @@ proptest! {
             } else {
                 Vec::new()
             },
+            region: (!fresh).then_some(interfaces::BaseBox {
+                min_m: [0.3, -0.5, 0.7],
+                max_m: [1.2, 0.5, 1.5],
+            }),
         });
     }
 

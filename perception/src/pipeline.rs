@@ -142,6 +142,7 @@ pub struct Perception {
     view: ViewExtent,
     object: PointsAbove,
     excluded: Vec<BaseBox>,
+    region: Option<BaseBox>,
 }
 
 fn ms_since(t: Instant) -> f64 {
@@ -172,6 +173,13 @@ impl Perception {
     /// what they hold: a self-filter); empty to ignore none.
     pub fn set_excluded(&mut self, boxes: Vec<BaseBox>) {
         self.excluded = boxes;
+    }
+
+    /// Free-space mode from now on for posed frames: no support plane is looked for; the
+    /// objects are the clusters of the points inside `region` (base frame), with heights
+    /// measured from its bottom — an object a person holds out, say. `None`: table-top mode.
+    pub fn set_region(&mut self, region: Option<BaseBox>) {
+        self.region = region;
     }
 
     /// The normals of the last perceived image.
@@ -232,19 +240,38 @@ impl Perception {
             Orientation::Pose(_) => self.params.roi_posed,
             _ => self.params.roi_estimated,
         };
-        let fit = match self
-            .planes
-            .find(cloud, &self.normals, &base, &roi, &self.params.plane)
-        {
-            Ok(fit) => fit,
-            Err(e) => {
-                let mut scene = Scene::empty(width, height, e.to_string());
-                scene.base = Some(base);
-                scene.timings = timings(normals_ms, ms_since(plane_started), 0.0);
-                return scene;
-            }
+        let region = match orientation {
+            Orientation::Pose(_) => self.region,
+            _ => None,
         };
-        let hull = support_hull(cloud, &base, &fit);
+        let (fit, hull) = if let Some(region) = region {
+            // Free space: the region's bottom plays the support's part.
+            let fit = PlaneFit {
+                normal: [0.0, 0.0, 1.0],
+                offset_m: region.min_m[2],
+                inlier_pixels: Vec::new(),
+                candidates: 0,
+            };
+            let [x0, y0, _] = region.min_m;
+            let [x1, y1, _] = region.max_m;
+            let hull = ConvexHull::of_points(&[[x0, y0], [x1, y0], [x1, y1], [x0, y1]]);
+            (fit, hull)
+        } else {
+            let fit = match self
+                .planes
+                .find(cloud, &self.normals, &base, &roi, &self.params.plane)
+            {
+                Ok(fit) => fit,
+                Err(e) => {
+                    let mut scene = Scene::empty(width, height, e.to_string());
+                    scene.base = Some(base);
+                    scene.timings = timings(normals_ms, ms_since(plane_started), 0.0);
+                    return scene;
+                }
+            };
+            let hull = support_hull(cloud, &base, &fit);
+            (fit, hull)
+        };
         points_above(
             cloud,
             &base,
@@ -255,6 +282,9 @@ impl Perception {
             &mut self.above,
         );
         self.above.remove_inside(&self.excluded);
+        if let Some(region) = region {
+            self.above.retain_inside(&region);
+        }
         let plane_ms = ms_since(plane_started);
 
         let objects_started = Instant::now();

@@ -166,7 +166,7 @@ pub async fn start(
             };
             let state = worker_state.clone();
             let Ok(scene) = tokio::task::spawn_blocking(move || {
-                process(&state, frame, Tracking::Tracked, None, Vec::new())
+                process(&state, frame, Tracking::Tracked, None, Vec::new(), None)
             })
             .await
             else {
@@ -265,6 +265,7 @@ fn process(
     tracking: Tracking,
     support: Option<SupportBand>,
     exclude: Vec<BaseBox>,
+    region: Option<BaseBox>,
 ) -> SceneObjects {
     let dropped = shared.dropped.load(Ordering::Relaxed);
     let scene = {
@@ -282,9 +283,11 @@ fn process(
             });
         }
         perception.set_excluded(exclude);
+        perception.set_region(region);
         let perceived = perception.perceive_frame(&frame);
         perception.set_roi_posed(configured);
         perception.set_excluded(Vec::new());
+        perception.set_region(None);
         match perceived {
             Ok((scene, _cloud)) => {
                 let detections: Vec<Detection> = scene
@@ -365,10 +368,21 @@ async fn answer(
     request: PerceptionQuery,
     timeout: Duration,
 ) -> SceneObjects {
-    if let Some((i, b)) = request.exclude.iter().enumerate().find(|(_, b)| {
+    let bad_box = |b: &BaseBox| {
         !(0..3)
             .all(|k| b.min_m[k].is_finite() && b.max_m[k].is_finite() && b.min_m[k] <= b.max_m[k])
-    }) {
+    };
+    if let Some(b) = request.region.as_ref().filter(|b| bad_box(b)) {
+        return note_scene(
+            format!(
+                "bad query: region min_m {:?} .. max_m {:?} must be finite with each min at \
+                 most its max",
+                b.min_m, b.max_m
+            ),
+            shared.dropped.load(Ordering::Relaxed),
+        );
+    }
+    if let Some((i, b)) = request.exclude.iter().enumerate().find(|(_, b)| bad_box(b)) {
         return note_scene(
             format!(
                 "bad query: exclude[{i}] min_m {:?} .. max_m {:?} must be finite with each \
@@ -406,6 +420,7 @@ async fn answer(
                         Tracking::Measured,
                         request.support,
                         request.exclude,
+                        request.region,
                     )
                 })
                 .await

@@ -68,11 +68,20 @@ pub struct PointsAbove {
 }
 
 impl PointsAbove {
+    /// Keeps only the points inside `region` (base frame).
+    pub fn retain_inside(&mut self, region: &BaseBox) {
+        self.filter(|p| region.contains(p));
+    }
+
     /// Drops the points inside any of `boxes` (base frame).
     pub fn remove_inside(&mut self, boxes: &[BaseBox]) {
-        if boxes.is_empty() {
-            return;
+        if !boxes.is_empty() {
+            self.filter(|p| !boxes.iter().any(|b| b.contains(p)));
         }
+    }
+
+    /// Keeps the points for which `keep` holds, in order.
+    fn filter(&mut self, keep: impl Fn([f64; 3]) -> bool) {
         let mut kept = 0;
         for i in 0..self.len() {
             let p = [
@@ -80,7 +89,7 @@ impl PointsAbove {
                 f64::from(self.y[i]),
                 f64::from(self.z[i]),
             ];
-            if boxes.iter().any(|b| b.contains(p)) {
+            if !keep(p) {
                 continue;
             }
             self.x[kept] = self.x[i];

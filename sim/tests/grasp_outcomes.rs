@@ -408,7 +408,7 @@ takes = true
 
 [[person]]
 name = "bob"
-pose = { x_m = 0.2, y_m = 0.75, yaw_deg = -90 }
+pose = { x_m = 0.2, y_m = 0.95, yaw_deg = -90 }
 holds = "cloth"
 "#;
 

@@ -182,6 +182,20 @@ impl RobotLink {
     /// A hand that holds something is filtered out of the view with what it holds (a
     /// self-filter). Empty hands are not: after a failed grasp one waits near the object.
     pub async fn perceive(&self, support: Option<SupportBand>) -> Result<SceneObjects, SkillError> {
+        self.query_perception(support, None).await
+    }
+
+    /// A fresh scene in free space: the objects are the clusters of points inside `region`
+    /// (base frame), no support plane is looked for.
+    pub async fn perceive_region(&self, region: BaseBox) -> Result<SceneObjects, SkillError> {
+        self.query_perception(None, Some(region)).await
+    }
+
+    async fn query_perception(
+        &self,
+        support: Option<SupportBand>,
+        region: Option<BaseBox>,
+    ) -> Result<SceneObjects, SkillError> {
         let state = self.state().await?;
         let exclude = [&state.right, &state.left]
             .into_iter()
@@ -200,6 +214,7 @@ impl RobotLink {
             fresh: true,
             support,
             exclude,
+            region,
         };
         call(
             &self.session,

@@ -1,14 +1,21 @@
-//! Handing an object to a person: the arm goes compliant, the person pulls, the hand opens.
+//! Handing an object to a person (the arm goes compliant, the person pulls, the hand opens)
+//! and receiving one a person holds out (perceived in free space in front of the robot,
+//! approached and grasped from the side; the person lets go once the gripper holds it).
 
 use std::time::Duration;
 
 use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
-use interfaces::{Arm, ComplianceCommand, OrientationChange, Pose, TorsoCommand};
+use interfaces::{
+    Arm, BaseBox, BaseTarget, ComplianceCommand, Grasp, GraspKind, OrientationChange,
+    PerceivedObject, Pose, Pose2, SceneObjects, TorsoCommand,
+};
 
 use crate::error::{SkillError, require_reached};
+use crate::grasp_primitives;
 use crate::motion::{ArmMotion, TRANSFER_SPEED_MPS};
-use crate::navigation::{move_home, stop_on_halt};
-use crate::values::Held;
+use crate::navigation::{drive, move_home, stop_on_halt};
+use crate::scene::look_at_point;
+use crate::values::{ArmChoice, Held, Object};
 
 /// A compliance displacement larger than this means the person pulls, metres.
 const PULL_M: f64 = 0.02;
@@ -30,6 +37,158 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
             .input_default::<f64>("height_m", "1.0", "height to hold it at, metres")
             .input_default::<f64>("timeout_s", "20", "how long to wait for the person"),
         hand_over,
+    )?;
+    registry.register_async(
+        NodeModel::action("ReceiveObject")
+            .describe(
+                "Take an object a person holds out in front of the robot: perceive it in free \
+                 space (no support plane), drive so that it comes into the arm's workspace, \
+                 grasp it from the side; the person lets go once the gripper holds it.",
+            )
+            .input_default::<f64>(
+                "min_height_m",
+                "0.7",
+                "lowest height of the offered object, metres",
+            )
+            .input_default::<f64>(
+                "max_height_m",
+                "1.5",
+                "highest height of the offered object, metres",
+            )
+            .input_default::<f64>(
+                "max_distance_m",
+                "1.3",
+                "farthest the object may be ahead of the robot, metres",
+            )
+            .input_default::<ArmChoice>("arm", "auto", "right, left, or auto (the object's side)")
+            .output::<Held>("held", "what the arm now holds")
+            .output::<String>("chosen_arm", "the arm that took it")
+            .output::<Object>("object", "the object as perceived before the grasp"),
+        receive_object,
+    )?;
+    Ok(())
+}
+
+/// Where the offered object should end up ahead of the base centre, metres.
+const RECEIVE_AHEAD_M: f64 = 0.55;
+/// How far behind the object's near face the side grasp starts, metres.
+const RECEIVE_PREGRASP_M: f64 = 0.1;
+
+/// The free-space box in front of the robot where an offered object is looked for.
+fn offer_region(min_height_m: f64, max_height_m: f64, max_distance_m: f64) -> BaseBox {
+    BaseBox {
+        min_m: [0.25, -0.6, min_height_m],
+        max_m: [max_distance_m, 0.6, max_height_m],
+    }
+}
+
+/// The nearest object of `scene` ahead of the robot.
+fn nearest(scene: &SceneObjects) -> Option<PerceivedObject> {
+    scene
+        .objects
+        .iter()
+        .min_by(|a, b| a.centroid_m[0].total_cmp(&b.centroid_m[0]))
+        .cloned()
+}
+
+async fn receive_object(ctx: LeafContext) -> Result<(), LeafError> {
+    let min_height_m: f64 = ctx.input("min_height_m")?;
+    let max_height_m: f64 = ctx.input("max_height_m")?;
+    let max_distance_m: f64 = ctx.input("max_distance_m")?;
+    let choice: ArmChoice = ctx.input("arm")?;
+    if !(min_height_m < max_height_m && max_distance_m > 0.3) {
+        return Err(SkillError::Task(format!(
+            "min_height_m {min_height_m} must be below max_height_m {max_height_m}, and \
+             max_distance_m {max_distance_m} beyond 0.3 m"
+        ))
+        .into());
+    }
+    let link = ctx.resource::<crate::RobotLink>()?.clone();
+    stop_on_halt(&ctx, &link);
+    let region = offer_region(min_height_m, max_height_m, max_distance_m);
+    let middle = 0.5 * (min_height_m + max_height_m);
+    look_at_point(&link, [0.7, 0.0, middle]).await?;
+    let scene = link.perceive_region(region).await?;
+    let object = nearest(&scene).ok_or_else(|| {
+        SkillError::Task(format!(
+            "nobody holds an object out: nothing between {min_height_m:.2} and \
+             {max_height_m:.2} m within {max_distance_m:.2} m ahead ({})",
+            scene.note.as_deref().unwrap_or("no points there")
+        ))
+    })?;
+    let [x, y, _] = object.box_center_m;
+    let arm = match choice {
+        ArmChoice::Right => Arm::Right,
+        ArmChoice::Left => Arm::Left,
+        ArmChoice::Auto if y >= 0.0 => Arm::Left,
+        ArmChoice::Auto => Arm::Right,
+    };
+    // Bring the object in front of the arm's shoulder, at a comfortable reach.
+    let shoulder_y = link.geometry().arm(arm).shoulder_base_m[1];
+    let (dx, dy) = (x - RECEIVE_AHEAD_M, y - 0.5 * shoulder_y);
+    let object = if dx.abs() > 0.01 || dy.abs() > 0.01 {
+        drive(
+            &link,
+            BaseTarget::Relative(Pose2::new(dx, dy, 0.0)),
+            "drive to the offered object",
+        )
+        .await?;
+        look_at_point(&link, [RECEIVE_AHEAD_M, y - dy, middle]).await?;
+        let scene = link.perceive_region(region).await?;
+        nearest(&scene).ok_or_else(|| {
+            SkillError::Task(format!(
+                "lost the offered object after driving to it ({})",
+                scene.note.as_deref().unwrap_or("no points in the region")
+            ))
+        })?
+    } else {
+        object
+    };
+    // In free space the object does not stand on the region's bottom: its heights come from
+    // its points.
+    let [x, y, _] = object.box_center_m;
+    let (bottom_m, top_m) = object
+        .points
+        .to_points()
+        .ok()
+        .filter(|ps| !ps.is_empty())
+        .map(|ps| {
+            ps.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(f64::from(p[2])), hi.max(f64::from(p[2])))
+                })
+        })
+        .ok_or_else(|| SkillError::Task("the offered object came without its points".into()))?;
+    let z = 0.5 * (bottom_m + top_m);
+    let depth = object.extents_m[0].min(object.extents_m[1]);
+    let width = object.extents_m[0].max(object.extents_m[1]);
+    let grasp = Grasp {
+        kind: GraspKind::Side,
+        arm,
+        grasp_pose: Pose::from_xyz_rpy([x, y, z], 0.0, 0.0, 0.0),
+        pregrasp_pose: Pose::from_xyz_rpy(
+            [x - depth / 2.0 - RECEIVE_PREGRASP_M, y, z],
+            0.0,
+            0.0,
+            0.0,
+        ),
+        width_m: width,
+        score: 1.0,
+        yaw_clamped: false,
+    };
+    let motion = ArmMotion::new(&link, arm);
+    let done = grasp_primitives::execute(&motion, &grasp, bottom_m).await?;
+    ctx.output("object", Object(object.clone()))?;
+    ctx.output("chosen_arm", arm.as_str().to_owned())?;
+    ctx.output(
+        "held",
+        Held {
+            arm,
+            grasp,
+            extents_m: object.extents_m,
+            grip_height_m: done.grip_height_m,
+            mean_rgb: object.mean_rgb,
+        },
     )?;
     Ok(())
 }

@@ -19,6 +19,8 @@ use crate::scenario::{
 
 /// Torso lift the robot starts with, metres.
 pub const START_LIFT_M: f32 = 0.60;
+/// How far beyond a person's hand point an object held out by one end begins, metres.
+const FINGERTIPS_M: f32 = 0.04;
 
 fn pose2(p: &Pose2Spec) -> Pose2 {
     Pose2::new(p.x_m, p.y_m, p.yaw_deg.to_radians())
@@ -260,10 +262,16 @@ impl World {
         let person = &self.people[pi];
         let hand =
             crate::convert::iso_from_pose2(&person.pose) * person_hand_local(person.height_m);
-        let lift = -body.local_aabb().mins.z + 0.02;
+        // Held out by one end in the fingertips: centred at the hand's height, just beyond
+        // the hand along the person's facing (clear of the forearm).
+        let local = body.local_aabb();
+        let yaw = person.pose.yaw_rad as f32;
+        let ahead = FINGERTIPS_M + (local.maxs.x - local.mins.x) / 2.0;
+        let facing = Vector::new(yaw.cos(), yaw.sin(), 0.0);
+        let centre_z = -(local.mins.z + local.maxs.z) / 2.0;
         body.pose = Iso::from_parts(
-            hand + Vector::new(0.0, 0.0, lift),
-            Rotation::from_rotation_z(person.pose.yaw_rad as f32),
+            hand + facing * ahead + Vector::new(0.0, 0.0, centre_z),
+            Rotation::from_rotation_z(yaw),
         );
         body.state = BodyState::HeldByPerson(pi);
         self.bodies.push(body);
