@@ -147,21 +147,32 @@ async fn receive_object(ctx: LeafContext) -> Result<(), LeafError> {
     // In free space the object does not stand on the region's bottom: its heights come from
     // its points.
     let [x, y, _] = object.box_center_m;
-    let (bottom_m, top_m) = object
+    let points = object
         .points
         .to_points()
         .ok()
         .filter(|ps| !ps.is_empty())
-        .map(|ps| {
-            ps.iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                    (lo.min(f64::from(p[2])), hi.max(f64::from(p[2])))
-                })
-        })
         .ok_or_else(|| SkillError::Task("the offered object came without its points".into()))?;
+    // Its extent along each base axis: the fingers close along y, the hand comes along x.
+    let range = |k: usize| {
+        points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(f64::from(p[k])), hi.max(f64::from(p[k])))
+            })
+    };
+    let ((x0, x1), (y0, y1), (bottom_m, top_m)) = (range(0), range(1), range(2));
     let z = 0.5 * (bottom_m + top_m);
-    let depth = object.extents_m[0].min(object.extents_m[1]);
-    let width = object.extents_m[0].max(object.extents_m[1]);
+    let depth = x1 - x0;
+    let width = y1 - y0;
+    let opening = link.geometry().gripper.max_opening_m;
+    if width > opening {
+        return Err(SkillError::Task(format!(
+            "the offered object is {width:.3} m wide across the gripper, which opens to \
+             {opening:.3} m"
+        ))
+        .into());
+    }
     let grasp = Grasp {
         kind: GraspKind::Side,
         arm,
