@@ -2,7 +2,7 @@
 //! primitives.
 
 use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
-use interfaces::{Arm, Guard, IrSensor, OrientationChange, Pose, Pose2, PourCommand};
+use interfaces::{Arm, Grasp, Guard, IrSensor, OrientationChange, Pose, Pose2, PourCommand};
 
 use crate::container_drop::{DropSpot, drop_spot};
 use crate::error::{SkillError, require_reached};
@@ -101,6 +101,28 @@ async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     stop_on_halt(&ctx, &link);
     let motion = ArmMotion::new(&link, grasp.arm);
     let outcome = grasp_primitives::execute(&motion, &grasp, surface_height_m).await;
+    log_attempt(&ctx, &link, &grasp, &outcome).await;
+    let done = outcome?;
+    ctx.output(
+        "held",
+        Held {
+            arm: grasp.arm,
+            grasp,
+            extents_m: object.extents_m,
+            grip_height_m: done.grip_height_m,
+            mean_rgb: object.mean_rgb,
+        },
+    )?;
+    Ok(())
+}
+
+/// Records a grasp attempt in the run's [`GraspLog`] (when the tree has one), placed in the map.
+pub(crate) async fn log_attempt(
+    ctx: &LeafContext,
+    link: &crate::RobotLink,
+    grasp: &Grasp,
+    outcome: &Result<grasp_primitives::Grasped, SkillError>,
+) {
     if let Ok(log) = ctx.resource::<GraspLog>() {
         let t_map_base = link.state().await.map(|s| s.t_map_base).unwrap_or_default();
         let p = grasp.grasp_pose.position;
@@ -118,18 +140,6 @@ async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
             stamp_s: ctx.now().as_secs_f64(),
         });
     }
-    let done = outcome?;
-    ctx.output(
-        "held",
-        Held {
-            arm: grasp.arm,
-            grasp,
-            extents_m: object.extents_m,
-            grip_height_m: done.grip_height_m,
-            mean_rgb: object.mean_rgb,
-        },
-    )?;
-    Ok(())
 }
 
 /// The gripper pose that puts the held object's bottom `bottom_z_m` high at `xy`, with the

@@ -184,11 +184,14 @@ async fn receive_object(ctx: LeafContext) -> Result<(), LeafError> {
             0.0,
         ),
         width_m: width,
+        // Built here, not ranked by the planner: the only candidate.
         score: 1.0,
         yaw_clamped: false,
     };
     let motion = ArmMotion::new(&link, arm);
-    let done = grasp_primitives::execute(&motion, &grasp, bottom_m).await?;
+    let outcome = grasp_primitives::execute(&motion, &grasp, bottom_m).await;
+    crate::manipulation::log_attempt(&ctx, &link, &grasp, &outcome).await;
+    let done = outcome?;
     ctx.output("object", Object(object.clone()))?;
     ctx.output("chosen_arm", arm.as_str().to_owned())?;
     ctx.output(
