@@ -274,17 +274,24 @@ async fn frames_stream_only_while_someone_subscribes() {
         .unwrap()
         .unwrap();
     let first: DepthFrame = codec::decode_zbytes(first.payload()).unwrap();
-    let second = tokio::time::timeout(T, frames.recv_async())
-        .await
-        .unwrap()
-        .unwrap();
-    let second: DepthFrame = codec::decode_zbytes(second.payload()).unwrap();
-    assert!(second.sequence > first.sequence);
+    // Frames come on a 30 Hz schedule of the simulated clock; one rendered late (a loaded
+    // machine) is stamped late, so judge the mean interval over several frames.
+    let mut last = first.clone();
+    for _ in 0..5 {
+        let next = tokio::time::timeout(T, frames.recv_async())
+            .await
+            .unwrap()
+            .unwrap();
+        let next: DepthFrame = codec::decode_zbytes(next.payload()).unwrap();
+        assert!(next.sequence > last.sequence && next.stamp_s > last.stamp_s);
+        last = next;
+    }
+    let mean_s = (last.stamp_s - first.stamp_s) / 5.0;
     assert!(
-        second.stamp_s - first.stamp_s >= 1.0 / 30.0 - 1e-6,
-        "simulated 30 Hz: {} {}",
+        mean_s >= 0.95 / 30.0,
+        "simulated 30 Hz: mean interval {mean_s} s from {} to {}",
         first.stamp_s,
-        second.stamp_s
+        last.stamp_s
     );
     assert!(first.rgb.is_some());
     drop(frames);

@@ -103,16 +103,7 @@ async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     let outcome = grasp_primitives::execute(&motion, &grasp, surface_height_m).await;
     log_attempt(&ctx, &link, &grasp, &outcome).await;
     let done = outcome?;
-    ctx.output(
-        "held",
-        Held {
-            arm: grasp.arm,
-            grasp,
-            extents_m: object.extents_m,
-            grip_height_m: done.grip_height_m,
-            mean_rgb: object.mean_rgb,
-        },
-    )?;
+    ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
     Ok(())
 }
 

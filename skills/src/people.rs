@@ -194,16 +194,7 @@ async fn receive_object(ctx: LeafContext) -> Result<(), LeafError> {
     let done = outcome?;
     ctx.output("object", Object(object.clone()))?;
     ctx.output("chosen_arm", arm.as_str().to_owned())?;
-    ctx.output(
-        "held",
-        Held {
-            arm,
-            grasp,
-            extents_m: object.extents_m,
-            grip_height_m: done.grip_height_m,
-            mean_rgb: object.mean_rgb,
-        },
-    )?;
+    ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
     Ok(())
 }
 

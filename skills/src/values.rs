@@ -44,6 +44,20 @@ pub struct Held {
 }
 port_value_via_serde!(Held, "Held");
 
+impl Held {
+    /// What the grasp's arm holds after `grasp` took `object`, gripped `grip_height_m` above
+    /// its bottom.
+    pub fn new(grasp: Grasp, object: &PerceivedObject, grip_height_m: f64) -> Self {
+        Held {
+            arm: grasp.arm,
+            grasp,
+            extents_m: object.extents_m,
+            grip_height_m,
+            mean_rgb: object.mean_rgb,
+        }
+    }
+}
+
 /// Which arm a skill should use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
