@@ -1,26 +1,14 @@
 //! End-to-end: `mantis perceive --json` on a real cloud from shared/data.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::PathBuf;
-use std::process::Command;
+#[path = "../perception/tests/support/data_dir.rs"]
+mod data_dir;
 
-/// `MANTIS_SHARED_DATA`, else the first `shared/data` above this package.
-fn shared_data() -> PathBuf {
-    if let Some(dir) = std::env::var_os("MANTIS_SHARED_DATA") {
-        return PathBuf::from(dir);
-    }
-    let mut dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    loop {
-        if dir.join("shared/data").is_dir() {
-            return dir.join("shared/data");
-        }
-        assert!(dir.pop(), "shared/data not found; set MANTIS_SHARED_DATA");
-    }
-}
+use std::process::Command;
 
 #[test]
 fn perceive_json_on_mosd_learn0_reports_the_table_and_two_boxes() {
-    let file = shared_data().join("mOSD_learn0.pcd");
+    let file = data_dir::shared_file("mOSD_learn0.pcd");
     let out = Command::new(env!("CARGO_BIN_EXE_mantis"))
         .args(["perceive", "--json", "--repeat", "3"])
         .arg(&file)
@@ -60,7 +48,7 @@ fn perceive_json_on_mosd_learn0_reports_the_table_and_two_boxes() {
 fn perceive_rejects_a_truncated_file_with_exit_code_2() {
     let dir = std::env::temp_dir().join(format!("mantis-cli-perceive-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let bytes = std::fs::read(shared_data().join("mOSD_learn0.pcd")).unwrap();
+    let bytes = std::fs::read(data_dir::shared_file("mOSD_learn0.pcd")).unwrap();
     let cut = dir.join("cut.pcd");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_mantis"))

@@ -2,29 +2,18 @@
 //! every perceived object, reports it in DESIGN.md's JSON and draws it with `--render`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "../perception/tests/support/data_dir.rs"]
+mod data_dir;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde_json::Value;
 
-/// `MANTIS_SHARED_DATA`, else the first `shared/data` above this package.
-fn shared_data() -> PathBuf {
-    if let Some(dir) = std::env::var_os("MANTIS_SHARED_DATA") {
-        return PathBuf::from(dir);
-    }
-    let mut dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    loop {
-        if dir.join("shared/data").is_dir() {
-            return dir.join("shared/data");
-        }
-        assert!(dir.pop(), "shared/data not found; set MANTIS_SHARED_DATA");
-    }
-}
-
 /// The carton between two detergent bottles on a carpet (Kinect, 640x480).
 fn milk_carton_scene() -> PathBuf {
-    shared_data().join("milk_cartoon_all_small_clorox.pcd")
+    data_dir::shared_file("milk_cartoon_all_small_clorox.pcd")
 }
 
 fn mantis(args: &[&str], file: &Path) -> std::process::Output {

@@ -196,16 +196,7 @@ async fn run_published(
         Ok(_) => {}
         Err(e) => eprintln!("warning: cannot publish the run's outcome for monitors: {e}"),
     }
-    if let Some(recorder) = recorder {
-        match recorder.finish().await {
-            Ok(summary) if summary.dropped > 0 => eprintln!(
-                "mantis exec: the recording dropped {} messages",
-                summary.dropped
-            ),
-            Ok(_) => {}
-            Err(e) => eprintln!("warning: the recording did not finish cleanly: {e}"),
-        }
-    }
+    super::finish_recording("mantis exec", recorder).await;
     if let (Some(path), Some(log)) = (&args.log_transitions, &log) {
         write_transitions(path, log)?;
     }

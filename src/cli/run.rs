@@ -292,16 +292,7 @@ async fn run_scenario(
     {
         eprintln!("warning: cannot publish the run's outcome for monitors: {e}");
     }
-    if let Some(recorder) = recorder {
-        match recorder.finish().await {
-            Ok(summary) if summary.dropped > 0 => eprintln!(
-                "warning: the recording dropped {} messages",
-                summary.dropped
-            ),
-            Ok(_) => {}
-            Err(e) => eprintln!("warning: the recording did not finish cleanly: {e}"),
-        }
-    }
+    super::finish_recording("warning", recorder).await;
     let (score, attempts, events) = services.sim.with_simulation(|s| {
         let attempts = GraspReport::from_attempts(&grasps.attempts(), &s.world);
         (s.score(), attempts, s.world.events.clone())
