@@ -1,9 +1,11 @@
 //! Round trips of `call` between two Zenoh sessions over loopback TCP, against raw Zenoh
 //! `get`/`reply` of the same payload sizes measured in the same run.
 //!
-//! Ids: `call/<size>/<transport>` and `raw/<size>/<transport>`, size `1KiB` (request and reply
-//! of 1 KiB) or `depth_640x480` (a small trigger request, a 640x480 depth frame reply, 614 KB),
-//! transport `shm` (implicit shared memory) or `tcp` (shared memory off).
+//! Ids: `service_round_trip_<transport>/{raw,raw_shared,call}/<size>`, size `1KiB` (request
+//! and reply of 1 KiB) or `depth_640x480` (a small trigger request, a 640x480 depth frame
+//! reply, 614 KB), transport `shm` (implicit shared memory) or `tcp` (shared memory off).
+//! `raw` copies the reply bytes per reply, `raw_shared` replies with shared bytes (no copy on
+//! the server), `call` is the typed layer serving a shared frame.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use std::hint::black_box;
@@ -13,6 +15,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use interfaces::service::{call, serve};
 use interfaces::zenoh::Session;
+use interfaces::zenoh::bytes::ZBytes;
 use interfaces::zenoh::query::{ConsolidationMode, QueryTarget};
 use interfaces::{CameraTrigger, DepthFrame, Intrinsics, Pose, ZenohOptions};
 use tokio::runtime::Runtime;
@@ -59,16 +62,22 @@ fn depth_frame() -> DepthFrame {
     )
 }
 
-/// Raw Zenoh: a queryable that replies with a copy of `reply` bytes; the client copies the
-/// reply out of the payload, as a user of raw Zenoh would to own it.
-fn raw_queryable(rt: &Runtime, server: &Session, key: &'static str, reply: Vec<u8>) {
+/// Raw Zenoh: a queryable that replies with `reply`; the client copies the reply out of the
+/// payload, as a user of raw Zenoh would to own it. `reply` is either a copy of the bytes per
+/// reply (`ZBytes::from(Vec)`) or, for the `raw_shared` ids, the same shared bytes each time
+/// (`ZBytes::from(Bytes)`, no copy): the best raw Zenoh can do.
+fn raw_queryable(
+    rt: &Runtime,
+    server: &Session,
+    key: &'static str,
+    reply: impl Fn() -> ZBytes + Send + 'static,
+) {
     let queryable = rt
         .block_on(async { server.declare_queryable(key).await })
         .unwrap();
     rt.spawn(async move {
         while let Ok(query) = queryable.recv_async().await {
-            let bytes = reply.clone();
-            query.reply(key, bytes).await.unwrap();
+            query.reply(key, reply()).await.unwrap();
         }
     });
 }
@@ -102,8 +111,16 @@ fn bench_transport(c: &mut Criterion, rt: &Runtime, shm: bool) {
     let kib = vec![7u8; 1024];
     let frame = depth_frame();
 
-    raw_queryable(rt, &server, "bench/raw/kib", kib.clone());
-    raw_queryable(rt, &server, "bench/raw/depth", frame.depth_mm_le.clone());
+    let raw_kib = kib.clone();
+    raw_queryable(rt, &server, "bench/raw/kib", move || raw_kib.clone().into());
+    let raw_depth = frame.depth_mm_le.to_vec();
+    raw_queryable(rt, &server, "bench/raw/depth", move || {
+        raw_depth.clone().into()
+    });
+    let shared_depth = frame.depth_mm_le.clone();
+    raw_queryable(rt, &server, "bench/raw_shared/depth", move || {
+        shared_depth.clone().into()
+    });
     let _typed_kib = rt
         .block_on(serve(
             &server,
@@ -145,6 +162,9 @@ fn bench_transport(c: &mut Criterion, rt: &Runtime, shm: bool) {
     group.bench_function("raw/depth_640x480", |b| {
         b.iter(|| rt.block_on(raw_get(&client, "bench/raw/depth", vec![0u8; 8])))
     });
+    group.bench_function("raw_shared/depth_640x480", |b| {
+        b.iter(|| rt.block_on(raw_get(&client, "bench/raw_shared/depth", vec![0u8; 8])))
+    });
     group.bench_function("call/depth_640x480", |b| {
         let trig = CameraTrigger::default();
         b.iter(|| {
@@ -174,6 +194,9 @@ fn codec_depth_frame(c: &mut Criterion) {
     group.bench_function("clone", |b| b.iter(|| black_box(frame.clone())));
     group.bench_function("encode", |b| {
         b.iter(|| black_box(interfaces::codec::encode(&frame).unwrap()))
+    });
+    group.bench_function("encode_zbytes", |b| {
+        b.iter(|| black_box(interfaces::codec::encode_zbytes(&frame).unwrap()))
     });
     group.bench_function("decode", |b| {
         b.iter(|| black_box(interfaces::codec::decode::<DepthFrame>(&bytes).unwrap()))

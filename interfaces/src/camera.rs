@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::Bytes;
 use crate::geometry::{Pose, Pose2};
 
 /// Pinhole intrinsics in pixels, for the image the frame carries.
@@ -63,8 +64,10 @@ pub struct DepthFrame {
     /// Image height in pixels.
     pub height: u32,
     /// `2 × width × height` bytes: depth in millimetres as little-endian `u16`, 0 where invalid.
-    #[serde(with = "crate::byte_string")]
-    pub depth_mm_le: Vec<u8>,
+    /// Shared: cloning a frame or encoding it with
+    /// [`codec::encode_zbytes`](crate::codec::encode_zbytes) does not copy it.
+    #[serde(with = "crate::byte_string::shared")]
+    pub depth_mm_le: Bytes,
     /// Pinhole intrinsics.
     pub intrinsics: Intrinsics,
     /// Pose of the camera's optical frame in the base frame.
@@ -76,8 +79,8 @@ pub struct DepthFrame {
     /// Frame counter, increasing by one per published frame.
     pub sequence: u64,
     /// Optional colour image registered to the depth: `3 × width × height` bytes, RGB, row-major.
-    #[serde(default, with = "crate::byte_string::option")]
-    pub rgb: Option<Vec<u8>>,
+    #[serde(default, with = "crate::byte_string::shared::option")]
+    pub rgb: Option<Bytes>,
 }
 
 impl std::fmt::Debug for DepthFrame {
@@ -109,7 +112,7 @@ impl DepthFrame {
         DepthFrame {
             width,
             height,
-            depth_mm_le,
+            depth_mm_le: depth_mm_le.into(),
             intrinsics,
             t_base_camera,
             t_map_base: Pose2::default(),
@@ -226,7 +229,7 @@ mod tests {
         let mut f =
             DepthFrame::from_depth_mm(4, 3, &[0; 12], Intrinsics::kinect(4, 3), Pose::IDENTITY);
         assert!(f.validate().is_ok());
-        f.depth_mm_le.pop();
+        f.depth_mm_le.truncate(f.depth_mm_le.len() - 1);
         let e = f.validate().unwrap_err().to_string();
         assert!(
             e.contains("4x3") && e.contains("24") && e.contains("23"),

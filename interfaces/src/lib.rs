@@ -57,5 +57,8 @@ pub use robot_model::{
 pub use service::{CallError, ServeError, Service, call, call_reported, serve};
 pub use zenoh_config::{ZenohConfigError, ZenohOptions};
 
+/// Shared, cheaply cloned bytes: the type of bulk fields that travel without being copied.
+pub use bytes::Bytes;
+
 /// Re-export of the Zenoh crate, so every part links the same version.
 pub use zenoh;

@@ -153,7 +153,7 @@ where
                 };
                 let answer = match request {
                     Ok(req) => match handler(req).await {
-                        Ok(rep) => codec::encode(&rep).map_err(|e| ServiceFault {
+                        Ok(rep) => codec::encode_zbytes(&rep).map_err(|e| ServiceFault {
                             bad_request: false,
                             message: e.to_string(),
                         }),
@@ -203,7 +203,7 @@ where
     Req: Serialize + ?Sized,
     Rep: DeserializeOwned,
 {
-    let payload = codec::encode(request).map_err(|e| CallError::Send {
+    let payload = codec::encode_zbytes(request).map_err(|e| CallError::Send {
         key: key.to_owned(),
         message: e.to_string(),
     })?;
@@ -273,7 +273,7 @@ pub async fn call_raw(
     payload: Vec<u8>,
     timeout: Duration,
 ) -> Result<Vec<u8>, CallError> {
-    let sample = request_reply(session, key, payload, timeout).await?;
+    let sample = request_reply(session, key, payload.into(), timeout).await?;
     Ok(sample.payload().to_bytes().into_owned())
 }
 
@@ -281,7 +281,7 @@ pub async fn call_raw(
 async fn request_reply(
     session: &Session,
     key: &str,
-    payload: Vec<u8>,
+    payload: zenoh::bytes::ZBytes,
     timeout: Duration,
 ) -> Result<zenoh::sample::Sample, CallError> {
     let started = Instant::now();

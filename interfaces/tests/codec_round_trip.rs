@@ -101,7 +101,7 @@ fn depth_frame() -> impl Strategy<Value = DepthFrame> {
                 fr.t_map_base = tb;
                 fr.stamp_s = stamp;
                 fr.sequence = seq;
-                fr.rgb = rgb;
+                fr.rgb = rgb.map(Into::into);
                 fr
             })
         })

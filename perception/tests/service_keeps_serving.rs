@@ -132,7 +132,7 @@ async fn service_tracks_answers_fresh_queries_and_survives_bad_frames() {
     // Wrong size, all-invalid depth and no plane: notes, and the service goes on.
     let mut bad = frame.clone();
     bad.sequence = 3;
-    bad.depth_mm_le.pop();
+    bad.depth_mm_le.truncate(bad.depth_mm_le.len() - 1);
     let scene = publish_and_wait(&session, &keys, &bad).await;
     assert!(scene.note.unwrap().contains("bytes"));
     let mut empty = DepthFrame::from_depth_mm(

@@ -72,8 +72,9 @@ impl Shared {
     }
 }
 
+/// Publishes `value`; a frame's depth and colour go out without being copied.
 async fn put<T: serde::Serialize>(publisher: &Publisher<'static>, value: &T) {
-    match codec::encode(value) {
+    match codec::encode_zbytes(value) {
         Ok(bytes) => {
             if let Err(e) = publisher.put(bytes).await {
                 tracing::warn!(key = %publisher.key_expr(), error = %e, "cannot publish");

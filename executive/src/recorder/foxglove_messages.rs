@@ -90,7 +90,7 @@ pub fn depth_image(frame: &DepthFrame, ns: u64) -> Option<RawImage> {
         height: frame.height,
         encoding: "16UC1".to_owned(),
         step: frame.width.checked_mul(2)?,
-        data: frame.depth_mm_le.clone().into(),
+        data: frame.depth_mm_le.clone(),
     })
 }
 

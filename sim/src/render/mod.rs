@@ -74,7 +74,7 @@ pub fn render(
     frame.t_map_base = world.robot.base_believed();
     frame.stamp_s = world.time_s;
     frame.sequence = sequence;
-    frame.rgb = Some(rgb);
+    frame.rgb = Some(rgb.into());
     Rendered {
         frame,
         ids: img.ids,
