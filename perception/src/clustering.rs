@@ -13,6 +13,11 @@
 //! which time most cells of one object are already joined. The cost is linear in the number of
 //! points for the bounded density of a depth image.
 //!
+//! The cells are found in a dense grid over the points' bounding box when that box holds at most
+//! about a million cells beyond a few per point (the points above a table: one array load per
+//! neighbour, and only the touched cells are reset afterwards), else in an open-addressing hash
+//! of packed cell keys. Both give the same cells, numbered in order of first appearance.
+//!
 //! The tolerance is the gap that separates two objects. The seed paper warns that it must be
 //! chosen with care: too small, and an object whose surface is broken by its own occlusion
 //! shadow or by missing depth (the rim of a mug, a thin handle) falls apart into several
@@ -60,6 +65,9 @@ pub(crate) fn within(a: [f32; 3], b: [f32; 3], tolerance_sq: f32) -> bool {
 /// Bits per axis of a cell key.
 const AXIS_BITS: u32 = 21;
 const EMPTY: u64 = u64::MAX;
+const NO_CELL: u32 = u32::MAX;
+/// Most cells of the dense grid beyond the few per point that are always allowed (4 MiB).
+const DENSE_CELLS: usize = 1 << 20;
 
 /// Euclidean clustering with reusable buffers.
 #[derive(Debug, Default)]
@@ -68,6 +76,15 @@ pub struct EuclideanClusterer {
     keys: Vec<u64>,
     table_keys: Vec<u64>,
     table_cells: Vec<u32>,
+    /// Dense grid of cell ids (`NO_CELL` where empty) when the points' box holds few enough
+    /// cells; all `NO_CELL` between calls.
+    grid: Vec<u32>,
+    /// Grid sides along y and z when the dense grid is in use (keys are then linear indices).
+    dense: Option<(u64, u64)>,
+    compact: Vec<u32>,
+    /// Tests: always use the hash.
+    #[cfg(test)]
+    force_hash: bool,
     cell_start: Vec<u32>,
     order: Vec<u32>,
     sx: Vec<f32>,
@@ -114,7 +131,8 @@ impl EuclideanClusterer {
             return Err(ClusterError::Tolerance(tolerance_m));
         }
         let n = x.len();
-        if y.len() != n || z.len() != n || !x.iter().chain(y).chain(z).all(|v| v.is_finite()) {
+        let finite = |v: &[f32]| v.iter().fold(true, |ok, v| ok & v.is_finite());
+        if y.len() != n || z.len() != n || !(finite(x) & finite(y) & finite(z)) {
             return Err(ClusterError::Points {
                 x: x.len(),
                 y: y.len(),
@@ -130,6 +148,7 @@ impl EuclideanClusterer {
         self.assign_cells(x, y, z, cell_m)?;
         self.sort_points_by_cell(x, y, z);
         self.link_cells(tolerance_m * tolerance_m);
+        self.clear_grid();
         self.label_points();
         Ok(())
     }
@@ -149,12 +168,9 @@ impl EuclideanClusterer {
         cell_m: f32,
     ) -> Result<(), ClusterError> {
         let n = x.len();
-        let min = |v: &[f32]| v.iter().copied().fold(f32::INFINITY, f32::min);
-        let max = |v: &[f32]| v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        let origin = [min(x), min(y), min(z)];
-        let span_m = (max(x) - origin[0])
-            .max(max(y) - origin[1])
-            .max(max(z) - origin[2]);
+        let ((x0, x1), (y0, y1), (z0, z1)) = (bounds(x), bounds(y), bounds(z));
+        let origin = [x0, y0, z0];
+        let span_m = (x1 - x0).max(y1 - y0).max(z1 - z0);
         let max_cells = (1u32 << AXIS_BITS) - 8;
         if span_m / cell_m >= max_cells as f32 {
             return Err(ClusterError::Extent {
@@ -166,32 +182,78 @@ impl EuclideanClusterer {
         let inv = 1.0 / cell_m;
         // Indices start at 2 so that neighbour offsets of −2 stay non-negative.
         let index = |v: f32, o: f32| u64::from(((v - o) * inv) as u32 + 2);
+        // Sides of a grid with two empty cells beyond the last index along each axis.
+        let sides = [index(x1, x0) + 3, index(y1, y0) + 3, index(z1, z0) + 3];
+        let cells_in_box = sides[0].saturating_mul(sides[1]).saturating_mul(sides[2]);
         self.keys.clear();
-        self.keys.extend((0..n).map(|i| {
-            (index(x[i], origin[0]) << (2 * AXIS_BITS))
-                | (index(y[i], origin[1]) << AXIS_BITS)
-                | index(z[i], origin[2])
-        }));
-        let capacity = (2 * n).next_power_of_two().max(16);
-        self.table_keys.clear();
-        self.table_keys.resize(capacity, EMPTY);
-        self.table_cells.clear();
-        self.table_cells.resize(capacity, 0);
         self.cell_of_point.clear();
         let mut cells = 0u32;
-        for i in 0..n {
-            let key = self.keys[i];
-            let slot = self.probe(key);
-            if self.table_keys[slot] == EMPTY {
-                self.table_keys[slot] = key;
-                self.table_cells[slot] = cells;
-                cells += 1;
+        #[cfg(test)]
+        let cells_in_box = if self.force_hash {
+            u64::MAX
+        } else {
+            cells_in_box
+        };
+        if cells_in_box <= (DENSE_CELLS + 8 * n) as u64 {
+            // Dense grid: the key is the linear index of the cell.
+            let (sy, sz) = (sides[1], sides[2]);
+            self.dense = Some((sy, sz));
+            if self.grid.len() < cells_in_box as usize {
+                self.grid.resize(cells_in_box as usize, NO_CELL);
             }
-            self.cell_of_point.push(self.table_cells[slot]);
+            self.keys.extend((0..n).map(|i| {
+                (index(x[i], origin[0]) * sy + index(y[i], origin[1])) * sz + index(z[i], origin[2])
+            }));
+            // Neighbouring pixels mostly share a cell: a run of equal keys looks up the grid once.
+            let mut last = (u64::MAX, 0u32);
+            for &key in &self.keys {
+                if key != last.0 {
+                    let slot = &mut self.grid[key as usize];
+                    if *slot == NO_CELL {
+                        *slot = cells;
+                        cells += 1;
+                    }
+                    last = (key, *slot);
+                }
+                self.cell_of_point.push(last.1);
+            }
+        } else {
+            self.dense = None;
+            self.keys.extend((0..n).map(|i| {
+                (index(x[i], origin[0]) << (2 * AXIS_BITS))
+                    | (index(y[i], origin[1]) << AXIS_BITS)
+                    | index(z[i], origin[2])
+            }));
+            let capacity = (2 * n).next_power_of_two().max(16);
+            self.table_keys.clear();
+            self.table_keys.resize(capacity, EMPTY);
+            self.table_cells.clear();
+            self.table_cells.resize(capacity, 0);
+            for i in 0..n {
+                let key = self.keys[i];
+                let slot = self.probe(key);
+                if self.table_keys[slot] == EMPTY {
+                    self.table_keys[slot] = key;
+                    self.table_cells[slot] = cells;
+                    cells += 1;
+                }
+                self.cell_of_point.push(self.table_cells[slot]);
+            }
         }
         self.parent.clear();
         self.parent.extend(0..cells);
         Ok(())
+    }
+
+    /// Empties the cells of the last call from the dense grid (keeps it all `NO_CELL`).
+    fn clear_grid(&mut self) {
+        if self.dense.is_some() {
+            // The first point of each cell holds its key.
+            for c in 0..self.parent.len() {
+                let first = self.order[self.cell_start[c] as usize] as usize;
+                self.grid[self.keys[first] as usize] = NO_CELL;
+            }
+        }
     }
 
     /// The slot holding `key`, or the empty slot where it would go.
@@ -209,7 +271,9 @@ impl EuclideanClusterer {
         }
     }
 
-    fn lookup(&self, key: u64) -> Option<u32> {
+    /// The cell at `offset` cells from the cell whose hash key is `key`, if it holds points.
+    fn neighbour(&self, key: u64, (dx, dy, dz): Offset) -> Option<u32> {
+        let key = offset_key(key, dx, dy, dz);
         let slot = self.probe(key);
         (self.table_keys[slot] == key).then(|| self.table_cells[slot])
     }
@@ -233,18 +297,6 @@ impl EuclideanClusterer {
             v.clear();
             v.resize(n, 0.0);
         }
-        self.boxes.clear();
-        self.boxes.resize(
-            cells,
-            [
-                f32::INFINITY,
-                f32::INFINITY,
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-                f32::NEG_INFINITY,
-                f32::NEG_INFINITY,
-            ],
-        );
         // Fill from the front using a moving cursor per cell (cell_start is restored below).
         for i in 0..n {
             let c = self.cell_of_point[i] as usize;
@@ -254,18 +306,20 @@ impl EuclideanClusterer {
             self.sx[at] = x[i];
             self.sy[at] = y[i];
             self.sz[at] = z[i];
-            let b = &mut self.boxes[c];
-            b[0] = b[0].min(x[i]);
-            b[1] = b[1].min(y[i]);
-            b[2] = b[2].min(z[i]);
-            b[3] = b[3].max(x[i]);
-            b[4] = b[4].max(y[i]);
-            b[5] = b[5].max(z[i]);
         }
         for c in (1..=cells).rev() {
             self.cell_start[c] = self.cell_start[c - 1];
         }
         self.cell_start[0] = 0;
+        // Bounding boxes from each cell's contiguous coordinates.
+        self.boxes.clear();
+        self.boxes.extend((0..cells).map(|c| {
+            let span = self.cell_start[c] as usize..self.cell_start[c + 1] as usize;
+            let (lo_x, hi_x) = bounds(&self.sx[span.clone()]);
+            let (lo_y, hi_y) = bounds(&self.sy[span.clone()]);
+            let (lo_z, hi_z) = bounds(&self.sz[span]);
+            [lo_x, lo_y, lo_z, hi_x, hi_y, hi_z]
+        }));
     }
 
     fn find(&mut self, mut c: u32) -> u32 {
@@ -282,14 +336,31 @@ impl EuclideanClusterer {
         let (inner, outer) = forward_offsets();
         let cells = self.parent.len();
         for sweep in [&inner[..], &outer[..]] {
+            // In the dense grid an offset is one signed step of the linear index.
+            let steps: Vec<i64> = match self.dense {
+                Some((sy, sz)) => sweep
+                    .iter()
+                    .map(|&(dx, dy, dz)| (dx * sy as i64 + dy) * sz as i64 + dz)
+                    .collect(),
+                None => Vec::new(),
+            };
             for a in 0..cells {
                 // The key of a cell: that of its first point.
                 let key = self.keys[self.order[self.cell_start[a] as usize] as usize];
-                for &(dx, dy, dz) in sweep {
-                    let Some(b) = self.lookup(offset_key(key, dx, dy, dz)) else {
-                        continue;
+                let mut ra = self.find(a as u32);
+                for (k, &offset) in sweep.iter().enumerate() {
+                    let b = match steps.get(k) {
+                        // Two empty cells pad every side: the index stays inside the grid.
+                        Some(&step) => match self.grid[(key as i64 + step) as usize] {
+                            NO_CELL => continue,
+                            b => b,
+                        },
+                        None => match self.neighbour(key, offset) {
+                            Some(b) => b,
+                            None => continue,
+                        },
                     };
-                    let (ra, rb) = (self.find(a as u32), self.find(b));
+                    let rb = self.find(b);
                     if ra == rb || !self.boxes_within(a, b as usize, tolerance_sq) {
                         continue;
                     }
@@ -297,6 +368,7 @@ impl EuclideanClusterer {
                         // The smaller root wins: labels do not depend on visiting order.
                         let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
                         self.parent[hi as usize] = lo;
+                        ra = lo;
                     }
                 }
             }
@@ -327,19 +399,35 @@ impl EuclideanClusterer {
     /// Labels points by component, numbered in the order of each component's first point.
     fn label_points(&mut self) {
         let cells = self.parent.len();
-        let mut compact = vec![u32::MAX; cells];
+        let mut compact = std::mem::take(&mut self.compact);
+        compact.clear();
+        compact.resize(cells, u32::MAX);
         self.labels.clear();
         let mut next = 0u32;
+        let mut last = (u32::MAX, 0u32);
         for i in 0..self.cell_of_point.len() {
-            let root = self.find(self.cell_of_point[i]) as usize;
-            if compact[root] == u32::MAX {
-                compact[root] = next;
-                next += 1;
+            let cell = self.cell_of_point[i];
+            if cell != last.0 {
+                let root = self.find(cell) as usize;
+                if compact[root] == u32::MAX {
+                    compact[root] = next;
+                    next += 1;
+                }
+                last = (cell, compact[root]);
             }
-            self.labels.push(compact[root]);
+            self.labels.push(last.1);
         }
+        self.compact = compact;
         self.components = next as usize;
     }
+}
+
+/// Smallest and largest value of a non-empty slice of finite values.
+fn bounds(v: &[f32]) -> (f32, f32) {
+    v.iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        })
 }
 
 /// Adds a signed offset to each axis of a key (indices are at least 2, so this never wraps).
@@ -420,7 +508,10 @@ mod tests {
     fn equals_brute_force_single_linkage_on_random_sets() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut clusterer = EuclideanClusterer::new();
+        // Most sets fit the dense grid; the hash gets every second trial.
+        let mut dense_trials = 0;
         for trial in 0..300 {
+            clusterer.force_hash = trial % 2 == 1;
             let n = rng.random_range(1..400);
             // Blobs of varying density in a box, so some sets are one component and some many.
             let extent = rng.random_range(0.05f32..1.0);
@@ -445,6 +536,7 @@ mod tests {
                 z.push(c[2] + rng.random_range(-spread..=spread));
             }
             let got = clusterer.cluster(&x, &y, &z, tolerance).unwrap().to_vec();
+            dense_trials += usize::from(clusterer.dense.is_some());
             let want = brute_force(&x, &y, &z, tolerance);
             assert_eq!(got, want, "trial {trial}: n {n} tolerance {tolerance}");
             assert_eq!(
@@ -452,6 +544,10 @@ mod tests {
                 *want.iter().max().unwrap() as usize + 1
             );
         }
+        assert!(
+            (100..=150).contains(&dense_trials),
+            "{dense_trials} dense of 300"
+        );
     }
 
     #[test]
