@@ -167,38 +167,58 @@ const CONE_COS: f32 = 0.342; // cos 70°
 const BIN: f32 = 0.04;
 /// Cosine of the angle within which normals join the dominant cluster's mean (8°).
 const CLUSTER_COS: f32 = 0.990;
+/// Every how many-th normal of the cone goes into the histogram.
+const HISTOGRAM_STEP: usize = 4;
 /// Fewest normals the dominant cluster must have (among the ≤ 20 000 sampled).
 const MIN_CLUSTER: usize = 100;
 
 /// Estimates "up" in the camera frame from about 20 000 normals sampled on a regular grid: the
 /// mean of the dominant cluster of normals among those
 /// within 70° of the image's up direction (−y: a camera is upright within that), found as the
-/// fullest cell of a histogram over the normals' x and z components (3×3 smoothed) and refined
-/// by three mean-shift steps over the normals within 8° of the current mean.
+/// fullest cell of a histogram over the x and z components of every fourth of them (3×3
+/// smoothed) and refined by three mean-shift steps over all the normals within 8° of the current
+/// mean (branch-free sums in `f32` lanes, blocks added in `f64`).
 ///
 /// Normals are oriented to the camera, so a surface the camera looks down on yields its upward
 /// normal; a wall facing the camera lies about 90° from −y and falls outside the cone.
 pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     const SIDE: usize = (2.0 / BIN) as usize + 1;
-    let cell = |v: f32| (((v + 1.0) / BIN) as usize).min(SIDE - 1);
+    let cell = |v: f32| (((v + 1.0) * (1.0 / BIN)) as usize).min(SIDE - 1);
     // About 20 000 normals suffice: every `stride`-th pixel of every `stride`-th row.
     let (width, height) = (normals.width(), normals.height());
     let stride = ((width * height / 20_000) as f64).sqrt().floor().max(1.0) as usize;
     let (nx, ny, nz) = (normals.nx(), normals.ny(), normals.nz());
-    let mut cone: Vec<[f32; 3]> = Vec::with_capacity(width * height / (stride * stride) + 1);
-    let mut histogram = [[0u32; SIDE]; SIDE];
-    for r in (0..height).step_by(stride) {
-        for i in (r * width..(r + 1) * width).step_by(stride) {
-            // NaN fails the comparison.
-            if -ny[i] > CONE_COS {
-                histogram[cell(nz[i])][cell(nx[i])] += 1;
-                cone.push([nx[i], ny[i], nz[i]]);
+    // The normals in the cone, structure of arrays, gathered branch-free: every sampled normal
+    // is written at the cursor, which moves past it only when it lies in the cone.
+    let capacity = width.div_ceil(stride) * height.div_ceil(stride) + 1;
+    let mut cone: [Vec<f32>; 3] = std::array::from_fn(|_| vec![0.0; capacity]);
+    let mut found = 0usize;
+    {
+        let [cx, cy, cz] = &mut cone;
+        for r in (0..height).step_by(stride) {
+            let row = r * width..((r + 1) * width).min(nx.len()).min(ny.len()).min(nz.len());
+            let (rx, ry, rz) = (&nx[row.clone()], &ny[row.clone()], &nz[row]);
+            let mut c = 0;
+            while c < rx.len() && c < ry.len() && c < rz.len() && found < capacity {
+                let (x, y, z) = (rx[c], ry[c], rz[c]);
+                (cx[found], cy[found], cz[found]) = (x, y, z);
+                // NaN fails the comparison.
+                found += usize::from(-y > CONE_COS);
+                c += stride;
             }
         }
     }
-    if cone.len() < MIN_CLUSTER {
+    for v in &mut cone {
+        v.truncate(found);
+    }
+    // The histogram only seeds the mean shift: every fourth normal of the cone suffices.
+    let mut histogram = [[0u32; SIDE]; SIDE];
+    for (&x, &z) in cone[0].iter().zip(&cone[2]).step_by(HISTOGRAM_STEP) {
+        histogram[cell(z)][cell(x)] += 1;
+    }
+    if cone[0].len() < MIN_CLUSTER {
         return Err(UpError::TooFewNormals {
-            found: cone.len(),
+            found: cone[0].len(),
             needed: MIN_CLUSTER,
         });
     }
@@ -209,16 +229,8 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     let mut mean = [bx, by, bz];
     let mut support = 0usize;
     for _ in 0..3 {
-        let mut sum = [0.0f64; 3];
-        support = 0;
-        for n in &cone {
-            if n[0] * mean[0] + n[1] * mean[1] + n[2] * mean[2] > CLUSTER_COS {
-                sum[0] += f64::from(n[0]);
-                sum[1] += f64::from(n[1]);
-                sum[2] += f64::from(n[2]);
-                support += 1;
-            }
-        }
+        let (sum, count) = sum_within(&cone, mean);
+        support = count;
         let norm = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]).sqrt();
         if support == 0 || norm == 0.0 {
             break;
@@ -232,6 +244,53 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
         });
     }
     Ok(mean.map(f64::from))
+}
+
+/// The sum and the number of the unit vectors `cone` (structure of arrays) within the angle
+/// `acos(CLUSTER_COS)` of `mean`: branch-free blocks of `f32` lanes, each block's sum added in
+/// `f64`.
+fn sum_within(cone: &[Vec<f32>; 3], mean: [f32; 3]) -> ([f64; 3], usize) {
+    const LANES: usize = 8;
+    const BLOCK: usize = 64 * LANES;
+    let n = cone[0].len().min(cone[1].len()).min(cone[2].len());
+    let (xs, ys, zs) = (&cone[0][..n], &cone[1][..n], &cone[2][..n]);
+    let weight = |x: f32, y: f32, z: f32| {
+        f32::from(u8::from(
+            x * mean[0] + y * mean[1] + z * mean[2] > CLUSTER_COS,
+        ))
+    };
+    let mut total = [0.0f64; 4];
+    for start in (0..n).step_by(BLOCK) {
+        let end = (start + BLOCK).min(n);
+        let (bx, by, bz) = (&xs[start..end], &ys[start..end], &zs[start..end]);
+        // Sums of x, y, z and the count, per lane.
+        let mut sums = [[0.0f32; LANES]; 4];
+        let whole = bx.len() / LANES * LANES;
+        for ((cx, cy), cz) in bx[..whole]
+            .chunks_exact(LANES)
+            .zip(by[..whole].chunks_exact(LANES))
+            .zip(bz[..whole].chunks_exact(LANES))
+        {
+            for l in 0..LANES {
+                let w = weight(cx[l], cy[l], cz[l]);
+                sums[0][l] += w * cx[l];
+                sums[1][l] += w * cy[l];
+                sums[2][l] += w * cz[l];
+                sums[3][l] += w;
+            }
+        }
+        for k in whole..bx.len() {
+            let w = weight(bx[k], by[k], bz[k]);
+            sums[0][0] += w * bx[k];
+            sums[1][0] += w * by[k];
+            sums[2][0] += w * bz[k];
+            sums[3][0] += w;
+        }
+        for (t, lanes) in total.iter_mut().zip(&sums) {
+            *t += lanes.iter().map(|&v| f64::from(v)).sum::<f64>();
+        }
+    }
+    ([total[0], total[1], total[2]], total[3] as usize)
 }
 
 /// The cell `(row, col)` whose 3×3 neighbourhood holds the most counts (from a summed-area
