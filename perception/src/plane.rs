@@ -9,7 +9,10 @@
 //! bounded number of tests, whatever the image size): a candidate supports a hypothesis when it
 //! lies within `inlier_distance_m` of it and its own normal agrees within the angle. The best
 //! hypothesis's inliers among all candidates are then fitted by least squares (the plane through
-//! their centroid normal to the direction of least variance), twice.
+//! their centroid normal to the direction of least variance; selection and moments in one
+//! branch-free pass), and the refined plane's inliers are the result. Everything runs in the
+//! camera frame (the base frame enters as "up" and the region test), so no point is transformed;
+//! only the final plane is.
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use rand::{Rng, SeedableRng};
@@ -140,6 +143,12 @@ pub enum NoPlane {
 }
 
 /// Plane search with reusable candidate buffers.
+///
+/// The search runs in the camera frame: the candidates keep their camera coordinates and
+/// normals, and the base frame enters through "up" (the base z axis in the camera frame) and
+/// the region-of-interest test; only the final plane is turned into the base frame. Distances
+/// and angles do not change under the rotation, so this is the same search without a transform
+/// per point.
 #[derive(Debug, Default)]
 pub struct PlaneFinder {
     x: Vec<f32>,
@@ -150,15 +159,19 @@ pub struct PlaneFinder {
     normal_z: Vec<f32>,
     pixel: Vec<u32>,
     sample: Vec<u32>,
-    inliers: Vec<u32>,
+    /// Per pixel of a block: candidate or not.
+    mask: Vec<bool>,
 }
 
-/// A plane hypothesis `n · p = d` in `f32`.
+/// A plane hypothesis `n · p = d` in `f32` (camera frame).
 #[derive(Debug, Clone, Copy)]
 struct Hypothesis {
     n: [f32; 3],
     d: f32,
 }
+
+/// Pixels whose candidate test is computed in one vectorisable loop before they are compacted.
+const BLOCK: usize = 256;
 
 impl PlaneFinder {
     /// A new finder.
@@ -182,6 +195,7 @@ impl PlaneFinder {
         if found < needed {
             return Err(NoPlane::TooFewCandidates { found, needed });
         }
+        let up = base.up_in_camera();
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         self.draw_sample(&mut rng, params.score_sample);
         let mut best: Option<(usize, Hypothesis)> = None;
@@ -189,7 +203,7 @@ impl PlaneFinder {
         let mut drawn = 0u32;
         while drawn < needed_iterations {
             drawn += 1;
-            let Some(h) = self.hypothesis(&mut rng, cos_max) else {
+            let Some(h) = self.hypothesis(&mut rng, up, cos_max) else {
                 continue;
             };
             let score = self.score(&h, params.inlier_distance_m, cos_max);
@@ -203,31 +217,38 @@ impl PlaneFinder {
         let Some((_, mut plane)) = best else {
             return Err(NoPlane::TooFewInliers { found: 0, needed });
         };
-        self.select_inliers(&plane, params.inlier_distance_m, cos_max);
-        if self.inliers.len() >= 3 {
-            plane = self.least_squares();
-            self.select_inliers(&plane, params.inlier_distance_m, cos_max);
+        // The best hypothesis's inliers among all candidates, fitted by least squares (one
+        // pass: selection and moments together); then the refined plane's inliers.
+        let moments = self.inlier_moments(&plane, params.inlier_distance_m, cos_max);
+        if moments.count >= 3.0 {
+            plane = moments.plane(up);
         }
-        if self.inliers.len() < needed {
+        let mut inlier_pixels = Vec::new();
+        self.select_inliers(
+            &plane,
+            params.inlier_distance_m,
+            cos_max,
+            &mut inlier_pixels,
+        );
+        if inlier_pixels.len() < needed {
             return Err(NoPlane::TooFewInliers {
-                found: self.inliers.len(),
+                found: inlier_pixels.len(),
                 needed,
             });
         }
+        // Into the base frame: n_b = R n_c; n_c · p_c = d ⇔ n_b · p_b = d + n_b · t.
+        let n = base.direction_to_base(plane.n).map(f64::from);
+        let t = base.translation.map(f64::from);
         Ok(PlaneFit {
-            normal: plane.n.map(f64::from),
-            offset_m: f64::from(plane.d),
-            inlier_pixels: self
-                .inliers
-                .iter()
-                .map(|&k| self.pixel[k as usize])
-                .collect(),
+            normal: n,
+            offset_m: f64::from(plane.d) + n[0] * t[0] + n[1] * t[1] + n[2] * t[2],
+            inlier_pixels,
             candidates: found,
         })
     }
 
-    /// Collects the pixels with a vertical normal inside the region of interest, in base
-    /// coordinates.
+    /// Collects the pixels with a vertical normal inside the region of interest, with their
+    /// camera-frame points and normals.
     fn collect_candidates(
         &mut self,
         cloud: &OrganizedCloud,
@@ -236,41 +257,59 @@ impl PlaneFinder {
         roi: &RegionOfInterest,
         cos_max: f32,
     ) {
-        for v in [
-            &mut self.x,
-            &mut self.y,
-            &mut self.z,
-            &mut self.normal_x,
-            &mut self.normal_y,
-            &mut self.normal_z,
-        ] {
-            v.clear();
-        }
-        self.pixel.clear();
         let up = base.up_in_camera();
         let (nx, ny, nz) = (normals.nx(), normals.ny(), normals.nz());
         let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
+        let n = nx
+            .len()
+            .min(ny.len())
+            .min(nz.len())
+            .min(xs.len())
+            .min(ys.len())
+            .min(zs.len());
         let max_d2 = roi.max_distance_m * roi.max_distance_m;
-        for i in 0..nx.len().min(xs.len()) {
-            let vertical = up[0] * nx[i] + up[1] * ny[i] + up[2] * nz[i];
-            // No normal: NaN.
-            if vertical.is_nan() || vertical < cos_max {
-                continue;
+        let (r, t) = (&base.rotation, &base.translation);
+        self.pixel.clear();
+        self.pixel.resize(n, 0);
+        self.mask.clear();
+        self.mask.resize(BLOCK, false);
+        let mut found = 0usize;
+        for start in (0..n).step_by(BLOCK) {
+            let end = (start + BLOCK).min(n);
+            let len = end - start;
+            let (bx, by, bz) = (&xs[start..end], &ys[start..end], &zs[start..end]);
+            let (bnx, bny, bnz) = (&nx[start..end], &ny[start..end], &nz[start..end]);
+            let mask = &mut self.mask[..len];
+            for k in 0..len {
+                let vertical = up[0] * bnx[k] + up[1] * bny[k] + up[2] * bnz[k];
+                let p = [bx[k], by[k], bz[k]];
+                let base_x = r[0][0] * p[0] + r[0][1] * p[1] + r[0][2] * p[2] + t[0];
+                let base_y = r[1][0] * p[0] + r[1][1] * p[1] + r[1][2] * p[2] + t[1];
+                let base_z = r[2][0] * p[0] + r[2][1] * p[1] + r[2][2] * p[2] + t[2];
+                // No normal or a hole: NaN, which fails every comparison.
+                mask[k] = (vertical >= cos_max)
+                    & (base_z >= roi.min_height_m)
+                    & (base_z <= roi.max_height_m)
+                    & (base_x * base_x + base_y * base_y <= max_d2);
             }
-            let p = base.point_to_base([xs[i], ys[i], zs[i]]);
-            let inside = p[2] >= roi.min_height_m
-                && p[2] <= roi.max_height_m
-                && p[0] * p[0] + p[1] * p[1] <= max_d2;
-            if inside {
-                let n = base.direction_to_base([nx[i], ny[i], nz[i]]);
-                self.x.push(p[0]);
-                self.y.push(p[1]);
-                self.z.push(p[2]);
-                self.normal_x.push(n[0]);
-                self.normal_y.push(n[1]);
-                self.normal_z.push(n[2]);
-                self.pixel.push(i as u32);
+            // Branch-free compaction: every index is written, the cursor passes candidates.
+            for (k, &keep) in mask.iter().enumerate() {
+                self.pixel[found] = (start + k) as u32;
+                found += usize::from(keep);
             }
+        }
+        self.pixel.truncate(found);
+        let pixels = &self.pixel;
+        for (dst, src) in [
+            (&mut self.x, xs),
+            (&mut self.y, ys),
+            (&mut self.z, zs),
+            (&mut self.normal_x, nx),
+            (&mut self.normal_y, ny),
+            (&mut self.normal_z, nz),
+        ] {
+            dst.clear();
+            dst.extend(pixels.iter().map(|&i| src[i as usize]));
         }
     }
 
@@ -289,8 +328,9 @@ impl PlaneFinder {
         [self.x[k], self.y[k], self.z[k]]
     }
 
-    /// The plane through three random candidates, if it is within the angle of horizontal.
-    fn hypothesis(&self, rng: &mut ChaCha8Rng, cos_max: f32) -> Option<Hypothesis> {
+    /// The plane through three random candidates, if it is within the angle of horizontal
+    /// (`up`: the base frame's z axis in the camera frame); its normal points up.
+    fn hypothesis(&self, rng: &mut ChaCha8Rng, up: [f32; 3], cos_max: f32) -> Option<Hypothesis> {
         let n = self.pixel.len();
         let (i, j, k) = (
             rng.random_range(0..n),
@@ -312,13 +352,10 @@ impl PlaneFinder {
         if len.is_nan() || len <= 1e-9 {
             return None;
         }
-        let s = if cross[2] < 0.0 {
-            -1.0 / len
-        } else {
-            1.0 / len
-        };
+        let upward = cross[0] * up[0] + cross[1] * up[1] + cross[2] * up[2];
+        let s = if upward < 0.0 { -1.0 / len } else { 1.0 / len };
         let normal = cross.map(|c| c * s);
-        if normal[2] < cos_max {
+        if upward.abs() / len < cos_max {
             return None;
         }
         Some(Hypothesis {
@@ -343,47 +380,115 @@ impl PlaneFinder {
         count
     }
 
-    fn select_inliers(&mut self, h: &Hypothesis, distance_m: f32, cos_max: f32) {
-        self.inliers.clear();
+    /// The candidates' slices, cut to one length (which lets the loops over them vectorise).
+    fn columns(&self) -> [&[f32]; 6] {
         let n = self.pixel.len();
-        let (x, y, z) = (&self.x[..n], &self.y[..n], &self.z[..n]);
-        let (nx, ny, nz) = (
+        [
+            &self.x[..n],
+            &self.y[..n],
+            &self.z[..n],
             &self.normal_x[..n],
             &self.normal_y[..n],
             &self.normal_z[..n],
-        );
-        for k in 0..n {
-            let dist = h.n[0] * x[k] + h.n[1] * y[k] + h.n[2] * z[k] - h.d;
-            let agree = h.n[0] * nx[k] + h.n[1] * ny[k] + h.n[2] * nz[k];
-            if dist.abs() <= distance_m && agree >= cos_max {
-                self.inliers.push(k as u32);
-            }
-        }
+        ]
     }
 
-    /// The least-squares plane of the current inliers (one pass: moments about the first
-    /// inlier, which keeps them small).
-    fn least_squares(&self) -> Hypothesis {
-        let count = self.inliers.len() as f64;
-        let o = self.point(self.inliers[0] as usize);
-        let (mut s, mut ss) = ([0.0f64; 3], [0.0f64; 6]);
-        for &k in &self.inliers {
-            let p = self.point(k as usize);
-            let d = [
-                f64::from(p[0] - o[0]),
-                f64::from(p[1] - o[1]),
-                f64::from(p[2] - o[2]),
-            ];
-            for a in 0..3 {
-                s[a] += d[a];
+    /// Moments of the inliers of `h`, about a point of `h` (which keeps them small), in one
+    /// branch-free pass: blocks of `f32` sums added in `f64`.
+    fn inlier_moments(&self, h: &Hypothesis, distance_m: f32, cos_max: f32) -> Moments {
+        let [x, y, z, nx, ny, nz] = self.columns();
+        // The foot of the perpendicular from the first candidate: a point on the plane.
+        let o = match (x.first(), y.first(), z.first()) {
+            (Some(&px), Some(&py), Some(&pz)) => {
+                let e = h.n[0] * px + h.n[1] * py + h.n[2] * pz - h.d;
+                [px - e * h.n[0], py - e * h.n[1], pz - e * h.n[2]]
             }
-            ss[0] += d[0] * d[0];
-            ss[1] += d[0] * d[1];
-            ss[2] += d[0] * d[2];
-            ss[3] += d[1] * d[1];
-            ss[4] += d[1] * d[2];
-            ss[5] += d[2] * d[2];
+            _ => [0.0; 3],
+        };
+        let mut m = Moments {
+            origin: o,
+            ..Moments::default()
+        };
+        // Sums of the count, x, y, z and the six products (xx, xy, xz, yy, yz, zz), per lane,
+        // over blocks of `BLOCK` candidates: independent lanes vectorise, and `f32` is exact
+        // enough within a block.
+        const LANES: usize = 8;
+        for start in (0..x.len()).step_by(BLOCK) {
+            let end = (start + BLOCK).min(x.len());
+            let mut acc = [[0.0f32; LANES]; 10];
+            let mut at = start;
+            while at < end {
+                let lanes = LANES.min(end - at);
+                let mut v = [[0.0f32; LANES]; 4];
+                for l in 0..lanes {
+                    let k = at + l;
+                    let dist = h.n[0] * x[k] + h.n[1] * y[k] + h.n[2] * z[k] - h.d;
+                    let agree = h.n[0] * nx[k] + h.n[1] * ny[k] + h.n[2] * nz[k];
+                    let w = f32::from(u8::from(dist.abs() <= distance_m && agree >= cos_max));
+                    v[0][l] = w;
+                    v[1][l] = (x[k] - o[0]) * w;
+                    v[2][l] = (y[k] - o[1]) * w;
+                    v[3][l] = (z[k] - o[2]) * w;
+                }
+                let [w, dx, dy, dz] = v;
+                for l in 0..LANES {
+                    acc[0][l] += w[l];
+                    acc[1][l] += dx[l];
+                    acc[2][l] += dy[l];
+                    acc[3][l] += dz[l];
+                    acc[4][l] += dx[l] * dx[l];
+                    acc[5][l] += dx[l] * dy[l];
+                    acc[6][l] += dx[l] * dz[l];
+                    acc[7][l] += dy[l] * dy[l];
+                    acc[8][l] += dy[l] * dz[l];
+                    acc[9][l] += dz[l] * dz[l];
+                }
+                at += lanes;
+            }
+            let sum = |a: usize| acc[a].iter().map(|&v| f64::from(v)).sum::<f64>();
+            m.count += sum(0);
+            for a in 0..3 {
+                m.s[a] += sum(1 + a);
+            }
+            for a in 0..6 {
+                m.ss[a] += sum(4 + a);
+            }
         }
+        m
+    }
+
+    /// Appends the pixels of the inliers of `h` to `out`.
+    fn select_inliers(&self, h: &Hypothesis, distance_m: f32, cos_max: f32, out: &mut Vec<u32>) {
+        let [x, y, z, nx, ny, nz] = self.columns();
+        let pixel = &self.pixel[..x.len()];
+        let start = out.len();
+        out.resize(start + x.len(), 0);
+        let mut kept = start;
+        for k in 0..x.len() {
+            let dist = h.n[0] * x[k] + h.n[1] * y[k] + h.n[2] * z[k] - h.d;
+            let agree = h.n[0] * nx[k] + h.n[1] * ny[k] + h.n[2] * nz[k];
+            out[kept] = pixel[k];
+            kept += usize::from(dist.abs() <= distance_m && agree >= cos_max);
+        }
+        out.truncate(kept);
+    }
+}
+
+/// Count, sums and sums of products of inlier coordinates relative to `origin`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Moments {
+    origin: [f32; 3],
+    count: f64,
+    s: [f64; 3],
+    /// xx, xy, xz, yy, yz, zz.
+    ss: [f64; 6],
+}
+
+impl Moments {
+    /// The least-squares plane: through the centroid, normal to the direction of least
+    /// variance, the normal on the side of `up`.
+    fn plane(&self, up: [f32; 3]) -> Hypothesis {
+        let (count, s, ss) = (self.count, self.s, self.ss);
         let m = s.map(|v| v / count);
         let c = |k: usize, a: usize, b: usize| ss[k] / count - m[a] * m[b];
         let cov = Matrix3::new(
@@ -397,6 +502,7 @@ impl PlaneFinder {
             c(4, 1, 2),
             c(5, 2, 2),
         );
+        let o = self.origin;
         let mean = Vector3::new(
             m[0] + f64::from(o[0]),
             m[1] + f64::from(o[1]),
@@ -405,7 +511,12 @@ impl PlaneFinder {
         let eigen = SymmetricEigen::new(cov);
         let smallest = eigen.eigenvalues.imin();
         let mut n: Vector3<f64> = eigen.eigenvectors.column(smallest).into_owned();
-        if n.z < 0.0 {
+        if n.dot(&Vector3::new(
+            f64::from(up[0]),
+            f64::from(up[1]),
+            f64::from(up[2]),
+        )) < 0.0
+        {
             n = -n;
         }
         Hypothesis {
