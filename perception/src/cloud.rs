@@ -417,10 +417,58 @@ impl LineFit {
     }
 }
 
+/// Row and column of row-major pixel indices, cheap for pixels met in increasing order (the
+/// pixels of a plane or an object): it remembers the row of the last pixel and steps on from
+/// there, dividing only after a jump back or of more than one row.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RowMajor {
+    width: usize,
+    row: usize,
+    row_start: usize,
+}
+
+impl RowMajor {
+    /// Indexing of an image `width` pixels wide (at least 1).
+    pub(crate) fn new(width: usize) -> Self {
+        RowMajor {
+            width: width.max(1),
+            row: 0,
+            row_start: 0,
+        }
+    }
+
+    /// `(row, column)` of `pixel`.
+    #[inline]
+    pub(crate) fn row_col(&mut self, pixel: u32) -> (usize, usize) {
+        let p = pixel as usize;
+        if p >= self.row_start + self.width && p < self.row_start + 2 * self.width {
+            self.row += 1;
+            self.row_start += self.width;
+        } else if p < self.row_start || p >= self.row_start + self.width {
+            self.row = p / self.width;
+            self.row_start = self.row * self.width;
+        }
+        (self.row, p - self.row_start)
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn row_major_split_equals_division() {
+        for width in [1usize, 3, 7, 160, 640, 641, 1920] {
+            let mut split = RowMajor::new(width);
+            let increasing = (0..2_000_000u32).step_by(97);
+            let scattered = (0..5000u32).map(|k| k.wrapping_mul(2_654_435_761) % 3_000_000);
+            for pixel in increasing.chain(scattered).chain([0, 1, u32::MAX / 2]) {
+                let (r, c) = split.row_col(pixel);
+                assert_eq!((r, c), (pixel as usize / width, pixel as usize % width));
+            }
+        }
+    }
 
     #[test]
     fn invalid_depth_stays_a_hole_not_the_origin() {

@@ -67,6 +67,13 @@ impl ConvexHull {
     /// True when `p` lies inside or on the boundary; `O(log n)` by bisecting the fan of
     /// triangles around the first vertex.
     pub fn contains(&self, p: [f64; 2]) -> bool {
+        self.contains_from(p, &mut 0)
+    }
+
+    /// [`contains`](Self::contains), trying first the fan triangle `*wedge` (the one that held
+    /// the previous point; updated): neighbouring pixels mostly share it, which saves the
+    /// bisection. Same answer for any `wedge`.
+    pub fn contains_from(&self, p: [f64; 2], wedge: &mut usize) -> bool {
         let v = &self.vertices;
         let n = v.len();
         if n < 3 {
@@ -76,7 +83,15 @@ impl ConvexHull {
         if cross(o, v[1], p) < 0.0 || cross(o, v[n - 1], p) > 0.0 {
             return false;
         }
-        // Find the wedge (v[k], v[k + 1]) around v[0] that holds p.
+        // The wedge (v[k], v[k + 1]) around v[0] that holds p: the last k in 1..n-1 with p
+        // left of or on the ray o → v[k] (the sign changes once along the fan).
+        let k = *wedge;
+        if (1..n - 1).contains(&k)
+            && cross(o, v[k], p) >= 0.0
+            && (k + 1 == n - 1 || cross(o, v[k + 1], p) < 0.0)
+        {
+            return cross(v[k], v[k + 1], p) >= 0.0;
+        }
         let (mut lo, mut hi) = (1, n - 1);
         while hi - lo > 1 {
             let mid = (lo + hi) / 2;
@@ -86,6 +101,7 @@ impl ConvexHull {
                 hi = mid;
             }
         }
+        *wedge = lo;
         cross(v[lo], v[hi], p) >= 0.0
     }
 }
@@ -151,9 +167,14 @@ mod tests {
                 assert!(pts.contains(&v[i]));
                 assert!(cross(v[i], v[(i + 1) % v.len()], v[(i + 2) % v.len()]) > 0.0);
             }
+            let mut wedge = 0;
             for _ in 0..50 {
                 let q = [rng.random_range(-1.2..1.2), rng.random_range(-1.2..1.2)];
                 assert_eq!(h.contains(q), inside_brute(v, q), "{q:?}");
+                // Any remembered wedge gives the same answer.
+                assert_eq!(h.contains_from(q, &mut wedge), inside_brute(v, q), "{q:?}");
+                let mut stale = rng.random_range(0..v.len() + 2);
+                assert_eq!(h.contains_from(q, &mut stale), inside_brute(v, q), "{q:?}");
             }
         }
     }

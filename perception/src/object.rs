@@ -52,13 +52,14 @@ impl ColourHistogram {
 
     fn add(&mut self, c: [u8; 3]) {
         let total = u32::from(c[0]) + u32::from(c[1]) + u32::from(c[2]);
-        let bin = |v: u8| -> usize {
-            if total == 0 {
-                0
-            } else {
-                ((u32::from(v) * CHROMA_BINS as u32) / (total + 1)) as usize
-            }
-        };
+        // ⌊8v / (total + 1)⌋ without two integer divisions: numerator and denominator are
+        // integers below 6200, so a quotient that is not whole lies at least 1/766 below the
+        // next integer, while the product with the rounded inverse is off by less than 1e-6;
+        // adding 1e-4 lifts a whole quotient that rounded down and moves no other across an
+        // integer, so the floor is exact.
+        let inverse = 1.0 / (total + 1) as f32;
+        let bin =
+            |v: u8| -> usize { (f32::from(v) * CHROMA_BINS as f32 * inverse + 1e-4) as usize };
         let i = bin(c[0]) * CHROMA_BINS + bin(c[1]);
         self.count[i] += 1;
         for (s, v) in self.sum[i].iter_mut().zip(c) {
@@ -143,16 +144,26 @@ fn footprint_axes(points: &[[f32; 3]]) -> [[f64; 2]; 2] {
         ((max[1] - min[1]) / cell) as usize + 1,
     ];
     let mut occupied = vec![false; side[0] * side[1]];
+    let per_cell = 1.0 / cell;
     for p in points {
-        let i = ((f64::from(p[0]) - min[0]) / cell) as usize;
-        let j = ((f64::from(p[1]) - min[1]) / cell) as usize;
+        let i = ((f64::from(p[0]) - min[0]) * per_cell) as usize;
+        let j = ((f64::from(p[1]) - min[1]) * per_cell) as usize;
         if let Some(o) = occupied.get_mut(j.min(side[1] - 1) * side[0] + i.min(side[0] - 1)) {
             *o = true;
         }
     }
     let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for (k, _) in occupied.iter().enumerate().filter(|(_, o)| **o) {
-        let (x, y) = ((k % side[0]) as f64 * cell, (k / side[0]) as f64 * cell);
+    let cells = occupied
+        .chunks_exact(side[0])
+        .enumerate()
+        .flat_map(|(j, row)| {
+            row.iter()
+                .enumerate()
+                .filter(|(_, o)| **o)
+                .map(move |(i, _)| (i, j))
+        });
+    for (i, j) in cells {
+        let (x, y) = (i as f64 * cell, j as f64 * cell);
         n += 1.0;
         sx += x;
         sy += y;
@@ -193,6 +204,26 @@ fn extent_along(points: &[[f32; 3]], axes: &[[f64; 2]; 2]) -> ([f64; 2], [f64; 2
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn chromaticity_bins_equal_integer_division() {
+        // Every total 0..=765 and every channel value up to it.
+        for total in 0u32..=765 {
+            for v in 0..=total.min(255) {
+                let mut h = ColourHistogram::new();
+                let rest = total - v;
+                let (g, b) = (rest.min(255), rest.saturating_sub(255).min(255));
+                if v + g + b != total {
+                    continue;
+                }
+                let c = [v as u8, g as u8, b as u8];
+                h.add(c);
+                let bin = |x: u32| (x * CHROMA_BINS as u32 / (total + 1)) as usize;
+                let want = bin(u32::from(c[0])) * CHROMA_BINS + bin(u32::from(c[1]));
+                assert_eq!(h.count[want], 1, "{c:?}");
+            }
+        }
+    }
 
     /// The visible surface of a box `l × w × h` standing on z = 0, turned by `yaw`: its top and
     /// one dense side face, sampled on a 2 mm grid.

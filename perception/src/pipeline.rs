@@ -11,7 +11,7 @@ use std::time::Instant;
 use interfaces::{BaseBox, DepthFrame, StageTimings};
 
 use crate::base_frame::{BaseFrame, Orientation};
-use crate::cloud::{CloudError, DepthRange, OrganizedCloud};
+use crate::cloud::{CloudError, DepthRange, OrganizedCloud, RowMajor};
 use crate::clustering::EuclideanClusterer;
 use crate::hull::ConvexHull;
 use crate::normals::{IntegralNormals, NormalParams, Normals};
@@ -139,6 +139,8 @@ pub struct Perception {
     clusterer: EuclideanClusterer,
     members: Vec<u32>,
     starts: Vec<u32>,
+    cursor: Vec<u32>,
+    all: Vec<u32>,
     view: ViewExtent,
     object: PointsAbove,
     excluded: Vec<BaseBox>,
@@ -331,7 +333,13 @@ impl Perception {
             .map_err(|e| e.to_string())?;
         let labels = self.clusterer.labels();
         let components = self.clusterer.component_count();
-        group_by_label(labels, components, &mut self.starts, &mut self.members);
+        group_by_label(
+            labels,
+            components,
+            &mut self.starts,
+            &mut self.members,
+            &mut self.cursor,
+        );
         let pixels = (cloud.width() * cloud.height()) as f32;
         let min = ((self.params.min_cluster_fraction * pixels) as usize).max(3);
         let max = ((self.params.max_cluster_fraction * pixels) as usize).max(min);
@@ -341,10 +349,11 @@ impl Perception {
         let margin = ((self.params.edge_margin_fraction * cloud.width() as f32) as u32).max(2);
         for c in 0..components {
             let members = &self.members[self.starts[c] as usize..self.starts[c + 1] as usize];
+            let mut split = RowMajor::new(cloud.width());
             let cut = self.params.drop_cut_objects
                 && members.iter().any(|&k| {
-                    self.view
-                        .near_edge(above.pixel[k as usize], cloud.width(), margin)
+                    let (r, c) = split.row_col(above.pixel[k as usize]);
+                    self.view.near_edge(r, c, margin)
                 });
             if (min..=max).contains(&members.len()) && !cut {
                 let object = &mut self.object;
@@ -358,8 +367,11 @@ impl Perception {
                     object.pixel.push(above.pixel[k]);
                 }
                 absorb_low_points(cloud, base, fit, &self.params.tabletop, object);
-                let all: Vec<u32> = (0..object.len() as u32).collect();
-                scene.objects.push(describe(object, &all, fit, cloud.rgb()));
+                self.all.clear();
+                self.all.extend(0..object.len() as u32);
+                scene
+                    .objects
+                    .push(describe(object, &self.all, fit, cloud.rgb()));
             } else {
                 scene.other_points.extend(members.iter().map(|&k| {
                     [
@@ -381,6 +393,7 @@ fn group_by_label(
     components: usize,
     starts: &mut Vec<u32>,
     members: &mut Vec<u32>,
+    cursor: &mut Vec<u32>,
 ) {
     starts.clear();
     starts.resize(components + 1, 0);
@@ -392,7 +405,8 @@ fn group_by_label(
     }
     members.clear();
     members.resize(labels.len(), 0);
-    let mut cursor: Vec<u32> = starts[..components].to_vec();
+    cursor.clear();
+    cursor.extend_from_slice(&starts[..components]);
     for (i, &l) in labels.iter().enumerate() {
         members[cursor[l as usize] as usize] = i as u32;
         cursor[l as usize] += 1;
@@ -406,6 +420,8 @@ struct ViewExtent {
     row_last: Vec<u32>,
     col_first: Vec<u32>,
     col_last: Vec<u32>,
+    /// Columns whose end is not yet found, during `measure`.
+    open_columns: Vec<u32>,
 }
 
 impl ViewExtent {
@@ -420,26 +436,41 @@ impl ViewExtent {
             v.clear();
             v.resize(len, fill);
         }
-        // Scan in from each end; a scan stops at the first valid pixel, so this touches few
-        // pixels besides those of empty rows and columns.
-        let valid = |r: usize, c: usize| !cloud.z()[r * w + c].is_nan();
-        for r in 0..h {
-            if let Some(first) = (0..w).find(|&c| valid(r, c)) {
+        let z = cloud.z();
+        // Rows: scan in from each end; a scan stops at the first valid pixel.
+        for (r, row) in z.chunks_exact(w.max(1)).take(h).enumerate() {
+            if let Some(first) = row.iter().position(|v| !v.is_nan()) {
                 self.row_first[r] = first as u32;
-                self.row_last[r] = (first..w).rev().find(|&c| valid(r, c)).unwrap_or(first) as u32;
+                self.row_last[r] = row.iter().rposition(|v| !v.is_nan()).unwrap_or(first) as u32;
             }
         }
-        for c in 0..w {
-            if let Some(first) = (0..h).find(|&r| valid(r, c)) {
-                self.col_first[c] = first as u32;
-                self.col_last[c] = (first..h).rev().find(|&r| valid(r, c)).unwrap_or(first) as u32;
+        // Columns: rows from the top (then from the bottom), each row testing only the columns
+        // that have not yet met a valid pixel; row-major, and a column stops costing anything
+        // once its end is found (an empty column, like a Kinect's left band, is read whole).
+        let rows: Vec<&[f32]> = z.chunks_exact(w.max(1)).take(h).collect();
+        for (from_bottom, ends) in [(false, &mut self.col_first), (true, &mut self.col_last)] {
+            self.open_columns.clear();
+            self.open_columns.extend(0..w as u32);
+            for k in 0..rows.len() {
+                if self.open_columns.is_empty() {
+                    break;
+                }
+                let r = if from_bottom { rows.len() - 1 - k } else { k };
+                let row = rows[r];
+                self.open_columns.retain(|&c| {
+                    let valid = row.get(c as usize).is_some_and(|v| !v.is_nan());
+                    if valid {
+                        ends[c as usize] = r as u32;
+                    }
+                    !valid
+                });
             }
         }
     }
 
-    /// True when `pixel` lies within `margin` pixels of where its row's or column's data ends.
-    fn near_edge(&self, pixel: u32, width: usize, margin: u32) -> bool {
-        let (r, c) = (pixel as usize / width, pixel as usize % width);
+    /// True when pixel `(r, c)` lies within `margin` pixels of where its row's or column's data
+    /// ends.
+    fn near_edge(&self, r: usize, c: usize, margin: u32) -> bool {
         let (r32, c32) = (r as u32, c as u32);
         let (Some(&rf), Some(&rl), Some(&cf), Some(&cl)) = (
             self.row_first.get(r),

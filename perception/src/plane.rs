@@ -420,8 +420,7 @@ impl PlaneFinder {
             while at < end {
                 let lanes = LANES.min(end - at);
                 let mut v = [[0.0f32; LANES]; 4];
-                for l in 0..lanes {
-                    let k = at + l;
+                for (l, k) in (at..at + lanes).enumerate() {
                     let dist = h.n[0] * x[k] + h.n[1] * y[k] + h.n[2] * z[k] - h.d;
                     let agree = h.n[0] * nx[k] + h.n[1] * ny[k] + h.n[2] * nz[k];
                     let w = f32::from(u8::from(dist.abs() <= distance_m && agree >= cos_max));

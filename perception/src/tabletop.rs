@@ -11,7 +11,7 @@
 use interfaces::BaseBox;
 
 use crate::base_frame::BaseFrame;
-use crate::cloud::OrganizedCloud;
+use crate::cloud::{OrganizedCloud, RowMajor};
 use crate::hull::ConvexHull;
 use crate::plane::PlaneFit;
 
@@ -131,14 +131,33 @@ pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) 
     let (width, height) = (cloud.width(), cloud.height());
     let mut row_ends = vec![(u32::MAX, 0u32); height];
     let mut col_ends = vec![(u32::MAX, 0u32); width];
+    let mut split = RowMajor::new(width);
+    // The ends of the current run of one row's inliers, kept in registers (the inliers come
+    // row by row) and merged into `row_ends` when the row changes.
+    let mut run: Option<(usize, u32, u32)> = None;
+    let mut merge = |run: Option<(usize, u32, u32)>| {
+        if let Some((r, lo, hi)) = run
+            && let Some(re) = row_ends.get_mut(r)
+        {
+            *re = (re.0.min(lo), re.1.max(hi));
+        }
+    };
     for &p in &plane.inlier_pixels {
-        let (r, c) = (p as usize / width, p as usize % width);
-        let (Some(re), Some(ce)) = (row_ends.get_mut(r), col_ends.get_mut(c)) else {
+        let (r, c) = split.row_col(p);
+        let Some(ce) = col_ends.get_mut(c) else {
             continue;
         };
-        *re = (re.0.min(c as u32), re.1.max(c as u32));
-        *ce = (ce.0.min(r as u32), ce.1.max(r as u32));
+        let (r32, c32) = (r as u32, c as u32);
+        *ce = (ce.0.min(r32), ce.1.max(r32));
+        run = match run {
+            Some((row, lo, hi)) if row == r => Some((row, lo.min(c32), hi.max(c32))),
+            other => {
+                merge(other);
+                Some((r, c32, c32))
+            }
+        };
     }
+    merge(run);
     let mut extremes: Vec<[f64; 2]> = Vec::with_capacity(2 * (width + height));
     let mut push = |r: usize, c: usize| {
         if let Some(p) = cloud.point(r * width + c) {
@@ -161,6 +180,10 @@ pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) 
     ConvexHull::of_points(&extremes)
 }
 
+/// Pixels whose height test is computed in one vectorisable loop before the survivors are
+/// placed in the base frame and tested against the hull.
+const BLOCK: usize = 256;
+
 /// Collects into `out` the points whose height above `plane` is within the band of `params`,
 /// whose horizontal distance from the base origin is at most `max_distance_m` (the region of
 /// interest) and whose horizontal projection lies inside `hull`.
@@ -177,23 +200,36 @@ pub fn points_above(
     out.clear();
     let (w, w0) = height_function(base, plane);
     let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
-    for i in 0..xs.len().min(ys.len()).min(zs.len()) {
-        let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
-        let lowest = params.lowest_height_m(zs[i]);
-        // NaN (a hole) fails both comparisons.
-        if !(h > lowest && h <= params.max_height_m) {
-            continue;
+    let n = xs.len().min(ys.len()).min(zs.len());
+    let mut heights = [0.0f32; BLOCK];
+    let mut wedge = 0;
+    for start in (0..n).step_by(BLOCK) {
+        let end = (start + BLOCK).min(n);
+        let (bx, by, bz) = (&xs[start..end], &ys[start..end], &zs[start..end]);
+        let heights = &mut heights[..end - start];
+        for (k, h) in heights.iter_mut().enumerate() {
+            let height = w[0] * bx[k] + w[1] * by[k] + w[2] * bz[k] + w0;
+            let lowest = params.lowest_height_m(bz[k]);
+            // NaN (a hole) fails both comparisons.
+            let inside = height > lowest && height <= params.max_height_m;
+            *h = if inside { height } else { f32::NAN };
         }
-        let p = base.point_to_base([xs[i], ys[i], zs[i]]);
-        if p[0] * p[0] + p[1] * p[1] > max_d2 || !hull.contains([f64::from(p[0]), f64::from(p[1])])
-        {
-            continue;
+        for (k, &h) in heights.iter().enumerate() {
+            if h.is_nan() {
+                continue;
+            }
+            let p = base.point_to_base([bx[k], by[k], bz[k]]);
+            if p[0] * p[0] + p[1] * p[1] > max_d2
+                || !hull.contains_from([f64::from(p[0]), f64::from(p[1])], &mut wedge)
+            {
+                continue;
+            }
+            out.x.push(p[0]);
+            out.y.push(p[1]);
+            out.z.push(p[2]);
+            out.height.push(h);
+            out.pixel.push((start + k) as u32);
         }
-        out.x.push(p[0]);
-        out.y.push(p[1]);
-        out.z.push(p[2]);
-        out.height.push(h);
-        out.pixel.push(i as u32);
     }
 }
 
@@ -209,11 +245,12 @@ pub fn footprint_hull(points: &PointsAbove) -> ConvexHull {
     if points.is_empty() || max_x < min_x {
         return ConvexHull::default();
     }
-    let bins = (((max_x - min_x) / FOOTPRINT_BIN_M) as usize + 1).min(4096);
+    let per_m = 1.0 / FOOTPRINT_BIN_M;
+    let bins = (((max_x - min_x) * per_m) as usize + 1).min(4096);
     // Per bin: (smallest y, its x, largest y, its x).
     let mut ends = vec![(f32::INFINITY, 0.0f32, f32::NEG_INFINITY, 0.0f32); bins];
     for (&x, &y) in points.x.iter().zip(&points.y) {
-        let b = (((x - min_x) / FOOTPRINT_BIN_M) as usize).min(bins - 1);
+        let b = (((x - min_x) * per_m) as usize).min(bins - 1);
         let e = &mut ends[b];
         if y < e.0 {
             *e = (y, x, e.2, e.3);
@@ -252,8 +289,9 @@ pub fn absorb_low_points(
     }
     let width = cloud.width();
     let (mut r0, mut r1, mut c0, mut c1) = (usize::MAX, 0, usize::MAX, 0);
+    let mut split = RowMajor::new(width);
     for &p in &object.pixel {
-        let (r, c) = (p as usize / width, p as usize % width);
+        let (r, c) = split.row_col(p);
         (r0, r1, c0, c1) = (r0.min(r), r1.max(r), c0.min(c), c1.max(c));
     }
     if r0 > r1 {
@@ -261,6 +299,7 @@ pub fn absorb_low_points(
     }
     let (w, w0) = height_function(base, plane);
     let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
+    let mut wedge = 0;
     for r in r0..=r1 {
         for i in r * width + c0..=r * width + c1 {
             let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
@@ -269,7 +308,7 @@ pub fn absorb_low_points(
                 continue;
             }
             let p = base.point_to_base([xs[i], ys[i], zs[i]]);
-            if footprint.contains([f64::from(p[0]), f64::from(p[1])]) {
+            if footprint.contains_from([f64::from(p[0]), f64::from(p[1])], &mut wedge) {
                 object.x.push(p[0]);
                 object.y.push(p[1]);
                 object.z.push(p[2]);
