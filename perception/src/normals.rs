@@ -126,8 +126,9 @@ const MAX_RADIUS: usize = 16;
 ///
 /// The ring holds `2R + 2` integral-image rows, channel-major per row. For each image row the
 /// estimator forms three bands of column prefix sums (the full window height, the rows above the
-/// pixel, the rows below), and from them, with shifted slices, the four half-window sums of every
-/// pixel; the per-pixel arithmetic is then a branch-free loop over flat `f32` slices.
+/// pixel, the rows below); the four half-window sums of every pixel are differences of shifted
+/// slices of them, which the branch-free per-pixel loop takes as it goes (no intermediate
+/// arrays).
 #[derive(Debug, Default)]
 pub struct IntegralNormals {
     ring: Vec<i32>,
@@ -139,9 +140,6 @@ pub struct IntegralNormals {
     strip: Vec<i32>,
     upper: Vec<i32>,
     lower: Vec<i32>,
-    /// Half-window sums of the interior pixels of one row: 16 arrays (left, right, up, down for
-    /// x, y, z, count) and the full window's count and edge count.
-    halves: Vec<f32>,
 }
 
 /// Integral-image rows bounding the window of image row `centre`.
@@ -171,8 +169,6 @@ impl IntegralNormals {
         for band in [&mut self.strip, &mut self.upper, &mut self.lower] {
             reset(band, CHANNELS * w, 0);
         }
-        let interior = width.saturating_sub(2 * radius);
-        reset(&mut self.halves, 18 * interior, 0.0);
         let edge_factor = params.max_depth_change_factor * cloud.pixel_angle_rad();
         let side = (2 * radius + 1) as f32;
         let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
@@ -290,16 +286,20 @@ impl IntegralNormals {
         let m0 = &ring[slot(rows.centre)..slot(rows.centre) + row_len];
         let m1 = &ring[slot(rows.centre + 1)..slot(rows.centre + 1) + row_len];
         let b = &ring[slot(rows.bottom)..slot(rows.bottom) + row_len];
-        for (k, ((s, u), d)) in self
-            .strip
-            .iter_mut()
-            .zip(self.upper.iter_mut())
-            .zip(self.lower.iter_mut())
-            .enumerate()
-        {
-            *s = b[k].wrapping_sub(t[k]);
-            *u = m0[k].wrapping_sub(t[k]);
-            *d = b[k].wrapping_sub(m1[k]);
+        // Slices of one length, walked together: no bounds checks, so the loops vectorise.
+        let (strip, upper, lower) = (
+            &mut self.strip[..row_len],
+            &mut self.upper[..row_len],
+            &mut self.lower[..row_len],
+        );
+        for ((s, &b), &t) in strip.iter_mut().zip(b).zip(t) {
+            *s = b.wrapping_sub(t);
+        }
+        for ((u, &m0), &t) in upper.iter_mut().zip(m0).zip(t) {
+            *u = m0.wrapping_sub(t);
+        }
+        for ((d, &b), &m1) in lower.iter_mut().zip(b).zip(m1) {
+            *d = b.wrapping_sub(m1);
         }
     }
 
@@ -323,17 +323,7 @@ impl IntegralNormals {
         };
         let interior = width.saturating_sub(2 * radius);
         if interior > 0 {
-            self.interior_halves(radius, interior);
-            let h = &self.halves[..];
-            let a = |k: usize| &h[k * interior..(k + 1) * interior];
-            let sums = InteriorSums {
-                x: [a(0), a(1), a(2), a(3)],
-                y: [a(4), a(5), a(6), a(7)],
-                z: [a(8), a(9), a(10), a(11)],
-                n: [a(12), a(13), a(14), a(15)],
-                full_valid: a(16),
-                full_edges: a(17),
-            };
+            let sums = self.interior_sums(radius, interior);
             let span = start + radius..start + radius + interior;
             let shifted = Centre {
                 x: &centre.x[radius..radius + interior],
@@ -380,30 +370,33 @@ impl IntegralNormals {
         }
     }
 
-    /// Half-window sums of the interior pixels `c = R + i` from shifted slices of the bands.
-    fn interior_halves(&mut self, radius: usize, n: usize) {
+    /// Half-window sums of the interior pixels `c = R + i` as pairs of shifted slices of the
+    /// bands (the kernel takes their differences as it goes).
+    fn interior_sums<'a>(&'a self, radius: usize, n: usize) -> InteriorSums<'a> {
         let w = self.column_last_z.len() + 1;
         let (strip, upper, lower) = (&self.strip[..], &self.upper[..], &self.lower[..]);
-        let mut outs = self.halves.chunks_exact_mut(n);
-        for ch in 0..4 {
-            let s = &strip[ch * w..(ch + 1) * w];
-            let u = &upper[ch * w..(ch + 1) * w];
-            let d = &lower[ch * w..(ch + 1) * w];
-            let pairs: [(&[i32], usize, usize); 4] = [
-                (s, radius, 0),                  // left: S[c] − S[c−R]
-                (s, 2 * radius + 1, radius + 1), // right: S[c+R+1] − S[c+1]
-                (u, 2 * radius + 1, 0),          // up
-                (d, 2 * radius + 1, 0),          // down
-            ];
-            for (band, hi, lo) in pairs {
-                let Some(dst) = outs.next() else { return };
-                shifted_difference(&band[hi..hi + n], &band[lo..lo + n], dst);
+        let shifted = |band: &'a [i32], ch: usize, hi: usize, lo: usize| {
+            let channel = &band[ch * w..(ch + 1) * w];
+            Shifted {
+                hi: &channel[hi..hi + n],
+                lo: &channel[lo..lo + n],
             }
-        }
-        for ch in [VALID, EDGES] {
-            let s = &strip[ch * w..(ch + 1) * w];
-            let Some(dst) = outs.next() else { return };
-            shifted_difference(&s[2 * radius + 1..2 * radius + 1 + n], &s[..n], dst);
+        };
+        let quad = |ch: usize| {
+            [
+                shifted(strip, ch, radius, 0),                  // left: S[c] − S[c−R]
+                shifted(strip, ch, 2 * radius + 1, radius + 1), // right: S[c+R+1] − S[c+1]
+                shifted(upper, ch, 2 * radius + 1, 0),          // up
+                shifted(lower, ch, 2 * radius + 1, 0),          // down
+            ]
+        };
+        InteriorSums {
+            x: quad(0),
+            y: quad(1),
+            z: quad(2),
+            n: quad(VALID),
+            full_valid: shifted(strip, VALID, 2 * radius + 1, 0),
+            full_edges: shifted(strip, EDGES, 2 * radius + 1, 0),
         }
     }
 }
@@ -413,11 +406,26 @@ fn reset<T: Copy>(buffer: &mut Vec<T>, len: usize, value: T) {
     buffer.resize(len, value);
 }
 
-/// `dst[i] = hi[i] − lo[i]` as `f32`: the operands are wrapped integral values, their
-/// difference is an exact window sum.
-fn shifted_difference(hi: &[i32], lo: &[i32], dst: &mut [f32]) {
-    for ((d, h), l) in dst.iter_mut().zip(hi).zip(lo) {
-        *d = h.wrapping_sub(*l) as f32;
+/// A window sum per pixel of a run, as the difference `hi[i] − lo[i]` of wrapped integral
+/// values (exact: see the module docs).
+#[derive(Debug, Clone, Copy)]
+struct Shifted<'a> {
+    hi: &'a [i32],
+    lo: &'a [i32],
+}
+
+impl Shifted<'_> {
+    #[inline(always)]
+    fn at(&self, i: usize) -> f32 {
+        self.hi[i].wrapping_sub(self.lo[i]) as f32
+    }
+
+    /// The first `n` pixels.
+    fn cut(self, n: usize) -> Self {
+        Shifted {
+            hi: &self.hi[..n],
+            lo: &self.lo[..n],
+        }
     }
 }
 
@@ -453,12 +461,12 @@ impl Bands<'_> {
 /// Half-window sums of a run of interior pixels: per channel `[left, right, up, down]`.
 #[derive(Debug, Clone, Copy)]
 struct InteriorSums<'a> {
-    x: [&'a [f32]; 4],
-    y: [&'a [f32]; 4],
-    z: [&'a [f32]; 4],
-    n: [&'a [f32]; 4],
-    full_valid: &'a [f32],
-    full_edges: &'a [f32],
+    x: [Shifted<'a>; 4],
+    y: [Shifted<'a>; 4],
+    z: [Shifted<'a>; 4],
+    n: [Shifted<'a>; 4],
+    full_valid: Shifted<'a>,
+    full_edges: Shifted<'a>,
 }
 
 fn interior_kernel(
@@ -478,7 +486,7 @@ fn interior_kernel(
         cut(sums.z, n),
         cut(sums.n, n),
     );
-    let (full_valid, full_edges) = (&sums.full_valid[..n], &sums.full_edges[..n]);
+    let (full_valid, full_edges) = (sums.full_valid.cut(n), sums.full_edges.cut(n));
     // Blocks of `LANES` pixels in fixed-size arrays, which the compiler keeps in SIMD registers;
     // the remainder one by one.
     let blocks = n / LANES;
@@ -489,10 +497,14 @@ fn interior_kernel(
             a.copy_from_slice(&s[at..at + LANES]);
             a
         };
-        let quad = |a: [&[f32]; 4]| [load(a[0]), load(a[1]), load(a[2]), load(a[3])];
+        let sum = |s: Shifted<'_>| -> [f32; LANES] {
+            let (hi, lo) = (&s.hi[at..at + LANES], &s.lo[at..at + LANES]);
+            std::array::from_fn(|l| hi[l].wrapping_sub(lo[l]) as f32)
+        };
+        let quad = |a: [Shifted<'_>; 4]| [sum(a[0]), sum(a[1]), sum(a[2]), sum(a[3])];
         let (hx, hy, hz, hn) = (quad(sx), quad(sy), quad(sz), quad(sn));
         let (cx, cy, cz) = (load(px), load(py), load(pz));
-        let (fv, fe) = (load(full_valid), load(full_edges));
+        let (fv, fe) = (sum(full_valid), sum(full_edges));
         let mut out = [[0.0f32; LANES]; 3];
         for l in 0..LANES {
             let halves = [
@@ -512,13 +524,9 @@ fn interior_kernel(
         nz[at..at + LANES].copy_from_slice(&out[2]);
     }
     for i in blocks * LANES..n {
-        let halves = [
-            [sx[0][i], sx[1][i], sx[2][i], sx[3][i]],
-            [sy[0][i], sy[1][i], sy[2][i], sy[3][i]],
-            [sz[0][i], sz[1][i], sz[2][i], sz[3][i]],
-            [sn[0][i], sn[1][i], sn[2][i], sn[3][i]],
-        ];
-        let ok = full_edges[i] == 0.0 && full_valid[i] >= min_valid;
+        let quad = |a: [Shifted<'_>; 4]| [a[0].at(i), a[1].at(i), a[2].at(i), a[3].at(i)];
+        let halves = [quad(sx), quad(sy), quad(sz), quad(sn)];
+        let ok = full_edges.at(i) == 0.0 && full_valid.at(i) >= min_valid;
         let v = normal_kernel(halves, [px[i], py[i], pz[i]], ok);
         nx[i] = v[0];
         ny[i] = v[1];
@@ -529,9 +537,9 @@ fn interior_kernel(
 /// Pixels per block of the vectorised kernel.
 const LANES: usize = 8;
 
-/// The first `n` values of each of four slices.
-fn cut(a: [&[f32]; 4], n: usize) -> [&[f32]; 4] {
-    a.map(|s| &s[..n])
+/// The first `n` pixels of each of four sums.
+fn cut(a: [Shifted<'_>; 4], n: usize) -> [Shifted<'_>; 4] {
+    a.map(|s| s.cut(n))
 }
 
 /// The unit normal of one pixel from its half-window sums `[channel][left, right, up, down]`
