@@ -168,14 +168,18 @@ const BIN: f32 = 0.04;
 /// Cosine of the angle within which normals join the dominant cluster's mean (8°).
 const CLUSTER_COS: f32 = 0.990;
 /// Every how many-th normal of the cone goes into the histogram.
-const HISTOGRAM_STEP: usize = 4;
-/// Fewest normals the dominant cluster must have (among the ≤ 20 000 sampled).
+const HISTOGRAM_STEP: usize = 2;
+/// Normals sampled, at most: the grid's stride is the smallest that keeps to it.
+const SAMPLED: usize = 8_000;
+/// Fewest normals the dominant cluster must have (among the ≤ 8 000 sampled).
 const MIN_CLUSTER: usize = 100;
 
-/// Estimates "up" in the camera frame from about 20 000 normals sampled on a regular grid: the
+/// Estimates "up" in the camera frame from at most 8 000 normals sampled on a regular grid (4 800
+/// at 640x480 and at 160x120; the mean of thousands of normals varies by hundredths of a
+/// degree, and the plane is fitted to all its inliers afterwards): the
 /// mean of the dominant cluster of normals among those
 /// within 70° of the image's up direction (−y: a camera is upright within that), found as the
-/// fullest cell of a histogram over the x and z components of every fourth of them (3×3
+/// fullest cell of a histogram over the x and z components of every second of them (3×3
 /// smoothed) and refined by three mean-shift steps over all the normals within 8° of the current
 /// mean (branch-free sums in `f32` lanes, blocks added in `f64`).
 ///
@@ -184,9 +188,12 @@ const MIN_CLUSTER: usize = 100;
 pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     const SIDE: usize = (2.0 / BIN) as usize + 1;
     let cell = |v: f32| (((v + 1.0) * (1.0 / BIN)) as usize).min(SIDE - 1);
-    // About 20 000 normals suffice: every `stride`-th pixel of every `stride`-th row.
+    // Every `stride`-th pixel of every `stride`-th row.
     let (width, height) = (normals.width(), normals.height());
-    let stride = ((width * height / 20_000) as f64).sqrt().floor().max(1.0) as usize;
+    let stride = ((width * height) as f64 / SAMPLED as f64)
+        .sqrt()
+        .ceil()
+        .max(1.0) as usize;
     let (nx, ny, nz) = (normals.nx(), normals.ny(), normals.nz());
     // The normals in the cone, structure of arrays, gathered branch-free: every sampled normal
     // is written at the cursor, which moves past it only when it lies in the cone.
@@ -211,7 +218,7 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     for v in &mut cone {
         v.truncate(found);
     }
-    // The histogram only seeds the mean shift: every fourth normal of the cone suffices.
+    // The histogram only seeds the mean shift: every second normal of the cone suffices.
     let mut histogram = [[0u32; SIDE]; SIDE];
     for (&x, &z) in cone[0].iter().zip(&cone[2]).step_by(HISTOGRAM_STEP) {
         histogram[cell(z)][cell(x)] += 1;
