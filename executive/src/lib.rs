@@ -71,10 +71,12 @@ pub use leaf::{IntoLeafStatus, LeafContext, LeafError, LeafInputs, PortError};
 pub use mock::{MockError, Substitution, SubstitutionRules, TestNodeConfig};
 pub use model::{NodeKind, NodeModel, PortDirection, PortModel, tree_nodes_model_xml};
 pub use monitor_publisher::{
-    MonitorError, MonitorObserver, MonitorOptions, MonitorPublisher, MonitorReport,
+    DEFAULT_MAX_TRANSITIONS_PER_S, MonitorError, MonitorObserver, MonitorOptions, MonitorPublisher,
+    MonitorReport,
 };
 pub use observer::{
-    BlackboardWrite, Observer, RecordedTransition, RecordedWrite, Transition, TransitionLog,
+    BlackboardWrite, JournalEntry, Observer, RecordedTransition, RecordedWrite, TickJournal,
+    Transition, TransitionLog,
 };
 pub use recorder::{RecordError, RecordOptions, RecordSummary, Recorder};
 pub use registry::{Registry, RegistryError, TreeOptions};

@@ -6,7 +6,10 @@
 //! publishes every node transition on `executive/status` and every blackboard write on
 //! `executive/blackboard`. [`MonitorPublisher::finish`] publishes the run's outcome on
 //! `executive/outcome` with the number of messages dropped. The tree feeds the task through
-//! a [`MonitorObserver`] that never blocks ticking (see `batch.rs`).
+//! a [`MonitorObserver`] that never blocks ticking (see `batch.rs`). Publishing has a budget
+//! ([`MonitorOptions::max_transitions_per_s`]): a tree ticking flat out loses transitions
+//! (counted, and the receivers see the gap in sequence numbers) instead of the publishing
+//! task taking a core from the robot.
 
 mod batch;
 
@@ -33,6 +36,11 @@ pub struct MonitorOptions {
     pub queue_capacity: usize,
     /// Identifies the run in every message; by default the wall-clock time in nanoseconds.
     pub run_id: Option<u64>,
+    /// The most transitions published per second (a token bucket holding one second's worth,
+    /// at least `queue_capacity`); a tick whose transitions exceed what is left is dropped and
+    /// counted. This bounds the machine time monitoring takes from the robot when a tree ticks
+    /// flat out; `None` publishes as fast as the task can.
+    pub max_transitions_per_s: Option<u32>,
 }
 
 impl Default for MonitorOptions {
@@ -40,6 +48,47 @@ impl Default for MonitorOptions {
         Self {
             queue_capacity: 65_536,
             run_id: None,
+            max_transitions_per_s: Some(DEFAULT_MAX_TRANSITIONS_PER_S),
+        }
+    }
+}
+
+/// Default publishing budget: far above what a task tree produces (a 200-node tree ticking
+/// at 100 Hz with every node changing twice a tick makes 40 000 transitions/s), far below
+/// what a tree ticking flat out does (tens of millions).
+pub const DEFAULT_MAX_TRANSITIONS_PER_S: u32 = 50_000;
+
+/// The publishing budget: a token bucket of transitions.
+struct Budget {
+    rate: f64,
+    capacity: f64,
+    tokens: f64,
+    refilled: std::time::Instant,
+}
+
+impl Budget {
+    fn new(options: &MonitorOptions) -> Option<Self> {
+        let rate = f64::from(options.max_transitions_per_s?);
+        let capacity = rate.max(options.queue_capacity as f64);
+        Some(Self {
+            rate,
+            capacity,
+            tokens: capacity,
+            refilled: std::time::Instant::now(),
+        })
+    }
+
+    /// Takes `n` transitions from the bucket if it holds them.
+    fn take(&mut self, n: usize) -> bool {
+        let now = std::time::Instant::now();
+        let refill = now.duration_since(self.refilled).as_secs_f64() * self.rate;
+        self.tokens = (self.tokens + refill).min(self.capacity);
+        self.refilled = now;
+        if n as f64 <= self.tokens {
+            self.tokens -= n as f64;
+            true
+        } else {
+            false
         }
     }
 }
@@ -174,7 +223,14 @@ impl MonitorPublisher {
         };
         let shared = Arc::new(Shared::default());
         let paths: Vec<String> = structure.nodes.iter().map(|n| n.path.clone()).collect();
-        let task = tokio::spawn(publish_loop(Arc::clone(&shared), publishers, paths, run_id));
+        let budget = Budget::new(&options);
+        let task = tokio::spawn(publish_loop(
+            Arc::clone(&shared),
+            publishers,
+            paths,
+            run_id,
+            budget,
+        ));
         Ok(Self {
             shared,
             run_id,
@@ -246,46 +302,75 @@ async fn put<T: serde::Serialize>(
         .map_err(zenoh_error("publish on", key))
 }
 
+/// The publishing task takes the queued batches at most this often.
+const PUBLISH_PERIOD: Duration = Duration::from_millis(2);
+
+/// After dropping for the budget, the task waits this long before it takes batches again.
+const BUDGET_PAUSE: Duration = Duration::from_millis(20);
+
 /// Publishes batches as they come until the publisher finishes.
 async fn publish_loop(
     shared: Arc<Shared>,
     mut publishers: Publishers,
     paths: Vec<String>,
     run_id: u64,
+    mut budget: Option<Budget>,
 ) -> Result<Publishers, MonitorError> {
     loop {
         let closing = shared.closing.load(Ordering::Acquire);
         let batches = shared.take();
+        let mut over_budget = false;
         for batch in &batches {
-            publish_batch(&mut publishers, batch, &paths, run_id).await?;
+            let n = batch.transitions.len();
+            let within = budget.as_mut().is_none_or(|b| b.take(n));
+            if !within {
+                over_budget = true;
+                shared
+                    .dropped_transitions
+                    .fetch_add(n as u64, Ordering::Relaxed);
+            }
+            publish_batch(&mut publishers, batch, &paths, run_id, within).await?;
         }
         shared.recycle(batches);
         if closing {
             return Ok(publishers);
         }
+        // Ticks in between queue their batches without waking this task (only the first one
+        // after a take notifies, which leaves a permit); over budget, let the bucket refill.
+        tokio::time::sleep(if over_budget {
+            BUDGET_PAUSE
+        } else {
+            PUBLISH_PERIOD
+        })
+        .await;
         shared.wake.notified().await;
     }
 }
 
+/// Publishes a batch's blackboard writes and, when `transitions`, its transitions.
 async fn publish_batch(
     p: &mut Publishers,
     batch: &Batch,
     paths: &[String],
     run_id: u64,
+    transitions: bool,
 ) -> Result<(), MonitorError> {
-    let mut messages = Vec::with_capacity(batch.transitions.len());
-    batch.for_each_transition(|sequence, stamp, t, reason| {
-        messages.push(interfaces::NodeTransition {
-            run_id,
-            sequence,
-            stamp_s: stamp.as_secs_f64(),
-            uid: t.uid,
-            path: paths.get(t.uid as usize).cloned().unwrap_or_default(),
-            previous: t.previous,
-            status: t.status,
-            reason: reason.map(str::to_string),
+    let mut messages = Vec::new();
+    if transitions {
+        messages.reserve(batch.transitions.len());
+        batch.for_each_transition(|sequence, stamp, t, reason| {
+            messages.push(interfaces::NodeTransition {
+                run_id,
+                sequence,
+                stamp_s: stamp.as_secs_f64(),
+                uid: t.uid,
+                path: paths.get(t.uid as usize).cloned().unwrap_or_default(),
+                previous: t.previous,
+                status: t.status,
+                reason: reason.map(str::to_string),
+            });
         });
-    });
+    }
     for m in &messages {
         send(&p.status, m).await?;
         p.report.transitions += 1;

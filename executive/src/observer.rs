@@ -1,7 +1,9 @@
 //! Observers: every status transition and blackboard write, with the tree clock's time.
 //!
-//! With no observer attached the tree does not even build these records; with one, a
-//! transition costs one virtual call (the time stamp is the tick's, read once per tick).
+//! With no observer attached the tree does not even build these records. An observer that
+//! takes transitions one by one costs a virtual call per transition; one that takes a tick's
+//! [`TickJournal`] at once (the monitor publisher) costs an 8-byte push per transition and one
+//! call per tick. Time stamps are the tick's, read once per tick.
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -60,15 +62,75 @@ pub struct BlackboardWrite<'a> {
     pub stamp: Duration,
 }
 
+/// One status transition as a [`TickJournal`] holds it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct JournalEntry {
+    /// The node's uid.
+    pub uid: u32,
+    /// Status before.
+    pub previous: NodeStatus,
+    /// Status now.
+    pub status: NodeStatus,
+}
+
+/// The transitions of one tick (or of a halt from outside a tick), in the order they
+/// happened, for observers that take them at once (see [`Observer::takes_journal`]).
+#[derive(Debug, Default)]
+pub struct TickJournal {
+    pub(crate) entries: Vec<JournalEntry>,
+    pub(crate) reasons: Vec<(u32, Box<str>)>,
+    pub(crate) stamp: Duration,
+}
+
+impl TickJournal {
+    /// The transitions, in order.
+    pub fn entries(&self) -> &[JournalEntry] {
+        &self.entries
+    }
+
+    /// `(index into entries, reason)` of the transitions to FAILURE that carry a reason.
+    pub fn reasons(&self) -> &[(u32, Box<str>)] {
+        &self.reasons
+    }
+
+    /// Tree clock time of the tick.
+    pub fn stamp(&self) -> Duration {
+        self.stamp
+    }
+
+    #[inline]
+    pub(crate) fn push(&mut self, entry: JournalEntry, reason: Option<&str>) {
+        if let Some(reason) = reason {
+            self.reasons
+                .push((self.entries.len() as u32, reason.into()));
+        }
+        self.entries.push(entry);
+    }
+
+    pub(crate) fn clear(&mut self) {
+        self.entries.clear();
+        self.reasons.clear();
+    }
+}
+
 /// Sees what happens in a tree; attach with [`Tree::attach_observer`](crate::Tree::attach_observer).
 pub trait Observer: Send {
-    /// A node changed status.
-    fn on_transition(&mut self, transition: &Transition<'_>);
+    /// A node changed status (not called for an observer that [takes the journal](Self::takes_journal)).
+    fn on_transition(&mut self, _transition: &Transition<'_>) {}
     /// A blackboard entry was written.
     fn on_blackboard_write(&mut self, _write: &BlackboardWrite<'_>) {}
     /// A tick (or a halt from outside a tick) is over: observers that batch what they saw
     /// hand the batch on here, so nothing waits while the tree sleeps.
     fn on_tick_end(&mut self) {}
+    /// True for an observer that takes each tick's transitions at once, in
+    /// [`on_tick_journal`](Self::on_tick_journal), instead of one by one: asked once, when it
+    /// is attached.
+    fn takes_journal(&self) -> bool {
+        false
+    }
+    /// The tick's transitions, before [`on_tick_end`](Self::on_tick_end); only for an observer
+    /// that [takes the journal](Self::takes_journal).
+    fn on_tick_journal(&mut self, _journal: &TickJournal) {}
 }
 
 impl<F: FnMut(&Transition<'_>) + Send> Observer for F {

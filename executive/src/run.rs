@@ -61,7 +61,14 @@ impl Tree {
     /// Tells the observers that a tick or a halt is over.
     fn end_observed_tick(&mut self) {
         if self.observed {
-            for o in &mut self.observers {
+            if !self.journal_observers.is_empty() {
+                self.journal.stamp = self.now;
+                for o in &mut self.journal_observers {
+                    o.on_tick_journal(&self.journal);
+                }
+                self.journal.clear();
+            }
+            for o in self.observers.iter_mut().chain(&mut self.journal_observers) {
                 o.on_tick_end();
             }
         }

@@ -6,7 +6,7 @@ use std::sync::atomic::Ordering;
 use interfaces::NodeStatus;
 
 use crate::nodes::Behavior;
-use crate::observer::{BlackboardWrite, Transition};
+use crate::observer::{BlackboardWrite, JournalEntry, Transition};
 use crate::tree::{NO_NODE, Tree};
 
 /// What the pre-conditions decided.
@@ -202,8 +202,31 @@ impl Tree {
         }
     }
 
-    #[inline(never)]
+    /// Tells the observers about a transition: an 8-byte push into the tick's journal for
+    /// those that take it (inlined, so the common monitored case makes no call), a virtual
+    /// call each for the others.
+    #[inline]
     fn notify(&mut self, id: u32, previous: NodeStatus, status: NodeStatus) {
+        if !self.journal_observers.is_empty() {
+            let entry = JournalEntry {
+                uid: id,
+                previous,
+                status,
+            };
+            if status == NodeStatus::Failure {
+                self.journal
+                    .push(entry, self.nodes[id as usize].reason.as_deref());
+            } else {
+                self.journal.entries.push(entry);
+            }
+        }
+        if !self.observers.is_empty() {
+            self.notify_each(id, previous, status);
+        }
+    }
+
+    #[inline(never)]
+    fn notify_each(&mut self, id: u32, previous: NodeStatus, status: NodeStatus) {
         let reason = if status == NodeStatus::Failure {
             self.nodes[id as usize].reason.as_deref()
         } else {
@@ -237,7 +260,7 @@ impl Tree {
                 value: data.get(*slot),
                 stamp: self.now,
             };
-            for o in &mut self.observers {
+            for o in self.observers.iter_mut().chain(&mut self.journal_observers) {
                 o.on_blackboard_write(&write);
             }
         }

@@ -13,7 +13,7 @@ use crate::blackboard::{BlackboardData, BlackboardLayout, ROOT_SCOPE, SlotId};
 use crate::clock::Clock;
 use crate::model::NodeKind;
 use crate::nodes::Behavior;
-use crate::observer::Observer;
+use crate::observer::{Observer, TickJournal};
 use crate::run::WakeSignal;
 use crate::script::{Env, Script};
 use crate::value::{PortValue, Value};
@@ -146,7 +146,13 @@ pub struct Tree {
     pub(crate) child_ids: Vec<u32>,
     pub(crate) board: Board,
     pub(crate) clock: Arc<dyn Clock>,
+    /// Observers that see transitions one by one.
     pub(crate) observers: Vec<Box<dyn Observer>>,
+    /// Observers that take each tick's [`TickJournal`].
+    pub(crate) journal_observers: Vec<Box<dyn Observer>>,
+    /// This tick's transitions, kept while a journal observer is attached.
+    pub(crate) journal: TickJournal,
+    /// Any observer is attached.
     pub(crate) observed: bool,
     pub(crate) wake: Arc<WakeSignal>,
     pub(crate) waker: Waker,
@@ -255,7 +261,11 @@ impl Tree {
 
     /// Attaches an observer; it sees every later status transition and blackboard write.
     pub fn attach_observer(&mut self, observer: Box<dyn Observer>) {
-        self.observers.push(observer);
+        if observer.takes_journal() {
+            self.journal_observers.push(observer);
+        } else {
+            self.observers.push(observer);
+        }
         self.observed = true;
         self.board.shared.lock().observed = true;
     }

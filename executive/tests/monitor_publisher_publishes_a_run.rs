@@ -121,6 +121,18 @@ async fn every_transition_arrives_in_order_with_the_structure_and_the_outcome() 
     );
 }
 
+/// A Fallback of 60 leaves of which 59 fail: about 240 transitions per tick.
+fn wide_tree() -> executive::Tree {
+    let mut xml = String::from(r#"<root BTCPP_format="4"><BehaviorTree ID="Wide"><Fallback>"#);
+    for _ in 0..59 {
+        xml.push_str("<AlwaysFailure/>");
+    }
+    xml.push_str("<AlwaysSuccess/></Fallback></BehaviorTree></root>");
+    Registry::with_builtins()
+        .load_str(&xml, &TreeOptions::default())
+        .unwrap()
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_queue_drops_and_counts_instead_of_blocking_the_tick() {
     let session = ZenohOptions::default().open().await.unwrap();
@@ -129,18 +141,12 @@ async fn a_full_queue_drops_and_counts_instead_of_blocking_the_tick() {
         .declare_subscriber(keys.executive_status())
         .await
         .unwrap();
-    // 60 leaves of which 59 fail: about 240 transitions per tick, more than the queue holds.
-    let mut xml = String::from(r#"<root BTCPP_format="4"><BehaviorTree ID="Wide"><Fallback>"#);
-    for _ in 0..59 {
-        xml.push_str("<AlwaysFailure/>");
-    }
-    xml.push_str("<AlwaysSuccess/></Fallback></BehaviorTree></root>");
-    let mut tree = Registry::with_builtins()
-        .load_str(&xml, &TreeOptions::default())
-        .unwrap();
+    // About 240 transitions per tick, more than the queue holds.
+    let mut tree = wide_tree();
     let options = MonitorOptions {
         queue_capacity: 100,
         run_id: Some(1),
+        max_transitions_per_s: None,
     };
     let publisher = MonitorPublisher::start(&session, &keys, &tree, options)
         .await
@@ -165,4 +171,62 @@ async fn a_full_queue_drops_and_counts_instead_of_blocking_the_tick() {
     assert_eq!(report.transitions, 0);
     let seen: Vec<NodeTransition> = drain(&status).await;
     assert!(seen.is_empty(), "{} arrived", seen.len());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_publishing_budget_drops_whole_ticks_beyond_its_rate() {
+    let session = ZenohOptions::default().open().await.unwrap();
+    let keys = Keys::new("budgeted").unwrap();
+    // Room for everything published: a full channel would hold the publishing task.
+    let status = session
+        .declare_subscriber(keys.executive_status())
+        .with(interfaces::zenoh::handlers::FifoChannel::new(10_000))
+        .await
+        .unwrap();
+    let mut tree = wide_tree();
+    // A bucket of 1000 transitions refilled at 500 per second.
+    let options = MonitorOptions {
+        queue_capacity: 1000,
+        run_id: Some(3),
+        max_transitions_per_s: Some(500),
+    };
+    let publisher = MonitorPublisher::start(&session, &keys, &tree, options)
+        .await
+        .unwrap();
+    tree.attach_observer(Box::new(publisher.observer()));
+    let log = TransitionLog::new();
+    tree.attach_observer(Box::new(log.clone()));
+    let started = std::time::Instant::now();
+    assert_eq!(tree.tick_once(), NodeStatus::Success);
+    let per_tick = log.transitions().len() as u64;
+    for _ in 1..20 {
+        assert_eq!(tree.tick_once(), NodeStatus::Success);
+        // Give the publishing task time to take each tick's batch on its own.
+        tokio::time::sleep(Duration::from_millis(2)).await;
+    }
+    // The bucket refills: a tick after a pause is published again, after the dropped ones.
+    tokio::time::sleep(Duration::from_millis(700)).await;
+    assert_eq!(tree.tick_once(), NodeStatus::Success);
+    let outcome = tree.run().await;
+    let report = publisher
+        .finish(&outcome, tree.clock().now())
+        .await
+        .unwrap();
+    let elapsed = started.elapsed().as_secs_f64();
+    let total = log.transitions().len() as u64;
+    assert!(per_tick > 100, "{per_tick}");
+    assert_eq!(report.transitions + report.dropped, total, "{report:?}");
+    assert!(report.transitions >= per_tick, "{report:?}");
+    let allowed = 1000.0 + 500.0 * elapsed;
+    assert!(
+        (report.transitions as f64) <= allowed,
+        "{report:?} in {elapsed:.3} s: more than the budget of {allowed}"
+    );
+    assert_eq!(report.transitions % per_tick, 0, "whole ticks: {report:?}");
+    let seen: Vec<NodeTransition> = drain(&status).await;
+    assert_eq!(seen.len() as u64, report.transitions);
+    assert!(
+        seen.windows(2).any(|w| w[1].sequence > w[0].sequence + 1),
+        "the receivers see the gap"
+    );
 }

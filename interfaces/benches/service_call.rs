@@ -10,7 +10,7 @@
 
 use std::hint::black_box;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use interfaces::service::{call, serve};
@@ -175,6 +175,86 @@ fn bench_transport(c: &mut Criterion, rt: &Runtime, shm: bool) {
         })
     });
     group.finish();
+
+    // The same round trips in pairs, raw then typed, so both see the same load: the median of
+    // the per-pair ratios is the overhead least disturbed by a shared machine's drift.
+    let trig = CameraTrigger::default();
+    let req = serde_bytes::ByteBuf::from(kib.clone());
+    let mut kib_pairs = Vec::new();
+    let mut depth_pairs = Vec::new();
+    for _ in 0..PAIRS {
+        // Alternate which goes first, so neither always follows the other's payload.
+        let raw_first = kib_pairs.len() % 2 == 0;
+        kib_pairs.push(rt.block_on(async {
+            let raw = async {
+                let t = Instant::now();
+                black_box(raw_get(&client, "bench/raw/kib", kib.clone()).await);
+                t.elapsed()
+            };
+            let typed = async {
+                let t = Instant::now();
+                let rep: serde_bytes::ByteBuf = call(&client, "bench/typed/kib", &req, TIMEOUT)
+                    .await
+                    .unwrap();
+                black_box(rep);
+                t.elapsed()
+            };
+            in_order(raw_first, raw, typed).await
+        }));
+        depth_pairs.push(rt.block_on(async {
+            let raw = async {
+                let t = Instant::now();
+                black_box(raw_get(&client, "bench/raw/depth", vec![0u8; 8]).await);
+                t.elapsed()
+            };
+            let typed = async {
+                let t = Instant::now();
+                let rep: DepthFrame = call(&client, "bench/typed/depth", &trig, TIMEOUT)
+                    .await
+                    .unwrap();
+                black_box(rep);
+                t.elapsed()
+            };
+            in_order(raw_first, raw, typed).await
+        }));
+    }
+    report_pairs(&format!("{transport}/1KiB"), &kib_pairs);
+    report_pairs(&format!("{transport}/depth_640x480"), &depth_pairs);
+}
+
+/// Runs the raw and the typed round trip one after the other, in the order asked; returns
+/// their times as `(raw, typed)`.
+async fn in_order(
+    raw_first: bool,
+    raw: impl Future<Output = Duration>,
+    typed: impl Future<Output = Duration>,
+) -> (Duration, Duration) {
+    if raw_first {
+        let r = raw.await;
+        (r, typed.await)
+    } else {
+        let t = typed.await;
+        (raw.await, t)
+    }
+}
+
+/// Pairs measured per payload and transport.
+const PAIRS: usize = 400;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn report_pairs(name: &str, pairs: &[(Duration, Duration)]) {
+    let us = |d: &Duration| d.as_secs_f64() * 1e6;
+    let raw = median(pairs.iter().map(|p| us(&p.0)).collect());
+    let typed = median(pairs.iter().map(|p| us(&p.1)).collect());
+    let ratio = median(pairs.iter().map(|p| us(&p.1) / us(&p.0)).collect());
+    println!(
+        "paired {name}: raw median {raw:.1} µs, call median {typed:.1} µs, median call/raw {ratio:.3} ({} pairs)",
+        pairs.len()
+    );
 }
 
 fn service_round_trips(c: &mut Criterion) {
@@ -200,6 +280,17 @@ fn codec_depth_frame(c: &mut Criterion) {
     });
     group.bench_function("decode", |b| {
         b.iter(|| black_box(interfaces::codec::decode::<DepthFrame>(&bytes).unwrap()))
+    });
+    let mut w = ZBytes::writer();
+    for piece in bytes.chunks(65_000) {
+        w.append(piece.to_vec().into());
+    }
+    let fragmented = w.finish();
+    group.bench_function("decode_fragmented", |b| {
+        b.iter(|| black_box(interfaces::codec::decode_zbytes::<DepthFrame>(&fragmented).unwrap()))
+    });
+    group.bench_function("gather_fragmented", |b| {
+        b.iter(|| black_box(fragmented.to_bytes().into_owned()))
     });
     group.finish();
 }

@@ -1,5 +1,5 @@
 //! Serde adapters for bulk byte fields: written as CBOR byte strings, read back with one
-//! exact-size allocation (see `codec::decode`, which hands ciborium a scratch buffer as large
+//! exact-size allocation (see `codec::decode`; its fallback hands ciborium a scratch buffer as large
 //! as the payload so the byte string arrives in one piece).
 
 use serde::Serializer;

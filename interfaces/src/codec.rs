@@ -47,17 +47,25 @@ impl std::io::Write for SizeCounter {
 /// Encodes a value as CBOR.
 ///
 /// The value is measured first, so the output is allocated once at its exact size instead of
-/// being copied as it grows (this matters for depth frames and point sets).
+/// being copied as it grows (this matters for depth frames and point sets). Floats are written
+/// at their own width (an `f64` as 8 bytes), which is what lets [`decode`] take the fast path.
 pub fn encode<T: Serialize + ?Sized>(value: &T) -> Result<Vec<u8>, CodecError> {
     let error = |message: String| CodecError::Encode {
         type_name: std::any::type_name::<T>(),
         message,
     };
     let mut counter = SizeCounter(0);
-    ciborium::into_writer(value, &mut counter).map_err(|e| error(e.to_string()))?;
-    let mut out = Vec::with_capacity(counter.0);
-    ciborium::into_writer(value, &mut out).map_err(|e| error(e.to_string()))?;
-    Ok(out)
+    cbor4ii::serde::to_writer(&mut counter, &value).map_err(|e| error(encode_message(e)))?;
+    cbor4ii::serde::to_vec(Vec::with_capacity(counter.0), &value)
+        .map_err(|e| error(encode_message(e)))
+}
+
+/// The message of an encoder error (a serializer's own message without its wrapping).
+fn encode_message<E: std::fmt::Debug>(e: cbor4ii::serde::EncodeError<E>) -> String {
+    match e {
+        cbor4ii::serde::EncodeError::Custom(message) => message.into_string(),
+        other => format!("{other:?}"),
+    }
 }
 
 thread_local! {
@@ -67,40 +75,42 @@ thread_local! {
 }
 
 /// Decodes a value from CBOR bytes.
+///
+/// The bytes are decoded by `cbor4ii`, which hands byte strings over straight from the input
+/// (a depth frame is copied once, into the frame); `ciborium`, which copies them through a
+/// scratch buffer, decodes again only what `cbor4ii` refused, so errors carry its messages
+/// (serde's "invalid type: …, expected …", "missing field …") and what other encoders write
+/// is read too (`cbor4ii` refuses a half-width float for an `f64`; `cbor2` and `ciborium`
+/// shorten floats that way).
 pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CodecError> {
-    decode_from(bytes, bytes.len())
+    match cbor4ii::serde::from_slice(bytes) {
+        Ok(value) => Ok(value),
+        Err(_) => decode_with_ciborium(bytes),
+    }
 }
 
-/// Decodes `len` bytes of CBOR read from `reader` (a slice, or the slices of a Zenoh payload).
-fn decode_from<T: DeserializeOwned, R: std::io::Read>(
-    reader: R,
-    len: usize,
-) -> Result<T, CodecError> {
+/// Decodes with `ciborium`, reading bulk byte strings through a scratch buffer.
+fn decode_with_ciborium<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CodecError> {
     SCRATCH
         .with(|scratch| {
             let mut scratch = scratch.borrow_mut();
-            let needed = len.max(4096);
+            let needed = bytes.len().max(4096);
             if scratch.len() < needed {
                 scratch.resize(needed, 0);
             }
-            ciborium::de::from_reader_with_buffer(reader, &mut scratch[..needed])
+            ciborium::de::from_reader_with_buffer(bytes, &mut scratch[..needed])
         })
         .map_err(|e| CodecError::Decode {
             type_name: std::any::type_name::<T>(),
-            len,
+            len: bytes.len(),
             message: e.to_string(),
         })
 }
 
-/// Decodes a value from a Zenoh payload without first gathering it into one buffer: a payload
-/// that arrived in fragments (over TCP) is read slice by slice.
+/// Decodes a value from a Zenoh payload; one that arrived in fragments (over TCP) is gathered
+/// into one buffer first.
 pub fn decode_zbytes<T: DeserializeOwned>(payload: &ZBytes) -> Result<T, CodecError> {
-    let mut slices = payload.slices();
-    match (slices.next(), slices.next()) {
-        (None, _) => decode(&[]),
-        (Some(only), None) => decode(only),
-        _ => decode_from(payload.reader(), payload.len()),
-    }
+    decode(&payload.to_bytes())
 }
 
 /// Byte strings at least this long are spliced into a payload by [`encode_zbytes`] instead of
@@ -195,13 +205,13 @@ pub fn encode_zbytes<T: Serialize + ?Sized>(value: &T) -> Result<ZBytes, CodecEr
             measuring: true,
             ..Default::default()
         };
-        ciborium::into_writer(value, &mut measure).map_err(|e| error(e.to_string()))?;
+        cbor4ii::serde::to_writer(&mut measure, &value).map_err(|e| error(encode_message(e)))?;
         SPLICES.with(|s| s.borrow_mut().as_mut().map(Vec::clear));
         let mut writer = SplicingWriter {
             pending: Vec::with_capacity(measure.copied),
             ..Default::default()
         };
-        ciborium::into_writer(value, &mut writer).map_err(|e| error(e.to_string()))?;
+        cbor4ii::serde::to_writer(&mut writer, &value).map_err(|e| error(encode_message(e)))?;
         Ok(writer)
     })();
     SPLICES.with(|s| *s.borrow_mut() = outer);

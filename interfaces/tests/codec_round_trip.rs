@@ -335,6 +335,35 @@ where
     let bytes = codec::encode(value).unwrap();
     let back: T = codec::decode(&bytes).unwrap();
     assert_eq!(&back, value);
+    // Both decoders behind `codec::decode` read it: the fast one without falling back.
+    let fast: T = cbor4ii::serde::from_slice(&bytes).expect("cbor4ii decodes it directly");
+    assert_eq!(&fast, value);
+    let slow: T = ciborium::from_reader(bytes.as_slice()).unwrap();
+    assert_eq!(&slow, value);
+    // The payload the services send is the same bytes.
+    let payload = codec::encode_zbytes(value).unwrap();
+    assert_eq!(payload.to_bytes().as_ref(), bytes.as_slice());
+}
+
+#[test]
+fn half_floats_from_other_encoders_decode() {
+    // ciborium (like Python's cbor2) writes a float in the shortest form that keeps it: 0.5
+    // as a half float, which the fast decoder refuses for an `f64`; `decode` falls back.
+    let pose = Pose {
+        position: [0.5, 1.0, -2.25],
+        orientation: [0.0, 0.0, 65504.0, 1.0e-7],
+    };
+    round_trip(&pose);
+    let mut short = Vec::new();
+    ciborium::into_writer(&pose, &mut short).unwrap();
+    assert!(
+        short.len() < 60,
+        "{} bytes: half floats expected",
+        short.len()
+    );
+    assert!(cbor4ii::serde::from_slice::<Pose>(&short).is_err());
+    let back: Pose = codec::decode(&short).unwrap();
+    assert_eq!(back, pose);
 }
 
 proptest! {

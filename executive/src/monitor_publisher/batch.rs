@@ -1,8 +1,10 @@
-//! The ticking side of the monitor publisher: an [`Observer`] that stores what it sees in a
-//! compact batch and hands the batch to a bounded queue at the end of each tick.
+//! The ticking side of the monitor publisher: an [`Observer`] that takes each tick's
+//! [`TickJournal`] into a compact batch and hands the batch to a bounded queue at the end of
+//! the tick.
 //!
-//! A transition costs a comparison and an 8-byte push (no allocation, no lock); the tick's
-//! stamp is stored once per tick and failure reasons beside the batch. At the end of a tick
+//! A transition costs the tree an 8-byte push into its journal (no virtual call, no
+//! allocation, no lock) and this observer an 8-byte copy; the tick's stamp is stored once per
+//! tick and failure reasons beside the batch. At the end of a tick
 //! the batch goes to the queue under `try_lock`, so the tick never waits for the publishing
 //! task: when the queue is full or busy, the batch waits in the observer or, past the queue's
 //! capacity, is dropped and counted. Sequence numbers are given at observation time, so the
@@ -13,18 +15,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use interfaces::NodeStatus;
-
-use crate::observer::{BlackboardWrite, Observer, Transition};
+use crate::observer::{BlackboardWrite, JournalEntry, Observer, TickJournal};
 use crate::value::Value;
-
-/// One transition as the observer stores it.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct PackedTransition {
-    pub uid: u32,
-    pub previous: NodeStatus,
-    pub status: NodeStatus,
-}
 
 /// A blackboard write, owned.
 #[derive(Debug, Clone)]
@@ -41,7 +33,7 @@ pub(crate) struct PendingWrite {
 pub(crate) struct Batch {
     /// Sequence number of `transitions[0]`; the others follow without gaps.
     pub first_sequence: u64,
-    pub transitions: Vec<PackedTransition>,
+    pub transitions: Vec<JournalEntry>,
     /// `(index of the first transition with this stamp, stamp)`, increasing indices.
     pub stamps: Vec<(u32, Duration)>,
     /// `(index, reason)` of the transitions to FAILURE that carry a reason.
@@ -64,7 +56,7 @@ impl Batch {
     /// Every transition with its sequence number, stamp and reason.
     pub fn for_each_transition(
         &self,
-        mut f: impl FnMut(u64, Duration, &PackedTransition, Option<&str>),
+        mut f: impl FnMut(u64, Duration, &JournalEntry, Option<&str>),
     ) {
         let mut stamp_at = 0;
         let mut reason_at = 0;
@@ -144,8 +136,6 @@ pub struct MonitorObserver {
     batch: Batch,
     capacity: usize,
     next_write_sequence: u64,
-    /// No transition seen since the last tick ended.
-    new_tick: bool,
 }
 
 impl MonitorObserver {
@@ -155,7 +145,6 @@ impl MonitorObserver {
             batch: Batch::default(),
             capacity: capacity.max(1),
             next_write_sequence: 0,
-            new_tick: true,
         }
     }
 
@@ -212,25 +201,27 @@ impl MonitorObserver {
 }
 
 impl Observer for MonitorObserver {
-    #[inline]
-    fn on_transition(&mut self, t: &Transition<'_>) {
+    fn takes_journal(&self) -> bool {
+        true
+    }
+
+    fn on_tick_journal(&mut self, journal: &TickJournal) {
+        if journal.entries().is_empty() {
+            return;
+        }
         let b = &mut self.batch;
-        let index = b.transitions.len() as u32;
+        let base = b.transitions.len() as u32;
         // One stamp per tick: every transition of a tick carries the tick's time.
-        if self.new_tick {
-            self.new_tick = false;
-            if b.stamps.last().is_none_or(|s| s.1 != t.stamp) {
-                b.stamps.push((index, t.stamp));
-            }
+        if b.stamps.last().is_none_or(|s| s.1 != journal.stamp()) {
+            b.stamps.push((base, journal.stamp()));
         }
-        if let Some(reason) = t.reason {
-            b.reasons.push((index, reason.into()));
-        }
-        b.transitions.push(PackedTransition {
-            uid: t.uid,
-            previous: t.previous,
-            status: t.status,
-        });
+        b.reasons.extend(
+            journal
+                .reasons()
+                .iter()
+                .map(|(i, reason)| (base + i, reason.clone())),
+        );
+        b.transitions.extend_from_slice(journal.entries());
     }
 
     fn on_blackboard_write(&mut self, w: &BlackboardWrite<'_>) {
@@ -248,7 +239,6 @@ impl Observer for MonitorObserver {
     }
 
     fn on_tick_end(&mut self) {
-        self.new_tick = true;
         self.hand_over();
     }
 }
@@ -257,9 +247,10 @@ impl Observer for MonitorObserver {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
+    use interfaces::NodeStatus;
 
-    fn packed(uid: u32, status: NodeStatus) -> PackedTransition {
-        PackedTransition {
+    fn packed(uid: u32, status: NodeStatus) -> JournalEntry {
+        JournalEntry {
             uid,
             previous: NodeStatus::Idle,
             status,

@@ -667,6 +667,8 @@ impl<'a> Builder<'a> {
             },
             clock: Arc::clone(&options.clock),
             observers: Vec::new(),
+            journal_observers: Vec::new(),
+            journal: Default::default(),
             observed: false,
             wake,
             waker,
