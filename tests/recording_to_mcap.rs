@@ -197,6 +197,19 @@ fn read_with_python(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// Reads a complete recording with Python's `mcap` and checks that it decoded every message
+/// the mcap crate counted, without errors; returns its report.
+fn python_reads_all_of(path: &Path, topics: &BTreeMap<String, usize>) -> serde_json::Value {
+    let py = read_with_python(path);
+    assert_eq!(py["complete"], true);
+    assert_eq!(py["errors"], serde_json::json!([]), "{py}");
+    assert_eq!(
+        py["messages"].as_u64().unwrap() as usize,
+        topics.values().sum::<usize>()
+    );
+    py
+}
+
 #[test]
 fn a_recorded_run_decodes_in_the_mcap_crate_and_in_python() {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
@@ -282,13 +295,7 @@ fn a_recorded_run_decodes_in_the_mcap_crate_and_in_python() {
         .collect();
     assert_eq!(recorded, own_record);
 
-    let py = read_with_python(&file);
-    assert_eq!(py["complete"], true);
-    assert_eq!(py["errors"], serde_json::json!([]), "{py}");
-    assert_eq!(
-        py["messages"].as_u64().unwrap() as usize,
-        topics.values().sum::<usize>()
-    );
+    let py = python_reads_all_of(&file, &topics);
     for (topic, n) in &topics {
         assert_eq!(py["topics"][topic].as_u64(), Some(*n as u64), "{topic}");
     }
@@ -427,13 +434,7 @@ fn a_scenario_run_records_every_message_and_reads_back() {
             && topics.contains_key("/planner/grasps"),
         "{topics:?}"
     );
-    let py = read_with_python(&file);
-    assert_eq!(py["complete"], true);
-    assert_eq!(py["errors"], serde_json::json!([]), "{py}");
-    assert_eq!(
-        py["messages"].as_u64().unwrap() as usize,
-        topics.values().sum::<usize>()
-    );
+    python_reads_all_of(&file, &topics);
 
     // A second run refuses to overwrite the recording.
     let again = Command::new(env!("CARGO_BIN_EXE_mantis"))

@@ -78,7 +78,7 @@ pub struct JournalEntry {
 #[derive(Debug, Default)]
 pub struct TickJournal {
     pub(crate) entries: Vec<JournalEntry>,
-    pub(crate) reasons: Vec<(u32, Box<str>)>,
+    pub(crate) reasons: Vec<(u32, Arc<str>)>,
     pub(crate) stamp: Duration,
 }
 
@@ -89,7 +89,7 @@ impl TickJournal {
     }
 
     /// `(index into entries, reason)` of the transitions to FAILURE that carry a reason.
-    pub fn reasons(&self) -> &[(u32, Box<str>)] {
+    pub fn reasons(&self) -> &[(u32, Arc<str>)] {
         &self.reasons
     }
 
@@ -99,10 +99,10 @@ impl TickJournal {
     }
 
     #[inline]
-    pub(crate) fn push(&mut self, entry: JournalEntry, reason: Option<&str>) {
+    pub(crate) fn push(&mut self, entry: JournalEntry, reason: Option<&Arc<str>>) {
         if let Some(reason) = reason {
             self.reasons
-                .push((self.entries.len() as u32, reason.into()));
+                .push((self.entries.len() as u32, Arc::clone(reason)));
         }
         self.entries.push(entry);
     }

@@ -213,12 +213,12 @@ impl Tree {
                 previous,
                 status,
             };
-            if status == NodeStatus::Failure {
-                self.journal
-                    .push(entry, self.nodes[id as usize].reason.as_deref());
+            let reason = if status == NodeStatus::Failure {
+                self.nodes[id as usize].reason.as_ref()
             } else {
-                self.journal.entries.push(entry);
-            }
+                None
+            };
+            self.journal.push(entry, reason);
         }
         if !self.observers.is_empty() {
             self.notify_each(id, previous, status);

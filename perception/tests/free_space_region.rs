@@ -10,30 +10,24 @@ use perception::{Perception, PerceptionParams};
 use raycast::{Solid, TableScene};
 
 fn scene() -> TableScene {
-    TableScene {
-        table_m: 0.74,
-        table_xy: [0.35, 1.3, -0.7, 0.7],
-        camera_height_m: 1.35,
-        pitch_rad: 45f64.to_radians(),
-        solids: vec![
-            // Tall: its upper part reaches into the region.
-            Solid::Cylinder {
-                x: 0.75,
-                y: 0.15,
-                radius: 0.04,
-                height: 0.25,
-            },
-            // Low: entirely below the region.
-            Solid::Box {
-                x: 0.80,
-                y: -0.20,
-                yaw_rad: 0.3,
-                length: 0.16,
-                width: 0.08,
-                height: 0.08,
-            },
-        ],
-    }
+    TableScene::dining_table(vec![
+        // Tall: its upper part reaches into the region.
+        Solid::Cylinder {
+            x: 0.75,
+            y: 0.15,
+            radius: 0.04,
+            height: 0.25,
+        },
+        // Low: entirely below the region.
+        Solid::Box {
+            x: 0.80,
+            y: -0.20,
+            yaw_rad: 0.3,
+            length: 0.16,
+            width: 0.08,
+            height: 0.08,
+        },
+    ])
 }
 
 #[test]

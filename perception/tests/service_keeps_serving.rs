@@ -16,28 +16,22 @@ use perception::service::{ServiceConfig, start};
 use raycast::{Solid, TableScene};
 
 fn table() -> TableScene {
-    TableScene {
-        table_m: 0.74,
-        table_xy: [0.35, 1.3, -0.7, 0.7],
-        camera_height_m: 1.35,
-        pitch_rad: 45f64.to_radians(),
-        solids: vec![
-            Solid::Box {
-                x: 0.75,
-                y: 0.2,
-                yaw_rad: 0.3,
-                length: 0.16,
-                width: 0.08,
-                height: 0.12,
-            },
-            Solid::Cylinder {
-                x: 0.8,
-                y: -0.15,
-                radius: 0.04,
-                height: 0.15,
-            },
-        ],
-    }
+    TableScene::dining_table(vec![
+        Solid::Box {
+            x: 0.75,
+            y: 0.2,
+            yaw_rad: 0.3,
+            length: 0.16,
+            width: 0.08,
+            height: 0.12,
+        },
+        Solid::Cylinder {
+            x: 0.8,
+            y: -0.15,
+            radius: 0.04,
+            height: 0.15,
+        },
+    ])
 }
 
 async fn query(

@@ -12,42 +12,36 @@ fn scene(seed: u64) -> TableScene {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut jitter = |v: f64| v + rng.random_range(-0.02..0.02);
-    TableScene {
-        table_m: 0.74,
-        table_xy: [0.35, 1.3, -0.7, 0.7],
-        camera_height_m: 1.35,
-        pitch_rad: 45f64.to_radians(),
-        solids: vec![
-            Solid::Box {
-                x: jitter(0.75),
-                y: jitter(0.25),
-                yaw_rad: 0.4,
-                length: 0.16,
-                width: 0.08,
-                height: 0.12,
-            },
-            Solid::Cylinder {
-                x: jitter(0.70),
-                y: jitter(-0.05),
-                radius: 0.04,
-                height: 0.15,
-            },
-            Solid::Box {
-                x: jitter(0.95),
-                y: jitter(-0.30),
-                yaw_rad: -0.9,
-                length: 0.20,
-                width: 0.06,
-                height: 0.06,
-            },
-            Solid::Cylinder {
-                x: jitter(1.00),
-                y: jitter(0.10),
-                radius: 0.035,
-                height: 0.20,
-            },
-        ],
-    }
+    TableScene::dining_table(vec![
+        Solid::Box {
+            x: jitter(0.75),
+            y: jitter(0.25),
+            yaw_rad: 0.4,
+            length: 0.16,
+            width: 0.08,
+            height: 0.12,
+        },
+        Solid::Cylinder {
+            x: jitter(0.70),
+            y: jitter(-0.05),
+            radius: 0.04,
+            height: 0.15,
+        },
+        Solid::Box {
+            x: jitter(0.95),
+            y: jitter(-0.30),
+            yaw_rad: -0.9,
+            length: 0.20,
+            width: 0.06,
+            height: 0.06,
+        },
+        Solid::Cylinder {
+            x: jitter(1.00),
+            y: jitter(0.10),
+            radius: 0.035,
+            height: 0.20,
+        },
+    ])
 }
 
 /// Errors of one frame: plane height, and per object centre and extents (worst of the three).

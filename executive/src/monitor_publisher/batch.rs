@@ -37,7 +37,7 @@ pub(crate) struct Batch {
     /// `(index of the first transition with this stamp, stamp)`, increasing indices.
     pub stamps: Vec<(u32, Duration)>,
     /// `(index, reason)` of the transitions to FAILURE that carry a reason.
-    pub reasons: Vec<(u32, Box<str>)>,
+    pub reasons: Vec<(u32, Arc<str>)>,
     pub writes: Vec<PendingWrite>,
 }
 
@@ -219,7 +219,7 @@ impl Observer for MonitorObserver {
             journal
                 .reasons()
                 .iter()
-                .map(|(i, reason)| (base + i, reason.clone())),
+                .map(|(i, reason)| (base + i, Arc::clone(reason))),
         );
         b.transitions.extend_from_slice(journal.entries());
     }

@@ -131,6 +131,18 @@ pub struct TableScene {
 }
 
 impl TableScene {
+    /// The tests' table: top at 0.74 m over `x` 0.35–1.3 m, `y` ±0.7 m, seen by a camera 1.35 m
+    /// high pitched 45° down, with `solids` on it.
+    pub fn dining_table(solids: Vec<Solid>) -> Self {
+        TableScene {
+            table_m: 0.74,
+            table_xy: [0.35, 1.3, -0.7, 0.7],
+            camera_height_m: 1.35,
+            pitch_rad: 45f64.to_radians(),
+            solids,
+        }
+    }
+
     /// Pose of the camera's optical frame in the base frame: at `(0, 0, height)`, looking along
     /// +x, pitched down.
     pub fn t_base_camera(&self) -> Pose {
