@@ -185,6 +185,7 @@ const MIN_CLUSTER: usize = 100;
 ///
 /// Normals are oriented to the camera, so a surface the camera looks down on yields its upward
 /// normal; a wall facing the camera lies about 90° from −y and falls outside the cone.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     const SIDE: usize = (2.0 / BIN) as usize + 1;
     let cell = |v: f32| (((v + 1.0) * (1.0 / BIN)) as usize).min(SIDE - 1);
@@ -256,6 +257,7 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
 /// The sum and the number of the unit vectors `cone` (structure of arrays) within the angle
 /// `acos(CLUSTER_COS)` of `mean`: branch-free blocks of `f32` lanes, each block's sum added in
 /// `f64`.
+#[inline(always)]
 fn sum_within(cone: &[Vec<f32>; 3], mean: [f32; 3]) -> ([f64; 3], usize) {
     const LANES: usize = 8;
     const BLOCK: usize = 64 * LANES;

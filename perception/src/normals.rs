@@ -158,38 +158,11 @@ impl IntegralNormals {
 
     /// Estimates the normals of `cloud` into `out`.
     pub fn estimate(&mut self, cloud: &OrganizedCloud, params: &NormalParams, out: &mut Normals) {
-        let (width, height) = (cloud.width(), cloud.height());
-        let radius = params.radius_px.clamp(1, MAX_RADIUS);
-        let w = width + 1;
-        out.reset(width, height);
-        self.ring_rows = 2 * radius + 2;
-        reset(&mut self.ring, self.ring_rows * CHANNELS * w, 0);
-        reset(&mut self.column_last_z, width, f32::NAN);
-        reset(&mut self.column_gap, width, 0);
-        for band in [&mut self.strip, &mut self.upper, &mut self.lower] {
-            reset(band, CHANNELS * w, 0);
-        }
-        let edge_factor = params.max_depth_change_factor * cloud.pixel_angle_rad();
-        let side = (2 * radius + 1) as f32;
-        let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
-        // Integral row k covers image rows 0..k; row 0 is zero (the ring starts zeroed).
-        let mut built = 0usize;
-        for r in 0..height {
-            let bottom = (r + radius + 1).min(height);
-            while built < bottom {
-                self.build_row(cloud, built, edge_factor);
-                built += 1;
-            }
-            self.bands(WindowRows {
-                top: r.saturating_sub(radius),
-                centre: r,
-                bottom,
-            });
-            self.row_normals(cloud, r, radius, min_valid, out);
-        }
+        estimate_dispatched(self, cloud, params, out);
     }
 
     /// Computes integral row `row + 1` from row `row` and image row `row`, marking edges.
+    #[inline(always)]
     fn build_row(&mut self, cloud: &OrganizedCloud, row: usize, edge_factor: f32) {
         let width = cloud.width();
         let w = width + 1;
@@ -277,6 +250,7 @@ impl IntegralNormals {
     }
 
     /// Fills the three bands of column prefix sums for one image row.
+    #[inline(always)]
     fn bands(&mut self, rows: WindowRows) {
         let w = self.column_last_z.len() + 1;
         let row_len = CHANNELS * w;
@@ -305,6 +279,7 @@ impl IntegralNormals {
 
     /// Normals of one image row: a vectorisable loop over the interior columns, whose windows
     /// lie inside the image, and a clamped scalar path for the `R` columns at each side.
+    #[inline(always)]
     fn row_normals(
         &mut self,
         cloud: &OrganizedCloud,
@@ -372,6 +347,7 @@ impl IntegralNormals {
 
     /// Half-window sums of the interior pixels `c = R + i` as pairs of shifted slices of the
     /// bands (the kernel takes their differences as it goes).
+    #[inline(always)]
     fn interior_sums<'a>(&'a self, radius: usize, n: usize) -> InteriorSums<'a> {
         let w = self.column_last_z.len() + 1;
         let (strip, upper, lower) = (&self.strip[..], &self.upper[..], &self.lower[..]);
@@ -398,6 +374,46 @@ impl IntegralNormals {
             full_valid: shifted(strip, VALID, 2 * radius + 1, 0),
             full_edges: shifted(strip, EDGES, 2 * radius + 1, 0),
         }
+    }
+}
+
+/// The estimation, compiled for the CPU's vector extensions (AVX2 and FMA where the processor
+/// has them, chosen at run time) with every per-row step inlined into it.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn estimate_dispatched(
+    est: &mut IntegralNormals,
+    cloud: &OrganizedCloud,
+    params: &NormalParams,
+    out: &mut Normals,
+) {
+    let (width, height) = (cloud.width(), cloud.height());
+    let radius = params.radius_px.clamp(1, MAX_RADIUS);
+    let w = width + 1;
+    out.reset(width, height);
+    est.ring_rows = 2 * radius + 2;
+    reset(&mut est.ring, est.ring_rows * CHANNELS * w, 0);
+    reset(&mut est.column_last_z, width, f32::NAN);
+    reset(&mut est.column_gap, width, 0);
+    for band in [&mut est.strip, &mut est.upper, &mut est.lower] {
+        reset(band, CHANNELS * w, 0);
+    }
+    let edge_factor = params.max_depth_change_factor * cloud.pixel_angle_rad();
+    let side = (2 * radius + 1) as f32;
+    let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
+    // Integral row k covers image rows 0..k; row 0 is zero (the ring starts zeroed).
+    let mut built = 0usize;
+    for r in 0..height {
+        let bottom = (r + radius + 1).min(height);
+        while built < bottom {
+            est.build_row(cloud, built, edge_factor);
+            built += 1;
+        }
+        est.bands(WindowRows {
+            top: r.saturating_sub(radius),
+            centre: r,
+            bottom,
+        });
+        est.row_normals(cloud, r, radius, min_valid, out);
     }
 }
 
@@ -469,6 +485,7 @@ struct InteriorSums<'a> {
     full_edges: Shifted<'a>,
 }
 
+#[inline(always)]
 fn interior_kernel(
     sums: &InteriorSums<'_>,
     centre: &Centre<'_>,
@@ -492,19 +509,14 @@ fn interior_kernel(
     let blocks = n / LANES;
     for b in 0..blocks {
         let at = b * LANES;
-        let load = |s: &[f32]| -> [f32; LANES] {
-            let mut a = [0.0; LANES];
-            a.copy_from_slice(&s[at..at + LANES]);
-            a
-        };
-        let sum = |s: Shifted<'_>| -> [f32; LANES] {
-            let (hi, lo) = (&s.hi[at..at + LANES], &s.lo[at..at + LANES]);
-            std::array::from_fn(|l| hi[l].wrapping_sub(lo[l]) as f32)
-        };
-        let quad = |a: [Shifted<'_>; 4]| [sum(a[0]), sum(a[1]), sum(a[2]), sum(a[3])];
-        let (hx, hy, hz, hn) = (quad(sx), quad(sy), quad(sz), quad(sn));
-        let (cx, cy, cz) = (load(px), load(py), load(pz));
-        let (fv, fe) = (sum(full_valid), sum(full_edges));
+        let (hx, hy, hz, hn) = (
+            block_quad(&sx, at),
+            block_quad(&sy, at),
+            block_quad(&sz, at),
+            block_quad(&sn, at),
+        );
+        let (cx, cy, cz) = (block_load(px, at), block_load(py, at), block_load(pz, at));
+        let (fv, fe) = (block_sum(&full_valid, at), block_sum(&full_edges, at));
         let mut out = [[0.0f32; LANES]; 3];
         for l in 0..LANES {
             let halves = [
@@ -536,6 +548,37 @@ fn interior_kernel(
 
 /// Pixels per block of the vectorised kernel.
 const LANES: usize = 8;
+
+/// `LANES` values of `s` from `at`, as a fixed-size array (kept in SIMD registers; a helper
+/// function rather than a closure so that it is always inlined).
+#[inline(always)]
+fn block_load(s: &[f32], at: usize) -> [f32; LANES] {
+    let mut a = [0.0; LANES];
+    a.copy_from_slice(&s[at..at + LANES]);
+    a
+}
+
+/// The window sums of `LANES` pixels from `at`.
+#[inline(always)]
+fn block_sum(s: &Shifted<'_>, at: usize) -> [f32; LANES] {
+    let (hi, lo) = (&s.hi[at..at + LANES], &s.lo[at..at + LANES]);
+    let mut a = [0.0; LANES];
+    for l in 0..LANES {
+        a[l] = hi[l].wrapping_sub(lo[l]) as f32;
+    }
+    a
+}
+
+/// The four half-window sums of `LANES` pixels from `at`.
+#[inline(always)]
+fn block_quad(q: &[Shifted<'_>; 4], at: usize) -> [[f32; LANES]; 4] {
+    [
+        block_sum(&q[0], at),
+        block_sum(&q[1], at),
+        block_sum(&q[2], at),
+        block_sum(&q[3], at),
+    ]
+}
 
 /// The first `n` pixels of each of four sums.
 fn cut(a: [Shifted<'_>; 4], n: usize) -> [Shifted<'_>; 4] {

@@ -151,13 +151,18 @@ pub enum NoPlane {
 /// per point.
 #[derive(Debug, Default)]
 pub struct PlaneFinder {
+    /// The candidates' camera-frame points and normals, column by column: the first `found`
+    /// entries, then NaN to a whole group of `LANES`, then stale values.
     x: Vec<f32>,
     y: Vec<f32>,
     z: Vec<f32>,
     normal_x: Vec<f32>,
     normal_y: Vec<f32>,
     normal_z: Vec<f32>,
+    /// Pixel indices of the candidates (the first `found` entries are valid).
     pixel: Vec<u32>,
+    /// Number of candidates.
+    found: usize,
     sample: Vec<u32>,
     /// Per pixel of a block: candidate or not.
     mask: Vec<bool>,
@@ -170,8 +175,12 @@ struct Hypothesis {
     d: f32,
 }
 
-/// Pixels whose candidate test is computed in one vectorisable loop before they are compacted.
+/// Pixels whose candidate test is computed in one vectorisable loop before they are compacted
+/// (and candidates whose `f32` moments are summed before they are added in `f64`).
 const BLOCK: usize = 256;
+
+/// Candidates per group of the vectorised moment sums.
+const LANES: usize = 8;
 
 impl PlaneFinder {
     /// A new finder.
@@ -189,9 +198,9 @@ impl PlaneFinder {
         params: &PlaneParams,
     ) -> Result<PlaneFit, NoPlane> {
         let cos_max = params.max_normal_angle_deg.to_radians().cos();
-        self.collect_candidates(cloud, normals, base, roi, cos_max);
+        collect_candidates(self, cloud, normals, base, roi, cos_max);
         let needed = ((params.min_inlier_fraction * cloud.len() as f32).ceil() as usize).max(3);
-        let found = self.pixel.len();
+        let found = self.found;
         if found < needed {
             return Err(NoPlane::TooFewCandidates { found, needed });
         }
@@ -219,12 +228,13 @@ impl PlaneFinder {
         };
         // The best hypothesis's inliers among all candidates, fitted by least squares (one
         // pass: selection and moments together); then the refined plane's inliers.
-        let moments = self.inlier_moments(&plane, params.inlier_distance_m, cos_max);
+        let moments = inlier_moments(self, &plane, params.inlier_distance_m, cos_max);
         if moments.count >= 3.0 {
             plane = moments.plane(up);
         }
         let mut inlier_pixels = Vec::new();
-        self.select_inliers(
+        select_inliers(
+            self,
             &plane,
             params.inlier_distance_m,
             cos_max,
@@ -247,74 +257,20 @@ impl PlaneFinder {
         })
     }
 
-    /// Collects the pixels with a vertical normal inside the region of interest, with their
-    /// camera-frame points and normals.
-    fn collect_candidates(
-        &mut self,
-        cloud: &OrganizedCloud,
-        normals: &Normals,
-        base: &BaseFrame,
-        roi: &RegionOfInterest,
-        cos_max: f32,
-    ) {
-        let up = base.up_in_camera();
-        let (nx, ny, nz) = (normals.nx(), normals.ny(), normals.nz());
-        let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
-        let n = nx
-            .len()
-            .min(ny.len())
-            .min(nz.len())
-            .min(xs.len())
-            .min(ys.len())
-            .min(zs.len());
-        let max_d2 = roi.max_distance_m * roi.max_distance_m;
-        let (r, t) = (&base.rotation, &base.translation);
-        self.pixel.clear();
-        self.pixel.resize(n, 0);
-        self.mask.clear();
-        self.mask.resize(BLOCK, false);
-        let mut found = 0usize;
-        for start in (0..n).step_by(BLOCK) {
-            let end = (start + BLOCK).min(n);
-            let len = end - start;
-            let (bx, by, bz) = (&xs[start..end], &ys[start..end], &zs[start..end]);
-            let (bnx, bny, bnz) = (&nx[start..end], &ny[start..end], &nz[start..end]);
-            let mask = &mut self.mask[..len];
-            for k in 0..len {
-                let vertical = up[0] * bnx[k] + up[1] * bny[k] + up[2] * bnz[k];
-                let p = [bx[k], by[k], bz[k]];
-                let base_x = r[0][0] * p[0] + r[0][1] * p[1] + r[0][2] * p[2] + t[0];
-                let base_y = r[1][0] * p[0] + r[1][1] * p[1] + r[1][2] * p[2] + t[1];
-                let base_z = r[2][0] * p[0] + r[2][1] * p[1] + r[2][2] * p[2] + t[2];
-                // No normal or a hole: NaN, which fails every comparison.
-                mask[k] = (vertical >= cos_max)
-                    & (base_z >= roi.min_height_m)
-                    & (base_z <= roi.max_height_m)
-                    & (base_x * base_x + base_y * base_y <= max_d2);
-            }
-            // Branch-free compaction: every index is written, the cursor passes candidates.
-            for (k, &keep) in mask.iter().enumerate() {
-                self.pixel[found] = (start + k) as u32;
-                found += usize::from(keep);
-            }
-        }
-        self.pixel.truncate(found);
-        let pixels = &self.pixel;
-        for (dst, src) in [
-            (&mut self.x, xs),
-            (&mut self.y, ys),
-            (&mut self.z, zs),
-            (&mut self.normal_x, nx),
-            (&mut self.normal_y, ny),
-            (&mut self.normal_z, nz),
-        ] {
-            dst.clear();
-            dst.extend(pixels.iter().map(|&i| src[i as usize]));
-        }
+    #[inline(always)]
+    fn columns_mut(&mut self) -> [&mut Vec<f32>; 6] {
+        [
+            &mut self.x,
+            &mut self.y,
+            &mut self.z,
+            &mut self.normal_x,
+            &mut self.normal_y,
+            &mut self.normal_z,
+        ]
     }
 
     fn draw_sample(&mut self, rng: &mut ChaCha8Rng, size: usize) {
-        let n = self.pixel.len();
+        let n = self.found;
         self.sample.clear();
         if n <= size {
             self.sample.extend(0..n as u32);
@@ -331,7 +287,7 @@ impl PlaneFinder {
     /// The plane through three random candidates, if it is within the angle of horizontal
     /// (`up`: the base frame's z axis in the camera frame); its normal points up.
     fn hypothesis(&self, rng: &mut ChaCha8Rng, up: [f32; 3], cos_max: f32) -> Option<Hypothesis> {
-        let n = self.pixel.len();
+        let n = self.found;
         let (i, j, k) = (
             rng.random_range(0..n),
             rng.random_range(0..n),
@@ -380,97 +336,212 @@ impl PlaneFinder {
         count
     }
 
-    /// The candidates' slices, cut to one length (which lets the loops over them vectorise).
-    fn columns(&self) -> [&[f32]; 6] {
-        let n = self.pixel.len();
+    /// The candidates' columns in groups of `LANES` (the last one padded with NaN), one group
+    /// count for all (which lets the loops over them vectorise).
+    #[inline(always)]
+    fn columns(&self) -> [&[[f32; LANES]]; 6] {
+        let groups = self.found.div_ceil(LANES);
         [
-            &self.x[..n],
-            &self.y[..n],
-            &self.z[..n],
-            &self.normal_x[..n],
-            &self.normal_y[..n],
-            &self.normal_z[..n],
+            &self.x,
+            &self.y,
+            &self.z,
+            &self.normal_x,
+            &self.normal_y,
+            &self.normal_z,
         ]
+        .map(|column| {
+            let (whole, _) = column.as_chunks::<LANES>();
+            &whole[..groups.min(whole.len())]
+        })
     }
+}
 
-    /// Moments of the inliers of `h`, about a point of `h` (which keeps them small), in one
-    /// branch-free pass: blocks of `f32` sums added in `f64`.
-    fn inlier_moments(&self, h: &Hypothesis, distance_m: f32, cos_max: f32) -> Moments {
-        let [x, y, z, nx, ny, nz] = self.columns();
-        // The foot of the perpendicular from the first candidate: a point on the plane.
-        let o = match (x.first(), y.first(), z.first()) {
-            (Some(&px), Some(&py), Some(&pz)) => {
-                let e = h.n[0] * px + h.n[1] * py + h.n[2] * pz - h.d;
-                [px - e * h.n[0], py - e * h.n[1], pz - e * h.n[2]]
-            }
-            _ => [0.0; 3],
-        };
-        let mut m = Moments {
-            origin: o,
-            ..Moments::default()
-        };
-        // Sums of the count, x, y, z and the six products (xx, xy, xz, yy, yz, zz), per lane,
-        // over blocks of `BLOCK` candidates: independent lanes vectorise, and `f32` is exact
-        // enough within a block.
-        const LANES: usize = 8;
-        for start in (0..x.len()).step_by(BLOCK) {
-            let end = (start + BLOCK).min(x.len());
-            let mut acc = [[0.0f32; LANES]; 10];
-            let mut at = start;
-            while at < end {
-                let lanes = LANES.min(end - at);
-                let mut v = [[0.0f32; LANES]; 4];
-                for (l, k) in (at..at + lanes).enumerate() {
-                    let dist = h.n[0] * x[k] + h.n[1] * y[k] + h.n[2] * z[k] - h.d;
-                    let agree = h.n[0] * nx[k] + h.n[1] * ny[k] + h.n[2] * nz[k];
-                    let w = f32::from(u8::from(dist.abs() <= distance_m && agree >= cos_max));
-                    v[0][l] = w;
-                    v[1][l] = (x[k] - o[0]) * w;
-                    v[2][l] = (y[k] - o[1]) * w;
-                    v[3][l] = (z[k] - o[2]) * w;
-                }
-                let [w, dx, dy, dz] = v;
-                for l in 0..LANES {
-                    acc[0][l] += w[l];
-                    acc[1][l] += dx[l];
-                    acc[2][l] += dy[l];
-                    acc[3][l] += dz[l];
-                    acc[4][l] += dx[l] * dx[l];
-                    acc[5][l] += dx[l] * dy[l];
-                    acc[6][l] += dx[l] * dz[l];
-                    acc[7][l] += dy[l] * dy[l];
-                    acc[8][l] += dy[l] * dz[l];
-                    acc[9][l] += dz[l] * dz[l];
-                }
-                at += lanes;
-            }
-            let sum = |a: usize| acc[a].iter().map(|&v| f64::from(v)).sum::<f64>();
-            m.count += sum(0);
-            for a in 0..3 {
-                m.s[a] += sum(1 + a);
-            }
-            for a in 0..6 {
-                m.ss[a] += sum(4 + a);
-            }
-        }
-        m
+/// Collects the pixels with a vertical normal inside the region of interest, with their
+/// camera-frame points and normals.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn collect_candidates(
+    finder: &mut PlaneFinder,
+    cloud: &OrganizedCloud,
+    normals: &Normals,
+    base: &BaseFrame,
+    roi: &RegionOfInterest,
+    cos_max: f32,
+) {
+    let up = base.up_in_camera();
+    let (nx, ny, nz) = (normals.nx(), normals.ny(), normals.nz());
+    let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
+    let n = nx
+        .len()
+        .min(ny.len())
+        .min(nz.len())
+        .min(xs.len())
+        .min(ys.len())
+        .min(zs.len());
+    let max_d2 = roi.max_distance_m * roi.max_distance_m;
+    let (r, t) = (&base.rotation, &base.translation);
+    // The buffers keep their length between frames (no clearing): every slot up to the
+    // cursor is written before it is read.
+    if finder.pixel.len() < n + LANES {
+        finder.pixel.resize(n + LANES, 0);
     }
+    for column in finder.columns_mut() {
+        if column.len() < n + LANES {
+            column.resize(n + LANES, f32::NAN);
+        }
+    }
+    finder.mask.clear();
+    finder.mask.resize(BLOCK, false);
+    let mut found = 0usize;
+    for start in (0..n).step_by(BLOCK) {
+        let end = (start + BLOCK).min(n);
+        let len = end - start;
+        let (bx, by, bz) = (&xs[start..end], &ys[start..end], &zs[start..end]);
+        let (bnx, bny, bnz) = (&nx[start..end], &ny[start..end], &nz[start..end]);
+        let mask = &mut finder.mask[..len];
+        for k in 0..len {
+            let vertical = up[0] * bnx[k] + up[1] * bny[k] + up[2] * bnz[k];
+            let p = [bx[k], by[k], bz[k]];
+            let base_x = r[0][0] * p[0] + r[0][1] * p[1] + r[0][2] * p[2] + t[0];
+            let base_y = r[1][0] * p[0] + r[1][1] * p[1] + r[1][2] * p[2] + t[1];
+            let base_z = r[2][0] * p[0] + r[2][1] * p[1] + r[2][2] * p[2] + t[2];
+            // No normal or a hole: NaN, which fails every comparison.
+            mask[k] = (vertical >= cos_max)
+                & (base_z >= roi.min_height_m)
+                & (base_z <= roi.max_height_m)
+                & (base_x * base_x + base_y * base_y <= max_d2);
+        }
+        // Branch-free compaction of the pixel index, point and normal: every pixel is written
+        // at the cursor, which passes candidates only.
+        let pixel = &mut finder.pixel[..n + LANES];
+        let (cx, cy, cz) = (
+            &mut finder.x[..n + LANES],
+            &mut finder.y[..n + LANES],
+            &mut finder.z[..n + LANES],
+        );
+        let (cnx, cny, cnz) = (
+            &mut finder.normal_x[..n + LANES],
+            &mut finder.normal_y[..n + LANES],
+            &mut finder.normal_z[..n + LANES],
+        );
+        for (k, &keep) in mask.iter().enumerate() {
+            pixel[found] = (start + k) as u32;
+            cx[found] = bx[k];
+            cy[found] = by[k];
+            cz[found] = bz[k];
+            cnx[found] = bnx[k];
+            cny[found] = bny[k];
+            cnz[found] = bnz[k];
+            found += usize::from(keep);
+        }
+    }
+    finder.found = found;
+    // NaN padding to a whole group of lanes: it fails every inlier test.
+    for column in finder.columns_mut() {
+        column[found..found.div_ceil(LANES) * LANES].fill(f32::NAN);
+    }
+}
 
-    /// Appends the pixels of the inliers of `h` to `out`.
-    fn select_inliers(&self, h: &Hypothesis, distance_m: f32, cos_max: f32, out: &mut Vec<u32>) {
-        let [x, y, z, nx, ny, nz] = self.columns();
-        let pixel = &self.pixel[..x.len()];
-        let start = out.len();
-        out.resize(start + x.len(), 0);
-        let mut kept = start;
-        for k in 0..x.len() {
-            let dist = h.n[0] * x[k] + h.n[1] * y[k] + h.n[2] * z[k] - h.d;
-            let agree = h.n[0] * nx[k] + h.n[1] * ny[k] + h.n[2] * nz[k];
-            out[kept] = pixel[k];
-            kept += usize::from(dist.abs() <= distance_m && agree >= cos_max);
+/// Moments of the inliers of `h`, about a point of `h` (which keeps them small), in one
+/// branch-free pass: blocks of `f32` sums added in `f64`.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn inlier_moments(finder: &PlaneFinder, h: &Hypothesis, distance_m: f32, cos_max: f32) -> Moments {
+    let [x, y, z, nx, ny, nz] = finder.columns();
+    // The foot of the perpendicular from the first candidate: a point on the plane.
+    let o = match (finder.x.first(), finder.y.first(), finder.z.first()) {
+        (Some(&px), Some(&py), Some(&pz)) => {
+            let e = h.n[0] * px + h.n[1] * py + h.n[2] * pz - h.d;
+            [px - e * h.n[0], py - e * h.n[1], pz - e * h.n[2]]
         }
-        out.truncate(kept);
+        _ => [0.0; 3],
+    };
+    let mut m = Moments {
+        origin: o,
+        ..Moments::default()
+    };
+    // Sums of the count, x, y, z and the six products (xx, xy, xz, yy, yz, zz), per lane,
+    // over blocks of `BLOCK` candidates: independent lanes vectorise, and `f32` is exact
+    // enough within a block. The last partial group of lanes is padded with NaN, which
+    // fails the inlier test.
+    let mut acc = [[0.0f32; LANES]; 10];
+    let groups = x.len();
+    let (y, z, nx, ny, nz) = (
+        &y[..groups],
+        &z[..groups],
+        &nx[..groups],
+        &ny[..groups],
+        &nz[..groups],
+    );
+    for g in 0..groups {
+        let (bx, by, bz, bnx, bny, bnz) = (&x[g], &y[g], &z[g], &nx[g], &ny[g], &nz[g]);
+        let mut v = [[0.0f32; LANES]; 4];
+        for l in 0..LANES {
+            let dist = h.n[0] * bx[l] + h.n[1] * by[l] + h.n[2] * bz[l] - h.d;
+            let agree = h.n[0] * bnx[l] + h.n[1] * bny[l] + h.n[2] * bnz[l];
+            let inlier = (dist.abs() <= distance_m) & (agree >= cos_max);
+            v[0][l] = if inlier { 1.0 } else { 0.0 };
+            v[1][l] = if inlier { bx[l] - o[0] } else { 0.0 };
+            v[2][l] = if inlier { by[l] - o[1] } else { 0.0 };
+            v[3][l] = if inlier { bz[l] - o[2] } else { 0.0 };
+        }
+        let [w, dx, dy, dz] = v;
+        for l in 0..LANES {
+            acc[0][l] += w[l];
+            acc[1][l] += dx[l];
+            acc[2][l] += dy[l];
+            acc[3][l] += dz[l];
+            acc[4][l] += dx[l] * dx[l];
+            acc[5][l] += dx[l] * dy[l];
+            acc[6][l] += dx[l] * dz[l];
+            acc[7][l] += dy[l] * dy[l];
+            acc[8][l] += dy[l] * dz[l];
+            acc[9][l] += dz[l] * dz[l];
+        }
+        if (g + 1) % (BLOCK / LANES) == 0 {
+            m.add(&acc);
+            acc = [[0.0f32; LANES]; 10];
+        }
     }
+    m.add(&acc);
+    m
+}
+
+/// Appends the pixels of the inliers of `h` to `out`.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn select_inliers(
+    finder: &PlaneFinder,
+    h: &Hypothesis,
+    distance_m: f32,
+    cos_max: f32,
+    out: &mut Vec<u32>,
+) {
+    let [x, y, z, nx, ny, nz] = finder.columns();
+    let groups = x.len();
+    let (y, z, nx, ny, nz) = (
+        &y[..groups],
+        &z[..groups],
+        &nx[..groups],
+        &ny[..groups],
+        &nz[..groups],
+    );
+    let pixel = &finder.pixel[..finder.found];
+    let start = out.len();
+    // Room for whole groups: every lane is written, the cursor passes inliers.
+    out.resize(start + groups * LANES, 0);
+    let mut kept = start;
+    for g in 0..groups {
+        let (bx, by, bz, bnx, bny, bnz) = (&x[g], &y[g], &z[g], &nx[g], &ny[g], &nz[g]);
+        let mut inlier = [false; LANES];
+        for l in 0..LANES {
+            let dist = h.n[0] * bx[l] + h.n[1] * by[l] + h.n[2] * bz[l] - h.d;
+            let agree = h.n[0] * bnx[l] + h.n[1] * bny[l] + h.n[2] * bnz[l];
+            inlier[l] = (dist.abs() <= distance_m) & (agree >= cos_max);
+        }
+        for (l, &keep) in inlier.iter().enumerate() {
+            out[kept] = pixel.get(g * LANES + l).copied().unwrap_or(0);
+            kept += usize::from(keep);
+        }
+    }
+    out.truncate(kept);
 }
 
 /// Count, sums and sums of products of inlier coordinates relative to `origin`.
@@ -484,6 +555,18 @@ struct Moments {
 }
 
 impl Moments {
+    /// Adds per-lane `f32` sums (count, x, y, z, xx, xy, xz, yy, yz, zz) in `f64`.
+    fn add(&mut self, acc: &[[f32; LANES]; 10]) {
+        let sum = |a: usize| acc[a].iter().map(|&v| f64::from(v)).sum::<f64>();
+        self.count += sum(0);
+        for a in 0..3 {
+            self.s[a] += sum(1 + a);
+        }
+        for a in 0..6 {
+            self.ss[a] += sum(4 + a);
+        }
+    }
+
     /// The least-squares plane: through the centroid, normal to the direction of least
     /// variance, the normal on the side of `up`.
     fn plane(&self, up: [f32; 3]) -> Hypothesis {

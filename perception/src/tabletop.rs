@@ -127,6 +127,7 @@ impl PointsAbove {
 }
 
 /// The convex hull, in the base frame's x-y plane, of the plane's inliers (see the module docs).
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) -> ConvexHull {
     let (width, height) = (cloud.width(), cloud.height());
     let mut row_ends = vec![(u32::MAX, 0u32); height];
@@ -187,6 +188,7 @@ const BLOCK: usize = 256;
 /// Collects into `out` the points whose height above `plane` is within the band of `params`,
 /// whose horizontal distance from the base origin is at most `max_distance_m` (the region of
 /// interest) and whose horizontal projection lies inside `hull`.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn points_above(
     cloud: &OrganizedCloud,
     base: &BaseFrame,
@@ -276,6 +278,7 @@ pub fn footprint_hull(points: &PointsAbove) -> ConvexHull {
 /// `max_height_m` above the plane inside its footprint: the inner bottom of a pot or bowl, which
 /// the height band leaves to the table. The lower bound keeps out the table itself, visible
 /// under an overhanging rim, whose points scatter around height 0 by the sensor noise.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn absorb_low_points(
     cloud: &OrganizedCloud,
     base: &BaseFrame,
