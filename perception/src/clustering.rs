@@ -66,6 +66,8 @@ pub(crate) fn within(a: [f32; 3], b: [f32; 3], tolerance_sq: f32) -> bool {
 const AXIS_BITS: u32 = 21;
 const EMPTY: u64 = u64::MAX;
 const NO_CELL: u32 = u32::MAX;
+/// Most components whose boxes `mark_isolated_components` compares pairwise.
+const MAX_COMPARED_COMPONENTS: usize = 512;
 /// Most cells of the dense grid beyond the few per point that are always allowed (4 MiB).
 const DENSE_CELLS: usize = 1 << 20;
 
@@ -91,6 +93,8 @@ pub struct EuclideanClusterer {
     sy: Vec<f32>,
     sz: Vec<f32>,
     boxes: Vec<[f32; 6]>,
+    /// Per cell: its component is isolated after the first sweep (see `link_cells`).
+    isolated: Vec<bool>,
     parent: Vec<u32>,
     labels: Vec<u32>,
     components: usize,
@@ -332,47 +336,127 @@ impl EuclideanClusterer {
     }
 
     /// Joins neighbouring cells that hold a pair of points within the tolerance.
+    ///
+    /// After the first sweep (the 26 nearest cells), a component whose cell box, grown by two
+    /// cells, meets no other component's box has no outer neighbour outside itself: its cells
+    /// skip the second sweep. That is exact, and for objects standing apart it skips most of
+    /// the 49 outer lookups per cell.
     fn link_cells(&mut self, tolerance_sq: f32) {
         let (inner, outer) = forward_offsets();
+        self.sweep(&inner, tolerance_sq, false);
+        self.mark_isolated_components();
+        self.sweep(&outer, tolerance_sq, true);
+    }
+
+    /// One sweep over every cell and the given forward offsets; with `skip_isolated`, cells of
+    /// the components `mark_isolated_components` found isolated are left out.
+    fn sweep(&mut self, offsets: &[Offset], tolerance_sq: f32, skip_isolated: bool) {
         let cells = self.parent.len();
-        for sweep in [&inner[..], &outer[..]] {
-            // In the dense grid an offset is one signed step of the linear index.
-            let steps: Vec<i64> = match self.dense {
-                Some((sy, sz)) => sweep
-                    .iter()
-                    .map(|&(dx, dy, dz)| (dx * sy as i64 + dy) * sz as i64 + dz)
-                    .collect(),
-                None => Vec::new(),
-            };
-            for a in 0..cells {
-                // The key of a cell: that of its first point.
-                let key = self.keys[self.order[self.cell_start[a] as usize] as usize];
-                let mut ra = self.find(a as u32);
-                for (k, &offset) in sweep.iter().enumerate() {
-                    let b = match steps.get(k) {
-                        // Two empty cells pad every side: the index stays inside the grid.
-                        Some(&step) => match self.grid[(key as i64 + step) as usize] {
-                            NO_CELL => continue,
-                            b => b,
-                        },
-                        None => match self.neighbour(key, offset) {
-                            Some(b) => b,
-                            None => continue,
-                        },
-                    };
-                    let rb = self.find(b);
-                    if ra == rb || !self.boxes_within(a, b as usize, tolerance_sq) {
-                        continue;
-                    }
-                    if self.cells_touch(a, b as usize, tolerance_sq) {
-                        // The smaller root wins: labels do not depend on visiting order.
-                        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-                        self.parent[hi as usize] = lo;
-                        ra = lo;
-                    }
+        // In the dense grid an offset is one signed step of the linear index.
+        let steps: Vec<i64> = match self.dense {
+            Some((sy, sz)) => offsets
+                .iter()
+                .map(|&(dx, dy, dz)| (dx * sy as i64 + dy) * sz as i64 + dz)
+                .collect(),
+            None => Vec::new(),
+        };
+        for a in 0..cells {
+            if skip_isolated && self.isolated.get(a).copied().unwrap_or(false) {
+                continue;
+            }
+            let key = self.cell_key(a);
+            let mut ra = self.find(a as u32);
+            for (k, &offset) in offsets.iter().enumerate() {
+                let b = match steps.get(k) {
+                    // Two empty cells pad every side: the index stays inside the grid.
+                    Some(&step) => match self.grid[(key as i64 + step) as usize] {
+                        NO_CELL => continue,
+                        b => b,
+                    },
+                    None => match self.neighbour(key, offset) {
+                        Some(b) => b,
+                        None => continue,
+                    },
+                };
+                let rb = self.find(b);
+                if ra == rb || !self.boxes_within(a, b as usize, tolerance_sq) {
+                    continue;
+                }
+                if self.cells_touch(a, b as usize, tolerance_sq) {
+                    // The smaller root wins: labels do not depend on visiting order.
+                    let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+                    self.parent[hi as usize] = lo;
+                    ra = lo;
                 }
             }
         }
+    }
+
+    /// The key of cell `c`: that of its first point.
+    fn cell_key(&self, c: usize) -> u64 {
+        self.keys[self.order[self.cell_start[c] as usize] as usize]
+    }
+
+    /// The cell's indices along x, y and z.
+    fn cell_index(&self, c: usize) -> [i64; 3] {
+        let key = self.cell_key(c);
+        match self.dense {
+            Some((sy, sz)) => [
+                (key / (sy * sz)) as i64,
+                (key / sz % sy) as i64,
+                (key % sz) as i64,
+            ],
+            None => {
+                let mask = (1u64 << AXIS_BITS) - 1;
+                [
+                    ((key >> (2 * AXIS_BITS)) & mask) as i64,
+                    ((key >> AXIS_BITS) & mask) as i64,
+                    (key & mask) as i64,
+                ]
+            }
+        }
+    }
+
+    /// Marks, per cell, whether its component (as joined so far) is isolated: its box of cell
+    /// indices, grown by 2 along each axis, meets no other component's box. Components are
+    /// compared pairwise, so beyond `MAX_COMPARED_COMPONENTS` none is marked.
+    fn mark_isolated_components(&mut self) {
+        let cells = self.parent.len();
+        self.isolated.clear();
+        self.isolated.resize(cells, false);
+        // Per root: its slot among the components, then each component's box.
+        let mut slot = std::mem::take(&mut self.compact);
+        slot.clear();
+        slot.resize(cells, u32::MAX);
+        let mut boxes: Vec<([i64; 3], [i64; 3])> = Vec::new();
+        for c in 0..cells {
+            let root = self.find(c as u32) as usize;
+            let index = self.cell_index(c);
+            if slot[root] == u32::MAX {
+                if boxes.len() == MAX_COMPARED_COMPONENTS {
+                    self.compact = slot;
+                    return;
+                }
+                slot[root] = boxes.len() as u32;
+                boxes.push((index, index));
+            }
+            let (lo, hi) = &mut boxes[slot[root] as usize];
+            for a in 0..3 {
+                lo[a] = lo[a].min(index[a]);
+                hi[a] = hi[a].max(index[a]);
+            }
+        }
+        let near = |p: &([i64; 3], [i64; 3]), q: &([i64; 3], [i64; 3])| {
+            (0..3).all(|a| p.0[a] - 2 <= q.1[a] && q.0[a] <= p.1[a] + 2)
+        };
+        let isolated: Vec<bool> = (0..boxes.len())
+            .map(|i| (0..boxes.len()).all(|j| i == j || !near(&boxes[i], &boxes[j])))
+            .collect();
+        for c in 0..cells {
+            let root = self.find(c as u32) as usize;
+            self.isolated[c] = isolated[slot[root] as usize];
+        }
+        self.compact = slot;
     }
 
     fn boxes_within(&self, a: usize, b: usize, tolerance_sq: f32) -> bool {

@@ -32,6 +32,14 @@ impl ConvexHull {
             .filter(|p| p[0].is_finite() && p[1].is_finite())
             .collect();
         sorted.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        Self::of_sorted_points(sorted)
+    }
+
+    /// The convex hull of finite points already sorted by x, then y (as [`of_points`] sorts
+    /// them; not checked): no sort, linear time.
+    ///
+    /// [`of_points`]: Self::of_points
+    pub fn of_sorted_points(mut sorted: Vec<[f64; 2]>) -> Self {
         sorted.dedup();
         if sorted.len() < 3 {
             return ConvexHull { vertices: sorted };
@@ -177,6 +185,26 @@ mod tests {
                 let mut stale = rng.random_range(0..v.len() + 2);
                 assert_eq!(h.contains_from(q, &mut stale), inside_brute(v, q), "{q:?}");
             }
+        }
+    }
+
+    #[test]
+    fn sorted_points_give_the_same_hull_without_a_sort() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for _ in 0..200 {
+            let n = rng.random_range(0..60);
+            // Integer-valued points, so that duplicates and collinear runs occur.
+            let mut pts: Vec<[f64; 2]> = (0..n)
+                .map(|_| {
+                    [
+                        f64::from(rng.random_range(0..8)),
+                        f64::from(rng.random_range(0..8)),
+                    ]
+                })
+                .collect();
+            let expected = ConvexHull::of_points(&pts);
+            pts.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+            assert_eq!(ConvexHull::of_sorted_points(pts), expected);
         }
     }
 }

@@ -98,11 +98,12 @@ impl Normals {
         self.nx.iter().filter(|v| !v.is_nan()).count()
     }
 
+    /// Sizes the channels for an image; the estimator writes every pixel, so the values of the
+    /// last image are not cleared.
     fn reset(&mut self, width: usize, height: usize) {
         self.width = width;
         self.height = height;
         for channel in [&mut self.nx, &mut self.ny, &mut self.nz] {
-            channel.clear();
             channel.resize(width * height, f32::NAN);
         }
     }
@@ -136,6 +137,11 @@ pub struct IntegralNormals {
     /// Depth and rows since the last valid pixel of each column (for vertical edge marks).
     column_last_z: Vec<f32>,
     column_gap: Vec<u32>,
+    /// Per pixel of the row being built: fixed-point x, y, z (0 when not usable), usable, and
+    /// a depth jump from the last valid pixel above.
+    quantised: [Vec<i32>; 3],
+    usable: Vec<bool>,
+    column_jump: Vec<bool>,
     /// Column prefix sums, `CHANNELS × (width + 1)`, of the window band, above and below.
     strip: Vec<i32>,
     upper: Vec<i32>,
@@ -212,34 +218,52 @@ impl IntegralNormals {
             &mut self.column_last_z[..width],
             &mut self.column_gap[..width],
         );
+        let to_units = 1.0 / UNIT_M;
+        // Per pixel and independent of its row neighbours (a loop that vectorises): whether it
+        // is usable, its fixed-point coordinates (0 when not usable), and whether its depth
+        // jumps from the last valid pixel above it, updating each column's last valid pixel.
+        let [qx, qy, qz] = &mut self.quantised;
+        let (qx, qy, qz) = (&mut qx[..width], &mut qy[..width], &mut qz[..width]);
+        let (usable_of, jump_of) = (&mut self.usable[..width], &mut self.column_jump[..width]);
+        for c in 0..width {
+            let (x, y, z) = (xs[c], ys[c], zs[c]);
+            // NaN fails the comparison: holes and far points take no part.
+            let usable =
+                (x.abs() < MAX_COORD_M) & (y.abs() < MAX_COORD_M) & (z.abs() < MAX_COORD_M);
+            // Comparisons with NaN are false: no previous valid pixel, no edge.
+            let jump = (z - col_z[c]).abs() > edge_factor * z * (col_gap[c] + 1) as f32;
+            usable_of[c] = usable;
+            jump_of[c] = usable & jump;
+            qx[c] = if usable { to_fixed(x * to_units) } else { 0 };
+            qy[c] = if usable { to_fixed(y * to_units) } else { 0 };
+            qz[c] = if usable { to_fixed(z * to_units) } else { 0 };
+            col_z[c] = if usable { z } else { col_z[c] };
+            col_gap[c] = if usable {
+                0
+            } else {
+                col_gap[c].saturating_add(1)
+            };
+        }
+        // Along the row (serial): the jump from the last valid pixel to the left, and the
+        // running sums added to the integral row above.
         let mut run = [0i32; CHANNELS];
         let mut last_z = f32::NAN;
         let mut gap = 0u32;
         for h in [&mut *hx, &mut *hy, &mut *hz, &mut *hn, &mut *he] {
             h[0] = 0;
         }
-        let to_units = 1.0 / UNIT_M;
         for c in 0..width {
-            let (x, y, z) = (xs[c], ys[c], zs[c]);
-            // NaN fails the comparison: holes and far points take no part.
-            let usable = x.abs() < MAX_COORD_M && y.abs() < MAX_COORD_M && z.abs() < MAX_COORD_M;
-            if usable {
-                let row_jump = (z - last_z).abs() > edge_factor * z * (gap + 1) as f32;
-                let col_jump = (z - col_z[c]).abs() > edge_factor * z * (col_gap[c] + 1) as f32;
-                // Comparisons with NaN are false: no previous valid pixel, no edge.
-                run[EDGES] = run[EDGES].wrapping_add(i32::from(row_jump || col_jump));
-                run[0] = run[0].wrapping_add((x * to_units) as i32);
-                run[1] = run[1].wrapping_add((y * to_units) as i32);
-                run[2] = run[2].wrapping_add((z * to_units) as i32);
-                run[VALID] = run[VALID].wrapping_add(1);
-                last_z = z;
-                gap = 0;
-                col_z[c] = z;
-                col_gap[c] = 0;
-            } else {
-                gap = gap.saturating_add(1);
-                col_gap[c] = col_gap[c].saturating_add(1);
-            }
+            let usable = usable_of[c];
+            let z = zs[c];
+            let row_jump = (z - last_z).abs() > edge_factor * z * (gap + 1) as f32;
+            let edge = usable & (row_jump | jump_of[c]);
+            last_z = if usable { z } else { last_z };
+            gap = if usable { 0 } else { gap.saturating_add(1) };
+            run[0] = run[0].wrapping_add(qx[c]);
+            run[1] = run[1].wrapping_add(qy[c]);
+            run[2] = run[2].wrapping_add(qz[c]);
+            run[VALID] = run[VALID].wrapping_add(i32::from(usable));
+            run[EDGES] = run[EDGES].wrapping_add(i32::from(edge));
             let k = c + 1;
             hx[k] = ax[k].wrapping_add(run[0]);
             hy[k] = ay[k].wrapping_add(run[1]);
@@ -329,14 +353,17 @@ impl IntegralNormals {
             let diff = |a: i32, b: i32| a.wrapping_sub(b) as f32;
             let full_valid = diff(bands.strip(VALID, rr), bands.strip(VALID, l));
             let full_edges = diff(bands.strip(EDGES, rr), bands.strip(EDGES, l));
-            let halves = std::array::from_fn(|ch| {
-                [
-                    diff(bands.strip(ch, c), bands.strip(ch, l)),
-                    diff(bands.strip(ch, rr), bands.strip(ch, c + 1)),
-                    diff(bands.upper(ch, rr), bands.upper(ch, l)),
-                    diff(bands.lower(ch, rr), bands.lower(ch, l)),
-                ]
-            });
+            let halves = [0, 1, 2, VALID].map(
+                #[inline(always)]
+                |ch| {
+                    [
+                        diff(bands.strip(ch, c), bands.strip(ch, l)),
+                        diff(bands.strip(ch, rr), bands.strip(ch, c + 1)),
+                        diff(bands.upper(ch, rr), bands.upper(ch, l)),
+                        diff(bands.lower(ch, rr), bands.lower(ch, l)),
+                    ]
+                },
+            );
             let ok = full_edges == 0.0 && full_valid >= min_valid;
             let n = normal_kernel(halves, [centre.x[c], centre.y[c], centre.z[c]], ok);
             out.nx[start + c] = n[0];
@@ -394,6 +421,11 @@ fn estimate_dispatched(
     reset(&mut est.ring, est.ring_rows * CHANNELS * w, 0);
     reset(&mut est.column_last_z, width, f32::NAN);
     reset(&mut est.column_gap, width, 0);
+    for channel in &mut est.quantised {
+        reset(channel, width, 0);
+    }
+    reset(&mut est.usable, width, false);
+    reset(&mut est.column_jump, width, false);
     for band in [&mut est.strip, &mut est.upper, &mut est.lower] {
         reset(band, CHANNELS * w, 0);
     }
@@ -415,6 +447,15 @@ fn estimate_dispatched(
         });
         est.row_normals(cloud, r, radius, min_valid, out);
     }
+}
+
+/// `v` rounded to the nearest integer, for `|v| < 2²²` (coordinates within `MAX_COORD_M`):
+/// adding 1.5 · 2²³ leaves the integer in the low mantissa bits. A float add and an integer
+/// subtraction, which vectorise, where `as i32` needs saturation fix-ups.
+#[inline(always)]
+fn to_fixed(v: f32) -> i32 {
+    const MAGIC: f32 = 12_582_912.0;
+    ((v + MAGIC).to_bits() as i32).wrapping_sub(MAGIC.to_bits() as i32)
 }
 
 fn reset<T: Copy>(buffer: &mut Vec<T>, len: usize, value: T) {
@@ -504,11 +545,13 @@ fn interior_kernel(
         cut(sums.n, n),
     );
     let (full_valid, full_edges) = (sums.full_valid.cut(n), sums.full_edges.cut(n));
-    // Blocks of `LANES` pixels in fixed-size arrays, which the compiler keeps in SIMD registers;
-    // the remainder one by one.
-    let blocks = n / LANES;
-    for b in 0..blocks {
-        let at = b * LANES;
+    // Blocks of `LANES` pixels in fixed-size arrays, which the compiler keeps in SIMD registers.
+    // A run that is not a whole number of blocks ends with a block overlapping the one before
+    // (its pixels are computed twice, to the same values); a run shorter than a block goes one
+    // by one.
+    let starts = (0..n / LANES).map(|b| b * LANES);
+    let last = (n % LANES != 0 && n > LANES).then(|| n - LANES);
+    for at in starts.chain(last) {
         let (hx, hy, hz, hn) = (
             block_quad(&sx, at),
             block_quad(&sy, at),
@@ -535,7 +578,8 @@ fn interior_kernel(
         ny[at..at + LANES].copy_from_slice(&out[1]);
         nz[at..at + LANES].copy_from_slice(&out[2]);
     }
-    for i in blocks * LANES..n {
+    let one_by_one = if n < LANES { n } else { 0 };
+    for i in 0..one_by_one {
         let quad = |a: [Shifted<'_>; 4]| [a[0].at(i), a[1].at(i), a[2].at(i), a[3].at(i)];
         let halves = [quad(sx), quad(sy), quad(sz), quad(sn)];
         let ok = full_edges.at(i) == 0.0 && full_valid.at(i) >= min_valid;

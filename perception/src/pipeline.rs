@@ -350,12 +350,16 @@ impl Perception {
         for c in 0..components {
             let members = &self.members[self.starts[c] as usize..self.starts[c + 1] as usize];
             let mut split = RowMajor::new(cloud.width());
-            let cut = self.params.drop_cut_objects
+            // The cut test only for clusters of an object's size (the others are obstacle
+            // points either way).
+            let sized = (min..=max).contains(&members.len());
+            let cut = sized
+                && self.params.drop_cut_objects
                 && members.iter().any(|&k| {
                     let (r, c) = split.row_col(above.pixel[k as usize]);
                     self.view.near_edge(r, c, margin)
                 });
-            if (min..=max).contains(&members.len()) && !cut {
+            if sized && !cut {
                 let object = &mut self.object;
                 object.clear();
                 for &k in members {

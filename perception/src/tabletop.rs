@@ -1,12 +1,15 @@
 //! The support's extent and what stands on it: the convex hull of the plane's inliers, and the
 //! points above the plane whose horizontal projection lies inside that hull.
 //!
-//! The hull is computed from the extreme inliers of every image row and column rather than from
-//! all inliers: an image row is a plane through the optical centre, so the inliers of one row lie
-//! on one line of the support plane, and only the two ends of that line can be hull vertices. The
-//! reduction is exact for a pinhole camera and points on the plane; sensor noise moves the
-//! dropped points by about the noise along that line. It makes the hull cost `O(rows + cols)`
-//! instead of sorting 10⁵ inliers.
+//! The hull is found in the image, then placed in the base frame. For a pinhole camera, the map
+//! from image coordinates to the support plane (and on to its horizontal projection) is a
+//! homography, and a homography of points in front of the camera keeps their convex hull: the
+//! hull's vertices are the images of the image-space hull's vertices. Every inlier lies on its
+//! image row between the row's two extreme inliers, so the image-space hull is that of the row
+//! ends, which come sorted by row: one monotone chain, no sort, `O(rows)` instead of sorting
+//! 10⁵ inliers. The measured points of its few vertices are then placed in the base frame and
+//! their hull taken (sensor noise can make them slightly non-convex); the inliers dropped on
+//! the way differ from the plane by the sensor noise only.
 
 use interfaces::BaseBox;
 
@@ -131,7 +134,6 @@ impl PointsAbove {
 pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) -> ConvexHull {
     let (width, height) = (cloud.width(), cloud.height());
     let mut row_ends = vec![(u32::MAX, 0u32); height];
-    let mut col_ends = vec![(u32::MAX, 0u32); width];
     let mut split = RowMajor::new(width);
     // The ends of the current run of one row's inliers, kept in registers (the inliers come
     // row by row) and merged into `row_ends` when the row changes.
@@ -145,11 +147,10 @@ pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) 
     };
     for &p in &plane.inlier_pixels {
         let (r, c) = split.row_col(p);
-        let Some(ce) = col_ends.get_mut(c) else {
+        if c >= width {
             continue;
-        };
-        let (r32, c32) = (r as u32, c as u32);
-        *ce = (ce.0.min(r32), ce.1.max(r32));
+        }
+        let c32 = c as u32;
         run = match run {
             Some((row, lo, hi)) if row == r => Some((row, lo.min(c32), hi.max(c32))),
             other => {
@@ -159,26 +160,24 @@ pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) 
         };
     }
     merge(run);
-    let mut extremes: Vec<[f64; 2]> = Vec::with_capacity(2 * (width + height));
-    let mut push = |r: usize, c: usize| {
-        if let Some(p) = cloud.point(r * width + c) {
+    // The row ends as (row, column), in increasing order: the image-space hull without a sort.
+    let ends: Vec<[f64; 2]> = row_ends
+        .iter()
+        .enumerate()
+        .filter(|(_, (lo, _))| *lo != u32::MAX)
+        .flat_map(|(r, &(lo, hi))| [[r as f64, f64::from(lo)], [r as f64, f64::from(hi)]])
+        .collect();
+    let image_hull = ConvexHull::of_sorted_points(ends);
+    let corners: Vec<[f64; 2]> = image_hull
+        .vertices()
+        .iter()
+        .filter_map(|&[r, c]| cloud.point(r as usize * width + c as usize))
+        .map(|p| {
             let b = base.point_to_base(p);
-            extremes.push([f64::from(b[0]), f64::from(b[1])]);
-        }
-    };
-    for (r, &(lo, hi)) in row_ends.iter().enumerate() {
-        if lo != u32::MAX {
-            push(r, lo as usize);
-            push(r, hi as usize);
-        }
-    }
-    for (c, &(lo, hi)) in col_ends.iter().enumerate() {
-        if lo != u32::MAX {
-            push(lo as usize, c);
-            push(hi as usize, c);
-        }
-    }
-    ConvexHull::of_points(&extremes)
+            [f64::from(b[0]), f64::from(b[1])]
+        })
+        .collect();
+    ConvexHull::of_points(&corners)
 }
 
 /// Pixels whose height test is computed in one vectorisable loop before the survivors are
@@ -429,12 +428,85 @@ mod tests {
     }
 
     #[test]
-    fn hull_spans_the_table_from_its_row_and_column_ends() {
+    fn hull_spans_the_table_from_its_row_ends() {
         let (cloud, base, plane) = scene();
         let hull = support_hull(&cloud, &base, &plane);
         // 16 x 8 pixels of 1 cm, corner to corner: 0.15 m by 0.07 m.
         assert!((hull.area() - 0.15 * 0.07).abs() < 1e-6, "{}", hull.area());
         assert_eq!(hull.vertices().len(), 4);
+    }
+
+    /// The hull found in the image equals the hull of all inliers placed in the base frame,
+    /// for a table seen obliquely in perspective (exact points) and a scattered inlier set.
+    #[test]
+    fn the_image_space_hull_is_the_hull_of_all_inliers_in_perspective() {
+        use rand::{Rng, SeedableRng};
+        let (w, h) = (64usize, 48usize);
+        let (f, cx, cy) = (52.5f64, 31.5f64, 23.5f64);
+        // The table plane n · p = d in the camera frame: tilted 40° towards the camera, 1 m out.
+        let (s, c) = 40f64.to_radians().sin_cos();
+        let n = [0.0, -c, -s];
+        let d = -1.0;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut x, mut y, mut z) = (
+            vec![f32::NAN; w * h],
+            vec![f32::NAN; w * h],
+            vec![f32::NAN; w * h],
+        );
+        let mut inliers = Vec::new();
+        for r in 0..h {
+            for col in 0..w {
+                let ray = [(col as f64 - cx) / f, (r as f64 - cy) / f, 1.0];
+                let t = d / (n[0] * ray[0] + n[1] * ray[1] + n[2] * ray[2]);
+                let i = r * w + col;
+                (x[i], y[i], z[i]) = ((t * ray[0]) as f32, (t * ray[1]) as f32, t as f32);
+                // A scattered subset inside a slanted band of the image.
+                if col + r / 2 > 10 && col < 50 + r / 3 && rng.random_bool(0.3) {
+                    inliers.push(i as u32);
+                }
+            }
+        }
+        let cloud = OrganizedCloud::from_xyz(w, h, x, y, z).unwrap();
+        let base = BaseFrame::from_up([-n[0], -n[1], -n[2]], UpSource::Given).unwrap();
+        let all: Vec<[f64; 2]> = inliers
+            .iter()
+            .map(|&i| {
+                let b = base.point_to_base(cloud.point(i as usize).unwrap());
+                [f64::from(b[0]), f64::from(b[1])]
+            })
+            .collect();
+        let plane = PlaneFit {
+            normal: [0.0, 0.0, 1.0],
+            offset_m: 0.0,
+            inlier_pixels: inliers,
+            candidates: 0,
+        };
+        let expected = ConvexHull::of_points(&all);
+        let hull = support_hull(&cloud, &base, &plane);
+        assert!(expected.area() > 0.1, "{}", expected.area());
+        assert!(
+            (hull.area() - expected.area()).abs() < 1e-6 * expected.area(),
+            "{} vs {}",
+            hull.area(),
+            expected.area()
+        );
+        // Every inlier is inside, or within rounding of the boundary (f32 points make exactly
+        // collinear image points slightly non-collinear).
+        let v = hull.vertices();
+        let edge_distance = |p: [f64; 2]| {
+            (0..v.len())
+                .map(|k| {
+                    let (a, b) = (v[k], v[(k + 1) % v.len()]);
+                    let (ab, ap) = ([b[0] - a[0], b[1] - a[1]], [p[0] - a[0], p[1] - a[1]]);
+                    let t = ((ab[0] * ap[0] + ab[1] * ap[1]) / (ab[0] * ab[0] + ab[1] * ab[1]))
+                        .clamp(0.0, 1.0);
+                    (ap[0] - t * ab[0]).hypot(ap[1] - t * ab[1])
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        for &p in &all {
+            assert!(hull.contains(p) || edge_distance(p) < 1e-5, "{p:?}");
+        }
     }
 
     #[test]
