@@ -134,14 +134,16 @@ const MAX_RADIUS: usize = 16;
 pub struct IntegralNormals {
     ring: Vec<i32>,
     ring_rows: usize,
-    /// Depth and rows since the last valid pixel of each column (for vertical edge marks).
+    /// Depth of the last valid pixel of each column, and the rows since it plus one (as a
+    /// float: the factor of the jump threshold), for vertical edge marks.
     column_last_z: Vec<f32>,
-    column_gap: Vec<u32>,
-    /// Per pixel of the row being built: fixed-point x, y, z (0 when not usable), usable, and
-    /// a depth jump from the last valid pixel above.
+    column_gap: Vec<f32>,
+    /// Per pixel of the row being built: fixed-point x, y, z (0 when not usable), usable, a
+    /// depth jump from the last valid pixel above, and the jump threshold at its depth.
     quantised: [Vec<i32>; 3],
     usable: Vec<bool>,
     column_jump: Vec<bool>,
+    threshold: Vec<f32>,
     /// Column prefix sums, `CHANNELS × (width + 1)`, of the window band, above and below.
     strip: Vec<i32>,
     upper: Vec<i32>,
@@ -225,51 +227,55 @@ impl IntegralNormals {
         let [qx, qy, qz] = &mut self.quantised;
         let (qx, qy, qz) = (&mut qx[..width], &mut qy[..width], &mut qz[..width]);
         let (usable_of, jump_of) = (&mut self.usable[..width], &mut self.column_jump[..width]);
+        let threshold_of = &mut self.threshold[..width];
         for c in 0..width {
             let (x, y, z) = (xs[c], ys[c], zs[c]);
             // NaN fails the comparison: holes and far points take no part.
             let usable =
                 (x.abs() < MAX_COORD_M) & (y.abs() < MAX_COORD_M) & (z.abs() < MAX_COORD_M);
             // Comparisons with NaN are false: no previous valid pixel, no edge.
-            let jump = (z - col_z[c]).abs() > edge_factor * z * (col_gap[c] + 1) as f32;
+            let threshold = edge_factor * z;
+            let jump = (z - col_z[c]).abs() > threshold * col_gap[c];
+            threshold_of[c] = threshold;
             usable_of[c] = usable;
             jump_of[c] = usable & jump;
             qx[c] = if usable { to_fixed(x * to_units) } else { 0 };
             qy[c] = if usable { to_fixed(y * to_units) } else { 0 };
             qz[c] = if usable { to_fixed(z * to_units) } else { 0 };
             col_z[c] = if usable { z } else { col_z[c] };
-            col_gap[c] = if usable {
-                0
-            } else {
-                col_gap[c].saturating_add(1)
-            };
+            col_gap[c] = if usable { 1.0 } else { col_gap[c] + 1.0 };
         }
         // Along the row (serial): the jump from the last valid pixel to the left, and the
-        // running sums added to the integral row above.
+        // running sums; then (vectorised) the integral row above added to them.
         let mut run = [0i32; CHANNELS];
         let mut last_z = f32::NAN;
-        let mut gap = 0u32;
+        let mut gap = 1.0f32;
         for h in [&mut *hx, &mut *hy, &mut *hz, &mut *hn, &mut *he] {
             h[0] = 0;
         }
         for c in 0..width {
             let usable = usable_of[c];
             let z = zs[c];
-            let row_jump = (z - last_z).abs() > edge_factor * z * (gap + 1) as f32;
+            let row_jump = (z - last_z).abs() > threshold_of[c] * gap;
             let edge = usable & (row_jump | jump_of[c]);
             last_z = if usable { z } else { last_z };
-            gap = if usable { 0 } else { gap.saturating_add(1) };
+            gap = if usable { 1.0 } else { gap + 1.0 };
             run[0] = run[0].wrapping_add(qx[c]);
             run[1] = run[1].wrapping_add(qy[c]);
             run[2] = run[2].wrapping_add(qz[c]);
             run[VALID] = run[VALID].wrapping_add(i32::from(usable));
             run[EDGES] = run[EDGES].wrapping_add(i32::from(edge));
             let k = c + 1;
-            hx[k] = ax[k].wrapping_add(run[0]);
-            hy[k] = ay[k].wrapping_add(run[1]);
-            hz[k] = az[k].wrapping_add(run[2]);
-            hn[k] = an[k].wrapping_add(run[VALID]);
-            he[k] = ae[k].wrapping_add(run[EDGES]);
+            hx[k] = run[0];
+            hy[k] = run[1];
+            hz[k] = run[2];
+            hn[k] = run[VALID];
+            he[k] = run[EDGES];
+        }
+        for (here, above) in [(hx, ax), (hy, ay), (hz, az), (hn, an), (he, ae)] {
+            for (h, &a) in here.iter_mut().zip(above) {
+                *h = h.wrapping_add(a);
+            }
         }
     }
 
@@ -420,12 +426,13 @@ fn estimate_dispatched(
     est.ring_rows = 2 * radius + 2;
     reset(&mut est.ring, est.ring_rows * CHANNELS * w, 0);
     reset(&mut est.column_last_z, width, f32::NAN);
-    reset(&mut est.column_gap, width, 0);
+    reset(&mut est.column_gap, width, 1.0);
     for channel in &mut est.quantised {
         reset(channel, width, 0);
     }
     reset(&mut est.usable, width, false);
     reset(&mut est.column_jump, width, false);
+    reset(&mut est.threshold, width, 0.0);
     for band in [&mut est.strip, &mut est.upper, &mut est.lower] {
         reset(band, CHANNELS * w, 0);
     }

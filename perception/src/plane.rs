@@ -410,8 +410,10 @@ fn collect_candidates(
                 & (base_z <= roi.max_height_m)
                 & (base_x * base_x + base_y * base_y <= max_d2);
         }
-        // Branch-free compaction of the pixel index, point and normal: every pixel is written
-        // at the cursor, which passes candidates only.
+        // Compaction of the pixel index, point and normal. A branch per pixel: candidates come
+        // in runs (the pixels of a horizontal surface), so it is well predicted, and only
+        // candidates cost their seven stores (writing every pixel at the cursor, branch-free,
+        // is bound by the stores).
         let pixel = &mut finder.pixel[..n + LANES];
         let (cx, cy, cz) = (
             &mut finder.x[..n + LANES],
@@ -424,14 +426,16 @@ fn collect_candidates(
             &mut finder.normal_z[..n + LANES],
         );
         for (k, &keep) in mask.iter().enumerate() {
-            pixel[found] = (start + k) as u32;
-            cx[found] = bx[k];
-            cy[found] = by[k];
-            cz[found] = bz[k];
-            cnx[found] = bnx[k];
-            cny[found] = bny[k];
-            cnz[found] = bnz[k];
-            found += usize::from(keep);
+            if keep {
+                pixel[found] = (start + k) as u32;
+                cx[found] = bx[k];
+                cy[found] = by[k];
+                cz[found] = bz[k];
+                cnx[found] = bnx[k];
+                cny[found] = bny[k];
+                cnz[found] = bnz[k];
+                found += 1;
+            }
         }
     }
     finder.found = found;
