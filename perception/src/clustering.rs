@@ -66,8 +66,8 @@ pub(crate) fn within(a: [f32; 3], b: [f32; 3], tolerance_sq: f32) -> bool {
 const AXIS_BITS: u32 = 21;
 const EMPTY: u64 = u64::MAX;
 const NO_CELL: u32 = u32::MAX;
-/// Most components whose boxes `mark_isolated_components` compares pairwise.
-const MAX_COMPARED_COMPONENTS: usize = 512;
+/// Most components `mark_isolated_components` compares (beyond, every cell takes the outer sweep).
+const MAX_COMPARED_COMPONENTS: usize = 4096;
 /// Most cells of the dense grid beyond the few per point that are always allowed (4 MiB).
 const DENSE_CELLS: usize = 1 << 20;
 
@@ -95,6 +95,8 @@ pub struct EuclideanClusterer {
     boxes: Vec<[f32; 6]>,
     /// Per cell: its component is isolated after the first sweep (see `link_cells`).
     isolated: Vec<bool>,
+    /// The lowest corner of the cells and the inverse of their side.
+    grid_origin: ([f32; 3], f32),
     parent: Vec<u32>,
     labels: Vec<u32>,
     components: usize,
@@ -184,6 +186,7 @@ impl EuclideanClusterer {
             });
         }
         let inv = 1.0 / cell_m;
+        self.grid_origin = (origin, inv);
         // Indices start at 2 so that neighbour offsets of −2 stay non-negative.
         let index = |v: f32, o: f32| u64::from(((v - o) * inv) as u32 + 2);
         // Sides of a grid with two empty cells beyond the last index along each axis.
@@ -397,29 +400,23 @@ impl EuclideanClusterer {
         self.keys[self.order[self.cell_start[c] as usize] as usize]
     }
 
-    /// The cell's indices along x, y and z.
+    /// The cell's indices along x, y and z (those of its first point; any point of a cell
+    /// gives them).
     fn cell_index(&self, c: usize) -> [i64; 3] {
-        let key = self.cell_key(c);
-        match self.dense {
-            Some((sy, sz)) => [
-                (key / (sy * sz)) as i64,
-                (key / sz % sy) as i64,
-                (key % sz) as i64,
-            ],
-            None => {
-                let mask = (1u64 << AXIS_BITS) - 1;
-                [
-                    ((key >> (2 * AXIS_BITS)) & mask) as i64,
-                    ((key >> AXIS_BITS) & mask) as i64,
-                    (key & mask) as i64,
-                ]
-            }
-        }
+        let (origin, inv) = self.grid_origin;
+        let first = self.cell_start[c] as usize;
+        let index = |v: f32, o: f32| ((v - o) * inv) as i64;
+        [
+            index(self.sx[first], origin[0]),
+            index(self.sy[first], origin[1]),
+            index(self.sz[first], origin[2]),
+        ]
     }
 
     /// Marks, per cell, whether its component (as joined so far) is isolated: its box of cell
-    /// indices, grown by 2 along each axis, meets no other component's box. Components are
-    /// compared pairwise, so beyond `MAX_COMPARED_COMPONENTS` none is marked.
+    /// indices, grown by 2 along each axis, meets no other component's box. Beyond
+    /// `MAX_COMPARED_COMPONENTS` components none is marked (speckle noise, where the sweep
+    /// gains little).
     fn mark_isolated_components(&mut self) {
         let cells = self.parent.len();
         self.isolated.clear();
@@ -449,9 +446,22 @@ impl EuclideanClusterer {
         let near = |p: &([i64; 3], [i64; 3]), q: &([i64; 3], [i64; 3])| {
             (0..3).all(|a| p.0[a] - 2 <= q.1[a] && q.0[a] <= p.1[a] + 2)
         };
-        let isolated: Vec<bool> = (0..boxes.len())
-            .map(|i| (0..boxes.len()).all(|j| i == j || !near(&boxes[i], &boxes[j])))
-            .collect();
+        // Sweep along x: boxes in order of their lowest x; a box can only be near the ones
+        // that start within two cells of its end.
+        let mut by_x: Vec<usize> = (0..boxes.len()).collect();
+        by_x.sort_unstable_by_key(|&i| boxes[i].0[0]);
+        let mut isolated = vec![true; boxes.len()];
+        for (k, &i) in by_x.iter().enumerate() {
+            for &j in &by_x[k + 1..] {
+                if boxes[j].0[0] > boxes[i].1[0] + 2 {
+                    break;
+                }
+                if near(&boxes[i], &boxes[j]) {
+                    isolated[i] = false;
+                    isolated[j] = false;
+                }
+            }
+        }
         for c in 0..cells {
             let root = self.find(c as u32) as usize;
             self.isolated[c] = isolated[slot[root] as usize];

@@ -81,7 +81,7 @@ impl ConvexHull {
     /// [`contains`](Self::contains), trying first the fan triangle `*wedge` (the one that held
     /// the previous point; updated): neighbouring pixels mostly share it, which saves the
     /// bisection. Same answer for any `wedge`.
-    #[inline]
+    #[inline(always)]
     pub fn contains_from(&self, p: [f64; 2], wedge: &mut usize) -> bool {
         let v = &self.vertices;
         let n = v.len();

@@ -97,7 +97,7 @@ pub fn describe(
         for a in 0..3 {
             sum[a] += f64::from(p[a]);
         }
-        top = top.max(f64::from(points.height[k]));
+        top = larger(top, f64::from(points.height[k]));
         points_base.push(p);
         let pixel = points.pixel[k];
         pixels.push(pixel);
@@ -125,13 +125,26 @@ pub fn describe(
     }
 }
 
+/// The smaller of two finite values: one comparison (`f64::min`'s NaN handling costs several
+/// instructions in these per-point loops; the points are finite).
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
+/// The larger of two finite values (see [`smaller`]).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
 /// Principal axes of the occupied footprint cells.
 fn footprint_axes(points: &[[f32; 3]]) -> [[f64; 2]; 2] {
     let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in points {
         for a in 0..2 {
-            min[a] = min[a].min(f64::from(p[a]));
-            max[a] = max[a].max(f64::from(p[a]));
+            min[a] = smaller(min[a], f64::from(p[a]));
+            max[a] = larger(max[a], f64::from(p[a]));
         }
     }
     let span = (max[0] - min[0]).max(max[1] - min[1]);
@@ -190,8 +203,8 @@ fn extent_along(points: &[[f32; 3]], axes: &[[f64; 2]; 2]) -> ([f64; 2], [f64; 2
         let (x, y) = (f64::from(p[0]), f64::from(p[1]));
         for a in 0..2 {
             let t = axes[a][0] * x + axes[a][1] * y;
-            lo[a] = lo[a].min(t);
-            hi[a] = hi[a].max(t);
+            lo[a] = smaller(lo[a], t);
+            hi[a] = larger(hi[a], t);
         }
     }
     if points.is_empty() {

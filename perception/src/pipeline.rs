@@ -214,7 +214,7 @@ impl Perception {
     pub fn perceive(&mut self, cloud: &OrganizedCloud, orientation: Orientation) -> Scene {
         let (width, height) = (cloud.width(), cloud.height());
         let started = Instant::now();
-        if cloud.valid_count() == 0 {
+        if cloud.z().iter().all(|z| z.is_nan()) {
             return Scene::empty(
                 width,
                 height,
@@ -424,8 +424,6 @@ struct ViewExtent {
     row_last: Vec<u32>,
     col_first: Vec<u32>,
     col_last: Vec<u32>,
-    /// Columns whose end is not yet found, during `measure`.
-    open_columns: Vec<u32>,
 }
 
 impl ViewExtent {
@@ -448,26 +446,18 @@ impl ViewExtent {
                 self.row_last[r] = row.iter().rposition(|v| !v.is_nan()).unwrap_or(first) as u32;
             }
         }
-        // Columns: rows from the top (then from the bottom), each row testing only the columns
-        // that have not yet met a valid pixel; row-major, and a column stops costing anything
-        // once its end is found (an empty column, like a Kinect's left band, is read whole).
-        let rows: Vec<&[f32]> = z.chunks_exact(w.max(1)).take(h).collect();
-        for (from_bottom, ends) in [(false, &mut self.col_first), (true, &mut self.col_last)] {
-            self.open_columns.clear();
-            self.open_columns.extend(0..w as u32);
-            for k in 0..rows.len() {
-                if self.open_columns.is_empty() {
-                    break;
-                }
-                let r = if from_bottom { rows.len() - 1 - k } else { k };
-                let row = rows[r];
-                self.open_columns.retain(|&c| {
-                    let valid = row.get(c as usize).is_some_and(|v| !v.is_nan());
-                    if valid {
-                        ends[c as usize] = r as u32;
-                    }
-                    !valid
-                });
+        // Columns: one pass over the rows, branch-free per column (a loop that vectorises): the
+        // first row with a valid pixel is the smallest, the last the latest.
+        for (r, row) in z.chunks_exact(w.max(1)).take(h).enumerate() {
+            let r = r as u32;
+            let (first, last) = (
+                &mut self.col_first[..row.len()],
+                &mut self.col_last[..row.len()],
+            );
+            for ((f, l), v) in first.iter_mut().zip(last.iter_mut()).zip(row) {
+                let valid = !v.is_nan();
+                *f = if valid { (*f).min(r) } else { *f };
+                *l = if valid { r } else { *l };
             }
         }
     }
