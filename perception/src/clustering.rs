@@ -187,8 +187,10 @@ impl EuclideanClusterer {
         }
         let inv = 1.0 / cell_m;
         self.grid_origin = (origin, inv);
-        // Indices start at 2 so that neighbour offsets of −2 stay non-negative.
-        let index = |v: f32, o: f32| u64::from(((v - o) * inv) as u32 + 2);
+        // Indices start at 2 so that neighbour offsets of −2 stay non-negative. They are below
+        // 2²¹ (checked above), so the conversion through `i32` (one instruction, where `u32`
+        // takes several) is exact.
+        let index = |v: f32, o: f32| (((v - o) * inv) as i32).max(0) as u64 + 2;
         // Sides of a grid with two empty cells beyond the last index along each axis.
         let sides = [index(x1, x0) + 3, index(y1, y0) + 3, index(z1, z0) + 3];
         let cells_in_box = sides[0].saturating_mul(sides[1]).saturating_mul(sides[2]);

@@ -456,8 +456,8 @@ impl ViewExtent {
             );
             for ((f, l), v) in first.iter_mut().zip(last.iter_mut()).zip(row) {
                 let valid = !v.is_nan();
-                *f = if valid { (*f).min(r) } else { *f };
-                *l = if valid { r } else { *l };
+                *f = (*f).min(if valid { r } else { u32::MAX });
+                *l = (*l).max(if valid { r } else { 0 });
             }
         }
     }
