@@ -117,7 +117,7 @@ impl EuclideanClusterer {
         z: &[f32],
         tolerance_m: f32,
     ) -> Result<&[u32], ClusterError> {
-        self.run(x, y, z, tolerance_m)?;
+        cluster_dispatched(self, x, y, z, tolerance_m)?;
         Ok(&self.labels)
     }
 
@@ -126,6 +126,7 @@ impl EuclideanClusterer {
         &self.labels
     }
 
+    #[inline(always)]
     fn run(
         &mut self,
         x: &[f32],
@@ -516,6 +517,18 @@ impl EuclideanClusterer {
         self.compact = compact;
         self.components = next as usize;
     }
+}
+
+/// [`EuclideanClusterer::run`], compiled for AVX2 too.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn cluster_dispatched(
+    clusterer: &mut EuclideanClusterer,
+    x: &[f32],
+    y: &[f32],
+    z: &[f32],
+    tolerance_m: f32,
+) -> Result<(), ClusterError> {
+    clusterer.run(x, y, z, tolerance_m)
 }
 
 /// Smallest and largest value of a non-empty slice of finite values.

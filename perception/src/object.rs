@@ -80,6 +80,7 @@ const CELL_M: f64 = 0.005;
 const MAX_GRID: usize = 256;
 
 /// Describes the object made of the points `members` (indices into `points`).
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn describe(
     points: &PointsAbove,
     members: &[u32],

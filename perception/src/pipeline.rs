@@ -428,38 +428,7 @@ struct ViewExtent {
 
 impl ViewExtent {
     fn measure(&mut self, cloud: &OrganizedCloud) {
-        let (w, h) = (cloud.width(), cloud.height());
-        for (v, len, fill) in [
-            (&mut self.row_first, h, u32::MAX),
-            (&mut self.row_last, h, 0),
-            (&mut self.col_first, w, u32::MAX),
-            (&mut self.col_last, w, 0),
-        ] {
-            v.clear();
-            v.resize(len, fill);
-        }
-        let z = cloud.z();
-        // Rows: scan in from each end; a scan stops at the first valid pixel.
-        for (r, row) in z.chunks_exact(w.max(1)).take(h).enumerate() {
-            if let Some(first) = row.iter().position(|v| !v.is_nan()) {
-                self.row_first[r] = first as u32;
-                self.row_last[r] = row.iter().rposition(|v| !v.is_nan()).unwrap_or(first) as u32;
-            }
-        }
-        // Columns: one pass over the rows, branch-free per column (a loop that vectorises): the
-        // first row with a valid pixel is the smallest, the last the latest.
-        for (r, row) in z.chunks_exact(w.max(1)).take(h).enumerate() {
-            let r = r as u32;
-            let (first, last) = (
-                &mut self.col_first[..row.len()],
-                &mut self.col_last[..row.len()],
-            );
-            for ((f, l), v) in first.iter_mut().zip(last.iter_mut()).zip(row) {
-                let valid = !v.is_nan();
-                *f = (*f).min(if valid { r } else { u32::MAX });
-                *l = (*l).max(if valid { r } else { 0 });
-            }
-        }
+        measure_view(self, cloud);
     }
 
     /// True when pixel `(r, c)` lies within `margin` pixels of where its row's or column's data
@@ -478,6 +447,44 @@ impl ViewExtent {
             || c32.saturating_add(margin) > rl
             || r32 < cf.saturating_add(margin)
             || r32.saturating_add(margin) > cl
+    }
+}
+
+/// [`ViewExtent::measure`], compiled for AVX2 too (the column pass's `u32` minima need
+/// SSE4.1 or later to vectorise).
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn measure_view(view: &mut ViewExtent, cloud: &OrganizedCloud) {
+    let (w, h) = (cloud.width(), cloud.height());
+    for (v, len, fill) in [
+        (&mut view.row_first, h, u32::MAX),
+        (&mut view.row_last, h, 0),
+        (&mut view.col_first, w, u32::MAX),
+        (&mut view.col_last, w, 0),
+    ] {
+        v.clear();
+        v.resize(len, fill);
+    }
+    let z = cloud.z();
+    // Rows: scan in from each end; a scan stops at the first valid pixel.
+    for (r, row) in z.chunks_exact(w.max(1)).take(h).enumerate() {
+        if let Some(first) = row.iter().position(|v| !v.is_nan()) {
+            view.row_first[r] = first as u32;
+            view.row_last[r] = row.iter().rposition(|v| !v.is_nan()).unwrap_or(first) as u32;
+        }
+    }
+    // Columns: one pass over the rows, branch-free per column (a loop that vectorises): the
+    // first row with a valid pixel is the smallest, the last the latest.
+    for (r, row) in z.chunks_exact(w.max(1)).take(h).enumerate() {
+        let r = r as u32;
+        let (first, last) = (
+            &mut view.col_first[..row.len()],
+            &mut view.col_last[..row.len()],
+        );
+        for ((f, l), v) in first.iter_mut().zip(last.iter_mut()).zip(row) {
+            let valid = !v.is_nan();
+            *f = (*f).min(if valid { r } else { u32::MAX });
+            *l = (*l).max(if valid { r } else { 0 });
+        }
     }
 }
 

@@ -240,6 +240,7 @@ const FOOTPRINT_BIN_M: f32 = 0.005;
 /// The convex hull of the horizontal projection of `points`, from the smallest and largest y in
 /// each 5 mm bin of x (a subset of the points, so the hull lies inside the true one and within
 /// one bin of it), in linear time.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn footprint_hull(points: &PointsAbove) -> ConvexHull {
     let min_x = points.x.iter().copied().fold(f32::INFINITY, f32::min);
     let max_x = points.x.iter().copied().fold(f32::NEG_INFINITY, f32::max);
