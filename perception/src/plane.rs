@@ -451,8 +451,10 @@ fn collect_candidates(
 fn inlier_moments(finder: &PlaneFinder, h: &Hypothesis, distance_m: f32, cos_max: f32) -> Moments {
     let [x, y, z, nx, ny, nz] = finder.columns();
     // The foot of the perpendicular from the first candidate: a point on the plane.
-    let o = match (finder.x.first(), finder.y.first(), finder.z.first()) {
-        (Some(&px), Some(&py), Some(&pz)) => {
+    // The columns keep stale values beyond `found` (see `collect_candidates`).
+    let first = |column: &[f32]| column[..finder.found].first().copied();
+    let o = match (first(&finder.x), first(&finder.y), first(&finder.z)) {
+        (Some(px), Some(py), Some(pz)) => {
             let e = h.n[0] * px + h.n[1] * py + h.n[2] * pz - h.d;
             [px - e * h.n[0], py - e * h.n[1], pz - e * h.n[2]]
         }
