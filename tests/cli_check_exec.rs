@@ -82,10 +82,18 @@ fn check_models_prints_groot2_tree_nodes_model() {
     let text = stdout(&out);
     assert!(text.contains("<TreeNodesModel>"), "{text}");
     assert!(text.contains("<Decorator ID=\"Timeout\">"), "{text}");
+    // Type names as BehaviorTree.CPP's `writeTreeNodesModelXML` writes them (demangled C++),
+    // node descriptions as its metadata: what Groot2 imports.
     assert!(
-        text.contains("<input_port name=\"msec\" type=\"u64\">"),
+        text.contains("<input_port name=\"msec\" type=\"unsigned long\">"),
         "{text}"
     );
+    assert!(
+        !text.contains("type=\"u64\"") && !text.contains("type=\"u32\""),
+        "{text}"
+    );
+    assert!(!text.contains("<description>"), "{text}");
+    assert!(text.contains("<MetadataFields>"), "{text}");
 }
 
 #[test]

@@ -1,4 +1,5 @@
-//! End-to-end: `mantis perceive --json` on a real cloud from shared/data.
+//! End-to-end: `mantis perceive` on real clouds (shared research data, skipped when absent) and
+//! on broken files made from the repository's test clouds.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "../perception/tests/support/data_dir.rs"]
@@ -8,7 +9,9 @@ use std::process::Command;
 
 #[test]
 fn perceive_json_on_mosd_learn0_reports_the_table_and_two_boxes() {
-    let file = data_dir::shared_file("mOSD_learn0.pcd");
+    let Some(file) = data_dir::shared_file("mOSD_learn0.pcd") else {
+        return;
+    };
     let out = Command::new(env!("CARGO_BIN_EXE_mantis"))
         .args(["perceive", "--json", "--repeat", "3"])
         .arg(&file)
@@ -48,7 +51,10 @@ fn perceive_json_on_mosd_learn0_reports_the_table_and_two_boxes() {
 fn perceive_rejects_a_truncated_file_with_exit_code_2() {
     let dir = std::env::temp_dir().join(format!("mantis-cli-perceive-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let bytes = std::fs::read(data_dir::shared_file("mOSD_learn0.pcd")).unwrap();
+    let bytes = std::fs::read(data_dir::repository_file(
+        "table_scene_mug_stereo_textured.pcd",
+    ))
+    .unwrap();
     let cut = dir.join("cut.pcd");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_mantis"))

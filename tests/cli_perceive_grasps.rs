@@ -1,4 +1,4 @@
-//! End-to-end: `mantis perceive --grasps` on a real cloud from shared/data plans a grasp for
+//! End-to-end: `mantis perceive --grasps` on a real cloud from testdata/pcl plans a grasp for
 //! every perceived object, reports it in DESIGN.md's JSON and draws it with `--render`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -13,7 +13,7 @@ use serde_json::Value;
 
 /// The carton between two detergent bottles on a carpet (Kinect, 640x480).
 fn milk_carton_scene() -> PathBuf {
-    data_dir::shared_file("milk_cartoon_all_small_clorox.pcd")
+    data_dir::repository_file("milk_cartoon_all_small_clorox.pcd")
 }
 
 fn mantis(args: &[&str], file: &Path) -> std::process::Output {

@@ -464,3 +464,56 @@ fn a_planner_killed_mid_run_fails_the_tree_naming_it_and_the_next_run_succeeds()
     });
     drop(deployment);
 }
+
+/// The README's distributed block started the wrong way round: `mantis exec`, the planner and
+/// perception first, as clients of a router that is not there yet, then `mantis sim`, which
+/// runs the router. Each client keeps trying to connect (`--connect-timeout`), exec waits for
+/// the services its skills call, and the run succeeds.
+#[test]
+fn parts_started_in_reverse_order_find_each_other_and_put_the_cup_into_the_bowl() {
+    let endpoint = free_endpoint();
+    let client = |first: &[&str]| {
+        let mut a = strings(first);
+        a.extend(strings(&[
+            "--zenoh-config",
+            &client_config().display().to_string(),
+            "--connect",
+            &endpoint,
+        ]));
+        a
+    };
+    let mut exec = Mantis::start(
+        "exec",
+        &client(&["exec", "trees/pick_and_place.xml", "--summary"]),
+    );
+    let _planner = Mantis::start("planner", &client(&["planner"]));
+    let _perception = Mantis::start("perception", &client(&["perception", "--no-stream"]));
+    std::thread::sleep(Duration::from_millis(1500));
+    let _sim = Mantis::start(
+        "sim",
+        &strings(&[
+            "sim",
+            "scenarios/pick_and_place.toml",
+            "--zenoh-config",
+            &root()
+                .join("config/zenoh/router.json5")
+                .display()
+                .to_string(),
+            "--listen",
+            &endpoint,
+        ]),
+    )
+    .ready("mantis sim: serving");
+    let status = exec.wait(RUN);
+    let out = exec.stdout();
+    let err = exec.stderr();
+    assert!(
+        status.success() && out.starts_with("SUCCESS"),
+        "{status}\nstdout:\n{out}\nstderr:\n{err}"
+    );
+    assert!(
+        err.contains("waiting for"),
+        "exec said what it waited for: {err}"
+    );
+    assert!(!err.contains(".rs:"), "no source paths in messages: {err}");
+}

@@ -25,6 +25,7 @@ async fn open(file: &str, listen: Option<&str>, connect: Option<&str>) -> Sessio
         connect: connect.into_iter().map(String::from).collect(),
         config_file: Some(config(file)),
         no_shared_memory: false,
+        connect_retry: std::time::Duration::ZERO,
     }
     .open()
     .await

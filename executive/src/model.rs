@@ -265,8 +265,10 @@ impl NodeModel {
             }
         }
         if !self.description.is_empty() {
+            // BehaviorTree.CPP keeps a node's free-form facts as metadata
+            // (`TreeNodeManifest::metadata`), which Groot2 shows and keeps.
             out.push_str(&format!(
-                "      <description>{}</description>\n",
+                "      <MetadataFields>\n        <Metadata description=\"{}\"/>\n      </MetadataFields>\n",
                 escape(&self.description)
             ));
         }
@@ -310,7 +312,7 @@ mod tests {
         assert!(
             xml.contains("<input_port name=\"speed_mps\" type=\"double\">how fast</input_port>")
         );
-        assert!(xml.contains("<input_port name=\"retries\" type=\"u32\" default=\"2\"/>"));
+        assert!(xml.contains("<input_port name=\"retries\" type=\"unsigned int\" default=\"2\"/>"));
         assert!(xml.contains("<output_port name=\"result\" type=\"std::string\"/>"));
     }
 }

@@ -205,10 +205,13 @@ fn integer_from_value(value: &Value) -> Result<i128, String> {
     }
 }
 
+/// Integer ports, named as BehaviorTree.CPP's models name them: the C++ type that
+/// `BT::demangle` prints on Linux (GCC's and Clang's demangler), so Groot2 shows the same
+/// types as for BehaviorTree.CPP nodes.
 macro_rules! integer_port {
-    ($($t:ty),*) => {$(
+    ($($t:ty => $cpp:literal),*) => {$(
         impl PortValue for $t {
-            fn type_name() -> String { stringify!($t).into() }
+            fn type_name() -> String { $cpp.into() }
             fn parse_port(text: &str) -> Result<Self, String> {
                 let wide = parse_integer(text)?;
                 <$t>::try_from(wide).map_err(|_| format!("{wide} is out of range for {}", stringify!($t)))
@@ -223,7 +226,17 @@ macro_rules! integer_port {
         }
     )*};
 }
-integer_port!(i8, i16, i32, i64, u8, u16, u32, u64, usize);
+integer_port!(
+    i8 => "signed char",
+    i16 => "short",
+    i32 => "int",
+    i64 => "long",
+    u8 => "unsigned char",
+    u16 => "unsigned short",
+    u32 => "unsigned int",
+    u64 => "unsigned long",
+    usize => "unsigned long"
+);
 
 fn parse_f64(text: &str) -> Result<f64, String> {
     let t = text.trim();
@@ -298,7 +311,7 @@ pub fn parse_status(text: &str) -> Result<NodeStatus, String> {
 
 impl PortValue for NodeStatus {
     fn type_name() -> String {
-        "NodeStatus".into()
+        "BT::NodeStatus".into()
     }
     fn parse_port(text: &str) -> Result<Self, String> {
         parse_status(text)
@@ -316,7 +329,9 @@ impl PortValue for NodeStatus {
 
 impl<T: PortValue> PortValue for Vec<T> {
     fn type_name() -> String {
-        format!("std::vector<{}>", T::type_name())
+        // As `BT::demangle` prints `std::vector<double>`: with its allocator.
+        let item = T::type_name();
+        format!("std::vector<{item}, std::allocator<{item}> >")
     }
     fn parse_port(text: &str) -> Result<Self, String> {
         if text.trim().is_empty() {

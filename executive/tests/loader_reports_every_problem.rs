@@ -23,7 +23,7 @@ fn every_problem_of_a_broken_file_is_reported_with_its_position() {
     }
     let expected = [
         "broken.xml:3:5: unknown node `Sequense`; did you mean `Sequence`?",
-        "broken.xml:4:22: port `msec` of `Timeout` (u64): `soon` is not an integer",
+        "broken.xml:4:22: port `msec` of `Timeout` (unsigned long): `soon` is not an integer",
         "broken.xml:5:15: `Work` has no port `mesc`; did you mean `msec`? (its ports: msec, cleanup_msec, result)",
         "broken.xml:7:7: `Inverter` is a decorator and needs exactly 1 children, found 0",
         "broken.xml:8:29: script error in `code`: expected an operand, found the end of the script",
@@ -82,9 +82,9 @@ fn wrong_literal_types_and_output_literals_are_reported() {
     assert_eq!(
         got,
         [
-            "<string>:1:83: port `success_count` of `Parallel` (i64): `two` is not an integer",
+            "<string>:1:83: port `success_count` of `Parallel` (long): `two` is not an integer",
             "<string>:1:101: port `value` of `Flag` (bool): `maybe` is not a bool (valid: true, false, 1, 0)",
-            "<string>:1:136: port `queue` of `LoopInt` (std::vector<i64>): `x` is not an integer",
+            "<string>:1:136: port `queue` of `LoopInt` (std::vector<long, std::allocator<long> >): `x` is not an integer",
             "<string>:1:148: output port `value` of `LoopInt` must name a blackboard entry, like `{value}`; found `v`",
         ]
     );

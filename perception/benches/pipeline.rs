@@ -14,8 +14,14 @@ use perception::{
     points_above, read_pcd, support_hull,
 };
 
+/// The benchmarks' cloud, from the shared research data.
+fn learn36() -> std::path::PathBuf {
+    data_dir::shared_file("mOSD_learn36.pcd")
+        .expect("the perception benchmarks need mOSD_learn36.pcd (set MANTIS_SHARED_DATA)")
+}
+
 fn clouds() -> Vec<(&'static str, OrganizedCloud)> {
-    let full = read_pcd(&data_dir::shared_file("mOSD_learn36.pcd")).unwrap();
+    let full = read_pcd(&learn36()).unwrap();
     let small = full.subsample(4).unwrap();
     vec![("640x480", full), ("160x120", small)]
 }
@@ -125,7 +131,7 @@ fn stages(c: &mut Criterion) {
 
 /// The normals' cost does not depend on the window radius.
 fn normal_radius(c: &mut Criterion) {
-    let cloud = read_pcd(&data_dir::shared_file("mOSD_learn36.pcd")).unwrap();
+    let cloud = read_pcd(&learn36()).unwrap();
     let mut estimator = IntegralNormals::new();
     let mut normals = Normals::default();
     for radius in [2usize, 8, 16] {

@@ -1,4 +1,5 @@
-//! Perception on the real clouds of shared/data (their README states what each shows).
+//! Perception on real clouds: the Point Cloud Library's test clouds in `testdata/pcl/` and the
+//! labelled mOSD scenes of the shared research data (skipped with a visible line when absent).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "support/data_dir.rs"]
@@ -14,10 +15,23 @@ const FILES: [&str; 5] = [
     "frame_20121214T142255.814212.pcd",
 ];
 
+/// The path of a real cloud: the repository's copy of the Point Cloud Library's test clouds, or
+/// the shared research data for the mOSD scenes (`None`, with a skip line, when absent).
+fn cloud_file(name: &str) -> Option<std::path::PathBuf> {
+    if name.starts_with("mOSD") {
+        data_dir::shared_file(name)
+    } else {
+        Some(data_dir::repository_file(name))
+    }
+}
+
 #[test]
-fn every_shared_cloud_reads_as_organized_640x480() {
+fn every_real_cloud_reads_as_organized_640x480() {
     for name in FILES {
-        let cloud = read_pcd(&data_dir::shared_file(name)).unwrap();
+        let Some(path) = cloud_file(name) else {
+            continue;
+        };
+        let cloud = read_pcd(&path).unwrap();
         assert_eq!((cloud.width(), cloud.height()), (640, 480), "{name}");
         assert!(
             cloud.valid_count() > 100_000,
@@ -33,9 +47,13 @@ fn every_shared_cloud_reads_as_organized_640x480() {
     }
 }
 
-/// Perceives a shared file at full resolution and subsampled by 4, with `params`.
+/// Perceives a real cloud at full resolution and subsampled by 4, with `params`; nothing when
+/// the file is absent (after a skip line).
 fn perceive_both(name: &str, params: PerceptionParams) -> Vec<(OrganizedCloud, Scene)> {
-    let full = read_pcd(&data_dir::shared_file(name)).unwrap();
+    let Some(path) = cloud_file(name) else {
+        return Vec::new();
+    };
+    let full = read_pcd(&path).unwrap();
     let small = full.subsample(4).unwrap();
     [full, small]
         .into_iter()
@@ -182,6 +200,9 @@ fn mosd_iou(name: &str) -> Vec<(u32, f64)> {
 #[test]
 fn mosd_ground_truth_objects_each_match_one_cluster() {
     for name in ["mOSD_learn0.pcd", "mOSD_learn36.pcd"] {
+        if data_dir::shared_file(name).is_none() {
+            continue;
+        }
         let ious = mosd_iou(name);
         assert!(!ious.is_empty());
         for (id, iou) in ious {

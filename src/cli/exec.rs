@@ -161,8 +161,11 @@ async fn run_published(
     options: &TreeOptions,
 ) -> anyhow::Result<(executive::RunOutcome, Tree, Option<RobotConnection>)> {
     let session = args.zenoh.options().open().await?;
-    let (mut tree, robot) =
-        super::exec_robot::connect(args.clock, &session, keys, tree, &args.tree, options).await?;
+    let discovery = std::time::Duration::from_secs_f64(args.zenoh.connect_timeout);
+    let (mut tree, robot) = super::exec_robot::connect(
+        args.clock, &session, keys, tree, &args.tree, options, discovery,
+    )
+    .await?;
     let recorder = start_recorder(args, &session, keys).await?;
     let publisher =
         MonitorPublisher::start(&session, keys, &tree, MonitorOptions::default()).await?;

@@ -7,6 +7,7 @@
 
 use std::fmt::Write as _;
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
 use executive::{Resources, Substitution, SubstitutionRules, Tree, TreeOptions};
@@ -66,8 +67,10 @@ fn uses_skills(tree: &Tree, rules: Option<&SubstitutionRules>) -> bool {
 
 /// Connects `tree` to the robot when it needs to: when it uses skills, or `--clock robot`.
 ///
-/// Returns the tree to run, rebuilt from `path` with the skills' resources and the chosen clock
-/// added to `options`, and the connection to close afterwards; the tree as it was and no
+/// First waits up to `discovery` for the services the skills call (the robot's state, perception
+/// and the grasp planner) to be announced, so the parts of a distributed run may start in any
+/// order. Returns the tree to run, rebuilt from `path` with the skills' resources and the chosen
+/// clock added to `options`, and the connection to close afterwards; the tree as it was and no
 /// connection when it needs neither.
 ///
 /// # Errors
@@ -79,11 +82,22 @@ pub async fn connect(
     tree: Tree,
     path: &Path,
     options: &TreeOptions,
+    discovery: Duration,
 ) -> anyhow::Result<(Tree, Option<RobotConnection>)> {
     let skilled = uses_skills(&tree, options.substitutions.as_ref());
     if !skilled && clock != ClockChoice::Robot {
         return Ok((tree, None));
     }
+    let needed = if skilled {
+        vec![
+            ("the robot", keys.robot_state_query()),
+            ("perception", keys.perception_query()),
+            ("the grasp planner", keys.planner_grasp()),
+        ]
+    } else {
+        vec![("the robot", keys.robot_state_query())]
+    };
+    wait_for_services(session, &needed, discovery).await;
     let link = RobotLink::new(session.clone(), keys.clone(), Timeouts::default());
     let grasps = GraspLog::new();
     let mut options = options
@@ -102,6 +116,52 @@ pub async fn connect(
             )
         })?;
     Ok((tree, Some(RobotConnection { grasps })))
+}
+
+/// Longest wait for one liveliness answer while looking for the services.
+const LIVELINESS_QUERY: Duration = Duration::from_millis(200);
+/// Pause between two looks for the services.
+const DISCOVERY_PAUSE: Duration = Duration::from_millis(100);
+
+/// Waits until every service in `needed` (`(what, key)`) has announced itself, for at most
+/// `limit`; says once on stderr what it waits for, and goes on without the missing ones after
+/// `limit` (the skills then report them by name when they call).
+async fn wait_for_services(session: &Session, needed: &[(&str, String)], limit: Duration) {
+    let deadline = Instant::now() + limit;
+    let mut said = false;
+    loop {
+        let mut missing = Vec::new();
+        for (what, key) in needed {
+            if !interfaces::service::is_alive(session, key, LIVELINESS_QUERY).await {
+                missing.push(*what);
+            }
+        }
+        if missing.is_empty() {
+            if said {
+                eprintln!("mantis exec: all services are up");
+            }
+            return;
+        }
+        if Instant::now() >= deadline {
+            if !limit.is_zero() {
+                eprintln!(
+                    "warning: still no {} after {:.0} s; running the tree without",
+                    missing.join(", "),
+                    limit.as_secs_f64()
+                );
+            }
+            return;
+        }
+        if !said {
+            eprintln!(
+                "mantis exec: waiting for {} (up to {:.0} s, --connect-timeout)",
+                missing.join(", "),
+                limit.as_secs_f64()
+            );
+            said = true;
+        }
+        tokio::time::sleep(DISCOVERY_PAUSE).await;
+    }
 }
 
 /// The robot's clock unless `--clock wall`; with `auto`, the wall clock when the robot does

@@ -34,6 +34,23 @@ pub struct ZenohArgs {
     /// The robot's name: every key expression starts with `mantis/<robot>/`.
     #[arg(long, default_value = "cosero")]
     pub robot: String,
+    /// Keep trying for this long, seconds, when the endpoints to connect to do not answer yet
+    /// (the parts of a distributed run may start in any order); 0 tries once.
+    #[arg(long, value_name = "SECS", default_value_t = 30.0, value_parser = connect_timeout_s)]
+    pub connect_timeout: f64,
+}
+
+/// Parses `--connect-timeout`: seconds from 0 to one day.
+fn connect_timeout_s(text: &str) -> Result<f64, String> {
+    let secs: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
+    if (0.0..=86_400.0).contains(&secs) {
+        Ok(secs)
+    } else {
+        Err(format!("{secs} s is out of range: 0 to 86400 s"))
+    }
 }
 
 impl ZenohArgs {
@@ -44,6 +61,8 @@ impl ZenohArgs {
             connect: self.connect.clone(),
             config_file: self.zenoh_config.clone(),
             no_shared_memory: false,
+            // In range by the parser: 0 to one day.
+            connect_retry: std::time::Duration::from_secs_f64(self.connect_timeout),
         }
     }
 

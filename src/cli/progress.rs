@@ -1,9 +1,12 @@
 //! What `mantis run` shows while a tree runs: the running leaf's path (on a terminal) and one
-//! line per finished sub-task (subtrees and nodes given a name of their own).
+//! line per finished sub-task (subtrees and nodes given a name of their own), stamped with the
+//! tree clock's time when the sub-task finished.
 
 use std::io::{IsTerminal, Write};
 
-use executive::{NodeDescription, NodeKind, NodeStatus, Observer, Transition};
+use executive::{Clock, NodeDescription, NodeKind, NodeStatus, Observer, Transition};
+
+use super::sim_time::SimTime;
 
 /// Prints progress to stderr.
 #[derive(Debug)]
@@ -14,11 +17,15 @@ pub struct Progress {
     leaf: Vec<bool>,
     names: Vec<String>,
     terminal: bool,
+    /// Read when a sub-task finishes: a transition's own stamp is its tick's start, and a leaf
+    /// whose robot command ended during the tick finished later than that (the simulated clock
+    /// jumps by the command's duration).
+    clock: SimTime,
 }
 
 impl Progress {
-    /// Progress of a tree with these nodes.
-    pub fn new(nodes: &[NodeDescription]) -> Self {
+    /// Progress of a tree with these nodes, on the tree's (simulated) clock.
+    pub fn new(nodes: &[NodeDescription], clock: SimTime) -> Self {
         let mut subtask = vec![false; nodes.len()];
         let mut leaf = vec![false; nodes.len()];
         let mut names = vec![String::new(); nodes.len()];
@@ -37,6 +44,7 @@ impl Progress {
             leaf,
             names,
             terminal: std::io::stderr().is_terminal(),
+            clock,
         }
     }
 }
@@ -59,13 +67,12 @@ impl Observer for Progress {
         };
         let clear = if self.terminal { "\r\x1b[K" } else { "" };
         let name = self.names.get(i).map_or("", String::as_str);
+        let stamp_s = self.clock.now().max(t.stamp).as_secs_f64();
         let _ = match t.reason {
-            Some(r) if t.status == NodeStatus::Failure => writeln!(
-                err,
-                "{clear}{mark} {:7.1} s  {name}: {r}",
-                t.stamp.as_secs_f64()
-            ),
-            _ => writeln!(err, "{clear}{mark} {:7.1} s  {name}", t.stamp.as_secs_f64()),
+            Some(r) if t.status == NodeStatus::Failure => {
+                writeln!(err, "{clear}{mark} {stamp_s:7.1} s  {name}: {r}")
+            }
+            _ => writeln!(err, "{clear}{mark} {stamp_s:7.1} s  {name}"),
         };
     }
 }

@@ -266,7 +266,7 @@ async fn run_scenario(
         }
     };
     if progress {
-        tree.attach_observer(Box::new(Progress::new(&tree.nodes())));
+        tree.attach_observer(Box::new(Progress::new(&tree.nodes(), clock.clone())));
     }
     // The recorder first, so that it sees the tree's structure; then the run is published for
     // monitors (`mantis monitor` over `--listen`/`--connect`) as `mantis exec` publishes it.
