@@ -261,7 +261,7 @@ mod tests {
         assert_eq!(without_source_location(kept), kept);
     }
 
-    #[tokio::test]
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn an_absent_router_is_retried_for_the_connect_time_then_named() {
         // A port nothing listens on: bind one, note it, close it.
         let port = std::net::TcpListener::bind("127.0.0.1:0")
@@ -287,7 +287,7 @@ mod tests {
         assert!(!text.contains(".rs:"), "{text}");
     }
 
-    #[tokio::test]
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn a_router_that_starts_late_is_reached() {
         let port = std::net::TcpListener::bind("127.0.0.1:0")
             .unwrap()

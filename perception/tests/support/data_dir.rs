@@ -38,11 +38,15 @@ pub fn shared_file(name: &str) -> Option<PathBuf> {
             .name()
             .unwrap_or("this test")
             .to_string();
-        let line = format!(
-            "skipped: {test}: needs {name} from the shared research data, not found above {} \
-             (set MANTIS_SHARED_DATA)\n",
-            env!("CARGO_MANIFEST_DIR")
-        );
+        let place = match std::env::var_os("MANTIS_SHARED_DATA") {
+            Some(dir) => format!("not in MANTIS_SHARED_DATA={}", PathBuf::from(dir).display()),
+            None => format!(
+                "no shared/data above {} (set MANTIS_SHARED_DATA)",
+                env!("CARGO_MANIFEST_DIR")
+            ),
+        };
+        let line =
+            format!("skipped: {test}: needs {name} from the shared research data, {place}\n");
         // A lost skip line is no reason to fail the test.
         let _ = std::io::Write::write_all(&mut std::io::stderr(), line.as_bytes());
     }
