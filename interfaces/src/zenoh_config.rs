@@ -277,7 +277,7 @@ mod tests {
             ..Default::default()
         };
         let started = Instant::now();
-        let e = o.open().await.err().expect("nothing listens there");
+        let e = o.open().await.expect_err("nothing listens there");
         assert!(started.elapsed() >= Duration::from_millis(300), "{e}");
         let text = e.to_string();
         assert!(
