@@ -124,14 +124,11 @@ impl DepthFrame {
 
     /// Checks the buffer size against the dimensions, the intrinsics and the poses.
     pub fn validate(&self) -> Result<(), FrameError> {
-        if self.width == 0 || self.height == 0 {
-            return Err(FrameError::Size {
-                width: self.width,
-                height: self.height,
-                bytes: self.depth_mm_le.len(),
-            });
-        }
-        let expected = 2 * self.width as usize * self.height as usize;
+        let limits = crate::image_size::ImageLimits::default();
+        let (width, height) = (u64::from(self.width), u64::from(self.height));
+        let expected = limits
+            .bytes(width, height, 2)
+            .map_err(FrameError::Dimensions)?;
         if self.depth_mm_le.len() != expected {
             return Err(FrameError::Size {
                 width: self.width,
@@ -140,7 +137,7 @@ impl DepthFrame {
             });
         }
         if let Some(rgb) = &self.rgb
-            && rgb.len() != 3 * self.width as usize * self.height as usize
+            && Some(rgb.len()) != expected.checked_div(2).and_then(|p| p.checked_mul(3))
         {
             return Err(FrameError::ColourSize {
                 width: self.width,
@@ -178,7 +175,7 @@ pub enum FrameError {
     /// The buffer does not hold `width × height` 16-bit depths.
     #[error(
         "depth frame of {width}x{height} needs {} bytes in `depth_mm_le` (2 per pixel), found {bytes}",
-        2 * (*width as usize) * (*height as usize)
+        2 * u128::from(*width) * u128::from(*height)
     )]
     Size {
         /// Declared width.
@@ -191,7 +188,7 @@ pub enum FrameError {
     /// The colour image does not hold `width × height` RGB pixels.
     #[error(
         "colour image of {width}x{height} needs {} bytes in `rgb` (3 per pixel), found {bytes}",
-        3 * (*width as usize) * (*height as usize)
+        3 * u128::from(*width) * u128::from(*height)
     )]
     ColourSize {
         /// Declared width.
@@ -201,6 +198,10 @@ pub enum FrameError {
         /// Bytes found.
         bytes: usize,
     },
+    /// The declared width or height is zero or beyond the readers' limits
+    /// ([`ImageLimits`](crate::image_size::ImageLimits)).
+    #[error("depth frame: {0}")]
+    Dimensions(crate::image_size::ImageSizeError),
     /// An intrinsic is zero, negative or not finite.
     #[error(
         "intrinsics field `{field}` is {value}; focal lengths must be finite and > 0, the principal point finite"

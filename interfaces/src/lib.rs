@@ -21,13 +21,16 @@ mod bulk;
 mod byte_string;
 mod camera;
 pub mod codec;
+pub mod fuzz;
 mod geometry;
 mod grasp;
+pub mod image_size;
 mod keys;
 mod monitoring;
 mod perception;
 mod robot;
 mod robot_model;
+pub mod seconds;
 pub mod service;
 mod zenoh_config;
 
