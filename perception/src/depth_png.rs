@@ -12,10 +12,15 @@
 //! ```
 //!
 //! A pixel of value 0 is no reading.
+//!
+//! The image's declared size is checked against [`ImageLimits`] (65535 per side, a pixel
+//! budget of 16,777,216 by default) before its pixels are allocated, so a small file that
+//! declares a huge image (a decompression bomb) is refused by its header.
 
 use std::path::{Path, PathBuf};
 
 use interfaces::Intrinsics;
+use interfaces::image_size::{ImageLimits, ImageSizeError};
 use serde::Deserialize;
 
 use crate::cloud::{CloudError, DepthRange, OrganizedCloud};
@@ -55,6 +60,14 @@ pub enum DepthPngError {
         path: PathBuf,
         /// What it is instead.
         found: String,
+    },
+    /// The image declares a size beyond the reader's limits; nothing was allocated for it.
+    #[error("{path}: {source}")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Which limit.
+        source: ImageSizeError,
     },
     /// The intrinsics file does not parse.
     #[error("{path}: {message}")]
@@ -127,8 +140,18 @@ pub fn read_depth_png(
     intrinsics_path: &Path,
     range: DepthRange,
 ) -> Result<OrganizedCloud, DepthPngError> {
+    read_depth_png_with_limits(image, intrinsics_path, range, &ImageLimits::default())
+}
+
+/// [`read_depth_png`] with other limits on the image's size.
+pub fn read_depth_png_with_limits(
+    image: &Path,
+    intrinsics_path: &Path,
+    range: DepthRange,
+    limits: &ImageLimits,
+) -> Result<OrganizedCloud, DepthPngError> {
     let intrinsics = read_intrinsics(intrinsics_path)?;
-    let (width, height, depth) = read_png_u16(image)?;
+    let (width, height, depth) = read_png_u16(image, limits)?;
     let pinhole = Intrinsics {
         fx: intrinsics.fx,
         fy: intrinsics.fy,
@@ -149,15 +172,38 @@ pub fn read_depth_png(
     })
 }
 
-fn read_png_u16(path: &Path) -> Result<(usize, usize, Vec<u16>), DepthPngError> {
+/// Reads a 16-bit greyscale PNG file: width, height and the samples, row-major.
+fn read_png_u16(
+    path: &Path,
+    limits: &ImageLimits,
+) -> Result<(usize, usize, Vec<u16>), DepthPngError> {
+    let file = std::fs::File::open(path).map_err(|e| DepthPngError::Io {
+        path: path.to_owned(),
+        message: e.to_string(),
+    })?;
+    decode_png_u16(std::io::BufReader::new(file), path, limits)
+}
+
+/// Decodes a 16-bit greyscale PNG from `input`; `path` names it in errors.
+fn decode_png_u16(
+    input: impl std::io::BufRead + std::io::Seek,
+    path: &Path,
+    limits: &ImageLimits,
+) -> Result<(usize, usize, Vec<u16>), DepthPngError> {
     let io = |message: String| DepthPngError::Io {
         path: path.to_owned(),
         message,
     };
-    let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
-    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let mut decoder = png::Decoder::new(input);
     decoder.set_transformations(png::Transformations::IDENTITY);
     let mut reader = decoder.read_info().map_err(|e| io(e.to_string()))?;
+    let (declared_width, declared_height) = (reader.info().width, reader.info().height);
+    let pixels = limits
+        .pixels(u64::from(declared_width), u64::from(declared_height))
+        .map_err(|source| DepthPngError::TooLarge {
+            path: path.to_owned(),
+            source,
+        })?;
     let (colour, depth) = reader.output_color_type();
     if colour != png::ColorType::Grayscale || depth != png::BitDepth::Sixteen {
         return Err(DepthPngError::Format {
@@ -167,12 +213,16 @@ fn read_png_u16(path: &Path) -> Result<(usize, usize, Vec<u16>), DepthPngError> 
     }
     let size = reader
         .output_buffer_size()
-        .ok_or_else(|| io("image too large".into()))?;
+        .filter(|size| *size <= 2 * pixels)
+        .ok_or_else(|| io(format!("the decoder's buffer for {pixels} pixels is not 2 bytes each")))?;
     let mut buf = vec![0u8; size];
     let info = reader.next_frame(&mut buf).map_err(|e| io(e.to_string()))?;
     let (width, height) = (info.width as usize, info.height as usize);
+    let samples = buf
+        .get(..info.buffer_size())
+        .ok_or_else(|| io(format!("the frame holds more than the {size} bytes declared")))?;
     // PNG stores 16-bit samples big-endian.
-    let values = buf[..info.buffer_size()]
+    let values = samples
         .chunks_exact(2)
         .map(|c| u16::from_be_bytes([c[0], c[1]]))
         .collect();
@@ -277,5 +327,109 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("16-bit"), "{e}");
+    }
+
+    /// A small valid 16-bit greyscale PNG, in memory.
+    fn png_bytes(width: u32, height: u32) -> Vec<u8> {
+        let mut out = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut out, width, height);
+            enc.set_color(png::ColorType::Grayscale);
+            enc.set_depth(png::BitDepth::Sixteen);
+            let mut w = enc.write_header().unwrap();
+            let data: Vec<u8> = (0..width * height)
+                .flat_map(|i| (500 + i as u16).to_be_bytes())
+                .collect();
+            w.write_image_data(&data).unwrap();
+        }
+        out
+    }
+
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut crc = 0xffff_ffffu32;
+        for &b in bytes {
+            crc ^= u32::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 == 1 { (crc >> 1) ^ 0xedb8_8320 } else { crc >> 1 };
+            }
+        }
+        !crc
+    }
+
+    fn chunk(kind: &[u8; 4], data: &[u8]) -> Vec<u8> {
+        let mut c = (data.len() as u32).to_be_bytes().to_vec();
+        c.extend_from_slice(kind);
+        c.extend_from_slice(data);
+        let mut covered = kind.to_vec();
+        covered.extend_from_slice(data);
+        c.extend_from_slice(&crc32(&covered).to_be_bytes());
+        c
+    }
+
+    /// A PNG whose header declares `width × height` 16-bit grey pixels, followed by a few
+    /// bytes of image data (a decompression bomb's header, without its 200 KB body).
+    fn png_declaring(width: u32, height: u32) -> Vec<u8> {
+        let mut ihdr = width.to_be_bytes().to_vec();
+        ihdr.extend_from_slice(&height.to_be_bytes());
+        ihdr.extend_from_slice(&[16, 0, 0, 0, 0]);
+        let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+        png.extend(chunk(b"IHDR", &ihdr));
+        png.extend(chunk(b"IDAT", &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]));
+        png.extend(chunk(b"IEND", &[]));
+        png
+    }
+
+    fn decode(bytes: &[u8]) -> Result<(usize, usize, Vec<u16>), DepthPngError> {
+        decode_png_u16(std::io::Cursor::new(bytes), Path::new("mem.png"), &ImageLimits::default())
+    }
+
+    /// Regression: a 220 KB PNG of 10000 × 10000 pixels took 2.4 GB, 20000² passed 7 GB.
+    /// The header's size is refused before the pixels are allocated.
+    #[test]
+    fn a_decompression_bomb_is_refused_by_its_header() {
+        let (w, h, values) = decode(&png_bytes(8, 6)).unwrap();
+        assert_eq!((w, h, values.len()), (8, 6, 48));
+        for (width, height) in [(10_000, 10_000), (20_000, 20_000), (70_000, 1), (1, 70_000)] {
+            let e = decode(&png_declaring(width, height)).unwrap_err();
+            assert!(matches!(e, DepthPngError::TooLarge { .. }), "{width}x{height}: {e}");
+        }
+        // Within the limits the same header gets as far as the (short) image data.
+        let e = decode(&png_declaring(64, 64)).unwrap_err();
+        assert!(matches!(e, DepthPngError::Io { .. }), "{e}");
+        let small = ImageLimits {
+            max_pixels: 47,
+            ..ImageLimits::default()
+        };
+        let bytes = png_bytes(8, 6);
+        let e = decode_png_u16(std::io::Cursor::new(&bytes), Path::new("m.png"), &small).unwrap_err();
+        assert!(e.to_string().contains("more than the budget of 47"), "{e}");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(
+            interfaces::fuzz::cases(512)
+        ))]
+
+        /// A valid PNG with bytes overwritten or cut, or a header declaring any size: an image
+        /// or an error.
+        #[test]
+        fn fuzz_png_reader(
+            edits in proptest::collection::vec((0usize..4096, proptest::prelude::any::<u8>()), 0..6),
+            cut in proptest::option::of(0usize..4096),
+            width in proptest::prelude::any::<u32>(),
+            height in proptest::prelude::any::<u32>(),
+        ) {
+            let mut bytes = png_bytes(8, 6);
+            for (at, b) in edits {
+                let n = bytes.len();
+                bytes[at % n] = b;
+            }
+            if let Some(cut) = cut {
+                let n = bytes.len();
+                bytes.truncate(cut % n);
+            }
+            let _ = decode(&bytes);
+            let _ = decode(&png_declaring(width, height));
+        }
     }
 }

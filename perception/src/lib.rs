@@ -61,7 +61,7 @@ pub use lzf::LzfError;
 pub use message::{FrameStamp, object_message, scene_message, scene_message_with};
 pub use normals::{IntegralNormals, NormalParams, Normals};
 pub use object::{SegmentedObject, describe as describe_object};
-pub use pcd::{PcdError, parse_pcd, read_pcd};
+pub use pcd::{PcdError, parse_pcd, parse_pcd_with_limits, read_pcd};
 pub use pipeline::{PerceiveError, Perception, PerceptionParams, Scene, Support};
 pub use plane::{NoPlane, PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
 pub use render::{Picture, RenderError, render, write_png};

@@ -50,6 +50,9 @@ pub enum LzfError {
     },
 }
 
+/// The most bytes LZF makes of one input byte: a three-byte back reference copies 264.
+pub const MAX_EXPANSION: usize = 88;
+
 /// Decompresses `input` into exactly `expected_len` bytes.
 pub fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>, LzfError> {
     let mut out: Vec<u8> = Vec::with_capacity(expected_len);

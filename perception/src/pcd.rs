@@ -5,8 +5,16 @@
 //! them) become the cloud's colour and `label` its ground-truth labels; other fields are
 //! skipped. Every malformed header line, short data section and out-of-range value is an
 //! error that names the file and line, never a panic.
+//!
+//! Sizes are checked before anything is allocated for them: WIDTH and HEIGHT against
+//! [`ImageLimits`] (65535 per side, a pixel budget of 16,777,216 points by default; give
+//! others to [`parse_pcd_with_limits`]), the point stride and the section sizes with checked
+//! arithmetic, a compressed section's declared size against what LZF can expand its bytes to,
+//! and an ascii section's point count against its length. Only regular files are read.
 
 use std::path::{Path, PathBuf};
+
+use interfaces::image_size::{ImageLimits, ImageSizeError};
 
 use crate::cloud::{CloudError, OrganizedCloud};
 use crate::lzf::{self, LzfError};
@@ -49,6 +57,16 @@ pub enum PcdError {
         /// The decoder's error.
         source: LzfError,
     },
+    /// The header declares a cloud beyond the reader's limits; nothing was allocated for it.
+    #[error("{path}:{line}: {source}")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The header's `DATA` line.
+        line: usize,
+        /// Which limit.
+        source: ImageSizeError,
+    },
     /// The cloud is not organized or its buffers are inconsistent.
     #[error("{path}: {source}")]
     Cloud {
@@ -88,6 +106,10 @@ struct Header {
     fields: Vec<Field>,
     width: usize,
     height: usize,
+    /// width × height, within the limits.
+    points: usize,
+    /// Bytes of one point (all fields), within the limits once multiplied by `points`.
+    stride: usize,
     encoding: Encoding,
     /// Byte offset of the data section in the file.
     data_start: usize,
@@ -96,17 +118,36 @@ struct Header {
 }
 
 /// Reads an organized PCD file into a cloud (camera optical frame, metres, NaN at holes).
+///
+/// Only a regular file is read (not a device such as `/dev/zero`, nor a pipe).
 pub fn read_pcd(path: &Path) -> Result<OrganizedCloud, PcdError> {
-    let bytes = std::fs::read(path).map_err(|source| PcdError::Io {
+    let io = |source| PcdError::Io {
         path: path.to_owned(),
         source,
-    })?;
+    };
+    let metadata = std::fs::metadata(path).map_err(io)?;
+    if !metadata.is_file() {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file; a PCD file is read from a regular file only",
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
     parse_pcd(&bytes, path)
 }
 
-/// Parses PCD bytes; `path` is used in error messages only.
+/// Parses PCD bytes within the default [`ImageLimits`]; `path` is used in error messages only.
 pub fn parse_pcd(bytes: &[u8], path: &Path) -> Result<OrganizedCloud, PcdError> {
-    let header = parse_header(bytes, path)?;
+    parse_pcd_with_limits(bytes, path, &ImageLimits::default())
+}
+
+/// Parses PCD bytes, refusing a cloud beyond `limits` before allocating for it.
+pub fn parse_pcd_with_limits(
+    bytes: &[u8],
+    path: &Path,
+    limits: &ImageLimits,
+) -> Result<OrganizedCloud, PcdError> {
+    let header = parse_header(bytes, path, limits)?;
     let data = bytes.get(header.data_start..).unwrap_or(&[]);
     let columns = match header.encoding {
         Encoding::Ascii => read_ascii(data, &header, path)?,
@@ -228,6 +269,7 @@ impl HeaderLines {
         data_start: usize,
         path: &Path,
         line: usize,
+        limits: &ImageLimits,
     ) -> Result<Header, PcdError> {
         let counts = self.counts.unwrap_or_else(|| vec![1; self.fields.len()]);
         let fields = assemble_fields(self.fields, self.sizes, self.kinds, counts, path, line)?;
@@ -249,10 +291,36 @@ impl HeaderLines {
                 ),
             ));
         }
+        let too_large = |source| PcdError::TooLarge {
+            path: path.to_owned(),
+            line,
+            source,
+        };
+        let side = |v: usize| u64::try_from(v).unwrap_or(u64::MAX);
+        let points = limits
+            .pixels(side(width), side(height))
+            .map_err(too_large)?;
+        // At most 4096 elements of 8 bytes per field (`assemble_fields`), so no field
+        // overflows; the sum over the fields and the section are checked.
+        let stride = fields
+            .iter()
+            .try_fold(0usize, |acc, f| acc.checked_add(f.bytes()))
+            .ok_or_else(|| {
+                too_large(ImageSizeError::Bytes {
+                    width: side(width),
+                    height: side(height),
+                    bytes_per_pixel: u64::MAX,
+                })
+            })?;
+        limits
+            .bytes(side(width), side(height), side(stride))
+            .map_err(too_large)?;
         Ok(Header {
             fields,
             width,
             height,
+            points,
+            stride,
             encoding,
             data_start,
             lines: line,
@@ -261,7 +329,7 @@ impl HeaderLines {
 }
 
 /// Reads the header lines up to and including `DATA`.
-fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, PcdError> {
+fn parse_header(bytes: &[u8], path: &Path, limits: &ImageLimits) -> Result<Header, PcdError> {
     let mut seen = HeaderLines::default();
     let mut offset = 0usize;
     let mut line_no = 0usize;
@@ -288,7 +356,7 @@ fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, PcdError> {
         let key = words.next().unwrap_or_default();
         let values: Vec<&str> = words.collect();
         if let Some(encoding) = seen.take(key, &values, path, line_no)? {
-            return seen.finish(encoding, offset, path, line_no);
+            return seen.finish(encoding, offset, path, line_no, limits);
         }
     }
     Err(header_error(
@@ -371,14 +439,21 @@ fn decompress_section(data: &[u8], header: &Header, path: &Path) -> Result<Vec<u
             "missing the two 32-bit size words of binary_compressed data".into(),
         ));
     };
-    let expected =
-        header.width * header.height * header.fields.iter().map(Field::bytes).sum::<usize>();
+    // Checked against the limits when the header was read.
+    let expected = header.points * header.stride;
     if unpacked != expected {
         return Err(data_error(format!(
             "declares {unpacked} uncompressed bytes, the header's fields need {expected}"
         )));
     }
-    let Some(stream) = data.get(8..8 + packed) else {
+    if unpacked > packed.saturating_mul(lzf::MAX_EXPANSION) {
+        return Err(data_error(format!(
+            "declares {unpacked} uncompressed bytes from {packed} compressed ones; LZF expands \
+             by at most {} times",
+            lzf::MAX_EXPANSION
+        )));
+    }
+    let Some(stream) = data.get(8..).and_then(|d| d.get(..packed)) else {
         return Err(data_error(format!(
             "declares {packed} compressed bytes, only {} follow",
             data.len().saturating_sub(8)
@@ -479,8 +554,8 @@ fn read_binary(
     path: &Path,
     layout: Layout,
 ) -> Result<Columns, PcdError> {
-    let n = header.width * header.height;
-    let stride: usize = header.fields.iter().map(Field::bytes).sum();
+    // Both checked against the limits when the header was read.
+    let (n, stride) = (header.points, header.stride);
     if data.len() < n * stride {
         return Err(PcdError::Data {
             path: path.to_owned(),
@@ -542,7 +617,7 @@ fn read_binary(
 }
 
 fn read_ascii(data: &[u8], header: &Header, path: &Path) -> Result<Columns, PcdError> {
-    let n = header.width * header.height;
+    let n = header.points;
     let text = std::str::from_utf8(data).map_err(|e| PcdError::Data {
         path: path.to_owned(),
         message: format!("ascii data is not text: {e}"),
@@ -555,6 +630,16 @@ fn read_ascii(data: &[u8], header: &Header, path: &Path) -> Result<Columns, PcdE
         acc += f.count;
     }
     let tokens_per_line = acc;
+    // A point takes at least one character and one separator per value.
+    if n.saturating_mul(2 * tokens_per_line) > data.len() {
+        return Err(PcdError::Data {
+            path: path.to_owned(),
+            message: format!(
+                "{n} points of {tokens_per_line} values declared, but the ascii data has only {} bytes",
+                data.len()
+            ),
+        });
+    }
     let (ix, _) = find_field(header, "x", path)?;
     let (iy, _) = find_field(header, "y", path)?;
     let (iz, _) = find_field(header, "z", path)?;
@@ -770,5 +855,112 @@ mod tests {
         let mut b = compressed();
         b[at] = 0xff; // compressed size beyond the file
         assert!(matches!(parse_pcd(&b, path), Err(PcdError::Data { .. })));
+    }
+
+    /// `bytes` with POINTS dropped and WIDTH, HEIGHT replaced.
+    fn declaring(bytes: &[u8], width: &str, height: &str) -> Vec<u8> {
+        let text = String::from_utf8_lossy(bytes).into_owned();
+        let end = text.find("DATA").unwrap();
+        let head = text[..end]
+            .replace("WIDTH 3", &format!("WIDTH {width}"))
+            .replace("HEIGHT 2", &format!("HEIGHT {height}"))
+            .replace("POINTS 6\n", "");
+        let mut out = head.into_bytes();
+        out.extend_from_slice(&bytes[end..]);
+        out
+    }
+
+    /// Regression: with POINTS absent, WIDTH × HEIGHT × stride wrapped: a "capacity overflow"
+    /// panic for binary and binary_compressed data, an abort allocating 3.46e18 bytes for
+    /// ascii. Now the declared size is refused before anything is allocated for it.
+    #[test]
+    fn huge_declared_sizes_are_refused_before_allocation() {
+        let path = Path::new("huge.pcd");
+        for bytes in [ascii(), binary(), compressed()] {
+            for (w, h) in [
+                ("4294967296", "4294967296"),
+                ("18446744073709551615", "2"),
+                ("65536", "1"),
+                ("65535", "65535"),
+                ("1000000000", "3"),
+                ("0", "2"),
+            ] {
+                let e = parse_pcd(&declaring(&bytes, w, h), path).unwrap_err();
+                assert!(matches!(e, PcdError::TooLarge { .. }), "{w}x{h}: {e}");
+            }
+        }
+        // Within the limits but far more than the file holds: refused by the data's length.
+        for bytes in [ascii(), binary(), compressed()] {
+            let e = parse_pcd(&declaring(&bytes, "4096", "4096"), path).unwrap_err();
+            assert!(matches!(e, PcdError::Data { .. }), "{e}");
+        }
+        // A smaller pixel budget is the caller's to give.
+        let small = ImageLimits {
+            max_pixels: 5,
+            ..ImageLimits::default()
+        };
+        let e = parse_pcd_with_limits(&binary(), path, &small).unwrap_err();
+        assert!(e.to_string().contains("more than the budget of 5"), "{e}");
+    }
+
+    /// A compressed section may not declare more than LZF can expand its bytes to.
+    #[test]
+    fn a_compressed_size_beyond_lzf_expansion_is_refused() {
+        let mut bytes = declaring(&compressed(), "4096", "4096");
+        let at = bytes.windows(17).position(|w| w == b"binary_compressed").unwrap() + 18;
+        bytes.truncate(at);
+        bytes.extend_from_slice(&4u32.to_le_bytes());
+        bytes.extend_from_slice(&((4096 * 4096 * 20) as u32).to_le_bytes());
+        bytes.extend_from_slice(&[0, 0, 0, 0]);
+        let e = parse_pcd(&bytes, Path::new("bomb.pcd")).unwrap_err();
+        assert!(e.to_string().contains("LZF expands by at most 88"), "{e}");
+    }
+
+    #[test]
+    fn devices_are_not_read() {
+        let e = read_pcd(Path::new("/dev/zero")).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+    }
+
+    /// Header values a hostile or broken file might carry.
+    const HOSTILE: [&str; 10] = [
+        "0", "1", "4294967296", "18446744073709551615", "-1", "65535", "nan", "8", "4097", "",
+    ];
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(
+            interfaces::fuzz::cases(512)
+        ))]
+
+        /// Header numbers replaced and data bytes overwritten or cut: a cloud or an error.
+        #[test]
+        fn fuzz_pcd_reader(
+            encoding in 0usize..3,
+            header_edits in proptest::collection::vec((0usize..64, 0usize..HOSTILE.len()), 0..3),
+            byte_edits in proptest::collection::vec((0usize..4096, proptest::prelude::any::<u8>()), 0..6),
+            cut in proptest::option::of(0usize..4096),
+        ) {
+            let bytes = [ascii(), binary(), compressed()][encoding].clone();
+            let text = String::from_utf8_lossy(&bytes).into_owned();
+            let end = text.find("DATA").unwrap();
+            let mut words: Vec<String> = text[..end].split(' ').map(str::to_owned).collect();
+            for (at, v) in header_edits {
+                let n = words.len();
+                let word = &mut words[at % n];
+                let tail = if word.ends_with('\n') { "\n" } else { "" };
+                *word = format!("{}{tail}", HOSTILE[v]);
+            }
+            let mut mutated = words.join(" ").into_bytes();
+            mutated.extend_from_slice(&bytes[end..]);
+            for (at, b) in byte_edits {
+                let n = mutated.len();
+                mutated[at % n] = b;
+            }
+            if let Some(cut) = cut {
+                let n = mutated.len();
+                mutated.truncate(cut % n);
+            }
+            let _ = parse_pcd(&mutated, Path::new("fuzz.pcd"));
+        }
     }
 }
