@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
+use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError, Seconds};
 use interfaces::service::call;
 use interfaces::{CallError, OperatorMessage, codec};
 
@@ -18,7 +18,7 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
             )
             .input::<String>("topic", "the operator topic")
             .input_default::<String>("question", "", "what the robot asks")
-            .input_default::<f64>(
+            .input_default::<Seconds>(
                 "timeout_s",
                 "60",
                 "how long to wait, seconds of the tree clock",
@@ -32,7 +32,7 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
 async fn wait_for_instruction(ctx: LeafContext) -> Result<(), LeafError> {
     let topic: String = ctx.input("topic")?;
     let question: String = ctx.input("question")?;
-    let timeout = Duration::from_secs_f64(ctx.input::<f64>("timeout_s")?.max(0.0));
+    let Seconds(timeout) = ctx.input("timeout_s")?;
     let link = ctx.resource::<crate::RobotLink>()?.clone();
     let key = link.keys().operator(&topic);
     // Listen before asking, so an answer published right after the question is not missed.

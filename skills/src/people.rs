@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
+use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError, Seconds};
 use interfaces::{
     Arm, BaseBox, BaseTarget, ComplianceCommand, Grasp, GraspKind, OrientationChange,
     PerceivedObject, Pose, Pose2, SceneObjects, TorsoCommand,
@@ -35,7 +35,7 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
                 "how far ahead to hold the object, metres",
             )
             .input_default::<f64>("height_m", "1.0", "height to hold it at, metres")
-            .input_default::<f64>("timeout_s", "20", "how long to wait for the person"),
+            .input_default::<Seconds>("timeout_s", "20", "how long to wait for the person"),
         hand_over,
     )?;
     registry.register_async(
@@ -214,7 +214,7 @@ async fn hand_over(ctx: LeafContext) -> Result<(), LeafError> {
     let held: Held = ctx.input("held")?;
     let reach_m: f64 = ctx.input("reach_m")?;
     let height_m: f64 = ctx.input("height_m")?;
-    let timeout = Duration::from_secs_f64(ctx.input::<f64>("timeout_s")?.max(0.0));
+    let Seconds(timeout) = ctx.input("timeout_s")?;
     let link = ctx.resource::<crate::RobotLink>()?.clone();
     stop_on_halt(&ctx, &link);
     let arm = held.arm;

@@ -8,6 +8,10 @@
 //! (its clock leaps by a command's duration) do not distort it, and a frozen simulator (rate 0)
 //! freezes the tree's time too. The time never goes backwards: a stamp older than the latest
 //! (a late sample, or a driver restarted at 0) is ignored.
+//!
+//! An implausible stamp — not finite, negative, beyond [`MAX_STAMP_S`], or more than
+//! [`MAX_LEAP_S`] ahead of the latest (a forged or corrupt state such as `stamp_s: 1e300`) —
+//! is refused: counted ([`RobotClock::refused_stamps`]), logged, and the clock goes on.
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, PoisonError};
@@ -33,6 +37,22 @@ const MIN_RATE_SAMPLES: usize = 3;
 const ASSUMED_RATE: f64 = 1.0;
 /// Pause between two state queries while the robot's queryable is not yet known.
 const DISCOVERY_NAP: Duration = Duration::from_millis(50);
+/// The latest time a robot's clock may show, seconds: 2^32 s, Unix time until 2106.
+pub const MAX_STAMP_S: f64 = 4_294_967_296.0;
+/// The longest forward leap between two stamps, seconds (a day): a simulator leaps by one
+/// command's duration, a real robot's clock runs with the wall.
+pub const MAX_LEAP_S: f64 = 86_400.0;
+
+/// What a stamp did to the estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Stamp {
+    /// It moved the clock.
+    Moved,
+    /// It is older than the latest (a late sample, or a restarted driver).
+    Old,
+    /// It is implausible; the count of refused stamps so far, this one included.
+    Refused(u64),
+}
 
 /// The estimate behind [`RobotClock`]: the latest stamp, when it arrived, and the rate.
 #[derive(Debug, Clone)]
@@ -46,12 +66,18 @@ pub(crate) struct ClockEstimate {
     reported_s: f64,
     /// False until the first stamp arrived: that one starts the estimate afresh.
     seeded: bool,
+    /// Implausible stamps refused.
+    refused: u64,
 }
 
 impl ClockEstimate {
     /// An estimate that starts from the stamp `stamp_s` seen at `at`.
     pub(crate) fn new(stamp_s: f64, at: Instant) -> Self {
-        let stamp_s = if stamp_s.is_finite() { stamp_s } else { 0.0 };
+        let stamp_s = if (0.0..=MAX_STAMP_S).contains(&stamp_s) {
+            stamp_s
+        } else {
+            0.0
+        };
         ClockEstimate {
             latest_s: stamp_s,
             latest_at: at,
@@ -61,6 +87,7 @@ impl ClockEstimate {
             rate: ASSUMED_RATE,
             reported_s: stamp_s,
             seeded: true,
+            refused: 0,
         }
     }
 
@@ -72,17 +99,22 @@ impl ClockEstimate {
         }
     }
 
-    /// Takes in a stamp seen at `at`; returns whether it moved the clock.
-    pub(crate) fn observe(&mut self, stamp_s: f64, at: Instant) -> bool {
-        if !stamp_s.is_finite() {
-            return false;
+    /// Takes in a stamp seen at `at`.
+    pub(crate) fn observe(&mut self, stamp_s: f64, at: Instant) -> Stamp {
+        let leap_ok = !self.seeded || stamp_s - self.latest_s <= MAX_LEAP_S;
+        if !((0.0..=MAX_STAMP_S).contains(&stamp_s) && leap_ok) {
+            self.refused += 1;
+            return Stamp::Refused(self.refused);
         }
         if !self.seeded {
-            *self = ClockEstimate::new(stamp_s, at);
-            return true;
+            *self = ClockEstimate {
+                refused: self.refused,
+                ..ClockEstimate::new(stamp_s, at)
+            };
+            return Stamp::Moved;
         }
         if stamp_s < self.latest_s {
-            return false;
+            return Stamp::Old;
         }
         self.latest_s = stamp_s;
         self.latest_at = at;
@@ -99,7 +131,7 @@ impl ClockEstimate {
                 self.rate = median(&self.rates);
             }
         }
-        true
+        Stamp::Moved
     }
 
     /// The robot's time at `at`, seconds; never less than a time reported before.
@@ -113,6 +145,31 @@ impl ClockEstimate {
     /// Robot seconds per wall second.
     pub(crate) fn rate(&self) -> f64 {
         self.rate
+    }
+
+    /// Implausible stamps refused so far.
+    pub(crate) fn refused(&self) -> u64 {
+        self.refused
+    }
+}
+
+/// Takes in the stamp of a state that arrived on `key`; logs a refused one (the first and
+/// then every power of two, so a flood of forged states does not flood the log).
+fn take_stamp(shared: &Shared, key: &str, stamp_s: f64) {
+    match shared.with(|e| e.observe(stamp_s, Instant::now())) {
+        Stamp::Moved => shared.changed.notify_waiters(),
+        Stamp::Old => {}
+        Stamp::Refused(count) => {
+            if count.is_power_of_two() {
+                tracing::warn!(
+                    key,
+                    stamp_s,
+                    refused = count,
+                    "robot state with an implausible stamp dropped (valid: 0 to {MAX_STAMP_S} s, \
+                     at most {MAX_LEAP_S} s ahead of the latest)"
+                );
+            }
+        }
     }
 }
 
@@ -183,14 +240,12 @@ impl RobotClock {
                     tracing::debug!(key = %sample.key_expr(), "undecodable robot state ignored");
                     return;
                 };
-                if inbox.with(|e| e.observe(state.stamp_s, Instant::now())) {
-                    inbox.changed.notify_waiters();
-                }
+                take_stamp(&inbox, sample.key_expr().as_str(), state.stamp_s);
             })
             .await
             .map_err(|e| SkillError::Task(format!("cannot subscribe to `{key}`: {e}")))?;
         let first = first_state(link).await?;
-        shared.with(|e| e.observe(first.stamp_s, Instant::now()));
+        take_stamp(&shared, &key, first.stamp_s);
         Ok(RobotClock {
             shared,
             _subscriber: Arc::new(subscriber),
@@ -206,6 +261,11 @@ impl RobotClock {
     /// robot, the simulation's speed between commands for `mantis sim`).
     pub fn rate(&self) -> f64 {
         self.shared.with(|e| e.rate())
+    }
+
+    /// How many robot states were dropped for an implausible stamp (see the module's doc).
+    pub fn refused_stamps(&self) -> u64 {
+        self.shared.with(|e| e.refused())
     }
 }
 
@@ -225,7 +285,7 @@ async fn first_state(link: &RobotLink) -> Result<RobotState, SkillError> {
 
 impl executive::Clock for RobotClock {
     fn now(&self) -> Duration {
-        Duration::from_secs_f64(self.now_s().max(0.0))
+        interfaces::seconds::clamped_duration(self.now_s())
     }
 
     fn sleep_until(&self, deadline: Duration) -> BoxFuture<'static, ()> {
@@ -242,7 +302,7 @@ impl executive::Clock for RobotClock {
                     return;
                 }
                 let nap = if rate > 0.0 {
-                    Duration::from_secs_f64((left_s / rate).min(MAX_NAP.as_secs_f64()))
+                    interfaces::seconds::clamped_duration(left_s / rate).min(MAX_NAP)
                 } else {
                     MAX_NAP
                 };
@@ -270,7 +330,7 @@ mod tests {
         let mut e = ClockEstimate::new(10.0, t0);
         for i in 1..=10u64 {
             // The robot's clock runs at twice the wall's.
-            assert!(e.observe(10.0 + 2.0 * 0.033 * i as f64, t0 + ms(33 * i)));
+            assert_eq!(Stamp::Moved, e.observe(10.0 + 2.0 * 0.033 * i as f64, t0 + ms(33 * i)));
         }
         assert!((e.rate() - 2.0).abs() < 1e-6, "{}", e.rate());
         let now = e.now_s(t0 + ms(330 + 100));
@@ -312,18 +372,38 @@ mod tests {
         let later = e.now_s(t0 + ms(500));
         assert!((later - 1.5).abs() < 1e-9, "{later}");
         // An older stamp (a late sample, or a restarted driver) is ignored…
-        assert!(!e.observe(0.2, t0 + ms(600)));
+        assert_eq!(e.observe(0.2, t0 + ms(600)), Stamp::Old);
         // …and a stamp below what was reported already does not pull the time back.
-        assert!(e.observe(1.1, t0 + ms(600)));
+        assert_eq!(Stamp::Moved, e.observe(1.1, t0 + ms(600)));
         assert!(e.now_s(t0 + ms(601)) >= later);
-        assert!(!e.observe(f64::NAN, t0 + ms(700)));
+        assert_eq!(e.observe(f64::NAN, t0 + ms(700)), Stamp::Refused(1));
+    }
+
+    /// Regression: a robot state stamped 1e300 panicked `mantis exec` in
+    /// `Duration::from_secs_f64` (via `RobotClock::now`).
+    #[test]
+    fn implausible_stamps_are_refused_and_counted() {
+        let t0 = Instant::now();
+        let mut e = ClockEstimate::waiting(t0);
+        assert_eq!(e.observe(1e300, t0), Stamp::Refused(1));
+        assert_eq!(e.observe(10.0, t0 + ms(10)), Stamp::Moved);
+        for (k, bad) in [f64::INFINITY, -1.0, MAX_STAMP_S + 1.0, 10.0 + MAX_LEAP_S + 1.0]
+            .into_iter()
+            .enumerate()
+        {
+            assert_eq!(e.observe(bad, t0 + ms(20)), Stamp::Refused(k as u64 + 2));
+        }
+        assert_eq!(e.refused(), 5);
+        assert_eq!(e.observe(10.0 + MAX_LEAP_S, t0 + ms(30)), Stamp::Moved);
+        let now = e.now_s(t0 + ms(30));
+        assert!((now - (10.0 + MAX_LEAP_S)).abs() < 1e-6, "{now}");
     }
 
     #[test]
     fn the_first_stamp_starts_a_waiting_estimate() {
         let t0 = Instant::now();
         let mut e = ClockEstimate::waiting(t0);
-        assert!(e.observe(42.0, t0 + ms(900)));
+        assert_eq!(Stamp::Moved, e.observe(42.0, t0 + ms(900)));
         assert_eq!(e.rate(), ASSUMED_RATE);
         assert_eq!(e.now_s(t0 + ms(900)), 42.0);
     }
