@@ -187,16 +187,36 @@ fn check_status(s: &str) -> Result<NodeStatus, String> {
 }
 
 /// `*` matches any text, `?` one character.
+///
+/// One pass with a single backtracking point (the latest `*`): at most
+/// `pattern.len() × text.len()` steps, where trying every split of every `*` grows
+/// exponentially with the number of stars.
 fn glob_match(pattern: &[u8], text: &[u8]) -> bool {
-    match (pattern.first(), text.first()) {
-        (None, None) => true,
-        (Some(b'*'), _) => {
-            glob_match(&pattern[1..], text) || (!text.is_empty() && glob_match(pattern, &text[1..]))
+    let (mut p, mut t) = (0, 0);
+    // The latest `*` seen and the text position it is currently matched up to.
+    let mut star: Option<(usize, usize)> = None;
+    while t < text.len() {
+        match pattern.get(p) {
+            Some(b'*') => {
+                star = Some((p, t));
+                p += 1;
+            }
+            Some(&c) if c == b'?' || c == text[t] => {
+                p += 1;
+                t += 1;
+            }
+            _ => match star {
+                // Let the latest `*` take one more character and retry after it.
+                Some((star_p, star_t)) => {
+                    p = star_p + 1;
+                    t = star_t + 1;
+                    star = Some((star_p, star_t + 1));
+                }
+                None => return false,
+            },
         }
-        (Some(b'?'), Some(_)) => glob_match(&pattern[1..], &text[1..]),
-        (Some(p), Some(t)) if p == t => glob_match(&pattern[1..], &text[1..]),
-        _ => false,
     }
+    pattern[p..].iter().all(|&c| c == b'*')
 }
 
 /// A test node in the tree.
@@ -355,5 +375,74 @@ mod tests {
         );
         let e = SubstitutionRules::from_json("{\n  \"Bogus\": 1\n}", "r.json").unwrap_err();
         assert!(e.to_string().starts_with("r.json:2:"), "{e}");
+    }
+
+    /// The recursive matcher `glob_match` replaced: every split of every `*` is tried.
+    fn glob_reference(pattern: &[u8], text: &[u8]) -> bool {
+        match (pattern.first(), text.first()) {
+            (None, None) => true,
+            (Some(b'*'), _) => {
+                glob_reference(&pattern[1..], text)
+                    || (!text.is_empty() && glob_reference(pattern, &text[1..]))
+            }
+            (Some(b'?'), Some(_)) => glob_reference(&pattern[1..], &text[1..]),
+            (Some(p), Some(t)) if p == t => glob_reference(&pattern[1..], &text[1..]),
+            _ => false,
+        }
+    }
+
+    #[test]
+    fn globs_match_as_before() {
+        let cases = [
+            ("*", ""),
+            ("*", "abc"),
+            ("a*c", "abbbc"),
+            ("a*c", "abbb"),
+            ("?b*", "ab"),
+            ("?b*", "b"),
+            ("*/Pick*", "Main/Sub/PickUp"),
+            ("**a", "bba"),
+            ("a*b*c", "aXbYbc"),
+            ("a*b*c", "acb"),
+            ("", ""),
+            ("", "a"),
+        ];
+        for (p, t) in cases {
+            assert_eq!(
+                glob_match(p.as_bytes(), t.as_bytes()),
+                glob_reference(p.as_bytes(), t.as_bytes()),
+                "{p} on {t}"
+            );
+        }
+    }
+
+    /// Regression: 8 rules like `*a*a*a*a*a*a*a*a*b` against a long path took over 20 s (the
+    /// recursive matcher tries every split of every star).
+    #[test]
+    fn many_stars_match_in_linear_time() {
+        let pattern = "*a".repeat(12) + "*b";
+        let text = "a".repeat(200);
+        let started = std::time::Instant::now();
+        for _ in 0..8 {
+            assert!(!glob_match(pattern.as_bytes(), text.as_bytes()));
+        }
+        assert!(
+            started.elapsed() < std::time::Duration::from_millis(500),
+            "{:?}",
+            started.elapsed()
+        );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(
+            interfaces::fuzz::cases(256)
+        ))]
+        #[test]
+        fn globs_agree_with_the_reference(p in "[ab?*]{0,8}", t in "[ab]{0,10}") {
+            proptest::prop_assert_eq!(
+                glob_match(p.as_bytes(), t.as_bytes()),
+                glob_reference(p.as_bytes(), t.as_bytes())
+            );
+        }
     }
 }

@@ -61,11 +61,18 @@ fn levenshtein(a: &str, b: &str) -> usize {
 
 /// Up to three known names close to `name`, nearest first.
 pub(crate) fn nearest<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Vec<&'a str> {
+    // Names longer than any real ID get no hint: the edit distance costs their product.
+    const LONGEST: usize = 128;
+    if name.len() > LONGEST {
+        return Vec::new();
+    }
     let limit = (name.chars().count() / 3).max(2);
+    let lower = name.to_lowercase();
     let mut scored: Vec<(usize, &str)> = known
         .into_iter()
+        .filter(|k| k.len() <= LONGEST)
         .map(|k| (levenshtein(name, k), k))
-        .filter(|(d, k)| *d <= limit || k.to_lowercase().contains(&name.to_lowercase()))
+        .filter(|(d, k)| *d <= limit || k.to_lowercase().contains(&lower))
         .collect();
     scored.sort();
     scored.into_iter().take(3).map(|(_, k)| k).collect()

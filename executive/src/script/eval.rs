@@ -5,6 +5,22 @@ use super::parser::{AssignOp, BinaryOp, CmpOp, Expr, UnaryOp};
 use crate::blackboard::{BlackboardData, SlotId};
 use crate::value::Value;
 
+/// The longest string a script may make, bytes (1 MiB): `s := s .. s` repeated stops here
+/// with an error instead of doubling until memory runs out.
+pub const MAX_STRING_BYTES: usize = 1 << 20;
+
+/// `left` followed by `right`, when the result is at most [`MAX_STRING_BYTES`] long.
+fn concat(left: &Value, right: &str) -> Result<Value, String> {
+    let left = left.to_bt_string();
+    let len = left.len().saturating_add(right.len());
+    if len > MAX_STRING_BYTES {
+        return Err(format!(
+            "the string would be {len} bytes long; a script's strings may have at most {MAX_STRING_BYTES} bytes"
+        ));
+    }
+    Ok(Value::str(&(left + right)))
+}
+
 /// What a script can touch.
 pub(crate) struct Env<'a> {
     pub data: &'a mut BlackboardData,
@@ -150,10 +166,8 @@ fn binary(op: BinaryOp, l: &Value, r: &Value) -> Result<Value, String> {
     let string_and_number = matches!((l, r), (Value::Str(_), _) | (_, Value::Str(_)))
         && (l.is_number() || r.is_number() || both_strings);
     match op {
-        BinaryOp::Plus if both_strings => Ok(Value::str(&(l.to_bt_string() + &r.to_bt_string()))),
-        BinaryOp::Concat if string_and_number => {
-            Ok(Value::str(&(l.to_bt_string() + &r.to_bt_string())))
-        }
+        BinaryOp::Plus if both_strings => concat(l, &r.to_bt_string()),
+        BinaryOp::Concat if string_and_number => concat(l, &r.to_bt_string()),
         _ => Err(format!(
             "Operation not permitted: {} {} {}",
             l.type_name(),
@@ -285,7 +299,7 @@ fn compound(op: AssignOp, dst: &Value, value: &Value) -> Result<Value, String> {
         }));
     }
     match (op, value) {
-        (AssignOp::Plus, Value::Str(s)) => Ok(Value::str(&(dst.to_bt_string() + s))),
+        (AssignOp::Plus, Value::Str(s)) => concat(dst, s),
         _ => Err("Operator not supported for strings".to_string()),
     }
 }

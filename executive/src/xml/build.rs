@@ -30,6 +30,13 @@ const SCRIPT_ATTRS: [&str; 8] = [
 ];
 /// Deepest chain of subtrees (with the element depth limit, bounds the tick's recursion).
 const MAX_SUBTREE_DEPTH: usize = 32;
+/// Most nodes a tree may expand to, SubTrees included (the tree files in `trees/` expand to
+/// a few hundred): a small file whose SubTrees each use the next twice stops here.
+pub const MAX_NODES: usize = 100_000;
+/// Most bytes of node names, paths and attribute text a tree may expand to.
+pub const MAX_NODE_TEXT_BYTES: usize = 64 * 1024 * 1024;
+/// Most nodes `check` builds for all the trees of a file together (each tree as a root).
+pub const MAX_CHECKED_NODES: usize = 1_000_000;
 const IGNORED_ATTRS: [&str; 4] = ["_description", "_uid", "_fullpath", "_autoremap"];
 
 pub(crate) struct Builder<'a> {
@@ -44,6 +51,12 @@ pub(crate) struct Builder<'a> {
     pub board: Arc<SharedBoard>,
     pub inits: Vec<(SlotId, Value)>,
     pub stack: Vec<String>,
+    /// Nodes this builder may build before it stops expanding SubTrees.
+    pub node_limit: usize,
+    /// Bytes of names, paths and attribute text built so far.
+    pub text_bytes: usize,
+    /// The expansion limit was reported.
+    pub limit_reported: bool,
 }
 
 /// Resolves script names in one scope.
@@ -102,7 +115,36 @@ impl<'a> Builder<'a> {
             board: Arc::new(SharedBoard::default()),
             inits: Vec::new(),
             stack: Vec::new(),
+            node_limit: MAX_NODES,
+            text_bytes: 0,
+            limit_reported: false,
         }
+    }
+
+    /// Whether another SubTree may be expanded; reports the limit at `loc` the first time not.
+    fn may_expand(&mut self, loc: Loc) -> bool {
+        let over_nodes = self.nodes.len() >= self.node_limit;
+        let over_text = self.text_bytes >= MAX_NODE_TEXT_BYTES;
+        if !(over_nodes || over_text) {
+            return true;
+        }
+        if !self.limit_reported {
+            self.limit_reported = true;
+            let what = if over_nodes {
+                format!(
+                    "more than {} nodes (the limit: {MAX_NODES} per tree, {MAX_CHECKED_NODES} for \
+                     checking all trees of a file)",
+                    self.node_limit
+                )
+            } else {
+                format!("more than {MAX_NODE_TEXT_BYTES} bytes of names, paths and attributes")
+            };
+            self.diag(
+                loc,
+                format!("the SubTrees expand to {what}; this SubTree and any after it are not expanded"),
+            );
+        }
+        false
     }
 
     pub fn diag(&mut self, loc: Loc, message: String) {
@@ -169,6 +211,12 @@ impl<'a> Builder<'a> {
             failed_child: NO_NODE,
             stats: NodeStats::default(),
         });
+        self.text_bytes = self.text_bytes.saturating_add(
+            info.name.len()
+                + info.id.len()
+                + info.path.len()
+                + info.ports.iter().map(|(k, v)| k.len() + v.len()).sum::<usize>(),
+        );
         self.info.push(info);
         (self.nodes.len() - 1) as u32
     }
@@ -510,11 +558,18 @@ impl<'a> Builder<'a> {
             .map_or(id, |a| a.value.as_str())
             .to_string();
         let project = self.project;
-        let Some(def) = project.trees.iter().find(|t| t.id == id) else {
-            let hint = did_you_mean(&nearest(id, project.trees.iter().map(|t| t.id.as_str())));
+        let Some(def) = project.tree(id) else {
+            let hint = if project.take_hint() {
+                did_you_mean(&nearest(id, project.trees.iter().map(|t| t.id.as_str())))
+            } else {
+                String::new()
+            };
             self.diag(elem.loc, format!("unknown subtree `{id}`{hint}"));
             return self.build_placeholder(elem, id, &name, scope, path, parent);
         };
+        if !self.may_expand(elem.loc) {
+            return self.build_placeholder(elem, id, &name, scope, path, parent);
+        }
         if self.stack.len() >= MAX_SUBTREE_DEPTH {
             let msg = format!(
                 "subtrees are nested deeper than {MAX_SUBTREE_DEPTH} levels: {}",
@@ -781,11 +836,46 @@ pub(crate) fn build(
         b.stack.push(def.id.clone());
         b.build_tree_root(def, ROOT_SCOPE, "", None);
     }
+    // The other trees are validated as `check` validates them, so a file `check` refuses
+    // does not run.
+    let left = MAX_CHECKED_NODES.saturating_sub(b.nodes.len());
+    validate_trees(
+        registry,
+        &project,
+        options,
+        main.map(|d| d.id.as_str()),
+        left,
+        &mut b.diags,
+    );
     let all = diagnostics(&project, &b.diags);
     if !all.is_empty() || b.nodes.is_empty() {
         return Err(LoadError { diagnostics: all });
     }
     Ok(b.into_tree(tree_id))
+}
+
+/// Builds each tree of `project` but `except` as a root, within `budget` nodes for all of
+/// them; appends their problems to `diags`; the node count of each tree built.
+fn validate_trees<'p>(
+    registry: &Registry,
+    project: &'p Project,
+    options: &TreeOptions,
+    except: Option<&str>,
+    budget: usize,
+    diags: &mut Vec<(Loc, String)>,
+) -> HashMap<&'p str, usize> {
+    let mut left = budget;
+    let mut counts = HashMap::new();
+    for def in project.trees.iter().filter(|d| Some(d.id.as_str()) != except) {
+        let mut b = Builder::new(registry, project, options);
+        b.node_limit = left.min(MAX_NODES);
+        b.stack.push(def.id.clone());
+        b.build_tree_root(def, ROOT_SCOPE, "", None);
+        left = left.saturating_sub(b.nodes.len());
+        counts.insert(def.id.as_str(), b.nodes.len());
+        diags.append(&mut b.diags);
+    }
+    counts
 }
 
 /// What `check` reports for a valid file.
@@ -826,14 +916,16 @@ pub(crate) fn check(
             "the file defines no <BehaviorTree>".to_string(),
         ));
     }
-    for def in &project.trees {
-        let mut b = Builder::new(registry, &project, options);
-        b.stack.push(def.id.clone());
-        b.build_tree_root(def, ROOT_SCOPE, "", None);
-        if Some(&def.id) == main_id.as_ref() {
-            main_nodes = b.nodes.len();
-        }
-        diags.append(&mut b.diags);
+    let counts = validate_trees(
+        registry,
+        &project,
+        options,
+        None,
+        MAX_CHECKED_NODES,
+        &mut diags,
+    );
+    if let Some(id) = &main_id {
+        main_nodes = counts.get(id.as_str()).copied().unwrap_or(0);
     }
     let all = diagnostics(&project, &diags);
     if !all.is_empty() {

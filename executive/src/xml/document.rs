@@ -1,5 +1,13 @@
 //! Reads tree files into owned elements with positions, following `<include path>`.
+//!
+//! Only regular files up to [`MAX_FILE_BYTES`] are read (a device such as `/dev/zero` or a
+//! pipe is refused by its kind, a larger file by its size); a file that is not UTF-8 is
+//! reported at the line and column of its first bad byte. Positions are computed in one pass
+//! over each line, so a 5 MB file on one line costs what its parse costs.
 
+use std::cell::Cell;
+use std::collections::HashMap;
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
 
 use crate::model::{NodeKind, NodeModel, PortDirection};
@@ -46,11 +54,22 @@ pub(crate) struct TreeDef {
     pub loc: Loc,
 }
 
+/// "Did you mean" hints over the tree IDs computed per file.
+const MAX_TREE_HINTS: usize = 64;
+
+/// The largest tree file (or include) read, bytes.
+pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
+
 /// Everything read from a file and its includes.
 #[derive(Debug, Default)]
 pub(crate) struct Project {
     pub files: Vec<String>,
     pub trees: Vec<TreeDef>,
+    /// Index into `trees` by ID.
+    tree_index: HashMap<String, usize>,
+    /// How many more "did you mean" hints over all tree IDs may be computed (each costs a
+    /// comparison with every tree; a file of many unknown SubTrees gets the first ones).
+    hints_left: Cell<usize>,
     /// Models declared in `<TreeNodesModel>` (subtree ports, leaves for Groot2).
     pub models: Vec<(NodeModel, Loc)>,
     /// `main_tree_to_execute` of the top file.
@@ -62,18 +81,37 @@ pub(crate) struct Project {
 }
 
 impl Project {
+    fn new() -> Self {
+        Project {
+            hints_left: Cell::new(MAX_TREE_HINTS),
+            ..Project::default()
+        }
+    }
+
     pub fn from_file(path: &Path) -> Self {
-        let mut p = Project::default();
+        let mut p = Project::new();
         p.read_file(path, None, true);
         p
     }
 
     pub fn from_str(xml: &str, name: &str) -> Self {
-        let mut p = Project::default();
+        let mut p = Project::new();
         let file = p.add_file(name);
         let base = std::env::current_dir().unwrap_or_default();
         p.read_text(xml, file, &base, true);
         p
+    }
+
+    /// Whether one more hint over the tree IDs may be computed; counts it.
+    pub fn take_hint(&self) -> bool {
+        let left = self.hints_left.get();
+        self.hints_left.set(left.saturating_sub(1));
+        left > 0
+    }
+
+    /// The tree with ID `id`.
+    pub fn tree(&self, id: &str) -> Option<&TreeDef> {
+        self.tree_index.get(id).and_then(|&i| self.trees.get(i))
     }
 
     fn add_file(&mut self, name: &str) -> u32 {
@@ -113,15 +151,30 @@ impl Project {
             return;
         }
         let file = self.add_file(&path.display().to_string());
-        let text = match std::fs::read_to_string(path) {
+        let at = from.unwrap_or(Loc {
+            file,
+            line: 1,
+            column: 1,
+        });
+        let bytes = match read_bounded(path) {
+            Ok(b) => b,
+            Err(message) => {
+                self.diag(at, format!("cannot read {}: {message}", path.display()));
+                return;
+            }
+        };
+        let text = match String::from_utf8(bytes) {
             Ok(t) => t,
             Err(e) => {
-                let loc = from.unwrap_or(Loc {
-                    file,
-                    line: 1,
-                    column: 1,
-                });
-                self.diag(loc, format!("cannot read {}: {e}", path.display()));
+                let bytes = e.as_bytes();
+                let bad = e.utf8_error().valid_up_to();
+                let valid = std::str::from_utf8(bytes.get(..bad).unwrap_or_default()).unwrap_or("");
+                let loc = LineIndex::new(valid, file).loc(bad);
+                let byte = bytes.get(bad).copied().unwrap_or_default();
+                self.diag(
+                    loc,
+                    format!("not UTF-8: byte 0x{byte:02x} starts no UTF-8 character; a tree file is UTF-8 text"),
+                );
                 return;
             }
         };
@@ -208,7 +261,7 @@ impl Project {
             self.diag(tree.loc, "<BehaviorTree> has no ID attribute".to_string());
             return;
         };
-        if let Some(prev) = self.trees.iter().find(|t| t.id == id) {
+        if let Some(prev) = self.tree(&id) {
             let prev_file = self
                 .files
                 .get(prev.loc.file as usize)
@@ -222,6 +275,7 @@ impl Project {
             return;
         }
         let loc = tree.loc;
+        self.tree_index.insert(id.clone(), self.trees.len());
         let count = tree.children.len();
         if count != 1 {
             self.diag(
@@ -289,27 +343,66 @@ impl Project {
     }
 }
 
-/// Byte offsets of line starts, so positions cost a binary search instead of a scan.
+/// Reads `path` when it is a regular file of at most [`MAX_FILE_BYTES`]; the reason otherwise.
+fn read_bounded(path: &Path) -> Result<Vec<u8>, String> {
+    let metadata = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !metadata.is_file() {
+        return Err("not a regular file; trees are read from regular files only".to_owned());
+    }
+    if metadata.len() > MAX_FILE_BYTES {
+        return Err(format!(
+            "{} bytes; a tree file may have at most {MAX_FILE_BYTES}",
+            metadata.len()
+        ));
+    }
+    let mut bytes = Vec::new();
+    // The file may grow between the look and the read: read one byte more than allowed.
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(format!("more than {MAX_FILE_BYTES} bytes"));
+    }
+    Ok(bytes)
+}
+
+/// Byte offsets of line starts, so a position costs a binary search; the column is counted
+/// on from the position asked for last when it lies before on the same line, so asking for
+/// positions in order costs one pass over each line.
 struct LineIndex<'a> {
     text: &'a str,
     starts: Vec<usize>,
     file: u32,
+    /// The last position asked for: byte offset and its column.
+    last: Cell<(usize, usize)>,
 }
 
 impl<'a> LineIndex<'a> {
     fn new(text: &'a str, file: u32) -> Self {
         let mut starts = vec![0];
         starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
-        Self { text, starts, file }
+        Self {
+            text,
+            starts,
+            file,
+            last: Cell::new((0, 1)),
+        }
     }
 
     fn loc(&self, offset: usize) -> Loc {
         let line = self.starts.partition_point(|s| *s <= offset).max(1);
-        let start = self.starts[line - 1];
+        let start = self.starts.get(line - 1).copied().unwrap_or(0);
+        let (last_offset, last_column) = self.last.get();
+        let (from, column) = if (start..=offset).contains(&last_offset) {
+            (last_offset, last_column)
+        } else {
+            (start, 1)
+        };
         let column = self
             .text
-            .get(start..offset)
-            .map_or(1, |t| t.chars().count() + 1);
+            .get(from..offset)
+            .map_or(1, |t| t.chars().count() + column);
+        self.last.set((offset, column));
         Loc {
             file: self.file,
             line: line as u32,
@@ -327,13 +420,18 @@ fn convert(
     depth: usize,
     too_deep: &mut Option<Loc>,
 ) -> Element {
+    // Positions in document order: the element, its attributes, its children.
+    let loc = lines.loc(node.range().start);
     let attrs = node
         .attributes()
-        .map(|a| Attr {
-            name: a.name().to_string(),
-            value: a.value().to_string(),
-            loc: lines.loc(a.range_value().start),
-            name_loc: lines.loc(a.range_qname().start),
+        .map(|a| {
+            let name_loc = lines.loc(a.range_qname().start);
+            Attr {
+                name: a.name().to_string(),
+                value: a.value().to_string(),
+                loc: lines.loc(a.range_value().start),
+                name_loc,
+            }
         })
         .collect();
     let mut text = String::new();
@@ -352,6 +450,6 @@ fn convert(
         attrs,
         children,
         text,
-        loc: lines.loc(node.range().start),
+        loc,
     }
 }
