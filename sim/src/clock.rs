@@ -4,6 +4,14 @@
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
+/// The fastest simulated clock, simulated seconds per wall second (`sim.speed`, `--speed`):
+/// faster, the wall time perception and planning take costs the task more simulated time than
+/// the scenarios' time limits hold.
+pub const MAX_SPEED: f64 = 10.0;
+
+/// The longest time limit of a scenario, seconds (a day; `scenario.time_limit_s`).
+pub const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+
 #[derive(Debug)]
 struct ClockState {
     base_s: f64,

@@ -52,7 +52,7 @@ mod simulation;
 pub mod snapshot;
 pub mod world;
 
-pub use clock::Clock;
+pub use clock::{Clock, MAX_SPEED, MAX_TIME_LIMIT_S};
 pub use noise::NoiseModel;
 pub use operator::OperatorScript;
 pub use scenario::{

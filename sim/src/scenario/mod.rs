@@ -9,6 +9,11 @@ mod validate;
 
 use std::path::{Path, PathBuf};
 
+pub use validate::MAX_TRIALS;
+
+/// The largest scenario file read, bytes.
+pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
+
 pub use schema::{
     ContainerKind, ContainerShapeSpec, ContainerSpec, DoorSpec, FurnitureKind, FurnitureSpec,
     ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PersonSpec, PlacementSpec, Pose2Spec,
@@ -66,12 +71,25 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// Reads and checks a scenario file.
+    /// Reads and checks a scenario file: a regular file of at most [`MAX_FILE_BYTES`].
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+        let read_error = |message: String| ScenarioError::Read {
             path: path.to_owned(),
-            message: e.to_string(),
-        })?;
+            message,
+        };
+        let metadata = std::fs::metadata(path).map_err(|e| read_error(e.to_string()))?;
+        if !metadata.is_file() {
+            return Err(read_error(
+                "not a regular file; a scenario is read from a regular file only".into(),
+            ));
+        }
+        if metadata.len() > MAX_FILE_BYTES {
+            return Err(read_error(format!(
+                "{} bytes; a scenario file may have at most {MAX_FILE_BYTES}",
+                metadata.len()
+            )));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| read_error(e.to_string()))?;
         Self::parse_named(&text, path)
     }
 

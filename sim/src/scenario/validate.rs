@@ -59,6 +59,9 @@ fn in_range(entry: Option<&str>, field: String, v: f64, lo: f64, hi: f64) -> Che
     }
 }
 
+/// The most trials a `[trials]` table may ask for (objects × per_object).
+pub const MAX_TRIALS: usize = 10_000;
+
 /// Checks every value and reference of the file.
 pub(super) fn check(f: &ScenarioFile) -> Check {
     check_header(f)?;
@@ -121,7 +124,18 @@ fn check_trials(f: &ScenarioFile) -> Check {
     for k in 0..2 {
         finite(None, format!("trials.yaw_deg[{k}]"), t.yaw_deg[k])?;
     }
-    let total = t.per_object as usize * t.objects.len();
+    let total = (t.per_object as usize).saturating_mul(t.objects.len());
+    if total > MAX_TRIALS {
+        return Err(fail(
+            None,
+            "trials.per_object".into(),
+            t.per_object,
+            &format!(
+                "at most {MAX_TRIALS} trials in all ({} objects listed)",
+                t.objects.len()
+            ),
+        ));
+    }
     if t.min_successes as usize > total {
         return Err(fail(
             None,
@@ -193,10 +207,17 @@ fn check_header(f: &ScenarioFile) -> Check {
             "letters, digits, `_` and `-`",
         ));
     }
-    positive("", "scenario.time_limit_s".into(), s.time_limit_s).map_err(|mut e| {
-        e.entry = None;
-        e
-    })?;
+    if !(s.time_limit_s > 0.0 && s.time_limit_s <= crate::MAX_TIME_LIMIT_S) {
+        return Err(fail(
+            None,
+            "scenario.time_limit_s".into(),
+            s.time_limit_s,
+            &format!(
+                "a number of seconds > 0 and at most {}",
+                crate::MAX_TIME_LIMIT_S
+            ),
+        ));
+    }
     finite(None, "scenario.start.x_m".into(), s.start.x_m)?;
     finite(None, "scenario.start.y_m".into(), s.start.y_m)?;
     finite(None, "scenario.start.yaw_deg".into(), s.start.yaw_deg)?;
@@ -235,7 +256,7 @@ fn check_settings(f: &ScenarioFile) -> Check {
         0.0,
         20.0,
     )?;
-    in_range(None, "sim.speed".into(), sim.speed, 0.0, 1000.0)?;
+    in_range(None, "sim.speed".into(), sim.speed, 0.0, crate::MAX_SPEED)?;
     let p = &f.penalties;
     for (field, v) in [
         ("penalties.dropped", p.dropped),
