@@ -4,8 +4,12 @@
 //! [`super::exec_robot`]), on the robot's clock.
 //!
 //! Exit codes: 0 the tree ended in SUCCESS (or SKIPPED), 1 in FAILURE (or was stopped with
-//! Ctrl-C), 2 the tree or the rules could not be loaded, the Zenoh session did not open, or
-//! `--clock robot` found no robot answering.
+//! Ctrl-C or SIGTERM), 2 the tree or the rules could not be loaded, the Zenoh session did not
+//! open, or `--clock robot` found no robot answering.
+//!
+//! The outcome is printed and the exit code fixed as soon as the tree ends; what follows
+//! (publishing the outcome for monitors, finishing the recording, writing the requested
+//! files, closing the Zenoh session) can only add warnings.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -21,6 +25,11 @@ use interfaces::Keys;
 use interfaces::zenoh::Session;
 
 use super::exec_robot::{ClockChoice, RobotConnection};
+use super::stop_signal::StopSignals;
+
+/// Longest wait for each step of the teardown that talks to Zenoh (publishing the outcome,
+/// closing the session): a frozen router never answers.
+const TEARDOWN_TIMEOUT: Duration = Duration::from_secs(5);
 
 /// Arguments of `mantis exec`.
 #[derive(Debug, clap::Args)]
@@ -101,7 +110,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
-    let (outcome, tree, robot) = runtime.block_on(run_published(&args, &keys, tree, &options))?;
+    let status = runtime.block_on(run_published(&args, &keys, tree, &options));
+    // Tasks a frozen peer keeps waiting do not hold the exit up.
+    runtime.shutdown_timeout(TEARDOWN_TIMEOUT);
+    let status = status?;
+    Ok(match status {
+        NodeStatus::Failure => ExitCode::from(1),
+        _ => ExitCode::SUCCESS,
+    })
+}
+
+/// Prints the outcome, the grasps and the summary on stdout, and writes `--blackboard-out`
+/// (a failure to write it is a warning: the outcome stands).
+fn report(
+    args: &Args,
+    outcome: &executive::RunOutcome,
+    tree: &Tree,
+    robot: Option<&RobotConnection>,
+) {
     match &outcome.reason {
         Some(reason) => println!("{}: {reason}", outcome.status),
         None => println!("{}", outcome.status),
@@ -117,15 +143,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.summary {
         print!("{}", tree.summary());
     }
+    let _ = std::io::stdout().flush();
     if let Some(path) = &args.blackboard_out {
-        let json = serde_json::to_string_pretty(&tree.blackboard_json())?;
-        std::fs::write(path, json + "\n")
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        let written = serde_json::to_string_pretty(&tree.blackboard_json())
+            .map_err(std::io::Error::other)
+            .and_then(|json| std::fs::write(path, json + "\n"));
+        if let Err(e) = written {
+            eprintln!("warning: cannot write {}: {e}", path.display());
+        }
     }
-    Ok(match outcome.status {
-        NodeStatus::Failure => ExitCode::from(1),
-        _ => ExitCode::SUCCESS,
-    })
 }
 
 /// Starts the recorder (first, so that it sees the structure) when asked for one.
@@ -153,13 +179,14 @@ async fn start_recorder(
 }
 
 /// Opens the session, connects a tree of skills to the robot, publishes (and records) the
-/// run, runs it, and stops everything.
+/// run, runs it, reports the outcome, and stops everything; the tree's final status.
 async fn run_published(
     args: &Args,
     keys: &Keys,
     tree: Tree,
     options: &TreeOptions,
-) -> anyhow::Result<(executive::RunOutcome, Tree, Option<RobotConnection>)> {
+) -> anyhow::Result<NodeStatus> {
+    let mut signals = StopSignals::install()?;
     let session = args.zenoh.options().open().await?;
     let (mut tree, robot) =
         super::exec_robot::connect(args.clock, &session, keys, tree, &args.tree, options).await?;
@@ -181,30 +208,42 @@ async fn run_published(
     };
     let outcome = tree
         .run_until(run_options, async {
-            if tokio::signal::ctrl_c().await.is_err() {
-                std::future::pending::<()>().await;
-            }
+            let signal = signals.next().await;
+            eprintln!("mantis exec: {signal}: halting the tree");
         })
         .await;
+    report(args, &outcome, &tree, robot.as_ref());
     // The tree's outcome stands whatever happens to its monitoring and recording.
-    match publisher.finish(&outcome, tree.clock().now()).await {
-        Ok(report) if report.dropped > 0 => eprintln!(
+    let finished = tokio::time::timeout(
+        TEARDOWN_TIMEOUT,
+        publisher.finish(&outcome, tree.clock().now()),
+    );
+    match finished.await {
+        Ok(Ok(report)) if report.dropped > 0 => eprintln!(
             "mantis exec: monitoring dropped {} of {} messages (slow subscriber)",
             report.dropped,
             report.dropped + report.transitions + report.writes
         ),
-        Ok(_) => {}
-        Err(e) => eprintln!("warning: cannot publish the run's outcome for monitors: {e}"),
+        Ok(Ok(_)) => {}
+        Ok(Err(e)) => eprintln!("warning: cannot publish the run's outcome for monitors: {e}"),
+        Err(_) => eprintln!(
+            "warning: the run's outcome was not published for monitors within {TEARDOWN_TIMEOUT:?}"
+        ),
     }
     super::finish_recording("mantis exec", recorder).await;
-    if let (Some(path), Some(log)) = (&args.log_transitions, &log) {
-        write_transitions(path, log)?;
+    if let (Some(path), Some(log)) = (&args.log_transitions, &log)
+        && let Err(e) = write_transitions(path, log)
+    {
+        eprintln!("warning: {e:#}");
     }
-    session
-        .close()
-        .await
-        .map_err(|e| anyhow::anyhow!("cannot close the Zenoh session: {e}"))?;
-    Ok((outcome, tree, robot))
+    match tokio::time::timeout(TEARDOWN_TIMEOUT, session.close()).await {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => eprintln!("warning: cannot close the Zenoh session: {e}"),
+        Err(_) => eprintln!(
+            "warning: the Zenoh session did not close within {TEARDOWN_TIMEOUT:?}; leaving it"
+        ),
+    }
+    Ok(outcome.status)
 }
 
 /// Waits until a subscriber outside this process matches `executive/status`, at most `limit`.

@@ -13,6 +13,7 @@ pub mod run;
 mod run_report;
 pub mod sim;
 mod sim_time;
+mod stop_signal;
 mod trials;
 
 use std::path::PathBuf;
@@ -31,10 +32,14 @@ pub struct ZenohArgs {
     /// A full Zenoh json5 configuration file (TLS, user/password, access control).
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
-    /// The robot's name: every key expression starts with `mantis/<robot>/`.
-    #[arg(long, default_value = "cosero")]
-    pub robot: String,
+    /// The robot's name: every key expression starts with `mantis/<robot>/` (default: the
+    /// scenario's robot for `run`, `cosero` otherwise).
+    #[arg(long)]
+    pub robot: Option<String>,
 }
+
+/// The robot name when `--robot` is not given.
+pub const DEFAULT_ROBOT: &str = "cosero";
 
 impl ZenohArgs {
     /// The Zenoh options these arguments describe.
@@ -49,7 +54,9 @@ impl ZenohArgs {
 
     /// The key expressions of the robot named by `--robot`.
     pub fn keys(&self) -> anyhow::Result<interfaces::Keys> {
-        Ok(interfaces::Keys::new(&self.robot)?)
+        Ok(interfaces::Keys::new(
+            self.robot.as_deref().unwrap_or(DEFAULT_ROBOT),
+        )?)
     }
 }
 

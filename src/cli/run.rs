@@ -3,11 +3,15 @@
 //! tree runs against them until it ends or the scenario's time limit passes on the simulated
 //! clock; then the score sheet, the simulated and the wall time.
 //!
-//! Exit codes: 0 the task succeeded, 1 it failed (with the reason), 2 bad input.
+//! SIGINT (Ctrl-C) or SIGTERM halts the tree (stopping the robot), finishes the recording and
+//! prints the score sheet as it stands (a `[trials]` scenario: the trials done so far).
+//!
+//! Exit codes: 0 the task succeeded, 1 it failed (with the reason) or was interrupted, 2 bad
+//! input.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use anyhow::Context as _;
 use executive::{
@@ -22,6 +26,7 @@ use super::ZenohArgs;
 use super::progress::Progress;
 use super::run_report::{GraspReport, RunReport};
 use super::sim_time::SimTime;
+use super::stop_signal::StopSignals;
 use super::trials;
 
 /// Arguments of `mantis run`.
@@ -42,9 +47,15 @@ pub struct Args {
     /// channels, to this MCAP file (it must not exist yet; not with a `[trials]` scenario).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
-    /// Zenoh options (the robot name comes from the scenario).
+    /// Zenoh options (`--robot` overrides the scenario's robot name).
     #[command(flatten)]
     pub zenoh: ZenohArgs,
+}
+
+/// One run of a scenario's tree: the report, and the stop signal that cut it short if one did.
+struct Finished {
+    report: RunReport,
+    interrupted: Option<&'static str>,
 }
 
 /// The services of one run, kept alive while the tree runs.
@@ -108,9 +119,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     };
     if let Some(speed) = args.speed
-        && !(speed.is_finite() && speed >= 0.0)
+        && !(speed.is_finite() && (0.0..=sim::MAX_SPEED).contains(&speed))
     {
-        eprintln!("error: --speed {speed} must be a finite number >= 0");
+        eprintln!(
+            "error: --speed {speed}: valid: a number from 0 to {} (simulated seconds per wall second)",
+            sim::MAX_SPEED
+        );
+        return Ok(ExitCode::from(2));
+    }
+    if let Some(robot) = &args.zenoh.robot
+        && let Err(e) = Keys::new(robot)
+    {
+        eprintln!("error: --robot {robot}: {e}");
         return Ok(ExitCode::from(2));
     }
     if let Some(path) = &args.record {
@@ -135,17 +155,35 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
+    let mut signals = {
+        let _inside = runtime.enter();
+        StopSignals::install()?
+    };
     if let Some(spec) = scenario.file.trials.clone() {
-        return run_trials(&args, &scenario, &spec, seed, &runtime);
+        return run_trials(&args, &scenario, &spec, seed, &runtime, &mut signals);
     }
     let simulation = match build_world(&args, &scenario, seed, "") {
         Ok(s) => s,
         Err(code) => return Ok(code),
     };
-    let report = runtime.block_on(run_scenario(&args, &scenario, simulation, seed, true))?;
-    let Some(report) = report else {
+    let finished = runtime.block_on(run_scenario(
+        &args,
+        &scenario,
+        simulation,
+        seed,
+        true,
+        &mut signals,
+    ))?;
+    let Some(Finished {
+        report,
+        interrupted,
+    }) = finished
+    else {
         return Ok(ExitCode::from(2));
     };
+    if let Some(signal) = interrupted {
+        eprintln!("mantis run: {signal}: the tree was halted; the score sheet as it stands:");
+    }
     if args.json {
         println!("{}", serde_json::to_string(&report.to_json())?);
     } else {
@@ -165,8 +203,10 @@ fn run_trials(
     spec: &sim::TrialsSpec,
     seed: u64,
     runtime: &tokio::runtime::Runtime,
+    signals: &mut StopSignals,
 ) -> anyhow::Result<ExitCode> {
     let mut done = Vec::new();
+    let mut interrupted = None;
     for sim::Trial {
         object,
         index: k,
@@ -191,11 +231,18 @@ fn run_trials(
         if let Some(speed) = args.speed {
             simulation = simulation.with_speed(speed);
         }
-        let Some(report) =
-            runtime.block_on(run_scenario(args, &trial, simulation, trial_seed, false))?
+        let Some(finished) = runtime.block_on(run_scenario(
+            args,
+            &trial,
+            simulation,
+            trial_seed,
+            false,
+            signals,
+        ))?
         else {
             return Ok(ExitCode::from(2));
         };
+        let report = finished.report;
         let result = trials::TrialResult {
             object: object.clone(),
             yaw_deg,
@@ -212,6 +259,15 @@ fn run_trials(
             report.wall_time_s
         );
         done.push(result);
+        if let Some(signal) = finished.interrupted {
+            interrupted = Some(signal);
+            eprintln!(
+                "mantis run: {signal}: stopped after {} of {} trials; the table so far:",
+                done.len(),
+                spec.objects.len() * spec.per_object as usize
+            );
+            break;
+        }
     }
     let name = &scenario.file.scenario.name;
     let json = trials::to_json(name, seed, &done, spec.min_successes);
@@ -221,7 +277,7 @@ fn run_trials(
         print!("{}", trials::to_text(&done, &spec.objects));
     }
     let ok = done.iter().filter(|t| t.success).count();
-    Ok(if ok >= spec.min_successes as usize {
+    Ok(if interrupted.is_none() && ok >= spec.min_successes as usize {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
@@ -229,16 +285,22 @@ fn run_trials(
 }
 
 /// One run of the scenario's tree; `None` when the tree does not load (reported already).
-/// `progress` prints the finished sub-tasks as they happen.
+/// `progress` prints the finished sub-tasks as they happen; a stop signal halts the tree.
 async fn run_scenario(
     args: &Args,
     scenario: &sim::Scenario,
     simulation: sim::Simulation,
     seed: u64,
     progress: bool,
-) -> anyhow::Result<Option<RunReport>> {
+    signals: &mut StopSignals,
+) -> anyhow::Result<Option<Finished>> {
     let wall = Instant::now();
-    let keys = Keys::new(&scenario.file.scenario.robot)?;
+    let robot = args
+        .zenoh
+        .robot
+        .as_deref()
+        .unwrap_or(&scenario.file.scenario.robot);
+    let keys = Keys::new(robot)?;
     let session = args
         .zenoh
         .options()
@@ -278,12 +340,27 @@ async fn run_scenario(
         ),
         None => None,
     };
+    if let Some(path) = &args.record {
+        eprintln!("mantis run: recording to {}", path.display());
+    }
     let publisher =
         MonitorPublisher::start(&session, &keys, &tree, MonitorOptions::default()).await?;
     tree.attach_observer(Box::new(publisher.observer()));
     let limit_s = scenario.file.scenario.time_limit_s;
-    let deadline = executive::Clock::sleep_until(&clock, Duration::from_secs_f64(limit_s));
-    let outcome = tree.run_until(RunOptions::default(), deadline).await;
+    let limit = interfaces::seconds::duration_from_secs_at_most(
+        "scenario.time_limit_s",
+        limit_s,
+        sim::MAX_TIME_LIMIT_S,
+    )?;
+    let deadline = executive::Clock::sleep_until(&clock, limit);
+    let mut interrupted = None;
+    let stop = async {
+        tokio::select! {
+            () = deadline => {}
+            signal = signals.next() => interrupted = Some(signal),
+        }
+    };
+    let outcome = tree.run_until(RunOptions::default(), stop).await;
     let sim_time_s = services.sim.clock().now_s();
     // The run's result stands whatever happens to its monitoring and recording.
     if let Err(e) = publisher
@@ -298,14 +375,18 @@ async fn run_scenario(
         (s.score(), attempts, s.world.events.clone())
     });
     let timed_out = outcome.status != NodeStatus::Success && sim_time_s >= limit_s;
-    let reason = if timed_out {
+    let reason = if let Some(signal) = interrupted {
+        Some(format!(
+            "interrupted by {signal} after {sim_time_s:.1} s simulated; the tree was halted"
+        ))
+    } else if timed_out {
         Some(format!(
             "the time limit of {limit_s} s passed before the task was done"
         ))
     } else {
         outcome.reason.clone()
     };
-    Ok(Some(RunReport {
+    let report = RunReport {
         scenario: scenario.file.scenario.name.clone(),
         seed,
         success: outcome.status == NodeStatus::Success,
@@ -315,5 +396,9 @@ async fn run_scenario(
         wall_time_s: wall.elapsed().as_secs_f64(),
         grasps: attempts,
         events,
+    };
+    Ok(Some(Finished {
+        report,
+        interrupted,
     }))
 }

@@ -14,7 +14,7 @@ pub struct SimTime(pub sim::Clock);
 
 impl executive::Clock for SimTime {
     fn now(&self) -> Duration {
-        Duration::from_secs_f64(self.0.now_s().max(0.0))
+        interfaces::seconds::clamped_duration(self.0.now_s())
     }
 
     fn sleep_until(&self, deadline: Duration) -> BoxFuture<'static, ()> {
@@ -28,7 +28,7 @@ impl executive::Clock for SimTime {
                 }
                 let speed = clock.speed();
                 let nap = if speed > 0.0 {
-                    Duration::from_secs_f64(left_s / speed).min(MAX_NAP)
+                    interfaces::seconds::clamped_duration(left_s / speed).min(MAX_NAP)
                 } else {
                     MAX_NAP
                 };
