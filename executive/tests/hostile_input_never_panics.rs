@@ -1,4 +1,7 @@
-//! Whatever a file or a script contains, loading reports problems instead of panicking.
+//! Whatever a file or a script contains, loading reports problems instead of panicking; the
+//! fuzz targets of the XML loader and the script parser (`MANTIS_FUZZ_CASES` sets their case
+//! count, 300 by default): random script text, random attribute values, and the tree files of
+//! `trees/` with bytes overwritten, cut or repeated, loaded and ticked.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod fixture;
@@ -48,7 +51,7 @@ fn deep_nesting_is_an_error_not_a_stack_overflow() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(ProptestConfig::with_cases(interfaces::fuzz::cases(300)))]
 
     #[test]
     fn any_script_text_loads_or_fails_cleanly_and_runs_without_panicking(code in "[a-z0-9 :=+*/.&|^!~?<>()';-]{0,40}") {
@@ -67,4 +70,50 @@ proptest! {
         ));
         let _ = load(&xml);
     }
+
+    #[test]
+    fn fuzz_tree_files_with_mutated_bytes(
+        which in 0usize..64,
+        edits in proptest::collection::vec((any::<usize>(), any::<u8>()), 0..6),
+        cut in proptest::option::of(any::<usize>()),
+        repeat in proptest::option::of((any::<usize>(), 1usize..64, 1usize..200)),
+    ) {
+        let files = tree_files();
+        let mut bytes = files[which % files.len()].clone();
+        for (at, b) in edits {
+            let n = bytes.len();
+            bytes[at % n] = b;
+        }
+        if let Some((at, len, times)) = repeat {
+            let n = bytes.len();
+            let from = at % n;
+            let piece = bytes[from..(from + len).min(n)].to_vec();
+            for _ in 0..times {
+                bytes.splice(from..from, piece.iter().copied());
+            }
+        }
+        if let Some(cut) = cut {
+            let n = bytes.len();
+            bytes.truncate(cut % n);
+        }
+        if let Ok(text) = std::str::from_utf8(&bytes) {
+            if let Ok(mut tree) = load(text) {
+                for _ in 0..3 {
+                    let _ = tree.tick_once();
+                }
+            }
+        }
+    }
+}
+
+/// The bytes of every tree file in `trees/`.
+fn tree_files() -> Vec<Vec<u8>> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../trees");
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "xml"))
+        .collect();
+    paths.sort();
+    paths.iter().map(|p| std::fs::read(p).unwrap()).collect()
 }

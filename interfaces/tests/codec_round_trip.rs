@@ -1,4 +1,7 @@
-//! Every message type survives a CBOR round trip unchanged.
+//! Every message type survives a CBOR round trip unchanged; and every decoder, fed mutated
+//! encodings of them (bytes overwritten, cut, or huge declared lengths inserted), returns a
+//! value or an error without panicking or allocating what a length claims (issue 19).
+//! `MANTIS_FUZZ_CASES` sets the fuzz case count (default 256).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeMap;
@@ -500,4 +503,124 @@ fn bulk_arrays_are_byte_strings() {
     let value: ciborium::Value = ciborium::from_reader(&bytes[..]).unwrap();
     let map = value.as_map().unwrap();
     assert!(map[0].1.is_bytes(), "{value:?}");
+}
+
+/// Decodes `bytes` as every message type; a decoded depth frame or point set is validated.
+fn decode_as_every_message(bytes: &[u8]) {
+    macro_rules! each {
+        ($($t:ty),* $(,)?) => {
+            $( let _ = codec::decode::<$t>(bytes); )*
+        };
+    }
+    each!(
+        CameraTrigger, SceneObjects, PerceptionQuery, PerceivedObject, GraspRequest, GraspPlan,
+        Grasp, RobotGeometry, RobotState, CommandResult, BaseCommand, TorsoCommand, HeadCommand,
+        ArmCommand, GripperCommand, ComplianceCommand, StopCommand, TreeStructure,
+        NodeTransition, BlackboardChange, RunOutcome, OperatorMessage, WorldEvent, Pose, Pose2,
+        PackedU32,
+    );
+    if let Ok(frame) = codec::decode::<DepthFrame>(bytes) {
+        let _ = frame.validate();
+        let _ = frame.depth_mm();
+    }
+    if let Ok(points) = codec::decode::<PointSet>(bytes) {
+        let _ = points.to_points();
+    }
+}
+
+/// One change to an encoding.
+#[derive(Debug, Clone)]
+enum Mutation {
+    /// Overwrite the byte at (the index modulo the length) with this one.
+    Overwrite(usize, u8),
+    /// Cut the bytes at (the index modulo the length).
+    Truncate(usize),
+    /// Insert a CBOR head declaring a huge length (array, map, byte or text string).
+    HugeLength(usize, u8),
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        4 => (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Mutation::Overwrite(i, b)),
+        1 => any::<usize>().prop_map(Mutation::Truncate),
+        2 => (any::<usize>(), prop::sample::select(vec![0x5bu8, 0x7b, 0x9b, 0xbb, 0x5a, 0x9a]))
+            .prop_map(|(i, h)| Mutation::HugeLength(i, h)),
+    ]
+}
+
+fn mutate(mut bytes: Vec<u8>, mutations: &[Mutation]) -> Vec<u8> {
+    for m in mutations {
+        if bytes.is_empty() {
+            break;
+        }
+        match *m {
+            Mutation::Overwrite(i, b) => {
+                let at = i % bytes.len();
+                bytes[at] = b;
+            }
+            Mutation::Truncate(i) => bytes.truncate(i % bytes.len()),
+            Mutation::HugeLength(i, head) => {
+                let at = i % bytes.len();
+                let width = if head & 0x1f == 0x1b { 8 } else { 4 };
+                let mut inserted = vec![head];
+                inserted.extend(std::iter::repeat_n(0xff, width));
+                bytes.splice(at..at, inserted);
+            }
+        }
+    }
+    bytes
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(interfaces::fuzz::cases(256)))]
+
+    #[test]
+    fn fuzz_decoders_with_random_bytes(bytes in vec(any::<u8>(), 0..256)) {
+        decode_as_every_message(&bytes);
+    }
+
+    #[test]
+    fn fuzz_decoders_with_mutated_messages(
+        frame in depth_frame(),
+        scene in scene(),
+        plan in grasp_plan(),
+        request in grasp_request(),
+        state in robot_state(),
+        which in 0usize..5,
+        mutations in vec(mutation(), 1..5),
+    ) {
+        let bytes = match which {
+            0 => codec::encode(&frame),
+            1 => codec::encode(&scene),
+            2 => codec::encode(&plan),
+            3 => codec::encode(&request),
+            _ => codec::encode(&state),
+        }
+        .unwrap();
+        decode_as_every_message(&mutate(bytes, &mutations));
+    }
+}
+
+/// A message declaring a 2^64-byte depth buffer or a billion-element array is an error,
+/// decided before anything of that size is allocated.
+#[test]
+fn huge_declared_lengths_are_errors_not_allocations() {
+    let frame = DepthFrame::from_depth_mm(2, 1, &[1, 2], Intrinsics::kinect(2, 1), Pose::IDENTITY);
+    let bytes = codec::encode(&frame).unwrap();
+    // The depth buffer's head: a byte string of 4 bytes (0x44).
+    let at = bytes.windows(5).position(|w| w == [0x44, 1, 0, 2, 0]).unwrap();
+    let mut huge = bytes[..at].to_vec();
+    huge.extend_from_slice(&[0x5b, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff]);
+    huge.extend_from_slice(&bytes[at + 1..]);
+    assert!(codec::decode::<DepthFrame>(&huge).is_err());
+    let mut array = vec![0x9b, 0, 0, 0, 0, 0x40, 0, 0, 0];
+    array.extend_from_slice(&[0; 16]);
+    assert!(codec::decode::<SceneObjects>(&array).is_err());
+    assert!(codec::decode::<Vec<u64>>(&array).is_err());
+    // A declared 4e9 × 4e9 frame is refused by its size, not by an overflowing product.
+    let mut wide = frame.clone();
+    wide.width = u32::MAX;
+    wide.height = u32::MAX;
+    let e = wide.validate().unwrap_err().to_string();
+    assert!(e.contains("each side must be 1 to 65535"), "{e}");
 }
