@@ -46,7 +46,7 @@ fn a_subtree_expansion_bomb_is_refused_by_the_node_limit() {
         .expect_err("over the limit");
     assert!(
         err.to_string()
-            .contains("the SubTrees expand to more than 100000 nodes"),
+            .contains("the SubTrees expand to more than 20000 nodes"),
         "{err}"
     );
     let dir = temp_dir("bomb");

@@ -14,12 +14,22 @@ use proptest::prelude::*;
 use raycast::{Solid, TableScene};
 
 fn frame() -> DepthFrame {
-    TableScene::dining_table(vec![Solid::Cylinder {
-        x: 0.8,
-        y: -0.15,
-        radius: 0.04,
-        height: 0.15,
-    }])
+    TableScene::dining_table(vec![
+        Solid::Box {
+            x: 0.75,
+            y: 0.2,
+            yaw_rad: 0.3,
+            length: 0.16,
+            width: 0.08,
+            height: 0.12,
+        },
+        Solid::Cylinder {
+            x: 0.8,
+            y: -0.15,
+            radius: 0.04,
+            height: 0.15,
+        },
+    ])
     .render(160, 120, 1)
 }
 

@@ -1,7 +1,7 @@
 //! Builds the node arena from the read files: resolves IDs, subtrees, ports, remappings and
 //! scripts, and collects every problem with its position before anything ticks.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::{Arc, Mutex};
 
 use super::document::{Element, Loc, Project, TreeDef};
@@ -30,13 +30,13 @@ const SCRIPT_ATTRS: [&str; 8] = [
 ];
 /// Deepest chain of subtrees (with the element depth limit, bounds the tick's recursion).
 const MAX_SUBTREE_DEPTH: usize = 32;
-/// Most nodes a tree may expand to, SubTrees included (the tree files in `trees/` expand to
-/// a few hundred): a small file whose SubTrees each use the next twice stops here.
-pub const MAX_NODES: usize = 100_000;
+/// Most nodes a tree may expand to, SubTrees included (the largest tree in `trees/`,
+/// `Breakfast`, expands to 84): a small file whose SubTrees each use the next twice stops here.
+pub const MAX_NODES: usize = 20_000;
 /// Most bytes of node names, paths and attribute text a tree may expand to.
 pub const MAX_NODE_TEXT_BYTES: usize = 64 * 1024 * 1024;
 /// Most nodes `check` builds for all the trees of a file together (each tree as a root).
-pub const MAX_CHECKED_NODES: usize = 1_000_000;
+pub const MAX_CHECKED_NODES: usize = 100_000;
 const IGNORED_ATTRS: [&str; 4] = ["_description", "_uid", "_fullpath", "_autoremap"];
 
 pub(crate) struct Builder<'a> {
@@ -51,6 +51,8 @@ pub(crate) struct Builder<'a> {
     pub board: Arc<SharedBoard>,
     pub inits: Vec<(SlotId, Value)>,
     pub stack: Vec<String>,
+    /// The trees expanded so far.
+    pub expanded: HashSet<&'a str>,
     /// Nodes this builder may build before it stops expanding SubTrees.
     pub node_limit: usize,
     /// Bytes of names, paths and attribute text built so far.
@@ -115,6 +117,7 @@ impl<'a> Builder<'a> {
             board: Arc::new(SharedBoard::default()),
             inits: Vec::new(),
             stack: Vec::new(),
+            expanded: HashSet::new(),
             node_limit: MAX_NODES,
             text_bytes: 0,
             limit_reported: false,
@@ -570,6 +573,7 @@ impl<'a> Builder<'a> {
         if !self.may_expand(elem.loc) {
             return self.build_placeholder(elem, id, &name, scope, path, parent);
         }
+        self.expanded.insert(def.id.as_str());
         if self.stack.len() >= MAX_SUBTREE_DEPTH {
             let msg = format!(
                 "subtrees are nested deeper than {MAX_SUBTREE_DEPTH} levels: {}",
@@ -836,17 +840,13 @@ pub(crate) fn build(
         b.stack.push(def.id.clone());
         b.build_tree_root(def, ROOT_SCOPE, "", None);
     }
-    // The other trees are validated as `check` validates them, so a file `check` refuses
-    // does not run.
+    // The trees the main tree does not use are validated as `check` validates them, so a
+    // file `check` refuses does not run. (The ones it uses were validated in place, with
+    // their remappings and the substitution rules' paths.)
     let left = MAX_CHECKED_NODES.saturating_sub(b.nodes.len());
-    validate_trees(
-        registry,
-        &project,
-        options,
-        main.map(|d| d.id.as_str()),
-        left,
-        &mut b.diags,
-    );
+    let mut used = b.expanded.clone();
+    used.extend(main.map(|d| d.id.as_str()));
+    validate_trees(registry, &project, options, &used, left, &mut b.diags);
     let all = diagnostics(&project, &b.diags);
     if !all.is_empty() || b.nodes.is_empty() {
         return Err(LoadError { diagnostics: all });
@@ -854,19 +854,30 @@ pub(crate) fn build(
     Ok(b.into_tree(tree_id))
 }
 
-/// Builds each tree of `project` but `except` as a root, within `budget` nodes for all of
-/// them; appends their problems to `diags`; the node count of each tree built.
+/// Builds each tree of `project` not in `except` as a root, within `budget` nodes for all
+/// of them; appends their problems to `diags`; the node count of each tree built.
 fn validate_trees<'p>(
     registry: &Registry,
     project: &'p Project,
     options: &TreeOptions,
-    except: Option<&str>,
+    except: &HashSet<&str>,
     budget: usize,
     diags: &mut Vec<(Loc, String)>,
 ) -> HashMap<&'p str, usize> {
     let mut left = budget;
     let mut counts = HashMap::new();
-    for def in project.trees.iter().filter(|d| Some(d.id.as_str()) != except) {
+    for def in project.trees.iter().filter(|d| !except.contains(d.id.as_str())) {
+        if left == 0 {
+            diags.push((
+                def.loc,
+                format!(
+                    "tree `{}` and the trees after it were not checked: the trees before \
+                     expand to {MAX_CHECKED_NODES} nodes, the most checked for one file",
+                    def.id
+                ),
+            ));
+            break;
+        }
         let mut b = Builder::new(registry, project, options);
         b.node_limit = left.min(MAX_NODES);
         b.stack.push(def.id.clone());
@@ -920,7 +931,7 @@ pub(crate) fn check(
         registry,
         &project,
         options,
-        None,
+        &HashSet::new(),
         MAX_CHECKED_NODES,
         &mut diags,
     );
