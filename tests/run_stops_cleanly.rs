@@ -69,7 +69,8 @@ fn a_signal_halts_the_run_and_keeps_its_score_and_recording() {
 #[test]
 fn speeds_out_of_range_are_refused_with_the_range() {
     for speed in ["1e308", "inf", "-1", "1000", "NaN"] {
-        let mut run = Mantis::start(&["run", "scenarios/pick_and_place.toml", "--speed", speed]);
+        let flag = format!("--speed={speed}");
+        let mut run = Mantis::start(&["run", "scenarios/pick_and_place.toml", &flag]);
         let status = run.wait(Duration::from_secs(30));
         let stderr = run.stderr();
         assert_eq!(status.code(), Some(2), "{speed}: {stderr}");
