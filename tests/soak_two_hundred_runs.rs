@@ -94,15 +94,17 @@ fn two_hundred_runs_in_one_process_hold_memory_and_descriptors() {
     let (samples, first, wall) = soak(&scenario);
     assert_eq!(first["trials"], RUNS, "{first}");
     let settled: Vec<&Sample> = samples.iter().filter(|s| s.done >= 50).collect();
-    let (start, end) = (samples[0], **settled.first().unwrap());
+    // The start: once the first run is done (the process has opened its libraries).
+    let start = *samples.iter().find(|s| s.done >= 1).unwrap();
+    let end = **settled.first().unwrap();
     let last = *samples.last().unwrap();
     let peak_rss = samples.iter().map(|s| s.rss).max().unwrap();
     let peak_fds = samples.iter().map(|s| s.fds).max().unwrap();
     let tail_peak_rss = settled.iter().map(|s| s.rss).max().unwrap();
     let tail_peak_fds = settled.iter().map(|s| s.fds).max().unwrap();
     eprintln!(
-        "soak: {RUNS} runs in {:.0} s; RSS start {:.0} MiB, at run 50 {:.0} MiB, end {:.0} MiB, \
-         peak {:.0} MiB; FDs start {}, at run 50 {}, end {}, peak {}",
+        "soak: {RUNS} runs in {:.0} s; RSS after run 1 {:.0} MiB, at run 50 {:.0} MiB, end {:.0} \
+         MiB, peak {:.0} MiB; FDs after run 1 {}, at run 50 {}, end {}, peak {}",
         wall.as_secs_f64(),
         mib(start.rss),
         mib(end.rss),

@@ -199,8 +199,7 @@ async fn run_published(
         tree.attach_observer(Box::new(log.clone()));
     }
     if let Some(seconds) = args.wait_for_monitor {
-        let limit = Duration::try_from_secs_f64(seconds)
-            .map_err(|e| anyhow::anyhow!("--wait-for-monitor {seconds}: {e}"))?;
+        let limit = interfaces::seconds::duration_from_secs("--wait-for-monitor", seconds)?;
         wait_for_monitor(&session, keys, limit).await?;
     }
     let run_options = RunOptions {

@@ -52,6 +52,9 @@ pub struct Args {
     pub zenoh: ZenohArgs,
 }
 
+/// Longest wait for a run's Zenoh session to close.
+const CLOSE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
+
 /// One run of a scenario's tree: the report, and the stop signal that cut it short if one did.
 struct Finished {
     report: RunReport,
@@ -301,9 +304,14 @@ async fn run_scenario(
         .as_deref()
         .unwrap_or(&scenario.file.scenario.robot);
     let keys = Keys::new(robot)?;
-    let session = args
-        .zenoh
-        .options()
+    let mut options = args.zenoh.options();
+    // Shared memory serves other processes only; a run without peers leaves it off, so runs
+    // back to back in one process do not pile up its segments (tests/soak_two_hundred_runs.rs
+    // counted them among the open files).
+    options.no_shared_memory |= args.zenoh.listen.is_empty()
+        && args.zenoh.connect.is_empty()
+        && args.zenoh.zenoh_config.is_none();
+    let session = options
         .open()
         .await
         .context("cannot open the Zenoh session")?;
@@ -374,6 +382,13 @@ async fn run_scenario(
         let attempts = GraspReport::from_attempts(&grasps.attempts(), &s.world);
         (s.score(), attempts, s.world.events.clone())
     });
+    drop(tree);
+    drop(services);
+    match tokio::time::timeout(CLOSE_TIMEOUT, session.close()).await {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => eprintln!("warning: cannot close the Zenoh session: {e}"),
+        Err(_) => eprintln!("warning: the Zenoh session did not close within {CLOSE_TIMEOUT:?}"),
+    }
     let timed_out = outcome.status != NodeStatus::Success && sim_time_s >= limit_s;
     let reason = if let Some(signal) = interrupted {
         Some(format!(
