@@ -51,5 +51,8 @@ fn a_wait_for_monitor_beyond_the_range_is_refused() {
     let status = exec.wait(Duration::from_secs(30));
     let stderr = exec.stderr();
     assert_eq!(status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("--wait-for-monitor = 1e300 s is out of range"), "{stderr}");
+    assert!(
+        stderr.contains("--wait-for-monitor = 1e300 s is out of range"),
+        "{stderr}"
+    );
 }

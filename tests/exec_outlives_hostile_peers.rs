@@ -16,7 +16,10 @@ use interfaces::{Keys, RobotState, ZenohOptions, codec};
 const START: Duration = Duration::from_secs(30);
 
 fn client_config() -> String {
-    root().join("config/zenoh/client.json5").display().to_string()
+    root()
+        .join("config/zenoh/client.json5")
+        .display()
+        .to_string()
 }
 
 /// Regression: a robot state with `stamp_s: 1e300` on `mantis/<robot>/robot/state` panicked
@@ -58,7 +61,10 @@ async fn forged_robot_stamps_do_not_stop_a_running_exec() {
                 stamp_s,
                 ..RobotState::default()
             };
-            publisher.put(codec::encode(&forged).unwrap()).await.unwrap();
+            publisher
+                .put(codec::encode(&forged).unwrap())
+                .await
+                .unwrap();
             sent += 1;
         }
         tokio::time::sleep(Duration::from_millis(20)).await;
@@ -66,7 +72,11 @@ async fn forged_robot_stamps_do_not_stop_a_running_exec() {
     let status = exec.wait(Duration::from_secs(60));
     let (stdout, stderr) = (exec.stdout(), exec.stderr());
     assert!(sent > 50, "{sent}");
-    assert_eq!(status.code(), Some(0), "stdout:\n{stdout}\nstderr:\n{stderr}");
+    assert_eq!(
+        status.code(),
+        Some(0),
+        "stdout:\n{stdout}\nstderr:\n{stderr}"
+    );
     assert!(stdout.starts_with("SUCCESS"), "{stdout}");
     assert!(
         stderr.contains("robot state with an implausible stamp dropped"),
@@ -79,7 +89,10 @@ async fn forged_robot_stamps_do_not_stop_a_running_exec() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_frozen_router_does_not_cost_the_outcome() {
     let router_at = free_endpoint();
-    let router_config = root().join("config/zenoh/router.json5").display().to_string();
+    let router_config = root()
+        .join("config/zenoh/router.json5")
+        .display()
+        .to_string();
     let sim = Mantis::start(&[
         "sim",
         "scenarios/pick_and_place.toml",
@@ -122,7 +135,11 @@ async fn a_frozen_router_does_not_cost_the_outcome() {
     let waited = started.elapsed();
     sim.signal("CONT");
     let (stdout, stderr) = (exec.stdout(), exec.stderr());
-    assert_eq!(status.code(), Some(0), "stdout:\n{stdout}\nstderr:\n{stderr}");
+    assert_eq!(
+        status.code(),
+        Some(0),
+        "stdout:\n{stdout}\nstderr:\n{stderr}"
+    );
     assert!(stdout.starts_with("SUCCESS"), "{stdout}");
     assert!(waited < Duration::from_secs(20), "{waited:?}: {stderr}");
 }

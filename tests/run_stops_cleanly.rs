@@ -28,8 +28,11 @@ fn sleeping_scenario(dir: &Path) -> String {
     let scenario = dir.join("sleeping.toml");
     std::fs::write(
         &scenario,
-        text.replace(&original_tree, &format!("tree = {:?}", tree.display().to_string()))
-            .replace("time_limit_s = 120", "time_limit_s = 900"),
+        text.replace(
+            &original_tree,
+            &format!("tree = {:?}", tree.display().to_string()),
+        )
+        .replace("time_limit_s = 120", "time_limit_s = 900"),
     )
     .unwrap();
     scenario.display().to_string()
@@ -50,12 +53,19 @@ fn a_signal_halts_the_run_and_keeps_its_score_and_recording() {
         run.signal(signal);
         let status = run.wait(Duration::from_secs(30));
         let (stdout, stderr) = (run.stdout(), run.stderr());
-        assert_eq!(status.code(), Some(1), "stdout:\n{stdout}\nstderr:\n{stderr}");
+        assert_eq!(
+            status.code(),
+            Some(1),
+            "stdout:\n{stdout}\nstderr:\n{stderr}"
+        );
         assert!(
             stdout.contains(&format!("reason: interrupted by SIG{signal}")),
             "{stdout}"
         );
-        assert!(stdout.contains("score sheet") && stdout.contains("total"), "{stdout}");
+        assert!(
+            stdout.contains("score sheet") && stdout.contains("total"),
+            "{stdout}"
+        );
         let mut replay = Mantis::start(&["replay", &record]);
         assert_eq!(replay.wait(Duration::from_secs(30)).code(), Some(0));
         let timeline = replay.stdout();
@@ -74,7 +84,10 @@ fn speeds_out_of_range_are_refused_with_the_range() {
         let status = run.wait(Duration::from_secs(30));
         let stderr = run.stderr();
         assert_eq!(status.code(), Some(2), "{speed}: {stderr}");
-        assert!(stderr.contains("valid: a number from 0 to 10"), "{speed}: {stderr}");
+        assert!(
+            stderr.contains("valid: a number from 0 to 10"),
+            "{speed}: {stderr}"
+        );
     }
 }
 
@@ -98,5 +111,10 @@ fn the_robot_flag_names_the_robot_of_the_run() {
     assert!(has(b"mantis/tester/robot/state"));
     assert!(!has(b"mantis/cosero/"));
     let mut bad = Mantis::start(&["run", "scenarios/pick_and_place.toml", "--robot", "a/b"]);
-    assert_eq!(bad.wait(Duration::from_secs(30)).code(), Some(2), "{}", bad.stderr());
+    assert_eq!(
+        bad.wait(Duration::from_secs(30)).code(),
+        Some(2),
+        "{}",
+        bad.stderr()
+    );
 }

@@ -70,15 +70,26 @@ fn soak(scenario: &str) -> (Vec<Sample>, serde_json::Value, Duration) {
     let pid = run.child.id();
     let mut samples = Vec::new();
     while run.child.try_wait().unwrap().is_none() {
-        assert!(started.elapsed() < Duration::from_secs(900), "the soak takes too long");
-        let done = run.stderr().lines().filter(|l| l.contains(" wall)")).count();
+        assert!(
+            started.elapsed() < Duration::from_secs(900),
+            "the soak takes too long"
+        );
+        let done = run
+            .stderr()
+            .lines()
+            .filter(|l| l.contains(" wall)"))
+            .count();
         if let Some((rss, fds)) = sample(pid) {
             samples.push(Sample { rss, fds, done });
         }
         std::thread::sleep(Duration::from_millis(100));
     }
     let status = run.wait(Duration::from_secs(10));
-    assert!(status.code().is_some_and(|c| c <= 1), "{status}: {}", run.stderr());
+    assert!(
+        status.code().is_some_and(|c| c <= 1),
+        "{status}: {}",
+        run.stderr()
+    );
     let json: serde_json::Value = serde_json::from_str(run.stdout().trim()).unwrap();
     (samples, json, started.elapsed())
 }

@@ -438,7 +438,7 @@ mod tests {
             interfaces::fuzz::cases(256)
         ))]
         #[test]
-        fn globs_agree_with_the_reference(p in "[ab?*]{0,8}", t in "[ab]{0,10}") {
+        fn fuzz_globs_agree_with_the_reference(p in "[ab?*]{0,8}", t in "[ab]{0,10}") {
             proptest::prop_assert_eq!(
                 glob_match(p.as_bytes(), t.as_bytes()),
                 glob_reference(p.as_bytes(), t.as_bytes())

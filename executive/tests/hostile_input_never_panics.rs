@@ -54,7 +54,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(interfaces::fuzz::cases(300)))]
 
     #[test]
-    fn any_script_text_loads_or_fails_cleanly_and_runs_without_panicking(code in "[a-z0-9 :=+*/.&|^!~?<>()';-]{0,40}") {
+    fn fuzz_script_text_loads_or_fails_cleanly_and_runs_without_panicking(code in "[a-z0-9 :=+*/.&|^!~?<>()';-]{0,40}") {
         let escaped = code.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('\'', "&apos;");
         if let Ok(mut tree) = load(&main_tree(&format!(r#"<Script code="{escaped}"/>"#))) {
             let _ = tree.tick_once();
@@ -62,7 +62,7 @@ proptest! {
     }
 
     #[test]
-    fn any_attribute_values_load_or_fail_cleanly(a in "\\PC{0,12}", b in "\\PC{0,12}") {
+    fn fuzz_attribute_values_load_or_fail_cleanly(a in "\\PC{0,12}", b in "\\PC{0,12}") {
         let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('"', "&quot;");
         let xml = main_tree(&format!(
             r#"<Sequence><Timeout msec="{}"><Work msec="{}"/></Timeout><Switch2 variable="{}" case_1="{}" case_2="x"><Note text="a"/><Note text="b"/><Note text="c"/></Switch2></Sequence>"#,

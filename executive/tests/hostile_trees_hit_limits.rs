@@ -13,10 +13,7 @@ use executive::{NodeStatus, TreeOptions};
 use fixture::{main_tree, registry};
 
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "executive-limits-{name}-{}",
-        std::process::id()
-    ));
+    let dir = std::env::temp_dir().join(format!("executive-limits-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -78,7 +75,10 @@ fn includes_must_be_regular_files_of_bounded_size() {
     for (include, expected) in [
         ("/dev/zero".to_owned(), "not a regular file"),
         (dir.display().to_string(), "not a regular file"),
-        (big.display().to_string(), "a tree file may have at most 16777216"),
+        (
+            big.display().to_string(),
+            "a tree file may have at most 16777216",
+        ),
     ] {
         let main = dir.join("main.xml");
         std::fs::write(
@@ -158,7 +158,8 @@ fn a_five_megabyte_line_checks_in_well_under_a_second() {
     let elapsed = started.elapsed();
     let column = xml.find("<Bogus/>").unwrap() + 1;
     assert!(
-        err.to_string().contains(&format!("one_line.xml:1:{column}: unknown node `Bogus`")),
+        err.to_string()
+            .contains(&format!("one_line.xml:1:{column}: unknown node `Bogus`")),
         "{err}"
     );
     assert!(elapsed < Duration::from_millis(900), "{elapsed:?}");
@@ -171,7 +172,10 @@ fn a_ten_thousand_deep_subtree_chain_is_diagnosed_in_linear_time() {
     let n = 10_000;
     let mut xml = String::from("<root BTCPP_format=\"4\" main_tree_to_execute=\"T0\">\n");
     for k in 0..n {
-        xml += &format!("<BehaviorTree ID=\"T{k}\"><SubTree ID=\"T{}\"/></BehaviorTree>\n", k + 1);
+        xml += &format!(
+            "<BehaviorTree ID=\"T{k}\"><SubTree ID=\"T{}\"/></BehaviorTree>\n",
+            k + 1
+        );
     }
     xml += &format!("<BehaviorTree ID=\"T{n}\"><AlwaysSuccess/></BehaviorTree>\n</root>\n");
     let path = temp_dir("chain").join("chain.xml");
@@ -181,7 +185,8 @@ fn a_ten_thousand_deep_subtree_chain_is_diagnosed_in_linear_time() {
         .check_file(&path, &TreeOptions::default())
         .expect_err("too deep");
     assert!(
-        err.to_string().contains("subtrees are nested deeper than 32 levels"),
+        err.to_string()
+            .contains("subtrees are nested deeper than 32 levels"),
         "{}",
         err.diagnostics[0]
     );
@@ -200,7 +205,9 @@ fn a_ten_thousand_deep_subtree_chain_is_diagnosed_in_linear_time() {
 #[test]
 fn non_utf8_bytes_are_reported_where_they_are() {
     let path = temp_dir("utf8").join("latin1.xml");
-    let mut bytes = b"<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Main\">\n    <AlwaysSuccess name=\"caf".to_vec();
+    let mut bytes =
+        b"<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Main\">\n    <AlwaysSuccess name=\"caf"
+            .to_vec();
     bytes.push(0xe9);
     bytes.extend_from_slice(b"\"/>\n  </BehaviorTree>\n</root>\n");
     std::fs::write(&path, &bytes).unwrap();
@@ -208,7 +215,10 @@ fn non_utf8_bytes_are_reported_where_they_are() {
         .check_file(&path, &TreeOptions::default())
         .expect_err("not UTF-8");
     let text = err.to_string();
-    assert!(text.contains("latin1.xml:3:29: not UTF-8: byte 0xe9"), "{text}");
+    assert!(
+        text.contains("latin1.xml:3:29: not UTF-8: byte 0xe9"),
+        "{text}"
+    );
 }
 
 /// Regression: an unused tree that contains itself failed `mantis check` but ran under

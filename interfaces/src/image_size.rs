@@ -133,10 +133,19 @@ mod tests {
     fn sizes_beyond_the_limits_are_errors_before_any_product_overflows() {
         let l = ImageLimits::default();
         assert!(matches!(l.pixels(0, 10), Err(ImageSizeError::Side { .. })));
-        assert!(matches!(l.pixels(u64::MAX, u64::MAX), Err(ImageSizeError::Side { .. })));
-        assert!(matches!(l.pixels(65_535, 65_535), Err(ImageSizeError::Pixels { .. })));
+        assert!(matches!(
+            l.pixels(u64::MAX, u64::MAX),
+            Err(ImageSizeError::Side { .. })
+        ));
+        assert!(matches!(
+            l.pixels(65_535, 65_535),
+            Err(ImageSizeError::Pixels { .. })
+        ));
         assert_eq!(l.pixels(4096, 4096), Ok(1 << 24));
-        assert!(matches!(l.bytes(10, 10, u64::MAX), Err(ImageSizeError::Bytes { .. })));
+        assert!(matches!(
+            l.bytes(10, 10, u64::MAX),
+            Err(ImageSizeError::Bytes { .. })
+        ));
         let small = ImageLimits {
             max_pixels: 100,
             ..ImageLimits::default()

@@ -73,7 +73,14 @@ mod tests {
 
     #[test]
     fn values_outside_the_range_are_errors_that_name_the_field() {
-        for bad in [-1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, 1.1e9] {
+        for bad in [
+            -1.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            1.1e9,
+        ] {
             let e = duration_from_secs("scenario.time_limit_s", bad).unwrap_err();
             assert!(e.to_string().starts_with("scenario.time_limit_s = "), "{e}");
         }
@@ -91,7 +98,10 @@ mod tests {
         assert_eq!(clamped_duration(f64::NAN), Duration::ZERO);
         assert_eq!(clamped_duration(-3.0), Duration::ZERO);
         assert_eq!(clamped_duration(1e300), Duration::from_secs(1_000_000_000));
-        assert_eq!(clamped_duration(f64::INFINITY), Duration::from_secs(1_000_000_000));
+        assert_eq!(
+            clamped_duration(f64::INFINITY),
+            Duration::from_secs(1_000_000_000)
+        );
         assert_eq!(clamped_duration(2.5), Duration::from_millis(2500));
     }
 }

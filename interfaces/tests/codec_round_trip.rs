@@ -513,10 +513,31 @@ fn decode_as_every_message(bytes: &[u8]) {
         };
     }
     each!(
-        CameraTrigger, SceneObjects, PerceptionQuery, PerceivedObject, GraspRequest, GraspPlan,
-        Grasp, RobotGeometry, RobotState, CommandResult, BaseCommand, TorsoCommand, HeadCommand,
-        ArmCommand, GripperCommand, ComplianceCommand, StopCommand, TreeStructure,
-        NodeTransition, BlackboardChange, RunOutcome, OperatorMessage, WorldEvent, Pose, Pose2,
+        CameraTrigger,
+        SceneObjects,
+        PerceptionQuery,
+        PerceivedObject,
+        GraspRequest,
+        GraspPlan,
+        Grasp,
+        RobotGeometry,
+        RobotState,
+        CommandResult,
+        BaseCommand,
+        TorsoCommand,
+        HeadCommand,
+        ArmCommand,
+        GripperCommand,
+        ComplianceCommand,
+        StopCommand,
+        TreeStructure,
+        NodeTransition,
+        BlackboardChange,
+        RunOutcome,
+        OperatorMessage,
+        WorldEvent,
+        Pose,
+        Pose2,
         PackedU32,
     );
     if let Ok(frame) = codec::decode::<DepthFrame>(bytes) {
@@ -608,7 +629,10 @@ fn huge_declared_lengths_are_errors_not_allocations() {
     let frame = DepthFrame::from_depth_mm(2, 1, &[1, 2], Intrinsics::kinect(2, 1), Pose::IDENTITY);
     let bytes = codec::encode(&frame).unwrap();
     // The depth buffer's head: a byte string of 4 bytes (0x44).
-    let at = bytes.windows(5).position(|w| w == [0x44, 1, 0, 2, 0]).unwrap();
+    let at = bytes
+        .windows(5)
+        .position(|w| w == [0x44, 1, 0, 2, 0])
+        .unwrap();
     let mut huge = bytes[..at].to_vec();
     huge.extend_from_slice(&[0x5b, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff]);
     huge.extend_from_slice(&bytes[at + 1..]);

@@ -214,13 +214,19 @@ fn decode_png_u16(
     let size = reader
         .output_buffer_size()
         .filter(|size| *size <= 2 * pixels)
-        .ok_or_else(|| io(format!("the decoder's buffer for {pixels} pixels is not 2 bytes each")))?;
+        .ok_or_else(|| {
+            io(format!(
+                "the decoder's buffer for {pixels} pixels is not 2 bytes each"
+            ))
+        })?;
     let mut buf = vec![0u8; size];
     let info = reader.next_frame(&mut buf).map_err(|e| io(e.to_string()))?;
     let (width, height) = (info.width as usize, info.height as usize);
-    let samples = buf
-        .get(..info.buffer_size())
-        .ok_or_else(|| io(format!("the frame holds more than the {size} bytes declared")))?;
+    let samples = buf.get(..info.buffer_size()).ok_or_else(|| {
+        io(format!(
+            "the frame holds more than the {size} bytes declared"
+        ))
+    })?;
     // PNG stores 16-bit samples big-endian.
     let values = samples
         .chunks_exact(2)
@@ -350,7 +356,11 @@ mod tests {
         for &b in bytes {
             crc ^= u32::from(b);
             for _ in 0..8 {
-                crc = if crc & 1 == 1 { (crc >> 1) ^ 0xedb8_8320 } else { crc >> 1 };
+                crc = if crc & 1 == 1 {
+                    (crc >> 1) ^ 0xedb8_8320
+                } else {
+                    crc >> 1
+                };
             }
         }
         !crc
@@ -374,13 +384,20 @@ mod tests {
         ihdr.extend_from_slice(&[16, 0, 0, 0, 0]);
         let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
         png.extend(chunk(b"IHDR", &ihdr));
-        png.extend(chunk(b"IDAT", &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]));
+        png.extend(chunk(
+            b"IDAT",
+            &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01],
+        ));
         png.extend(chunk(b"IEND", &[]));
         png
     }
 
     fn decode(bytes: &[u8]) -> Result<(usize, usize, Vec<u16>), DepthPngError> {
-        decode_png_u16(std::io::Cursor::new(bytes), Path::new("mem.png"), &ImageLimits::default())
+        decode_png_u16(
+            std::io::Cursor::new(bytes),
+            Path::new("mem.png"),
+            &ImageLimits::default(),
+        )
     }
 
     /// Regression: a 220 KB PNG of 10000 × 10000 pixels took 2.4 GB, 20000² passed 7 GB.
@@ -391,7 +408,10 @@ mod tests {
         assert_eq!((w, h, values.len()), (8, 6, 48));
         for (width, height) in [(10_000, 10_000), (20_000, 20_000), (70_000, 1), (1, 70_000)] {
             let e = decode(&png_declaring(width, height)).unwrap_err();
-            assert!(matches!(e, DepthPngError::TooLarge { .. }), "{width}x{height}: {e}");
+            assert!(
+                matches!(e, DepthPngError::TooLarge { .. }),
+                "{width}x{height}: {e}"
+            );
         }
         // Within the limits the same header gets as far as the (short) image data.
         let e = decode(&png_declaring(64, 64)).unwrap_err();
@@ -401,7 +421,8 @@ mod tests {
             ..ImageLimits::default()
         };
         let bytes = png_bytes(8, 6);
-        let e = decode_png_u16(std::io::Cursor::new(&bytes), Path::new("m.png"), &small).unwrap_err();
+        let e =
+            decode_png_u16(std::io::Cursor::new(&bytes), Path::new("m.png"), &small).unwrap_err();
         assert!(e.to_string().contains("more than the budget of 47"), "{e}");
     }
 

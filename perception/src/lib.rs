@@ -54,7 +54,8 @@ pub use base_frame::{BaseFrame, Orientation, UpError, UpSource, estimate_up};
 pub use cloud::{CloudError, DepthRange, OrganizedCloud};
 pub use clustering::{ClusterError, EuclideanClusterer};
 pub use depth_png::{
-    DepthPngError, IntrinsicsFile, find_intrinsics, read_depth_png, read_intrinsics,
+    DepthPngError, IntrinsicsFile, find_intrinsics, read_depth_png, read_depth_png_with_limits,
+    read_intrinsics,
 };
 pub use hull::ConvexHull;
 pub use lzf::LzfError;

@@ -907,7 +907,11 @@ mod tests {
     #[test]
     fn a_compressed_size_beyond_lzf_expansion_is_refused() {
         let mut bytes = declaring(&compressed(), "4096", "4096");
-        let at = bytes.windows(17).position(|w| w == b"binary_compressed").unwrap() + 18;
+        let at = bytes
+            .windows(17)
+            .position(|w| w == b"binary_compressed")
+            .unwrap()
+            + 18;
         bytes.truncate(at);
         bytes.extend_from_slice(&4u32.to_le_bytes());
         bytes.extend_from_slice(&((4096 * 4096 * 20) as u32).to_le_bytes());
@@ -924,7 +928,16 @@ mod tests {
 
     /// Header values a hostile or broken file might carry.
     const HOSTILE: [&str; 10] = [
-        "0", "1", "4294967296", "18446744073709551615", "-1", "65535", "nan", "8", "4097", "",
+        "0",
+        "1",
+        "4294967296",
+        "18446744073709551615",
+        "-1",
+        "65535",
+        "nan",
+        "8",
+        "4097",
+        "",
     ];
 
     proptest::proptest! {

@@ -112,5 +112,8 @@ proptest! {
 fn the_fuzzed_frame_is_perceived() {
     let mut perception = Perception::new(PerceptionParams::default());
     let (scene, _) = perception.perceive_frame(&frame()).unwrap();
-    assert!(scene.support.is_some() || !scene.objects.is_empty(), "{scene:?}");
+    assert!(
+        scene.support.is_some() || !scene.objects.is_empty(),
+        "{scene:?}"
+    );
 }

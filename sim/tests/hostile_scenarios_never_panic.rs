@@ -39,7 +39,9 @@ fn number_spans(text: &str) -> Vec<(usize, usize)> {
             && matches!(bytes[i - 1], b'=' | b'[' | b',' | b' ');
         if starts {
             let mut j = i + 1;
-            while j < bytes.len() && matches!(bytes[j], b'0'..=b'9' | b'.' | b'e' | b'E' | b'-' | b'+') {
+            while j < bytes.len()
+                && matches!(bytes[j], b'0'..=b'9' | b'.' | b'e' | b'E' | b'-' | b'+')
+            {
                 j += 1;
             }
             if bytes[i..j].iter().any(u8::is_ascii_digit) {
@@ -54,8 +56,20 @@ fn number_spans(text: &str) -> Vec<(usize, usize)> {
 }
 
 const HOSTILE: [&str; 14] = [
-    "1e300", "-1e300", "inf", "-inf", "nan", "0", "-0.0", "-1", "1e-300", "4294967296",
-    "18446744073709551615", "9223372036854775807", "1000", "0.000001",
+    "1e300",
+    "-1e300",
+    "inf",
+    "-inf",
+    "nan",
+    "0",
+    "-0.0",
+    "-1",
+    "1e-300",
+    "4294967296",
+    "18446744073709551615",
+    "9223372036854775807",
+    "1000",
+    "0.000001",
 ];
 
 /// Loads `text`; when it loads, builds its world (and each trial's) with a seed.
@@ -120,9 +134,10 @@ fn a_time_limit_beyond_a_day_is_refused_with_the_range() {
         .find(|t| t.contains("time_limit_s = 120"))
         .unwrap();
     for bad in ["1e300", "inf", "nan", "0", "-5", "86401"] {
-        let e = Scenario::parse(&text.replace("time_limit_s = 120", &format!("time_limit_s = {bad}")))
-            .unwrap_err()
-            .to_string();
+        let e =
+            Scenario::parse(&text.replace("time_limit_s = 120", &format!("time_limit_s = {bad}")))
+                .unwrap_err()
+                .to_string();
         assert!(
             e.contains("scenario.time_limit_s") && e.contains("at most 86400"),
             "{bad}: {e}"
@@ -154,7 +169,9 @@ fn a_speed_beyond_the_maximum_is_refused_with_the_range() {
 /// out) and `[trials]` may not ask for billions of trials.
 #[test]
 fn devices_and_trial_bombs_are_refused() {
-    let e = Scenario::load(Path::new("/dev/zero")).unwrap_err().to_string();
+    let e = Scenario::load(Path::new("/dev/zero"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not a regular file"), "{e}");
     let text = std::fs::read_to_string(scenarios_dir().join("grasp_robustness.toml")).unwrap();
     let line = text

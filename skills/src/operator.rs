@@ -32,7 +32,7 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
 async fn wait_for_instruction(ctx: LeafContext) -> Result<(), LeafError> {
     let topic: String = ctx.input("topic")?;
     let question: String = ctx.input("question")?;
-    let Seconds(timeout) = ctx.input("timeout_s")?;
+    let Seconds(timeout) = ctx.input::<Seconds>("timeout_s")?;
     let link = ctx.resource::<crate::RobotLink>()?.clone();
     let key = link.keys().operator(&topic);
     // Listen before asking, so an answer published right after the question is not missed.

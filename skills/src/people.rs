@@ -214,7 +214,7 @@ async fn hand_over(ctx: LeafContext) -> Result<(), LeafError> {
     let held: Held = ctx.input("held")?;
     let reach_m: f64 = ctx.input("reach_m")?;
     let height_m: f64 = ctx.input("height_m")?;
-    let Seconds(timeout) = ctx.input("timeout_s")?;
+    let Seconds(timeout) = ctx.input::<Seconds>("timeout_s")?;
     let link = ctx.resource::<crate::RobotLink>()?.clone();
     stop_on_halt(&ctx, &link);
     let arm = held.arm;

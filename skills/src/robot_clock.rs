@@ -330,7 +330,10 @@ mod tests {
         let mut e = ClockEstimate::new(10.0, t0);
         for i in 1..=10u64 {
             // The robot's clock runs at twice the wall's.
-            assert_eq!(Stamp::Moved, e.observe(10.0 + 2.0 * 0.033 * i as f64, t0 + ms(33 * i)));
+            assert_eq!(
+                Stamp::Moved,
+                e.observe(10.0 + 2.0 * 0.033 * i as f64, t0 + ms(33 * i))
+            );
         }
         assert!((e.rate() - 2.0).abs() < 1e-6, "{}", e.rate());
         let now = e.now_s(t0 + ms(330 + 100));
@@ -387,9 +390,14 @@ mod tests {
         let mut e = ClockEstimate::waiting(t0);
         assert_eq!(e.observe(1e300, t0), Stamp::Refused(1));
         assert_eq!(e.observe(10.0, t0 + ms(10)), Stamp::Moved);
-        for (k, bad) in [f64::INFINITY, -1.0, MAX_STAMP_S + 1.0, 10.0 + MAX_LEAP_S + 1.0]
-            .into_iter()
-            .enumerate()
+        for (k, bad) in [
+            f64::INFINITY,
+            -1.0,
+            MAX_STAMP_S + 1.0,
+            10.0 + MAX_LEAP_S + 1.0,
+        ]
+        .into_iter()
+        .enumerate()
         {
             assert_eq!(e.observe(bad, t0 + ms(20)), Stamp::Refused(k as u64 + 2));
         }

@@ -235,12 +235,7 @@ fn run_trials(
             simulation = simulation.with_speed(speed);
         }
         let Some(finished) = runtime.block_on(run_scenario(
-            args,
-            &trial,
-            simulation,
-            trial_seed,
-            false,
-            signals,
+            args, &trial, simulation, trial_seed, false, signals,
         ))?
         else {
             return Ok(ExitCode::from(2));
@@ -280,11 +275,13 @@ fn run_trials(
         print!("{}", trials::to_text(&done, &spec.objects));
     }
     let ok = done.iter().filter(|t| t.success).count();
-    Ok(if interrupted.is_none() && ok >= spec.min_successes as usize {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    Ok(
+        if interrupted.is_none() && ok >= spec.min_successes as usize {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        },
+    )
 }
 
 /// One run of the scenario's tree; `None` when the tree does not load (reported already).

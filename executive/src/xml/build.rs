@@ -144,7 +144,9 @@ impl<'a> Builder<'a> {
             };
             self.diag(
                 loc,
-                format!("the SubTrees expand to {what}; this SubTree and any after it are not expanded"),
+                format!(
+                    "the SubTrees expand to {what}; this SubTree and any after it are not expanded"
+                ),
             );
         }
         false
@@ -218,7 +220,11 @@ impl<'a> Builder<'a> {
             info.name.len()
                 + info.id.len()
                 + info.path.len()
-                + info.ports.iter().map(|(k, v)| k.len() + v.len()).sum::<usize>(),
+                + info
+                    .ports
+                    .iter()
+                    .map(|(k, v)| k.len() + v.len())
+                    .sum::<usize>(),
         );
         self.info.push(info);
         (self.nodes.len() - 1) as u32
@@ -866,7 +872,11 @@ fn validate_trees<'p>(
 ) -> HashMap<&'p str, usize> {
     let mut left = budget;
     let mut counts = HashMap::new();
-    for def in project.trees.iter().filter(|d| !except.contains(d.id.as_str())) {
+    for def in project
+        .trees
+        .iter()
+        .filter(|d| !except.contains(d.id.as_str()))
+    {
         if left == 0 {
             diags.push((
                 def.loc,
