@@ -26,7 +26,12 @@ impl Seconds {
         duration_from_secs("seconds", seconds)
             .map(Seconds)
             .map_err(|_| {
-                format!("{seconds} s is not a duration; valid: 0 to {MAX_SECONDS:e} seconds")
+                let shown = if seconds.abs() >= 1e6 {
+                    format!("{seconds:e}")
+                } else {
+                    seconds.to_string()
+                };
+                format!("{shown} s is not a duration; valid: 0 to {MAX_SECONDS:e} seconds")
             })
     }
 }
