@@ -96,11 +96,11 @@ proptest! {
             let n = bytes.len();
             bytes.truncate(cut % n);
         }
-        if let Ok(text) = std::str::from_utf8(&bytes) {
-            if let Ok(mut tree) = load(text) {
-                for _ in 0..3 {
-                    let _ = tree.tick_once();
-                }
+        if let Ok(text) = std::str::from_utf8(&bytes)
+            && let Ok(mut tree) = load(text)
+        {
+            for _ in 0..3 {
+                let _ = tree.tick_once();
             }
         }
     }
