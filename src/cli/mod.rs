@@ -13,6 +13,7 @@ pub mod run;
 mod run_report;
 pub mod sim;
 mod sim_time;
+mod stop_signal;
 mod trials;
 
 use std::path::PathBuf;
@@ -31,26 +32,27 @@ pub struct ZenohArgs {
     /// A full Zenoh json5 configuration file (TLS, user/password, access control).
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
-    /// The robot's name: every key expression starts with `mantis/<robot>/`.
-    #[arg(long, default_value = "cosero")]
-    pub robot: String,
+    /// The robot's name: every key expression starts with `mantis/<robot>/` (default: the
+    /// scenario's robot for `run`, `cosero` otherwise).
+    #[arg(long)]
+    pub robot: Option<String>,
     /// Keep trying for this long, seconds, when the endpoints to connect to do not answer yet
     /// (the parts of a distributed run may start in any order); 0 tries once.
-    #[arg(long, value_name = "SECS", default_value_t = 30.0, value_parser = connect_timeout_s)]
-    pub connect_timeout: f64,
+    #[arg(long, value_name = "SECS", default_value = "30", value_parser = connect_timeout)]
+    pub connect_timeout: std::time::Duration,
 }
 
+/// The robot name when `--robot` is not given.
+pub const DEFAULT_ROBOT: &str = "cosero";
+
 /// Parses `--connect-timeout`: seconds from 0 to one day.
-fn connect_timeout_s(text: &str) -> Result<f64, String> {
+fn connect_timeout(text: &str) -> Result<std::time::Duration, String> {
     let secs: f64 = text
         .trim()
         .parse()
         .map_err(|_| format!("`{text}` is not a number of seconds"))?;
-    if (0.0..=86_400.0).contains(&secs) {
-        Ok(secs)
-    } else {
-        Err(format!("{secs} s is out of range: 0 to 86400 s"))
-    }
+    interfaces::seconds::duration_from_secs_at_most("--connect-timeout", secs, 86_400.0)
+        .map_err(|e| e.to_string())
 }
 
 impl ZenohArgs {
@@ -61,14 +63,15 @@ impl ZenohArgs {
             connect: self.connect.clone(),
             config_file: self.zenoh_config.clone(),
             no_shared_memory: false,
-            // In range by the parser: 0 to one day.
-            connect_retry: std::time::Duration::from_secs_f64(self.connect_timeout),
+            connect_retry: self.connect_timeout,
         }
     }
 
     /// The key expressions of the robot named by `--robot`.
     pub fn keys(&self) -> anyhow::Result<interfaces::Keys> {
-        Ok(interfaces::Keys::new(&self.robot)?)
+        Ok(interfaces::Keys::new(
+            self.robot.as_deref().unwrap_or(DEFAULT_ROBOT),
+        )?)
     }
 }
 
