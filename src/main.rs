@@ -30,6 +30,8 @@ enum Command {
     Exec(cli::exec::Args),
     /// One-shot table-top perception of a PCD file or a 16-bit PNG depth image.
     Perceive(cli::perceive::Args),
+    /// Score perception's segmentation on labelled PCD files (per scene and in total).
+    EvalSeg(cli::eval_seg::Args),
     /// The perception service: depth frames in, tracked objects out, queries answered.
     Perception(cli::perception::Args),
     /// Watch a running executive over Zenoh (terminal UI, or one line per event with --plain).
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
         Command::Exec(args) => cli::exec::run(args),
         Command::Perceive(args) => cli::perceive::run(args),
         Command::Perception(args) => cli::perception::run(args),
+        Command::EvalSeg(args) => cli::eval_seg::run(args),
         Command::Monitor(args) => cli::monitor::run(args),
         Command::Replay(args) => cli::replay::run(args),
     };

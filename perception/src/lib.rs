@@ -36,6 +36,7 @@
 mod base_frame;
 mod cloud;
 mod clustering;
+mod depth_noise;
 mod depth_png;
 mod hull;
 mod lzf;
@@ -46,13 +47,16 @@ mod pcd;
 mod pipeline;
 mod plane;
 mod render;
+mod segmentation_score;
 pub mod service;
+mod surface_segmentation;
 mod tabletop;
 mod tracker;
 
 pub use base_frame::{BaseFrame, Orientation, UpError, UpSource, estimate_up};
 pub use cloud::{CloudError, DepthRange, OrganizedCloud};
 pub use clustering::{ClusterError, EuclideanClusterer};
+pub use depth_noise::DepthNoise;
 pub use depth_png::{
     DepthPngError, IntrinsicsFile, find_intrinsics, read_depth_png, read_intrinsics,
 };
@@ -62,8 +66,13 @@ pub use message::{FrameStamp, object_message, scene_message, scene_message_with}
 pub use normals::{IntegralNormals, NormalParams, Normals};
 pub use object::{SegmentedObject, describe as describe_object};
 pub use pcd::{PcdError, parse_pcd, read_pcd};
-pub use pipeline::{PerceiveError, Perception, PerceptionParams, Scene, Support};
+pub use pipeline::{
+    DropReason, DroppedSegment, PerceiveError, Perception, PerceptionParams, Scene,
+    SegmentationMethod, Support, UnknownSegmentation,
+};
 pub use plane::{NoPlane, PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
 pub use render::{Picture, RenderError, render, write_png};
+pub use segmentation_score::{SegmentationScore, score_segmentation};
+pub use surface_segmentation::{SurfaceParams, SurfaceSegmenter};
 pub use tabletop::{PointsAbove, TabletopParams, points_above, support_hull};
 pub use tracker::{Detection, Track, TrackedDetection, Tracker, TrackerCounts, TrackerParams};

@@ -13,11 +13,95 @@ use interfaces::{BaseBox, DepthFrame, StageTimings};
 use crate::base_frame::{BaseFrame, Orientation};
 use crate::cloud::{CloudError, DepthRange, OrganizedCloud, RowMajor};
 use crate::clustering::EuclideanClusterer;
+use crate::depth_noise::DepthNoise;
 use crate::hull::ConvexHull;
 use crate::normals::{IntegralNormals, NormalParams, Normals};
 use crate::object::{SegmentedObject, describe};
 use crate::plane::{PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
+use crate::surface_segmentation::{SurfaceParams, SurfaceSegmenter};
 use crate::tabletop::{PointsAbove, TabletopParams, absorb_low_points, points_above, support_hull};
+
+/// How the points above the support are split into objects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum SegmentationMethod {
+    /// Connected components on the image that stop at depth discontinuities and concave
+    /// creases (the `surface_segmentation` module): objects that touch, stand on or hide each
+    /// other come apart.
+    #[default]
+    Organized,
+    /// The seed paper's Euclidean clustering at `cluster_tolerance_m`: objects closer than the
+    /// tolerance join.
+    Euclidean,
+}
+
+impl SegmentationMethod {
+    /// The method's name on the command line and in configuration files.
+    pub fn name(self) -> &'static str {
+        match self {
+            SegmentationMethod::Organized => "organized",
+            SegmentationMethod::Euclidean => "euclidean",
+        }
+    }
+}
+
+impl std::fmt::Display for SegmentationMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A segmentation method name that is not one.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown segmentation method `{0}`; give `organized` or `euclidean`")]
+pub struct UnknownSegmentation(pub String);
+
+impl std::str::FromStr for SegmentationMethod {
+    type Err = UnknownSegmentation;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "organized" => Ok(SegmentationMethod::Organized),
+            "euclidean" => Ok(SegmentationMethod::Euclidean),
+            other => Err(UnknownSegmentation(other.to_owned())),
+        }
+    }
+}
+
+/// Why a segment above the support is not reported as an object (its points go to
+/// [`Scene::other_points`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DropReason {
+    /// Fewer points than `min_cluster_fraction` of the image.
+    TooSmall,
+    /// More points than `max_cluster_fraction` of the image.
+    TooLarge,
+    /// It touches the edge of the sensor's view, so its extent is unknown.
+    CutByView,
+}
+
+impl DropReason {
+    /// A short name for machine-readable output.
+    pub fn name(self) -> &'static str {
+        match self {
+            DropReason::TooSmall => "too_small",
+            DropReason::TooLarge => "too_large",
+            DropReason::CutByView => "cut_by_view",
+        }
+    }
+}
+
+/// A segment that was not reported as an object, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DroppedSegment {
+    /// Why.
+    pub reason: DropReason,
+    /// Its points.
+    pub points: usize,
+    /// Mean of its points, base frame, metres.
+    pub centroid_m: [f64; 3],
+}
 
 /// Every parameter of the pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,7 +118,14 @@ pub struct PerceptionParams {
     pub plane: PlaneParams,
     /// Height band above the plane.
     pub tabletop: TabletopParams,
-    /// Gap that separates two objects, metres. The default, 5 cm, keeps the walls of a bowl or
+    /// How the points above the support become objects.
+    pub segmentation: SegmentationMethod,
+    /// Thresholds of the organized segmentation.
+    pub surfaces: SurfaceParams,
+    /// The depth noise; `None` measures it on each frame's support plane (Kinect-class when
+    /// there is no plane to measure on).
+    pub noise: Option<DepthNoise>,
+    /// Gap that separates two objects in Euclidean clustering, metres. The default, 5 cm, keeps the walls of a bowl or
     /// pot that occlusion separates by 3.5 cm together (mOSD learn36) but joins a laptop and a
     /// box 2.8 cm apart (the grabber frame needs 2.5 cm); see the clustering module.
     pub cluster_tolerance_m: f32,
@@ -43,9 +134,9 @@ pub struct PerceptionParams {
     pub min_cluster_fraction: f32,
     /// Most points of an object, as a fraction of the image's pixels.
     pub max_cluster_fraction: f32,
-    /// Report clusters cut by the edge of the sensor's view (a pixel within
-    /// `edge_margin_fraction × width` of the first or last valid pixel of its row or column) as
-    /// obstacle points instead of objects: their extent is unknown.
+    /// Report segments cut by the edge of the sensor's view (a pixel within
+    /// `edge_margin_fraction × width` of the image's top or bottom row or of the first or last
+    /// column that holds data) as obstacle points instead of objects: their extent is unknown.
     pub drop_cut_objects: bool,
     /// Margin of the cut test, as a fraction of the image width (at least 2 pixels).
     pub edge_margin_fraction: f32,
@@ -60,6 +151,9 @@ impl Default for PerceptionParams {
             roi_estimated: RegionOfInterest::below_camera(),
             plane: PlaneParams::default(),
             tabletop: TabletopParams::default(),
+            segmentation: SegmentationMethod::default(),
+            surfaces: SurfaceParams::default(),
+            noise: None,
             cluster_tolerance_m: 0.05,
             min_cluster_fraction: 0.0015,
             max_cluster_fraction: 0.25,
@@ -91,8 +185,12 @@ pub struct Scene {
     pub support: Option<Support>,
     /// Objects in the order of their first pixel.
     pub objects: Vec<SegmentedObject>,
-    /// Points above the plane in clusters too small or too large to be objects.
+    /// Points above the plane in segments not reported as objects (see `dropped`).
     pub other_points: Vec<[f32; 3]>,
+    /// The segments not reported as objects, with the reason.
+    pub dropped: Vec<DroppedSegment>,
+    /// The depth noise the thresholds used (measured on the plane, or the configured one).
+    pub noise: DepthNoise,
     /// Why the scene is empty, when it is.
     pub note: Option<String>,
     /// Time per stage.
@@ -108,6 +206,8 @@ impl Scene {
             support: None,
             objects: Vec::new(),
             other_points: Vec::new(),
+            dropped: Vec::new(),
+            noise: DepthNoise::default(),
             note: Some(note),
             timings: StageTimings::default(),
         }
@@ -137,6 +237,7 @@ pub struct Perception {
     planes: PlaneFinder,
     above: PointsAbove,
     clusterer: EuclideanClusterer,
+    surfaces: SurfaceSegmenter,
     members: Vec<u32>,
     starts: Vec<u32>,
     cursor: Vec<u32>,
@@ -153,7 +254,25 @@ fn ms_since(t: Instant) -> f64 {
 
 impl Perception {
     /// A pipeline with these parameters.
-    pub fn new(params: PerceptionParams) -> Self {
+    pub fn new(mut params: PerceptionParams) -> Self {
+        // TUNING-ONLY (not to be committed)
+        let env = |k: &str, v: &mut f32| {
+            if let Some(x) = std::env::var(k).ok().and_then(|s| s.parse().ok()) {
+                *v = x;
+            }
+        };
+        env("T_CONC", &mut params.surfaces.min_concavity);
+        env("T_FOLD", &mut params.surfaces.fold_ratio);
+        env("T_BORDER", &mut params.surfaces.max_crease_border_fraction);
+        env("T_JPX", &mut params.surfaces.jump_px_factor);
+        env("T_JSIG", &mut params.surfaces.jump_sigmas);
+        env("T_PSIG", &mut params.surfaces.plane_sigmas);
+        env("T_STRIDE", &mut params.surfaces.stride_factor);
+        env("T_PCOS", &mut params.surfaces.plane_normal_cos);
+        env("T_RIM", &mut params.surfaces.rim_tolerance_m);
+        env("T_BEND", &mut params.surfaces.min_inside_bend);
+        env("T_FLOAT", &mut params.surfaces.floating_m);
+        env("T_SUPP", &mut params.surfaces.support_band_m);
         Perception {
             params,
             ..Self::default()
@@ -297,17 +416,19 @@ impl Perception {
             support: None,
             objects: Vec::new(),
             other_points: Vec::new(),
+            dropped: Vec::new(),
+            noise: self.params.noise.unwrap_or_else(|| {
+                DepthNoise::from_plane(cloud, &base, &fit).unwrap_or_default()
+            }),
             note: None,
             timings: StageTimings::default(),
         };
-        if let Err(note) = self.objects(cloud, &base, &fit, &mut scene) {
+        let radius_px = normal_params.radius_px;
+        if let Err(note) = self.objects(cloud, &base, &fit, radius_px, &mut scene) {
             scene.note = Some(note);
         }
         if scene.objects.is_empty() && scene.note.is_none() {
-            scene.note = Some(format!(
-                "no objects on the plane: {} points above it",
-                self.above.len()
-            ));
+            scene.note = Some(no_objects_note(self.above.len(), &scene.dropped));
         }
         scene.support = Some(Support { fit, hull });
         scene.timings = timings(normals_ms, plane_ms, ms_since(objects_started));
@@ -320,19 +441,38 @@ impl Perception {
         cloud: &OrganizedCloud,
         base: &BaseFrame,
         fit: &PlaneFit,
+        radius_px: usize,
         scene: &mut Scene,
     ) -> Result<(), String> {
         let above = &self.above;
-        self.clusterer
-            .cluster(
-                &above.x,
-                &above.y,
-                &above.z,
-                self.params.cluster_tolerance_m,
-            )
-            .map_err(|e| e.to_string())?;
-        let labels = self.clusterer.labels();
-        let components = self.clusterer.component_count();
+        let pixels = (cloud.width() * cloud.height()) as f32;
+        let min = ((self.params.min_cluster_fraction * pixels) as usize).max(3);
+        let max = ((self.params.max_cluster_fraction * pixels) as usize).max(min);
+        let (labels, components) = match self.params.segmentation {
+            SegmentationMethod::Euclidean => {
+                self.clusterer
+                    .cluster(
+                        &above.x,
+                        &above.y,
+                        &above.z,
+                        self.params.cluster_tolerance_m,
+                    )
+                    .map_err(|e| e.to_string())?;
+                (self.clusterer.labels(), self.clusterer.component_count())
+            }
+            SegmentationMethod::Organized => {
+                self.surfaces.segment(
+                    cloud,
+                    &self.normals,
+                    above,
+                    scene.noise,
+                    &self.params.surfaces,
+                    radius_px,
+                    min,
+                );
+                (self.surfaces.labels(), self.surfaces.component_count())
+            }
+        };
         group_by_label(
             labels,
             components,
@@ -340,9 +480,6 @@ impl Perception {
             &mut self.members,
             &mut self.cursor,
         );
-        let pixels = (cloud.width() * cloud.height()) as f32;
-        let min = ((self.params.min_cluster_fraction * pixels) as usize).max(3);
-        let max = ((self.params.max_cluster_fraction * pixels) as usize).max(min);
         if self.params.drop_cut_objects {
             self.view.measure(cloud);
         }
@@ -377,6 +514,7 @@ impl Perception {
                     .objects
                     .push(describe(object, &self.all, fit, cloud.rgb()));
             } else {
+                let start = scene.other_points.len();
                 scene.other_points.extend(members.iter().map(|&k| {
                     [
                         above.x[k as usize],
@@ -384,10 +522,58 @@ impl Perception {
                         above.z[k as usize],
                     ]
                 }));
+                let reason = if members.len() < min {
+                    DropReason::TooSmall
+                } else if members.len() > max {
+                    DropReason::TooLarge
+                } else {
+                    DropReason::CutByView
+                };
+                scene
+                    .dropped
+                    .push(dropped(reason, &scene.other_points[start..]));
             }
         }
         Ok(())
     }
+}
+
+/// A dropped segment of `points`.
+fn dropped(reason: DropReason, points: &[[f32; 3]]) -> DroppedSegment {
+    let mut sum = [0.0f64; 3];
+    for p in points {
+        for a in 0..3 {
+            sum[a] += f64::from(p[a]);
+        }
+    }
+    let n = points.len().max(1) as f64;
+    DroppedSegment {
+        reason,
+        points: points.len(),
+        centroid_m: sum.map(|s| s / n),
+    }
+}
+
+/// The note of a scene without objects: the points above the plane and what was dropped.
+fn no_objects_note(above: usize, dropped: &[DroppedSegment]) -> String {
+    let mut note = format!("no objects on the plane: {above} points above it");
+    for reason in [
+        DropReason::TooLarge,
+        DropReason::CutByView,
+        DropReason::TooSmall,
+    ] {
+        let (n, points) = dropped
+            .iter()
+            .filter(|d| d.reason == reason)
+            .fold((0, 0), |(n, p), d| (n + 1, p + d.points));
+        if n > 0 {
+            note.push_str(&format!(
+                "; {n} segments {} ({points} points)",
+                reason.name().replace('_', " ")
+            ));
+        }
+    }
+    note
 }
 
 /// Groups point indices by label (counting sort): label `c` owns
@@ -417,73 +603,57 @@ fn group_by_label(
     }
 }
 
-/// Where the valid data of each row and column begins and ends.
+/// The sensor's field of view in the image: the image's rows, and the columns between the first
+/// and the last that hold data in at least [`VIEW_COLUMN_FRACTION`] of their pixels. A
+/// horizontal-baseline sensor (structured light, stereo) has no depth in a band of columns at
+/// one side, where the second view does not overlap; rows without data are the scene (a far
+/// background out of range above the table), not the view's edge, so an object standing into
+/// them is whole.
 #[derive(Debug, Default)]
 struct ViewExtent {
-    row_first: Vec<u32>,
-    row_last: Vec<u32>,
-    col_first: Vec<u32>,
-    col_last: Vec<u32>,
+    valid_per_column: Vec<u32>,
+    first_column: u32,
+    last_column: u32,
+    rows: u32,
 }
+
+/// Fraction of a column's pixels that must hold data for the column to be inside the view.
+const VIEW_COLUMN_FRACTION: f32 = 0.1;
 
 impl ViewExtent {
     fn measure(&mut self, cloud: &OrganizedCloud) {
         measure_view(self, cloud);
+        let needed = (VIEW_COLUMN_FRACTION * cloud.height() as f32) as u32;
+        let inside = |n: &u32| *n > needed.max(1) - 1;
+        self.first_column = self.valid_per_column.iter().position(inside).unwrap_or(0) as u32;
+        self.last_column = self
+            .valid_per_column
+            .iter()
+            .rposition(inside)
+            .unwrap_or(cloud.width().saturating_sub(1)) as u32;
+        self.rows = cloud.height() as u32;
     }
 
-    /// True when pixel `(r, c)` lies within `margin` pixels of where its row's or column's data
-    /// ends.
+    /// True when pixel `(r, c)` lies within `margin` pixels of the edge of the view.
     fn near_edge(&self, r: usize, c: usize, margin: u32) -> bool {
         let (r32, c32) = (r as u32, c as u32);
-        let (Some(&rf), Some(&rl), Some(&cf), Some(&cl)) = (
-            self.row_first.get(r),
-            self.row_last.get(r),
-            self.col_first.get(c),
-            self.col_last.get(c),
-        ) else {
-            return true;
-        };
-        c32 < rf.saturating_add(margin)
-            || c32.saturating_add(margin) > rl
-            || r32 < cf.saturating_add(margin)
-            || r32.saturating_add(margin) > cl
+        c32 < self.first_column.saturating_add(margin)
+            || c32.saturating_add(margin) > self.last_column
+            || r32 < margin
+            || r32.saturating_add(margin) >= self.rows
     }
 }
 
-/// [`ViewExtent::measure`], compiled for AVX2 too (the column pass's `u32` minima need
-/// SSE4.1 or later to vectorise).
+/// Counts the valid pixels of each column (a branch-free pass over the rows that vectorises),
+/// compiled for AVX2 too.
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn measure_view(view: &mut ViewExtent, cloud: &OrganizedCloud) {
-    let (w, h) = (cloud.width(), cloud.height());
-    for (v, len, fill) in [
-        (&mut view.row_first, h, u32::MAX),
-        (&mut view.row_last, h, 0),
-        (&mut view.col_first, w, u32::MAX),
-        (&mut view.col_last, w, 0),
-    ] {
-        v.clear();
-        v.resize(len, fill);
-    }
-    let z = cloud.z();
-    // Rows: scan in from each end; a scan stops at the first valid pixel.
-    for (r, row) in z.chunks_exact(w.max(1)).take(h).enumerate() {
-        if let Some(first) = row.iter().position(|v| !v.is_nan()) {
-            view.row_first[r] = first as u32;
-            view.row_last[r] = row.iter().rposition(|v| !v.is_nan()).unwrap_or(first) as u32;
-        }
-    }
-    // Columns: one pass over the rows, branch-free per column (a loop that vectorises): the
-    // first row with a valid pixel is the smallest, the last the latest.
-    for (r, row) in z.chunks_exact(w.max(1)).take(h).enumerate() {
-        let r = r as u32;
-        let (first, last) = (
-            &mut view.col_first[..row.len()],
-            &mut view.col_last[..row.len()],
-        );
-        for ((f, l), v) in first.iter_mut().zip(last.iter_mut()).zip(row) {
-            let valid = !v.is_nan();
-            *f = (*f).min(if valid { r } else { u32::MAX });
-            *l = (*l).max(if valid { r } else { 0 });
+    let w = cloud.width();
+    view.valid_per_column.clear();
+    view.valid_per_column.resize(w, 0);
+    for row in cloud.z().chunks_exact(w.max(1)) {
+        for (n, v) in view.valid_per_column.iter_mut().zip(row) {
+            *n += u32::from(!v.is_nan());
         }
     }
 }

@@ -324,7 +324,7 @@ pub fn absorb_low_points(
 
 /// Height above `plane` as one affine function of the camera-frame point:
 /// `h = n · (R p + t) − d = (Rᵀ n) · p + (n · t − d)`.
-fn height_function(base: &BaseFrame, plane: &PlaneFit) -> ([f32; 3], f32) {
+pub(crate) fn height_function(base: &BaseFrame, plane: &PlaneFit) -> ([f32; 3], f32) {
     let n = plane.normal.map(|v| v as f32);
     let r = &base.rotation;
     let w: [f32; 3] = std::array::from_fn(|k| n[0] * r[0][k] + n[1] * r[1][k] + n[2] * r[2][k]);

@@ -18,8 +18,8 @@ use std::process::ExitCode;
 use anyhow::Context;
 use interfaces::StageTimings;
 use perception::{
-    DepthRange, OrganizedCloud, Orientation, Perception, PerceptionParams, Scene, find_intrinsics,
-    read_depth_png, read_pcd,
+    DepthRange, OrganizedCloud, Orientation, Perception, PerceptionParams, Scene,
+    SegmentationMethod, find_intrinsics, read_depth_png, read_pcd,
 };
 use serde_json::{Map, Value, json};
 
@@ -48,9 +48,16 @@ pub struct Args {
     /// `<FILE stem>.toml` or `intrinsics.toml` beside the image.
     #[arg(long, value_name = "FILE")]
     pub intrinsics: Option<PathBuf>,
-    /// Gap that separates objects, metres (default 0.05).
+    /// Segmentation method: `organized` (default: cuts at depth jumps and concave creases) or
+    /// `euclidean` (the seed paper's clustering at --cluster-tolerance).
+    #[arg(long, value_name = "organized|euclidean", value_parser = parse_segmentation)]
+    pub segmentation: Option<SegmentationMethod>,
+    /// Gap that separates objects in Euclidean clustering, metres (default 0.05).
     #[arg(long, value_name = "M")]
     pub cluster_tolerance: Option<f32>,
+    /// Keep every N-th pixel of every N-th row before perceiving (4: 640x480 becomes 160x120).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=16))]
+    pub subsample: u32,
     /// Plan a grasp for every object (seed paper, Sec. V) and print the choice and the
     /// rejections by reason; with --json the `grasps` array, with --render a top-down panel
     /// per object next to the segmentation.
@@ -71,6 +78,11 @@ pub struct Args {
     /// With --grasps, the shoulders' height above the support plane, metres.
     #[arg(long, value_name = "M", default_value_t = 0.30)]
     pub shoulder_above_plane: f64,
+}
+
+/// Parses a segmentation method name (`organized`, `euclidean`).
+pub fn parse_segmentation(text: &str) -> Result<SegmentationMethod, String> {
+    text.parse().map_err(|e: perception::UnknownSegmentation| e.to_string())
 }
 
 fn parse_up(text: &str) -> Result<[f64; 3], String> {
@@ -103,6 +115,8 @@ pub struct Perceived {
     pub scene: Scene,
     /// Median time of each stage over the runs.
     pub timings: StageTimings,
+    /// The segmentation method used.
+    pub segmentation: SegmentationMethod,
 }
 
 /// Reads `file` as PCD or PNG depth.
@@ -126,8 +140,14 @@ pub fn read_cloud(file: &Path, intrinsics: Option<&Path>) -> anyhow::Result<Orga
 
 /// Perceives the file `args.file` `args.repeat` times.
 pub fn perceive_file(args: &Args) -> anyhow::Result<Perceived> {
-    let cloud = read_cloud(&args.file, args.intrinsics.as_deref())?;
+    let mut cloud = read_cloud(&args.file, args.intrinsics.as_deref())?;
+    if args.subsample > 1 {
+        cloud = cloud.subsample(args.subsample as usize)?;
+    }
     let mut params = PerceptionParams::default();
+    if let Some(method) = args.segmentation {
+        params.segmentation = method;
+    }
     if let Some(t) = args.cluster_tolerance {
         anyhow::ensure!(
             t.is_finite() && t > 0.0,
@@ -145,6 +165,7 @@ pub fn perceive_file(args: &Args) -> anyhow::Result<Perceived> {
         runs.push(scene.timings);
     }
     Ok(Perceived {
+        segmentation: perception.params().segmentation,
         cloud,
         timings: median_timings(&runs),
         scene,
@@ -218,6 +239,12 @@ pub fn scene_json(p: &Perceived) -> Map<String, Value> {
             "total": round(t.total_ms, 3),
         }),
     );
+    out.insert("segmentation".into(), json!(p.segmentation.name()));
+    out.insert(
+        "noise_sigma_per_m2".into(),
+        json!(round(f64::from(scene.noise.sigma_per_m2), 6)),
+    );
+    out.insert("dropped".into(), dropped_json(scene));
     out.insert(
         "note".into(),
         scene.note.clone().map_or(Value::Null, Value::String),
@@ -229,6 +256,27 @@ pub fn scene_json(p: &Perceived) -> Map<String, Value> {
         }),
     );
     out
+}
+
+/// The dropped segments: each one too large or cut by the view with its size, centroid and
+/// reason, the too-small ones (noise, fragments) summed up.
+fn dropped_json(scene: &Scene) -> Value {
+    let mm = |v: &[f64]| v.iter().map(|x| round(*x, 4)).collect::<Vec<_>>();
+    let (mut small, mut small_points) = (0usize, 0usize);
+    let mut listed = Vec::new();
+    for d in &scene.dropped {
+        if d.reason == perception::DropReason::TooSmall {
+            small += 1;
+            small_points += d.points;
+        } else {
+            listed.push(json!({
+                "reason": d.reason.name(),
+                "points": d.points,
+                "centroid_m": mm(&d.centroid_m),
+            }));
+        }
+    }
+    json!({"segments": listed, "too_small": {"segments": small, "points": small_points}})
 }
 
 fn print_text(p: &Perceived) {
@@ -258,6 +306,18 @@ fn print_text(p: &Perceived) {
             o.height_m,
             o.points_base.len()
         );
+    }
+    for d in &scene.dropped {
+        if d.reason != perception::DropReason::TooSmall {
+            println!(
+                "dropped: {} points at [{:.3}, {:.3}, {:.3}] m: {}",
+                d.points,
+                d.centroid_m[0],
+                d.centroid_m[1],
+                d.centroid_m[2],
+                d.reason.name().replace('_', " ")
+            );
+        }
     }
     if let Some(note) = &scene.note {
         println!("note: {note}");
