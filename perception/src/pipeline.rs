@@ -254,25 +254,7 @@ fn ms_since(t: Instant) -> f64 {
 
 impl Perception {
     /// A pipeline with these parameters.
-    pub fn new(mut params: PerceptionParams) -> Self {
-        // TUNING-ONLY (not to be committed)
-        let env = |k: &str, v: &mut f32| {
-            if let Some(x) = std::env::var(k).ok().and_then(|s| s.parse().ok()) {
-                *v = x;
-            }
-        };
-        env("T_CONC", &mut params.surfaces.min_concavity);
-        env("T_FOLD", &mut params.surfaces.fold_ratio);
-        env("T_BORDER", &mut params.surfaces.max_crease_border_fraction);
-        env("T_JPX", &mut params.surfaces.jump_px_factor);
-        env("T_JSIG", &mut params.surfaces.jump_sigmas);
-        env("T_PSIG", &mut params.surfaces.plane_sigmas);
-        env("T_STRIDE", &mut params.surfaces.stride_factor);
-        env("T_PCOS", &mut params.surfaces.plane_normal_cos);
-        env("T_RIM", &mut params.surfaces.rim_tolerance_m);
-        env("T_BEND", &mut params.surfaces.min_inside_bend);
-        env("T_FLOAT", &mut params.surfaces.floating_m);
-        env("T_SUPP", &mut params.surfaces.support_band_m);
+    pub fn new(params: PerceptionParams) -> Self {
         Perception {
             params,
             ..Self::default()
@@ -417,14 +399,22 @@ impl Perception {
             objects: Vec::new(),
             other_points: Vec::new(),
             dropped: Vec::new(),
-            noise: self.params.noise.unwrap_or_else(|| {
-                DepthNoise::from_plane(cloud, &base, &fit).unwrap_or_default()
-            }),
+            noise: self
+                .params
+                .noise
+                .unwrap_or_else(|| DepthNoise::from_plane(cloud, &base, &fit).unwrap_or_default()),
             note: None,
             timings: StageTimings::default(),
         };
-        let radius_px = normal_params.radius_px;
-        if let Err(note) = self.objects(cloud, &base, &fit, radius_px, &mut scene) {
+        let reach = Reach {
+            radius_px: normal_params.radius_px,
+            max_distance_m: if region.is_some() {
+                f32::INFINITY
+            } else {
+                roi.max_distance_m
+            },
+        };
+        if let Err(note) = self.objects(cloud, &base, &fit, reach, &mut scene) {
             scene.note = Some(note);
         }
         if scene.objects.is_empty() && scene.note.is_none() {
@@ -441,7 +431,7 @@ impl Perception {
         cloud: &OrganizedCloud,
         base: &BaseFrame,
         fit: &PlaneFit,
-        radius_px: usize,
+        reach: Reach,
         scene: &mut Scene,
     ) -> Result<(), String> {
         let above = &self.above;
@@ -467,7 +457,7 @@ impl Perception {
                     above,
                     scene.noise,
                     &self.params.surfaces,
-                    radius_px,
+                    reach.radius_px,
                     min,
                 );
                 (self.surfaces.labels(), self.surfaces.component_count())
@@ -490,11 +480,16 @@ impl Perception {
             // The cut test only for clusters of an object's size (the others are obstacle
             // points either way).
             let sized = (min..=max).contains(&members.len());
+            // Cut by the edge of the view, or by the region's range (points beyond it were
+            // never looked at).
+            let range_m = (reach.max_distance_m - RANGE_MARGIN_M).max(0.0);
             let cut = sized
                 && self.params.drop_cut_objects
                 && members.iter().any(|&k| {
-                    let (r, c) = split.row_col(above.pixel[k as usize]);
+                    let k = k as usize;
+                    let (r, c) = split.row_col(above.pixel[k]);
                     self.view.near_edge(r, c, margin)
+                        || above.x[k] * above.x[k] + above.y[k] * above.y[k] > range_m * range_m
                 });
             if sized && !cut {
                 let object = &mut self.object;
@@ -537,6 +532,17 @@ impl Perception {
         Ok(())
     }
 }
+
+/// How far the objects stage looks: the normals' window radius (the organized segmentation's
+/// crease stride) and the region of interest's horizontal range.
+#[derive(Debug, Clone, Copy)]
+struct Reach {
+    radius_px: usize,
+    max_distance_m: f32,
+}
+
+/// A segment with a point within this distance of the region's range is cut by it, metres.
+const RANGE_MARGIN_M: f32 = 0.02;
 
 /// A dropped segment of `points`.
 fn dropped(reason: DropReason, points: &[[f32; 3]]) -> DroppedSegment {

@@ -47,7 +47,11 @@ impl SegmentationScore {
 /// Scores `segments` (row-major pixel indices, one slice per segment) against `labels` (one per
 /// pixel); `valid[i]` says whether pixel `i` holds a point. Pixel indices outside the image
 /// count towards their segment's size but match no object.
-pub fn score_segmentation(labels: &[u32], valid: &[bool], segments: &[&[u32]]) -> SegmentationScore {
+pub fn score_segmentation(
+    labels: &[u32],
+    valid: &[bool],
+    segments: &[&[u32]],
+) -> SegmentationScore {
     // Dense object index per pixel (u32::MAX: no object).
     let mut ids: Vec<u32> = labels
         .iter()
@@ -80,7 +84,8 @@ pub fn score_segmentation(labels: &[u32], valid: &[bool], segments: &[&[u32]]) -
             }
         }
     }
-    let covers = |s: usize, o: usize| inter[s * n + o] as f64 >= COVER_FRACTION * truth_size[o] as f64;
+    let covers =
+        |s: usize, o: usize| inter[s * n + o] as f64 >= COVER_FRACTION * truth_size[o] as f64;
     let mut score = SegmentationScore {
         segments: segments.len(),
         ..SegmentationScore::default()
@@ -90,19 +95,32 @@ pub fn score_segmentation(labels: &[u32], valid: &[bool], segments: &[&[u32]]) -
             .map(|s| {
                 let i = inter[s * n + o];
                 let union = truth_size[o] + segments[s].len() - i;
-                if union == 0 { 0.0 } else { i as f64 / union as f64 }
+                if union == 0 {
+                    0.0
+                } else {
+                    i as f64 / union as f64
+                }
             })
             .fold(0.0f64, f64::max);
         score.best_iou.push((id, best));
         if best >= MATCH_IOU {
             score.matched += 1;
         }
-        if (0..segments.len()).filter(|&s| inter[s * n + o] > 0 && covers(s, o)).count() >= 2 {
+        if (0..segments.len())
+            .filter(|&s| inter[s * n + o] > 0 && covers(s, o))
+            .count()
+            >= 2
+        {
             score.over += 1;
         }
     }
     score.under = (0..segments.len())
-        .filter(|&s| (0..n).filter(|&o| inter[s * n + o] > 0 && covers(s, o)).count() >= 2)
+        .filter(|&s| {
+            (0..n)
+                .filter(|&o| inter[s * n + o] > 0 && covers(s, o))
+                .count()
+                >= 2
+        })
         .count();
     score
 }

@@ -67,6 +67,9 @@ pub struct SurfaceParams {
     /// Height above the support below which a part that hangs on an object (a handle) has
     /// (almost) no points, metres.
     pub floating_m: f32,
+    /// Largest fraction of a hanging part's points within `floating_m` of the support (what
+    /// the growth takes along the object's side below the part).
+    pub max_hanging_low_fraction: f32,
     /// A segment whose lowest point lies within this distance of a neighbour's top rests on
     /// that neighbour (a box on a box), metres; about the width of a crease band.
     pub support_band_m: f32,
@@ -86,6 +89,7 @@ impl Default for SurfaceParams {
             rim_tolerance_m: 0.02,
             min_inside_bend: 0.08,
             floating_m: 0.02,
+            max_hanging_low_fraction: 0.05,
             support_band_m: 0.04,
         }
     }
@@ -298,7 +302,12 @@ impl SurfaceSegmenter {
         self.link_seeds(&surface, pixels);
         self.grow(&surface, pixels);
         self.label_rest(&surface, pixels);
-        self.merge_segments(&surface, pixels, min_points, params.max_crease_border_fraction);
+        self.merge_segments(
+            &surface,
+            pixels,
+            min_points,
+            params.max_crease_border_fraction,
+        );
         self.merge_attached_parts(&surface, above, 2 * stride, params);
         for &p in pixels {
             self.slot[p as usize] = NONE;
@@ -590,7 +599,7 @@ impl SurfaceSegmenter {
     ///   is wider than it seen from the camera, of another height, shows its top face or a
     ///   flat or convex face.
     /// - *A part that hangs on an object*: a smaller segment `b` touching `a` on one surface,
-    ///   with at most 2 % of its points within `floating_m` of the support (it does not stand
+    ///   with at most `max_hanging_low_fraction` of its points within `floating_m` of the support (it does not stand
     ///   on it), that rests on no neighbour (no neighbour's top within `support_band_m` of its
     ///   bottom) and whose middle height is below `a`'s top by more than `rim_m` (it hangs on
     ///   `a`'s side): a handle, a spout. An object standing on another starts at the other's
@@ -627,7 +636,7 @@ impl SurfaceSegmenter {
             let (ea, eb) = (self.shapes[a as usize], self.shapes[b as usize]);
             let joined = if touching {
                 eb.points < ea.points
-                    && eb.low_points <= HANGING_LOW_FRACTION * eb.points
+                    && eb.low_points <= params.max_hanging_low_fraction * eb.points
                     && !self.supported[b as usize]
                     && (eb.top + eb.bottom) / 2.0 < ea.top - rim_m
             } else {
@@ -640,9 +649,6 @@ impl SurfaceSegmenter {
                     && eb.mean_height() <= ea.top - rim_m
                     && eb.mean_bend() <= -params.min_inside_bend
             };
-            if std::env::var_os("T_DEBUG").is_some() && ea.points > 500.0 && eb.points > 500.0 {
-                eprintln!("pair {a}->{b} touching {touching} n {} a {:?} b {:?} supp {} joined {joined}", i - start, ea, eb, self.supported[b as usize]);
-            }
             if joined && i - start >= min_border {
                 union(&mut self.parent, a, b);
             }
@@ -650,10 +656,6 @@ impl SurfaceSegmenter {
         self.renumber();
     }
 }
-
-/// Largest fraction of a hanging part's points within `floating_m` of the support (stray points
-/// of the growth along the object's side).
-const HANGING_LOW_FRACTION: f32 = 0.02;
 
 /// What the merging of attached parts needs to know of a segment.
 #[derive(Debug, Clone, Copy)]

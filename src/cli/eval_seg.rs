@@ -7,8 +7,8 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use perception::{
-    Orientation, Perception, PerceptionParams, SegmentationMethod, SegmentationScore,
-    read_pcd, score_segmentation,
+    Orientation, Perception, PerceptionParams, SegmentationMethod, SegmentationScore, read_pcd,
+    score_segmentation,
 };
 use serde_json::{Value, json};
 
@@ -77,7 +77,10 @@ fn natural_key(path: &Path) -> Vec<(String, u64)> {
             digits.push(ch);
         } else {
             if !digits.is_empty() {
-                key.push((std::mem::take(&mut text), digits.parse().unwrap_or(u64::MAX)));
+                key.push((
+                    std::mem::take(&mut text),
+                    digits.parse().unwrap_or(u64::MAX),
+                ));
                 digits.clear();
             }
             text.push(ch);
@@ -87,7 +90,11 @@ fn natural_key(path: &Path) -> Vec<(String, u64)> {
     key
 }
 
-fn score_file(file: &Path, args: &Args, perception: &mut Perception) -> anyhow::Result<SceneResult> {
+fn score_file(
+    file: &Path,
+    args: &Args,
+    perception: &mut Perception,
+) -> anyhow::Result<SceneResult> {
     let mut cloud = read_pcd(file)?;
     if args.subsample > 1 {
         cloud = cloud.subsample(args.subsample as usize)?;
@@ -103,9 +110,10 @@ fn score_file(file: &Path, args: &Args, perception: &mut Perception) -> anyhow::
     let segments: Vec<&[u32]> = scene.objects.iter().map(|o| o.pixels.as_slice()).collect();
     let score = score_segmentation(labels, &valid, &segments);
     Ok(SceneResult {
-        file: file
-            .file_name()
-            .map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into_owned()),
+        file: file.file_name().map_or_else(
+            || file.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        ),
         score,
         ms: scene.timings.total_ms,
         note: scene.note,

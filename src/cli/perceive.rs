@@ -82,7 +82,8 @@ pub struct Args {
 
 /// Parses a segmentation method name (`organized`, `euclidean`).
 pub fn parse_segmentation(text: &str) -> Result<SegmentationMethod, String> {
-    text.parse().map_err(|e: perception::UnknownSegmentation| e.to_string())
+    text.parse()
+        .map_err(|e: perception::UnknownSegmentation| e.to_string())
 }
 
 fn parse_up(text: &str) -> Result<[f64; 3], String> {
