@@ -24,7 +24,7 @@ use interfaces::{
 use tokio::sync::Notify;
 
 use crate::message::{FrameStamp, object_message, scene_message_with};
-use crate::pipeline::{Perception, PerceptionParams};
+use crate::pipeline::{Perception, PerceptionParams, SegmentationMethod};
 use crate::plane::RegionOfInterest;
 use crate::tracker::{Detection, Tracker, TrackerParams};
 
@@ -50,7 +50,12 @@ impl ServiceConfig {
     pub fn new(keys: Keys) -> Self {
         ServiceConfig {
             keys,
-            params: PerceptionParams::default(),
+            // Euclidean clustering until the scenario runs pass with the organized
+            // segmentation (with it, pick_three_objects, breakfast and Table II lose runs).
+            params: PerceptionParams {
+                segmentation: SegmentationMethod::Euclidean,
+                ..PerceptionParams::default()
+            },
             tracker: TrackerParams::default(),
             trigger_timeout: Duration::from_secs(2),
             subscribe: true,

@@ -1,6 +1,11 @@
 //! `mantis eval-seg PATH...`: scores perception's segmentation on labelled organized PCD files
 //! (a `label` field: object id = label / 10, labels 0–9 the support or no data), per scene and
-//! in total, as text or as the JSON of docs/machine-readable-output.md.
+//! in total, as text or as one JSON object: `{"scenes": [{"file", "gt_objects", "segments",
+//! "matched", "mean_best_iou", "best_iou": [{"object", "iou"}], "over", "under", "ms", "note"}],
+//! "total": {"scenes", "gt_objects", "segments", "matched", "mean_best_iou", "over", "under",
+//! "ms_mean", "ms_median"}}` (`matched`: objects whose best segment has IoU ≥ 0.5 in pixels;
+//! `over`: objects split over two or more segments each covering ≥ 20 % of them; `under`:
+//! segments covering ≥ 20 % of two or more objects; `ms`: normals to objects).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
