@@ -9,9 +9,12 @@
 //! Stages, one module each: `cloud` (holes stay holes), `normals` (integral images, O(1) per
 //! pixel whatever the window), `base_frame` (camera pose, or "up" estimated from the dominant
 //! normals), `plane` (vertical normals in a region of interest, seeded RANSAC, least squares),
-//! `hull` and `tabletop` (convex hull, points above the plane inside it), `clustering`
-//! (Euclidean clustering equal to single linkage, voxel hash), `object` (centroid, height,
+//! `hull` and `tabletop` (convex hull, points above the plane inside it), `depth_noise` (the
+//! sensor's σ(z) measured on the plane), `surface_segmentation` (the default: organized
+//! connected components cut at depth jumps and concave folds) or `clustering` (the seed
+//! paper's Euclidean clustering, single linkage on a voxel hash), `object` (centroid, height,
 //! principal axes, box, colour), `tracker`; `pipeline` runs them in order.
+//! `segmentation_score` scores segments against per-pixel ground-truth labels.
 //!
 //! ```
 //! use interfaces::{DepthFrame, Intrinsics, Pose};

@@ -1,8 +1,8 @@
 //! The whole pipeline of one frame, stage by stage, with timings.
 //!
 //! normals (organized cloud, integral-image normals) → plane (base frame, vertical points in
-//! the region of interest, RANSAC, hull, points above inside the hull) → objects (Euclidean
-//! clusters, sizes filtered, properties). A frame that cannot be segmented (no valid depth, no
+//! the region of interest, RANSAC, hull, points above inside the hull) → objects (organized
+//! segments or Euclidean clusters, sizes filtered and the dropped ones listed, properties). A frame that cannot be segmented (no valid depth, no
 //! "up", no plane) gives an empty [`Scene`] whose `note` says why; only a malformed frame
 //! (wrong buffer size, unusable intrinsics or pose) is an error.
 

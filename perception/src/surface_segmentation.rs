@@ -21,8 +21,12 @@
 //!    continuous neighbours only; the inside of a bowl, concave everywhere, joins its rim this
 //!    way. A crease band between two objects is shared out between them.
 //! 3. Pixels no seed reaches form components of their own (a thin object without normals).
-//! 4. Segments smaller than `min_points` join the neighbouring segment they touch most (a handle
-//!    cut off by its crease), when they touch one.
+//! 4. Touching segments whose common border lies mostly off creases join (they were apart only
+//!    for want of normals, at a convex edge or a thin rim); segments smaller than `min_points`
+//!    join the neighbouring segment they share the longest border with.
+//! 5. Parts of one object that the cuts separate join it: the inside of an open container seen
+//!    over its near rim, and a part hanging on an object's side such as a handle (see
+//!    `merge_attached_parts` for the tests that tell them from an object behind or on another).
 //!
 //! Cost: a few passes over the points with flat per-pixel arrays; no allocation per point.
 
@@ -156,9 +160,9 @@ impl Surface<'_> {
             [self.nx[p], self.ny[p], self.nz[p]],
             [self.nx[q], self.ny[q], self.nz[q]],
         );
-        // NaN normals fail the comparison.
+        // Without a normal (NaN) there is no tangent plane.
         let agree = n[0] * m[0] + n[1] * m[1] + n[2] * m[2];
-        if !(agree >= self.plane_normal_cos) {
+        if agree.is_nan() || agree < self.plane_normal_cos {
             return false;
         }
         let d = [self.x[q] - self.x[p], self.y[q] - self.y[p], zq - zp];
@@ -200,7 +204,7 @@ impl Surface<'_> {
                 return false;
             };
             let near = dot / len.max(1e-6);
-            if !(near < -crease.min_concavity) {
+            if near >= -crease.min_concavity {
                 return false;
             }
             let wide = if reach >= 2 * stride {
@@ -594,7 +598,7 @@ impl SurfaceSegmenter {
     /// - *The inside of an open container*: segment `b` seen over the upper edge of `a`, whose
     ///   lateral extent (camera x) lies within `a`'s, whose top is as high as `a`'s (within
     ///   `rim_m`: one rim), which lies mostly below that rim (mean height at least `rim_m`
-    ///   below) and is concave along the rows (mean bend at least `min_bend`) is the far inner
+    ///   below) and is concave along the rows (mean bend at least `min_inside_bend`) is the far inner
     ///   wall of the container whose near outer wall is `a`. An object standing behind another
     ///   is wider than it seen from the camera, of another height, shows its top face or a
     ///   flat or convex face.

@@ -6,6 +6,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "support/data_dir.rs"]
+#[allow(dead_code)] // `shared_file` panics without the data; these tests skip instead.
 mod data_dir;
 
 use std::path::PathBuf;

@@ -344,6 +344,8 @@ mod tests {
                 object(vec![[3.0, 0.0, 0.0]; 4]),
             ],
             other_points: vec![[9.0, 0.0, 0.0]; 5],
+            dropped: Vec::new(),
+            noise: perception::DepthNoise::default(),
             note: None,
             timings: Default::default(),
         }
