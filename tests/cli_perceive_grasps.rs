@@ -120,6 +120,10 @@ fn grasps_json_on_the_milk_carton_scene_plans_every_object_within_reach() {
             "--candidates",
             "--repeat",
             "3",
+            // The organized default splits a bottle's handle off as a small fourth segment
+            // (perception/README.md, known gap); this test is about the grasps of three objects.
+            "--segmentation",
+            "euclidean",
         ],
         &milk_carton_scene(),
     );
@@ -158,7 +162,10 @@ fn grasps_json_on_the_milk_carton_scene_plans_every_object_within_reach() {
 
 #[test]
 fn grasps_text_prints_the_choice_and_the_rejections_by_reason() {
-    let out = mantis(&["perceive", "--grasps"], &milk_carton_scene());
+    let out = mantis(
+        &["perceive", "--grasps", "--segmentation", "euclidean"],
+        &milk_carton_scene(),
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text
         .lines()
