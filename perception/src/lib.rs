@@ -9,9 +9,12 @@
 //! Stages, one module each: `cloud` (holes stay holes), `normals` (integral images, O(1) per
 //! pixel whatever the window), `base_frame` (camera pose, or "up" estimated from the dominant
 //! normals), `plane` (vertical normals in a region of interest, seeded RANSAC, least squares),
-//! `hull` and `tabletop` (convex hull, points above the plane inside it), `clustering`
-//! (Euclidean clustering equal to single linkage, voxel hash), `object` (centroid, height,
+//! `hull` and `tabletop` (convex hull, points above the plane inside it), `depth_noise` (the
+//! sensor's σ(z) measured on the plane), `surface_segmentation` (the default: organized
+//! connected components cut at depth jumps and concave folds) or `clustering` (the seed
+//! paper's Euclidean clustering, single linkage on a voxel hash), `object` (centroid, height,
 //! principal axes, box, colour), `tracker`; `pipeline` runs them in order.
+//! `segmentation_score` scores segments against per-pixel ground-truth labels.
 //!
 //! ```
 //! use interfaces::{DepthFrame, Intrinsics, Pose};
@@ -36,6 +39,7 @@
 mod base_frame;
 mod cloud;
 mod clustering;
+mod depth_noise;
 mod depth_png;
 mod hull;
 mod lzf;
@@ -46,13 +50,16 @@ mod pcd;
 mod pipeline;
 mod plane;
 mod render;
+mod segmentation_score;
 pub mod service;
+mod surface_segmentation;
 mod tabletop;
 mod tracker;
 
 pub use base_frame::{BaseFrame, Orientation, UpError, UpSource, estimate_up};
 pub use cloud::{CloudError, DepthRange, OrganizedCloud};
 pub use clustering::{ClusterError, EuclideanClusterer};
+pub use depth_noise::DepthNoise;
 pub use depth_png::{
     DepthPngError, IntrinsicsFile, find_intrinsics, read_depth_png, read_depth_png_with_limits,
     read_intrinsics,
@@ -63,8 +70,13 @@ pub use message::{FrameStamp, object_message, scene_message, scene_message_with}
 pub use normals::{IntegralNormals, NormalParams, Normals};
 pub use object::{SegmentedObject, describe as describe_object};
 pub use pcd::{PcdError, parse_pcd, parse_pcd_with_limits, read_pcd};
-pub use pipeline::{PerceiveError, Perception, PerceptionParams, Scene, Support};
+pub use pipeline::{
+    DropReason, DroppedSegment, PerceiveError, Perception, PerceptionParams, Scene,
+    SegmentationMethod, Support, UnknownSegmentation,
+};
 pub use plane::{NoPlane, PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
 pub use render::{Picture, RenderError, render, write_png};
+pub use segmentation_score::{SegmentationScore, score_segmentation};
+pub use surface_segmentation::{SurfaceParams, SurfaceSegmenter};
 pub use tabletop::{PointsAbove, TabletopParams, points_above, support_hull};
 pub use tracker::{Detection, Track, TrackedDetection, Tracker, TrackerCounts, TrackerParams};
