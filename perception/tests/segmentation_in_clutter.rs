@@ -6,7 +6,6 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "support/data_dir.rs"]
-#[allow(dead_code)] // `shared_file` panics without the data; these tests skip instead.
 mod data_dir;
 
 use std::path::PathBuf;
@@ -16,16 +15,11 @@ use perception::{
     SegmentationMethod, SegmentationScore, read_pcd, score_segmentation,
 };
 
-/// The mosd_learn folder, or `None` (after one "skipped" line) when the shared data is absent.
-fn learn_dir(test: &str) -> Option<PathBuf> {
-    let dir = data_dir::shared_data_dir().map(|d| d.join("mosd_learn"));
-    match dir {
-        Some(dir) if dir.is_dir() => Some(dir),
-        _ => {
-            eprintln!("skipped: {test}: shared/data/mosd_learn not found (set MANTIS_SHARED_DATA)");
-            None
-        }
-    }
+/// The mosd_learn folder, or `None` (after one "skipped" line naming the test) when the shared
+/// data is absent.
+fn learn_dir() -> Option<PathBuf> {
+    data_dir::shared_file("mosd_learn/learn0.pcd")
+        .and_then(|first| first.parent().map(std::path::Path::to_path_buf))
 }
 
 fn learn(dir: &std::path::Path, i: usize) -> OrganizedCloud {
@@ -81,8 +75,8 @@ const CATEGORIES: [(&str, std::ops::Range<usize>); 4] = [
 ];
 
 /// Floors (matched per category, total matched, mean best IoU) at one resolution.
-fn check_floors(test: &str, step: usize, floors: [usize; 4], matched: usize, mean_iou: f64) {
-    let Some(dir) = learn_dir(test) else { return };
+fn check_floors(step: usize, floors: [usize; 4], matched: usize, mean_iou: f64) {
+    let Some(dir) = learn_dir() else { return };
     let (mut all, mut objects, mut iou) = (0, 0, 0.0);
     for ((name, range), floor) in CATEGORIES.into_iter().zip(floors) {
         let (m, n, sum) = category(&dir, range, step);
@@ -105,24 +99,12 @@ fn check_floors(test: &str, step: usize, floors: [usize; 4], matched: usize, mea
 
 #[test]
 fn learn_scenes_meet_the_floors_at_640x480() {
-    check_floors(
-        "learn_scenes_meet_the_floors_at_640x480",
-        1,
-        [37, 17, 14, 35],
-        106,
-        0.90,
-    );
+    check_floors(1, [37, 17, 14, 35], 106, 0.90);
 }
 
 #[test]
 fn learn_scenes_meet_the_floors_at_160x120() {
-    check_floors(
-        "learn_scenes_meet_the_floors_at_160x120",
-        4,
-        [36, 13, 14, 35],
-        102,
-        0.85,
-    );
+    check_floors(4, [36, 13, 14, 35], 102, 0.85);
 }
 
 /// Asserts that every ground-truth object of `score` is matched by its own segment.
@@ -136,7 +118,7 @@ fn stacked_boxes_are_two_objects() {
     // learn20: a box standing on a larger box (they touch: 1 mm apart). Euclidean clustering
     // joins them; the concave fold between the lower box's top and the upper box's front
     // separates them.
-    let Some(dir) = learn_dir("stacked_boxes_are_two_objects") else {
+    let Some(dir) = learn_dir() else {
         return;
     };
     let cloud = learn(&dir, 20);
@@ -147,7 +129,7 @@ fn stacked_boxes_are_two_objects() {
 #[test]
 fn two_touching_cylinders_are_two_objects() {
     // learn42: two cylindrical objects side by side, touching (1 mm apart).
-    let Some(dir) = learn_dir("two_touching_cylinders_are_two_objects") else {
+    let Some(dir) = learn_dir() else {
         return;
     };
     let cloud = learn(&dir, 42);
@@ -160,7 +142,7 @@ fn a_box_top_is_not_taken_for_the_support() {
     // learn21: three stacked boxes, the lowest a wide flat box whose top face is a large
     // horizontal plane 6 cm above the table. The support is the table: no object pixel among
     // its inliers, every box above it and found.
-    let Some(dir) = learn_dir("a_box_top_is_not_taken_for_the_support") else {
+    let Some(dir) = learn_dir() else {
         return;
     };
     let cloud = learn(&dir, 21);
@@ -187,7 +169,7 @@ fn a_large_joined_cluster_is_split_not_dropped() {
     // learn16: three boxes, two of them stacked, all touching. Euclidean clustering makes one
     // cluster of the three (it covers two or more objects, or is dropped: no object matched);
     // the organized segmentation returns the three boxes and drops nothing that covers one.
-    let Some(dir) = learn_dir("a_large_joined_cluster_is_split_not_dropped") else {
+    let Some(dir) = learn_dir() else {
         return;
     };
     let cloud = learn(&dir, 16);
@@ -211,7 +193,7 @@ fn objects_5_cm_apart_are_never_joined() {
     // learn13: three boxes, the third 4.8 cm from the first and 5.3 cm from the second (the
     // closest points of their labelled pixels). Euclidean clustering at its 5 cm tolerance
     // joins two of them through the points near the table.
-    let Some(dir) = learn_dir("objects_5_cm_apart_are_never_joined") else {
+    let Some(dir) = learn_dir() else {
         return;
     };
     let cloud = learn(&dir, 13);
