@@ -29,7 +29,7 @@ fn every_problem_of_a_broken_file_is_reported_with_its_position() {
         "broken.xml:8:29: script error in `code`: expected an operand, found the end of the script",
         "broken.xml:9:7: unknown subtree `Pik`; did you mean `Pick`?",
         "broken.xml:10:26: subtree `Pick` declares no port `objekt`; did you mean `object`? (declared in <TreeNodesModel>: object)",
-        "broken.xml:11:7: `Repeat` is missing its required port `num_cycles` (i64: repetitions, -1 for ever)",
+        "broken.xml:11:7: `Repeat` is missing its required port `num_cycles` (long: repetitions, -1 for ever)",
         "broken.xml:12:7: `AlwaysSuccess` is an action and needs no children, found 1",
     ];
     assert_eq!(got, expected);
