@@ -42,6 +42,12 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
+            if e.kind() == clap::error::ErrorKind::MissingRequiredArgument
+                && std::env::args().nth(1).as_deref() == Some("run")
+            {
+                eprintln!("{}", cli::scenario_list::missing_scenario_message());
+                return ExitCode::from(2);
+            }
             let code = if e.use_stderr() { 2 } else { 0 };
             let _ = e.print();
             return ExitCode::from(code);
@@ -62,8 +68,72 @@ fn main() -> ExitCode {
     match outcome {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_text(&e));
             ExitCode::from(2)
         }
+    }
+}
+
+/// The error and its causes joined by `: `, each said once: a cause whose text its
+/// predecessor already contains (a typed error that prints its source, as `{path}: {source}`
+/// does) is left out.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    let mut previous = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if !previous.is_empty() && previous.contains(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+        previous = part;
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::error_text;
+
+    /// An error shaped like the readers' `{path}: {source}` variants.
+    #[derive(Debug)]
+    struct Read {
+        path: String,
+        source: std::io::Error,
+    }
+
+    impl std::fmt::Display for Read {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "{}: {}", self.path, self.source)
+        }
+    }
+
+    impl std::error::Error for Read {
+        fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+            Some(&self.source)
+        }
+    }
+
+    /// `mantis perceive missing.pcd` printed the operating system's message twice: once in
+    /// the reader's own text, once as its source.
+    #[test]
+    fn a_cause_already_in_the_message_is_said_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file");
+        let e = anyhow::Error::new(Read {
+            path: "missing.pcd".to_owned(),
+            source: io,
+        });
+        assert_eq!(error_text(&e), "missing.pcd: No such file");
+        let e = e.context("--render");
+        assert_eq!(error_text(&e), "--render: missing.pcd: No such file");
+    }
+
+    #[test]
+    fn distinct_causes_are_all_said() {
+        let e = anyhow::anyhow!("inner").context("middle").context("outer");
+        assert_eq!(error_text(&e), "outer: middle: inner");
     }
 }

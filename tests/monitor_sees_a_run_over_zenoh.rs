@@ -1,6 +1,8 @@
 //! `mantis monitor --plain` in its own process watching `mantis exec` over loopback TCP: it
 //! receives the structure and every transition of the run (compared with the run's own
-//! record), gets the structure when it joins mid-run, and follows a restarted executive.
+//! record), gets the structure and the run's state when it joins mid-run (no gap), follows a
+//! restarted executive, refuses the terminal UI without a terminal and says why it waits
+//! when nothing answers.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "support/child.rs"]
@@ -160,6 +162,88 @@ fn a_monitor_joining_mid_run_gets_the_structure() {
     assert_eq!(monitor.finish(LIMIT), Some(0));
     assert!(monitor.seen.last().unwrap().contains("status=SUCCESS"));
     assert_eq!(exec.finish(LIMIT), Some(0));
+    // Joining late printed `gap ... lost=N` for the transitions before the join; the monitor
+    // now starts from the run's state: the running nodes and the blackboard so far.
+    let lines = &monitor.seen;
+    assert!(!lines.iter().any(|l| l.starts_with("gap ")), "{lines:?}");
+    let state = lines
+        .iter()
+        .find(|l| l.starts_with("state "))
+        .unwrap_or_else(|| panic!("no state line: {lines:?}"));
+    let covered: u64 = state
+        .split(' ')
+        .find_map(|w| w.strip_prefix("seq="))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(covered > 0 && covered <= seq, "{state} before {first}");
+    assert!(
+        lines.contains(&"status uid=0 RUNNING path=\"Long\"".to_owned()),
+        "{lines:?}"
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("blackboard ") && l.contains("key=\"steps\"")),
+        "{lines:?}"
+    );
+}
+
+#[test]
+fn the_terminal_ui_without_a_terminal_says_to_use_plain() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .args(["monitor", "--robot", "nobody"])
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("needs a terminal") && stderr.contains("--plain"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_monitor_pointed_at_a_dead_endpoint_says_so() {
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let mut monitor = std::process::Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .args(["monitor", "--plain", "--robot", "nobody", "--connect", &endpoint])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = monitor.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(stderr).lines() {
+            let Ok(line) = line else { return };
+            if tx.send(line).is_err() {
+                return;
+            }
+        }
+    });
+    let deadline = std::time::Instant::now() + LIMIT;
+    let mut seen = Vec::new();
+    let notice = loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(line) if line.starts_with("mantis monitor: ") || line.starts_with("error: ") => {
+                break Some(line);
+            }
+            Ok(line) => seen.push(line),
+            Err(_) => break None,
+        }
+    };
+    let _ = monitor.kill();
+    let _ = monitor.wait();
+    let notice = notice.unwrap_or_else(|| panic!("no waiting notice; stderr: {seen:?}"));
+    // Zenoh may refuse the session outright instead; then that error is the message.
+    assert!(
+        notice.contains(&endpoint) || notice.contains("Unable to connect"),
+        "{notice}"
+    );
 }
 
 #[test]

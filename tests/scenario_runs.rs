@@ -137,6 +137,9 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
         let grasps = json["grasps"].as_array().unwrap();
         let first = &grasps[0];
         assert_eq!(first["success"], false, "{json}");
+        // The failed side grasp was reported under the glass, the body nearest to its grasp
+        // position; it is named after its target, the cup.
+        assert_eq!(first["object"], "cup", "{json}");
         let reason = first["reason"].as_str().unwrap();
         assert!(
             reason.contains("premature contact") && reason.contains("IR sensor"),

@@ -2,7 +2,10 @@
 //!
 //! [`MonitorPublisher::start`] serves the tree's structure on `executive/structure` (a
 //! queryable, so a monitor that joins late gets it; it is also published once, for
-//! recorders), declares a liveliness token on `executive/alive` and spawns a task that
+//! recorders), where the run stands on `executive/state` (a queryable: every node's status
+//! and the latest blackboard values, [`interfaces::RunSnapshot`], so that a monitor joining
+//! late starts from the current state), declares a liveliness token on `executive/alive`
+//! and spawns a task that
 //! publishes every node transition on `executive/status` and every blackboard write on
 //! `executive/blackboard`. [`MonitorPublisher::finish`] publishes the run's outcome on
 //! `executive/outcome` with the number of messages dropped. The tree feeds the task through
@@ -13,14 +16,15 @@
 
 mod batch;
 
-use std::sync::Arc;
+use std::collections::BTreeMap;
 use std::sync::atomic::Ordering;
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
 use interfaces::zenoh::Session;
 use interfaces::zenoh::pubsub::Publisher;
 use interfaces::zenoh::qos::CongestionControl;
-use interfaces::{Keys, Service, codec};
+use interfaces::{BlackboardChange, Keys, NodeStatus, RunSnapshot, Service, codec};
 
 pub use batch::MonitorObserver;
 use batch::{Batch, Shared};
@@ -144,6 +148,7 @@ pub struct MonitorPublisher {
     session: Session,
     task: tokio::task::JoinHandle<Result<Publishers, MonitorError>>,
     _structure: Service,
+    _state: Service,
     _alive: interfaces::zenoh::liveliness::LivelinessToken,
 }
 
@@ -210,6 +215,19 @@ impl MonitorPublisher {
             message: e.message,
         })?;
         put(session, &structure_key, &*structure).await?;
+        let live = Arc::new(Mutex::new(LiveState::new(run_id, structure.nodes.len())));
+        let state_key = keys.executive_state();
+        let served = Arc::clone(&live);
+        let state_service = interfaces::serve(session, &state_key, move |_: ()| {
+            let snapshot = lock(&served).snapshot();
+            async move { Ok::<_, std::convert::Infallible>(snapshot) }
+        })
+        .await
+        .map_err(|e| MonitorError::Zenoh {
+            action: "serve",
+            key: e.key,
+            message: e.message,
+        })?;
         let alive_key = keys.executive_alive();
         let alive = session
             .liveliness()
@@ -230,6 +248,7 @@ impl MonitorPublisher {
             paths,
             run_id,
             budget,
+            live,
         ));
         Ok(Self {
             shared,
@@ -239,6 +258,7 @@ impl MonitorPublisher {
             session: session.clone(),
             task,
             _structure: service,
+            _state: state_service,
             _alive: alive,
         })
     }
@@ -302,6 +322,69 @@ async fn put<T: serde::Serialize>(
         .map_err(zenoh_error("publish on", key))
 }
 
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    // Each update leaves the state whole (a status, a map entry), so a poisoned lock is used
+    // as it is.
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Where the run stands, as the publishing task has seen it: what `executive/state` serves.
+#[derive(Debug)]
+struct LiveState {
+    run_id: u64,
+    next_sequence: u64,
+    stamp_s: f64,
+    status: Vec<NodeStatus>,
+    blackboard: BTreeMap<(String, String), BlackboardChange>,
+}
+
+impl LiveState {
+    fn new(run_id: u64, nodes: usize) -> Self {
+        Self {
+            run_id,
+            next_sequence: 0,
+            stamp_s: 0.0,
+            status: vec![NodeStatus::Idle; nodes],
+            blackboard: BTreeMap::new(),
+        }
+    }
+
+    /// Takes in a batch's transitions (published or dropped for the budget: the tree made
+    /// them all) and blackboard writes.
+    fn apply(&mut self, batch: &Batch) {
+        batch.for_each_transition(|sequence, stamp, t, _| {
+            if let Some(s) = self.status.get_mut(t.uid as usize) {
+                *s = t.status;
+            }
+            self.next_sequence = sequence + 1;
+            self.stamp_s = stamp.as_secs_f64();
+        });
+        for w in &batch.writes {
+            self.blackboard.insert(
+                (w.scope.clone(), w.key.clone()),
+                BlackboardChange {
+                    run_id: self.run_id,
+                    sequence: w.sequence,
+                    stamp_s: w.stamp.as_secs_f64(),
+                    scope: w.scope.clone(),
+                    key: w.key.clone(),
+                    value_json: w.value_json.clone(),
+                },
+            );
+        }
+    }
+
+    fn snapshot(&self) -> RunSnapshot {
+        RunSnapshot {
+            run_id: self.run_id,
+            next_sequence: self.next_sequence,
+            stamp_s: self.stamp_s,
+            status: self.status.clone(),
+            blackboard: self.blackboard.values().cloned().collect(),
+        }
+    }
+}
+
 /// The publishing task takes the queued batches at most this often.
 const PUBLISH_PERIOD: Duration = Duration::from_millis(2);
 
@@ -315,6 +398,7 @@ async fn publish_loop(
     paths: Vec<String>,
     run_id: u64,
     mut budget: Option<Budget>,
+    live: Arc<Mutex<LiveState>>,
 ) -> Result<Publishers, MonitorError> {
     loop {
         let closing = shared.closing.load(Ordering::Acquire);
@@ -330,6 +414,7 @@ async fn publish_loop(
                     .fetch_add(n as u64, Ordering::Relaxed);
             }
             publish_batch(&mut publishers, batch, &paths, run_id, within).await?;
+            lock(&live).apply(batch);
         }
         shared.recycle(batches);
         if closing {

@@ -77,6 +77,12 @@ impl Keys {
     pub fn perception_objects(&self) -> String {
         self.key("perception/objects")
     }
+    /// Published frames a fresh query triggered, with the query's settings
+    /// ([`PerceptionInput`](crate::PerceptionInput)), so that a recording can perceive them
+    /// again; only put while something subscribes (a recorder).
+    pub fn perception_input(&self) -> String {
+        self.key("perception/input")
+    }
     /// Query: the latest scene.
     pub fn perception_query(&self) -> String {
         self.key("perception/query")
@@ -96,6 +102,10 @@ impl Keys {
     /// Query: the tree structure.
     pub fn executive_structure(&self) -> String {
         self.key("executive/structure")
+    }
+    /// Query: where the running tree stands ([`RunSnapshot`](crate::RunSnapshot)).
+    pub fn executive_state(&self) -> String {
+        self.key("executive/state")
     }
     /// Published blackboard changes.
     pub fn executive_blackboard(&self) -> String {

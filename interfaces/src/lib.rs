@@ -39,11 +39,11 @@ pub use grasp::{
 };
 pub use keys::{Keys, RobotNameError};
 pub use monitoring::{
-    BlackboardChange, NodeStatus, NodeTransition, OperatorMessage, RunOutcome, ServiceCall,
-    TreeNodeInfo, TreeStructure, WorldEvent,
+    BlackboardChange, NodeStatus, NodeTransition, OperatorMessage, RunOutcome, RunSnapshot,
+    ServiceCall, TreeNodeInfo, TreeStructure, WorldEvent,
 };
 pub use perception::{
-    BaseBox, PerceivedObject, PerceptionQuery, SceneObjects, StageTimings, SupportBand,
+    BaseBox, PerceivedObject, PerceptionInput, PerceptionQuery, SceneObjects, StageTimings, SupportBand,
     SupportPlane,
 };
 pub use robot::{

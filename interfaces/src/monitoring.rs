@@ -106,6 +106,25 @@ pub struct BlackboardChange {
     pub value_json: String,
 }
 
+/// Where a running tree stands: served on `executive/state`, so that a monitor joining a run
+/// late starts from the current state instead of a gap.
+///
+/// A monitor subscribes first, then queries: every transition from `next_sequence` on reaches
+/// it on `executive/status`; the snapshot covers those before.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct RunSnapshot {
+    /// The run.
+    pub run_id: u64,
+    /// Sequence number of the first transition the snapshot does not include.
+    pub next_sequence: u64,
+    /// Time on the executive's clock of the last included transition, seconds.
+    pub stamp_s: f64,
+    /// Status of each node, by uid.
+    pub status: Vec<NodeStatus>,
+    /// The latest value of every blackboard entry written so far, in `(scope, key)` order.
+    pub blackboard: Vec<BlackboardChange>,
+}
+
 /// The run ended: published on `executive/outcome`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunOutcome {

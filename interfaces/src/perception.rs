@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::bulk::{PackedU32, PointSet};
+use crate::camera::DepthFrame;
 use crate::geometry::Pose2;
 
 /// The horizontal support plane (table top, shelf board, floor) in the base frame (z up).
@@ -102,6 +103,23 @@ pub struct PerceptionQuery {
     /// With `fresh`: free space instead of a table top — no support plane is looked for, the
     /// objects are the clusters of points inside this box (an object a person holds out), and
     /// the reported plane is the box's bottom.
+    #[serde(default)]
+    pub region: Option<BaseBox>,
+}
+
+/// A depth frame perception was asked to perceive by a fresh query, with the query's
+/// settings: what a recording needs to perceive it again (`perception/input`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PerceptionInput {
+    /// The triggered frame.
+    pub frame: DepthFrame,
+    /// The query's support band ([`PerceptionQuery::support`]).
+    #[serde(default)]
+    pub support: Option<SupportBand>,
+    /// The query's excluded boxes ([`PerceptionQuery::exclude`]).
+    #[serde(default)]
+    pub exclude: Vec<BaseBox>,
+    /// The query's free-space region ([`PerceptionQuery::region`]).
     #[serde(default)]
     pub region: Option<BaseBox>,
 }

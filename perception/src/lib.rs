@@ -11,7 +11,8 @@
 //! normals), `plane` (vertical normals in a region of interest, seeded RANSAC, least squares),
 //! `hull` and `tabletop` (convex hull, points above the plane inside it), `clustering`
 //! (Euclidean clustering equal to single linkage, voxel hash), `object` (centroid, height,
-//! principal axes, box, colour), `tracker`; `pipeline` runs them in order.
+//! principal axes, box, colour), `tracker`; `pipeline` runs them in order, `perceiver` the
+//! pipeline and the tracker into scene messages, as the `service` does.
 //!
 //! ```
 //! use interfaces::{DepthFrame, Intrinsics, Pose};
@@ -34,6 +35,7 @@
 //! assert!((scene.objects[0].height_m - 0.2).abs() < 0.01);
 //! ```
 mod base_frame;
+pub mod bitmap_font;
 mod cloud;
 mod clustering;
 mod depth_png;
@@ -43,6 +45,7 @@ mod message;
 mod normals;
 mod object;
 mod pcd;
+mod perceiver;
 mod pipeline;
 mod plane;
 mod render;
@@ -62,8 +65,13 @@ pub use message::{FrameStamp, object_message, scene_message, scene_message_with}
 pub use normals::{IntegralNormals, NormalParams, Normals};
 pub use object::{SegmentedObject, describe as describe_object};
 pub use pcd::{PcdError, parse_pcd, read_pcd};
+pub use perceiver::{Perceiver, Tracking};
 pub use pipeline::{PerceiveError, Perception, PerceptionParams, Scene, Support};
 pub use plane::{NoPlane, PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
-pub use render::{Picture, RenderError, render, write_png};
+pub use render::{
+    Picture, RenderError, Swatch, legend_entries, legend_size, object_colour, render,
+    scale_bar_length,
+    text_scale, write_png,
+};
 pub use tabletop::{PointsAbove, TabletopParams, points_above, support_hull};
 pub use tracker::{Detection, Track, TrackedDetection, Tracker, TrackerCounts, TrackerParams};

@@ -7,7 +7,11 @@
 //!   without points, on `Keys::perception_objects`.
 //! - Serves `Keys::perception_query` ([`PerceptionQuery`]): the latest scene, or with `fresh`
 //!   a frame triggered now on `Keys::camera_trigger` with an explicit timeout; each object's
-//!   points and pixels when `with_points`.
+//!   points and pixels when `with_points`. While something subscribes to
+//!   `Keys::perception_input` (a recorder), each triggered frame is put there with the query's
+//!   settings ([`PerceptionInput`]), so that `mantis replay --perception` can perceive it again.
+//!
+//! Both paths run a [`Perceiver`](crate::Perceiver): the pipeline and the tracker.
 //!
 //! A frame that cannot be decoded or perceived yields a scene whose `note` says why; the
 //! service keeps serving.
@@ -18,15 +22,14 @@ use std::time::Duration;
 
 use interfaces::zenoh::Session;
 use interfaces::{
-    BaseBox, CameraTrigger, DepthFrame, Keys, PerceptionQuery, PointSet, SceneObjects,
-    StageTimings, SupportBand, codec, service,
+    BaseBox, CameraTrigger, DepthFrame, Keys, PerceptionInput, PerceptionQuery, PointSet,
+    SceneObjects, codec, service,
 };
 use tokio::sync::Notify;
 
-use crate::message::{FrameStamp, object_message, scene_message_with};
-use crate::pipeline::{Perception, PerceptionParams};
-use crate::plane::RegionOfInterest;
-use crate::tracker::{Detection, Tracker, TrackerParams};
+use crate::perceiver::{Perceiver, Tracking, note_scene};
+use crate::pipeline::PerceptionParams;
+use crate::tracker::TrackerParams;
 
 /// How the service runs.
 #[derive(Debug, Clone)]
@@ -72,17 +75,10 @@ pub enum StartError {
     },
 }
 
-/// The pipeline and tracker, used by one frame at a time.
-#[derive(Debug)]
-struct Engine {
-    perception: Perception,
-    tracker: Tracker,
-}
-
 /// State shared by the subscriber, the worker and the queryable.
 #[derive(Debug)]
 struct Shared {
-    engine: Mutex<Engine>,
+    engine: Mutex<Perceiver>,
     mailbox: Mutex<Option<DepthFrame>>,
     wake: Notify,
     dropped: AtomicU64,
@@ -125,10 +121,7 @@ pub async fn start(
 ) -> Result<PerceptionService, StartError> {
     let keys = config.keys.clone();
     let shared = Arc::new(Shared {
-        engine: Mutex::new(Engine {
-            perception: Perception::new(config.params),
-            tracker: Tracker::new(config.tracker),
-        }),
+        engine: Mutex::new(Perceiver::new(config.params, config.tracker)),
         mailbox: Mutex::new(None),
         wake: Notify::new(),
         dropped: AtomicU64::new(0),
@@ -155,6 +148,11 @@ pub async fn start(
     } else {
         None
     };
+    let input_publisher = session
+        .declare_publisher(keys.perception_input())
+        .await
+        .map_err(declare_error(keys.perception_input()))?;
+    let input_publisher = Arc::new(input_publisher);
     let publisher = Arc::new(publisher);
     let fresh_publisher = publisher.clone();
     let worker_state = shared.clone();
@@ -165,9 +163,14 @@ pub async fn start(
                 continue;
             };
             let state = worker_state.clone();
-            let Ok(scene) = tokio::task::spawn_blocking(move || {
-                process(&state, frame, Tracking::Tracked, None, Vec::new(), None)
-            })
+            let input = PerceptionInput {
+                frame,
+                support: None,
+                exclude: Vec::new(),
+                region: None,
+            };
+            let Ok(scene) =
+                tokio::task::spawn_blocking(move || process(&state, &input, Tracking::Tracked))
             .await
             else {
                 continue;
@@ -187,9 +190,11 @@ pub async fn start(
             let session = query_session.clone();
             let keys = query_keys.clone();
             let publisher = fresh_publisher.clone();
+            let input_publisher = input_publisher.clone();
             async move {
                 let (fresh, with_points) = (request.fresh, request.with_points);
-                let scene = answer(&state, &session, &keys, request, timeout).await;
+                let scene =
+                    answer(&state, &session, &keys, &input_publisher, request, timeout).await;
                 if fresh {
                     publish(&publisher, &scene).await;
                 }
@@ -226,16 +231,6 @@ async fn publish(publisher: &interfaces::zenoh::pubsub::Publisher<'static>, scen
     }
 }
 
-/// Which objects of a frame a scene reports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Tracking {
-    /// Born tracks with their smoothed state (the stream).
-    Tracked,
-    /// Every object as this frame measured it, with its track's id (fresh queries: a skill
-    /// acts on what it sees now, not on a history averaged over a move).
-    Measured,
-}
-
 /// Parks a frame in the mailbox, counting the one it replaces; undecodable payloads are parked
 /// as a note.
 fn park(shared: &Shared, payload: &interfaces::zenoh::bytes::ZBytes) {
@@ -257,96 +252,37 @@ fn park(shared: &Shared, payload: &interfaces::zenoh::bytes::ZBytes) {
     shared.wake.notify_one();
 }
 
-/// Perceives a frame (looking for the support plane in `support` when given), tracks its
-/// objects and stores the scene (with points) as the latest.
-fn process(
-    shared: &Shared,
-    frame: DepthFrame,
-    tracking: Tracking,
-    support: Option<SupportBand>,
-    exclude: Vec<BaseBox>,
-    region: Option<BaseBox>,
-) -> SceneObjects {
+/// Perceives `input` (its frame with the query's settings), tracks its objects and stores the
+/// scene (with points) as the latest.
+fn process(shared: &Shared, input: &PerceptionInput, tracking: Tracking) -> SceneObjects {
     let dropped = shared.dropped.load(Ordering::Relaxed);
-    let scene = {
-        let mut engine = lock(&shared.engine);
-        let Engine {
-            perception,
-            tracker,
-        } = &mut *engine;
-        let configured = perception.params().roi_posed;
-        if let Some(band) = support {
-            perception.set_roi_posed(RegionOfInterest {
-                min_height_m: band.min_height_m as f32,
-                max_height_m: band.max_height_m as f32,
-                ..configured
-            });
-        }
-        perception.set_excluded(exclude);
-        perception.set_region(region);
-        let perceived = perception.perceive_frame(&frame);
-        perception.set_roi_posed(configured);
-        perception.set_excluded(Vec::new());
-        perception.set_region(None);
-        match perceived {
-            Ok((scene, _cloud)) => {
-                let detections: Vec<Detection> = scene
-                    .objects
-                    .iter()
-                    .map(|o| Detection {
-                        centroid_m: o.centroid_m,
-                        box_center_m: o.box_center_m,
-                        extents_m: o.extents_m,
-                    })
-                    .collect();
-                let tracked = tracker.update(&detections, &frame.t_map_base);
-                let objects = scene
-                    .objects
-                    .iter()
-                    .zip(&tracked)
-                    .filter(|(_, t)| t.born || tracking == Tracking::Measured)
-                    .map(|(o, t)| {
-                        let mut m = object_message(o, t.id, t.age_frames, true);
-                        if tracking == Tracking::Tracked {
-                            m.centroid_m = t.smoothed.centroid_m;
-                            m.box_center_m = t.smoothed.box_center_m;
-                            m.extents_m = t.smoothed.extents_m;
-                        }
-                        m
-                    })
-                    .collect();
-                let stamp = FrameStamp {
-                    sequence: frame.sequence,
-                    stamp_s: frame.stamp_s,
-                    t_map_base: frame.t_map_base,
-                };
-                let mut message = scene_message_with(&scene, stamp, objects, true);
-                message.dropped_frames = dropped;
-                message
-            }
-            Err(e) => {
-                let mut message = note_scene(e.to_string(), dropped);
-                message.frame_sequence = frame.sequence;
-                message.stamp_s = frame.stamp_s;
-                message
-            }
-        }
-    };
+    let mut scene = lock(&shared.engine).perceive(input, tracking);
+    scene.dropped_frames = dropped;
     *lock(&shared.latest) = Some(scene.clone());
     scene
 }
 
-fn note_scene(note: String, dropped: u64) -> SceneObjects {
-    SceneObjects {
-        frame_sequence: 0,
-        stamp_s: 0.0,
-        t_map_base: Default::default(),
-        plane: None,
-        objects: Vec::new(),
-        other_points: PointSet::default(),
-        note: Some(note),
-        timings: StageTimings::default(),
-        dropped_frames: dropped,
+/// Puts a triggered frame with its query's settings on `perception/input` when something
+/// subscribes there; a failure only warns (the query is answered all the same).
+async fn publish_input(
+    publisher: &interfaces::zenoh::pubsub::Publisher<'static>,
+    input: &PerceptionInput,
+) {
+    let watched = publisher
+        .matching_status()
+        .await
+        .map(|m| m.matching())
+        .unwrap_or(false);
+    if !watched {
+        return;
+    }
+    match codec::encode_zbytes(input) {
+        Ok(bytes) => {
+            if let Err(e) = publisher.put(bytes).await {
+                tracing::warn!(error = %e, "cannot publish the perceived frame");
+            }
+        }
+        Err(e) => tracing::warn!(error = %e, "cannot encode the perceived frame"),
     }
 }
 
@@ -365,6 +301,7 @@ async fn answer(
     shared: &Arc<Shared>,
     session: &Session,
     keys: &Keys,
+    input_publisher: &interfaces::zenoh::pubsub::Publisher<'static>,
     request: PerceptionQuery,
     timeout: Duration,
 ) -> SceneObjects {
@@ -412,16 +349,16 @@ async fn answer(
             .await
         {
             Ok(frame) => {
+                let input = PerceptionInput {
+                    frame,
+                    support: request.support,
+                    exclude: request.exclude,
+                    region: request.region,
+                };
+                publish_input(input_publisher, &input).await;
                 let state = shared.clone();
                 match tokio::task::spawn_blocking(move || {
-                    process(
-                        &state,
-                        frame,
-                        Tracking::Measured,
-                        request.support,
-                        request.exclude,
-                        request.region,
-                    )
+                    process(&state, &input, Tracking::Measured)
                 })
                 .await
                 {

@@ -44,4 +44,4 @@ pub mod service;
 pub use error::PlanError;
 pub use options::PlannerOptions;
 pub use plan::plan;
-pub use render::{RenderOptions, TopDownImage, render_top_down};
+pub use render::{RenderOptions, TopDownImage, render_top_down, top_down_colours};

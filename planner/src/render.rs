@@ -88,10 +88,27 @@ impl TopDownImage {
     }
 }
 
-const OBSTACLE: [u8; 3] = [150, 150, 150];
-const OBJECT: [u8; 3] = [60, 110, 220];
-const REJECTED: [u8; 3] = [225, 225, 225];
-const FEASIBLE: [u8; 3] = [220, 30, 30];
+/// The colours of [`render_top_down`], for legends.
+pub mod top_down_colours {
+    /// Points above the support plane other than the object's.
+    pub const OBSTACLE: [u8; 3] = [150, 150, 150];
+    /// The object's points.
+    pub const OBJECT: [u8; 3] = [60, 110, 220];
+    /// A rejected candidate (line from pre-grasp to grasp, small disc).
+    pub const REJECTED: [u8; 3] = [225, 225, 225];
+    /// A feasible candidate (disc sized by its score).
+    pub const FEASIBLE: [u8; 3] = [220, 30, 30];
+    /// The chosen grasp's centre.
+    pub const CHOSEN: [u8; 3] = [0, 0, 230];
+    /// The chosen grasp's x axis (towards the finger tips).
+    pub const CHOSEN_X: [u8; 3] = [230, 0, 0];
+    /// The chosen grasp's y axis (towards the left finger).
+    pub const CHOSEN_Y: [u8; 3] = [0, 170, 0];
+    /// The background.
+    pub const BACKGROUND: [u8; 3] = [255, 255, 255];
+}
+
+use top_down_colours::{CHOSEN, CHOSEN_X, CHOSEN_Y, FEASIBLE, OBJECT, OBSTACLE, REJECTED};
 
 /// The image being drawn, with its base-frame → pixel mapping.
 struct Canvas {
@@ -237,13 +254,13 @@ pub fn render_top_down(
         let o = xy(&g.grasp_pose);
         let len = 0.06;
         for (axis, rgb) in [
-            (nalgebra::Vector3::x(), [230, 0, 0]),
-            (nalgebra::Vector3::y(), [0, 170, 0]),
+            (nalgebra::Vector3::x(), CHOSEN_X),
+            (nalgebra::Vector3::y(), CHOSEN_Y),
         ] {
             let d = axis_xy(&g.grasp_pose, axis);
             canvas.line(o, [o[0] + len * d[0], o[1] + len * d[1]], 4.0, rgb);
         }
-        canvas.disk(o, 4.0, [0, 0, 230]);
+        canvas.disk(o, 4.0, CHOSEN);
     }
     canvas.image
 }

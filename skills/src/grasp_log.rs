@@ -18,6 +18,10 @@ pub struct GraspAttempt {
     pub reason: Option<String>,
     /// The grasp position in the map as the robot believed it, metres.
     pub position_map_m: [f64; 3],
+    /// The centre of the perceived box of the object the grasp was aimed at, in the map as
+    /// the robot believed it, metres: what names the attempt, since the grasp position of a
+    /// side grasp lies beside its object, nearer to a neighbour at times.
+    pub target_map_m: [f64; 3],
     /// Tree clock time when it ended, seconds.
     pub stamp_s: f64,
 }

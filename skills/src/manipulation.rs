@@ -101,33 +101,38 @@ async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     stop_on_halt(&ctx, &link);
     let motion = ArmMotion::new(&link, grasp.arm);
     let outcome = grasp_primitives::execute(&motion, &grasp, surface_height_m).await;
-    log_attempt(&ctx, &link, &grasp, &outcome).await;
+    log_attempt(&ctx, &link, &grasp, &object, &outcome).await;
     let done = outcome?;
     ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
     Ok(())
 }
 
-/// Records a grasp attempt in the run's [`GraspLog`] (when the tree has one), placed in the map.
+/// Records a grasp attempt at `target` in the run's [`GraspLog`] (when the tree has one),
+/// placed in the map.
 pub(crate) async fn log_attempt(
     ctx: &LeafContext,
     link: &crate::RobotLink,
     grasp: &Grasp,
+    target: &interfaces::PerceivedObject,
     outcome: &Result<grasp_primitives::Grasped, SkillError>,
 ) {
     if let Ok(log) = ctx.resource::<GraspLog>() {
         let t_map_base = link.state().await.map(|s| s.t_map_base).unwrap_or_default();
-        let p = grasp.grasp_pose.position;
         let (s, c) = t_map_base.yaw_rad.sin_cos();
+        let to_map = |p: [f64; 3]| {
+            [
+                t_map_base.x_m + c * p[0] - s * p[1],
+                t_map_base.y_m + s * p[0] + c * p[1],
+                p[2],
+            ]
+        };
         log.push(GraspAttempt {
             kind: grasp.kind,
             arm: grasp.arm,
             success: outcome.is_ok(),
             reason: outcome.as_ref().err().map(ToString::to_string),
-            position_map_m: [
-                t_map_base.x_m + c * p[0] - s * p[1],
-                t_map_base.y_m + s * p[0] + c * p[1],
-                p[2],
-            ],
+            position_map_m: to_map(grasp.grasp_pose.position),
+            target_map_m: to_map(target.box_center_m),
             stamp_s: ctx.now().as_secs_f64(),
         });
     }

@@ -11,6 +11,7 @@ mod progress;
 pub mod replay;
 pub mod run;
 mod run_report;
+pub mod scenario_list;
 pub mod sim;
 mod sim_time;
 mod trials;

@@ -4,10 +4,12 @@
 //! recording order, the tree's structure, every node transition, every service call with its
 //! latency and the outcome, then a summary. A file whose recording process was killed has no
 //! summary section: it is read up to its last complete chunk and the replay says so.
-//! `--perception` runs perception again on every recorded depth frame and compares the result
-//! with the objects recorded for that frame.
+//! `--perception` runs perception again on every recorded depth frame that has a recorded
+//! scene and compares the result with the objects recorded for that frame ([`compare`]).
 //!
-//! Exit codes: 0 the file was read (even if it ends early), 2 it cannot be read at all.
+//! Exit codes: 0 the file was read (even if it ends early) and, with `--perception`, every
+//! frame agrees; 1 with `--perception`, a frame differs or none could be compared; 2 the file
+//! cannot be read at all or is not an MCAP file.
 
 mod compare;
 
@@ -17,8 +19,8 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use interfaces::{
-    DepthFrame, NodeStatus, NodeTransition, RunOutcome, SceneObjects, ServiceCall, TreeStructure,
-    codec,
+    DepthFrame, NodeStatus, NodeTransition, PerceptionInput, RunOutcome, SceneObjects,
+    ServiceCall, TreeStructure, codec,
 };
 
 /// Arguments of `mantis replay`.
@@ -38,8 +40,12 @@ enum Entry {
     Call(ServiceCall),
     Outcome(RunOutcome),
     Frame(Box<DepthFrame>),
+    Input(Box<PerceptionInput>),
     Scene(Box<SceneObjects>),
 }
+
+/// The bytes every MCAP file starts with (the MCAP specification, "Magic").
+const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
 /// What was read from a recording.
 struct Recording {
@@ -66,6 +72,7 @@ fn decode_entry(topic: &str, data: &[u8]) -> Option<Result<Entry, codec::CodecEr
         "executive/outcome" => codec::decode(data).map(Entry::Outcome),
         "robot/camera/depth" => codec::decode(data).map(|f| Entry::Frame(Box::new(f))),
         "perception/objects" => codec::decode(data).map(|s| Entry::Scene(Box::new(s))),
+        "perception/input" => codec::decode(data).map(|i| Entry::Input(Box::new(i))),
         _ => return None,
     };
     Some(entry)
@@ -73,6 +80,13 @@ fn decode_entry(topic: &str, data: &[u8]) -> Option<Result<Entry, codec::CodecEr
 
 fn read_recording(path: &Path) -> anyhow::Result<Recording> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    if !bytes.starts_with(MCAP_MAGIC) {
+        anyhow::bail!(
+            "{} is not an MCAP file (it does not start with MCAP's magic bytes); give a \
+             recording written by `mantis run --record` or `mantis exec --record`",
+            path.display()
+        );
+    }
     let stream = mcap::MessageStream::new(&bytes)
         .with_context(|| format!("{} is not an MCAP file", path.display()))?;
     let mut r = Recording {
@@ -143,7 +157,7 @@ fn print_timeline(r: &Recording) {
                     None => format!("outcome {}", o.status),
                 },
             ),
-            Entry::Frame(_) | Entry::Scene(_) => continue,
+            Entry::Frame(_) | Entry::Input(_) | Entry::Scene(_) => continue,
         };
         let tree = tree_s.map_or("-".to_owned(), |s| format!("{s:.3}"));
         println!("{t_s:>9.3}  {tree:>9}  {text}");
@@ -154,6 +168,7 @@ fn print_summary(r: &Recording) {
     let mut transitions = 0u64;
     let mut failures = 0u64;
     let mut frames = 0u64;
+    let mut inputs = 0u64;
     let mut scenes = 0u64;
     let mut calls: BTreeMap<&str, (u64, f64, f64, u64)> = BTreeMap::new();
     let mut outcome = None;
@@ -172,13 +187,14 @@ fn print_summary(r: &Recording) {
             }
             Entry::Outcome(o) => outcome = Some(o),
             Entry::Frame(_) => frames += 1,
+            Entry::Input(_) => inputs += 1,
             Entry::Scene(_) => scenes += 1,
             Entry::Structure(_) => {}
         }
     }
     println!(
         "summary: {} messages on {} channels; {transitions} transitions ({failures} to FAILURE), \
-         {frames} depth frames, {scenes} scenes",
+         {frames} depth frames, {inputs} triggered frames, {scenes} scenes",
         r.messages,
         r.channels.len()
     );
@@ -216,15 +232,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     print_timeline(&recording);
     print_summary(&recording);
     if args.perception {
-        let frames = recording.entries.iter().filter_map(|(_, e)| match e {
-            Entry::Frame(f) => Some(&**f),
+        let recorded = recording.entries.iter().filter_map(|(_, e)| match e {
+            Entry::Frame(f) => Some(compare::Recorded::Frame(f)),
+            Entry::Input(i) => Some(compare::Recorded::Input(i)),
+            Entry::Scene(s) => Some(compare::Recorded::Scene(s)),
             _ => None,
         });
-        let scenes = recording.entries.iter().filter_map(|(_, e)| match e {
-            Entry::Scene(s) => Some(&**s),
-            _ => None,
-        });
-        return compare::run(frames, scenes);
+        return Ok(compare::run(recorded));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -22,7 +22,8 @@ pub struct GraspReport {
 
 impl GraspReport {
     /// Names the objects of every attempt: a successful one by the simulator's `grasped`
-    /// events in order, a failed one by the movable body nearest to where it was aimed.
+    /// events in order, a failed one by the movable body nearest to the object it was aimed
+    /// at (not to its grasp position, which for a side grasp lies beside the object).
     pub fn from_attempts(attempts: &[GraspAttempt], world: &sim::World) -> Vec<Self> {
         let mut grasped = world
             .events
@@ -35,9 +36,9 @@ impl GraspReport {
                 let object = if a.success {
                     grasped
                         .next()
-                        .unwrap_or_else(|| nearest_body(world, a.position_map_m))
+                        .unwrap_or_else(|| nearest_body(world, a.target_map_m))
                 } else {
-                    nearest_body(world, a.position_map_m)
+                    nearest_body(world, a.target_map_m)
                 };
                 GraspReport {
                     object,

@@ -3,8 +3,8 @@
 use std::collections::BTreeMap;
 
 use interfaces::{
-    BlackboardChange, GraspPlan, NodeStatus, NodeTransition, RunOutcome, SceneObjects, ServiceCall,
-    TreeStructure,
+    BlackboardChange, GraspPlan, NodeStatus, NodeTransition, RunOutcome, RunSnapshot,
+    SceneObjects, ServiceCall, TreeStructure,
 };
 
 /// Something the monitor received.
@@ -14,6 +14,8 @@ pub enum Event {
     Alive(bool),
     /// The tree's structure (queried, or published at the start of a run).
     Structure(TreeStructure),
+    /// Where the run stood when the monitor joined (queried after the structure).
+    Snapshot(RunSnapshot),
     /// A node changed status.
     Transition(NodeTransition),
     /// A blackboard entry changed.
@@ -33,6 +35,9 @@ pub enum Event {
         /// The decoder's message.
         error: String,
     },
+    /// Nothing has been heard of an executive for a while; the text says why, as far as the
+    /// monitor can tell.
+    Waiting(String),
 }
 
 /// The monitor's picture of the run.
@@ -50,6 +55,16 @@ pub struct RunState {
     /// Transitions missed (gaps in the sequence numbers).
     pub lost: u64,
     next_sequence: Option<u64>,
+    /// Nodes with a transition received in this run (a snapshot leaves them alone: what came
+    /// on `executive/status` is newer).
+    heard: Vec<bool>,
+    /// Sequence number of the first transition received, when it came before the snapshot
+    /// that says which ones came before it.
+    joined_at: Option<u64>,
+    /// The run's first transition (sequence 0) was received.
+    pub saw_start: bool,
+    /// Why the monitor is still waiting, while it is.
+    pub waiting: Option<String>,
     /// Root blackboard and subtree entries: `(scope, key)` to JSON value.
     pub blackboard: BTreeMap<(String, String), String>,
     pub outcome: Option<RunOutcome>,
@@ -64,8 +79,13 @@ impl RunState {
     /// Applies one event; returns the number of transitions lost before it (a gap).
     pub fn apply(&mut self, event: &Event) -> u64 {
         match event {
-            Event::Alive(alive) => self.alive = *alive,
+            Event::Alive(alive) => {
+                self.alive = *alive;
+                self.waiting = None;
+            }
             Event::Structure(s) => self.set_structure(s),
+            Event::Snapshot(s) => return self.snapshot(s),
+            Event::Waiting(why) => self.waiting = Some(why.clone()),
             Event::Transition(t) => return self.transition(t),
             Event::Blackboard(b) => {
                 self.blackboard
@@ -106,6 +126,41 @@ impl RunState {
         self.structure = Some(s.clone());
     }
 
+    /// Takes in where the run stood: statuses of the nodes not heard of since, blackboard
+    /// entries not received since, and the transitions it covers (no gap for them). Returns
+    /// the transitions lost between the snapshot and the first one received.
+    fn snapshot(&mut self, s: &RunSnapshot) -> u64 {
+        if self.run_id != Some(s.run_id) {
+            self.new_run(s.run_id);
+        }
+        if self.status.len() < s.status.len() {
+            self.status.resize(s.status.len(), NodeStatus::Idle);
+        }
+        for (uid, status) in s.status.iter().enumerate() {
+            if !self.heard.get(uid).copied().unwrap_or(false) {
+                self.status[uid] = match status {
+                    NodeStatus::Skipped => NodeStatus::Idle,
+                    s => *s,
+                };
+            }
+        }
+        for b in &s.blackboard {
+            self.blackboard
+                .entry((b.scope.clone(), b.key.clone()))
+                .or_insert_with(|| b.value_json.clone());
+        }
+        let lost = match (self.joined_at.take(), self.next_sequence) {
+            (Some(first), _) => first.saturating_sub(s.next_sequence),
+            (None, None) => {
+                self.next_sequence = Some(s.next_sequence);
+                0
+            }
+            (None, Some(_)) => 0,
+        };
+        self.lost += lost;
+        lost
+    }
+
     fn new_run(&mut self, run_id: u64) {
         *self = RunState {
             alive: self.alive,
@@ -122,7 +177,11 @@ impl RunState {
         }
         let lost = match self.next_sequence {
             Some(next) if t.sequence > next => t.sequence - next,
-            None if t.sequence > 0 => t.sequence,
+            // Joined mid-run: the snapshot will say which transitions came before.
+            None if t.sequence > 0 => {
+                self.joined_at = Some(t.sequence);
+                0
+            }
             _ => 0,
         };
         self.lost += lost;
@@ -137,6 +196,11 @@ impl RunState {
             NodeStatus::Skipped => NodeStatus::Idle,
             s => s,
         };
+        if self.heard.len() <= uid {
+            self.heard.resize(uid + 1, false);
+        }
+        self.heard[uid] = true;
+        self.saw_start |= t.sequence == 0;
         self.last_transition = Some(t.clone());
         lost
     }
@@ -217,5 +281,47 @@ mod tests {
         assert_eq!(s.apply(&transition(2, 0, 2, NodeStatus::Running)), 0);
         assert_eq!(s.transitions, 1);
         assert!(s.structure.is_none());
+    }
+
+    fn snapshot(run_id: u64, next_sequence: u64, status: Vec<NodeStatus>) -> Event {
+        Event::Snapshot(RunSnapshot {
+            run_id,
+            next_sequence,
+            stamp_s: 1.0,
+            status,
+            blackboard: vec![BlackboardChange {
+                run_id,
+                sequence: 4,
+                stamp_s: 0.9,
+                scope: "/".to_owned(),
+                key: "steps".to_owned(),
+                value_json: "3".to_owned(),
+            }],
+        })
+    }
+
+    /// A monitor joining a running tree reported `gap ... lost=9` for the transitions before
+    /// it joined; the snapshot covers them.
+    #[test]
+    fn a_late_join_takes_the_snapshot_and_reports_no_gap() {
+        use NodeStatus::{Idle, Running, Success};
+        // The first transition overtakes the snapshot.
+        let mut s = RunState::default();
+        assert_eq!(s.apply(&transition(5, 9, 2, Success)), 0);
+        assert_eq!(s.apply(&snapshot(5, 9, vec![Running, Running, Running])), 0);
+        assert_eq!(s.status, vec![Running, Running, Success], "uid 2 was heard of since");
+        assert_eq!(s.blackboard[&("/".to_owned(), "steps".to_owned())], "3");
+        assert_eq!(s.apply(&transition(5, 10, 1, Success)), 0);
+        assert_eq!(s.lost, 0);
+        // The snapshot first: the next transition continues it.
+        let mut s = RunState::default();
+        assert_eq!(s.apply(&snapshot(6, 9, vec![Running, Idle])), 0);
+        assert_eq!(s.apply(&transition(6, 9, 1, Running)), 0);
+        assert_eq!(s.apply(&transition(6, 12, 1, Success)), 2);
+        // Transitions lost between the snapshot and the first one received are a gap.
+        let mut s = RunState::default();
+        assert_eq!(s.apply(&transition(7, 12, 0, Running)), 0);
+        assert_eq!(s.apply(&snapshot(7, 9, vec![Running])), 3);
+        assert_eq!(s.lost, 3);
     }
 }

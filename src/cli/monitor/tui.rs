@@ -51,10 +51,10 @@ fn tree_lines(state: &RunState) -> Vec<Line<'_>> {
 }
 
 fn header_lines<'a>(state: &'a RunState, keys: &Keys) -> Vec<Line<'a>> {
-    let connection = if state.alive {
-        Span::styled("executive alive", Style::new().fg(Color::Green))
-    } else {
-        Span::styled("no executive (waiting)", Style::new().fg(Color::Red))
+    let connection = match (state.alive, &state.waiting) {
+        (true, _) => Span::styled("executive alive", Style::new().fg(Color::Green)),
+        (false, Some(why)) => Span::styled(why.clone(), Style::new().fg(Color::Red)),
+        (false, None) => Span::styled("no executive (waiting)", Style::new().fg(Color::Red)),
     };
     let mut lines = vec![Line::from(vec![
         Span::raw(format!("robot {}  ", keys.robot())),
@@ -94,7 +94,10 @@ fn blackboard_lines(state: &RunState) -> Vec<Line<'_>> {
             };
             Line::from(vec![
                 Span::styled(name, Style::new().add_modifier(Modifier::BOLD)),
-                Span::raw(format!(" = {value}")),
+                Span::raw(format!(
+                    " = {}",
+                    super::plain::shortened(value, super::plain::VALUE_LIMIT)
+                )),
             ])
         })
         .collect()

@@ -7,10 +7,12 @@
 //! from pre-grasp to grasp, feasible ones red with a disc sized by their score, and the chosen
 //! grasp as a blue dot with its x axis (red, towards the finger tips) and y axis (green,
 //! towards the left finger). A frame in the object's colour of the segmentation surrounds its
-//! panel; panels follow the object order left to right. An object the planner refused has no
-//! panel.
+//! panel, with the object's number at its top left corner and a scale bar at its bottom left;
+//! panels follow the object order left to right, and a legend of the grasp colours closes
+//! the row. An object the planner refused has no panel.
 
-use perception::{Picture, Scene};
+use perception::{Picture, Scene, Swatch, legend_size, object_colour, text_scale};
+use planner::top_down_colours as colours;
 use planner::{RenderOptions, TopDownImage, render_top_down};
 
 use super::grasps::{SceneGrasps, obstacles_of};
@@ -23,25 +25,6 @@ const GAP_PX: usize = 8;
 const MIN_HEIGHT_PX: usize = 360;
 /// Background between the pictures.
 const BACKGROUND: [u8; 3] = [40, 40, 40];
-
-/// The mean colour the segmentation gave the object's pixels.
-fn object_colour(segmentation: &Picture, pixels: &[u32]) -> [u8; 3] {
-    let mut sum = [0u64; 3];
-    let mut n = 0u64;
-    for &p in pixels {
-        let i = 3 * p as usize;
-        if let Some(rgb) = segmentation.rgb.get(i..i + 3) {
-            for (s, v) in sum.iter_mut().zip(rgb) {
-                *s += u64::from(*v);
-            }
-            n += 1;
-        }
-    }
-    if n == 0 {
-        return [255, 255, 255];
-    }
-    sum.map(|s| u8::try_from(s / n).unwrap_or(u8::MAX))
-}
 
 /// Copies a `width × height` RGB block into `out` at `(col, row)`, clipped to `out`.
 fn blit(out: &mut Picture, rgb: &[u8], width: usize, height: usize, col: usize, row: usize) {
@@ -64,13 +47,26 @@ fn fill(out: &mut Picture, col: usize, row: usize, width: usize, height: usize, 
     blit(out, &block, width, height, col, row);
 }
 
-/// Top-down panels of every planned object with the colour of its frame.
-fn panels(
-    segmentation: &Picture,
-    scene: &Scene,
-    grasps: &SceneGrasps,
-    side_px: u32,
-) -> Vec<(TopDownImage, [u8; 3])> {
+/// The legend of the panels' colours.
+fn grasp_legend() -> Vec<(Swatch, String)> {
+    vec![
+        (Swatch::Square(colours::OBJECT), "OBJECT POINTS".to_owned()),
+        (Swatch::Square(colours::OBSTACLE), "OTHER POINTS".to_owned()),
+        (Swatch::Line(colours::REJECTED), "REJECTED GRASP".to_owned()),
+        (
+            Swatch::Dot(colours::FEASIBLE),
+            "FEASIBLE GRASP (SIZE: SCORE)".to_owned(),
+        ),
+        (Swatch::Dot(colours::CHOSEN), "CHOSEN GRASP".to_owned()),
+        (
+            Swatch::TwoLines(colours::CHOSEN_X, colours::CHOSEN_Y),
+            "ITS X (FINGERS), Y AXES".to_owned(),
+        ),
+    ]
+}
+
+/// Top-down panels of every planned object with its number (the colour of its frame).
+fn panels(scene: &Scene, grasps: &SceneGrasps, side_px: u32) -> Vec<(TopDownImage, usize)> {
     // The scale is as large as the panel allows: the longer side fills `side_px`.
     let opts = RenderOptions {
         pixels_per_m: 2000.0,
@@ -86,7 +82,7 @@ fn panels(
             let object = scene.objects.get(p.object)?;
             obstacles_of(scene, p.object, &mut obstacles);
             let image = render_top_down(plan, &object.points_base, &obstacles, &opts);
-            Some((image, object_colour(segmentation, &object.pixels)))
+            Some((image, p.object))
         })
         .collect()
 }
@@ -96,12 +92,20 @@ fn panels(
 pub fn compose(segmentation: &Picture, scene: &Scene, grasps: &SceneGrasps) -> Picture {
     let height = segmentation.height.max(MIN_HEIGHT_PX);
     let side_px = u32::try_from(height - 2 * FRAME_PX).unwrap_or(u32::MAX);
-    let panels = panels(segmentation, scene, grasps, side_px);
+    let panels = panels(scene, grasps, side_px);
+    let scale = text_scale(segmentation.width);
+    let legend = grasp_legend();
+    let (legend_w, legend_h) = legend_size(&legend, scale);
     let width = segmentation.width
         + panels
             .iter()
             .map(|(p, _)| GAP_PX + p.width as usize + 2 * FRAME_PX)
-            .sum::<usize>();
+            .sum::<usize>()
+        + if panels.is_empty() {
+            0
+        } else {
+            GAP_PX + legend_w
+        };
     let mut out = Picture {
         width,
         height,
@@ -117,20 +121,34 @@ pub fn compose(segmentation: &Picture, scene: &Scene, grasps: &SceneGrasps) -> P
         0,
     );
     let mut col = segmentation.width;
-    for (panel, colour) in &panels {
+    for (panel, object) in &panels {
         let (w, h) = (panel.width as usize, panel.height as usize);
         let row = (height - h - 2 * FRAME_PX) / 2;
         col += GAP_PX;
+        let colour = object_colour(*object);
         fill(
             &mut out,
             col,
             row,
             w + 2 * FRAME_PX,
             h + 2 * FRAME_PX,
-            *colour,
+            colour,
         );
         blit(&mut out, &panel.rgb, w, h, col + FRAME_PX, row + FRAME_PX);
+        out.number_tag(*object, col as i64, row as i64, scale, colour);
+        out.scale_bar(
+            panel.pixels_per_m,
+            w as f64 / 3.0,
+            (col + FRAME_PX) as i64 + 2,
+            (row + FRAME_PX + h) as i64 - 2,
+            scale,
+            "",
+        );
         col += w + 2 * FRAME_PX;
+    }
+    if !panels.is_empty() {
+        let top = height.saturating_sub(legend_h) / 2;
+        out.legend(&legend, (col + GAP_PX) as i64, top as i64, scale);
     }
     out
 }
@@ -146,15 +164,6 @@ mod tests {
             height,
             rgb: std::iter::repeat_n(rgb, width * height).flatten().collect(),
         }
-    }
-
-    #[test]
-    fn object_colour_is_the_mean_over_its_pixels_and_ignores_pixels_outside() {
-        let mut p = picture(4, 2, [0, 0, 0]);
-        p.rgb[0..3].copy_from_slice(&[100, 50, 0]);
-        p.rgb[3..6].copy_from_slice(&[200, 150, 10]);
-        assert_eq!(object_colour(&p, &[0, 1, 99]), [150, 100, 5]);
-        assert_eq!(object_colour(&p, &[]), [255, 255, 255]);
     }
 
     #[test]
