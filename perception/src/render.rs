@@ -557,3 +557,101 @@ pub fn write_png(picture: &Picture, path: &Path) -> Result<(), RenderError> {
         .write_image_data(&picture.rgb)
         .map_err(|e| fail(e.to_string()))
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::pipeline::{Perception, PerceptionParams};
+    use interfaces::{DepthFrame, Intrinsics, Pose};
+
+    /// A camera 1 m above a floor looking straight down at a 20 cm block right of the centre.
+    fn block_scene() -> (OrganizedCloud, Scene) {
+        let t_base_camera = Pose::from_xyz_rpy([0.0, 0.0, 1.0], std::f64::consts::PI, 0.0, 0.0);
+        let (w, h) = (320usize, 240usize);
+        let depth: Vec<u16> = (0..w * h)
+            .map(|i| {
+                if (180..230).contains(&(i % w)) && (100..150).contains(&(i / w)) {
+                    800
+                } else {
+                    1000
+                }
+            })
+            .collect();
+        let frame = DepthFrame::from_depth_mm(
+            w as u32,
+            h as u32,
+            &depth,
+            Intrinsics::kinect(w as u32, h as u32),
+            t_base_camera,
+        );
+        let mut params = PerceptionParams::default();
+        params.roi_posed.min_height_m = -0.1;
+        let (scene, cloud) = Perception::new(params).perceive_frame(&frame).unwrap();
+        assert_eq!(scene.objects.len(), 1);
+        (cloud, scene)
+    }
+
+    fn pixel(p: &Picture, col: usize, row: usize) -> [u8; 3] {
+        let at = 3 * (row * p.width + col);
+        [p.rgb[at], p.rgb[at + 1], p.rgb[at + 2]]
+    }
+
+    /// The picture had no object numbers, legend or scale, so "object 0" in the text could
+    /// not be matched to a colour.
+    #[test]
+    fn the_picture_numbers_the_objects_and_has_a_legend_and_a_scale_bar() {
+        let (cloud, scene) = block_scene();
+        let p = render(&cloud, &scene);
+        let entries = legend_entries(&scene);
+        let (legend_w, legend_h) = legend_size(&entries, text_scale(p.width));
+        // Object 0's tag: pixels of exactly its colour (the object itself is tinted) outside
+        // the legend, right of the object's pixels and level with its top.
+        let object = &scene.objects[0];
+        let max_col = object.pixels.iter().map(|&i| i as usize % p.width).max().unwrap();
+        let min_row = object.pixels.iter().map(|&i| i as usize / p.width).min().unwrap();
+        let tag: Vec<(usize, usize)> = (0..p.height)
+            .flat_map(|r| (0..p.width).map(move |c| (c, r)))
+            .filter(|&(c, r)| c > 4 + legend_w || r > 4 + legend_h)
+            .filter(|&(c, r)| pixel(&p, c, r) == object_colour(0))
+            .collect();
+        assert!(!tag.is_empty(), "no number tag");
+        assert!(
+            tag.iter().all(|&(c, r)| c > max_col && r >= min_row && r < min_row + 20),
+            "tag beside the object's top right: {tag:?}"
+        );
+        // The digit is drawn in black on the tag.
+        let (c0, r0) = tag[0];
+        assert!((r0..r0 + 12).any(|r| (c0..c0 + 10).any(|c| pixel(&p, c, r) == [0, 0, 0])));
+        // The legend's text is white on the shaded box at the top left.
+        let white_in_legend = (4..4 + legend_h)
+            .flat_map(|r| (4..4 + legend_w).map(move |c| (c, r)))
+            .filter(|&(c, r)| pixel(&p, c, r) == TEXT)
+            .count();
+        assert!(white_in_legend > 100, "{white_in_legend}");
+        // The scale bar at the bottom left: 1 m away, fx = 262.5 px, a quarter of the width
+        // (80 px) holds 20 cm = 52.5 px.
+        assert_eq!(scale_bar_length(262.5, 80.0), Some((0.2, "20 CM".to_owned())));
+        let longest_white_run = (p.height - 30..p.height)
+            .map(|r| {
+                let mut best = 0;
+                let mut run = 0;
+                for c in 0..p.width / 2 {
+                    run = if pixel(&p, c, r) == TEXT { run + 1 } else { 0 };
+                    best = best.max(run);
+                }
+                best
+            })
+            .max()
+            .unwrap();
+        assert!((51..=54).contains(&longest_white_run), "{longest_white_run}");
+    }
+
+    #[test]
+    fn scale_bar_lengths_are_round_and_fit() {
+        assert_eq!(scale_bar_length(500.0, 160.0), Some((0.2, "20 CM".to_owned())));
+        assert_eq!(scale_bar_length(500.0, 260.0), Some((0.5, "50 CM".to_owned())));
+        assert_eq!(scale_bar_length(5000.0, 40.0), None);
+        assert_eq!(scale_bar_length(f64::NAN, 40.0), None);
+    }
+}

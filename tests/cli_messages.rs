@@ -1,0 +1,48 @@
+//! What `mantis` says to a new user: each thing once, and where to go next.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::Command;
+
+fn mantis(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+/// `mantis perceive missing.pcd` printed "No such file or directory (os error 2): No such
+/// file or directory (os error 2)".
+#[test]
+fn a_missing_file_is_named_once_with_the_reason_once() {
+    let out = mantis(&["perceive", "missing.pcd"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.matches("missing.pcd").count(), 1, "{stderr}");
+    assert_eq!(stderr.matches("os error 2").count(), 1, "{stderr}");
+}
+
+/// `mantis run` without a scenario only said a required argument was missing.
+#[test]
+fn run_without_a_scenario_lists_the_scenarios() {
+    let out = mantis(&["run"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let listed = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect::<Vec<_>>();
+    assert!(listed.len() >= 2);
+    for name in &listed {
+        assert!(stderr.contains(&format!("scenarios/{name}")), "{name}: {stderr}");
+    }
+    assert!(
+        stderr.contains("Pick the red cup from the table and place it into the blue bowl."),
+        "descriptions are listed: {stderr}"
+    );
+    // Other missing arguments keep clap's own message.
+    let out = mantis(&["replay"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("<FILE>"));
+}
