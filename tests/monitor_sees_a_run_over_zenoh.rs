@@ -177,10 +177,12 @@ fn a_monitor_joining_mid_run_gets_the_structure() {
         .parse()
         .unwrap();
     assert!(covered > 0 && covered <= seq, "{state} before {first}");
-    assert!(
-        lines.contains(&"status uid=0 RUNNING path=\"Long\"".to_owned()),
-        "{lines:?}"
-    );
+    for running in [
+        "status uid=0 RUNNING path=\"Sequence\"",
+        "status uid=2 RUNNING path=\"Repeat\"",
+    ] {
+        assert!(lines.contains(&running.to_owned()), "{running}: {lines:?}");
+    }
     assert!(
         lines
             .iter()

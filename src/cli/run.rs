@@ -20,7 +20,7 @@ use skills::{GraspLog, RobotLink, Timeouts};
 
 use super::ZenohArgs;
 use super::progress::Progress;
-use super::run_report::{GraspReport, RunReport};
+use super::run_report::{GraspReport, RunReport, StartPositions};
 use super::sim_time::SimTime;
 use super::trials;
 
@@ -283,6 +283,7 @@ async fn run_scenario(
     tree.attach_observer(Box::new(publisher.observer()));
     let limit_s = scenario.file.scenario.time_limit_s;
     let deadline = executive::Clock::sleep_until(&clock, Duration::from_secs_f64(limit_s));
+    let start = services.sim.with_simulation(|s| StartPositions::of(&s.world));
     let outcome = tree.run_until(RunOptions::default(), deadline).await;
     let sim_time_s = services.sim.clock().now_s();
     // The run's result stands whatever happens to its monitoring and recording.
@@ -294,7 +295,7 @@ async fn run_scenario(
     }
     super::finish_recording("warning", recorder).await;
     let (score, attempts, events) = services.sim.with_simulation(|s| {
-        let attempts = GraspReport::from_attempts(&grasps.attempts(), &s.world);
+        let attempts = GraspReport::from_attempts(&grasps.attempts(), &start, &s.world);
         (s.score(), attempts, s.world.events.clone())
     });
     let timed_out = outcome.status != NodeStatus::Success && sim_time_s >= limit_s;

@@ -20,25 +20,56 @@ pub struct GraspReport {
     pub reason: Option<String>,
 }
 
+/// Where each movable body stood in the map, metres.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StartPositions(Vec<(String, [f64; 2])>);
+
+impl StartPositions {
+    /// The movable bodies of `world` where they stand now (taken before a run: its start).
+    pub fn of(world: &sim::World) -> Self {
+        StartPositions(
+            world
+                .bodies
+                .iter()
+                .filter(|b| b.is_movable())
+                .map(|b| {
+                    let c = b.pose.translation;
+                    (b.name.clone(), [f64::from(c.x), f64::from(c.y)])
+                })
+                .collect(),
+        )
+    }
+}
+
 impl GraspReport {
     /// Names the objects of every attempt: a successful one by the simulator's `grasped`
     /// events in order, a failed one by the movable body nearest to the object it was aimed
-    /// at (not to its grasp position, which for a side grasp lies beside the object).
-    pub fn from_attempts(attempts: &[GraspAttempt], world: &sim::World) -> Vec<Self> {
+    /// at (its perceived box centre, not its grasp position), each body where it stood then
+    /// as far as the run tells: where it ended if a successful attempt before took it, else
+    /// where it stood at the `start`.
+    pub fn from_attempts(
+        attempts: &[GraspAttempt],
+        start: &StartPositions,
+        world: &sim::World,
+    ) -> Vec<Self> {
         let mut grasped = world
             .events
             .iter()
             .filter(|e| e.kind == "grasped")
             .map(|e| e.subject.clone());
+        let end = StartPositions::of(world);
+        let mut moved: Vec<String> = Vec::new();
         attempts
             .iter()
             .map(|a| {
                 let object = if a.success {
-                    grasped
+                    let name = grasped
                         .next()
-                        .unwrap_or_else(|| nearest_body(world, a.target_map_m))
+                        .unwrap_or_else(|| nearest_body(start, &moved, &end, a.target_map_m));
+                    moved.push(name.clone());
+                    name
                 } else {
-                    nearest_body(world, a.target_map_m)
+                    nearest_body(start, &moved, &end, a.target_map_m)
                 };
                 GraspReport {
                     object,
@@ -51,18 +82,23 @@ impl GraspReport {
     }
 }
 
-/// The movable body whose centre is nearest to `p` in the horizontal plane.
-fn nearest_body(world: &sim::World, p: [f64; 3]) -> String {
-    world
-        .bodies
+/// The movable body whose centre is nearest to `p` in the horizontal plane: a body in `moved`
+/// where it stands at the `end`, any other where it stood at the `start`.
+fn nearest_body(
+    start: &StartPositions,
+    moved: &[String],
+    end: &StartPositions,
+    p: [f64; 3],
+) -> String {
+    start
+        .0
         .iter()
-        .filter(|b| b.is_movable())
-        .map(|b| {
-            let c = b.pose.translation;
-            (
-                (f64::from(c.x) - p[0]).hypot(f64::from(c.y) - p[1]),
-                &b.name,
-            )
+        .map(|(name, c)| {
+            let c = match end.0.iter().find(|(n, _)| moved.contains(name) && n == name) {
+                Some((_, at_end)) => *at_end,
+                None => *c,
+            };
+            ((c[0] - p[0]).hypot(c[1] - p[1]), name)
         })
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map_or_else(|| "nothing".to_owned(), |(_, name)| name.clone())
@@ -184,4 +220,29 @@ impl RunReport {
 
 fn round3(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The failed side grasp of `ir_abort` was reported as `side glass failed`: by the time of
+    /// the report the cup it was aimed at stood in the bowl, so the glass was nearest.
+    #[test]
+    fn a_failed_grasp_is_named_after_its_target_where_it_stood_then() {
+        let start = StartPositions(vec![
+            ("cup".to_owned(), [0.90, -0.25]),
+            ("glass".to_owned(), [0.83, -0.19]),
+        ]);
+        let end = StartPositions(vec![
+            ("cup".to_owned(), [0.87, 0.30]),
+            ("glass".to_owned(), [0.83, -0.19]),
+        ]);
+        let target = [0.903, -0.268, 0.8];
+        assert_eq!(nearest_body(&start, &[], &end, target), "cup");
+        // Once a successful attempt took it, a body is where it ended.
+        let moved = ["cup".to_owned()];
+        assert_eq!(nearest_body(&start, &moved, &end, target), "glass");
+        assert_eq!(nearest_body(&start, &moved, &end, [0.88, 0.29, 0.8]), "cup");
+    }
 }
