@@ -35,7 +35,10 @@ fn run_without_a_scenario_lists_the_scenarios() {
         .collect::<Vec<_>>();
     assert!(listed.len() >= 2);
     for name in &listed {
-        assert!(stderr.contains(&format!("scenarios/{name}")), "{name}: {stderr}");
+        assert!(
+            stderr.contains(&format!("scenarios/{name}")),
+            "{name}: {stderr}"
+        );
     }
     assert!(
         stderr.contains("Pick the red cup from the table and place it into the blue bowl."),

@@ -210,7 +210,14 @@ fn the_terminal_ui_without_a_terminal_says_to_use_plain() {
 fn a_monitor_pointed_at_a_dead_endpoint_says_so() {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
     let mut monitor = std::process::Command::new(env!("CARGO_BIN_EXE_mantis"))
-        .args(["monitor", "--plain", "--robot", "nobody", "--connect", &endpoint])
+        .args([
+            "monitor",
+            "--plain",
+            "--robot",
+            "nobody",
+            "--connect",
+            &endpoint,
+        ])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()

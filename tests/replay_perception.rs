@@ -54,7 +54,10 @@ fn replay_perception_of_a_recorded_run_agrees_with_the_recorded_objects() {
     }
     let summary = text.lines().last().unwrap();
     assert!(
-        summary.starts_with(&format!("perception: {} frames compared, 0 differ", frames.len())),
+        summary.starts_with(&format!(
+            "perception: {} frames compared, 0 differ",
+            frames.len()
+        )),
         "{summary}"
     );
     let _ = std::fs::remove_file(file);

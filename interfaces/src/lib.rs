@@ -43,8 +43,8 @@ pub use monitoring::{
     ServiceCall, TreeNodeInfo, TreeStructure, WorldEvent,
 };
 pub use perception::{
-    BaseBox, PerceivedObject, PerceptionInput, PerceptionQuery, SceneObjects, StageTimings, SupportBand,
-    SupportPlane,
+    BaseBox, PerceivedObject, PerceptionInput, PerceptionQuery, SceneObjects, StageTimings,
+    SupportBand, SupportPlane,
 };
 pub use robot::{
     ArmCommand, ArmState, BaseCommand, BaseTarget, CameraTrigger, CommandOutcome, CommandResult,

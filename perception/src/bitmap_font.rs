@@ -11,6 +11,7 @@ pub const GLYPH_HEIGHT: usize = 7;
 pub const GLYPH_GAP: usize = 1;
 
 /// The glyphs: seven rows of five, `#` set.
+#[rustfmt::skip]
 const GLYPHS: [(char, [&str; GLYPH_HEIGHT]); 46] = [
     ('0', [".###.", "#...#", "#..##", "#.#.#", "##..#", "#...#", ".###."]),
     ('1', ["..#..", ".##..", "..#..", "..#..", "..#..", "..#..", ".###."]),
@@ -138,6 +139,9 @@ mod tests {
         assert_eq!(text_size("1-", 2), (22, 14));
         // The '-' row is row 3 of the glyph; its first pixel starts the second glyph.
         assert!(set.contains(&(10 + 12, 20 + 6)));
-        assert!(set.iter().all(|&(c, r)| (10..32).contains(&c) && (20..34).contains(&r)));
+        assert!(
+            set.iter()
+                .all(|&(c, r)| (10..32).contains(&c) && (20..34).contains(&r))
+        );
     }
 }

@@ -70,8 +70,7 @@ pub use pipeline::{PerceiveError, Perception, PerceptionParams, Scene, Support};
 pub use plane::{NoPlane, PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
 pub use render::{
     Picture, RenderError, Swatch, legend_entries, legend_size, object_colour, render,
-    scale_bar_length,
-    text_scale, write_png,
+    scale_bar_length, text_scale, write_png,
 };
 pub use tabletop::{PointsAbove, TabletopParams, points_above, support_hull};
 pub use tracker::{Detection, Track, TrackedDetection, Tracker, TrackerCounts, TrackerParams};

@@ -237,7 +237,13 @@ impl Picture {
         let (w, h) = (tw + 2 * pad, th + 2 * pad);
         self.fill(col, row, w, h, [0, 0, 0]);
         self.fill(col + 1, row + 1, w - 2, h - 2, colour);
-        self.text(&text, col + pad as i64, row + pad as i64, scale, ink_on(colour));
+        self.text(
+            &text,
+            col + pad as i64,
+            row + pad as i64,
+            scale,
+            ink_on(colour),
+        );
         (w, h)
     }
 
@@ -265,7 +271,11 @@ impl Picture {
             let w = (6 * scale + 4) as i64;
             match swatch {
                 Swatch::Square(c) => self.fill(left, top + 1, w as usize, line_h - 4, *c),
-                Swatch::Line(c) => self.line([left as f64, mid as f64], [(left + w) as f64, mid as f64], *c),
+                Swatch::Line(c) => self.line(
+                    [left as f64, mid as f64],
+                    [(left + w) as f64, mid as f64],
+                    *c,
+                ),
                 Swatch::TwoLines(a, b) => {
                     let (r1, r2) = ((mid - 2) as f64, (mid + 2) as f64);
                     self.line([left as f64, r1], [(left + w) as f64, r1], *a);
@@ -427,13 +437,18 @@ fn draw_object_numbers(picture: &mut Picture, scene: &Scene) {
     }
     let scale = text_scale(width);
     for (k, object) in scene.objects.iter().enumerate() {
-        let Some((min_col, max_col, min_row)) = object.pixels.iter().fold(None, |acc: Option<(usize, usize, usize)>, &p| {
-            let (c, r) = (p as usize % width, p as usize / width);
-            Some(match acc {
-                None => (c, c, r),
-                Some((lo, hi, top)) => (lo.min(c), hi.max(c), top.min(r)),
-            })
-        }) else {
+        let Some((min_col, max_col, min_row)) =
+            object
+                .pixels
+                .iter()
+                .fold(None, |acc: Option<(usize, usize, usize)>, &p| {
+                    let (c, r) = (p as usize % width, p as usize / width);
+                    Some(match acc {
+                        None => (c, c, r),
+                        Some((lo, hi, top)) => (lo.min(c), hi.max(c), top.min(r)),
+                    })
+                })
+        else {
             continue;
         };
         let (tw, _) = text_size(&k.to_string(), scale);
@@ -455,23 +470,35 @@ fn image_scale(cloud: &OrganizedCloud, scene: &Scene) -> Option<(f64, f64)> {
         Some(i) => i.fx,
         None => estimate_fx(cloud)?,
     };
-    let plane_depth = scene.support.as_ref().zip(scene.base.as_ref()).and_then(|(support, base)| {
-        let v = support.hull.vertices();
-        if v.is_empty() {
-            return None;
-        }
-        let n = v.len() as f64;
-        let (x, y) = v.iter().fold((0.0, 0.0), |(x, y), p| (x + p[0] / n, y + p[1] / n));
-        let z = support.fit.z_at(x, y);
-        let c = base.point_to_camera([x as f32, y as f32, z as f32]);
-        (c[2] > 1e-3).then_some(f64::from(c[2]))
-    });
+    let plane_depth =
+        scene
+            .support
+            .as_ref()
+            .zip(scene.base.as_ref())
+            .and_then(|(support, base)| {
+                let v = support.hull.vertices();
+                if v.is_empty() {
+                    return None;
+                }
+                let n = v.len() as f64;
+                let (x, y) = v
+                    .iter()
+                    .fold((0.0, 0.0), |(x, y), p| (x + p[0] / n, y + p[1] / n));
+                let z = support.fit.z_at(x, y);
+                let c = base.point_to_camera([x as f32, y as f32, z as f32]);
+                (c[2] > 1e-3).then_some(f64::from(c[2]))
+            });
     let depth = plane_depth.or_else(|| median_depth(cloud))?;
     Some((fx / depth, depth))
 }
 
 fn median_depth(cloud: &OrganizedCloud) -> Option<f64> {
-    let mut zs: Vec<f32> = cloud.z().iter().copied().filter(|z| z.is_finite() && *z > 0.0).collect();
+    let mut zs: Vec<f32> = cloud
+        .z()
+        .iter()
+        .copied()
+        .filter(|z| z.is_finite() && *z > 0.0)
+        .collect();
     if zs.is_empty() {
         return None;
     }
@@ -608,8 +635,18 @@ mod tests {
         // Object 0's tag: pixels of exactly its colour (the object itself is tinted) outside
         // the legend, right of the object's pixels and level with its top.
         let object = &scene.objects[0];
-        let max_col = object.pixels.iter().map(|&i| i as usize % p.width).max().unwrap();
-        let min_row = object.pixels.iter().map(|&i| i as usize / p.width).min().unwrap();
+        let max_col = object
+            .pixels
+            .iter()
+            .map(|&i| i as usize % p.width)
+            .max()
+            .unwrap();
+        let min_row = object
+            .pixels
+            .iter()
+            .map(|&i| i as usize / p.width)
+            .min()
+            .unwrap();
         let tag: Vec<(usize, usize)> = (0..p.height)
             .flat_map(|r| (0..p.width).map(move |c| (c, r)))
             .filter(|&(c, r)| c > 4 + legend_w || r > 4 + legend_h)
@@ -617,7 +654,8 @@ mod tests {
             .collect();
         assert!(!tag.is_empty(), "no number tag");
         assert!(
-            tag.iter().all(|&(c, r)| c > max_col && r >= min_row && r < min_row + 20),
+            tag.iter()
+                .all(|&(c, r)| c > max_col && r >= min_row && r < min_row + 20),
             "tag beside the object's top right: {tag:?}"
         );
         // The digit is drawn in black on the tag.
@@ -631,7 +669,10 @@ mod tests {
         assert!(white_in_legend > 100, "{white_in_legend}");
         // The scale bar at the bottom left: 1 m away, fx = 262.5 px, a quarter of the width
         // (80 px) holds 20 cm = 52.5 px.
-        assert_eq!(scale_bar_length(262.5, 80.0), Some((0.2, "20 CM".to_owned())));
+        assert_eq!(
+            scale_bar_length(262.5, 80.0),
+            Some((0.2, "20 CM".to_owned()))
+        );
         let longest_white_run = (p.height - 30..p.height)
             .map(|r| {
                 let mut best = 0;
@@ -644,13 +685,22 @@ mod tests {
             })
             .max()
             .unwrap();
-        assert!((51..=54).contains(&longest_white_run), "{longest_white_run}");
+        assert!(
+            (51..=54).contains(&longest_white_run),
+            "{longest_white_run}"
+        );
     }
 
     #[test]
     fn scale_bar_lengths_are_round_and_fit() {
-        assert_eq!(scale_bar_length(500.0, 160.0), Some((0.2, "20 CM".to_owned())));
-        assert_eq!(scale_bar_length(500.0, 260.0), Some((0.5, "50 CM".to_owned())));
+        assert_eq!(
+            scale_bar_length(500.0, 160.0),
+            Some((0.2, "20 CM".to_owned()))
+        );
+        assert_eq!(
+            scale_bar_length(500.0, 260.0),
+            Some((0.5, "50 CM".to_owned()))
+        );
         assert_eq!(scale_bar_length(5000.0, 40.0), None);
         assert_eq!(scale_bar_length(f64::NAN, 40.0), None);
     }

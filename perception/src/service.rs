@@ -171,7 +171,7 @@ pub async fn start(
             };
             let Ok(scene) =
                 tokio::task::spawn_blocking(move || process(&state, &input, Tracking::Tracked))
-            .await
+                    .await
             else {
                 continue;
             };

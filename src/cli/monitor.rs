@@ -66,7 +66,9 @@ const WAITING_NOTICE_MAX: Duration = Duration::from_secs(60);
 /// Runs `mantis monitor`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let keys = args.zenoh.keys()?;
-    if !args.plain && !(std::io::stdout().is_terminal() && std::io::stdin().is_terminal()) {
+    let terminal = std::io::stdout().is_terminal() && std::io::stdin().is_terminal();
+    let tui = !args.plain;
+    if tui && !terminal {
         eprintln!(
             "error: the terminal UI of `mantis monitor` needs a terminal, and {} is not one \
              (a pipe, a file or no terminal at all); use --plain for one line per event",

@@ -19,8 +19,8 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use interfaces::{
-    DepthFrame, NodeStatus, NodeTransition, PerceptionInput, RunOutcome, SceneObjects,
-    ServiceCall, TreeStructure, codec,
+    DepthFrame, NodeStatus, NodeTransition, PerceptionInput, RunOutcome, SceneObjects, ServiceCall,
+    TreeStructure, codec,
 };
 
 /// Arguments of `mantis replay`.

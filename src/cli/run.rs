@@ -35,7 +35,8 @@ pub struct Args {
     /// Simulated seconds per wall second while the robot waits (default: the scenario's).
     #[arg(long)]
     pub speed: Option<f64>,
-    /// Print the score sheet as JSON (DESIGN.md, "Machine-readable output") on stdout.
+    /// Print the score sheet as JSON on stdout: scenario, seed, success, reason, score (items,
+    /// penalties), sim_time_s, wall_time_s, grasps and events.
     #[arg(long)]
     pub json: bool,
     /// Record every Zenoh message of the run under `mantis/<robot>/**`, plus Foxglove
@@ -283,7 +284,9 @@ async fn run_scenario(
     tree.attach_observer(Box::new(publisher.observer()));
     let limit_s = scenario.file.scenario.time_limit_s;
     let deadline = executive::Clock::sleep_until(&clock, Duration::from_secs_f64(limit_s));
-    let start = services.sim.with_simulation(|s| StartPositions::of(&s.world));
+    let start = services
+        .sim
+        .with_simulation(|s| StartPositions::of(&s.world));
     let outcome = tree.run_until(RunOptions::default(), deadline).await;
     let sim_time_s = services.sim.clock().now_s();
     // The run's result stands whatever happens to its monitoring and recording.

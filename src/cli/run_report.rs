@@ -94,7 +94,11 @@ fn nearest_body(
         .0
         .iter()
         .map(|(name, c)| {
-            let c = match end.0.iter().find(|(n, _)| moved.contains(name) && n == name) {
+            let c = match end
+                .0
+                .iter()
+                .find(|(n, _)| moved.contains(name) && n == name)
+            {
                 Some((_, at_end)) => *at_end,
                 None => *c,
             };

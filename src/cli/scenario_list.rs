@@ -39,7 +39,8 @@ fn scenarios_in(dir: &Path) -> Vec<(PathBuf, String)> {
 
 /// The message for `mantis run` without a scenario.
 pub fn missing_scenario_message() -> String {
-    let mut text = String::from("error: `mantis run` needs a scenario file: mantis run SCENARIO.toml");
+    let mut text =
+        String::from("error: `mantis run` needs a scenario file: mantis run SCENARIO.toml");
     let listed = scenarios_dir().map(|d| (scenarios_in(&d), d));
     match listed {
         Some((list, dir)) if !list.is_empty() => {
@@ -50,7 +51,10 @@ pub fn missing_scenario_message() -> String {
                 .max()
                 .unwrap_or(0);
             for (path, about) in &list {
-                text.push_str(&format!("  {:<width$}  {about}\n", path.display().to_string()));
+                text.push_str(&format!(
+                    "  {:<width$}  {about}\n",
+                    path.display().to_string()
+                ));
             }
             text.push_str("\nfor example: mantis run scenarios/pick_and_place.toml");
         }
@@ -77,7 +81,8 @@ mod tests {
             .collect();
         assert!(names.contains(&"pick_and_place".to_owned()), "{names:?}");
         assert!(
-            list.iter().all(|(_, about)| !about.is_empty() && !about.starts_with("(does not")),
+            list.iter()
+                .all(|(_, about)| !about.is_empty() && !about.starts_with("(does not")),
             "{list:?}"
         );
     }

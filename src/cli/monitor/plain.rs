@@ -65,7 +65,11 @@ pub fn shortened(value: &str, limit: usize) -> std::borrow::Cow<'_, str> {
     format!("{}... bytes={}", &value[..end], value.len()).into()
 }
 
-fn write_blackboard(out: &mut impl Write, b: &BlackboardChange, values: Values) -> std::io::Result<()> {
+fn write_blackboard(
+    out: &mut impl Write,
+    b: &BlackboardChange,
+    values: Values,
+) -> std::io::Result<()> {
     let value = match values {
         Values::Full => b.value_json.as_str().into(),
         Values::Shortened => shortened(&b.value_json, VALUE_LIMIT),
@@ -271,10 +275,17 @@ mod tests {
         let short = line(Values::Shortened);
         assert!(short.len() < VALUE_LIMIT + 100, "{short}");
         assert!(
-            short.ends_with(&format!("value={}... bytes={}\n", &value[..VALUE_LIMIT], value.len())),
+            short.ends_with(&format!(
+                "value={}... bytes={}\n",
+                &value[..VALUE_LIMIT],
+                value.len()
+            )),
             "{short}"
         );
-        assert_eq!(line(Values::Full), format!("blackboard run=1 seq=2 t=0.500000 scope=\"/\" key=\"image\" value={value}\n"));
+        assert_eq!(
+            line(Values::Full),
+            format!("blackboard run=1 seq=2 t=0.500000 scope=\"/\" key=\"image\" value={value}\n")
+        );
         // Short values stay as they are; a cut never splits a character.
         assert_eq!(shortened("12", VALUE_LIMIT), "12");
         assert_eq!(shortened("\"ééé\"", 2), "\"... bytes=8");

@@ -3,8 +3,8 @@
 use std::collections::BTreeMap;
 
 use interfaces::{
-    BlackboardChange, GraspPlan, NodeStatus, NodeTransition, RunOutcome, RunSnapshot,
-    SceneObjects, ServiceCall, TreeStructure,
+    BlackboardChange, GraspPlan, NodeStatus, NodeTransition, RunOutcome, RunSnapshot, SceneObjects,
+    ServiceCall, TreeStructure,
 };
 
 /// Something the monitor received.
@@ -309,7 +309,11 @@ mod tests {
         let mut s = RunState::default();
         assert_eq!(s.apply(&transition(5, 9, 2, Success)), 0);
         assert_eq!(s.apply(&snapshot(5, 9, vec![Running, Running, Running])), 0);
-        assert_eq!(s.status, vec![Running, Running, Success], "uid 2 was heard of since");
+        assert_eq!(
+            s.status,
+            vec![Running, Running, Success],
+            "uid 2 was heard of since"
+        );
         assert_eq!(s.blackboard[&("/".to_owned(), "steps".to_owned())], "3");
         assert_eq!(s.apply(&transition(5, 10, 1, Success)), 0);
         assert_eq!(s.lost, 0);
