@@ -11,7 +11,7 @@
 //!   `Keys::perception_input` (a recorder), each triggered frame is put there with the query's
 //!   settings ([`PerceptionInput`]), so that `mantis replay --perception` can perceive it again.
 //!
-//! Both paths run a [`Perceiver`](crate::Perceiver): the pipeline and the tracker.
+//! Both paths run a [`crate::Perceiver`]: the pipeline and the tracker.
 //!
 //! A frame that cannot be decoded or perceived yields a scene whose `note` says why; the
 //! service keeps serving.
