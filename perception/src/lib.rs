@@ -13,7 +13,8 @@
 //! sensor's σ(z) measured on the plane), `surface_segmentation` (the default: organized
 //! connected components cut at depth jumps and concave folds) or `clustering` (the seed
 //! paper's Euclidean clustering, single linkage on a voxel hash), `object` (centroid, height,
-//! principal axes, box, colour), `tracker`; `pipeline` runs them in order.
+//! principal axes, box, colour), `tracker`; `pipeline` runs them in order, `perceiver` the
+//! pipeline and the tracker into scene messages, as the `service` does.
 //! `segmentation_score` scores segments against per-pixel ground-truth labels.
 //!
 //! ```
@@ -37,6 +38,7 @@
 //! assert!((scene.objects[0].height_m - 0.2).abs() < 0.01);
 //! ```
 mod base_frame;
+pub mod bitmap_font;
 mod cloud;
 mod clustering;
 mod depth_noise;
@@ -47,6 +49,7 @@ mod message;
 mod normals;
 mod object;
 mod pcd;
+mod perceiver;
 mod pipeline;
 mod plane;
 mod render;
@@ -70,12 +73,16 @@ pub use message::{FrameStamp, object_message, scene_message, scene_message_with}
 pub use normals::{IntegralNormals, NormalParams, Normals};
 pub use object::{SegmentedObject, describe as describe_object};
 pub use pcd::{PcdError, parse_pcd, parse_pcd_with_limits, read_pcd};
+pub use perceiver::{Perceiver, Tracking};
 pub use pipeline::{
     DropReason, DroppedSegment, PerceiveError, Perception, PerceptionParams, Scene,
     SegmentationMethod, Support, UnknownSegmentation,
 };
 pub use plane::{NoPlane, PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
-pub use render::{Picture, RenderError, render, write_png};
+pub use render::{
+    Picture, RenderError, Swatch, legend_entries, legend_size, object_colour, render,
+    scale_bar_length, text_scale, write_png,
+};
 pub use segmentation_score::{SegmentationScore, score_segmentation};
 pub use surface_segmentation::{SurfaceParams, SurfaceSegmenter};
 pub use tabletop::{PointsAbove, TabletopParams, points_above, support_hull};

@@ -24,7 +24,7 @@ use skills::{GraspLog, RobotLink, Timeouts};
 
 use super::ZenohArgs;
 use super::progress::Progress;
-use super::run_report::{GraspReport, RunReport};
+use super::run_report::{GraspReport, RunReport, StartPositions};
 use super::sim_time::SimTime;
 use super::stop_signal::StopSignals;
 use super::trials;
@@ -40,7 +40,8 @@ pub struct Args {
     /// Simulated seconds per wall second while the robot waits (default: the scenario's).
     #[arg(long)]
     pub speed: Option<f64>,
-    /// Print the score sheet as JSON (DESIGN.md, "Machine-readable output") on stdout.
+    /// Print the score sheet as JSON on stdout: scenario, seed, success, reason, score (items,
+    /// penalties), sim_time_s, wall_time_s, grasps and events.
     #[arg(long)]
     pub json: bool,
     /// Record every Zenoh message of the run under `mantis/<robot>/**`, plus Foxglove
@@ -358,6 +359,9 @@ async fn run_scenario(
         sim::MAX_TIME_LIMIT_S,
     )?;
     let deadline = executive::Clock::sleep_until(&clock, limit);
+    let start = services
+        .sim
+        .with_simulation(|s| StartPositions::of(&s.world));
     let mut interrupted = None;
     let stop = async {
         tokio::select! {
@@ -376,7 +380,7 @@ async fn run_scenario(
     }
     super::finish_recording("warning", recorder).await;
     let (score, attempts, events) = services.sim.with_simulation(|s| {
-        let attempts = GraspReport::from_attempts(&grasps.attempts(), &s.world);
+        let attempts = GraspReport::from_attempts(&grasps.attempts(), &start, &s.world);
         (s.score(), attempts, s.world.events.clone())
     });
     drop(tree);
