@@ -21,11 +21,11 @@ pub struct SegmentationScore {
     pub best_iou: Vec<(u32, f64)>,
     /// Number of segments scored.
     pub segments: usize,
-    /// Objects whose best IoU is at least [`MATCH_IOU`].
+    /// Objects whose best IoU is at least `MATCH_IOU` (0.5).
     pub matched: usize,
-    /// Objects split over two or more segments that each cover ≥ [`COVER_FRACTION`] of them.
+    /// Objects split over two or more segments that each cover ≥ `COVER_FRACTION` (0.2) of them.
     pub over: usize,
-    /// Segments that cover ≥ [`COVER_FRACTION`] of two or more objects.
+    /// Segments that cover ≥ `COVER_FRACTION` (0.2) of two or more objects.
     pub under: usize,
 }
 
