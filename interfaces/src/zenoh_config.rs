@@ -263,13 +263,7 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn an_absent_router_is_retried_for_the_connect_time_then_named() {
-        // A port nothing listens on: bind one, note it, close it.
-        let port = std::net::TcpListener::bind("127.0.0.1:0")
-            .unwrap()
-            .local_addr()
-            .unwrap()
-            .port();
-        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let endpoint = unused_endpoint();
         let o = ZenohOptions {
             connect: vec![endpoint.clone()],
             connect_retry: Duration::from_millis(600),
@@ -289,12 +283,7 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn a_router_that_starts_late_is_reached() {
-        let port = std::net::TcpListener::bind("127.0.0.1:0")
-            .unwrap()
-            .local_addr()
-            .unwrap()
-            .port();
-        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let endpoint = unused_endpoint();
         let client = ZenohOptions {
             connect: vec![endpoint.clone()],
             connect_retry: Duration::from_secs(20),
@@ -313,6 +302,16 @@ mod tests {
         let router = late_router.await.unwrap().unwrap();
         session.close().await.unwrap();
         router.close().await.unwrap();
+    }
+
+    /// A loopback endpoint nothing listens on: a port bound, noted and closed again.
+    fn unused_endpoint() -> String {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        format!("tcp/127.0.0.1:{port}")
     }
 
     /// The repository's client configuration (client mode: it fails when nothing answers).

@@ -188,7 +188,13 @@ async fn run_published(
 ) -> anyhow::Result<NodeStatus> {
     let mut signals = StopSignals::install()?;
     let session = args.zenoh.options().open().await?;
-    let discovery = args.zenoh.connect_timeout;
+    // A session that neither listens nor connects (the embedded default) can reach only
+    // what runs in this process: nothing to wait for.
+    let discovery = if args.zenoh.reaches_other_processes() {
+        args.zenoh.connect_timeout
+    } else {
+        std::time::Duration::ZERO
+    };
     let (mut tree, robot) = super::exec_robot::connect(
         args.clock, &session, keys, tree, &args.tree, options, discovery,
     )

@@ -69,6 +69,12 @@ impl ZenohArgs {
         }
     }
 
+    /// Whether the session can reach other processes: it listens, connects or has a full
+    /// configuration file.
+    pub fn reaches_other_processes(&self) -> bool {
+        !(self.listen.is_empty() && self.connect.is_empty() && self.zenoh_config.is_none())
+    }
+
     /// The key expressions of the robot named by `--robot`.
     pub fn keys(&self) -> anyhow::Result<interfaces::Keys> {
         Ok(interfaces::Keys::new(
