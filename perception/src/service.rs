@@ -53,15 +53,23 @@ impl ServiceConfig {
     pub fn new(keys: Keys) -> Self {
         ServiceConfig {
             keys,
-            // Euclidean clustering until the scenario runs pass with the organized
-            // segmentation (with it, pick_three_objects, breakfast and Table II lose runs).
-            params: PerceptionParams {
-                segmentation: SegmentationMethod::Euclidean,
-                ..PerceptionParams::default()
-            },
+            params: Self::default_params(),
             tracker: TrackerParams::default(),
             trigger_timeout: Duration::from_secs(2),
             subscribe: true,
+        }
+    }
+}
+
+impl ServiceConfig {
+    /// The pipeline parameters the service runs with by default; `mantis replay --perception`
+    /// perceives recorded frames again with the same.
+    pub fn default_params() -> PerceptionParams {
+        // Euclidean clustering until the scenario runs pass with the organized segmentation
+        // (with it, pick_three_objects, breakfast and Table II lose runs).
+        PerceptionParams {
+            segmentation: SegmentationMethod::Euclidean,
+            ..PerceptionParams::default()
         }
     }
 }

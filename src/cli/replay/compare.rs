@@ -251,7 +251,11 @@ pub fn summary_line(c: &Comparisons) -> String {
 
 /// Runs the comparison and prints it; exit 1 when a frame differs or none could be compared.
 pub fn run<'a>(recorded: impl Iterator<Item = Recorded<'a>>) -> ExitCode {
-    let mut perceiver = Perceiver::new(Default::default(), Default::default());
+    // The parameters the service ran with, so a frame perceived again can agree.
+    let mut perceiver = Perceiver::new(
+        perception::service::ServiceConfig::default_params(),
+        Default::default(),
+    );
     let results = compare_all(&mut perceiver, recorded);
     for c in &results.frames {
         println!("{}", frame_line(c));
