@@ -1,4 +1,4 @@
-//! `mantis`: the command-line front end. One subcommand per part (DESIGN.md, "The command line").
+//! `mantis`: the command-line front end. One subcommand per part (src/cli/).
 //!
 //! Exit codes: 0 success, 1 the task or check failed, 2 bad input or usage.
 

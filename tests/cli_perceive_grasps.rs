@@ -1,5 +1,5 @@
 //! End-to-end: `mantis perceive --grasps` on a real cloud from testdata/pcl plans a grasp for
-//! every perceived object, reports it in DESIGN.md's JSON and draws it with `--render`.
+//! every perceived object, reports it as JSON and draws it with `--render`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "../perception/tests/support/data_dir.rs"]

@@ -1,4 +1,4 @@
-//! The robot interface on Zenoh (DESIGN.md, "Robot interface").
+//! The robot interface on Zenoh (messages in `interfaces::robot`, keys in `interfaces::Keys`).
 //!
 //! Queryables: `robot/cmd/{base,torso,head,arm,gripper,compliance,stop,pour}` (reply with a
 //! [`CommandResult`] when the motion ends), `robot/camera/trigger` (renders one frame now),

@@ -1,6 +1,6 @@
 //! `mantis perceive FILE`: one-shot table-top perception of an organized PCD file or a 16-bit
-//! PNG depth image (with an intrinsics file), printed as text or as the JSON of DESIGN.md
-//! ("Machine-readable output").
+//! PNG depth image (with an intrinsics file), printed as text or as JSON (its keys are listed in
+//! perception/README.md).
 //!
 //! The command is built to be extended: [`perceive_file`] returns the perceived scene with its
 //! organized image and median timings, [`scene_json`] turns it into the JSON object, to which
@@ -192,7 +192,7 @@ fn round(v: f64, digits: i32) -> f64 {
     (v * s).round() / s
 }
 
-/// The JSON object of DESIGN.md's "Machine-readable output" (without `grasps`), plus `note`,
+/// The scene as a JSON object (without `grasps`; keys in perception/README.md), with `note`,
 /// `up_camera` (base z in the camera frame), and per object `box_center_m` and `mean_rgb`.
 pub fn scene_json(p: &Perceived) -> Map<String, Value> {
     let scene = &p.scene;

@@ -1,5 +1,5 @@
 //! The result of `mantis run`: the score sheet, the times and the grasp attempts, as text and
-//! as the JSON of DESIGN.md's "Machine-readable output".
+//! as JSON (`--json`).
 
 use std::fmt::Write as _;
 
@@ -132,7 +132,7 @@ pub struct RunReport {
 }
 
 impl RunReport {
-    /// The JSON object of DESIGN.md ("`mantis run SCENARIO --json`"), plus penalties and the
+    /// The JSON object `mantis run SCENARIO --json` prints, with penalties and the
     /// failed grasps' reasons.
     pub fn to_json(&self) -> serde_json::Value {
         let items: Vec<serde_json::Value> = self

@@ -1,6 +1,6 @@
 //! `mantis perceive FILE --grasps`: a grasp plan for every perceived object (seed paper,
-//! Sec. V, with [`planner::plan`]), as text or as the `grasps` array of DESIGN.md's
-//! "Machine-readable output".
+//! Sec. V, with [`planner::plan`]), as text or as the JSON `grasps` array (its keys are
+//! listed in planner/README.md).
 //!
 //! Each object is planned against every other point above the support plane: the other
 //! objects' points and the scene's other points (clusters too small or too large to be
