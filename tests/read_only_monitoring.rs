@@ -252,3 +252,61 @@ fn the_monitor_command_watches_a_run_under_the_read_only_configuration() {
         "{lines:?}"
     );
 }
+
+/// A query that access control refuses fails at once and says so, instead of looking like a key
+/// nothing serves (or waiting for the caller's timeout): here the robot lets a monitor see its
+/// command services (their declarations and liveliness) but refuses the monitor's queries.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_query_access_control_refuses_fails_at_once_naming_access_control() {
+    let endpoint = format!("tcp/127.0.0.1:{}", child::free_port());
+    let keys = Keys::new("acl4").unwrap();
+    let mut c = interfaces::zenoh::Config::from_file(config("robot.json5")).unwrap();
+    c.insert_json5("listen/endpoints", &format!("[\"{endpoint}\"]"))
+        .unwrap();
+    c.insert_json5(
+        "access_control",
+        r#"{
+          enabled: true,
+          default_permission: "allow",
+          rules: [{ id: "no_commands", messages: ["query"], flows: ["ingress"],
+                    permission: "deny", key_exprs: ["mantis/*/robot/cmd/**"] }],
+          subjects: [{ id: "monitor", usernames: ["monitor"] }],
+          policies: [{ rules: ["no_commands"], subjects: ["monitor"] }],
+        }"#,
+    )
+    .unwrap();
+    let robot = interfaces::zenoh::open(c).await.unwrap();
+    let _base = serve(&robot, &keys.robot_cmd("base"), |x: u32| async move {
+        Ok::<_, String>(format!("moved {x}"))
+    })
+    .await
+    .unwrap();
+    let monitor = open("monitor.json5", None, Some(&endpoint)).await;
+    // The monitor sees the service come up…
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !interfaces::service::is_alive(&monitor, &keys.robot_cmd("base"), Duration::from_secs(1))
+        .await
+    {
+        assert!(
+            Instant::now() < deadline,
+            "the monitor never saw the service"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    // …and its query is refused well before its 10 s timeout, with the reason.
+    let timeout = Duration::from_secs(10);
+    let asked = Instant::now();
+    let err = call::<_, String>(&monitor, &keys.robot_cmd("base"), &8u32, timeout)
+        .await
+        .unwrap_err();
+    let waited = asked.elapsed();
+    assert!(
+        matches!(&err, CallError::Refused { key } if *key == keys.robot_cmd("base")),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("access-control"), "{err}");
+    assert!(
+        waited < timeout / 2,
+        "the refused query waited {waited:?} of its {timeout:?} timeout"
+    );
+}

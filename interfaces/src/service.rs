@@ -36,6 +36,19 @@ pub enum CallError {
         /// The key expression.
         key: String,
     },
+    /// The service is up (its liveliness token is visible to this session) but the query
+    /// ended without a reply: Zenoh's access control refused it. Zenoh resolves a refused
+    /// query as if nothing served the key; the liveliness token tells the two apart.
+    #[error(
+        "service `{key}` is up but its query ended without a reply: the access-control \
+         configuration (`access_control` in the Zenoh configuration of this session or of the \
+         service's) denies `query` on `{key}` to this session's user; allow `query` on that key \
+         for the user, or connect as a user who may"
+    )]
+    Refused {
+        /// The key expression.
+        key: String,
+    },
     /// The service did not answer in time.
     #[error("service `{key}` did not answer within {} ms", timeout.as_millis())]
     Timeout {
@@ -192,7 +205,8 @@ where
 
 /// Sends `request` to the service on `key` and waits at most `timeout` for its reply.
 ///
-/// A key nothing serves fails at once with [`CallError::NoService`] instead of waiting.
+/// A key nothing serves fails at once with [`CallError::NoService`] instead of waiting; a
+/// query that access control refuses fails as soon with [`CallError::Refused`].
 pub async fn call<Req, Rep>(
     session: &Session,
     key: &str,
@@ -277,6 +291,10 @@ pub async fn call_raw(
     Ok(sample.payload().to_bytes().into_owned())
 }
 
+/// How long a query that ended without a reply waits for the service's liveliness token, to
+/// tell a refused query ([`CallError::Refused`]) from a key nothing serves.
+const REFUSAL_PROBE: Duration = Duration::from_millis(500);
+
 /// Sends one query and returns the first reply's sample, or the error that replaced it.
 async fn request_reply(
     session: &Session,
@@ -307,8 +325,16 @@ async fn request_reply(
             });
         }
         Ok(Err(_closed)) => {
-            return Err(CallError::NoService {
-                key: key.to_owned(),
+            // No reply at all: nothing serves the key, or access control refused the query.
+            let probe = remaining.min(REFUSAL_PROBE);
+            return Err(if is_alive(session, key, probe).await {
+                CallError::Refused {
+                    key: key.to_owned(),
+                }
+            } else {
+                CallError::NoService {
+                    key: key.to_owned(),
+                }
             });
         }
         Ok(Ok(reply)) => reply,
