@@ -1,6 +1,7 @@
-//! `mantis run` under signals and bad flags (issue 19): SIGINT or SIGTERM halts the tree,
+//! `mantis run` under signals and bad flags: SIGINT or SIGTERM halts the tree,
 //! finishes the recording and prints the score sheet as it stands; `--speed` out of range is
-//! refused with the range; `--robot` renames the robot the run uses.
+//! refused with the range; `--robot` renames the robot the run uses, and without it `run` and
+//! `sim` use the scenario's robot.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "support/collected.rs"]
@@ -117,4 +118,29 @@ fn the_robot_flag_names_the_robot_of_the_run() {
         "{}",
         bad.stderr()
     );
+}
+
+/// Regression: `mantis sim` served under `cosero` whatever robot the scenario named; without
+/// `--robot` it serves under the scenario's robot, as `run` does.
+#[test]
+fn sim_serves_under_the_scenario_robot_without_the_robot_flag() {
+    let dir = temp_dir("sim-robot");
+    let text = std::fs::read_to_string(root().join("scenarios/pick_and_place.toml")).unwrap();
+    let tree = root().join("scenarios/../trees/pick_and_place.xml");
+    let scenario = dir.join("renamed.toml");
+    std::fs::write(
+        &scenario,
+        text.replace(
+            r#"tree = "../trees/pick_and_place.xml""#,
+            &format!("tree = {:?}", tree.display().to_string()),
+        )
+        .replace(r#"robot = "cosero""#, r#"robot = "tiago""#),
+    )
+    .unwrap();
+    let mut sim = Mantis::start(&["sim", &scenario.display().to_string()])
+        .ready("mantis sim: serving", Duration::from_secs(60));
+    let stderr = sim.stderr();
+    sim.signal("INT");
+    sim.wait(Duration::from_secs(30));
+    assert!(stderr.contains("on mantis/tiago/robot/"), "{stderr}");
 }

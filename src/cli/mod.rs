@@ -35,7 +35,7 @@ pub struct ZenohArgs {
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
     /// The robot's name: every key expression starts with `mantis/<robot>/` (default: the
-    /// scenario's robot for `run`, `cosero` otherwise).
+    /// scenario's robot for `run` and `sim`, `cosero` otherwise).
     #[arg(long)]
     pub robot: Option<String>,
     /// Keep trying for this long, seconds, when the endpoints to connect to do not answer yet
@@ -75,10 +75,15 @@ impl ZenohArgs {
         !(self.listen.is_empty() && self.connect.is_empty() && self.zenoh_config.is_none())
     }
 
-    /// The key expressions of the robot named by `--robot`.
+    /// The key expressions of the robot named by `--robot`, else [`DEFAULT_ROBOT`].
     pub fn keys(&self) -> anyhow::Result<interfaces::Keys> {
+        self.keys_or(DEFAULT_ROBOT)
+    }
+
+    /// The key expressions of the robot named by `--robot`, else of `robot` (a scenario's).
+    pub fn keys_or(&self, robot: &str) -> anyhow::Result<interfaces::Keys> {
         Ok(interfaces::Keys::new(
-            self.robot.as_deref().unwrap_or(DEFAULT_ROBOT),
+            self.robot.as_deref().unwrap_or(robot),
         )?)
     }
 }

@@ -296,12 +296,7 @@ async fn run_scenario(
     signals: &mut StopSignals,
 ) -> anyhow::Result<Option<Finished>> {
     let wall = Instant::now();
-    let robot = args
-        .zenoh
-        .robot
-        .as_deref()
-        .unwrap_or(&scenario.file.scenario.robot);
-    let keys = Keys::new(robot)?;
+    let keys = args.zenoh.keys_or(&scenario.file.scenario.robot)?;
     let mut options = args.zenoh.options();
     // Shared memory serves other processes only; a run without peers leaves it off, so runs
     // back to back in one process do not pile up its segments (tests/soak_two_hundred_runs.rs

@@ -79,7 +79,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    let keys = args.zenoh.keys()?;
+    let keys = args.zenoh.keys_or(&scenario.file.scenario.robot)?;
     if keys.robot() != scenario.file.scenario.robot {
         tracing::warn!(scenario = %scenario.file.scenario.robot, serving = %keys.robot(), "serving under --robot, not the scenario's robot name");
     }
