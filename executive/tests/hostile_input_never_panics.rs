@@ -4,6 +4,9 @@
 //! `trees/` with bytes overwritten, cut or repeated, loaded and ticked.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "../../tests/support/memory_cap.rs"]
+mod memory_cap;
+
 mod fixture;
 
 use executive::TreeOptions;

@@ -4,6 +4,9 @@
 //! unused tree that `check` refuses.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "../../tests/support/memory_cap.rs"]
+mod memory_cap;
+
 mod fixture;
 
 use std::path::PathBuf;

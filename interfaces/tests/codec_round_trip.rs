@@ -4,6 +4,9 @@
 //! `MANTIS_FUZZ_CASES` sets the fuzz case count (default 256).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "../../tests/support/memory_cap.rs"]
+mod memory_cap;
+
 use std::collections::BTreeMap;
 
 use interfaces::*;

@@ -59,6 +59,11 @@ mod surface_segmentation;
 mod tabletop;
 mod tracker;
 
+/// The unit tests (the PCD and PNG readers' hostile headers among them) run under a memory cap.
+#[cfg(test)]
+#[path = "../../tests/support/memory_cap.rs"]
+mod memory_cap;
+
 pub use base_frame::{BaseFrame, Orientation, UpError, UpSource, estimate_up};
 pub use cloud::{CloudError, DepthRange, OrganizedCloud};
 pub use clustering::{ClusterError, EuclideanClusterer};

@@ -5,6 +5,9 @@
 //! `MANTIS_FUZZ_CASES` sets the case count (default 64).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "../../tests/support/memory_cap.rs"]
+mod memory_cap;
+
 #[path = "support/raycast.rs"]
 mod raycast;
 

@@ -4,6 +4,9 @@
 //! an error, never a panic (issue 19). `MANTIS_FUZZ_CASES` sets the case count (default 64).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "../../tests/support/memory_cap.rs"]
+mod memory_cap;
+
 use interfaces::{GraspRequest, PointSet, RobotGeometry, codec};
 use planner::service::{PlannerConfig, answer};
 use proptest::prelude::*;

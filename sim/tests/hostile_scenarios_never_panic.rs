@@ -4,6 +4,9 @@
 //! case count (default 200).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "../../tests/support/memory_cap.rs"]
+mod memory_cap;
+
 use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;

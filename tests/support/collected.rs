@@ -13,6 +13,15 @@ pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The `mantis` binary under test: this build's, or the one `MANTIS_BIN` names (to run these
+/// tests against another build, e.g. an older one to see a regression test fail there).
+pub fn mantis_binary() -> PathBuf {
+    std::env::var_os("MANTIS_BIN").map_or_else(
+        || PathBuf::from(env!("CARGO_BIN_EXE_mantis")),
+        PathBuf::from,
+    )
+}
+
 /// A free loopback TCP endpoint, `tcp/127.0.0.1:PORT`.
 pub fn free_endpoint() -> String {
     let port = std::net::TcpListener::bind("127.0.0.1:0")
@@ -56,7 +65,7 @@ pub struct Mantis {
 impl Mantis {
     /// Starts `mantis ARGS` in the repository root.
     pub fn start(args: &[&str]) -> Mantis {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_mantis"))
+        let mut child = Command::new(mantis_binary())
             .args(args)
             .current_dir(root())
             .stdin(Stdio::null())
