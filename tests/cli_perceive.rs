@@ -72,3 +72,81 @@ fn perceive_rejects_a_truncated_file_with_exit_code_2() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `mantis sim --snapshot DIR` then `mantis perceive DIR --json`: the snapshot's intrinsics file
+/// (which names the image size) is read, and every object on the table is found, each with the
+/// height of its ground-truth body. Regression: perception refused the snapshot's
+/// `intrinsics.toml` (`unknown field height`).
+#[test]
+fn perceive_finds_the_objects_of_a_sim_snapshot() {
+    let dir = std::env::temp_dir().join(format!("mantis-cli-snapshot-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mantis = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_mantis"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "mantis {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let snapshot = dir.display().to_string();
+    mantis(&[
+        "sim",
+        "scenarios/pick_and_place.toml",
+        "--snapshot",
+        &snapshot,
+    ]);
+    let scene: serde_json::Value =
+        serde_json::from_slice(&mantis(&["perceive", &snapshot, "--json"])).unwrap();
+    let truth: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("ground_truth.json")).unwrap()).unwrap();
+    let on_table: Vec<f64> = truth["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| matches!(b["kind"].as_str(), Some("object" | "container")))
+        .filter(|b| b["pixels"].as_u64().unwrap() > 300)
+        .map(|b| b["aabb_max_m"][2].as_f64().unwrap() - b["aabb_min_m"][2].as_f64().unwrap())
+        .collect();
+    assert!(on_table.len() >= 3, "{truth}");
+    let mut heights: Vec<f64> = scene["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["height_m"].as_f64().unwrap())
+        .collect();
+    assert_eq!(heights.len(), on_table.len(), "{scene}");
+    for expected in on_table {
+        let nearest = heights
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - expected).abs().total_cmp(&(b.1 - expected).abs()))
+            .map(|(i, _)| i)
+            .unwrap();
+        let found = heights.remove(nearest);
+        assert!(
+            (found - expected).abs() < 0.015,
+            "an object {expected:.3} m high was found {found:.3} m high: {scene}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn perceive_names_a_directory_without_a_depth_image() {
+    let dir = std::env::temp_dir().join(format!("mantis-cli-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .arg("perceive")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("without depth.png"), "{err}");
+}

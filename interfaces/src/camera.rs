@@ -18,6 +18,42 @@ pub struct Intrinsics {
     pub cy: f64,
 }
 
+/// The intrinsics file beside a depth image (`intrinsics.toml`, `<image stem>.toml`, or JSON):
+/// the pinhole, the depth units, and the image size it belongs to when the file says.
+/// `mantis sim --snapshot` writes it; `mantis perceive` reads it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntrinsicsFile {
+    /// Image width, pixels; when given, the image must have it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<u32>,
+    /// Image height, pixels; when given, the image must have it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<u32>,
+    /// Focal length along x, pixels.
+    pub fx: f64,
+    /// Focal length along y, pixels.
+    pub fy: f64,
+    /// Principal point x, pixels.
+    pub cx: f64,
+    /// Principal point y, pixels.
+    pub cy: f64,
+    /// Depth units per metre (1000 for millimetres, 5000 for TUM).
+    pub depth_scale: f64,
+}
+
+impl IntrinsicsFile {
+    /// The pinhole part.
+    pub fn pinhole(&self) -> Intrinsics {
+        Intrinsics {
+            fx: self.fx,
+            fy: self.fy,
+            cx: self.cx,
+            cy: self.cy,
+        }
+    }
+}
+
 impl Intrinsics {
     /// Kinect-like intrinsics for a `width × height` image (525 px focal length at 640x480, scaled).
     pub fn kinect(width: u32, height: u32) -> Self {

@@ -35,7 +35,7 @@ pub mod service;
 mod zenoh_config;
 
 pub use bulk::{BulkError, PackedU32, PointSet};
-pub use camera::{DepthFrame, FrameError, Intrinsics};
+pub use camera::{DepthFrame, FrameError, Intrinsics, IntrinsicsFile};
 pub use geometry::{Pose, Pose2, wrap_angle};
 pub use grasp::{
     Grasp, GraspCandidate, GraspKind, GraspPlan, GraspRequest, ObjectProperties, RejectReason,

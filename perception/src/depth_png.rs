@@ -19,27 +19,11 @@
 
 use std::path::{Path, PathBuf};
 
-use interfaces::Intrinsics;
 use interfaces::image_size::{ImageLimits, ImageSizeError};
-use serde::Deserialize;
 
 use crate::cloud::{CloudError, DepthRange, OrganizedCloud};
 
-/// The contents of an intrinsics file.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct IntrinsicsFile {
-    /// Focal length along x, pixels.
-    pub fx: f64,
-    /// Focal length along y, pixels.
-    pub fy: f64,
-    /// Principal point x, pixels.
-    pub cx: f64,
-    /// Principal point y, pixels.
-    pub cy: f64,
-    /// Depth units per metre (1000 for millimetres, 5000 for TUM).
-    pub depth_scale: f64,
-}
+pub use interfaces::IntrinsicsFile;
 
 /// A depth image or intrinsics file that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -152,12 +136,24 @@ pub fn read_depth_png_with_limits(
 ) -> Result<OrganizedCloud, DepthPngError> {
     let intrinsics = read_intrinsics(intrinsics_path)?;
     let (width, height, depth) = read_png_u16(image, limits)?;
-    let pinhole = Intrinsics {
-        fx: intrinsics.fx,
-        fy: intrinsics.fy,
-        cx: intrinsics.cx,
-        cy: intrinsics.cy,
-    };
+    for (field, said, actual) in [
+        ("width", intrinsics.width, width),
+        ("height", intrinsics.height, height),
+    ] {
+        if let Some(said) = said
+            && usize::try_from(said).ok() != Some(actual)
+        {
+            return Err(DepthPngError::Intrinsics {
+                path: intrinsics_path.to_owned(),
+                message: format!(
+                    "`{field} = {said}` does not match {}, which is {width}x{height}; \
+                     fix `{field}` or leave it out",
+                    image.display()
+                ),
+            });
+        }
+    }
+    let pinhole = intrinsics.pinhole();
     OrganizedCloud::from_depth(
         width,
         height,
@@ -287,6 +283,26 @@ mod tests {
         .unwrap();
         let cloud = read_depth_png(&image, &json, DepthRange::default()).unwrap();
         assert!((cloud.point(1).unwrap()[2] - 5.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_image_size_an_intrinsics_file_names_is_checked() {
+        let dir = temp_dir("size");
+        let image = dir.join("depth.png");
+        write_png(&image, 4, 2, &[1000; 8]);
+        let intrinsics = dir.join("intrinsics.toml");
+        let pinhole = "fx = 2.0\nfy = 2.0\ncx = 1.5\ncy = 0.5\ndepth_scale = 1000.0\n";
+        std::fs::write(&intrinsics, format!("width = 4\nheight = 2\n{pinhole}")).unwrap();
+        let cloud = read_depth_png(&image, &intrinsics, DepthRange::default()).unwrap();
+        assert_eq!((cloud.width(), cloud.height()), (4, 2));
+        std::fs::write(&intrinsics, format!("width = 4\nheight = 3\n{pinhole}")).unwrap();
+        let e = read_depth_png(&image, &intrinsics, DepthRange::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("intrinsics.toml") && e.contains("`height = 3`") && e.contains("4x2"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -39,17 +39,6 @@ pub enum SnapshotError {
 }
 
 #[derive(Serialize)]
-struct IntrinsicsFile {
-    width: u32,
-    height: u32,
-    fx: f64,
-    fy: f64,
-    cx: f64,
-    cy: f64,
-    depth_scale: f64,
-}
-
-#[derive(Serialize)]
 struct CameraFile {
     stamp_s: f64,
     t_base_camera: Pose,
@@ -151,9 +140,9 @@ pub fn write(
         written.push(path("rgb.png"));
     }
     let i = f.intrinsics;
-    let intr = IntrinsicsFile {
-        width,
-        height,
+    let intr = interfaces::IntrinsicsFile {
+        width: Some(width),
+        height: Some(height),
         fx: i.fx,
         fy: i.fy,
         cx: i.cx,

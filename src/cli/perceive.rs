@@ -28,8 +28,8 @@ use self::robot_placement::RobotPlacement;
 /// Arguments of `mantis perceive`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
-    /// Organized point cloud (.pcd: ascii, binary or binary_compressed) or 16-bit depth image
-    /// (.png, with an intrinsics file).
+    /// Organized point cloud (.pcd: ascii, binary or binary_compressed), 16-bit depth image
+    /// (.png, with an intrinsics file), or a directory `mantis sim --snapshot` wrote.
     pub file: PathBuf,
     /// "Up" in the camera's optical frame (x right, y down, z forward), e.g. 0,-1,0; estimated
     /// from the dominant planar normals when absent.
@@ -120,8 +120,19 @@ pub struct Perceived {
     pub segmentation: SegmentationMethod,
 }
 
-/// Reads `file` as PCD or PNG depth.
+/// Reads `file` as PCD or PNG depth, or a `mantis sim --snapshot` directory as its
+/// `depth.png` (with the `intrinsics.toml` beside it).
 pub fn read_cloud(file: &Path, intrinsics: Option<&Path>) -> anyhow::Result<OrganizedCloud> {
+    if file.is_dir() {
+        let depth = file.join("depth.png");
+        anyhow::ensure!(
+            depth.is_file(),
+            "{}: a directory without depth.png; give a .pcd file, a 16-bit .png depth image or \
+             a directory `mantis sim --snapshot` wrote",
+            file.display()
+        );
+        return read_cloud(&depth, intrinsics);
+    }
     let extension = file
         .extension()
         .and_then(|e| e.to_str())
