@@ -95,6 +95,9 @@ struct Shared {
     mailbox: Mutex<Option<DepthFrame>>,
     wake: Notify,
     dropped: AtomicU64,
+    /// Frames whose perception failed (a panic in the pipeline), each logged and answered with
+    /// a note scene.
+    failed: AtomicU64,
     /// The latest scene, with points.
     latest: Mutex<Option<SceneObjects>>,
 }
@@ -125,6 +128,11 @@ impl PerceptionService {
     pub fn dropped_frames(&self) -> u64 {
         self.shared.dropped.load(Ordering::Relaxed)
     }
+
+    /// Frames whose perception failed so far (each logged, and answered with a note scene).
+    pub fn failed_frames(&self) -> u64 {
+        self.shared.failed.load(Ordering::Relaxed)
+    }
 }
 
 /// Starts the service on `session` (inside a tokio runtime).
@@ -138,6 +146,7 @@ pub async fn start(
         mailbox: Mutex::new(None),
         wake: Notify::new(),
         dropped: AtomicU64::new(0),
+        failed: AtomicU64::new(0),
         latest: Mutex::new(None),
     });
     let declare_error = |key: String| {
@@ -182,12 +191,10 @@ pub async fn start(
                 exclude: Vec::new(),
                 region: None,
             };
-            let Ok(scene) =
+            let processed =
                 tokio::task::spawn_blocking(move || process(&state, &input, Tracking::Tracked))
-                    .await
-            else {
-                continue;
-            };
+                    .await;
+            let scene = settle(&worker_state, "a streamed frame", processed);
             publish(&publisher, &scene).await;
         }
     });
@@ -273,6 +280,28 @@ fn process(shared: &Shared, input: &PerceptionInput, tracking: Tracking) -> Scen
     scene.dropped_frames = dropped;
     *lock(&shared.latest) = Some(scene.clone());
     scene
+}
+
+/// The scene of a frame processed on a blocking thread; when its perception failed (panicked),
+/// a note scene that says so, stored as the latest, with the failure counted and logged.
+fn settle(
+    shared: &Shared,
+    what: &str,
+    processed: Result<SceneObjects, tokio::task::JoinError>,
+) -> SceneObjects {
+    match processed {
+        Ok(scene) => scene,
+        Err(e) => {
+            let failed = shared.failed.fetch_add(1, Ordering::Relaxed) + 1;
+            tracing::error!(failed, error = %e, "perception of {what} failed");
+            let scene = note_scene(
+                format!("perception of {what} failed: {e}"),
+                shared.dropped.load(Ordering::Relaxed),
+            );
+            *lock(&shared.latest) = Some(scene.clone());
+            scene
+        }
+    }
 }
 
 /// Puts a triggered frame with its query's settings on `perception/input` when something
@@ -370,16 +399,11 @@ async fn answer(
                 };
                 publish_input(input_publisher, &input).await;
                 let state = shared.clone();
-                match tokio::task::spawn_blocking(move || {
+                let processed = tokio::task::spawn_blocking(move || {
                     process(&state, &input, Tracking::Measured)
                 })
-                .await
-                {
-                    Ok(scene) => scene,
-                    Err(e) => {
-                        note_scene(format!("perception of the triggered frame failed: {e}"), 0)
-                    }
-                }
+                .await;
+                settle(shared, "the triggered frame", processed)
             }
             Err(e) => note_scene(
                 format!("no fresh frame: {e}"),
@@ -393,5 +417,43 @@ async fn answer(
                 shared.dropped.load(Ordering::Relaxed),
             )
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    /// Regression: a frame whose processing panicked in the worker was dropped silently.
+    #[test]
+    fn a_frame_whose_perception_panics_is_counted_logged_and_noted() {
+        let shared = Shared {
+            engine: Mutex::new(Perceiver::new(
+                ServiceConfig::default_params(),
+                TrackerParams::default(),
+            )),
+            mailbox: Mutex::new(None),
+            wake: Notify::new(),
+            dropped: AtomicU64::new(3),
+            failed: AtomicU64::new(0),
+            latest: Mutex::new(None),
+        };
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .build()
+            .unwrap();
+        let processed = runtime.block_on(async {
+            tokio::task::spawn_blocking(|| -> SceneObjects { panic!("a pipeline bug") }).await
+        });
+        let scene = settle(&shared, "a streamed frame", processed);
+        let note = scene.note.clone().unwrap();
+        assert!(
+            note.starts_with("perception of a streamed frame failed") && note.contains("panicked"),
+            "{note}"
+        );
+        assert_eq!(scene.dropped_frames, 3);
+        assert_eq!(shared.failed.load(Ordering::Relaxed), 1);
+        assert_eq!(lock(&shared.latest).as_ref(), Some(&scene));
     }
 }
