@@ -56,7 +56,8 @@ pub use clock::{Clock, MAX_SPEED, MAX_TIME_LIMIT_S};
 pub use noise::NoiseModel;
 pub use operator::OperatorScript;
 pub use scenario::{
-    PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial, TrialsSpec,
+    BadValue, PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial,
+    TrialsSpec,
 };
 pub use score::{ItemScore, PenaltyScore, ScoreReport, ScoreSheet};
 pub use service::{ServiceError, SimService, serve};

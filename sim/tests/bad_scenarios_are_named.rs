@@ -59,9 +59,14 @@ fn wrong_type_and_unknown_variant_are_parse_errors_with_position() {
 fn bad_values_name_the_field_the_line_and_the_valid_range() {
     let table = "[[furniture]]\nname = \"table\"\nkind = \"table\"\ncenter_m = [1.0, 0.0]\nsize_m = [0.8, 1.2]\nheight_m = 1.4\n";
     let e = parse(table).unwrap_err();
-    let ScenarioError::Value {
-        line, field, valid, ..
-    } = &e
+    let ScenarioError::Values { values, .. } = &e else {
+        panic!("{e}");
+    };
+    let [
+        sim::BadValue {
+            line, field, valid, ..
+        },
+    ] = values.as_slice()
     else {
         panic!("{e}");
     };
@@ -94,6 +99,36 @@ fn bad_values_name_the_field_the_line_and_the_valid_range() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("sim.speed"), "{e}");
+}
+
+/// Regression: validation stopped at the first bad value; a file with bad values in several
+/// entries named only the first. Now each bad entry is named, in file order, one per line.
+#[test]
+fn every_bad_entry_is_named_at_once() {
+    let body = format!(
+        "{}{}{}",
+        common::TABLE.replace("height_m = 0.75", "height_m = 1.4"),
+        "[[object]]\nname = \"cup\"\nshape = { sphere = { radius_m = 0.04 } }\nmass_kg = -1\ncolour = [1, 2, 3]\non = \"table\"\nplacement = { fixed = { x_m = 0.6, y_m = 0.0 } }\n",
+        "[[object]]\nname = \"box\"\nshape = { sphere = { radius_m = 0.04 } }\nmass_kg = 1\ncolour = [1, 2, 3]\non = \"tabel\"\nplacement = { fixed = { x_m = 0.4, y_m = 0.0 } }\n",
+    );
+    let e = parse(&body).unwrap_err();
+    let ScenarioError::Values { values, .. } = &e else {
+        panic!("{e}");
+    };
+    let fields: Vec<&str> = values.iter().map(|v| v.field.as_str()).collect();
+    assert_eq!(
+        fields,
+        [
+            "furniture[table].height_m",
+            "object[cup].mass_kg",
+            "object[box].on"
+        ],
+        "{e}"
+    );
+    assert!(values.iter().all(|v| v.line.is_some()), "{e}");
+    let text = e.to_string();
+    assert_eq!(text.lines().count(), 3, "{text}");
+    assert!(text.lines().all(|l| l.starts_with("<string>:")), "{text}");
 }
 
 fn world(body: &str) -> Result<Simulation, WorldError> {

@@ -45,20 +45,31 @@ pub enum ScenarioError {
         /// The parser's message.
         message: String,
     },
-    /// A field has a value that cannot be used.
-    #[error("{}{}: `{field}` is {value}; expected {valid}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
-    Value {
+    /// Fields have values that cannot be used: every part of the file with a bad value, each
+    /// on a line of its own.
+    #[error("{}", values.iter().map(|v| format!("{}{v}", path.display())).collect::<Vec<_>>().join("\n"))]
+    Values {
         /// The file.
         path: PathBuf,
-        /// Line of the entry, when it could be found.
-        line: Option<usize>,
-        /// Field path, e.g. `object[cup].mass_kg`.
-        field: String,
-        /// The value found.
-        value: String,
-        /// What would be valid.
-        valid: String,
+        /// The bad values, at least one: the first of each part of the file (the header, each
+        /// room, piece of furniture, container and object, the people, the operator, the
+        /// score, the trials), in that order.
+        values: Vec<BadValue>,
     },
+}
+
+/// One field with a value that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: `{field}` is {value}; expected {valid}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+pub struct BadValue {
+    /// Line of the entry, when it could be found.
+    pub line: Option<usize>,
+    /// Field path, e.g. `object[cup].mass_kg`.
+    pub field: String,
+    /// The value found.
+    pub value: String,
+    /// What would be valid.
+    pub valid: String,
 }
 
 /// A parsed and checked scenario.
@@ -111,13 +122,21 @@ impl Scenario {
                 message: e.message().trim().to_owned(),
             }
         })?;
-        validate::check(&file).map_err(|e| ScenarioError::Value {
-            path: path.to_owned(),
-            line: e.entry.as_deref().and_then(|name| line_of_name(text, name)),
-            field: e.field,
-            value: e.value,
-            valid: e.valid,
-        })?;
+        let values: Vec<BadValue> = validate::check(&file)
+            .into_iter()
+            .map(|e| BadValue {
+                line: e.entry.as_deref().and_then(|name| line_of_name(text, name)),
+                field: e.field,
+                value: e.value,
+                valid: e.valid,
+            })
+            .collect();
+        if !values.is_empty() {
+            return Err(ScenarioError::Values {
+                path: path.to_owned(),
+                values,
+            });
+        }
         Ok(Scenario {
             file,
             path: path.to_owned(),

@@ -62,38 +62,52 @@ fn in_range(entry: Option<&str>, field: String, v: f64, lo: f64, hi: f64) -> Che
 /// The most trials a `[trials]` table may ask for (objects × per_object).
 pub const MAX_TRIALS: usize = 10_000;
 
-/// Checks every value and reference of the file.
-pub(super) fn check(f: &ScenarioFile) -> Check {
-    check_header(f)?;
-    let names = check_names(f)?;
+/// Checks every value and reference of the file: the first bad value of each part (the
+/// header, each room, piece of furniture, container and object, the people, the operator, the
+/// score, the trials), in that order; empty when the file is good.
+pub(super) fn check(f: &ScenarioFile) -> Vec<FieldError> {
+    let mut errors = Vec::new();
+    let mut note = |check: Check| {
+        if let Err(e) = check {
+            errors.push(e);
+        }
+    };
+    note(check_header(f));
+    // References are checked against the names only when the names themselves are good.
+    let names = check_names(f).map_err(|e| note(Err(e))).ok();
     for r in &f.rooms {
-        check_room(r)?;
+        note(check_room(r));
     }
     for fu in &f.furniture {
-        check_furniture(fu)?;
+        note(check_furniture(fu));
     }
     for c in &f.containers {
-        check_container(c)?;
-        check_support(
-            &names,
-            &c.name,
-            &format!("container[{}].on", c.name),
-            &c.on,
-            f,
-        )?;
+        note(check_container(c).and_then(|()| {
+            names.as_ref().map_or(Ok(()), |names| {
+                let field = format!("container[{}].on", c.name);
+                check_support(names, &c.name, &field, &c.on, f)
+            })
+        }));
     }
     let held: BTreeSet<&str> = f.people.iter().filter_map(|p| p.holds.as_deref()).collect();
     for o in &f.objects {
-        check_object(o, held.contains(o.name.as_str()))?;
-        if let Some(on) = &o.on {
-            check_support(&names, &o.name, &format!("object[{}].on", o.name), on, f)?;
-        }
+        note(
+            check_object(o, held.contains(o.name.as_str())).and_then(|()| {
+                match (names.as_ref(), &o.on) {
+                    (Some(names), Some(on)) => {
+                        let field = format!("object[{}].on", o.name);
+                        check_support(names, &o.name, &field, on, f)
+                    }
+                    _ => Ok(()),
+                }
+            }),
+        );
     }
-    check_people(f)?;
-    check_operator(f)?;
-    check_score(f)?;
-    check_trials(f)?;
-    Ok(())
+    note(check_people(f));
+    note(check_operator(f));
+    note(check_score(f));
+    note(check_trials(f));
+    errors
 }
 
 fn check_trials(f: &ScenarioFile) -> Check {
