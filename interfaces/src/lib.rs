@@ -21,6 +21,7 @@ mod bulk;
 mod byte_string;
 mod camera;
 pub mod codec;
+mod convex_hull;
 pub mod fuzz;
 mod geometry;
 mod grasp;
@@ -36,6 +37,7 @@ mod zenoh_config;
 
 pub use bulk::{BulkError, PackedU32, PointSet};
 pub use camera::{DepthFrame, FrameError, Intrinsics, IntrinsicsFile};
+pub use convex_hull::ConvexHull;
 pub use geometry::{Pose, Pose2, wrap_angle};
 pub use grasp::{
     Grasp, GraspCandidate, GraspKind, GraspPlan, GraspRequest, ObjectProperties, RejectReason,

@@ -9,7 +9,8 @@
 //! Stages, one module each: `cloud` (holes stay holes), `normals` (integral images, O(1) per
 //! pixel whatever the window), `base_frame` (camera pose, or "up" estimated from the dominant
 //! normals), `plane` (vertical normals in a region of interest, seeded RANSAC, least squares),
-//! `hull` and `tabletop` (convex hull, points above the plane inside it), `depth_noise` (the
+//! `tabletop` (the support's convex hull, [`ConvexHull`] from `interfaces`, and the points
+//! above the plane inside it), `depth_noise` (the
 //! sensor's σ(z) measured on the plane), `surface_segmentation` (the default: organized
 //! connected components cut at depth jumps and concave folds) or `clustering` (the seed
 //! paper's Euclidean clustering, single linkage on a voxel hash), `object` (centroid, height,
@@ -43,7 +44,6 @@ mod cloud;
 mod clustering;
 mod depth_noise;
 mod depth_png;
-mod hull;
 mod lzf;
 mod message;
 mod normals;
@@ -72,7 +72,7 @@ pub use depth_png::{
     DepthPngError, IntrinsicsFile, find_intrinsics, read_depth_png, read_depth_png_with_limits,
     read_intrinsics,
 };
-pub use hull::ConvexHull;
+pub use interfaces::ConvexHull;
 pub use lzf::LzfError;
 pub use message::{FrameStamp, object_message, scene_message, scene_message_with};
 pub use normals::{IntegralNormals, NormalParams, Normals};

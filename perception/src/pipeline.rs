@@ -14,12 +14,12 @@ use crate::base_frame::{BaseFrame, Orientation};
 use crate::cloud::{CloudError, DepthRange, OrganizedCloud, RowMajor};
 use crate::clustering::EuclideanClusterer;
 use crate::depth_noise::DepthNoise;
-use crate::hull::ConvexHull;
 use crate::normals::{IntegralNormals, NormalParams, Normals};
 use crate::object::{SegmentedObject, describe};
 use crate::plane::{PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
 use crate::surface_segmentation::{SurfaceParams, SurfaceSegmenter};
 use crate::tabletop::{PointsAbove, TabletopParams, absorb_low_points, points_above, support_hull};
+use interfaces::ConvexHull;
 
 /// How the points above the support are split into objects.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -15,8 +15,8 @@ use interfaces::BaseBox;
 
 use crate::base_frame::BaseFrame;
 use crate::cloud::{OrganizedCloud, RowMajor};
-use crate::hull::ConvexHull;
 use crate::plane::PlaneFit;
+use interfaces::ConvexHull;
 
 /// Which points count as standing on the support.
 #[derive(Debug, Clone, Copy, PartialEq)]

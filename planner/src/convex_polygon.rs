@@ -1,5 +1,7 @@
 //! Convex polygons in the horizontal plane: the object's footprint hull and the forearm region.
 
+use interfaces::ConvexHull;
+
 /// How far [`ConvexPolygon::hull_of_xy`] may lie inside the exact hull, metres (1 mm, below a
 /// depth camera's noise at arm's length).
 pub(crate) const HULL_TOLERANCE_M: f64 = 0.001;
@@ -7,14 +9,16 @@ pub(crate) const HULL_TOLERANCE_M: f64 = 0.001;
 /// Most columns [`ConvexPolygon::hull_of_xy`] uses; wider objects get wider columns.
 const MAX_HULL_COLUMNS: usize = 4096;
 
-/// A convex polygon, counter-clockwise, without repeated or collinear vertices.
+/// A convex polygon, counter-clockwise, without repeated or collinear vertices: the shared
+/// [`ConvexHull`] with what the planner asks of it (extents, slabs, box tests).
 ///
 /// It may be degenerate (one or two vertices) when built from coincident or collinear points.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub(crate) struct ConvexPolygon {
-    vertices: Vec<[f64; 2]>,
+    hull: ConvexHull,
 }
 
+/// Twice the signed area of the triangle `o, a, b` (positive when `b` is left of `o → a`).
 fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 }
@@ -25,36 +29,10 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 impl ConvexPolygon {
     /// The convex hull of points (Andrew's monotone chain), O(n log n).
-    pub(crate) fn hull(mut points: Vec<[f64; 2]>) -> Self {
-        points.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-        Self::hull_of_sorted(points)
-    }
-
-    /// The monotone chain over points sorted by x, then y.
-    fn hull_of_sorted(mut points: Vec<[f64; 2]>) -> Self {
-        points.dedup();
-        if points.len() < 3 {
-            return Self { vertices: points };
+    pub(crate) fn hull(points: Vec<[f64; 2]>) -> Self {
+        Self {
+            hull: ConvexHull::of_points(&points),
         }
-        let mut hull: Vec<[f64; 2]> = Vec::with_capacity(64);
-        for pass in 0..2 {
-            let start = hull.len();
-            let mut push = |p: [f64; 2]| {
-                while hull.len() >= start + 2
-                    && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
-                {
-                    hull.pop();
-                }
-                hull.push(p);
-            };
-            if pass == 0 {
-                points.iter().for_each(|p| push(*p));
-            } else {
-                points.iter().rev().for_each(|p| push(*p));
-            }
-            hull.pop();
-        }
-        Self { vertices: hull }
     }
 
     /// The convex hull of the horizontal projection of 3-D points, to within
@@ -96,53 +74,41 @@ impl ConvexPolygon {
         Self::hull(kept)
     }
 
-    /// The vertices, counter-clockwise.
-    /// Area, square metres (shoelace formula; 0 without an area).
+    /// Area, square metres (0 without an area).
     pub(crate) fn area_m2(&self) -> f64 {
-        let v = &self.vertices();
-        let n = v.len();
-        if n < 3 {
-            return 0.0;
-        }
-        let twice: f64 = (0..n)
-            .map(|i| {
-                let (a, b) = (v[i], v[(i + 1) % n]);
-                a[0] * b[1] - b[0] * a[1]
-            })
-            .sum();
-        twice.abs() / 2.0
+        self.hull.area()
     }
 
+    /// The vertices, counter-clockwise.
     pub(crate) fn vertices(&self) -> &[[f64; 2]] {
-        &self.vertices
+        self.hull.vertices()
     }
 
     /// True when the polygon has an area (three or more vertices).
     pub(crate) fn has_area(&self) -> bool {
-        self.vertices.len() >= 3
+        self.vertices().len() >= 3
     }
 
     /// True when `p` lies inside or on the boundary (polygons with an area only).
     pub(crate) fn contains(&self, p: [f64; 2]) -> bool {
-        let n = self.vertices.len();
-        n >= 3 && (0..n).all(|i| cross(self.vertices[i], self.vertices[(i + 1) % n], p) >= 0.0)
+        self.hull.contains(p)
     }
 
     /// True when the axis-aligned box `[min, max]` certainly misses the polygon: all four
     /// corners lie outside one edge.
     pub(crate) fn misses_box(&self, min: [f64; 2], max: [f64; 2]) -> bool {
         let corners = [min, [max[0], min[1]], max, [min[0], max[1]]];
-        let n = self.vertices.len();
+        let n = self.vertices().len();
         (0..n).any(|i| {
-            let (a, b) = (self.vertices[i], self.vertices[(i + 1) % n]);
+            let (a, b) = (self.vertices()[i], self.vertices()[(i + 1) % n]);
             corners.iter().all(|c| cross(a, b, *c) < 0.0)
         })
     }
 
     /// Axis-aligned bounds `(min, max)`; `None` when empty.
     pub(crate) fn bounds(&self) -> Option<([f64; 2], [f64; 2])> {
-        let first = *self.vertices.first()?;
-        Some(self.vertices.iter().fold((first, first), |(lo, hi), v| {
+        let first = *self.vertices().first()?;
+        Some(self.vertices().iter().fold((first, first), |(lo, hi), v| {
             (
                 [lo[0].min(v[0]), lo[1].min(v[1])],
                 [hi[0].max(v[0]), hi[1].max(v[1])],
@@ -152,10 +118,10 @@ impl ConvexPolygon {
 
     /// Smallest and largest `v · dir` over the vertices; `(0, 0)` when empty.
     pub(crate) fn extent_along(&self, dir: [f64; 2]) -> (f64, f64) {
-        if self.vertices.is_empty() {
+        if self.vertices().is_empty() {
             return (0.0, 0.0);
         }
-        self.vertices
+        self.vertices()
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
                 let s = dot(*v, dir);
@@ -185,16 +151,16 @@ impl ConvexPolygon {
                 Some((lo, hi)) => (lo.min(y), hi.max(y)),
             });
         };
-        let n = self.vertices.len();
+        let n = self.vertices().len();
         for i in 0..n {
-            let (xa, ya) = local(self.vertices[i]);
+            let (xa, ya) = local(self.vertices()[i]);
             if xa.abs() <= half_depth {
                 include(ya);
             }
             if n < 2 || !half_depth.is_finite() {
                 continue;
             }
-            let (xb, yb) = local(self.vertices[(i + 1) % n]);
+            let (xb, yb) = local(self.vertices()[(i + 1) % n]);
             for bound in [-half_depth, half_depth] {
                 if (xa - bound) * (xb - bound) < 0.0 {
                     let t = (bound - xa) / (xb - xa);
@@ -243,10 +209,10 @@ mod tests {
         assert!(fast.vertices().iter().all(|v| slow.vertices().contains(v)));
         for p in &pts {
             let q = [f64::from(p[0]), f64::from(p[1])];
-            let n = fast.vertices.len();
+            let n = fast.vertices().len();
             let outside = (0..n)
                 .map(|i| {
-                    let (a, b) = (fast.vertices[i], fast.vertices[(i + 1) % n]);
+                    let (a, b) = (fast.vertices()[i], fast.vertices()[(i + 1) % n]);
                     -cross(a, b, q) / (b[0] - a[0]).hypot(b[1] - a[1])
                 })
                 .fold(f64::NEG_INFINITY, f64::max);

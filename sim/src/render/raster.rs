@@ -1,6 +1,7 @@
 //! The ray-cast depth renderer's inner loop: every body part is cast only against the pixels
 //! inside the screen rectangle of its bounding box, with each ray in the part's local frame.
 
+use interfaces::ConvexHull;
 use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Mat3, Pose as Iso, Vector};
 use parry3d::query::Ray;
@@ -153,7 +154,7 @@ impl Silhouette {
             }
         }
         (!pts.is_empty()).then(|| Silhouette {
-            hull: convex_hull(pts),
+            hull: convex_hull(&pts),
         })
     }
 
@@ -196,35 +197,18 @@ impl Silhouette {
     }
 }
 
-/// Andrew's monotone chain; counter-clockwise, without repeated points.
-fn convex_hull(mut pts: Vec<[f32; 2]>) -> Vec<[f32; 2]> {
-    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
-    let cross = |o: [f32; 2], a: [f32; 2], b: [f32; 2]| {
-        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-    };
-    let mut hull: Vec<[f32; 2]> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &[f32; 2]>> = if pass == 0 {
-            Box::new(pts.iter())
-        } else {
-            Box::new(pts.iter().rev())
-        };
-        for p in iter {
-            while hull.len() >= start + 2
-                && cross(hull[hull.len() - 2], hull[hull.len() - 1], *p) <= 0.0
-            {
-                hull.pop();
-            }
-            hull.push(*p);
-        }
-        hull.pop();
-    }
-    hull
+/// The convex hull of projected points (the shared monotone chain, [`ConvexHull`]), in image
+/// coordinates.
+fn convex_hull(pts: &[[f32; 2]]) -> Vec<[f32; 2]> {
+    let points: Vec<[f64; 2]> = pts
+        .iter()
+        .map(|p| [f64::from(p[0]), f64::from(p[1])])
+        .collect();
+    ConvexHull::of_points(&points)
+        .vertices()
+        .iter()
+        .map(|v| [v[0] as f32, v[1] as f32])
+        .collect()
 }
 
 /// Casts every pixel's ray against the floor and every body of the world.
@@ -549,7 +533,7 @@ mod tests {
     #[test]
     fn convex_hull_and_spans_cover_a_square() {
         let s = Silhouette {
-            hull: convex_hull(vec![
+            hull: convex_hull(&[
                 [10.0, 10.0],
                 [20.0, 10.0],
                 [20.0, 20.0],

@@ -1,4 +1,5 @@
-//! Two-dimensional convex hulls (Andrew's monotone chain) and point-in-hull tests.
+//! Two-dimensional convex hulls (Andrew's monotone chain) and point-in-hull tests: the support
+//! polygon and object footprints of perception, the planner's footprints, the sim's silhouettes.
 
 /// A convex polygon, counter-clockwise, without repeated or collinear vertices.
 #[derive(Debug, Clone, Default, PartialEq)]
