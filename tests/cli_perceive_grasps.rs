@@ -160,6 +160,37 @@ fn grasps_json_on_the_milk_carton_scene_plans_every_object_within_reach() {
     assert!(planning > 0.0 && planning.is_finite());
 }
 
+/// Perception reports the principal axes the planner grasps along: both measure them on the
+/// area of the footprint's convex hull (`interfaces::ConvexHull::principal_axes`).
+#[test]
+fn perceived_axes_are_the_axes_the_planner_uses() {
+    let out = mantis(&["perceive", "--grasps", "--json"], &milk_carton_scene());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let objects = v["objects"].as_array().unwrap();
+    let grasps = v["grasps"].as_array().unwrap();
+    assert!(objects.len() >= 3, "{v}");
+    let axes = |a: &Value| -> Vec<f64> {
+        a.as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|axis| axis.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+            .collect()
+    };
+    for g in grasps {
+        let id = g["object"].as_u64().unwrap() as usize;
+        let perceived = axes(&objects[id]["axes"]);
+        let planned = axes(&g["object_properties"]["axes"]);
+        assert_eq!(perceived.len(), 4);
+        assert!(
+            perceived
+                .iter()
+                .zip(&planned)
+                .all(|(a, b)| (a - b).abs() < 1e-3),
+            "object {id}: perceived {perceived:?}, planned {planned:?}"
+        );
+    }
+}
+
 #[test]
 fn grasps_text_prints_the_choice_and_the_rejections_by_reason() {
     let out = mantis(

@@ -1,6 +1,13 @@
 //! Two-dimensional convex hulls (Andrew's monotone chain) and point-in-hull tests: the support
 //! polygon and object footprints of perception, the planner's footprints, the sim's silhouettes.
 
+/// How far [`ConvexHull::of_xy`] may lie inside the exact hull, metres (1 mm, below a depth
+/// camera's noise at arm's length).
+pub const XY_HULL_TOLERANCE_M: f64 = 0.001;
+
+/// Most columns [`ConvexHull::of_xy`] uses; wider point sets get wider columns.
+const MAX_XY_COLUMNS: usize = 4096;
+
 /// A convex polygon, counter-clockwise, without repeated or collinear vertices.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ConvexHull {
@@ -51,6 +58,95 @@ impl ConvexHull {
         hull.pop();
         hull.extend_from_slice(&upper[..upper.len() - 1]);
         ConvexHull { vertices: hull }
+    }
+
+    /// The convex hull of the horizontal projection of points (`[x, y]`, e.g. of 3-D points in
+    /// a z-up frame), to within [`XY_HULL_TOLERANCE_M`], in O(n): per column of that width
+    /// along x only the points with the smallest and the largest y are kept (every other point
+    /// of the column lies within the column width of the segment between them), then the few
+    /// hundred kept points go through the exact monotone chain. The result lies inside the
+    /// exact hull. Non-finite points are ignored.
+    pub fn of_xy<I>(points: I) -> Self
+    where
+        I: IntoIterator<Item = [f32; 2]> + Clone,
+    {
+        let finite = |p: &[f32; 2]| p[0].is_finite() && p[1].is_finite();
+        let (lo, hi) = points
+            .clone()
+            .into_iter()
+            .filter(finite)
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[0]), hi.max(p[0]))
+            });
+        if lo > hi {
+            return Self::default();
+        }
+        let range = f64::from(hi) - f64::from(lo);
+        let width = XY_HULL_TOLERANCE_M.max(range / MAX_XY_COLUMNS as f64);
+        let columns = (range / width) as usize + 1;
+        // Per column: the point with the smallest y and the one with the largest.
+        let mut extremes = vec![([0.0f32; 2], [0.0f32; 2], false); columns];
+        for p in points.into_iter().filter(finite) {
+            let c = (((f64::from(p[0]) - f64::from(lo)) / width) as usize).min(columns - 1);
+            let e = &mut extremes[c];
+            if !e.2 {
+                *e = (p, p, true);
+            } else if p[1] < e.0[1] {
+                e.0 = p;
+            } else if p[1] > e.1[1] {
+                e.1 = p;
+            }
+        }
+        let kept: Vec<[f64; 2]> = extremes
+            .iter()
+            .filter(|e| e.2)
+            .flat_map(|e| [e.0, e.1])
+            .map(|p| [f64::from(p[0]), f64::from(p[1])])
+            .collect();
+        Self::of_points(&kept)
+    }
+
+    /// The principal axes of the enclosed area, from its second moments: `axes[0]` the major
+    /// one (x ≥ 0; y > 0 when x is 0), `axes[1]` it turned +90°. `None` for a degenerate hull.
+    ///
+    /// The area is used rather than the points the hull came from because a depth camera
+    /// samples the visible faces unevenly: a side wall seen at a slant projects to a dense line
+    /// that would tilt the axes of the points.
+    pub fn principal_axes(&self) -> Option<[[f64; 2]; 2]> {
+        let v = &self.vertices;
+        if v.len() < 3 {
+            return None;
+        }
+        let o = v[0];
+        let (mut area2, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for i in 0..v.len() {
+            let (x0, y0) = (v[i][0] - o[0], v[i][1] - o[1]);
+            let j = (i + 1) % v.len();
+            let (x1, y1) = (v[j][0] - o[0], v[j][1] - o[1]);
+            let a = x0 * y1 - x1 * y0;
+            area2 += a;
+            sx += (x0 + x1) * a;
+            sy += (y0 + y1) * a;
+            sxx += (x0 * x0 + x0 * x1 + x1 * x1) * a;
+            syy += (y0 * y0 + y0 * y1 + y1 * y1) * a;
+            sxy += (x0 * y1 + 2.0 * x0 * y0 + 2.0 * x1 * y1 + x1 * y0) * a;
+        }
+        let area = 0.5 * area2;
+        if area <= 0.0 || !area.is_finite() {
+            return None;
+        }
+        let (cx, cy) = (sx / (6.0 * area), sy / (6.0 * area));
+        let cxx = sxx / (12.0 * area) - cx * cx;
+        let cyy = syy / (12.0 * area) - cy * cy;
+        let cxy = sxy / (24.0 * area) - cx * cy;
+        let angle = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
+        let (s, c) = angle.sin_cos();
+        let major = if c < 0.0 || (c == 0.0 && s < 0.0) {
+            [-c, -s]
+        } else {
+            [c, s]
+        };
+        Some([major, [-major[1], major[0]]])
     }
 
     /// The vertices, counter-clockwise.
@@ -187,6 +283,68 @@ mod tests {
                 assert_eq!(h.contains_from(q, &mut stale), inside_brute(v, q), "{q:?}");
             }
         }
+    }
+
+    #[test]
+    fn the_xy_hull_is_within_its_tolerance_of_the_exact_hull() {
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        for _ in 0..50 {
+            let n = rng.random_range(3..2000);
+            let pts: Vec<[f32; 2]> = (0..n)
+                .map(|_| {
+                    let (a, r) = (rng.random_range(0.0..6.3f32), rng.random_range(0.0..0.1f32));
+                    [0.3 + r * a.cos(), -0.2 + 0.5 * r * a.sin()]
+                })
+                .collect();
+            let fast = ConvexHull::of_xy(pts.iter().copied());
+            let exact =
+                ConvexHull::of_points(&pts.iter().map(|p| p.map(f64::from)).collect::<Vec<_>>());
+            // Every fast vertex is an input point, so the fast hull lies inside the exact one;
+            // every input point lies within the tolerance of the fast hull.
+            let v = fast.vertices();
+            assert!(
+                v.iter()
+                    .all(|q| exact.vertices().contains(q) || exact.contains(*q))
+            );
+            for p in &pts {
+                let p = p.map(f64::from);
+                let outside = (0..v.len())
+                    .map(|i| {
+                        let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                        -cross(a, b, p) / (b[0] - a[0]).hypot(b[1] - a[1])
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert!(outside <= XY_HULL_TOLERANCE_M + 1e-6, "{outside}");
+            }
+        }
+        assert_eq!(ConvexHull::of_xy([[f32::NAN, 0.0]]), ConvexHull::default());
+    }
+
+    #[test]
+    fn principal_axes_follow_a_turned_rectangle() {
+        for k in 0..12 {
+            let yaw = -1.5 + 0.25 * f64::from(k);
+            let (s, c) = yaw.sin_cos();
+            let corner = |l: f64, w: f64| [0.2 + c * l - s * w, 0.1 + s * l + c * w];
+            let h = ConvexHull::of_points(&[
+                corner(0.1, 0.03),
+                corner(-0.1, 0.03),
+                corner(-0.1, -0.03),
+                corner(0.1, -0.03),
+            ]);
+            let [major, minor] = h.principal_axes().unwrap();
+            assert!(
+                (major[0] * c + major[1] * s).abs() > 1.0 - 1e-9,
+                "yaw {yaw}: {major:?}"
+            );
+            assert!(major[0] >= 0.0);
+            assert_eq!(minor, [-major[1], major[0]]);
+        }
+        assert!(
+            ConvexHull::of_points(&[[0.0, 0.0], [1.0, 1.0]])
+                .principal_axes()
+                .is_none()
+        );
     }
 
     #[test]

@@ -37,7 +37,7 @@ mod zenoh_config;
 
 pub use bulk::{BulkError, PackedU32, PointSet};
 pub use camera::{DepthFrame, FrameError, Intrinsics, IntrinsicsFile};
-pub use convex_hull::ConvexHull;
+pub use convex_hull::{ConvexHull, XY_HULL_TOLERANCE_M};
 pub use geometry::{Pose, Pose2, wrap_angle};
 pub use grasp::{
     Grasp, GraspCandidate, GraspKind, GraspPlan, GraspRequest, ObjectProperties, RejectReason,

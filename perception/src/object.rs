@@ -1,10 +1,12 @@
 //! Per-object properties: centroid, height above the plane, principal axes of the horizontal
 //! footprint, the bounding box along them, mean colour.
 //!
-//! The principal axes come from the *occupied cells* of a 5 mm grid over the object's
-//! horizontal projection, not from the points themselves: a depth camera samples the faces it
-//! sees unevenly (a side face seen edge-on projects onto a dense line), and weighting by cells
-//! measures the footprint's shape instead of the sampling density.
+//! The principal axes are those of the area of the horizontal projection's convex hull
+//! ([`ConvexHull::principal_axes`]), the axes the grasp planner measures too; not those of the
+//! points themselves, since a depth camera samples the faces it sees unevenly (a side face
+//! seen edge-on projects onto a dense line).
+
+use interfaces::ConvexHull;
 
 use crate::plane::PlaneFit;
 use crate::tabletop::PointsAbove;
@@ -74,11 +76,6 @@ impl ColourHistogram {
     }
 }
 
-/// Footprint grid cell, metres.
-const CELL_M: f64 = 0.005;
-/// Largest grid side; wider objects use coarser cells.
-const MAX_GRID: usize = 256;
-
 /// Describes the object made of the points `members` (indices into `points`).
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn describe(
@@ -108,7 +105,9 @@ pub fn describe(
     }
     let count = members.len().max(1) as f64;
     let centroid_m = sum.map(|s| s / count);
-    let axes = footprint_axes(&points_base);
+    let axes = ConvexHull::of_xy(points_base.iter().map(|p| [p[0], p[1]]))
+        .principal_axes()
+        .unwrap_or([[1.0, 0.0], [0.0, 1.0]]);
     let (lo, hi) = extent_along(&points_base, &axes);
     let mid = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
     let cx = axes[0][0] * mid[0] + axes[1][0] * mid[1];
@@ -137,64 +136,6 @@ fn smaller(a: f64, b: f64) -> f64 {
 #[inline(always)]
 fn larger(a: f64, b: f64) -> f64 {
     if b > a { b } else { a }
-}
-
-/// Principal axes of the occupied footprint cells.
-fn footprint_axes(points: &[[f32; 3]]) -> [[f64; 2]; 2] {
-    let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in points {
-        for a in 0..2 {
-            min[a] = smaller(min[a], f64::from(p[a]));
-            max[a] = larger(max[a], f64::from(p[a]));
-        }
-    }
-    let span = (max[0] - min[0]).max(max[1] - min[1]);
-    if !span.is_finite() {
-        return [[1.0, 0.0], [0.0, 1.0]];
-    }
-    let cell = CELL_M.max(span / (MAX_GRID - 1) as f64);
-    let side = [
-        ((max[0] - min[0]) / cell) as usize + 1,
-        ((max[1] - min[1]) / cell) as usize + 1,
-    ];
-    let mut occupied = vec![false; side[0] * side[1]];
-    let per_cell = 1.0 / cell;
-    for p in points {
-        let i = ((f64::from(p[0]) - min[0]) * per_cell) as usize;
-        let j = ((f64::from(p[1]) - min[1]) * per_cell) as usize;
-        if let Some(o) = occupied.get_mut(j.min(side[1] - 1) * side[0] + i.min(side[0] - 1)) {
-            *o = true;
-        }
-    }
-    let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let cells = occupied
-        .chunks_exact(side[0])
-        .enumerate()
-        .flat_map(|(j, row)| {
-            row.iter()
-                .enumerate()
-                .filter(|(_, o)| **o)
-                .map(move |(i, _)| (i, j))
-        });
-    for (i, j) in cells {
-        let (x, y) = (i as f64 * cell, j as f64 * cell);
-        n += 1.0;
-        sx += x;
-        sy += y;
-        sxx += x * x;
-        syy += y * y;
-        sxy += x * y;
-    }
-    let (mx, my) = (sx / n, sy / n);
-    let (cxx, cyy, cxy) = (sxx / n - mx * mx, syy / n - my * my, sxy / n - mx * my);
-    // Major axis of the 2x2 covariance: angle ½·atan2(2cxy, cxx − cyy).
-    let angle = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
-    let (s, c) = angle.sin_cos();
-    let mut major = [c, s];
-    if major[0] < 0.0 || (major[0] == 0.0 && major[1] < 0.0) {
-        major = [-major[0], -major[1]];
-    }
-    [major, [-major[1], major[0]]]
 }
 
 /// Smallest and largest coordinate of the points along each axis.

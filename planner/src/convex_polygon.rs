@@ -2,13 +2,6 @@
 
 use interfaces::ConvexHull;
 
-/// How far [`ConvexPolygon::hull_of_xy`] may lie inside the exact hull, metres (1 mm, below a
-/// depth camera's noise at arm's length).
-pub(crate) const HULL_TOLERANCE_M: f64 = 0.001;
-
-/// Most columns [`ConvexPolygon::hull_of_xy`] uses; wider objects get wider columns.
-const MAX_HULL_COLUMNS: usize = 4096;
-
 /// A convex polygon, counter-clockwise, without repeated or collinear vertices: the shared
 /// [`ConvexHull`] with what the planner asks of it (extents, slabs, box tests).
 ///
@@ -36,42 +29,17 @@ impl ConvexPolygon {
     }
 
     /// The convex hull of the horizontal projection of 3-D points, to within
-    /// [`HULL_TOLERANCE_M`], in O(n): per column of that width along x only the points with
-    /// the smallest and the largest y are kept (every other point of the column lies within
-    /// the column width of the segment between them), then the few hundred kept points go
-    /// through the exact monotone chain. The result lies inside the exact hull.
+    /// [`interfaces::XY_HULL_TOLERANCE_M`], in O(n) ([`ConvexHull::of_xy`]).
     pub(crate) fn hull_of_xy(points: &[[f32; 3]]) -> Self {
-        let (lo, hi) = points
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p[0]), hi.max(p[0]))
-            });
-        if points.is_empty() {
-            return Self::default();
+        Self {
+            hull: ConvexHull::of_xy(points.iter().map(|p| [p[0], p[1]])),
         }
-        let range = f64::from(hi) - f64::from(lo);
-        let width = HULL_TOLERANCE_M.max(range / MAX_HULL_COLUMNS as f64);
-        let columns = (range / width) as usize + 1;
-        // (min y, index), (max y, index) per column.
-        let mut extremes =
-            vec![(f32::INFINITY, usize::MAX, f32::NEG_INFINITY, usize::MAX); columns];
-        for (i, p) in points.iter().enumerate() {
-            let c = (((f64::from(p[0]) - f64::from(lo)) / width) as usize).min(columns - 1);
-            let e = &mut extremes[c];
-            if p[1] < e.0 {
-                (e.0, e.1) = (p[1], i);
-            }
-            if p[1] > e.2 {
-                (e.2, e.3) = (p[1], i);
-            }
-        }
-        let kept: Vec<[f64; 2]> = extremes
-            .iter()
-            .flat_map(|e| [e.1, e.3])
-            .filter_map(|i| points.get(i))
-            .map(|p| [f64::from(p[0]), f64::from(p[1])])
-            .collect();
-        Self::hull(kept)
+    }
+
+    /// The principal axes of the enclosed area (`axes[0]` the major one, x ≥ 0); `None`
+    /// without an area.
+    pub(crate) fn principal_axes(&self) -> Option<[[f64; 2]; 2]> {
+        self.hull.principal_axes()
     }
 
     /// Area, square metres (0 without an area).
@@ -82,11 +50,6 @@ impl ConvexPolygon {
     /// The vertices, counter-clockwise.
     pub(crate) fn vertices(&self) -> &[[f64; 2]] {
         self.hull.vertices()
-    }
-
-    /// True when the polygon has an area (three or more vertices).
-    pub(crate) fn has_area(&self) -> bool {
-        self.vertices().len() >= 3
     }
 
     /// True when `p` lies inside or on the boundary (polygons with an area only).
@@ -176,6 +139,7 @@ impl ConvexPolygon {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
+    use interfaces::XY_HULL_TOLERANCE_M;
 
     fn square() -> ConvexPolygon {
         let mut pts = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]];
@@ -217,7 +181,7 @@ mod tests {
                 })
                 .fold(f64::NEG_INFINITY, f64::max);
             assert!(
-                outside <= HULL_TOLERANCE_M + 1e-9,
+                outside <= XY_HULL_TOLERANCE_M + 1e-9,
                 "{q:?} is {outside} m outside"
             );
         }
@@ -226,7 +190,7 @@ mod tests {
     #[test]
     fn collinear_points_have_no_area() {
         let pts: Vec<[f32; 3]> = (0..10).map(|i| [i as f32 * 0.01, 0.0, 0.1]).collect();
-        assert!(!ConvexPolygon::hull_of_xy(&pts).has_area());
+        assert!(ConvexPolygon::hull_of_xy(&pts).principal_axes().is_none());
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! Object properties (seed paper, Sec. V-B.1): the points projected into the horizontal plane,
 //! their principal axes, the bounding box along the axes, the height above the support.
 //!
-//! The principal axes are those of the area of the projection's convex hull (see
-//! [`principal_axis`]).
+//! The principal axes are those of the area of the projection's convex hull
+//! ([`interfaces::ConvexHull::principal_axes`], the axes `mantis perceive` reports too).
 
 use interfaces::ObjectProperties;
 
@@ -29,42 +29,6 @@ pub(crate) struct Footprint {
     pub hull: ConvexPolygon,
 }
 
-/// The major principal axis (x ≥ 0) of the area of a convex polygon with an area, from its
-/// second moments.
-///
-/// The area of the projection's hull is used rather than the point distribution because a
-/// depth camera samples the visible faces unevenly: a side wall seen at a slant projects to
-/// a dense line that would tilt the axes of the points.
-fn principal_axis(hull: &ConvexPolygon) -> [f64; 2] {
-    let v = hull.vertices();
-    let o = v[0];
-    let (mut area2, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..v.len() {
-        let (x0, y0) = (v[i][0] - o[0], v[i][1] - o[1]);
-        let j = (i + 1) % v.len();
-        let (x1, y1) = (v[j][0] - o[0], v[j][1] - o[1]);
-        let a = x0 * y1 - x1 * y0;
-        area2 += a;
-        sx += (x0 + x1) * a;
-        sy += (y0 + y1) * a;
-        sxx += (x0 * x0 + x0 * x1 + x1 * x1) * a;
-        syy += (y0 * y0 + y0 * y1 + y1 * y1) * a;
-        sxy += (x0 * y1 + 2.0 * x0 * y0 + 2.0 * x1 * y1 + x1 * y0) * a;
-    }
-    let area = 0.5 * area2;
-    let (cx, cy) = (sx / (6.0 * area), sy / (6.0 * area));
-    let cxx = sxx / (12.0 * area) - cx * cx;
-    let cyy = syy / (12.0 * area) - cy * cy;
-    let cxy = sxy / (24.0 * area) - cx * cy;
-    let angle = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
-    let (s, c) = angle.sin_cos();
-    if c < 0.0 || (c == 0.0 && s < 0.0) {
-        [-c, -s]
-    } else {
-        [c, s]
-    }
-}
-
 impl Footprint {
     /// Measures an object from its points; `points` must be finite and at least three.
     ///
@@ -72,7 +36,7 @@ impl Footprint {
     /// rise above `support_z_m`.
     pub(crate) fn measure(points: &[[f32; 3]], support_z_m: f64) -> Result<Self, PlanError> {
         let hull = ConvexPolygon::hull_of_xy(points);
-        if !hull.has_area() {
+        let Some([major, minor]) = hull.principal_axes() else {
             let (x_lo, x_hi) = hull.extent_along([1.0, 0.0]);
             let (y_lo, y_hi) = hull.extent_along([0.0, 1.0]);
             let spread_m = (x_hi - x_lo).hypot(y_hi - y_lo);
@@ -82,9 +46,7 @@ impl Footprint {
                 "collinear"
             };
             return Err(PlanError::DegenerateFootprint { shape, spread_m });
-        }
-        let major = principal_axis(&hull);
-        let minor = [-major[1], major[0]];
+        };
         let (a_lo, a_hi) = hull.extent_along(major);
         let (b_lo, b_hi) = hull.extent_along(minor);
         let top_m = points

@@ -5,10 +5,10 @@
 use interfaces::{Arm, ArmGeometry, GraspKind, RobotGeometry, wrap_angle};
 
 use crate::candidate::Candidate;
-use crate::convex_polygon::HULL_TOLERANCE_M;
 use crate::filters::reachable;
 use crate::footprint::Footprint;
 use crate::options::PlannerOptions;
+use interfaces::XY_HULL_TOLERANCE_M as HULL_TOLERANCE_M;
 
 /// A sampled grasp before it is given to an arm.
 #[derive(Debug, Clone, Copy, PartialEq)]
