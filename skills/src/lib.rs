@@ -10,10 +10,10 @@
 //! | skill | does |
 //! | --- | --- |
 //! | `ApproachTable`, `AlignToObject` | the coarse-to-fine table approach |
-//! | `PerceiveScene`, `SelectObject`, `SceneHasObject` | perception and object choice |
+//! | `PerceiveScene`, `SelectObject`, `SceneHasObject`, `SearchObject` | perception and object choice (`SearchObject`: turn the head through a list of pans until an object passes the filters) |
 //! | `PlanGrasp`, `ExecuteGrasp` | grasp planning and the side/top primitives |
 //! | `PlaceOnSurface`, `PutInto`, `PourInto`, `IsHolding` | after the grasp |
-//! | `HandOver` | giving an object to a person |
+//! | `HandOver`, `ReceiveObject` | giving an object to a person, taking one from a person |
 //! | `WaitForInstruction` | asking the operator |
 //! | `MoveBase`, `MoveBaseRelative`, `SetTorso`, `LookAt`, `ArmHome`, `GoThroughDoor` | the body |
 //!
@@ -57,4 +57,25 @@ pub fn register(registry: &mut executive::Registry) -> Result<(), executive::Reg
     people::register(registry)?;
     operator::register(registry)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The table of skills in this crate's documentation names every registered skill.
+    #[test]
+    fn the_crate_documentation_lists_every_skill() {
+        let builtins = executive::Registry::with_builtins();
+        let mut registry = executive::Registry::with_builtins();
+        assert!(super::register(&mut registry).is_ok());
+        let doc = include_str!("lib.rs");
+        let missing: Vec<&str> = registry
+            .ids()
+            .filter(|id| builtins.model(id).is_none())
+            .filter(|id| !doc.contains(&format!("`{id}`")))
+            .collect();
+        assert!(
+            missing.is_empty(),
+            "not in the table of skills: {missing:?}"
+        );
+    }
 }
