@@ -133,12 +133,14 @@ impl<'a> Builder<'a> {
         }
         if !self.limit_reported {
             self.limit_reported = true;
-            let what = if over_nodes {
+            let what = if over_nodes && self.node_limit < MAX_NODES {
                 format!(
-                    "more than {} nodes (the limit: {MAX_NODES} per tree, {MAX_CHECKED_NODES} for \
-                     checking all trees of a file)",
+                    "more than the {} nodes left of the {MAX_CHECKED_NODES} that checking builds \
+                     for all trees of a file",
                     self.node_limit
                 )
+            } else if over_nodes {
+                format!("more than {MAX_NODES} nodes, the limit per tree")
             } else {
                 format!("more than {MAX_NODE_TEXT_BYTES} bytes of names, paths and attributes")
             };
