@@ -115,9 +115,16 @@ impl Keys {
     pub fn executive_outcome(&self) -> String {
         self.key("executive/outcome")
     }
-    /// Liveliness token of a running executive.
+    /// Liveliness token of a running executive; a robot driver whose watchdog is armed stops
+    /// every motion when it ends.
     pub fn executive_alive(&self) -> String {
         self.key("executive/alive")
+    }
+    /// Published [`Heartbeat`](crate::Heartbeat)s of an executive that commands the robot, every
+    /// [`HEARTBEAT_PERIOD`](crate::HEARTBEAT_PERIOD) while its run is live: the robot driver's
+    /// watchdog stops every motion when they stop (module docs of [`Heartbeat`](crate::Heartbeat)).
+    pub fn executive_heartbeat(&self) -> String {
+        self.key("executive/heartbeat")
     }
     /// Published service calls of the skills, with their latency ([`ServiceCall`](crate::ServiceCall)).
     pub fn executive_calls(&self) -> String {

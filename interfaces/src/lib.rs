@@ -32,6 +32,7 @@ mod robot;
 mod robot_model;
 pub mod seconds;
 pub mod service;
+mod watchdog;
 mod zenoh_config;
 
 pub use bulk::{BulkError, PackedU32, PointSet};
@@ -52,12 +53,15 @@ pub use perception::{
 pub use robot::{
     ArmCommand, ArmState, BaseCommand, BaseTarget, CameraTrigger, CommandOutcome, CommandResult,
     ComplianceCommand, GripperAction, GripperCommand, Guard, HeadCommand, IrReadings, IrSensor,
-    OrientationChange, PourCommand, RobotState, StopCommand, TorsoCommand,
+    OrientationChange, PourCommand, RobotState, StopCause, StopCommand, TorsoCommand,
 };
 pub use robot_model::{
     Arm, ArmGeometry, GeometryError, GripperGeometry, RankingWeights, RobotGeometry,
 };
 pub use service::{CallError, ServeError, Service, call, call_reported, serve};
+pub use watchdog::{
+    DEFAULT_WATCHDOG_TIMEOUT, HEARTBEAT_PERIOD, Heartbeat, MIN_MOVING_STATE_RATE_HZ,
+};
 pub use zenoh_config::{ZenohConfigError, ZenohOptions};
 
 /// Shared, cheaply cloned bytes: the type of bulk fields that travel without being copied.

@@ -242,6 +242,10 @@ pub struct PourCommand {
 }
 
 /// `cmd/stop`: stop every motion now.
+///
+/// The driver replies once nothing moves any more, after the reply to the command it stopped
+/// (that one says [`CommandOutcome::Stopped`] with [`StopCause::StopCommand`]); the reply to
+/// the stop itself is `Reached` with the state the robot stands in.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StopCommand {}
 
@@ -276,14 +280,77 @@ pub enum CommandOutcome {
         /// What was hit.
         with: String,
     },
-    /// Stopped by `cmd/stop` or a newer command.
-    Stopped,
+    /// Stopped before its end: by `cmd/stop`, a newer command or the driver's watchdog. The
+    /// result's `state` holds the pose the robot actually reached, `duration_s` the time it
+    /// moved.
+    Stopped {
+        /// What stopped it.
+        by: StopCause,
+    },
+}
+
+/// What stopped a running command ([`CommandOutcome::Stopped`]).
+///
+/// On the wire a string: `"stop_command"`, `"newer_command"`, `"executive_gone"` or
+/// `"heartbeat_lost"`, so a reply reads `{"outcome": {"stopped": {"by": "newer_command"}}, …}`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum StopCause {
+    /// A `cmd/stop` request.
+    StopCommand,
+    /// A newer command on any `cmd/<name>` key: the driver runs one command at a time.
+    NewerCommand,
+    /// The watchdog: the liveliness token of the executive ([`Keys::executive_alive`]) ended
+    /// (the process exited, was killed, or lost its connection).
+    ///
+    /// [`Keys::executive_alive`]: crate::Keys::executive_alive
+    ExecutiveGone,
+    /// The watchdog: no [`Heartbeat`](crate::Heartbeat) for longer than the driver's watchdog
+    /// timeout ([`DEFAULT_WATCHDOG_TIMEOUT`](crate::DEFAULT_WATCHDOG_TIMEOUT) by default).
+    HeartbeatLost,
+}
+
+impl StopCause {
+    /// `"stop_command"`, `"newer_command"`, `"executive_gone"` or `"heartbeat_lost"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopCause::StopCommand => "stop_command",
+            StopCause::NewerCommand => "newer_command",
+            StopCause::ExecutiveGone => "executive_gone",
+            StopCause::HeartbeatLost => "heartbeat_lost",
+        }
+    }
+
+    /// True when the driver's watchdog stopped the command (no request asked for it).
+    pub fn is_watchdog(self) -> bool {
+        matches!(self, StopCause::ExecutiveGone | StopCause::HeartbeatLost)
+    }
+}
+
+impl std::fmt::Display for StopCause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StopCause::StopCommand => "cmd/stop",
+            StopCause::NewerCommand => "a newer command",
+            StopCause::ExecutiveGone => "the watchdog (the executive's liveliness token ended)",
+            StopCause::HeartbeatLost => "the watchdog (the executive's heartbeat stopped)",
+        })
+    }
 }
 
 impl CommandOutcome {
     /// True for `Reached`.
     pub fn is_reached(&self) -> bool {
         matches!(self, CommandOutcome::Reached)
+    }
+
+    /// What stopped the command, for `Stopped`.
+    pub fn stopped_by(&self) -> Option<StopCause> {
+        match self {
+            CommandOutcome::Stopped { by } => Some(*by),
+            _ => None,
+        }
     }
 }
 
@@ -296,7 +363,7 @@ impl std::fmt::Display for CommandOutcome {
             }
             CommandOutcome::Refused { limit } => write!(f, "refused: {limit}"),
             CommandOutcome::Collided { with } => write!(f, "collided with {with}"),
-            CommandOutcome::Stopped => f.write_str("stopped"),
+            CommandOutcome::Stopped { by } => write!(f, "stopped by {by}"),
         }
     }
 }

@@ -327,7 +327,13 @@ fn outcome() -> impl Strategy<Value = CommandOutcome> {
             .prop_map(|(sensor, reading_m)| CommandOutcome::Guarded { sensor, reading_m }),
         text().prop_map(|limit| CommandOutcome::Refused { limit }),
         text().prop_map(|with| CommandOutcome::Collided { with }),
-        Just(CommandOutcome::Stopped),
+        prop_oneof![
+            Just(StopCause::StopCommand),
+            Just(StopCause::NewerCommand),
+            Just(StopCause::ExecutiveGone),
+            Just(StopCause::HeartbeatLost),
+        ]
+        .prop_map(|by| CommandOutcome::Stopped { by }),
     ]
 }
 
