@@ -7,7 +7,10 @@
 //! outcome is judged from geometry (parry3d sweeps, friction cones, tipping). Depth frames are
 //! ray cast from the head camera with Kinect-like noise ([`NoiseModel`]). [`serve`] puts all of
 //! it on Zenoh under `mantis/<robot>/robot/`; [`snapshot::write`] writes a frame with its ground
-//! truth to disk. Simulated time ([`Clock`]) jumps by each command's duration.
+//! truth to disk. Simulated time ([`Clock`]) jumps by each command's duration; in real-time
+//! mode ([`Simulation::with_realtime`]) each command runs over its duration in wall time
+//! (scaled by the clock's speed), can be stopped part-way, and a watchdog stops the robot when
+//! the executive commanding it is gone.
 //!
 //! ```
 //! let scenario = sim::Scenario::parse(r#"
@@ -43,6 +46,7 @@ mod convert;
 mod noise;
 mod operator;
 pub mod physics;
+mod realtime;
 pub mod render;
 pub mod robot;
 pub mod scenario;
@@ -55,10 +59,11 @@ pub mod world;
 pub use clock::{Clock, MAX_SPEED, MAX_TIME_LIMIT_S};
 pub use noise::NoiseModel;
 pub use operator::OperatorScript;
+pub use realtime::WATCHDOG_RANGE_MS;
 pub use scenario::{
     PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial, TrialsSpec,
 };
 pub use score::{ItemScore, PenaltyScore, ScoreReport, ScoreSheet};
-pub use service::{ServiceError, SimService, serve};
+pub use service::{MIN_REALTIME_SPEED, ServeOptions, ServiceError, SimService, serve, serve_with};
 pub use simulation::Simulation;
 pub use world::{World, WorldError};

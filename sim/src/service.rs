@@ -8,21 +8,53 @@
 //! Publications: `robot/state` after every command and at the camera rate, `robot/camera/depth`
 //! at the simulated camera rate while something subscribes, `sim/events`, and the timed
 //! `operator/<topic>` messages. Malformed requests get an error reply; the sim keeps serving.
+//!
+//! In real-time mode ([`Simulation::with_realtime`]) a command runs over its duration ÷ the
+//! clock's speed (`crate::realtime`): the state is published every 10 ms while it runs, a
+//! newer command or `cmd/stop` stops it (reply `Stopped` with the state reached), and the
+//! watchdog stops it when the executive's heartbeats on `executive/heartbeat` stop or its
+//! liveliness token on `executive/alive` ends (`docs/robot-motion.md`).
 
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
+
+use interfaces::zenoh::sample::SampleKind;
 
 use interfaces::zenoh::Session;
 use interfaces::zenoh::pubsub::Publisher;
 use interfaces::{
     ArmCommand, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame,
     GripperCommand, HeadCommand, Keys, OperatorMessage, PourCommand, RobotState, Service,
-    StopCommand, TorsoCommand, WorldEvent, codec,
+    StopCause, StopCommand, TorsoCommand, WorldEvent, codec,
 };
 use serde::de::{DeserializeOwned, IgnoredAny};
 
+use crate::realtime::{CommandFn, MOTION_TICK, RunningCommand, Started, Watchdog};
 use crate::score::ScoreReport;
 use crate::simulation::Simulation;
+
+/// How long a stop waits for the caller of the stopped command to take its reply.
+const REPLY_HANDOVER: Duration = Duration::from_secs(1);
+
+/// How the robot interface is served.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ServeOptions {
+    /// The watchdog timeout (real-time mode): this long without a heartbeat from an executive
+    /// whose heartbeats armed it, and every motion has stopped.
+    pub watchdog_timeout: Duration,
+}
+
+impl Default for ServeOptions {
+    fn default() -> Self {
+        ServeOptions {
+            watchdog_timeout: interfaces::DEFAULT_WATCHDOG_TIMEOUT,
+        }
+    }
+}
+
+/// The slowest clock real-time mode runs at, simulated seconds per wall second (a frozen clock
+/// would never end a command).
+pub const MIN_REALTIME_SPEED: f64 = 0.01;
 
 /// Largest image a trigger may ask for, pixels.
 pub const MAX_TRIGGER_RESOLUTION: (u32, u32) = (1280, 960);
@@ -34,6 +66,14 @@ pub enum ServiceError {
     /// A queryable could not be declared.
     #[error(transparent)]
     Serve(#[from] interfaces::ServeError),
+    /// A subscriber could not be declared.
+    #[error("cannot declare subscriber `{key}`: {message}")]
+    Subscriber {
+        /// The key expression.
+        key: String,
+        /// Zenoh's message.
+        message: String,
+    },
     /// A publisher could not be declared.
     #[error("cannot declare publisher `{key}`: {message}")]
     Publisher {
@@ -46,6 +86,11 @@ pub enum ServiceError {
 
 struct Shared {
     sim: Mutex<Simulation>,
+    /// The command running in real time (lock order: `sim`, then `running`, then `watchdog`).
+    running: Mutex<Option<RunningCommand>>,
+    watchdog: Mutex<Watchdog>,
+    /// The clock's speed in real-time mode; `None` in instant mode.
+    realtime_speed: Option<f64>,
     events_sent: Mutex<usize>,
     state_pub: Publisher<'static>,
     events_pub: Publisher<'static>,
@@ -88,7 +133,9 @@ async fn put<T: serde::Serialize>(publisher: &Publisher<'static>, value: &T) {
 pub struct SimService {
     shared: Arc<Shared>,
     _services: Vec<Service>,
+    _watch: Vec<interfaces::zenoh::pubsub::Subscriber<()>>,
     ticker: tokio::task::JoinHandle<()>,
+    driver: Option<tokio::task::JoinHandle<()>>,
 }
 
 impl std::fmt::Debug for SimService {
@@ -102,6 +149,9 @@ impl std::fmt::Debug for SimService {
 impl Drop for SimService {
     fn drop(&mut self) {
         self.ticker.abort();
+        if let Some(driver) = &self.driver {
+            driver.abort();
+        }
     }
 }
 
@@ -117,7 +167,8 @@ impl SimService {
     }
 }
 
-/// Declares one command queryable running `run` on the simulation in a blocking task.
+/// Declares one command queryable running `run` on the simulation in a blocking task (in
+/// real-time mode: over its duration, see [`realtime_command`]).
 async fn command<Req>(
     session: &Session,
     key: String,
@@ -128,9 +179,18 @@ where
     Req: DeserializeOwned + Send + 'static,
 {
     let shared = shared.clone();
+    let preempt = if key.ends_with("/stop") {
+        StopCause::StopCommand
+    } else {
+        StopCause::NewerCommand
+    };
     let service = interfaces::serve(session, &key, move |req: Req| {
         let shared = shared.clone();
         async move {
+            if let Some(speed) = shared.realtime_speed {
+                let run: CommandFn = Box::new(move |sim| run(sim, &req));
+                return realtime_command(shared, speed, preempt, run).await;
+            }
             let worker = shared.clone();
             let (result, events) = tokio::task::spawn_blocking(move || {
                 let mut sim = lock(&worker.sim);
@@ -148,12 +208,138 @@ where
     Ok(service)
 }
 
+/// One command in real time: stops the running one (`preempt` says why), starts this one and
+/// waits for its end or its stop.
+async fn realtime_command(
+    shared: Arc<Shared>,
+    speed: f64,
+    preempt: StopCause,
+    run: CommandFn,
+) -> Result<CommandResult, String> {
+    let worker = shared.clone();
+    let (started, handed_over, events) = tokio::task::spawn_blocking(move || {
+        let mut sim = lock(&worker.sim);
+        let mut running = lock(&worker.running);
+        let handed_over = running
+            .take()
+            .map(|stopped| stopped.stop(&mut sim, speed, preempt));
+        let started = match RunningCommand::start(&mut sim, run) {
+            Started::Done(result) => Ok(result),
+            Started::Running(command, reply) => {
+                *running = Some(command);
+                Err(reply)
+            }
+        };
+        let events = worker.drain_events(&sim);
+        (started, handed_over, events)
+    })
+    .await
+    .map_err(|e| format!("the simulator failed while executing the command: {e}"))?;
+    if let Some(taken) = handed_over {
+        // The stopped command's reply goes out before this one's.
+        let _ = tokio::time::timeout(REPLY_HANDOVER, taken).await;
+    }
+    match started {
+        Ok(result) => {
+            shared.publish(&result.state, events).await;
+            Ok(result)
+        }
+        Err(reply) => {
+            let (result, ack) = reply
+                .await
+                .map_err(|_| "the simulator stopped while the command ran".to_owned())?;
+            let _ = ack.send(());
+            Ok(result)
+        }
+    }
+}
+
+/// Moves the running command on every [`MOTION_TICK`], publishes the state while it runs,
+/// completes it when its time has come, and stops it when the watchdog trips.
+async fn drive(shared: Arc<Shared>, speed: f64) {
+    let mut interval = tokio::time::interval(MOTION_TICK);
+    interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    loop {
+        interval.tick().await;
+        let worker = shared.clone();
+        let update = tokio::task::spawn_blocking(move || {
+            let mut sim = lock(&worker.sim);
+            let mut running = lock(&worker.running);
+            let tripped = lock(&worker.watchdog).trip(MOTION_TICK);
+            let command = running.take()?;
+            if let Some(cause) = tripped {
+                tracing::warn!(%cause, "watchdog: stopping the robot");
+                command.stop(&mut sim, speed, cause);
+            } else if command.is_due(speed) {
+                command.complete(&mut sim);
+            } else {
+                command.show_progress(&mut sim, speed);
+                *running = Some(command);
+            }
+            Some((sim.state(), worker.drain_events(&sim)))
+        })
+        .await;
+        match update {
+            Ok(Some((state, events))) => shared.publish(&state, events).await,
+            Ok(None) => {}
+            Err(e) => tracing::warn!(error = %e, "the simulator failed while moving"),
+        }
+    }
+}
+
+/// The watchdog's inputs: heartbeats on `executive/heartbeat`, the executive's liveliness token.
+async fn watch_executive(
+    session: &Session,
+    keys: &Keys,
+    shared: &Arc<Shared>,
+) -> Result<Vec<interfaces::zenoh::pubsub::Subscriber<()>>, ServiceError> {
+    let failed = |key: &str, e: interfaces::zenoh::Error| ServiceError::Subscriber {
+        key: key.to_owned(),
+        message: e.to_string(),
+    };
+    let key = keys.executive_heartbeat();
+    let s = shared.clone();
+    let beats = session
+        .declare_subscriber(key.clone())
+        .callback(move |sample| {
+            match codec::decode::<interfaces::Heartbeat>(&sample.payload().to_bytes()) {
+                Ok(_) => lock(&s.watchdog).beat(),
+                Err(e) => tracing::warn!(error = %e, "undecodable heartbeat ignored"),
+            }
+        })
+        .await
+        .map_err(|e| failed(&key, e))?;
+    let key = keys.executive_alive();
+    let s = shared.clone();
+    let tokens = session
+        .liveliness()
+        .declare_subscriber(key.clone())
+        .callback(move |sample| {
+            if sample.kind() == SampleKind::Delete {
+                lock(&s.watchdog).token_ended();
+            }
+        })
+        .await
+        .map_err(|e| failed(&key, e))?;
+    Ok(vec![beats, tokens])
+}
+
 /// Serves `sim` on `session` under `keys` until the returned handle is dropped. Must be called
 /// inside a multi-threaded tokio runtime.
 pub async fn serve(
     session: &Session,
     keys: &Keys,
     sim: Simulation,
+) -> Result<SimService, ServiceError> {
+    serve_with(session, keys, sim, ServeOptions::default()).await
+}
+
+/// [`serve`] with options (the watchdog's timeout).
+pub async fn serve_with(
+    session: &Session,
+    keys: &Keys,
+    sim: Simulation,
+    options: ServeOptions,
 ) -> Result<SimService, ServiceError> {
     let publisher = |key: String| async move {
         session
@@ -168,14 +354,27 @@ pub async fn serve(
     let events_pub = publisher(keys.world_events()).await?;
     let depth_pub = publisher(keys.camera_depth()).await?;
     let topics = sim.operator.asked_topics();
+    let realtime_speed = sim
+        .is_realtime()
+        .then(|| sim.clock().speed().max(MIN_REALTIME_SPEED));
     let shared = Arc::new(Shared {
         sim: Mutex::new(sim),
+        running: Mutex::new(None),
+        watchdog: Mutex::new(Watchdog::new(options.watchdog_timeout)),
+        realtime_speed,
         events_sent: Mutex::new(0),
         state_pub,
         events_pub,
     });
     let mut services = command_services(session, keys, &shared).await?;
     services.extend(query_services(session, keys, &shared, topics).await?);
+    let (watch, driver) = match realtime_speed {
+        Some(speed) => (
+            watch_executive(session, keys, &shared).await?,
+            Some(tokio::spawn(drive(shared.clone(), speed))),
+        ),
+        None => (Vec::new(), None),
+    };
     let ticker = tokio::spawn(stream(
         session.clone(),
         keys.clone(),
@@ -185,7 +384,9 @@ pub async fn serve(
     Ok(SimService {
         shared,
         _services: services,
+        _watch: watch,
         ticker,
+        driver,
     })
 }
 

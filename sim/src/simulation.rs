@@ -1,7 +1,7 @@
 //! The simulation: world, robot, clock, camera and the scripted operator, driven one command
 //! at a time.
 
-use interfaces::{Arm, ArmState, DepthFrame, RobotState};
+use interfaces::{Arm, ArmState, DepthFrame, RobotState, StopCause};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -37,6 +37,12 @@ pub struct Simulation {
     pub operator: OperatorScript,
     /// The scenario's score sheet.
     pub score_sheet: ScoreSheet,
+    /// Real-time mode: commands leave the clock alone (it runs with the wall at its speed)
+    /// instead of advancing it by their duration.
+    pub(crate) realtime: bool,
+    /// Set while a command is executed only up to a stop: the simulated seconds it may move,
+    /// and what stopped it.
+    pub(crate) stop_at: Option<(f64, StopCause)>,
 }
 
 impl Simulation {
@@ -57,6 +63,8 @@ impl Simulation {
             sequence: 0,
             operator: OperatorScript::new(&scenario.file.operator),
             score_sheet: ScoreSheet::from_scenario(&scenario.file),
+            realtime: false,
+            stop_at: None,
         })
     }
 
@@ -66,6 +74,20 @@ impl Simulation {
         self.clock = Clock::new(speed);
         self.world.time_s = 0.0;
         self
+    }
+
+    /// The same simulation in real-time mode (`on`) or in instant mode: in real-time mode
+    /// [`serve`](crate::serve) executes each command over its duration ÷ the clock's speed in
+    /// wall time, and the clock never jumps; in instant mode (the default) every command ends
+    /// at once and the clock jumps by its duration.
+    pub fn with_realtime(mut self, on: bool) -> Simulation {
+        self.realtime = on;
+        self
+    }
+
+    /// True in real-time mode ([`Simulation::with_realtime`]).
+    pub fn is_realtime(&self) -> bool {
+        self.realtime
     }
 
     /// A handle on the simulated clock (share it with the executive).

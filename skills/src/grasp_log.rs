@@ -14,8 +14,12 @@ pub struct GraspAttempt {
     pub arm: Arm,
     /// Whether the object was held and lifted.
     pub success: bool,
-    /// Why it failed.
+    /// Why it failed, or where the robot stopped when the tree halted it.
     pub reason: Option<String>,
+    /// True when the tree halted the grasp while it ran (a reactive condition, a timeout, a
+    /// cancel): the primitive did not fail, the robot was stopped (`cmd/stop`). A guarded move
+    /// that its IR sensor stopped is a failure with the sensor in `reason`, not a halt.
+    pub halted: bool,
     /// The grasp position in the map as the robot believed it, metres.
     pub position_map_m: [f64; 3],
     /// The centre of the perceived box of the object the grasp was aimed at, in the map as

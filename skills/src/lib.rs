@@ -29,6 +29,7 @@ mod error;
 mod grasp_log;
 mod grasp_plan;
 mod grasp_primitives;
+mod heartbeat;
 mod link;
 mod manipulation;
 mod motion;
@@ -43,6 +44,7 @@ mod values;
 
 pub use error::SkillError;
 pub use grasp_log::{GraspAttempt, GraspLog};
+pub use heartbeat::Heartbeats;
 pub use link::{RobotLink, Timeouts};
 pub use robot_clock::RobotClock;
 pub use values::{ArmChoice, Colour, Held, KindChoice, Object, PlannedGrasp, Preference, Scene};

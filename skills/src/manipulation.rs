@@ -9,7 +9,7 @@ use crate::error::{SkillError, require_reached};
 use crate::grasp_log::{GraspAttempt, GraspLog};
 use crate::grasp_primitives;
 use crate::motion::{APPROACH_SPEED_MPS, ArmMotion, TRANSFER_SPEED_MPS, shifted};
-use crate::navigation::{move_home, stop_on_halt};
+use crate::navigation::{move_home, stop_after_halt, stop_on_halt};
 use crate::values::{ArmChoice, Held, Object, PlannedGrasp, Scene};
 
 /// Height of a held object's bottom above the surface when it is released, metres.
@@ -98,23 +98,49 @@ async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     let Object(object) = ctx.input("object")?;
     let surface_height_m: f64 = ctx.input("surface_height_m")?;
     let link = ctx.resource::<crate::RobotLink>()?.clone();
-    stop_on_halt(&ctx, &link);
+    log_halted_attempt(&ctx, &link, &grasp, &object);
     let motion = ArmMotion::new(&link, grasp.arm);
     let outcome = grasp_primitives::execute(&motion, &grasp, surface_height_m).await;
-    log_attempt(&ctx, &link, &grasp, &object, &outcome).await;
+    log_attempt(&ctx, &link, &grasp, &object, &outcome, false).await;
     let done = outcome?;
     ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
     Ok(())
 }
 
+/// Registers the halt of a grasp: stop the robot, wait for its reply, and record the attempt
+/// as halted (when the tree has a [`GraspLog`]) with the gripper's pose where it stopped.
+fn log_halted_attempt(
+    ctx: &LeafContext,
+    link: &crate::RobotLink,
+    grasp: &Grasp,
+    target: &interfaces::PerceivedObject,
+) {
+    let (ctx2, link, grasp, target) = (ctx.clone(), link.clone(), grasp.clone(), target.clone());
+    ctx.on_halt(async move {
+        let reason = match stop_after_halt(&ctx2, &link).await {
+            Some(state) => {
+                let p = state.arm(grasp.arm).ee_pose.position;
+                format!(
+                    "halted by the tree; the robot stopped with the {} gripper at ({:.3}, {:.3}, {:.3}) m in the base frame",
+                    grasp.arm, p[0], p[1], p[2]
+                )
+            }
+            None => "halted by the tree; the robot did not confirm the stop".to_owned(),
+        };
+        let halted = Err(SkillError::Task(reason));
+        log_attempt(&ctx2, &link, &grasp, &target, &halted, true).await;
+    });
+}
+
 /// Records a grasp attempt at `target` in the run's [`GraspLog`] (when the tree has one),
-/// placed in the map.
+/// placed in the map; `halted` when the tree halted it.
 pub(crate) async fn log_attempt(
     ctx: &LeafContext,
     link: &crate::RobotLink,
     grasp: &Grasp,
     target: &interfaces::PerceivedObject,
     outcome: &Result<grasp_primitives::Grasped, SkillError>,
+    halted: bool,
 ) {
     if let Ok(log) = ctx.resource::<GraspLog>() {
         let t_map_base = link.state().await.map(|s| s.t_map_base).unwrap_or_default();
@@ -131,6 +157,7 @@ pub(crate) async fn log_attempt(
             arm: grasp.arm,
             success: outcome.is_ok(),
             reason: outcome.as_ref().err().map(ToString::to_string),
+            halted,
             position_map_m: to_map(grasp.grasp_pose.position),
             target_map_m: to_map(target.box_center_m),
             stamp_s: ctx.now().as_secs_f64(),

@@ -3,7 +3,7 @@
 use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
 use interfaces::{
     Arm, ArmCommand, BaseCommand, BaseTarget, HeadCommand, OrientationChange, Pose, Pose2,
-    TorsoCommand,
+    RobotState, TorsoCommand,
 };
 
 use crate::error::require_reached;
@@ -60,14 +60,28 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
     Ok(())
 }
 
-/// Registers a halt cleanup that stops the robot.
+/// Registers a halt cleanup that stops the robot and waits for its reply (the halt completes
+/// only then).
 pub(crate) fn stop_on_halt(ctx: &LeafContext, link: &RobotLink) {
-    let link = link.clone();
+    let (ctx2, link) = (ctx.clone(), link.clone());
     ctx.on_halt(async move {
-        if let Err(e) = link.stop().await {
-            tracing::warn!(error = %e, "cannot stop the robot after a halt");
-        }
+        stop_after_halt(&ctx2, &link).await;
     });
+}
+
+/// Sends `cmd/stop` after a halt and waits for the reply: the state the robot stopped in, or
+/// `None` (logged) when the driver did not answer.
+pub(crate) async fn stop_after_halt(ctx: &LeafContext, link: &RobotLink) -> Option<RobotState> {
+    match link.stop().await {
+        Ok(result) => {
+            tracing::info!(node = ctx.path(), stop = %result.outcome, "halted: the robot stopped");
+            Some(result.state)
+        }
+        Err(e) => {
+            tracing::warn!(node = ctx.path(), error = %e, "halted: cannot stop the robot");
+            None
+        }
+    }
 }
 
 async fn move_base(ctx: LeafContext) -> Result<(), LeafError> {

@@ -190,7 +190,7 @@ async fn receive_object(ctx: LeafContext) -> Result<(), LeafError> {
     };
     let motion = ArmMotion::new(&link, arm);
     let outcome = grasp_primitives::execute(&motion, &grasp, bottom_m).await;
-    crate::manipulation::log_attempt(&ctx, &link, &grasp, &object, &outcome).await;
+    crate::manipulation::log_attempt(&ctx, &link, &grasp, &object, &outcome, false).await;
     let done = outcome?;
     ctx.output("object", Object(object.clone()))?;
     ctx.output("chosen_arm", arm.as_str().to_owned())?;

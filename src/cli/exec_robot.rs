@@ -1,6 +1,7 @@
 //! What `mantis exec` needs to run a tree of skills against a robot in other processes: a
-//! Zenoh session, the skills' resources (a [`RobotLink`] and a [`GraspLog`]) and the clock the
-//! tree counts its time on: the robot's ([`RobotClock`]) or the wall's.
+//! Zenoh session, the skills' resources (a [`RobotLink`] and a [`GraspLog`]), the clock the
+//! tree counts its time on (the robot's, [`RobotClock`], or the wall's), and the
+//! [`Heartbeats`] the robot driver's watchdog follows while the tree commands the robot.
 //!
 //! A tree without skills (or whose skills are all substituted by test nodes) needs none of it
 //! and runs offline, as before.
@@ -13,7 +14,7 @@ use anyhow::Context as _;
 use executive::{Resources, Substitution, SubstitutionRules, Tree, TreeOptions};
 use interfaces::Keys;
 use interfaces::zenoh::Session;
-use skills::{GraspLog, RobotClock, RobotLink, Timeouts};
+use skills::{GraspLog, Heartbeats, RobotClock, RobotLink, Timeouts};
 
 /// Which clock a tree's Timeout, Delay, Sleep and skills count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -30,6 +31,8 @@ pub enum ClockChoice {
 #[derive(Debug)]
 pub struct RobotConnection {
     grasps: GraspLog,
+    /// The heartbeats to the driver's watchdog while the tree commands the robot.
+    _heartbeats: Option<Heartbeats>,
 }
 
 impl RobotConnection {
@@ -40,6 +43,7 @@ impl RobotConnection {
             let outcome = match &a.reason {
                 None if a.success => "held".to_owned(),
                 None => "not held".to_owned(),
+                Some(reason) if a.halted => format!("halted: {reason}"),
                 Some(reason) => format!("failed: {reason}"),
             };
             let _ = writeln!(
@@ -115,7 +119,23 @@ pub async fn connect(
                 path.display()
             )
         })?;
-    Ok((tree, Some(RobotConnection { grasps })))
+    // A tree of skills commands the robot: the driver's watchdog follows these heartbeats.
+    let heartbeats = if skilled {
+        Some(
+            Heartbeats::start(session, keys)
+                .await
+                .context("cannot start the heartbeats to the robot's watchdog")?,
+        )
+    } else {
+        None
+    };
+    Ok((
+        tree,
+        Some(RobotConnection {
+            grasps,
+            _heartbeats: heartbeats,
+        }),
+    ))
 }
 
 /// Longest wait for one liveliness answer while looking for the services.

@@ -20,7 +20,7 @@ use executive::{
 };
 use interfaces::Keys;
 use interfaces::zenoh::Session;
-use skills::{GraspLog, RobotLink, Timeouts};
+use skills::{GraspLog, Heartbeats, RobotLink, Timeouts};
 
 use super::ZenohArgs;
 use super::progress::Progress;
@@ -37,9 +37,15 @@ pub struct Args {
     /// Seed for placements, localisation error and sensor noise (default: the scenario's).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Simulated seconds per wall second while the robot waits (default: the scenario's).
+    /// Simulated seconds per wall second while the robot waits (default: the scenario's); with
+    /// `--realtime` the real-time factor of every motion too.
     #[arg(long)]
     pub speed: Option<f64>,
+    /// Execute each robot command over its duration ÷ the speed in wall time, publishing the
+    /// robot's state at 100 Hz while it moves, instead of at once (the clock then never jumps;
+    /// a halt stops the robot part-way; heartbeats feed the simulator's watchdog).
+    #[arg(long)]
+    pub realtime: bool,
     /// Print the score sheet as JSON on stdout: scenario, seed, success, reason, score (items,
     /// penalties), sim_time_s, wall_time_s, grasps and events.
     #[arg(long)]
@@ -107,10 +113,16 @@ fn build_world(
         eprintln!("error: {}{what}: {e}", args.scenario.display());
         ExitCode::from(2)
     })?;
-    Ok(match args.speed {
+    Ok(configure(args, simulation))
+}
+
+/// `--speed` and `--realtime` applied to a simulation.
+fn configure(args: &Args, simulation: sim::Simulation) -> sim::Simulation {
+    let simulation = match args.speed {
         Some(speed) => simulation.with_speed(speed),
         None => simulation,
-    })
+    };
+    simulation.with_realtime(args.realtime)
 }
 
 /// Runs `mantis run`.
@@ -127,6 +139,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     {
         eprintln!(
             "error: --speed {speed}: valid: a number from 0 to {} (simulated seconds per wall second)",
+            sim::MAX_SPEED
+        );
+        return Ok(ExitCode::from(2));
+    }
+    if args.realtime
+        && let Some(speed) = args.speed
+        && speed < sim::MIN_REALTIME_SPEED
+    {
+        eprintln!(
+            "error: --speed {speed} with --realtime: valid: a number from {} to {} (the real-time factor)",
+            sim::MIN_REALTIME_SPEED,
             sim::MAX_SPEED
         );
         return Ok(ExitCode::from(2));
@@ -222,7 +245,7 @@ fn run_trials(
         let trial_seed = seed
             .wrapping_add(1000 * i as u64)
             .wrapping_add(u64::from(k));
-        let mut simulation = match sim::Simulation::new(&trial, trial_seed) {
+        let simulation = match sim::Simulation::new(&trial, trial_seed) {
             Ok(s) => s,
             Err(e) => {
                 eprintln!(
@@ -232,9 +255,7 @@ fn run_trials(
                 return Ok(ExitCode::from(2));
             }
         };
-        if let Some(speed) = args.speed {
-            simulation = simulation.with_speed(speed);
-        }
+        let simulation = configure(args, simulation);
         let Some(finished) = runtime.block_on(run_scenario(
             args, &trial, simulation, trial_seed, false, signals,
         ))?
@@ -352,6 +373,13 @@ async fn run_scenario(
     let publisher =
         MonitorPublisher::start(&session, &keys, &tree, MonitorOptions::default()).await?;
     tree.attach_observer(Box::new(publisher.observer()));
+    // In real time the simulator's watchdog follows the run's heartbeats, as a driver in
+    // another process does (instant commands never run long enough to need it).
+    let heartbeats = if args.realtime {
+        Some(Heartbeats::start(&session, &keys).await?)
+    } else {
+        None
+    };
     let limit_s = scenario.file.scenario.time_limit_s;
     let limit = interfaces::seconds::duration_from_secs_at_most(
         "scenario.time_limit_s",
@@ -371,6 +399,7 @@ async fn run_scenario(
     };
     let outcome = tree.run_until(RunOptions::default(), stop).await;
     let sim_time_s = services.sim.clock().now_s();
+    drop(heartbeats);
     // The run's result stands whatever happens to its monitoring and recording.
     if let Err(e) = publisher
         .finish(&outcome, executive::Clock::now(&clock))

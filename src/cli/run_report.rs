@@ -16,8 +16,10 @@ pub struct GraspReport {
     pub kind: GraspKind,
     /// Whether it held the object.
     pub success: bool,
-    /// Why it failed.
+    /// Why it failed, or where the robot stopped when the tree halted it.
     pub reason: Option<String>,
+    /// The tree halted it while it ran (the robot was stopped); not a failure of the grasp.
+    pub halted: bool,
 }
 
 /// Where each movable body stood in the map, metres.
@@ -76,6 +78,7 @@ impl GraspReport {
                     kind: a.kind,
                     success: a.success,
                     reason: a.reason.clone(),
+                    halted: a.halted,
                 }
             })
             .collect()
@@ -152,7 +155,7 @@ impl RunReport {
             .iter()
             .map(|g| {
                 json!({"object": g.object, "kind": g.kind.as_str(), "success": g.success,
-                       "reason": g.reason})
+                       "halted": g.halted, "reason": g.reason})
             })
             .collect();
         json!({
@@ -193,7 +196,11 @@ impl RunReport {
         if !self.grasps.is_empty() {
             let _ = writeln!(out, "\ngrasps");
             for g in &self.grasps {
-                let result = if g.success { "held" } else { "failed" };
+                let result = match (g.success, g.halted) {
+                    (true, _) => "held",
+                    (false, true) => "halted",
+                    (false, false) => "failed",
+                };
                 let _ = write!(out, "  {:<5} {:<14} {result}", g.kind.as_str(), g.object);
                 match &g.reason {
                     Some(r) => {

@@ -24,12 +24,33 @@ pub struct Args {
     /// Snapshot resolution, WIDTHxHEIGHT (default: the scenario's camera).
     #[arg(long, value_name = "WxH", value_parser = parse_resolution)]
     pub resolution: Option<(u32, u32)>,
-    /// Simulated seconds per wall second between commands (default: the scenario's `sim.speed`).
+    /// Simulated seconds per wall second between commands (default: the scenario's
+    /// `sim.speed`); with `--realtime` the real-time factor of every motion too.
     #[arg(long)]
     pub speed: Option<f64>,
+    /// Execute each command over its duration ÷ the speed in wall time, publishing the state at
+    /// 100 Hz while it moves; `cmd/stop` and a newer command stop it part-way (reply `stopped`
+    /// with the pose reached), and the watchdog stops it when the commanding executive is gone
+    /// (docs/robot-motion.md). Without it every command ends at once.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Watchdog timeout with `--realtime`, milliseconds (30 to 10000): this long without the
+    /// executive's heartbeat, or its liveliness token gone, and every motion stops.
+    #[arg(long, value_name = "MS", default_value_t = 100, value_parser = parse_watchdog_ms)]
+    pub watchdog_ms: u64,
     /// Zenoh options.
     #[command(flatten)]
     pub zenoh: ZenohArgs,
+}
+
+fn parse_watchdog_ms(s: &str) -> Result<u64, String> {
+    let (min, max) = sim::WATCHDOG_RANGE_MS;
+    match s.parse::<u64>() {
+        Ok(ms) if (min..=max).contains(&ms) => Ok(ms),
+        _ => Err(format!(
+            "`{s}` is not a watchdog timeout; expected whole milliseconds from {min} to {max}"
+        )),
+    }
 }
 
 fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
@@ -70,6 +91,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         simulation = simulation.with_speed(speed);
     }
+    if args.realtime {
+        let speed = simulation.clock().speed();
+        anyhow::ensure!(
+            speed >= sim::MIN_REALTIME_SPEED,
+            "--realtime runs at the speed {speed} (--speed or the scenario's sim.speed); valid: {} to {}",
+            sim::MIN_REALTIME_SPEED,
+            sim::MAX_SPEED
+        );
+        simulation = simulation.with_realtime(true);
+    }
     if let Some(dir) = &args.snapshot {
         let [w, h] = simulation.settings().camera;
         let (w, h) = args.resolution.unwrap_or((w, h));
@@ -89,9 +120,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .context("cannot start the async runtime")?;
     runtime.block_on(async move {
         let session = args.zenoh.options().open().await?;
-        let service = sim::serve(&session, &keys, simulation).await?;
+        let options = sim::ServeOptions {
+            watchdog_timeout: std::time::Duration::from_millis(args.watchdog_ms),
+        };
+        let mode = if args.realtime {
+            format!("real time, watchdog {} ms", args.watchdog_ms)
+        } else {
+            "instant commands".to_owned()
+        };
+        let service = sim::serve_with(&session, &keys, simulation, options).await?;
         eprintln!(
-            "mantis sim: serving `{}` (seed {seed}) on mantis/{}/robot/…; Ctrl-C to stop",
+            "mantis sim: serving `{}` (seed {seed}, {mode}) on mantis/{}/robot/…; Ctrl-C to stop",
             scenario.file.scenario.name,
             keys.robot()
         );

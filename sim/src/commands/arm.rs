@@ -11,7 +11,7 @@ use parry3d::math::{Pose as Iso, Vector};
 
 use super::path::{angle_diff, lerp, phase_at};
 use crate::convert::{iso_from_pose, rotation_from_rpy, rpy};
-use crate::physics::sweep::{Motion, sweep};
+use crate::physics::sweep::Motion;
 use crate::robot::Robot;
 use crate::robot::kinematics::shoulder_base;
 use crate::robot::limits::within;
@@ -132,15 +132,12 @@ impl Simulation {
             travel_m: path.travel_m(),
             guards: Some((arm, &cmd.guards)),
         };
-        let result = sweep(
-            &mut self.world,
-            &motion,
-            &self.contact,
-            self.limits.ir_range_m,
-        );
+        let fraction = self.run_fraction(path.duration_s());
+        let result = self.sweep_part(&motion, fraction);
         self.world.robot.arm_mut(arm).t_base_grasp = path.pose_at(result.s_stop);
         self.world.sync_held();
         let outcome = self.sweep_outcome(&result, &format!("cmd/arm {arm}"));
+        let outcome = self.part_outcome(outcome, fraction);
         self.finish(outcome, f64::from(path.duration_s() * result.s_stop))
     }
 

@@ -7,7 +7,7 @@
 use interfaces::{BaseCommand, BaseTarget, CommandResult, Pose2};
 
 use super::path::{angle_diff, lerp};
-use crate::physics::sweep::{Motion, sweep};
+use crate::physics::sweep::Motion;
 use crate::robot::limits::within;
 use crate::simulation::Simulation;
 use crate::world::draw_localisation_error;
@@ -91,12 +91,14 @@ impl Simulation {
             travel_m: dist + dyaw.abs() * TURN_LEVER_M,
             guards: None,
         };
-        let result = sweep(&mut self.world, &motion, &self.contact, l.ir_range_m);
+        let fraction = self.run_fraction(duration);
+        let result = self.sweep_part(&motion, fraction);
         let end = pose_at(result.s_stop);
         self.world.robot.base_true = end;
         self.update_localisation(&start, &end, new_error);
         self.record_doors(&start, &end);
         let outcome = self.sweep_outcome(&result, "cmd/base");
+        let outcome = self.part_outcome(outcome, fraction);
         self.finish(outcome, f64::from(duration * result.s_stop))
     }
 

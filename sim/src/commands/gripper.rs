@@ -2,6 +2,7 @@
 
 use interfaces::{CommandOutcome, CommandResult, GripperAction, GripperCommand, PourCommand};
 
+use super::path::lerp;
 use crate::physics::{grasp, pour, release};
 use crate::robot::limits::within;
 use crate::simulation::Simulation;
@@ -21,9 +22,11 @@ impl Simulation {
                     return self.refuse(e);
                 }
                 release::release(&mut self.world, arm, &self.contact);
-                self.world.robot.arm_mut(arm).width_m = width_m as f32;
                 let duration = (width_m as f32 - before).abs() / speed;
-                self.finish(CommandOutcome::Reached, f64::from(duration))
+                let fraction = self.run_fraction(duration);
+                self.world.robot.arm_mut(arm).width_m = lerp(before, width_m as f32, fraction);
+                let outcome = self.part_outcome(CommandOutcome::Reached, fraction);
+                self.finish(outcome, f64::from(duration * fraction))
             }
             GripperAction::Close => {
                 if self.world.robot.arm(arm).held.is_some() {
@@ -31,6 +34,13 @@ impl Simulation {
                 }
                 let closed = grasp::close(&self.world, arm, &self.contact, self.limits.payload_kg);
                 let duration = (before - closed.width_m).abs() / speed;
+                let fraction = self.run_fraction(duration);
+                if fraction < 1.0 {
+                    // Stopped before the fingers met the object or each other: nothing held.
+                    self.world.robot.arm_mut(arm).width_m = lerp(before, closed.width_m, fraction);
+                    let outcome = self.part_outcome(CommandOutcome::Reached, fraction);
+                    return self.finish(outcome, f64::from(duration * fraction));
+                }
                 self.world.robot.arm_mut(arm).width_m = closed.width_m;
                 if let Some(mut held) = closed.held {
                     let id = held.body;
@@ -90,7 +100,15 @@ impl Simulation {
         if !holds_container {
             return self.refuse(format!("pour needs a container in the {} gripper", cmd.arm));
         }
-        let duration = 2.0 * cmd.tilt_rad.abs() as f32 / l.wrist_radps + l.pour_hold_s;
+        let tilt_s = cmd.tilt_rad.abs() as f32 / l.wrist_radps;
+        let duration = 2.0 * tilt_s + l.pour_hold_s;
+        let fraction = self.run_fraction(duration);
+        if fraction * duration < tilt_s {
+            // Stopped before the container was fully tilted: nothing ran out; the wrist turns
+            // back (the simulated hand keeps no tilt).
+            let outcome = self.part_outcome(CommandOutcome::Reached, fraction);
+            return self.finish(outcome, f64::from(duration * fraction));
+        }
         if let Some(out) = pour::pour(&mut self.world, cmd.arm, cmd.tilt_rad as f32) {
             tracing::debug!(
                 poured = out.poured.len(),
@@ -98,6 +116,7 @@ impl Simulation {
                 "pour"
             );
         }
-        self.finish(CommandOutcome::Reached, f64::from(duration))
+        let outcome = self.part_outcome(CommandOutcome::Reached, fraction);
+        self.finish(outcome, f64::from(duration * fraction))
     }
 }

@@ -6,9 +6,13 @@ use interfaces::{
 use parry3d::math::{Pose as Iso, Rotation, Vector};
 
 use super::path::{angle_diff, lerp};
-use crate::physics::sweep::{Motion, sweep};
+use crate::physics::sweep::Motion;
 use crate::robot::limits::within;
 use crate::simulation::Simulation;
+
+/// How long switching an arm's compliance takes, seconds (it applies at once; a stop during
+/// the switch leaves it switched).
+const COMPLIANCE_SWITCH_S: f32 = 0.1;
 
 impl Simulation {
     /// Executes a torso command; the arms move with the torso.
@@ -47,11 +51,13 @@ impl Simulation {
             travel_m: dlift.abs() + dyaw.abs() * 0.8,
             guards: None,
         };
-        let result = sweep(&mut self.world, &motion, &self.contact, l.ir_range_m);
+        let duration = (dlift.abs() / l.lift_speed_mps).max(dyaw.abs() / l.torso_turn_radps);
+        let fraction = self.run_fraction(duration);
+        let result = self.sweep_part(&motion, fraction);
         self.world.robot = at(result.s_stop);
         self.world.sync_held();
         let outcome = self.sweep_outcome(&result, "cmd/torso");
-        let duration = (dlift.abs() / l.lift_speed_mps).max(dyaw.abs() / l.torso_turn_radps);
+        let outcome = self.part_outcome(outcome, fraction);
         self.finish(outcome, f64::from(duration * result.s_stop))
     }
 
@@ -75,13 +81,20 @@ impl Simulation {
         )) {
             return self.refuse(e);
         }
-        let r = &mut self.world.robot;
-        let d = (cmd.pan_rad as f32 - r.head_pan_rad)
+        let (pan0, tilt0) = (
+            self.world.robot.head_pan_rad,
+            self.world.robot.head_tilt_rad,
+        );
+        let d = (cmd.pan_rad as f32 - pan0)
             .abs()
-            .max((cmd.tilt_rad as f32 - r.head_tilt_rad).abs());
-        r.head_pan_rad = cmd.pan_rad as f32;
-        r.head_tilt_rad = cmd.tilt_rad as f32;
-        self.finish(CommandOutcome::Reached, f64::from(d / l.head_radps))
+            .max((cmd.tilt_rad as f32 - tilt0).abs());
+        let duration = d / l.head_radps;
+        let fraction = self.run_fraction(duration);
+        let r = &mut self.world.robot;
+        r.head_pan_rad = lerp(pan0, cmd.pan_rad as f32, fraction);
+        r.head_tilt_rad = lerp(tilt0, cmd.tilt_rad as f32, fraction);
+        let outcome = self.part_outcome(CommandOutcome::Reached, fraction);
+        self.finish(outcome, f64::from(duration * fraction))
     }
 
     /// Sets an arm's compliant axes; making it stiff again clears the displacement.
@@ -94,11 +107,13 @@ impl Simulation {
                 a.displacement_m[k] = 0.0;
             }
         }
-        self.finish(CommandOutcome::Reached, 0.1)
+        let fraction = self.run_fraction(COMPLIANCE_SWITCH_S);
+        let outcome = self.part_outcome(CommandOutcome::Reached, fraction);
+        self.finish(outcome, f64::from(COMPLIANCE_SWITCH_S * fraction))
     }
 
-    /// Stops every motion. Commands run to completion when they are received, so nothing is
-    /// moving: the reply is the current state.
+    /// Stops every motion. A command in progress is stopped by the service before this runs
+    /// (in instant mode nothing is ever in progress): the reply is the state it stands in.
     pub fn stop(&mut self, _cmd: &StopCommand) -> CommandResult {
         self.tick();
         self.finish(CommandOutcome::Reached, 0.0)
