@@ -1,8 +1,9 @@
 //! The driver's watchdog across processes: `mantis sim --realtime` serves the robot,
 //! `mantis exec` turns the base (3 s), the test kills `mantis exec` with SIGKILL mid-motion
-//! and measures, from the kill, when the published state shows the base at rest where it
-//! stays: well before the turn would have ended, within a bound generous for a loaded 2-core
-//! machine (the watchdog's timeout is 100 ms; the measured figure is printed).
+//! (its liveliness token ends) or freezes it with SIGSTOP (its connection stays, its
+//! heartbeats stop) and measures, from the signal, when the published state shows the base at
+//! rest where it stays: well before the turn would have ended, within a bound generous for a
+//! loaded 2-core machine (the watchdog's timeout is 100 ms; the measured figures are printed).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "support/child.rs"]
@@ -19,8 +20,9 @@ const START: Duration = Duration::from_secs(30);
 /// The bound on kill-to-rest: the watchdog's 100 ms, plus room for a loaded machine.
 const STOP_BOUND: Duration = Duration::from_millis(1000);
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn killing_exec_mid_motion_stops_the_robot_within_the_watchdog_time() {
+/// Turns the base with `mantis exec`, sends `signal` to it mid-turn; the time from the signal
+/// to the state at rest, and how far the base turned.
+async fn interrupt_a_turn(signal: &str, robot: &str) -> (Duration, f64) {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
     let _sim = Mantis::start(&[
         "sim",
@@ -29,13 +31,15 @@ async fn killing_exec_mid_motion_stops_the_robot_within_the_watchdog_time() {
         "--speed",
         "1",
         "--robot",
-        "watchdog",
+        robot,
         "--listen",
         &endpoint,
     ]);
-    let keys = Keys::new("watchdog").unwrap();
-    let mut options = ZenohOptions::default();
-    options.connect = vec![endpoint.clone()];
+    let keys = Keys::new(robot).unwrap();
+    let options = ZenohOptions {
+        connect: vec![endpoint.clone()],
+        ..ZenohOptions::default()
+    };
     let session = options.open().await.unwrap();
     let deadline = Instant::now() + START;
     let start: RobotState = loop {
@@ -69,11 +73,11 @@ async fn killing_exec_mid_motion_stops_the_robot_within_the_watchdog_time() {
         .await
         .unwrap();
 
-    let mut exec = Mantis::start(&[
+    let exec = Mantis::start(&[
         "exec",
         &tree("watchdog_turn.xml"),
         "--robot",
-        "watchdog",
+        robot,
         "--connect",
         &endpoint,
         "--connect-timeout",
@@ -90,9 +94,12 @@ async fn killing_exec_mid_motion_stops_the_robot_within_the_watchdog_time() {
         assert!(Instant::now() < deadline, "the base did not start turning");
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
-    exec.child.kill().unwrap();
+    let sent = std::process::Command::new("kill")
+        .args([signal, &exec.child.id().to_string()])
+        .status()
+        .unwrap();
     let killed = Instant::now();
-    exec.child.wait().unwrap();
+    assert!(sent.success(), "kill {signal} failed");
     tokio::time::sleep(Duration::from_millis(1500)).await;
 
     let rest = call::<(), RobotState>(&session, &keys.robot_state_query(), &(), START)
@@ -116,17 +123,37 @@ async fn killing_exec_mid_motion_stops_the_robot_within_the_watchdog_time() {
         .expect("no state after the base came to rest");
     let latency = rested.saturating_duration_since(killed);
     println!(
-        "kill -9 to rest: {:.0} ms ({moving_after_kill} moving states after the kill); turned {:.2} of 3.0 rad",
+        "kill {signal} to rest: {:.0} ms ({moving_after_kill} moving states after it); turned {:.2} of 3.0 rad",
         latency.as_secs_f64() * 1e3,
         turned(rest)
     );
+    // Dropping `exec` kills it (a stopped process too).
+    drop(exec);
+    (latency, turned(rest))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn killing_exec_mid_motion_stops_the_robot_within_the_watchdog_time() {
+    let (latency, turned) = interrupt_a_turn("-KILL", "watchdog_kill").await;
     assert!(
-        turned(rest) < 2.5,
-        "the base turned {:.2} rad: the watchdog did not stop it",
-        turned(rest)
+        turned < 2.5,
+        "the base turned {turned:.2} rad: the watchdog did not stop it"
     );
     assert!(
         latency < STOP_BOUND,
         "the base came to rest {latency:?} after the kill"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_frozen_exec_stops_the_robot_when_its_heartbeats_stop() {
+    let (latency, turned) = interrupt_a_turn("-STOP", "watchdog_freeze").await;
+    assert!(
+        turned < 2.5,
+        "the base turned {turned:.2} rad: the watchdog did not stop it"
+    );
+    assert!(
+        latency < STOP_BOUND,
+        "the base came to rest {latency:?} after the freeze"
     );
 }

@@ -45,9 +45,9 @@ pub(crate) struct RunningCommand {
 /// What starting a command gave.
 pub(crate) enum Started {
     /// It ended at once (refused, or nothing to move).
-    Done(CommandResult),
+    Done(Box<CommandResult>),
     /// It runs; the reply comes on the receiver.
-    Running(RunningCommand, oneshot::Receiver<Reply>),
+    Running(Box<RunningCommand>, oneshot::Receiver<Reply>),
 }
 
 impl RunningCommand {
@@ -57,7 +57,7 @@ impl RunningCommand {
         let rng0 = sim.localisation_rng.clone();
         let result = run(sim);
         if result.duration_s <= 0.0 {
-            return Started::Done(result);
+            return Started::Done(Box::new(result));
         }
         let end_world = std::mem::replace(&mut sim.world, world0.clone());
         let end_rng = std::mem::replace(&mut sim.localisation_rng, rng0.clone());
@@ -73,7 +73,7 @@ impl RunningCommand {
             started: Instant::now(),
             reply,
         };
-        Started::Running(running, receiver)
+        Started::Running(Box::new(running), receiver)
     }
 
     /// Simulated seconds since the start at `speed`.

@@ -87,7 +87,7 @@ pub enum ServiceError {
 struct Shared {
     sim: Mutex<Simulation>,
     /// The command running in real time (lock order: `sim`, then `running`, then `watchdog`).
-    running: Mutex<Option<RunningCommand>>,
+    running: Mutex<Option<Box<RunningCommand>>>,
     watchdog: Mutex<Watchdog>,
     /// The clock's speed in real-time mode; `None` in instant mode.
     realtime_speed: Option<f64>,
@@ -224,7 +224,7 @@ async fn realtime_command(
             .take()
             .map(|stopped| stopped.stop(&mut sim, speed, preempt));
         let started = match RunningCommand::start(&mut sim, run) {
-            Started::Done(result) => Ok(result),
+            Started::Done(result) => Ok(*result),
             Started::Running(command, reply) => {
                 *running = Some(command);
                 Err(reply)

@@ -115,7 +115,7 @@ fn log_halted_attempt(
     grasp: &Grasp,
     target: &interfaces::PerceivedObject,
 ) {
-    let (ctx2, link, grasp, target) = (ctx.clone(), link.clone(), grasp.clone(), target.clone());
+    let (ctx2, link, grasp, target) = (ctx.clone(), link.clone(), *grasp, target.clone());
     ctx.on_halt(async move {
         let reason = match stop_after_halt(&ctx2, &link).await {
             Some(state) => {
