@@ -6,16 +6,19 @@
 //! the robot stopped (no state after it shows the arm moving).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "support/state_samples.rs"]
+mod state_samples;
+
 use std::path::Path;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use executive::{NodeModel, NodeStatus, Registry, Resources, RunOptions, TreeOptions};
 use interfaces::zenoh::Session;
 use interfaces::{
     Arm, ArmCommand, CommandOutcome, CommandResult, HeadCommand, Keys, OrientationChange, Pose,
-    RobotState, StopCause, StopCommand, ZenohOptions, call, codec,
+    RobotState, StopCause, StopCommand, ZenohOptions, call,
 };
 use skills::{RobotLink, Timeouts};
 
@@ -168,19 +171,8 @@ async fn a_reactive_sequence_halts_a_running_arm_motion_and_waits_for_the_stop()
         .unwrap();
     assert!(out.outcome.is_reached(), "{out:?}");
 
-    let samples: Arc<Mutex<Vec<(Instant, Pose)>>> = Arc::default();
-    let sink = samples.clone();
-    let _states = session
-        .declare_subscriber(keys.robot_state())
-        .callback(move |s| {
-            if let Ok(st) = codec::decode::<RobotState>(&s.payload().to_bytes()) {
-                sink.lock()
-                    .unwrap()
-                    .push((Instant::now(), st.right.ee_pose));
-            }
-        })
-        .await
-        .unwrap();
+    let (_states, samples) =
+        state_samples::record(&session, keys.robot_state(), |s| s.right.ee_pose).await;
 
     let keep_moving = Arc::new(AtomicBool::new(true));
     let flag = keep_moving.clone();

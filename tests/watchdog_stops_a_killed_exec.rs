@@ -8,21 +8,22 @@
 
 #[path = "support/child.rs"]
 mod child;
+#[path = "support/state_samples.rs"]
+mod state_samples;
 
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use child::{Mantis, free_port, tree};
-use interfaces::{Keys, RobotState, ZenohOptions, call, codec};
+use interfaces::{Keys, RobotState, ZenohOptions, call};
 
 /// Longest a part may take to come up or the base to start turning.
 const START: Duration = Duration::from_secs(30);
 /// The bound on kill-to-rest: the watchdog's 100 ms, plus room for a loaded machine.
 const STOP_BOUND: Duration = Duration::from_millis(1000);
 
-/// Turns the base with `mantis exec`, sends `signal` to it mid-turn; the time from the signal
-/// to the state at rest, and how far the base turned.
-async fn interrupt_a_turn(signal: &str, robot: &str) -> (Duration, f64) {
+/// Turns the base with `mantis exec`, sends `signal` to it mid-turn, and checks that the base
+/// came to rest part-way within [`STOP_BOUND`] of the signal.
+async fn interrupt_a_turn(signal: &str, robot: &str) {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
     let _sim = Mantis::start(&[
         "sim",
@@ -59,19 +60,8 @@ async fn interrupt_a_turn(signal: &str, robot: &str) -> (Duration, f64) {
         }
     };
     let yaw0 = start.t_map_base.yaw_rad;
-    let samples: Arc<Mutex<Vec<(Instant, f64)>>> = Arc::default();
-    let sink = samples.clone();
-    let _states = session
-        .declare_subscriber(keys.robot_state())
-        .callback(move |s| {
-            if let Ok(st) = codec::decode::<RobotState>(&s.payload().to_bytes()) {
-                sink.lock()
-                    .unwrap()
-                    .push((Instant::now(), st.t_map_base.yaw_rad));
-            }
-        })
-        .await
-        .unwrap();
+    let (_states, samples) =
+        state_samples::record(&session, keys.robot_state(), |s| s.t_map_base.yaw_rad).await;
 
     let exec = Mantis::start(&[
         "exec",
@@ -129,31 +119,23 @@ async fn interrupt_a_turn(signal: &str, robot: &str) -> (Duration, f64) {
     );
     // Dropping `exec` kills it (a stopped process too).
     drop(exec);
-    (latency, turned(rest))
+    assert!(
+        turned(rest) < 2.5,
+        "the base turned {:.2} rad after kill {signal}: the watchdog did not stop it",
+        turned(rest)
+    );
+    assert!(
+        latency < STOP_BOUND,
+        "the base came to rest {latency:?} after kill {signal}"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn killing_exec_mid_motion_stops_the_robot_within_the_watchdog_time() {
-    let (latency, turned) = interrupt_a_turn("-KILL", "watchdog_kill").await;
-    assert!(
-        turned < 2.5,
-        "the base turned {turned:.2} rad: the watchdog did not stop it"
-    );
-    assert!(
-        latency < STOP_BOUND,
-        "the base came to rest {latency:?} after the kill"
-    );
+    interrupt_a_turn("-KILL", "watchdog_kill").await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_frozen_exec_stops_the_robot_when_its_heartbeats_stop() {
-    let (latency, turned) = interrupt_a_turn("-STOP", "watchdog_freeze").await;
-    assert!(
-        turned < 2.5,
-        "the base turned {turned:.2} rad: the watchdog did not stop it"
-    );
-    assert!(
-        latency < STOP_BOUND,
-        "the base came to rest {latency:?} after the freeze"
-    );
+    interrupt_a_turn("-STOP", "watchdog_freeze").await;
 }

@@ -109,10 +109,13 @@ impl Shared {
         }
     }
 
+    /// The events not yet published. In real-time mode the world is put back to a command's
+    /// start now and then, with fewer events than were published: the count never goes back,
+    /// so nothing is published twice.
     fn drain_events(&self, sim: &Simulation) -> Vec<WorldEvent> {
         let mut sent = lock(&self.events_sent);
         let new = sim.world.events.get(*sent..).unwrap_or_default().to_vec();
-        *sent = sim.world.events.len();
+        *sent = (*sent).max(sim.world.events.len());
         new
     }
 }
