@@ -1,17 +1,9 @@
 //! Interpolation of motions: angles along the shortest way, and the three phases of an arm
 //! move (orientation changed at the start, along the line, at the end).
 
-use std::f32::consts::{PI, TAU};
-
-/// The shortest signed difference `b − a`, in `(-π, π]`.
+/// The shortest signed difference `b − a`, in `(-π, π]` ([`interfaces::wrap_angle`]).
 pub fn angle_diff(a: f32, b: f32) -> f32 {
-    let mut d = (b - a) % TAU;
-    if d > PI {
-        d -= TAU;
-    } else if d <= -PI {
-        d += TAU;
-    }
-    d
+    interfaces::wrap_angle(f64::from(b - a)) as f32
 }
 
 /// Linear interpolation.
@@ -48,6 +40,6 @@ mod tests {
         assert_eq!(i, 1);
         assert!((f - 0.5).abs() < 1e-6);
         assert_eq!(phase_at(&[0.0, 2.0, 0.0], 1.0), (1, 1.0));
-        assert!((angle_diff(3.0, -3.0) - (TAU - 6.0)).abs() < 1e-5);
+        assert!((angle_diff(3.0, -3.0) - (std::f32::consts::TAU - 6.0)).abs() < 1e-5);
     }
 }
