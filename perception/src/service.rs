@@ -28,7 +28,7 @@ use interfaces::{
 use tokio::sync::Notify;
 
 use crate::perceiver::{Perceiver, Tracking, note_scene};
-use crate::pipeline::{PerceptionParams, SegmentationMethod};
+use crate::pipeline::PerceptionParams;
 use crate::tracker::TrackerParams;
 
 /// How the service runs.
@@ -62,15 +62,12 @@ impl ServiceConfig {
 }
 
 impl ServiceConfig {
-    /// The pipeline parameters the service runs with by default; `mantis replay --perception`
-    /// perceives recorded frames again with the same.
+    /// The pipeline parameters the service runs with by default (the organized segmentation;
+    /// `mantis run --segmentation euclidean` and `mantis perception --segmentation euclidean`
+    /// select the seed paper's clustering); `mantis replay --perception` perceives recorded
+    /// frames again with the same.
     pub fn default_params() -> PerceptionParams {
-        // Euclidean clustering until the scenario runs pass with the organized segmentation
-        // (with it, pick_three_objects, breakfast and Table II lose runs).
-        PerceptionParams {
-            segmentation: SegmentationMethod::Euclidean,
-            ..PerceptionParams::default()
-        }
+        PerceptionParams::default()
     }
 }
 

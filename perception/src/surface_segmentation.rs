@@ -27,13 +27,20 @@
 //! 5. Parts of one object that the cuts separate join it: the inside of an open container seen
 //!    over its near rim, and a part hanging on an object's side such as a handle (see
 //!    `merge_attached_parts` for the tests that tell them from an object behind or on another).
+//! 6. What lies inside another segment's footprint without resting on its top joins it: the
+//!    contents of a container, its floor and the inner face of its far wall (which the crease
+//!    along the floor and the depth jump over the near wall cut off). An object standing on
+//!    another starts at the other's top, and one under another reaches lower than it: both
+//!    stay apart. A fragment too small for an object inside an object's footprint joins it
+//!    rather than stand in it as an obstacle (`merge_contents`).
 //!
 //! Cost: a few passes over the points with flat per-pixel arrays; no allocation per point.
 
 use crate::cloud::OrganizedCloud;
 use crate::depth_noise::DepthNoise;
+use crate::hull::ConvexHull;
 use crate::normals::Normals;
-use crate::tabletop::PointsAbove;
+use crate::tabletop::{PointsAbove, footprint_hull_xy};
 
 /// Parameters of the organized segmentation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,6 +84,15 @@ pub struct SurfaceParams {
     /// A segment whose lowest point lies within this distance of a neighbour's top rests on
     /// that neighbour (a box on a box), metres; about the width of a crease band.
     pub support_band_m: f32,
+    /// A segment lies inside another's footprint when its points lie within this distance
+    /// of that footprint's convex hull (base frame, horizontal), metres: a wall's thickness.
+    pub contents_margin_m: f32,
+    /// Smallest fraction of a segment's points inside another's footprint for it to lie
+    /// inside it.
+    pub min_contents_fraction: f32,
+    /// A container reaches down to what lies in it: its lowest point lies at most this far
+    /// above theirs, metres (a box on a wider box is not in it).
+    pub contents_floor_m: f32,
 }
 
 impl Default for SurfaceParams {
@@ -95,6 +111,9 @@ impl Default for SurfaceParams {
             floating_m: 0.02,
             max_hanging_low_fraction: 0.05,
             support_band_m: 0.04,
+            contents_margin_m: 0.01,
+            min_contents_fraction: 0.9,
+            contents_floor_m: 0.02,
         }
     }
 }
@@ -125,6 +144,13 @@ pub struct SurfaceSegmenter {
     remap: Vec<u32>,
     shapes: Vec<SegmentShape>,
     supported: Vec<bool>,
+    /// Per segment: its horizontal box in the base frame, `[min x, max x, min y, max y]`.
+    footprints: Vec<[f32; 4]>,
+    /// Point indices grouped by segment: segment `l` owns `members[starts[l]..starts[l + 1]]`.
+    members: Vec<u32>,
+    starts: Vec<u32>,
+    hull_x: Vec<f32>,
+    hull_y: Vec<f32>,
     components: usize,
 }
 
@@ -313,6 +339,7 @@ impl SurfaceSegmenter {
             params.max_crease_border_fraction,
         );
         self.merge_attached_parts(&surface, above, 2 * stride, params);
+        self.merge_contents(&surface, above, params, min_points);
         for &p in pixels {
             self.slot[p as usize] = NONE;
         }
@@ -658,6 +685,162 @@ impl SurfaceSegmenter {
             }
         }
         self.renumber();
+    }
+
+    /// Joins each segment that lies inside another's footprint and does not rest on its top
+    /// to that other (module docs, step 6): at least `min_contents_fraction` of its points lie
+    /// within `contents_margin_m` of the other's footprint hull, its bottom lies more than
+    /// `support_band_m` below the other's top, and the other reaches down to it (its bottom at
+    /// most `contents_floor_m` higher); a segment smaller than `min_points` (a fragment, not an
+    /// object) needs only the footprint test. Renumbers.
+    fn merge_contents(
+        &mut self,
+        s: &Surface<'_>,
+        above: &PointsAbove,
+        params: &SurfaceParams,
+        min_points: usize,
+    ) {
+        let m = self.components;
+        if m < 2 {
+            return;
+        }
+        self.measure_shapes(s, above, params.floating_m);
+        self.measure_footprints(above);
+        self.parent.clear();
+        self.parent.extend(0..m as u32);
+        let margin = params.contents_margin_m;
+        let mut hulls: Vec<Option<ConvexHull>> = vec![None; m];
+        for b in 0..m {
+            let fb = self.footprints[b];
+            let eb = self.shapes[b];
+            // A fragment too small for an object (isolated points the cuts left) needs no
+            // height test: it is part of what it lies in, not an obstacle inside it.
+            let fragment = (eb.points as usize) < min_points;
+            // Each segment joins one other: the one with the smallest footprint that holds it
+            // (a fragment between two stacked boxes must not join them).
+            let mut best: Option<(usize, f32)> = None;
+            for (a, hull) in hulls.iter_mut().enumerate() {
+                let (fa, ea) = (self.footprints[a], self.shapes[a]);
+                let within = fb[0] >= fa[0] - margin
+                    && fb[1] <= fa[1] + margin
+                    && fb[2] >= fa[2] - margin
+                    && fb[3] <= fa[3] + margin;
+                let lies_in = eb.bottom < ea.top - params.support_band_m
+                    && ea.bottom <= eb.bottom + params.contents_floor_m;
+                let area = (fa[1] - fa[0]) * (fa[3] - fa[2]);
+                if a == b
+                    || !within
+                    || !(fragment || lies_in)
+                    || best.is_some_and(|(_, smallest)| smallest <= area)
+                {
+                    continue;
+                }
+                if hull.is_none() {
+                    *hull = Some(self.footprint_of(above, a));
+                }
+                if let Some(hull) = hull
+                    && self.inside_fraction(above, b, hull, margin) >= params.min_contents_fraction
+                {
+                    best = Some((a, area));
+                }
+            }
+            if let Some((a, _)) = best {
+                union(&mut self.parent, a as u32, b as u32);
+            }
+        }
+        self.renumber();
+    }
+
+    /// Per segment: its horizontal box (`self.footprints`) and its points grouped
+    /// (`self.members`, `self.starts`).
+    fn measure_footprints(&mut self, above: &PointsAbove) {
+        let m = self.components;
+        self.footprints.clear();
+        self.footprints.resize(
+            m,
+            [
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+            ],
+        );
+        self.starts.clear();
+        self.starts.resize(m + 1, 0);
+        for (k, (&x, &y)) in above.x.iter().zip(&above.y).enumerate() {
+            let l = self.labels[k] as usize;
+            let f = &mut self.footprints[l];
+            *f = [f[0].min(x), f[1].max(x), f[2].min(y), f[3].max(y)];
+            self.starts[l + 1] += 1;
+        }
+        for l in 0..m {
+            self.starts[l + 1] += self.starts[l];
+        }
+        self.members.clear();
+        self.members.resize(self.labels.len(), 0);
+        self.remap.clear();
+        self.remap.extend_from_slice(&self.starts[..m]);
+        for (k, &l) in self.labels.iter().enumerate() {
+            let slot = &mut self.remap[l as usize];
+            self.members[*slot as usize] = k as u32;
+            *slot += 1;
+        }
+    }
+
+    /// The points of segment `l`.
+    fn members_of(&self, l: usize) -> &[u32] {
+        &self.members[self.starts[l] as usize..self.starts[l + 1] as usize]
+    }
+
+    /// The convex hull of segment `a`'s horizontal footprint.
+    fn footprint_of(&mut self, above: &PointsAbove, a: usize) -> ConvexHull {
+        let (mut xs, mut ys) = (
+            std::mem::take(&mut self.hull_x),
+            std::mem::take(&mut self.hull_y),
+        );
+        xs.clear();
+        ys.clear();
+        for &k in self.members_of(a) {
+            xs.push(above.x[k as usize]);
+            ys.push(above.y[k as usize]);
+        }
+        let hull = footprint_hull_xy(&xs, &ys);
+        (self.hull_x, self.hull_y) = (xs, ys);
+        hull
+    }
+
+    /// Fraction of segment `b`'s points within `margin_m` of `hull` (each moved `margin_m`
+    /// towards the hull's centre before the test).
+    fn inside_fraction(
+        &self,
+        above: &PointsAbove,
+        b: usize,
+        hull: &ConvexHull,
+        margin_m: f32,
+    ) -> f32 {
+        let vertices = hull.vertices();
+        if vertices.len() < 3 {
+            return 0.0;
+        }
+        let n = vertices.len() as f64;
+        let centre = vertices
+            .iter()
+            .fold([0.0, 0.0], |c, v| [c[0] + v[0] / n, c[1] + v[1] / n]);
+        let members = self.members_of(b);
+        let mut wedge = 0;
+        let inside = members
+            .iter()
+            .filter(|&&k| {
+                let p = [
+                    f64::from(above.x[k as usize]),
+                    f64::from(above.y[k as usize]),
+                ];
+                let (dx, dy) = (centre[0] - p[0], centre[1] - p[1]);
+                let step = (f64::from(margin_m) / dx.hypot(dy).max(1e-9)).min(1.0);
+                hull.contains_from([p[0] + step * dx, p[1] + step * dy], &mut wedge)
+            })
+            .count();
+        inside as f32 / members.len().max(1) as f32
     }
 }
 

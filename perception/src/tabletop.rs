@@ -240,18 +240,23 @@ const FOOTPRINT_BIN_M: f32 = 0.005;
 /// The convex hull of the horizontal projection of `points`, from the smallest and largest y in
 /// each 5 mm bin of x (a subset of the points, so the hull lies inside the true one and within
 /// one bin of it), in linear time.
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn footprint_hull(points: &PointsAbove) -> ConvexHull {
-    let min_x = points.x.iter().copied().fold(f32::INFINITY, f32::min);
-    let max_x = points.x.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    if points.is_empty() || max_x < min_x {
+    footprint_hull_xy(&points.x, &points.y)
+}
+
+/// [`footprint_hull`] of the points `(xs[i], ys[i])` (base frame, metres).
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+pub fn footprint_hull_xy(xs: &[f32], ys: &[f32]) -> ConvexHull {
+    let min_x = xs.iter().copied().fold(f32::INFINITY, f32::min);
+    let max_x = xs.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    if xs.is_empty() || max_x < min_x {
         return ConvexHull::default();
     }
     let per_m = 1.0 / FOOTPRINT_BIN_M;
     let bins = (((max_x - min_x) * per_m) as usize + 1).min(4096);
     // Per bin: (smallest y, its x, largest y, its x).
     let mut ends = vec![(f32::INFINITY, 0.0f32, f32::NEG_INFINITY, 0.0f32); bins];
-    for (&x, &y) in points.x.iter().zip(&points.y) {
+    for (&x, &y) in xs.iter().zip(ys) {
         let b = (((x - min_x) * per_m) as usize).min(bins - 1);
         let e = &mut ends[b];
         if y < e.0 {

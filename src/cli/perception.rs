@@ -20,6 +20,10 @@ pub struct Args {
     /// (as `mantis run` does; the camera then renders nothing nobody asked for).
     #[arg(long)]
     pub no_stream: bool,
+    /// Segmentation: `organized` (default: cuts at depth jumps and concave creases) or
+    /// `euclidean` (the seed paper's clustering).
+    #[arg(long, value_name = "organized|euclidean", value_parser = super::perceive::parse_segmentation)]
+    pub segmentation: Option<perception::SegmentationMethod>,
 }
 
 /// Runs the service until Ctrl-C.
@@ -31,6 +35,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let mut config = ServiceConfig::new(keys.clone());
         config.trigger_timeout = Duration::from_millis(args.trigger_timeout_ms);
         config.subscribe = !args.no_stream;
+        if let Some(method) = args.segmentation {
+            config.params.segmentation = method;
+        }
         let service = start(&session, config).await?;
         eprintln!(
             "perception: frames from {}, scenes on {}, queries on {}; Ctrl-C stops",

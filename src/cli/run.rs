@@ -48,6 +48,10 @@ pub struct Args {
     /// channels, to this MCAP file (it must not exist yet; not with a `[trials]` scenario).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
+    /// Perception's segmentation: `organized` (default: cuts at depth jumps and concave
+    /// creases) or `euclidean` (the seed paper's clustering).
+    #[arg(long, value_name = "organized|euclidean", value_parser = super::perceive::parse_segmentation)]
+    pub segmentation: Option<perception::SegmentationMethod>,
     /// Zenoh options (`--robot` overrides the scenario's robot name).
     #[command(flatten)]
     pub zenoh: ZenohArgs,
@@ -73,6 +77,7 @@ async fn start_services(
     session: &Session,
     keys: &Keys,
     simulation: sim::Simulation,
+    segmentation: Option<perception::SegmentationMethod>,
 ) -> anyhow::Result<Services> {
     let sim = sim::serve(session, keys, simulation)
         .await
@@ -81,6 +86,9 @@ async fn start_services(
     // stream, so the simulator renders nothing nobody reads and the run depends on its seed.
     let mut config = perception::service::ServiceConfig::new(keys.clone());
     config.subscribe = false;
+    if let Some(method) = segmentation {
+        config.params.segmentation = method;
+    }
     let perception = perception::service::start(session, config)
         .await
         .context("cannot start perception")?;
@@ -313,7 +321,7 @@ async fn run_scenario(
         .open()
         .await
         .context("cannot open the Zenoh session")?;
-    let services = start_services(&session, &keys, simulation).await?;
+    let services = start_services(&session, &keys, simulation, args.segmentation).await?;
     let clock = SimTime(services.sim.clock());
     let grasps = GraspLog::new();
     let link = RobotLink::new(session.clone(), keys.clone(), Timeouts::default());
