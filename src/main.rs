@@ -31,6 +31,9 @@ enum Command {
     /// One-shot table-top perception of a PCD file or a 16-bit PNG depth image.
     Perceive(cli::perceive::Args),
     /// Score perception's segmentation on labelled PCD files (per scene and in total).
+    ///
+    /// What is scored, the `--json` format (every field and unit) and how to label your own
+    /// scenes: docs/eval-seg.md in the repository.
     EvalSeg(cli::eval_seg::Args),
     /// The perception service: depth frames in, tracked objects out, queries answered.
     Perception(cli::perception::Args),

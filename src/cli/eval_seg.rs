@@ -24,7 +24,8 @@ pub struct Args {
     /// learn2 before learn10).
     #[arg(required = true)]
     pub paths: Vec<PathBuf>,
-    /// Print one JSON object instead of text.
+    /// Print one JSON object instead of text: `scenes` (per file) and `total`; every field and
+    /// unit in docs/eval-seg.md.
     #[arg(long)]
     pub json: bool,
     /// Segmentation method (default: the pipeline's default, organized).
