@@ -61,6 +61,15 @@ pub enum CloudError {
     /// The subsampling step is zero.
     #[error("subsampling step must be at least 1")]
     Step,
+    /// An unorganized cloud has no point in front of the camera to re-project.
+    #[error(
+        "none of the {points} points of the unorganized cloud lies in front of the camera (z > 0, \
+         camera optical frame: x right, y down, z forward); give the cloud in the camera's frame"
+    )]
+    NoPointInFront {
+        /// Points in the cloud.
+        points: usize,
+    },
 }
 
 /// An organized cloud of `width × height` points in the camera optical frame (x right, y down,

@@ -53,6 +53,7 @@ mod perceiver;
 mod pipeline;
 mod plane;
 mod render;
+mod reprojection;
 mod segmentation_score;
 pub mod service;
 mod surface_segmentation;
@@ -83,6 +84,7 @@ pub use render::{
     Picture, RenderError, Swatch, legend_entries, legend_size, object_colour, render,
     scale_bar_length, text_scale, write_png,
 };
+pub use reprojection::{MAX_SIDE_PX, SENSOR_FOCAL_PX, UnorganizedPoints, reproject};
 pub use segmentation_score::{SegmentationScore, score_segmentation};
 pub use surface_segmentation::{SurfaceParams, SurfaceSegmenter};
 pub use tabletop::{PointsAbove, TabletopParams, points_above, support_hull};

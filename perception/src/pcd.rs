@@ -1,5 +1,6 @@
-//! Reader for organized PCD files (PCL's point cloud format, v0.6/v0.7): `DATA ascii`,
-//! `binary` (point-major) and `binary_compressed` (LZF, field-major).
+//! Reader for PCD files (PCL's point cloud format, v0.6/v0.7): `DATA ascii`, `binary`
+//! (point-major) and `binary_compressed` (LZF, field-major). An unorganized cloud (`HEIGHT 1`)
+//! is re-projected into an organized image (the `reprojection` module).
 //!
 //! The fields `x`, `y`, `z` are required; `rgb` / `rgba` (packed `0x00RRGGBB`, as PCL writes
 //! them) become the cloud's colour and `label` its ground-truth labels; other fields are
@@ -18,6 +19,7 @@ use interfaces::image_size::{ImageLimits, ImageSizeError};
 
 use crate::cloud::{CloudError, OrganizedCloud};
 use crate::lzf::{self, LzfError};
+use crate::reprojection::{UnorganizedPoints, reproject};
 
 /// A PCD file that cannot be read.
 #[derive(Debug, thiserror::Error)]
@@ -117,7 +119,8 @@ struct Header {
     lines: usize,
 }
 
-/// Reads an organized PCD file into a cloud (camera optical frame, metres, NaN at holes).
+/// Reads a PCD file into an organized cloud (camera optical frame, metres, NaN at holes); an
+/// unorganized one (`HEIGHT 1`) is re-projected (`reproject`).
 ///
 /// Only a regular file is read (not a device such as `/dev/zero`, nor a pipe).
 pub fn read_pcd(path: &Path) -> Result<OrganizedCloud, PcdError> {
@@ -297,9 +300,17 @@ impl HeaderLines {
             source,
         };
         let side = |v: usize| u64::try_from(v).unwrap_or(u64::MAX);
-        let points = limits
-            .pixels(side(width), side(height))
-            .map_err(too_large)?;
+        // An unorganized cloud (one row) may be longer than an image's side; it is re-projected
+        // into an image within the limits, so only its point count is checked here.
+        let (check_w, check_h) = if height == 1 {
+            let n = side(width);
+            let w = n.isqrt().max(1);
+            (w, n.div_ceil(w))
+        } else {
+            (side(width), side(height))
+        };
+        limits.pixels(check_w, check_h).map_err(too_large)?;
+        let points = width.saturating_mul(height);
         // At most 4096 elements of 8 bytes per field (`assemble_fields`), so no field
         // overflows; the sum over the fields and the section are checked.
         let stride = fields
@@ -313,7 +324,7 @@ impl HeaderLines {
                 })
             })?;
         limits
-            .bytes(side(width), side(height), side(stride))
+            .bytes(check_w, check_h, side(stride))
             .map_err(too_large)?;
         Ok(Header {
             fields,
@@ -481,6 +492,17 @@ impl Columns {
             path: path.to_owned(),
             source,
         };
+        if header.height == 1 && header.width > 1 {
+            // Unorganized: re-projected into an image.
+            return reproject(UnorganizedPoints {
+                x: &self.x,
+                y: &self.y,
+                z: &self.z,
+                rgb: self.rgb.as_deref(),
+                labels: self.labels.as_deref(),
+            })
+            .map_err(cloud_error);
+        }
         let mut cloud =
             OrganizedCloud::from_xyz(header.width, header.height, self.x, self.y, self.z)
                 .map_err(cloud_error)?;
@@ -880,7 +902,8 @@ mod tests {
             for (w, h) in [
                 ("4294967296", "4294967296"),
                 ("18446744073709551615", "2"),
-                ("65536", "1"),
+                // An unorganized cloud (one row) beyond the pixel budget.
+                ("16777217", "1"),
                 ("65535", "65535"),
                 ("1000000000", "3"),
                 ("0", "2"),
@@ -891,8 +914,10 @@ mod tests {
         }
         // Within the limits but far more than the file holds: refused by the data's length.
         for bytes in [ascii(), binary(), compressed()] {
-            let e = parse_pcd(&declaring(&bytes, "4096", "4096"), path).unwrap_err();
-            assert!(matches!(e, PcdError::Data { .. }), "{e}");
+            for (w, h) in [("4096", "4096"), ("65536", "1")] {
+                let e = parse_pcd(&declaring(&bytes, w, h), path).unwrap_err();
+                assert!(matches!(e, PcdError::Data { .. }), "{w}x{h}: {e}");
+            }
         }
         // A smaller pixel budget is the caller's to give.
         let small = ImageLimits {
