@@ -37,22 +37,7 @@ fn objects_in_first_view(seed: u64, dir: &Path) -> usize {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    // The snapshot's intrinsics name the image size too; `perceive` takes the pinhole part.
-    let intrinsics = std::fs::read_to_string(snapshot.join("intrinsics.toml")).unwrap();
-    let pinhole: String = intrinsics
-        .lines()
-        .filter(|l| !l.starts_with("width") && !l.starts_with("height"))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    let pinhole_path = snapshot.join("pinhole.toml");
-    std::fs::write(&pinhole_path, pinhole).unwrap();
-    let out = mantis(&[
-        "perceive",
-        snapshot.join("depth.png").to_str().unwrap(),
-        "--intrinsics",
-        pinhole_path.to_str().unwrap(),
-        "--json",
-    ]);
+    let out = mantis(&["perceive", snapshot.to_str().unwrap(), "--json"]);
     assert!(
         out.status.success(),
         "{}",
