@@ -38,9 +38,9 @@
 
 use crate::cloud::OrganizedCloud;
 use crate::depth_noise::DepthNoise;
-use crate::hull::ConvexHull;
 use crate::normals::Normals;
 use crate::tabletop::{PointsAbove, footprint_hull_xy};
+use interfaces::ConvexHull;
 
 /// Parameters of the organized segmentation.
 #[derive(Debug, Clone, Copy, PartialEq)]
