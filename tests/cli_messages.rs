@@ -49,3 +49,17 @@ fn run_without_a_scenario_lists_the_scenarios() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("<FILE>"));
 }
+
+/// `mantis exec` waits for the services its skills call, 10 s by default, and `--help` says so.
+#[test]
+fn exec_help_names_the_wait_for_services_and_its_default() {
+    let out = mantis(&["exec", "--help"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    let at = stdout
+        .find("--wait-for-services")
+        .unwrap_or_else(|| panic!("no --wait-for-services in:\n{stdout}"));
+    let rest = &stdout[at..];
+    let entry = &rest[..rest.find("\n  -").unwrap_or(rest.len())];
+    assert!(entry.contains("[default: 10]"), "{entry}");
+}

@@ -517,3 +517,73 @@ fn parts_started_in_reverse_order_find_each_other_and_put_the_cup_into_the_bowl(
     );
     assert!(!err.contains(".rs:"), "no source paths in messages: {err}");
 }
+
+/// `mantis exec` started while perception is not up yet (the sim and the planner are): it
+/// says it waits for perception (`--wait-for-services`), perception starts while it waits,
+/// and the run succeeds.
+#[test]
+fn exec_started_before_perception_waits_for_it_and_succeeds() {
+    let rt = runtime();
+    rt.block_on(async {
+        let endpoint = free_endpoint();
+        let _router = ZenohOptions {
+            listen: vec![endpoint.clone()],
+            config_file: Some(root().join("config/zenoh/router.json5")),
+            ..ZenohOptions::default()
+        }
+        .open()
+        .await
+        .unwrap();
+        let client = |first: &[&str]| {
+            let mut a = strings(first);
+            a.extend(strings(&[
+                "--zenoh-config",
+                &client_config().display().to_string(),
+                "--connect",
+                &endpoint,
+            ]));
+            a
+        };
+        let _sim = start_sim(client(&[]));
+        let _planner = start_planner(client(&[]));
+        let mut exec = Mantis::start(
+            "exec",
+            &client(&[
+                "exec",
+                "trees/pick_and_place.xml",
+                "--summary",
+                // Longer than the default 10 s: perception comes up slowly on a loaded machine.
+                "--wait-for-services",
+                "60",
+            ]),
+        );
+        let deadline = Instant::now() + START;
+        while !exec.stderr().contains("waiting for perception") {
+            assert!(
+                exec.child.try_wait().unwrap().is_none(),
+                "exec ended before saying it waits for perception: {}",
+                exec.stderr()
+            );
+            assert!(
+                Instant::now() < deadline,
+                "exec never said it waits for perception: {}",
+                exec.stderr()
+            );
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+        let waiting = exec.stderr();
+        assert!(
+            !waiting.contains("the robot") && !waiting.contains("the grasp planner"),
+            "only perception is missing: {waiting}"
+        );
+        let _perception = start_perception(client(&[]));
+        let status = exec.wait(RUN);
+        let (out, err) = (exec.stdout(), exec.stderr());
+        assert!(
+            status.success() && out.starts_with("SUCCESS"),
+            "{status}\nstdout:\n{out}\nstderr:\n{err}"
+        );
+        assert!(err.contains("all services are up"), "{err}");
+        assert!(!err.contains("still no"), "{err}");
+    });
+}

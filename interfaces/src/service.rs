@@ -147,10 +147,7 @@ where
             let handler = handler.clone();
             let key = served_key.clone();
             tokio::spawn(async move {
-                let request = match query.payload() {
-                    Some(p) => codec::decode_zbytes::<Req>(p),
-                    None => codec::decode::<Req>(&[]),
-                };
+                let request = decode_request::<Req>(query.payload());
                 let answer = match request {
                     Ok(req) => match handler(req).await {
                         Ok(rep) => codec::encode_zbytes(&rep).map_err(|e| ServiceFault {
@@ -188,6 +185,40 @@ where
         task,
         _token: token,
     })
+}
+
+/// CBOR `null`: what an argument-less request (`()`, a unit struct) encodes to.
+const CBOR_NULL: [u8; 1] = [0xf6];
+/// CBOR `{}`: what a request whose fields are all optional encodes to with none given.
+const CBOR_EMPTY_MAP: [u8; 1] = [0xa0];
+
+/// Decodes a query's payload as `Req`.
+///
+/// A query without a payload, or with an empty one (a plain `z_get`, `session.get(key)` in
+/// any client), is read as a request without arguments: CBOR `null`, else `{}` (every field
+/// absent). A request type that needs fields refuses it with an error that says so.
+pub fn decode_request<Req: DeserializeOwned>(
+    payload: Option<&zenoh::bytes::ZBytes>,
+) -> Result<Req, CodecError> {
+    match payload {
+        Some(p) if !p.is_empty() => codec::decode_zbytes::<Req>(p),
+        _ => codec::decode::<Req>(&CBOR_NULL).or_else(|_| {
+            codec::decode::<Req>(&CBOR_EMPTY_MAP).map_err(|e| {
+                let message = match e {
+                    CodecError::Decode { message, .. } => message,
+                    other => other.to_string(),
+                };
+                CodecError::Decode {
+                    type_name: std::any::type_name::<Req>(),
+                    len: 0,
+                    message: format!(
+                        "an empty payload stands for a request without arguments, and this \
+                         service needs some ({message}); send the request as CBOR"
+                    ),
+                }
+            })
+        }),
+    }
 }
 
 /// Sends `request` to the service on `key` and waits at most `timeout` for its reply.
@@ -341,4 +372,52 @@ pub async fn is_alive(session: &Session, key: &str, timeout: Duration) -> bool {
         return false;
     };
     replies.recv_async().await.is_ok()
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::{CameraTrigger, Pose2, StopCommand, TorsoCommand};
+
+    #[test]
+    fn an_empty_payload_is_a_request_without_arguments() {
+        let empty = zenoh::bytes::ZBytes::new();
+        for payload in [None, Some(&empty)] {
+            decode_request::<()>(payload).unwrap();
+            decode_request::<serde::de::IgnoredAny>(payload).unwrap();
+            assert_eq!(
+                decode_request::<StopCommand>(payload).unwrap(),
+                StopCommand {}
+            );
+            assert_eq!(
+                decode_request::<CameraTrigger>(payload).unwrap(),
+                CameraTrigger::default()
+            );
+            assert_eq!(
+                decode_request::<TorsoCommand>(payload).unwrap(),
+                TorsoCommand::default()
+            );
+        }
+    }
+
+    #[test]
+    fn an_empty_payload_for_a_request_with_fields_says_what_it_needs() {
+        let e = decode_request::<Pose2>(None).unwrap_err().to_string();
+        assert!(
+            e.contains("empty payload") && e.contains("x_m") && e.contains("Pose2"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_payload_is_decoded_as_it_is() {
+        let bytes = codec::encode_zbytes(&Pose2::new(1.0, 2.0, 0.5)).unwrap();
+        assert_eq!(
+            decode_request::<Pose2>(Some(&bytes)).unwrap(),
+            Pose2::new(1.0, 2.0, 0.5)
+        );
+        let e = decode_request::<StopCommand>(Some(&codec::encode_zbytes(&7u8).unwrap()));
+        assert!(e.is_err());
+    }
 }

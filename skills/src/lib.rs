@@ -58,3 +58,33 @@ pub fn register(registry: &mut executive::Registry) -> Result<(), executive::Reg
     operator::register(registry)?;
     Ok(())
 }
+
+/// The services besides the robot driver that a skill calls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ServicesCalled {
+    /// Perception (`perception/query`).
+    pub perception: bool,
+    /// The grasp planner (`planner/grasp`).
+    pub planner: bool,
+}
+
+/// The services the skill registered as `id` calls besides the robot driver; none for an id
+/// that is not a skill.
+///
+/// ```
+/// assert!(skills::services_called("PerceiveScene").perception);
+/// assert!(skills::services_called("PlanGrasp").planner);
+/// assert_eq!(skills::services_called("MoveBase"), skills::ServicesCalled::default());
+/// ```
+pub fn services_called(id: &str) -> ServicesCalled {
+    let registered_by = |register: fn(&mut executive::Registry) -> Result<(), executive::RegistryError>| {
+        let mut registry = executive::Registry::empty();
+        register(&mut registry).is_ok() && registry.model(id).is_some()
+    };
+    ServicesCalled {
+        perception: registered_by(approach::register)
+            || registered_by(scene::register)
+            || registered_by(people::register),
+        planner: registered_by(grasp_plan::register),
+    }
+}

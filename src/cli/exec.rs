@@ -48,6 +48,10 @@ pub struct Args {
     /// Print the per-node run summary (ticks, successes, failures, time running).
     #[arg(long)]
     pub summary: bool,
+    /// Print the outcome and the grasps as one JSON object on stdout instead of text
+    /// (fields in docs/json-outputs.md).
+    #[arg(long, conflicts_with = "summary")]
+    pub json: bool,
     /// Zenoh session options; the run is published under `mantis/<robot>/executive/`.
     #[command(flatten)]
     pub zenoh: super::ZenohArgs,
@@ -71,6 +75,21 @@ pub struct Args {
     /// The tree's clock.
     #[arg(long, value_enum, default_value_t = ClockChoice::Auto)]
     pub clock: ClockChoice,
+    /// When the session listens or connects: wait up to this long, seconds, for the robot and
+    /// the services the tree's skills call (perception, the grasp planner) to announce
+    /// themselves before the first tick, saying what it waits for; 0 does not wait.
+    #[arg(long, value_name = "SECS", default_value = "10", value_parser = wait_for_services)]
+    pub wait_for_services: Duration,
+}
+
+/// Parses `--wait-for-services`: seconds from 0 to one day.
+fn wait_for_services(text: &str) -> Result<Duration, String> {
+    let secs: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
+    interfaces::seconds::duration_from_secs_at_most("--wait-for-services", secs, 86_400.0)
+        .map_err(|e| e.to_string())
 }
 
 fn load(args: &Args) -> Result<(Tree, TreeOptions), ExitCode> {
@@ -120,9 +139,40 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
 }
 
-/// Prints the outcome, the grasps and the summary on stdout, and writes `--blackboard-out`
+/// Prints the outcome, the grasps and the summary on stdout (or the JSON object), and writes `--blackboard-out`
 /// (a failure to write it is a warning: the outcome stands).
 fn report(
+    args: &Args,
+    outcome: &executive::RunOutcome,
+    tree: &Tree,
+    robot: Option<&RobotConnection>,
+) {
+    if args.json {
+        let json = serde_json::json!({
+            "tree": args.tree.display().to_string(),
+            "status": outcome.status.as_str(),
+            "reason": outcome.reason,
+            "ticks": outcome.ticks,
+            "elapsed_s": outcome.elapsed.as_secs_f64(),
+            "grasps": robot.map_or_else(Vec::new, RobotConnection::grasps_json),
+        });
+        println!("{json}");
+    } else {
+        report_text(args, outcome, tree, robot);
+    }
+    let _ = std::io::stdout().flush();
+    if let Some(path) = &args.blackboard_out {
+        let written = serde_json::to_string_pretty(&tree.blackboard_json())
+            .map_err(std::io::Error::other)
+            .and_then(|json| std::fs::write(path, json + "\n"));
+        if let Err(e) = written {
+            eprintln!("warning: cannot write {}: {e}", path.display());
+        }
+    }
+}
+
+/// The outcome, the grasps and the summary as text.
+fn report_text(
     args: &Args,
     outcome: &executive::RunOutcome,
     tree: &Tree,
@@ -142,15 +192,6 @@ fn report(
     }
     if args.summary {
         print!("{}", tree.summary());
-    }
-    let _ = std::io::stdout().flush();
-    if let Some(path) = &args.blackboard_out {
-        let written = serde_json::to_string_pretty(&tree.blackboard_json())
-            .map_err(std::io::Error::other)
-            .and_then(|json| std::fs::write(path, json + "\n"));
-        if let Err(e) = written {
-            eprintln!("warning: cannot write {}: {e}", path.display());
-        }
     }
 }
 
@@ -191,7 +232,7 @@ async fn run_published(
     // A session that neither listens nor connects (the embedded default) can reach only
     // what runs in this process: nothing to wait for.
     let discovery = if args.zenoh.reaches_other_processes() {
-        args.zenoh.connect_timeout
+        args.wait_for_services
     } else {
         std::time::Duration::ZERO
     };

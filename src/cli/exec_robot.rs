@@ -33,6 +33,25 @@ pub struct RobotConnection {
 }
 
 impl RobotConnection {
+    /// The grasp attempts of the run as JSON objects (`mantis exec --json`).
+    pub fn grasps_json(&self) -> Vec<serde_json::Value> {
+        self.grasps
+            .attempts()
+            .iter()
+            .map(|a| {
+                serde_json::json!({
+                    "stamp_s": a.stamp_s,
+                    "kind": a.kind.as_str(),
+                    "arm": a.arm.as_str(),
+                    "success": a.success,
+                    "reason": a.reason,
+                    "position_map_m": a.position_map_m,
+                    "target_map_m": a.target_map_m,
+                })
+            })
+            .collect()
+    }
+
     /// One line per grasp attempt of the run (empty when there was none).
     pub fn grasp_lines(&self) -> String {
         let mut text = String::new();
@@ -65,10 +84,27 @@ fn uses_skills(tree: &Tree, rules: Option<&SubstitutionRules>) -> bool {
     })
 }
 
+/// The services besides the robot that the skills of `tree` call (not replaced by test nodes).
+fn services_called(tree: &Tree, rules: Option<&SubstitutionRules>) -> skills::ServicesCalled {
+    tree.nodes()
+        .iter()
+        .filter(|node| {
+            let substitute = rules.and_then(|r| r.lookup(&node.path));
+            !matches!(substitute, Some(Substitution::Test(_)))
+        })
+        .map(|node| skills::services_called(&node.id))
+        .fold(skills::ServicesCalled::default(), |a, b| {
+            skills::ServicesCalled {
+                perception: a.perception || b.perception,
+                planner: a.planner || b.planner,
+            }
+        })
+}
+
 /// Connects `tree` to the robot when it needs to: when it uses skills, or `--clock robot`.
 ///
-/// First waits up to `discovery` for the services the skills call (the robot's state, perception
-/// and the grasp planner) to be announced, so the parts of a distributed run may start in any
+/// First waits up to `discovery` for the services the skills call (the robot's state, and
+/// perception and the grasp planner when a skill of the tree calls them) to be announced, so the parts of a distributed run may start in any
 /// order. Returns the tree to run, rebuilt from `path` with the skills' resources and the chosen
 /// clock added to `options`, and the connection to close afterwards; the tree as it was and no
 /// connection when it needs neither.
@@ -88,15 +124,14 @@ pub async fn connect(
     if !skilled && clock != ClockChoice::Robot {
         return Ok((tree, None));
     }
-    let needed = if skilled {
-        vec![
-            ("the robot", keys.robot_state_query()),
-            ("perception", keys.perception_query()),
-            ("the grasp planner", keys.planner_grasp()),
-        ]
-    } else {
-        vec![("the robot", keys.robot_state_query())]
-    };
+    let mut needed = vec![("the robot", keys.robot_state_query())];
+    let called = services_called(&tree, options.substitutions.as_ref());
+    if called.perception {
+        needed.push(("perception", keys.perception_query()));
+    }
+    if called.planner {
+        needed.push(("the grasp planner", keys.planner_grasp()));
+    }
     wait_for_services(session, &needed, discovery).await;
     let link = RobotLink::new(session.clone(), keys.clone(), Timeouts::default());
     let grasps = GraspLog::new();
@@ -133,7 +168,7 @@ async fn wait_for_services(session: &Session, needed: &[(&str, String)], limit: 
         let mut missing = Vec::new();
         for (what, key) in needed {
             if !interfaces::service::is_alive(session, key, LIVELINESS_QUERY).await {
-                missing.push(*what);
+                missing.push(format!("{what} (`{key}`)"));
             }
         }
         if missing.is_empty() {
@@ -154,7 +189,7 @@ async fn wait_for_services(session: &Session, needed: &[(&str, String)], limit: 
         }
         if !said {
             eprintln!(
-                "mantis exec: waiting for {} (up to {:.0} s, --connect-timeout)",
+                "mantis exec: waiting for {} (up to {:.0} s, --wait-for-services)",
                 missing.join(", "),
                 limit.as_secs_f64()
             );
