@@ -38,6 +38,8 @@ enum Command {
     Monitor(cli::monitor::Args),
     /// Print the timeline of a recorded run (MCAP), optionally re-running perception.
     Replay(cli::replay::Args),
+    /// Check a robot driver against docs/robot-interface.md, one line per clause (exit 1 on a failure).
+    DriverCheck(cli::driver_check::Args),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +69,7 @@ fn main() -> ExitCode {
         Command::EvalSeg(args) => cli::eval_seg::run(args),
         Command::Monitor(args) => cli::monitor::run(args),
         Command::Replay(args) => cli::replay::run(args),
+        Command::DriverCheck(args) => cli::driver_check::run(args),
     };
     match outcome {
         Ok(code) => code,

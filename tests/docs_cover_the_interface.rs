@@ -166,7 +166,10 @@ fn mentioned(doc: &str, word: &str) -> bool {
 fn every_robot_message_type_field_and_wire_name_is_in_robot_interface_md() {
     let doc = read("docs/robot-interface.md");
     let mut all = items("interfaces/src/robot.rs", None);
-    all.extend(items("interfaces/src/geometry.rs", Some(&["Pose", "Pose2"])));
+    all.extend(items(
+        "interfaces/src/geometry.rs",
+        Some(&["Pose", "Pose2"]),
+    ));
     all.extend(items(
         "interfaces/src/camera.rs",
         Some(&["DepthFrame", "Intrinsics"]),
@@ -176,7 +179,12 @@ fn every_robot_message_type_field_and_wire_name_is_in_robot_interface_md() {
         all.extend(items("interfaces/src/watchdog.rs", None));
     }
     let names: Vec<&str> = all.iter().map(|i| i.name.as_str()).collect();
-    for expected in ["RobotState", "ArmCommand", "CommandOutcome", "CommandResult"] {
+    for expected in [
+        "RobotState",
+        "ArmCommand",
+        "CommandOutcome",
+        "CommandResult",
+    ] {
         assert!(names.contains(&expected), "parsed {names:?}");
     }
     let mut missing = Vec::new();
@@ -248,10 +256,9 @@ fn the_documents_link_one_another_and_the_links_resolve() {
             if target.is_empty() || target.contains("://") {
                 continue;
             }
-            // Documents written by other parts of the work may come later: only links to
-            // files this repository has must resolve, except the index's own entries.
+            // eval-seg.md is written with the segmentation evaluation, on its own schedule.
             let resolved = path.parent().unwrap().join(target);
-            let optional = ["eval-seg.md", "robot-motion.md"].contains(&target);
+            let optional = target == "eval-seg.md";
             assert!(
                 resolved.exists() || optional,
                 "{}: the link to {target} does not resolve",

@@ -77,10 +77,11 @@ pub struct ServicesCalled {
 /// assert_eq!(skills::services_called("MoveBase"), skills::ServicesCalled::default());
 /// ```
 pub fn services_called(id: &str) -> ServicesCalled {
-    let registered_by = |register: fn(&mut executive::Registry) -> Result<(), executive::RegistryError>| {
-        let mut registry = executive::Registry::empty();
-        register(&mut registry).is_ok() && registry.model(id).is_some()
-    };
+    let registered_by =
+        |register: fn(&mut executive::Registry) -> Result<(), executive::RegistryError>| {
+            let mut registry = executive::Registry::empty();
+            register(&mut registry).is_ok() && registry.model(id).is_some()
+        };
     ServicesCalled {
         perception: registered_by(approach::register)
             || registered_by(scene::register)

@@ -1,6 +1,7 @@
 //! One module per subcommand; shared command-line pieces live here.
 
 pub mod check;
+pub mod driver_check;
 pub mod eval_seg;
 pub mod exec;
 pub mod exec_robot;

@@ -27,19 +27,47 @@ pub const CLAUSES: [Clause; 18] = [
     clause("D3", "robot/state/query answers, also an empty get", false),
     clause("D4", "every served key has a liveliness token", false),
     clause("D5", "cmd/head reaches its target", false),
-    clause("D6", "cmd/torso reaches its target and carries the arms", false),
-    clause("D7", "cmd/arm moves the gripper on a line to its target", false),
+    clause(
+        "D6",
+        "cmd/torso reaches its target and carries the arms",
+        false,
+    ),
+    clause(
+        "D7",
+        "cmd/arm moves the gripper on a line to its target",
+        false,
+    ),
     clause("D8", "cmd/gripper opens to the width asked", false),
-    clause("D9", "cmd/compliance sets and clears the compliant axes", false),
-    clause("D10", "cmd/base moves the base by a relative displacement", false),
-    clause("D11", "a command outside a limit is refused, naming it", false),
+    clause(
+        "D9",
+        "cmd/compliance sets and clears the compliant axes",
+        false,
+    ),
+    clause(
+        "D10",
+        "cmd/base moves the base by a relative displacement",
+        false,
+    ),
+    clause(
+        "D11",
+        "a command outside a limit is refused, naming it",
+        false,
+    ),
     clause("D12", "a malformed request gets an error reply", false),
     clause("D13", "a guarded move stops on its sensor", false),
     clause("D14", "cmd/stop preempts a running command", true),
     clause("D15", "a newer command preempts a running one", true),
     clause("D16", "robot/state at 50 Hz or more while moving", true),
-    clause("D17", "the watchdog stops motion when heartbeats stop", true),
-    clause("D18", "the watchdog stops motion when the executive's token ends", true),
+    clause(
+        "D17",
+        "the watchdog stops motion when heartbeats stop",
+        true,
+    ),
+    clause(
+        "D18",
+        "the watchdog stops motion when the executive's token ends",
+        true,
+    ),
 ];
 
 /// The clause numbered `id`.

@@ -88,7 +88,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let found = wait_for_driver(&probe, Duration::from_secs(args.wait_for_driver)).await;
         let verdicts = match found {
             Ok(()) => check_all(&probe, &args).await,
-            Err(e) => CLAUSES.iter().map(|c| (c, Verdict::Fail(e.clone()))).collect(),
+            Err(e) => CLAUSES
+                .iter()
+                .map(|c| (c, Verdict::Fail(e.clone())))
+                .collect(),
         };
         let _ = tokio::time::timeout(Duration::from_secs(5), session.close()).await;
         anyhow::Ok(verdicts)
@@ -96,7 +99,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     runtime.shutdown_timeout(Duration::from_secs(2));
     let failed = verdicts.iter().filter(|(_, v)| v.failed()).count();
     if args.json {
-        println!("{}", serde_json::to_string(&to_json(keys.robot(), &verdicts))?);
+        println!(
+            "{}",
+            serde_json::to_string(&to_json(keys.robot(), &verdicts))?
+        );
     } else {
         for (c, v) in &verdicts {
             println!("{:<4} {:<3} {}: {}", v.label(), c.id, c.title, v.detail());

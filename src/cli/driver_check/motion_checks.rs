@@ -60,9 +60,7 @@ pub async fn published_state(probe: &Probe) -> (Checked, Checked) {
             "{rate:.1} Hz at rest, below {MIN_RATE_AT_REST_HZ} Hz"
         )),
     };
-    let backwards = states
-        .windows(2)
-        .find(|w| w[1].1.stamp_s < w[0].1.stamp_s);
+    let backwards = states.windows(2).find(|w| w[1].1.stamp_s < w[0].1.stamp_s);
     let stamp_verdict = match backwards {
         Some(w) => Err(format!(
             "stamp_s went back from {:.6} s to {:.6} s",
@@ -113,7 +111,13 @@ fn malformed(s: &RobotState) -> Option<String> {
         if !a.ee_pose.is_finite() {
             return Some(format!("{arm}.ee_pose is not finite: {:?}", a.ee_pose));
         }
-        let norm = a.ee_pose.orientation.iter().map(|q| q * q).sum::<f64>().sqrt();
+        let norm = a
+            .ee_pose
+            .orientation
+            .iter()
+            .map(|q| q * q)
+            .sum::<f64>()
+            .sqrt();
         if (norm - 1.0).abs() > 1e-3 {
             return Some(format!(
                 "{arm}.ee_pose.orientation has length {norm:.4}, not 1"
@@ -137,8 +141,8 @@ pub async fn state_query(probe: &Probe) -> Checked {
     let raw = service::call_raw(&probe.session, &key, Vec::new(), QUERY_TIMEOUT)
         .await
         .map_err(|e| format!("an empty get: {}", call_failure(&e)))?;
-    let empty: RobotState = interfaces::codec::decode(&raw)
-        .map_err(|e| format!("the reply to an empty get: {e}"))?;
+    let empty: RobotState =
+        interfaces::codec::decode(&raw).map_err(|e| format!("the reply to an empty get: {e}"))?;
     Ok(format!(
         "answers `()` (stamp_s {:.3}) and an empty get (stamp_s {:.3})",
         typed.stamp_s, empty.stamp_s
@@ -217,7 +221,11 @@ pub async fn head(probe: &Probe) -> Checked {
 /// D6: a torso lift; the grippers (in the base frame) rise and fall with it.
 pub async fn torso(probe: &Probe) -> Checked {
     let before = probe.state().await?;
-    let step = if before.torso_lift_m < 0.3 { 0.05 } else { -0.05 };
+    let step = if before.torso_lift_m < 0.3 {
+        0.05
+    } else {
+        -0.05
+    };
     let lift = before.torso_lift_m + step;
     let r = probe
         .command(
@@ -420,7 +428,12 @@ pub async fn refusals(probe: &Probe) -> Checked {
             probe
                 .command(
                     "arm",
-                    &arm_to(Arm::Right, raised(before.right.ee_pose, 0.01), 100.0, vec![]),
+                    &arm_to(
+                        Arm::Right,
+                        raised(before.right.ee_pose, 0.01),
+                        100.0,
+                        vec![],
+                    ),
                 )
                 .await,
         ),
@@ -521,7 +534,9 @@ pub async fn malformed_requests(probe: &Probe) -> Checked {
     for (command, payload, what) in cases {
         let key = probe.keys.robot_cmd(command);
         match service::call_raw(&probe.session, &key, payload, QUERY_TIMEOUT).await {
-            Err(interfaces::CallError::BadRequest { .. } | interfaces::CallError::Service { .. }) => {}
+            Err(
+                interfaces::CallError::BadRequest { .. } | interfaces::CallError::Service { .. },
+            ) => {}
             Ok(_) => return Err(format!("`{key}` answered {what} as if it were a command")),
             Err(e) => {
                 return Err(format!(
@@ -552,7 +567,10 @@ pub async fn guarded_move(probe: &Probe) -> Checked {
         let r = probe.command("torso", &torso).await?;
         reached("cmd/torso back", &r)?;
         let r = probe
-            .command("arm", &arm_to(Arm::Right, before.right.ee_pose, 0.2, vec![]))
+            .command(
+                "arm",
+                &arm_to(Arm::Right, before.right.ee_pose, 0.2, vec![]),
+            )
             .await?;
         reached("cmd/arm back", &r)
     };
@@ -580,7 +598,10 @@ async fn guarded_move_from(probe: &Probe) -> Checked {
     let r = probe
         .command("arm", &arm_to(Arm::Right, level, 0.2, vec![]))
         .await?;
-    reached("cmd/arm levelling the gripper (before the guarded move)", &r)?;
+    reached(
+        "cmd/arm levelling the gripper (before the guarded move)",
+        &r,
+    )?;
     let target = Pose::from_xyz_rpy([x, y, GUARD_TARGET_Z_M], 0.0, 0.0, yaw);
     let guard = Guard {
         sensor: IrSensor::TipDown,

@@ -10,7 +10,7 @@ use interfaces::{
 };
 
 use super::clauses::Checked;
-use super::motion_checks::{arm_to, moved_by, rate_hz, raised};
+use super::motion_checks::{arm_to, moved_by, raised, rate_hz};
 use super::probe::Probe;
 
 /// How far and how fast the slow arm move goes: 0.15 m at 0.05 m/s, three seconds.
@@ -262,8 +262,12 @@ pub async fn watchdog_heartbeat(probe: &Probe, timing: Timing) -> Checked {
     let (moving, at) = reply_of(running).await?;
     stopped_by(&moving, StopCause::HeartbeatLost)?;
     let travelled = slow.part_way(&moving)?;
-    within_watchdog(at.saturating_duration_since(last), timing, "the last heartbeat")
-        .map(|d| format!("{d}; {travelled:.3} m along the line"))
+    within_watchdog(
+        at.saturating_duration_since(last),
+        timing,
+        "the last heartbeat",
+    )
+    .map(|d| format!("{d}; {travelled:.3} m along the line"))
 }
 
 /// D18: the executive's liveliness token ends (heartbeats go on) while a slow move runs.
@@ -288,8 +292,12 @@ pub async fn watchdog_liveliness(probe: &Probe, timing: Timing) -> Checked {
         let (moving, at) = reply_of(running).await?;
         stopped_by(&moving, StopCause::ExecutiveGone)?;
         let travelled = slow.part_way(&moving)?;
-        within_watchdog(at.saturating_duration_since(ended), timing, "the token's end")
-            .map(|d| format!("{d}; {travelled:.3} m along the line"))
+        within_watchdog(
+            at.saturating_duration_since(ended),
+            timing,
+            "the token's end",
+        )
+        .map(|d| format!("{d}; {travelled:.3} m along the line"))
     };
     let result = checked.await;
     let _ = heartbeat.stop().await;

@@ -71,8 +71,8 @@ impl Probe {
             .session
             .declare_subscriber(key.clone())
             .callback(move |sample| {
-                let decoded = codec::decode_zbytes::<RobotState>(sample.payload())
-                    .map_err(|e| e.to_string());
+                let decoded =
+                    codec::decode_zbytes::<RobotState>(sample.payload()).map_err(|e| e.to_string());
                 sink.lock()
                     .unwrap_or_else(PoisonError::into_inner)
                     .push((Instant::now(), decoded));

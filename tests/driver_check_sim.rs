@@ -1,0 +1,91 @@
+//! `mantis driver-check` against `mantis sim`: in instant mode (every command completes at
+//! once) the clauses D1–D13 pass and the timing clauses are N/A with `--instant`; without
+//! `--instant` they fail, saying the driver does not run commands in wall time.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+#[path = "support/child.rs"]
+mod child;
+
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use child::{Mantis, free_port, root};
+
+/// Longest one driver-check run may take.
+const LIMIT: Duration = Duration::from_secs(180);
+
+fn driver_check(args: &[&str]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .arg("driver-check")
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + LIMIT;
+    while child.try_wait().unwrap().is_none() {
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn driver_check_passes_the_instant_simulator_and_marks_timing_not_applicable() {
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let _sim = Mantis::start(&[
+        "sim",
+        "scenarios/pick_and_place.toml",
+        "--robot",
+        "simcheck",
+        "--listen",
+        &endpoint,
+    ]);
+    let out = driver_check(&["--connect", &endpoint, "--robot", "simcheck", "--instant"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{stdout}");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for n in 1..=13 {
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.starts_with(&format!("PASS D{n} "))),
+            "D{n} did not pass:\n{stdout}"
+        );
+    }
+    for n in 14..=18 {
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.starts_with(&format!("N/A  D{n} "))),
+            "D{n} is not N/A:\n{stdout}"
+        );
+    }
+
+    // Without --instant, the timing clauses are checked, and fail, saying why.
+    let out = driver_check(&["--connect", &endpoint, "--robot", "simcheck", "--json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let json: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).unwrap();
+    let d14 = json["clauses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == "D14")
+        .unwrap();
+    assert_eq!(d14["verdict"], "FAIL", "{d14}");
+    assert!(
+        d14["detail"].as_str().unwrap().contains("--instant"),
+        "{d14}"
+    );
+}
