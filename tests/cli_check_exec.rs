@@ -160,6 +160,50 @@ fn exec_exits_1_on_failure_with_the_reason() {
     );
 }
 
+/// `mantis exec --json`: one JSON object with the fields docs/json-outputs.md lists, and
+/// nothing else on stdout.
+#[test]
+fn exec_json_prints_the_outcome_as_one_object() {
+    let out = mantis(&[
+        "exec",
+        &tree("fetch_with_skills.xml"),
+        "--mock",
+        &tree("fetch_rules_fail.json"),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = stdout(&out);
+    assert_eq!(text.lines().count(), 1, "{text}");
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["status"], "FAILURE", "{json}");
+    assert!(
+        json["reason"]
+            .as_str()
+            .unwrap()
+            .starts_with("top_grasp failed"),
+        "{json}"
+    );
+    assert!(json["ticks"].as_u64().unwrap() > 0, "{json}");
+    assert!(json["elapsed_s"].as_f64().unwrap() >= 0.0, "{json}");
+    assert!(
+        json["tree"]
+            .as_str()
+            .unwrap()
+            .ends_with("fetch_with_skills.xml")
+    );
+    assert_eq!(json["grasps"], serde_json::json!([]), "{json}");
+    let docs =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/json-outputs.md"))
+            .unwrap();
+    let section = &docs[docs.find("## `mantis exec TREE --json`").unwrap()..];
+    for field in json.as_object().unwrap().keys() {
+        assert!(
+            section.contains(&format!("| `{field}` |")),
+            "docs/json-outputs.md does not describe exec's `{field}`"
+        );
+    }
+}
+
 #[test]
 fn exec_exits_2_on_a_load_error() {
     let out = mantis(&["exec", &tree("fetch_with_skills.xml")]);

@@ -29,6 +29,30 @@ fn client_config() -> PathBuf {
     root().join("config/zenoh/client.json5")
 }
 
+/// `first`, then the arguments that make a part a client of the router at `endpoint`.
+fn router_client(first: &[&str], endpoint: &str) -> Vec<String> {
+    let mut a = strings(first);
+    a.extend(strings(&[
+        "--zenoh-config",
+        &client_config().display().to_string(),
+        "--connect",
+        endpoint,
+    ]));
+    a
+}
+
+/// A Zenoh router session of the test on `endpoint`, as `zenohd` would be.
+async fn router_on(endpoint: &str) -> Session {
+    ZenohOptions {
+        listen: vec![endpoint.to_owned()],
+        config_file: Some(root().join("config/zenoh/router.json5")),
+        ..ZenohOptions::default()
+    }
+    .open()
+    .await
+    .unwrap()
+}
+
 fn free_endpoint() -> String {
     let port = std::net::TcpListener::bind("127.0.0.1:0")
         .unwrap()
@@ -190,24 +214,8 @@ impl Deployment {
 
     async fn through_router() -> Deployment {
         let endpoint = free_endpoint();
-        let router = ZenohOptions {
-            listen: vec![endpoint.clone()],
-            config_file: Some(root().join("config/zenoh/router.json5")),
-            ..ZenohOptions::default()
-        }
-        .open()
-        .await
-        .unwrap();
-        let client = |extra: &[&str]| {
-            let mut a = strings(extra);
-            a.extend(strings(&[
-                "--zenoh-config",
-                &client_config().display().to_string(),
-                "--connect",
-                &endpoint,
-            ]));
-            a
-        };
+        let router = router_on(&endpoint).await;
+        let client = |extra: &[&str]| router_client(extra, &endpoint);
         let sim = start_sim(client(&[]));
         let perception = start_perception(client(&[]));
         let planner = start_planner(client(&[]));
@@ -472,16 +480,7 @@ fn a_planner_killed_mid_run_fails_the_tree_naming_it_and_the_next_run_succeeds()
 #[test]
 fn parts_started_in_reverse_order_find_each_other_and_put_the_cup_into_the_bowl() {
     let endpoint = free_endpoint();
-    let client = |first: &[&str]| {
-        let mut a = strings(first);
-        a.extend(strings(&[
-            "--zenoh-config",
-            &client_config().display().to_string(),
-            "--connect",
-            &endpoint,
-        ]));
-        a
-    };
+    let client = |first: &[&str]| router_client(first, &endpoint);
     let mut exec = Mantis::start(
         "exec",
         &client(&["exec", "trees/pick_and_place.xml", "--summary"]),
@@ -526,24 +525,8 @@ fn exec_started_before_perception_waits_for_it_and_succeeds() {
     let rt = runtime();
     rt.block_on(async {
         let endpoint = free_endpoint();
-        let _router = ZenohOptions {
-            listen: vec![endpoint.clone()],
-            config_file: Some(root().join("config/zenoh/router.json5")),
-            ..ZenohOptions::default()
-        }
-        .open()
-        .await
-        .unwrap();
-        let client = |first: &[&str]| {
-            let mut a = strings(first);
-            a.extend(strings(&[
-                "--zenoh-config",
-                &client_config().display().to_string(),
-                "--connect",
-                &endpoint,
-            ]));
-            a
-        };
+        let _router = router_on(&endpoint).await;
+        let client = |first: &[&str]| router_client(first, &endpoint);
         let _sim = start_sim(client(&[]));
         let _planner = start_planner(client(&[]));
         let mut exec = Mantis::start(

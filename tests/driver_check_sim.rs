@@ -6,33 +6,18 @@
 #[path = "support/child.rs"]
 mod child;
 
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Output;
+use std::time::Duration;
 
-use child::{Mantis, free_port, root};
+use child::{Mantis, free_port, run_bounded};
 
 /// Longest one driver-check run may take.
 const LIMIT: Duration = Duration::from_secs(180);
 
 fn driver_check(args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mantis"))
-        .arg("driver-check")
-        .args(args)
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let deadline = Instant::now() + LIMIT;
-    while child.try_wait().unwrap().is_none() {
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    child.wait_with_output().unwrap()
+    let mut all = vec!["driver-check"];
+    all.extend_from_slice(args);
+    run_bounded(&all, LIMIT)
 }
 
 #[test]

@@ -11,7 +11,7 @@ mod child;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use child::{free_port, python, root, tree};
+use child::{free_port, python, root, run_bounded, tree};
 use interfaces::{Keys, RobotState, ZenohOptions, call};
 
 /// Longest a driver-check run or a tree may take.
@@ -48,23 +48,7 @@ impl Drop for PythonDriver {
 
 /// Runs `mantis ARGS` to its end (killed after `LIMIT`).
 fn mantis(args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mantis"))
-        .args(args)
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let deadline = Instant::now() + LIMIT;
-    while child.try_wait().unwrap().is_none() {
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    child.wait_with_output().unwrap()
+    run_bounded(args, LIMIT)
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -233,7 +217,7 @@ fn mantis_exec_moves_the_python_drivers_base_and_arms_and_a_halt_stops_a_drive()
         text(&out.stderr)
     );
     let halted = rt.block_on(state_of(&session, &keys));
-    rt.block_on(tokio::time::sleep(Duration::from_millis(500)));
+    std::thread::sleep(Duration::from_millis(500));
     let later = rt.block_on(state_of(&session, &keys));
     let part_way = (halted.t_map_base.x_m - moved.t_map_base.x_m)
         .hypot(halted.t_map_base.y_m - moved.t_map_base.y_m);
@@ -245,5 +229,5 @@ fn mantis_exec_moves_the_python_drivers_base_and_arms_and_a_halt_stops_a_drive()
         .hypot(later.t_map_base.y_m - halted.t_map_base.y_m);
     assert!(drift < 1e-6, "the base went on {drift} m after the halt");
     eprintln!("halted drive: {part_way:.3} m of 5 m; {stdout}");
-    rt.block_on(session.close()).unwrap();
+    rt.block_on(async { session.close().await }).unwrap();
 }

@@ -504,7 +504,7 @@ def parse_args(argv):
     p.add_argument("--listen", action="append", default=[], metavar="ENDPOINT")
     p.add_argument("--connect", action="append", default=[], metavar="ENDPOINT")
     p.add_argument("--robot", default="cosero", help="key expressions under mantis/<robot>/")
-    p.add_argument("--state-hz", type=float, default=50.0, help="state rate (default 50 Hz)")
+    p.add_argument("--state-hz", type=float, default=60.0, help="state rate (default 60 Hz)")
     p.add_argument("--watchdog-ms", type=float, default=100.0, help="watchdog timeout")
     p.add_argument("--ignore-stop", action="store_true",
                    help="BROKEN on purpose: reply to cmd/stop without stopping anything")

@@ -84,12 +84,7 @@ pub struct Args {
 
 /// Parses `--wait-for-services`: seconds from 0 to one day.
 fn wait_for_services(text: &str) -> Result<Duration, String> {
-    let secs: f64 = text
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
-    interfaces::seconds::duration_from_secs_at_most("--wait-for-services", secs, 86_400.0)
-        .map_err(|e| e.to_string())
+    super::seconds_up_to_a_day("--wait-for-services", text)
 }
 
 fn load(args: &Args) -> Result<(Tree, TreeOptions), ExitCode> {

@@ -50,12 +50,16 @@ pub const DEFAULT_ROBOT: &str = "cosero";
 
 /// Parses `--connect-timeout`: seconds from 0 to one day.
 fn connect_timeout(text: &str) -> Result<std::time::Duration, String> {
+    seconds_up_to_a_day("--connect-timeout", text)
+}
+
+/// Parses the seconds given to `flag`, from 0 to one day.
+pub(crate) fn seconds_up_to_a_day(flag: &str, text: &str) -> Result<std::time::Duration, String> {
     let secs: f64 = text
         .trim()
         .parse()
         .map_err(|_| format!("`{text}` is not a number of seconds"))?;
-    interfaces::seconds::duration_from_secs_at_most("--connect-timeout", secs, 86_400.0)
-        .map_err(|e| e.to_string())
+    interfaces::seconds::duration_from_secs_at_most(flag, secs, 86_400.0).map_err(|e| e.to_string())
 }
 
 impl ZenohArgs {
