@@ -1,6 +1,7 @@
-//! `mantis driver-check` against `mantis sim`: in instant mode (every command completes at
-//! once) the clauses D1–D13 pass and the timing clauses are N/A with `--instant`; without
-//! `--instant` they fail, saying the driver does not run commands in wall time.
+//! `mantis driver-check` against `mantis sim`: with `--realtime` every clause passes; in
+//! instant mode (every command completes at once) the clauses D1–D13 pass and the timing
+//! clauses are N/A with `--instant`, and without `--instant` they fail, saying the driver does
+//! not run commands in wall time.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "support/child.rs"]
@@ -73,4 +74,50 @@ fn driver_check_passes_the_instant_simulator_and_marks_timing_not_applicable() {
         d14["detail"].as_str().unwrap().contains("--instant"),
         "{d14}"
     );
+}
+
+#[test]
+fn driver_check_passes_every_clause_against_the_realtime_simulator() {
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let _sim = Mantis::start(&[
+        "sim",
+        "scenarios/pick_and_place.toml",
+        "--realtime",
+        "--speed",
+        "1",
+        // Longer than the default 100 ms: a heartbeat held up on a loaded 2-core CI machine
+        // must not stop the run; driver-check is told, and gets more slack on its bounds.
+        "--watchdog-ms",
+        "500",
+        "--robot",
+        "simrt",
+        "--listen",
+        &endpoint,
+    ]);
+    let out = driver_check(&[
+        "--connect",
+        &endpoint,
+        "--robot",
+        "simrt",
+        "--watchdog-ms",
+        "500",
+        "--slack-ms",
+        "500",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{stdout}");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for n in 1..=18 {
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.starts_with(&format!("PASS D{n} "))),
+            "D{n} did not pass:\n{stdout}"
+        );
+    }
 }

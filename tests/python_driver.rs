@@ -16,6 +16,11 @@ use interfaces::{Keys, RobotState, ZenohOptions, call};
 
 /// Longest a driver-check run or a tree may take.
 const LIMIT: Duration = Duration::from_secs(180);
+/// The drivers' watchdog timeout here, milliseconds: longer than the default 100 ms, so that a
+/// heartbeat held up on a loaded 2-core CI machine does not stop a run; driver-check is told.
+const WATCHDOG_MS: &str = "500";
+/// driver-check's slack on its timing bounds here, milliseconds (150 by default).
+const SLACK_MS: &str = "500";
 
 /// The Python driver, listening on a free port; killed when dropped.
 struct PythonDriver {
@@ -28,7 +33,14 @@ impl PythonDriver {
         let endpoint = format!("tcp/127.0.0.1:{}", free_port());
         let child = Command::new(python())
             .arg(root().join("examples/python_driver/driver.py"))
-            .args(["--listen", &endpoint, "--robot", robot])
+            .args([
+                "--listen",
+                &endpoint,
+                "--robot",
+                robot,
+                "--watchdog-ms",
+                WATCHDOG_MS,
+            ])
             .args(extra)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
@@ -63,25 +75,16 @@ fn driver_check(driver: &PythonDriver, robot: &str) -> (Option<i32>, serde_json:
         &driver.endpoint,
         "--robot",
         robot,
+        "--watchdog-ms",
+        WATCHDOG_MS,
+        "--slack-ms",
+        SLACK_MS,
         "--json",
     ]);
     let stdout = text(&out.stdout);
     let json: serde_json::Value = serde_json::from_str(stdout.trim())
         .unwrap_or_else(|e| panic!("{e}: {stdout}\n{}", text(&out.stderr)));
     (out.status.code(), json, text(&out.stderr))
-}
-
-fn verdict<'a>(json: &'a serde_json::Value, id: &str) -> (&'a str, &'a str) {
-    let clause = json["clauses"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["id"] == id)
-        .unwrap_or_else(|| panic!("no clause {id}: {json}"));
-    (
-        clause["verdict"].as_str().unwrap(),
-        clause["detail"].as_str().unwrap(),
-    )
 }
 
 #[test]

@@ -47,6 +47,7 @@ impl RobotConnection {
                     "kind": a.kind.as_str(),
                     "arm": a.arm.as_str(),
                     "success": a.success,
+                    "halted": a.halted,
                     "reason": a.reason,
                     "position_map_m": a.position_map_m,
                     "target_map_m": a.target_map_m,
