@@ -11,7 +11,7 @@ use interfaces::{
 
 use super::clauses::Checked;
 use super::motion_checks::{arm_to, moved_by, raised, rate_hz};
-use super::probe::Probe;
+use super::probe::{Probe, Replied};
 
 /// How far and how fast the slow arm move goes: 0.15 m at 0.05 m/s, three seconds.
 const SLOW_MOVE_M: f64 = 0.15;
@@ -75,7 +75,7 @@ async fn slow_move(probe: &Probe) -> Result<SlowMove, String> {
 async fn start_slow_move(
     probe: &Probe,
     slow: &SlowMove,
-) -> Result<tokio::task::JoinHandle<(Result<CommandResult, String>, Instant)>, String> {
+) -> Result<tokio::task::JoinHandle<Replied>, String> {
     let sent = Instant::now();
     let running = probe.command_in_background("arm", slow.command());
     tokio::time::sleep(INTERRUPT_AFTER).await;
@@ -99,7 +99,7 @@ async fn start_slow_move(
 
 /// The reply of a command started in the background.
 async fn reply_of(
-    running: tokio::task::JoinHandle<(Result<CommandResult, String>, Instant)>,
+    running: tokio::task::JoinHandle<Replied>,
 ) -> Result<(CommandResult, Instant), String> {
     let (result, at) = running
         .await

@@ -10,6 +10,12 @@ use interfaces::zenoh::pubsub::Subscriber;
 use interfaces::{CallError, CommandResult, Heartbeat, Keys, RobotState, codec, service};
 use serde::Serialize;
 
+/// A published state as it arrived: when, and the state or why it did not decode.
+pub type StateSample = (Instant, Result<RobotState, String>);
+
+/// A command's reply (or why there is none) and when it came.
+pub type Replied = (Result<CommandResult, String>, Instant);
+
 /// Longest wait for a query that does not move anything (the state, a refusal).
 pub const QUERY_TIMEOUT: Duration = Duration::from_secs(5);
 
@@ -42,7 +48,7 @@ impl Probe {
         &self,
         name: &'static str,
         cmd: C,
-    ) -> tokio::task::JoinHandle<(Result<CommandResult, String>, Instant)> {
+    ) -> tokio::task::JoinHandle<Replied> {
         let probe = self.clone();
         tokio::spawn(async move {
             let result = probe.command(name, &cmd).await;
@@ -128,7 +134,7 @@ pub fn call_failure(e: &CallError) -> String {
 
 /// The states published on `robot/state` since [`Probe::states`], with their arrival times.
 pub struct StateLog {
-    samples: Arc<Mutex<Vec<(Instant, Result<RobotState, String>)>>>,
+    samples: Arc<Mutex<Vec<StateSample>>>,
     _subscriber: Subscriber<()>,
 }
 
@@ -140,7 +146,7 @@ impl std::fmt::Debug for StateLog {
 
 impl StateLog {
     /// Every sample so far: arrival time and the state, or why it did not decode.
-    pub fn samples(&self) -> Vec<(Instant, Result<RobotState, String>)> {
+    pub fn samples(&self) -> Vec<StateSample> {
         self.samples
             .lock()
             .unwrap_or_else(PoisonError::into_inner)
