@@ -135,7 +135,6 @@ pub async fn stop_preempts(probe: &Probe, timing: Timing) -> (Checked, Checked) 
     let stop_sent = Instant::now();
     let rate = moving_rate(&log.between(moving_from, stop_sent), &slow);
     let stop = probe.command("stop", &StopCommand {}).await;
-    let stop_replied = Instant::now();
     let stopped = async {
         let (moving, moving_at) = reply_of(running).await?;
         stopped_by(&moving, StopCause::StopCommand)?;
@@ -146,11 +145,15 @@ pub async fn stop_preempts(probe: &Probe, timing: Timing) -> (Checked, Checked) 
                 stop.outcome
             ));
         }
-        if moving_at > stop_replied {
-            return Err(
-                "cmd/stop replied before the command it stopped did; the stopped reply comes first"
-                    .to_owned(),
-            );
+        // Both replies arrive within a few milliseconds; which task of this process wakes
+        // first says nothing about the driver. What the order guarantees does: when the stop
+        // replies, the robot stands where the stopped command ended.
+        let apart = moved_by(&moving.state, &stop.state);
+        if apart > 1e-3 {
+            return Err(format!(
+                "cmd/stop replied with the robot {apart:.4} m or rad from where the stopped command ended: \
+                 the stop replies once nothing moves"
+            ));
         }
         let latency = moving_at.saturating_duration_since(stop_sent);
         if latency > STOP_WITHIN + timing.slack {
