@@ -21,6 +21,28 @@ fn driver_check(args: &[&str]) -> Output {
     run_bounded(&all, LIMIT)
 }
 
+/// Runs driver-check with `args`; it must exit 0, and each range of clauses must read its label.
+fn assert_clauses(args: &[&str], expected: &[(&str, std::ops::RangeInclusive<u32>)]) {
+    let out = driver_check(args);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{stdout}");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for (label, numbers) in expected {
+        for n in numbers.clone() {
+            let prefix = format!("{label:<4} D{n} ");
+            assert!(
+                stdout.lines().any(|l| l.starts_with(&prefix)),
+                "D{n} is not {label}:\n{stdout}"
+            );
+        }
+    }
+}
+
 #[test]
 fn driver_check_passes_the_instant_simulator_and_marks_timing_not_applicable() {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
@@ -32,31 +54,8 @@ fn driver_check_passes_the_instant_simulator_and_marks_timing_not_applicable() {
         "--listen",
         &endpoint,
     ]);
-    let out = driver_check(&["--connect", &endpoint, "--robot", "simcheck", "--instant"]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    eprintln!("{stdout}");
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    for n in 1..=13 {
-        assert!(
-            stdout
-                .lines()
-                .any(|l| l.starts_with(&format!("PASS D{n} "))),
-            "D{n} did not pass:\n{stdout}"
-        );
-    }
-    for n in 14..=18 {
-        assert!(
-            stdout
-                .lines()
-                .any(|l| l.starts_with(&format!("N/A  D{n} "))),
-            "D{n} is not N/A:\n{stdout}"
-        );
-    }
+    let instant = ["--connect", &endpoint, "--robot", "simcheck", "--instant"];
+    assert_clauses(&instant, &[("PASS", 1..=13), ("N/A", 14..=18)]);
 
     // Without --instant, the timing clauses are checked, and fail, saying why.
     let out = driver_check(&["--connect", &endpoint, "--robot", "simcheck", "--json"]);
@@ -94,7 +93,7 @@ fn driver_check_passes_every_clause_against_the_realtime_simulator() {
         "--listen",
         &endpoint,
     ]);
-    let out = driver_check(&[
+    let checked = [
         "--connect",
         &endpoint,
         "--robot",
@@ -103,21 +102,6 @@ fn driver_check_passes_every_clause_against_the_realtime_simulator() {
         "500",
         "--slack-ms",
         "500",
-    ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    eprintln!("{stdout}");
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    for n in 1..=18 {
-        assert!(
-            stdout
-                .lines()
-                .any(|l| l.starts_with(&format!("PASS D{n} "))),
-            "D{n} did not pass:\n{stdout}"
-        );
-    }
+    ];
+    assert_clauses(&checked, &[("PASS", 1..=18)]);
 }
