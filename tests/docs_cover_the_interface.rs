@@ -256,11 +256,9 @@ fn the_documents_link_one_another_and_the_links_resolve() {
             if target.is_empty() || target.contains("://") {
                 continue;
             }
-            // eval-seg.md is written with the segmentation evaluation, on its own schedule.
             let resolved = path.parent().unwrap().join(target);
-            let optional = target == "eval-seg.md";
             assert!(
-                resolved.exists() || optional,
+                resolved.exists(),
                 "{}: the link to {target} does not resolve",
                 path.display()
             );
