@@ -73,36 +73,30 @@ fn perceive_rejects_a_truncated_file_with_exit_code_2() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// `mantis sim --snapshot DIR` then `mantis perceive DIR --json`: the snapshot's intrinsics file
-/// (which names the image size) is read, and every object on the table is found, each with the
-/// height of its ground-truth body. Regression: perception refused the snapshot's
-/// `intrinsics.toml` (`unknown field height`).
-#[test]
-fn perceive_finds_the_objects_of_a_sim_snapshot() {
-    let dir = std::env::temp_dir().join(format!("mantis-cli-snapshot-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let mantis = |args: &[&str]| {
-        let out = Command::new(env!("CARGO_BIN_EXE_mantis"))
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "mantis {args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        out.stdout
-    };
+/// Runs `mantis ARGS` in the repository root; its stdout, after checking it succeeded.
+fn mantis_ok(args: &[&str]) -> Vec<u8> {
+    let out = Command::new(env!("CARGO_BIN_EXE_mantis"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "mantis {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+/// Snapshots `scenario` at `seed` into `dir`, perceives the snapshot and checks that every
+/// object on the table (ground truth: objects and containers with more than 300 pixels in
+/// view) is found once, with its height within 1.5 cm.
+fn snapshot_is_perceived(scenario: &str, seed: u64, dir: &std::path::Path) {
     let snapshot = dir.display().to_string();
-    mantis(&[
-        "sim",
-        "scenarios/pick_and_place.toml",
-        "--snapshot",
-        &snapshot,
-    ]);
+    let seed = seed.to_string();
+    mantis_ok(&["sim", scenario, "--seed", &seed, "--snapshot", &snapshot]);
     let scene: serde_json::Value =
-        serde_json::from_slice(&mantis(&["perceive", &snapshot, "--json"])).unwrap();
+        serde_json::from_slice(&mantis_ok(&["perceive", &snapshot, "--json"])).unwrap();
     let truth: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("ground_truth.json")).unwrap()).unwrap();
     let on_table: Vec<f64> = truth["bodies"]
@@ -113,14 +107,18 @@ fn perceive_finds_the_objects_of_a_sim_snapshot() {
         .filter(|b| b["pixels"].as_u64().unwrap() > 300)
         .map(|b| b["aabb_max_m"][2].as_f64().unwrap() - b["aabb_min_m"][2].as_f64().unwrap())
         .collect();
-    assert!(on_table.len() >= 3, "{truth}");
+    assert!(on_table.len() >= 3, "{scenario} seed {seed}: {truth}");
     let mut heights: Vec<f64> = scene["objects"]
         .as_array()
         .unwrap()
         .iter()
         .map(|o| o["height_m"].as_f64().unwrap())
         .collect();
-    assert_eq!(heights.len(), on_table.len(), "{scene}");
+    assert_eq!(
+        heights.len(),
+        on_table.len(),
+        "{scenario} seed {seed}: {scene}"
+    );
     for expected in on_table {
         let nearest = heights
             .iter()
@@ -131,8 +129,87 @@ fn perceive_finds_the_objects_of_a_sim_snapshot() {
         let found = heights.remove(nearest);
         assert!(
             (found - expected).abs() < 0.015,
-            "an object {expected:.3} m high was found {found:.3} m high: {scene}"
+            "{scenario} seed {seed}: an object {expected:.3} m high was found {found:.3} m high: {scene}"
         );
+    }
+}
+
+/// `mantis sim --snapshot DIR` then `mantis perceive DIR --json`: the snapshot's intrinsics file
+/// (which names the image size) is read, and every object on the table is found, each with the
+/// height of its ground-truth body. Regression: perception refused the snapshot's
+/// `intrinsics.toml` (`unknown field height`).
+#[test]
+fn perceive_finds_the_objects_of_a_sim_snapshot() {
+    let dir = std::env::temp_dir().join(format!("mantis-cli-snapshot-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    snapshot_is_perceived("scenarios/pick_and_place.toml", 7, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A row of objects 5 cm apart at `x_m` (a low, wide plate, a cup, a box, a can) on the table of
+/// `pick_and_place`, seen through a stereo camera noisier than the Kinect (`[sim.depth_noise]`:
+/// 425 px focal length, 5 cm baseline, 0.08 px disparity noise in 1/32 px steps: σ 3.8 mm at
+/// 1 m, about twice the Kinect's).
+fn stereo_row_scenario(x_m: f64) -> String {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pick_and_place.toml"),
+    )
+    .unwrap();
+    let head = &text[..text.find("[[container]]").unwrap()];
+    let tree = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("trees/pick_and_place.xml");
+    let object = |name: &str, shape: &str, y_m: f64| {
+        format!(
+            "[[object]]\nname = \"{name}\"\nlabel = \"{name}\"\nshape = {shape}\nmass_kg = 0.2\n\
+             colour = [200, 60, 60]\non = \"table\"\nplacement = {{ fixed = {{ x_m = {x_m}, y_m = {y_m} }} }}\n\n"
+        )
+    };
+    let mut scenario = head
+        .replace(
+            r#"tree = "../trees/pick_and_place.xml""#,
+            &format!("tree = {:?}", tree.display().to_string()),
+        )
+        .replace(
+            "speed = 1.0\n",
+            "speed = 1.0\n\n[sim.depth_noise]\nfocal_px = 425.0\nbaseline_m = 0.05\n\
+             disparity_sigma_px = 0.08\ndisparity_step_px = 0.03125\nmin_range_m = 0.3\n\
+             max_range_m = 3.0\n\n",
+        );
+    scenario += &object(
+        "plate",
+        "{ cylinder = { radius_m = 0.10, height_m = 0.04 } }",
+        -0.30,
+    );
+    scenario += &object(
+        "cup",
+        "{ cylinder = { radius_m = 0.035, height_m = 0.10 } }",
+        -0.115,
+    );
+    scenario += &object("box", "{ box = { size_m = [0.06, 0.09, 0.14] } }", 0.015);
+    scenario += &object(
+        "can",
+        "{ cylinder = { radius_m = 0.033, height_m = 0.12 } }",
+        0.143,
+    );
+    scenario
+}
+
+/// Objects 5 cm apart, seen from 0.8 to 1.2 m by a noisier stereo-like sensor, are never joined,
+/// and the low, wide plate is found: two rows (near and far edge of the table), four seeds each.
+#[test]
+fn a_noisier_sensor_keeps_objects_five_cm_apart_separate() {
+    let dir = std::env::temp_dir().join(format!("mantis-cli-stereo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for x_m in [0.82, 1.05] {
+        let scenario = dir.join(format!("row_{x_m}.toml"));
+        std::fs::write(&scenario, stereo_row_scenario(x_m)).unwrap();
+        for seed in [1, 37, 501, 9001] {
+            snapshot_is_perceived(
+                &scenario.display().to_string(),
+                seed,
+                &dir.join(format!("snap_{x_m}_{seed}")),
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

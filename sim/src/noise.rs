@@ -11,8 +11,10 @@ use rand::{RngCore, SeedableRng};
 
 use crate::render::RayImage;
 
-/// Parameters of the depth noise.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Parameters of the depth noise: a scenario's `[sim.depth_noise]` table, each field optional
+/// (the defaults are the Kinect's).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct NoiseModel {
     /// Focal length of the disparity image, full-resolution pixels.
     pub focal_px: f32,

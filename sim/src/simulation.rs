@@ -54,7 +54,7 @@ impl Simulation {
         Ok(Simulation {
             world,
             clock: Clock::new(settings.speed),
-            noise: NoiseModel::default(),
+            noise: settings.depth_noise,
             contact: ContactModel::default(),
             limits: RobotLimits::default(),
             settings,

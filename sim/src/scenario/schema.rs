@@ -116,6 +116,8 @@ pub struct SimSettings {
     pub localisation_error_deg: f64,
     /// Simulated seconds per wall second between commands (0 freezes time between commands).
     pub speed: f64,
+    /// The depth camera's noise (`[sim.depth_noise]`; Kinect-like by default).
+    pub depth_noise: crate::noise::NoiseModel,
 }
 
 impl Default for SimSettings {
@@ -126,6 +128,7 @@ impl Default for SimSettings {
             localisation_error_m: 0.05,
             localisation_error_deg: 2.0,
             speed: 1.0,
+            depth_noise: crate::noise::NoiseModel::default(),
         }
     }
 }

@@ -271,6 +271,7 @@ fn check_settings(f: &ScenarioFile) -> Check {
         20.0,
     )?;
     in_range(None, "sim.speed".into(), sim.speed, 0.0, crate::MAX_SPEED)?;
+    check_depth_noise(&sim.depth_noise)?;
     let p = &f.penalties;
     for (field, v) in [
         ("penalties.dropped", p.dropped),
@@ -290,6 +291,34 @@ fn check_settings(f: &ScenarioFile) -> Check {
 }
 
 /// Every body, door and person name is unique and none is `floor`.
+/// The ranges of `[sim.depth_noise]`: those of structured-light and stereo depth cameras.
+fn check_depth_noise(n: &crate::noise::NoiseModel) -> Check {
+    let p = "sim.depth_noise";
+    for (field, v, lo, hi) in [
+        ("focal_px", n.focal_px, 50.0, 5000.0),
+        ("baseline_m", n.baseline_m, 0.01, 0.5),
+        ("disparity_sigma_px", n.disparity_sigma_px, 0.0, 2.0),
+        ("disparity_step_px", n.disparity_step_px, 0.0, 1.0),
+        ("min_range_m", n.min_range_m, 0.05, 10.0),
+        ("max_range_m", n.max_range_m, 0.1, 20.0),
+        ("grazing_deg", n.grazing_deg, 30.0, 90.0),
+        ("edge_jump_ratio", n.edge_jump_ratio, 0.0, 1.0),
+        ("shadow_dropout", n.shadow_dropout, 0.0, 1.0),
+        ("edge_dropout", n.edge_dropout, 0.0, 1.0),
+    ] {
+        in_range(None, format!("{p}.{field}"), f64::from(v), lo, hi)?;
+    }
+    if n.min_range_m >= n.max_range_m {
+        return Err(fail(
+            None,
+            format!("{p}.max_range_m"),
+            n.max_range_m,
+            &format!("more than min_range_m ({})", n.min_range_m),
+        ));
+    }
+    Ok(())
+}
+
 fn check_names(f: &ScenarioFile) -> Result<BTreeSet<String>, FieldError> {
     let mut names = BTreeSet::new();
     let all = f
