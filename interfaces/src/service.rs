@@ -37,13 +37,15 @@ pub enum CallError {
         key: String,
     },
     /// The service is up (its liveliness token is visible to this session) but the query
-    /// ended without a reply: Zenoh's access control refused it. Zenoh resolves a refused
-    /// query as if nothing served the key; the liveliness token tells the two apart.
+    /// ended without a reply: most likely Zenoh's access control refused it (Zenoh resolves a
+    /// refused query as if nothing served the key; the liveliness token tells the two apart),
+    /// else the service dropped the query without answering.
     #[error(
         "service `{key}` is up but its query ended without a reply: the access-control \
          configuration (`access_control` in the Zenoh configuration of this session or of the \
-         service's) denies `query` on `{key}` to this session's user; allow `query` on that key \
-         for the user, or connect as a user who may"
+         service's) denies `query` on `{key}` to this session's user (allow `query` on that key \
+         for the user, or connect as a user who may), or the service dropped the query without \
+         answering"
     )]
     Refused {
         /// The key expression.
