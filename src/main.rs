@@ -28,7 +28,7 @@ enum Command {
     Sim(cli::sim::Args),
     /// Run a behavior tree standalone (exit 0 SUCCESS, 1 FAILURE, 2 load error).
     Exec(cli::exec::Args),
-    /// One-shot table-top perception of a PCD file or a 16-bit PNG depth image.
+    /// One-shot table-top perception of a PCD file, a 16-bit PNG depth image or a sim snapshot.
     Perceive(cli::perceive::Args),
     /// Score perception's segmentation on labelled PCD files (per scene and in total).
     ///
