@@ -202,6 +202,11 @@ impl MonitorPublisher {
     ) -> Result<Self, MonitorError> {
         let run_id = options.run_id.unwrap_or_else(wall_clock_run_id);
         let structure = Arc::new(tree.structure(run_id));
+        let serve_error = |e: interfaces::service::ServeError| MonitorError::Zenoh {
+            action: "serve",
+            key: e.key,
+            message: e.message,
+        };
         let structure_key = keys.executive_structure();
         let served = Arc::clone(&structure);
         let service = interfaces::serve(session, &structure_key, move |_: ()| {
@@ -209,11 +214,7 @@ impl MonitorPublisher {
             async move { Ok::<_, std::convert::Infallible>((*s).clone()) }
         })
         .await
-        .map_err(|e| MonitorError::Zenoh {
-            action: "serve",
-            key: e.key,
-            message: e.message,
-        })?;
+        .map_err(serve_error)?;
         put(session, &structure_key, &*structure).await?;
         let live = Arc::new(Mutex::new(LiveState::new(run_id, structure.nodes.len())));
         let state_key = keys.executive_state();
@@ -223,11 +224,7 @@ impl MonitorPublisher {
             async move { Ok::<_, std::convert::Infallible>(snapshot) }
         })
         .await
-        .map_err(|e| MonitorError::Zenoh {
-            action: "serve",
-            key: e.key,
-            message: e.message,
-        })?;
+        .map_err(serve_error)?;
         let alive_key = keys.executive_alive();
         let alive = session
             .liveliness()
