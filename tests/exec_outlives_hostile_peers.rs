@@ -85,7 +85,9 @@ async fn forged_robot_stamps_do_not_stop_a_running_exec() {
 }
 
 /// Regression: with the router (inside `mantis sim`) frozen, `mantis exec` exited 2 after
-/// 20 s with no outcome printed: `session.close()` failing replaced the tree's result.
+/// 20 s with no outcome printed: `session.close()` failing replaced the tree's result. The
+/// close fails when the frozen router's socket is full, so the tree sends more monitoring
+/// traffic than the socket buffers hold, to a subscriber behind the router.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_frozen_router_does_not_cost_the_outcome() {
     let router_at = free_endpoint();
@@ -110,13 +112,14 @@ async fn a_frozen_router_does_not_cost_the_outcome() {
     .open()
     .await
     .unwrap();
+    // Every executive key, so that the blackboard writes travel to the router.
     let transitions = watcher
-        .declare_subscriber(Keys::new("cosero").unwrap().executive_status())
+        .declare_subscriber("mantis/cosero/executive/**")
         .await
         .unwrap();
     let mut exec = Mantis::start(&[
         "exec",
-        "tests/trees/long_run.xml",
+        "tests/trees/heavy_monitoring.xml",
         "--clock",
         "wall",
         "--zenoh-config",
@@ -124,14 +127,14 @@ async fn a_frozen_router_does_not_cost_the_outcome() {
         "--connect",
         &router_at,
     ]);
-    // Freeze the router once the tree is seen running (it runs about 3 s on the wall clock).
+    // Freeze the router once the tree is seen running, before it starts writing (after 1 s).
     tokio::time::timeout(START, transitions.recv_async())
         .await
         .expect("no transition from exec")
         .unwrap();
     sim.signal("STOP");
     let started = Instant::now();
-    let status = exec.wait(Duration::from_secs(40));
+    let status = exec.wait(Duration::from_secs(60));
     let waited = started.elapsed();
     sim.signal("CONT");
     let (stdout, stderr) = (exec.stdout(), exec.stderr());
@@ -141,5 +144,6 @@ async fn a_frozen_router_does_not_cost_the_outcome() {
         "stdout:\n{stdout}\nstderr:\n{stderr}"
     );
     assert!(stdout.starts_with("SUCCESS"), "{stdout}");
-    assert!(waited < Duration::from_secs(20), "{waited:?}: {stderr}");
+    // About 8 s of ticking and at most twice the 5 s teardown limit.
+    assert!(waited < Duration::from_secs(45), "{waited:?}: {stderr}");
 }
