@@ -147,9 +147,10 @@ fn perceive_finds_the_objects_of_a_sim_snapshot() {
 }
 
 /// A row of objects 5 cm apart at `x_m` (a low, wide plate, a cup, a box, a can) on the table of
-/// `pick_and_place`, seen through a stereo camera noisier than the Kinect (`[sim.depth_noise]`:
-/// 425 px focal length, 5 cm baseline, 0.08 px disparity noise in 1/32 px steps: σ 3.8 mm at
-/// 1 m, about twice the Kinect's).
+/// `pick_and_place`, seen through a stereo camera of another resolution and field of view than
+/// the Kinect's (848x480, 87° wide, as a RealSense-class depth camera) and noisier
+/// (`[sim.depth_noise]`: 425 px focal length, 5 cm baseline, 0.08 px disparity noise in 1/32 px
+/// steps: σ 3.8 mm at 1 m, about twice the Kinect's).
 fn stereo_row_scenario(x_m: f64) -> String {
     let text = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pick_and_place.toml"),
@@ -167,6 +168,10 @@ fn stereo_row_scenario(x_m: f64) -> String {
         .replace(
             r#"tree = "../trees/pick_and_place.xml""#,
             &format!("tree = {:?}", tree.display().to_string()),
+        )
+        .replace(
+            "camera = [640, 480]\n",
+            "camera = [848, 480]\ncamera_hfov_deg = 87.0\n",
         )
         .replace(
             "speed = 1.0\n",
@@ -193,8 +198,9 @@ fn stereo_row_scenario(x_m: f64) -> String {
     scenario
 }
 
-/// Objects 5 cm apart, seen from 0.8 to 1.2 m by a noisier stereo-like sensor, are never joined,
-/// and the low, wide plate is found: two rows (near and far edge of the table), four seeds each.
+/// Objects 5 cm apart, seen from 0.8 to 1.2 m by a wider, noisier stereo-like sensor at
+/// 848x480, are never joined, and the low, wide plate is found: two rows (near and far edge of
+/// the table), four seeds each.
 #[test]
 fn a_noisier_sensor_keeps_objects_five_cm_apart_separate() {
     let dir = std::env::temp_dir().join(format!("mantis-cli-stereo-{}", std::process::id()));

@@ -56,9 +56,6 @@ impl Default for ServeOptions {
 /// would never end a command).
 pub const MIN_REALTIME_SPEED: f64 = 0.01;
 
-/// Largest image a trigger may ask for, pixels.
-pub const MAX_TRIGGER_RESOLUTION: (u32, u32) = (1280, 960);
-
 /// Why the service could not start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -491,11 +488,8 @@ async fn trigger(shared: Arc<Shared>, t: CameraTrigger) -> Result<DepthFrame, St
             (w, h)
         }
         Some((w, h)) => {
-            let (mw, mh) = MAX_TRIGGER_RESOLUTION;
-            if !(16..=mw).contains(&w) || !(12..=mh).contains(&h) {
-                return Err(format!(
-                    "camera trigger resolution {w}x{h} is outside the limit 16x12 to {mw}x{mh}"
-                ));
+            if let Some(e) = crate::render::resolution_error(w, h) {
+                return Err(format!("camera trigger {e}"));
             }
             (w, h)
         }

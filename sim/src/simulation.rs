@@ -115,13 +115,13 @@ impl Simulation {
     /// Renders the next frame at `width × height` (the sequence number counts every frame).
     pub fn render(&mut self, width: u32, height: u32) -> Rendered {
         self.tick();
+        let intrinsics = crate::render::intrinsics(width, height, self.settings.camera_hfov_deg);
         let r = render(
             &self.world,
             &self.noise,
-            width,
-            height,
-            self.seed,
-            self.sequence,
+            intrinsics,
+            (width, height),
+            (self.seed, self.sequence),
         );
         self.sequence += 1;
         r

@@ -99,6 +99,20 @@ fn bad_values_name_the_field_the_line_and_the_valid_range() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("sim.speed"), "{e}");
+    let camera = |line: &str| {
+        Scenario::parse(&common::HEADER.replace("speed = 0.0", &format!("speed = 0.0\n{line}")))
+    };
+    let e = camera("camera = [8, 480]").unwrap_err().to_string();
+    assert!(
+        e.contains("sim.camera") && e.contains("[16, 12] to [1280, 960]"),
+        "{e}"
+    );
+    let e = camera("camera_hfov_deg = 170").unwrap_err().to_string();
+    assert!(
+        e.contains("sim.camera_hfov_deg") && e.contains("20 to 120"),
+        "{e}"
+    );
+    assert!(camera("camera = [848, 480]\ncamera_hfov_deg = 87").is_ok());
 }
 
 /// Regression: validation stopped at the first bad value; a file with bad values in several

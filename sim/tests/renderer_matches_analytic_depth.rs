@@ -5,7 +5,7 @@
 mod common;
 
 use sim::NoiseModel;
-use sim::render::{FLOOR_ID, render};
+use sim::render::{FLOOR_ID, intrinsics, render};
 
 /// A wide panel whose front face is at map x = 1.5, filling most of the view of a level camera.
 const PANEL: &str = r#"
@@ -30,7 +30,8 @@ fn level_head(sim: &mut sim::Simulation) {
 fn plane_at_known_distance_renders_exact_depth() {
     let mut sim = common::sim(PANEL);
     level_head(&mut sim);
-    let r = render(&sim.world, &NoiseModel::exact(), 640, 480, 1, 0);
+    let (size, kinect) = ((640, 480), intrinsics(640, 480, None));
+    let r = render(&sim.world, &NoiseModel::exact(), kinect, size, (1, 0));
     let cam_x = r.t_map_camera.translation.x as f64;
     let expected_mm = ((1.5 - cam_x) * 1000.0).round() as i32;
     let depth = r.frame.depth_mm();
@@ -52,8 +53,15 @@ fn plane_at_known_distance_renders_exact_depth() {
     );
 }
 
+/// The Kinect's camera and a wider one (848x480, 87°, as a RealSense-class depth camera).
 #[test]
 fn box_edge_falls_on_the_predicted_column() {
+    for (width, height, hfov_deg) in [(640, 480, None), (848, 480, Some(87.0))] {
+        box_edge_falls_on_the_predicted_column_of(width, height, hfov_deg);
+    }
+}
+
+fn box_edge_falls_on_the_predicted_column_of(width: u32, height: u32, hfov_deg: Option<f64>) {
     // A box whose left edge (map +y side) is at y = 0.2, its face at x = 1.5: seen by a level
     // camera, the edge projects to column u = cx - fx * (0.2 - cam_y) / (1.5 - cam_x).
     let text = r#"
@@ -67,14 +75,26 @@ placement = { fixed = { x_m = 1.6, y_m = -0.1 } }
 "#;
     let mut sim = common::sim(text);
     level_head(&mut sim);
-    let r = render(&sim.world, &NoiseModel::exact(), 640, 480, 1, 0);
+    let camera = intrinsics(width, height, hfov_deg);
+    let r = render(
+        &sim.world,
+        &NoiseModel::exact(),
+        camera,
+        (width, height),
+        (1, 0),
+    );
     let cam = r.t_map_camera.translation;
     let fx = r.frame.intrinsics.fx;
     let cx = r.frame.intrinsics.cx;
+    if let Some(hfov_deg) = hfov_deg {
+        // The image's edge columns are half the field of view off the axis.
+        let half = (cx + 0.5) / fx;
+        assert!(((2.0 * half.atan()).to_degrees() - hfov_deg).abs() < 1e-9);
+    }
+    let (w, v) = (width as usize, height as usize / 2);
     let u_edge = cx - fx * (0.2 - f64::from(cam.y)) / (1.5 - f64::from(cam.x));
     let id = (sim.world.body_id("block").unwrap() + 1) as u16;
-    let v = 240usize;
-    let row = &r.ids[v * 640..(v + 1) * 640];
+    let row = &r.ids[v * w..(v + 1) * w];
     let first = row
         .iter()
         .position(|x| *x == id)
@@ -85,7 +105,7 @@ placement = { fixed = { x_m = 1.6, y_m = -0.1 } }
     );
     let depth = r.frame.depth_mm();
     let face_mm = ((1.5 - f64::from(cam.x)) * 1000.0).round() as i32;
-    let k = v * 640 + first as usize + 5;
+    let k = v * w + first as usize + 5;
     assert!(
         (i32::from(depth[k]) - face_mm).abs() <= 1,
         "{} vs {face_mm}",
@@ -101,7 +121,13 @@ fn floor_and_table_are_where_the_geometry_says() {
         tilt_rad: 0.9,
     });
     assert!(r.outcome.is_reached());
-    let frame = render(&sim.world, &NoiseModel::exact(), 160, 120, 1, 0);
+    let frame = render(
+        &sim.world,
+        &NoiseModel::exact(),
+        intrinsics(160, 120, None),
+        (160, 120),
+        (1, 0),
+    );
     let table = (sim.world.body_id("table").unwrap() + 1) as u16;
     let centre = 60 * 160 + 80;
     assert_eq!(frame.ids[centre], table, "the camera looks at the table");

@@ -60,10 +60,9 @@ fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
         w.parse::<u32>().map_err(|_| bad())?,
         h.parse::<u32>().map_err(|_| bad())?,
     );
-    if (16..=1280).contains(&w) && (12..=960).contains(&h) {
-        Ok((w, h))
-    } else {
-        Err(format!("resolution {w}x{h} is outside 16x12 to 1280x960"))
+    match sim::render::resolution_error(w, h) {
+        None => Ok((w, h)),
+        Some(e) => Err(e),
     }
 }
 

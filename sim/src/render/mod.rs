@@ -20,6 +20,40 @@ use crate::world::World;
 /// Colour of the floor.
 pub const FLOOR_RGB: [u8; 3] = [120, 120, 115];
 
+/// Smallest image the camera renders, pixels (width, height).
+pub const MIN_RESOLUTION: (u32, u32) = (16, 12);
+
+/// Largest image the camera renders, pixels (width, height).
+pub const MAX_RESOLUTION: (u32, u32) = (1280, 960);
+
+/// The horizontal fields of view the camera may have, degrees.
+pub const HFOV_RANGE_DEG: (f64, f64) = (20.0, 120.0);
+
+/// Why `width × height` is not an image the camera renders, naming the valid sizes.
+pub fn resolution_error(width: u32, height: u32) -> Option<String> {
+    let ((lw, lh), (hw, hh)) = (MIN_RESOLUTION, MAX_RESOLUTION);
+    if (lw..=hw).contains(&width) && (lh..=hh).contains(&height) {
+        None
+    } else {
+        Some(format!(
+            "resolution {width}x{height} is outside {lw}x{lh} to {hw}x{hh}"
+        ))
+    }
+}
+
+/// The camera's intrinsics at `width × height`: square pixels, the principal point at the
+/// centre, the focal length from the horizontal field of view, or the Kinect's (525 px at
+/// 640 px wide, 62.7°) when none is given.
+pub fn intrinsics(width: u32, height: u32, hfov_deg: Option<f64>) -> Intrinsics {
+    let mut intrinsics = Intrinsics::kinect(width, height);
+    if let Some(hfov_deg) = hfov_deg {
+        let f = f64::from(width) / 2.0 / (hfov_deg.to_radians() / 2.0).tan();
+        intrinsics.fx = f;
+        intrinsics.fy = f;
+    }
+    intrinsics
+}
+
 /// A rendered frame with its ground truth.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rendered {
@@ -42,19 +76,17 @@ pub fn t_base_camera_of(world: &World) -> Iso {
     )
 }
 
-/// Renders the head camera's view at `width × height`: noisy depth (deterministic in `seed`
-/// and `sequence`), colour and ground-truth ids.
+/// Renders the head camera's view at `width × height` through `intrinsics`: noisy depth
+/// (deterministic in `seed` and `sequence`), colour and ground-truth ids.
 pub fn render(
     world: &World,
     noise: &NoiseModel,
-    width: u32,
-    height: u32,
-    seed: u64,
-    sequence: u64,
+    intrinsics: Intrinsics,
+    (width, height): (u32, u32),
+    (seed, sequence): (u64, u64),
 ) -> Rendered {
     let t_base_cam = t_base_camera_of(world);
     let t_map_camera = world.t_map_base() * t_base_cam;
-    let intrinsics = Intrinsics::kinect(width, height);
     let intr = [
         intrinsics.fx as f32,
         intrinsics.fy as f32,

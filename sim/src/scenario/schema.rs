@@ -106,8 +106,12 @@ pub struct Pose2Spec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimSettings {
-    /// Streamed camera resolution `[width, height]`: `[640, 480]` or `[160, 120]`.
+    /// Streamed camera resolution `[width, height]`, 16x12 to 1280x960 (the Kinect's
+    /// `[640, 480]` by default).
     pub camera: [u32; 2],
+    /// The camera's horizontal field of view, degrees (20–120); by default the Kinect's
+    /// (525 px focal length at 640 px wide, 62.7°).
+    pub camera_hfov_deg: Option<f64>,
     /// Simulated camera rate, frames per second.
     pub camera_rate_hz: f64,
     /// Bound of the localisation position error, metres.
@@ -124,6 +128,7 @@ impl Default for SimSettings {
     fn default() -> Self {
         SimSettings {
             camera: [640, 480],
+            camera_hfov_deg: None,
             camera_rate_hz: 30.0,
             localisation_error_m: 0.05,
             localisation_error_deg: 2.0,

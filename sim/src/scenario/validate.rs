@@ -241,13 +241,19 @@ fn check_header(f: &ScenarioFile) -> Check {
 /// The `[sim]` table and the penalties.
 fn check_settings(f: &ScenarioFile) -> Check {
     let sim = &f.sim;
-    if sim.camera != [640, 480] && sim.camera != [160, 120] {
+    let [width, height] = sim.camera;
+    if crate::render::resolution_error(width, height).is_some() {
+        let ((lw, lh), (hw, hh)) = (crate::render::MIN_RESOLUTION, crate::render::MAX_RESOLUTION);
         return Err(fail(
             None,
             "sim.camera".into(),
             format!("{:?}", sim.camera),
-            "[640, 480] or [160, 120]",
+            &format!("[width, height] from [{lw}, {lh}] to [{hw}, {hh}]"),
         ));
+    }
+    if let Some(hfov_deg) = sim.camera_hfov_deg {
+        let (lo, hi) = crate::render::HFOV_RANGE_DEG;
+        in_range(None, "sim.camera_hfov_deg".into(), hfov_deg, lo, hi)?;
     }
     in_range(
         None,
