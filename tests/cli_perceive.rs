@@ -90,8 +90,8 @@ fn mantis_ok(args: &[&str]) -> Vec<u8> {
 
 /// Snapshots `scenario` at `seed` into `dir`, perceives the snapshot and checks that every
 /// object on the table (ground truth: objects and containers with more than 300 pixels in
-/// view) is found once, with its height within 1.5 cm.
-fn snapshot_is_perceived(scenario: &str, seed: u64, dir: &std::path::Path) {
+/// view) is found once, with its height within `tolerance_m`.
+fn snapshot_is_perceived(scenario: &str, seed: u64, dir: &std::path::Path, tolerance_m: f64) {
     let snapshot = dir.display().to_string();
     let seed = seed.to_string();
     mantis_ok(&["sim", scenario, "--seed", &seed, "--snapshot", &snapshot]);
@@ -99,7 +99,7 @@ fn snapshot_is_perceived(scenario: &str, seed: u64, dir: &std::path::Path) {
         serde_json::from_slice(&mantis_ok(&["perceive", &snapshot, "--json"])).unwrap();
     let truth: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("ground_truth.json")).unwrap()).unwrap();
-    let on_table: Vec<f64> = truth["bodies"]
+    let mut on_table: Vec<f64> = truth["bodies"]
         .as_array()
         .unwrap()
         .iter()
@@ -119,16 +119,13 @@ fn snapshot_is_perceived(scenario: &str, seed: u64, dir: &std::path::Path) {
         on_table.len(),
         "{scenario} seed {seed}: {scene}"
     );
-    for expected in on_table {
-        let nearest = heights
-            .iter()
-            .enumerate()
-            .min_by(|a, b| (a.1 - expected).abs().total_cmp(&(b.1 - expected).abs()))
-            .map(|(i, _)| i)
-            .unwrap();
-        let found = heights.remove(nearest);
+    // Paired by rank: the lowest found with the lowest true height, and so on (a nearest match
+    // would pair wrongly when every height comes out a little high).
+    on_table.sort_by(f64::total_cmp);
+    heights.sort_by(f64::total_cmp);
+    for (expected, found) in on_table.into_iter().zip(heights) {
         assert!(
-            (found - expected).abs() < 0.015,
+            (found - expected).abs() < tolerance_m,
             "{scenario} seed {seed}: an object {expected:.3} m high was found {found:.3} m high: {scene}"
         );
     }
@@ -142,16 +139,17 @@ fn snapshot_is_perceived(scenario: &str, seed: u64, dir: &std::path::Path) {
 fn perceive_finds_the_objects_of_a_sim_snapshot() {
     let dir = std::env::temp_dir().join(format!("mantis-cli-snapshot-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    snapshot_is_perceived("scenarios/pick_and_place.toml", 7, &dir);
+    snapshot_is_perceived("scenarios/pick_and_place.toml", 7, &dir, 0.015);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A row of objects 5 cm apart at `x_m` (a low, wide plate, a cup, a box, a can) on the table of
 /// `pick_and_place`, seen through a stereo camera of another resolution and field of view than
 /// the Kinect's (848x480, 87° wide, as a RealSense-class depth camera) and noisier
-/// (`[sim.depth_noise]`: 425 px focal length, 5 cm baseline, 0.08 px disparity noise in 1/32 px
-/// steps: σ 3.8 mm at 1 m, about twice the Kinect's).
-fn stereo_row_scenario(x_m: f64) -> String {
+/// (`[sim.depth_noise]`: 425 px focal length, 5 cm baseline, `sigma_px` disparity noise in
+/// 1/32 px steps: at 0.08 px σ 3.8 mm at 1 m, about twice the Kinect's; at 0.2 px 9.4 mm, a
+/// RealSense-class camera's).
+fn stereo_row_scenario(x_m: f64, sigma_px: f64) -> String {
     let text = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pick_and_place.toml"),
     )
@@ -175,9 +173,11 @@ fn stereo_row_scenario(x_m: f64) -> String {
         )
         .replace(
             "speed = 1.0\n",
-            "speed = 1.0\n\n[sim.depth_noise]\nfocal_px = 425.0\nbaseline_m = 0.05\n\
-             disparity_sigma_px = 0.08\ndisparity_step_px = 0.03125\nmin_range_m = 0.3\n\
-             max_range_m = 3.0\n\n",
+            &format!(
+                "speed = 1.0\n\n[sim.depth_noise]\nfocal_px = 425.0\nbaseline_m = 0.05\n\
+                 disparity_sigma_px = {sigma_px}\ndisparity_step_px = 0.03125\n\
+                 min_range_m = 0.3\nmax_range_m = 3.0\n\n"
+            ),
         );
     scenario += &object(
         "plate",
@@ -200,21 +200,28 @@ fn stereo_row_scenario(x_m: f64) -> String {
 
 /// Objects 5 cm apart, seen from 0.8 to 1.2 m by a wider, noisier stereo-like sensor at
 /// 848x480, are never joined, and the low, wide plate is found: two rows (near and far edge of
-/// the table), four seeds each.
+/// the table), four seeds each, at two noise levels. Regression: at 0.12 px and above the
+/// normals' edge test (a Kinect constant) marked nearly every pixel an edge, so no normal, no
+/// plane and no object was found; it now follows the noise measured on the image. The heights
+/// (each object's highest points) come out higher the noisier the sensor: within 1.5 cm at
+/// 0.08 px, 2.5 cm at 0.2 px.
 #[test]
 fn a_noisier_sensor_keeps_objects_five_cm_apart_separate() {
     let dir = std::env::temp_dir().join(format!("mantis-cli-stereo-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    for x_m in [0.82, 1.05] {
-        let scenario = dir.join(format!("row_{x_m}.toml"));
-        std::fs::write(&scenario, stereo_row_scenario(x_m)).unwrap();
-        for seed in [1, 37, 501, 9001] {
-            snapshot_is_perceived(
-                &scenario.display().to_string(),
-                seed,
-                &dir.join(format!("snap_{x_m}_{seed}")),
-            );
+    for (sigma_px, tolerance_m) in [(0.08, 0.015), (0.2, 0.025)] {
+        for x_m in [0.82, 1.05] {
+            let scenario = dir.join(format!("row_{x_m}_{sigma_px}.toml"));
+            std::fs::write(&scenario, stereo_row_scenario(x_m, sigma_px)).unwrap();
+            for seed in [1, 37, 501, 9001] {
+                snapshot_is_perceived(
+                    &scenario.display().to_string(),
+                    seed,
+                    &dir.join(format!("snap_{x_m}_{sigma_px}_{seed}")),
+                    tolerance_m,
+                );
+            }
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

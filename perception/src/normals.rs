@@ -10,8 +10,10 @@
 //! A pixel gets no normal (NaN) when it is a hole, when its window holds too few valid points
 //! or an empty half, or when its window crosses a depth discontinuity: an integral image of
 //! edge marks counts, per window, the pixels whose depth differs from the previous valid pixel in
-//! their row or column by more than `max_depth_change_factor × z × pixel angle × gap`. Gaps over
-//! holes count, so the shadow band a Kinect leaves behind an object's edge does not hide the jump.
+//! their row or column by more than `max_depth_change_factor × z × pixel angle × gap`, and by
+//! more than [`EDGE_NOISE_SIGMAS`] of the sensor's noise when it is given ([`NormalParams::noise`]:
+//! on a noisy sensor the first bound alone makes every pixel an edge). Gaps over holes count, so
+//! the shadow band a Kinect leaves behind an object's edge does not hide the jump.
 //!
 //! Only `2R + 2` rows of the integral image are alive at a time (a ring buffer): the rows a
 //! window needs are computed once, just before they are first needed, which keeps the working
@@ -21,6 +23,7 @@
 //! as wide in SIMD as `f64` ones would be. Coordinates beyond 90 m take no part.
 
 use crate::cloud::OrganizedCloud;
+use crate::depth_noise::DepthNoise;
 
 /// Parameters of the normal estimation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,7 +36,16 @@ pub struct NormalParams {
     pub max_depth_change_factor: f32,
     /// Smallest fraction of valid pixels in the window.
     pub min_valid_fraction: f32,
+    /// The sensor's depth noise measured on the frame ([`DepthNoise::from_image`]): a depth
+    /// change within [`EDGE_NOISE_SIGMAS`] of its noise is never an edge, so a sensor noisier
+    /// than the Kinect does not mark every pixel an edge. `None`: the depth-change factor alone.
+    pub noise: Option<DepthNoise>,
 }
+
+/// How many standard deviations of the difference of two noisy depths (`√2 σ(z)`) a depth
+/// change must exceed to be an edge: 5 makes a false edge between two pixels of one surface
+/// a one-in-a-million event.
+pub const EDGE_NOISE_SIGMAS: f32 = 5.0;
 
 impl NormalParams {
     /// Parameters for an image `width` pixels wide: a radius of `width / 80` pixels (8 at
@@ -43,6 +55,7 @@ impl NormalParams {
             radius_px: (width / 80).clamp(1, 16),
             max_depth_change_factor: 10.0,
             min_valid_fraction: 0.3,
+            noise: None,
         }
     }
 }
@@ -139,11 +152,13 @@ pub struct IntegralNormals {
     column_last_z: Vec<f32>,
     column_gap: Vec<f32>,
     /// Per pixel of the row being built: fixed-point x, y, z (0 when not usable), usable, a
-    /// depth jump from the last valid pixel above, and the jump threshold at its depth.
+    /// depth jump from the last valid pixel above, and the jump threshold at its depth (per
+    /// pixel of gap) with the noise's floor under it.
     quantised: [Vec<i32>; 3],
     usable: Vec<bool>,
     column_jump: Vec<bool>,
     threshold: Vec<f32>,
+    noise_floor: Vec<f32>,
     /// Column prefix sums, `CHANNELS × (width + 1)`, of the window band, above and below.
     strip: Vec<i32>,
     upper: Vec<i32>,
@@ -171,7 +186,12 @@ impl IntegralNormals {
 
     /// Computes integral row `row + 1` from row `row` and image row `row`, marking edges.
     #[inline(always)]
-    fn build_row(&mut self, cloud: &OrganizedCloud, row: usize, edge_factor: f32) {
+    fn build_row<const NOISE_FLOOR: bool>(
+        &mut self,
+        cloud: &OrganizedCloud,
+        row: usize,
+        edge: EdgeTest,
+    ) {
         let width = cloud.width();
         let w = width + 1;
         let start = row * width;
@@ -228,14 +248,21 @@ impl IntegralNormals {
         let (qx, qy, qz) = (&mut qx[..width], &mut qy[..width], &mut qz[..width]);
         let (usable_of, jump_of) = (&mut self.usable[..width], &mut self.column_jump[..width]);
         let threshold_of = &mut self.threshold[..width];
+        let floor_of = &mut self.noise_floor[..width];
         for c in 0..width {
             let (x, y, z) = (xs[c], ys[c], zs[c]);
             // NaN fails the comparison: holes and far points take no part.
             let usable =
                 (x.abs() < MAX_COORD_M) & (y.abs() < MAX_COORD_M) & (z.abs() < MAX_COORD_M);
             // Comparisons with NaN are false: no previous valid pixel, no edge.
-            let threshold = edge_factor * z;
-            let jump = (z - col_z[c]).abs() > threshold * col_gap[c];
+            let threshold = edge.factor * z;
+            let jump = if NOISE_FLOOR {
+                let floor = edge.noise_per_m2 * z * z;
+                floor_of[c] = floor;
+                (z - col_z[c]).abs() > (threshold * col_gap[c]).max(floor)
+            } else {
+                (z - col_z[c]).abs() > threshold * col_gap[c]
+            };
             threshold_of[c] = threshold;
             usable_of[c] = usable;
             jump_of[c] = usable & jump;
@@ -256,7 +283,11 @@ impl IntegralNormals {
         for c in 0..width {
             let usable = usable_of[c];
             let z = zs[c];
-            let row_jump = (z - last_z).abs() > threshold_of[c] * gap;
+            let row_jump = if NOISE_FLOOR {
+                (z - last_z).abs() > (threshold_of[c] * gap).max(floor_of[c])
+            } else {
+                (z - last_z).abs() > threshold_of[c] * gap
+            };
             let edge = usable & (row_jump | jump_of[c]);
             last_z = if usable { z } else { last_z };
             gap = if usable { 1.0 } else { gap + 1.0 };
@@ -433,10 +464,26 @@ fn estimate_dispatched(
     reset(&mut est.usable, width, false);
     reset(&mut est.column_jump, width, false);
     reset(&mut est.threshold, width, 0.0);
+    reset(&mut est.noise_floor, width, 0.0);
     for band in [&mut est.strip, &mut est.upper, &mut est.lower] {
         reset(band, CHANNELS * w, 0);
     }
-    let edge_factor = params.max_depth_change_factor * cloud.pixel_angle_rad();
+    let edge = EdgeTest {
+        factor: params.max_depth_change_factor * cloud.pixel_angle_rad(),
+        noise_per_m2: params.noise.map_or(0.0, |n| {
+            EDGE_NOISE_SIGMAS * std::f32::consts::SQRT_2 * n.sigma_per_m2
+        }),
+    };
+    // The noise's floor is above the depth-change threshold (at one pixel of gap) only beyond
+    // `factor / noise_per_m2`: on a Kinect-class sensor farther than any pixel, so the edge test
+    // runs without it.
+    let noise_floor = edge.noise_per_m2 > 0.0 && {
+        let farthest = cloud
+            .z()
+            .iter()
+            .fold(0.0f32, |m, &z| if z > m { z } else { m });
+        edge.noise_per_m2 * farthest > edge.factor
+    };
     let side = (2 * radius + 1) as f32;
     let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
     // Integral row k covers image rows 0..k; row 0 is zero (the ring starts zeroed).
@@ -444,7 +491,11 @@ fn estimate_dispatched(
     for r in 0..height {
         let bottom = (r + radius + 1).min(height);
         while built < bottom {
-            est.build_row(cloud, built, edge_factor);
+            if noise_floor {
+                est.build_row::<true>(cloud, built, edge);
+            } else {
+                est.build_row::<false>(cloud, built, edge);
+            }
             built += 1;
         }
         est.bands(WindowRows {
@@ -463,6 +514,14 @@ fn estimate_dispatched(
 fn to_fixed(v: f32) -> i32 {
     const MAGIC: f32 = 12_582_912.0;
     ((v + MAGIC).to_bits() as i32).wrapping_sub(MAGIC.to_bits() as i32)
+}
+
+/// When a depth change between neighbouring valid pixels is an edge: beyond `factor × z` per
+/// pixel of gap and beyond `noise_per_m2 × z²`.
+#[derive(Debug, Clone, Copy)]
+struct EdgeTest {
+    factor: f32,
+    noise_per_m2: f32,
 }
 
 fn reset<T: Copy>(buffer: &mut Vec<T>, len: usize, value: T) {
@@ -670,6 +729,27 @@ mod tests {
     use super::*;
     use crate::cloud::DepthRange;
     use interfaces::Intrinsics;
+
+    /// A plane as noisy as a RealSense-class camera (σ 6 mm at 1 m): with the Kinect's
+    /// depth-change threshold alone nearly every window holds an edge and gets no normal; with
+    /// the noise measured on the image, nearly every pixel gets one.
+    #[test]
+    fn a_noisy_sensor_gets_normals_when_the_edge_test_knows_its_noise() {
+        let cloud = crate::depth_noise::tests::noisy_plane((640, 480), false, 6e-3, 0.0);
+        let with = |noise: Option<DepthNoise>| {
+            let params = NormalParams {
+                noise,
+                ..NormalParams::for_width(640)
+            };
+            let mut out = Normals::default();
+            IntegralNormals::new().estimate(&cloud, &params, &mut out);
+            out.nx().iter().filter(|v| v.is_finite()).count() as f64 / cloud.len() as f64
+        };
+        let blind = with(None);
+        let knowing = with(DepthNoise::from_image(&cloud));
+        assert!(blind < 0.2, "{blind}");
+        assert!(knowing > 0.7, "{knowing}");
+    }
 
     fn plane_cloud(
         width: usize,

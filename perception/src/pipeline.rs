@@ -322,10 +322,10 @@ impl Perception {
                 "all depth invalid: no pixel holds a reading".into(),
             );
         }
-        let normal_params = self
-            .params
-            .normals
-            .unwrap_or_else(|| NormalParams::for_width(width));
+        let normal_params = self.params.normals.unwrap_or_else(|| NormalParams {
+            noise: DepthNoise::from_image(cloud),
+            ..NormalParams::for_width(width)
+        });
         self.estimator
             .estimate(cloud, &normal_params, &mut self.normals);
         let normals_ms = ms_since(started);

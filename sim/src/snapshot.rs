@@ -9,6 +9,7 @@
 //! - `rgb.png`: 8-bit RGB registered to the depth
 //! - `camera.toml`: `t_base_camera`, `t_map_base` (as localisation believes it),
 //!   `t_map_base_true`, `t_map_camera_true`, each `{ position = [x, y, z], orientation = [x, y, z, w] }`
+//!   ([`read_camera_pose`] reads `t_base_camera` back)
 //! - `ids.png`: 16-bit grey, body id + 1 per pixel, 65535 = floor, 0 = nothing
 //! - `ground_truth.json`: the bodies (`id` as in `ids.png`, name, label, kind, state, map and
 //!   camera-frame poses, map bounding box, colour, visible pixel count)
@@ -24,7 +25,7 @@ use crate::render::{FLOOR_ID, Rendered};
 use crate::simulation::Simulation;
 use crate::world::{BodyKind, BodyState, World};
 
-/// A snapshot that could not be written.
+/// A snapshot that could not be written or read.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SnapshotError {
@@ -36,6 +37,59 @@ pub enum SnapshotError {
         /// What failed.
         message: String,
     },
+    /// A snapshot's file could not be read or is not what a snapshot holds.
+    #[error("cannot read {}: {message}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What failed, with the line and column of a TOML error.
+        message: String,
+    },
+}
+
+/// Largest `camera.toml` [`read_camera_pose`] reads, bytes (a snapshot's is under 1 KiB).
+const MAX_CAMERA_FILE_BYTES: u64 = 64 * 1024;
+
+/// The part of `camera.toml` a reader needs: the camera's pose in the base frame, as the
+/// robot's driver reported it with the frame.
+#[derive(serde::Deserialize)]
+struct CameraPose {
+    t_base_camera: Pose,
+}
+
+/// The camera's pose in the base frame recorded in the snapshot directory `dir`
+/// (`camera.toml`'s `t_base_camera`); `None` when the directory has no `camera.toml`.
+pub fn read_camera_pose(dir: &Path) -> Result<Option<Pose>, SnapshotError> {
+    use std::io::Read as _;
+    let path = dir.join("camera.toml");
+    let read_err = |message: String| SnapshotError::Read {
+        path: path.clone(),
+        message,
+    };
+    let file = match std::fs::File::open(&path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(read_err(e.to_string())),
+    };
+    let mut text = String::new();
+    file.take(MAX_CAMERA_FILE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| read_err(e.to_string()))?;
+    if text.len() as u64 > MAX_CAMERA_FILE_BYTES {
+        return Err(read_err(format!(
+            "larger than {MAX_CAMERA_FILE_BYTES} bytes; a snapshot's camera.toml is under 1 KiB"
+        )));
+    }
+    let camera: CameraPose = toml::from_str(&text).map_err(|e| read_err(e.to_string()))?;
+    let pose = camera.t_base_camera;
+    let norm = pose.orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !pose.is_finite() || (norm - 1.0).abs() > 1e-3 {
+        return Err(read_err(format!(
+            "t_base_camera {pose:?} is not a pose; expected finite numbers and a unit quaternion \
+             orientation [x, y, z, w]"
+        )));
+    }
+    Ok(Some(pose))
 }
 
 #[derive(Serialize)]

@@ -31,8 +31,9 @@ pub struct Args {
     /// Organized point cloud (.pcd: ascii, binary or binary_compressed), 16-bit depth image
     /// (.png, with an intrinsics file), or a directory `mantis sim --snapshot` wrote.
     pub file: PathBuf,
-    /// "Up" in the camera's optical frame (x right, y down, z forward), e.g. 0,-1,0; estimated
-    /// from the dominant planar normals when absent.
+    /// "Up" in the camera's optical frame (x right, y down, z forward), e.g. 0,-1,0; when
+    /// absent, a snapshot directory's camera pose (its `camera.toml`), else estimated from the
+    /// dominant planar normals.
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_up, allow_hyphen_values = true)]
     pub up: Option<[f64; 3]>,
     /// Print one JSON object instead of text.
@@ -167,7 +168,12 @@ pub fn perceive_file(args: &Args) -> anyhow::Result<Perceived> {
         );
         params.cluster_tolerance_m = t;
     }
-    let orientation = args.up.map_or(Orientation::Estimate, Orientation::Up);
+    let orientation = match (args.up, args.file.is_dir()) {
+        (Some(up), _) => Orientation::Up(up),
+        (None, true) => sim::snapshot::read_camera_pose(&args.file)?
+            .map_or(Orientation::Estimate, Orientation::Pose),
+        (None, false) => Orientation::Estimate,
+    };
     let mut perception = Perception::new(params);
     let mut runs = Vec::with_capacity(args.repeat as usize);
     let mut scene = perception.perceive(&cloud, orientation);
