@@ -38,8 +38,8 @@ pub struct NormalParams {
     pub min_valid_fraction: f32,
     /// The sensor's depth noise measured on the frame ([`DepthNoise::from_image`]): a depth
     /// change within 5 standard deviations of the difference of two noisy depths is never an
-    /// edge, so a sensor noisier
-    /// than the Kinect does not mark every pixel an edge. `None`: the depth-change factor alone.
+    /// edge, so a sensor noisier than the Kinect does not mark every pixel an edge. `None`: the
+    /// depth-change factor alone.
     pub noise: Option<DepthNoise>,
 }
 
