@@ -478,13 +478,8 @@ fn estimate_dispatched(
     // The noise's floor is above the depth-change threshold (at one pixel of gap) only beyond
     // `factor / noise_per_m2`: on a Kinect-class sensor farther than any pixel, so the edge test
     // runs without it.
-    let noise_floor = edge.noise_per_m2 > 0.0 && {
-        let farthest = cloud
-            .z()
-            .iter()
-            .fold(0.0f32, |m, &z| if z > m { z } else { m });
-        edge.noise_per_m2 * farthest > edge.factor
-    };
+    let noise_floor =
+        edge.noise_per_m2 > 0.0 && edge.noise_per_m2 * farthest(cloud.z()) > edge.factor;
     let side = (2 * radius + 1) as f32;
     let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
     // Integral row k covers image rows 0..k; row 0 is zero (the ring starts zeroed).
@@ -515,6 +510,23 @@ fn estimate_dispatched(
 fn to_fixed(v: f32) -> i32 {
     const MAGIC: f32 = 12_582_912.0;
     ((v + MAGIC).to_bits() as i32).wrapping_sub(MAGIC.to_bits() as i32)
+}
+
+/// The largest of `zs` (0 when none is positive; NaN ignored), in lanes of eight that vectorise.
+#[inline(always)]
+fn farthest(zs: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 8];
+    let chunks = zs.chunks_exact(8);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (m, &z) in lanes.iter_mut().zip(chunk) {
+            // NaN fails the comparison.
+            *m = if z > *m { z } else { *m };
+        }
+    }
+    rest.iter()
+        .chain(&lanes)
+        .fold(0.0, |m, &z| if z > m { z } else { m })
 }
 
 /// When a depth change between neighbouring valid pixels is an edge: beyond `factor × z` per
@@ -730,6 +742,16 @@ mod tests {
     use super::*;
     use crate::cloud::DepthRange;
     use interfaces::Intrinsics;
+
+    #[test]
+    fn farthest_ignores_holes_and_reads_the_remainder() {
+        let mut zs = vec![f32::NAN; 19];
+        zs[3] = 1.5;
+        assert_eq!(farthest(&zs), 1.5);
+        zs[18] = 2.5;
+        assert_eq!(farthest(&zs), 2.5);
+        assert_eq!(farthest(&[]), 0.0);
+    }
 
     /// A plane as noisy as a RealSense-class camera (σ 6 mm at 1 m): with the Kinect's
     /// depth-change threshold alone nearly every window holds an edge and gets no normal; with
