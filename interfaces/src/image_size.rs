@@ -65,6 +65,14 @@ pub enum ImageSizeError {
         /// The budget.
         max_pixels: u64,
     },
+    /// An unorganized cloud's point count exceeds the budget.
+    #[error("{points} points (an unorganized cloud) are more than the budget of {max_pixels}")]
+    Points {
+        /// Declared points.
+        points: u64,
+        /// The budget.
+        max_pixels: u64,
+    },
     /// The byte count of `pixels × bytes per pixel` does not fit in memory's address range.
     #[error("{width}x{height} pixels of {bytes_per_pixel} bytes do not fit in memory")]
     Bytes {
@@ -103,6 +111,19 @@ impl ImageLimits {
             height,
             bytes_per_pixel: 1,
         })
+    }
+
+    /// The point count of an unorganized cloud (one row, re-projected into an image within the
+    /// side limit), checked against the pixel budget alone.
+    pub fn points(&self, points: u64) -> Result<usize, ImageSizeError> {
+        let too_many = ImageSizeError::Points {
+            points,
+            max_pixels: self.max_pixels,
+        };
+        if points == 0 || points > self.max_pixels {
+            return Err(too_many);
+        }
+        usize::try_from(points).map_err(|_| too_many)
     }
 
     /// width × height × `bytes_per_pixel`, checked as [`ImageLimits::pixels`] and for overflow.

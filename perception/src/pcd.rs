@@ -302,14 +302,13 @@ impl HeaderLines {
         let side = |v: usize| u64::try_from(v).unwrap_or(u64::MAX);
         // An unorganized cloud (one row) may be longer than an image's side; it is re-projected
         // into an image within the limits, so only its point count is checked here.
-        let (check_w, check_h) = if height == 1 {
-            let n = side(width);
-            let w = n.isqrt().max(1);
-            (w, n.div_ceil(w))
+        if height == 1 {
+            limits.points(side(width)).map_err(too_large)?;
         } else {
-            (side(width), side(height))
-        };
-        limits.pixels(check_w, check_h).map_err(too_large)?;
+            limits
+                .pixels(side(width), side(height))
+                .map_err(too_large)?;
+        }
         let points = width.saturating_mul(height);
         // At most 4096 elements of 8 bytes per field (`assemble_fields`), so no field
         // overflows; the sum over the fields and the section are checked.
@@ -323,9 +322,15 @@ impl HeaderLines {
                     bytes_per_pixel: u64::MAX,
                 })
             })?;
-        limits
-            .bytes(check_w, check_h, side(stride))
-            .map_err(too_large)?;
+        // Within the budget, so the point count is below 2^32 and the product fits (a 64-bit
+        // target) unless the stride is absurd.
+        points.checked_mul(stride).ok_or_else(|| {
+            too_large(ImageSizeError::Bytes {
+                width: side(width),
+                height: side(height),
+                bytes_per_pixel: side(stride),
+            })
+        })?;
         Ok(Header {
             fields,
             width,
@@ -912,6 +917,13 @@ mod tests {
                 assert!(matches!(e, PcdError::TooLarge { .. }), "{w}x{h}: {e}");
             }
         }
+        // The unorganized cloud's error counts its points, not an image shape made up for it.
+        let e = parse_pcd(&declaring(&binary(), "30000000", "1"), path).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("30000000 points (an unorganized cloud) are more than the budget"),
+            "{e}"
+        );
         // Within the limits but far more than the file holds: refused by the data's length.
         for bytes in [ascii(), binary(), compressed()] {
             for (w, h) in [("4096", "4096"), ("65536", "1")] {
