@@ -1,5 +1,6 @@
-//! `mantis perceive FILE`: one-shot table-top perception of an organized PCD file or a 16-bit
-//! PNG depth image (with an intrinsics file), printed as text or as JSON (its keys are listed in
+//! `mantis perceive FILE`: one-shot table-top perception of an organized PCD file, a 16-bit
+//! PNG depth image (with an intrinsics file) or the depth frames of a ROS 2 bag's topic
+//! ([`super::ros2_bag`]), printed as text or as JSON (its keys are listed in
 //! perception/README.md).
 //!
 //! The command is built to be extended: [`perceive_file`] returns the perceived scene with its
@@ -24,13 +25,31 @@ use perception::{
 use serde_json::{Map, Value, json};
 
 use self::robot_placement::RobotPlacement;
+use super::ros2_bag::{BagFrame, FrameSelection, Ros2Bag};
 
 /// Arguments of `mantis perceive`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
     /// Organized point cloud (.pcd: ascii, binary or binary_compressed), 16-bit depth image
-    /// (.png, with an intrinsics file), or a directory `mantis sim --snapshot` wrote.
+    /// (.png, with an intrinsics file), a directory `mantis sim --snapshot` wrote, or a ROS 2
+    /// bag (.mcap, with --topic).
     pub file: PathBuf,
+    /// With a ROS 2 bag: the depth topic, sensor_msgs/msg/Image (16UC1 millimetres, 32FC1
+    /// metres) or sensor_msgs/msg/PointCloud2 (organized or not).
+    #[arg(long, value_name = "TOPIC")]
+    pub topic: Option<String>,
+    /// With a bag's image topic: its sensor_msgs/msg/CameraInfo topic (default: camera_info
+    /// beside the image topic, else the bag's only camera info topic).
+    #[arg(long, value_name = "TOPIC", requires = "topic")]
+    pub camera_info: Option<String>,
+    /// With a bag: perceive the frame recorded nearest to SECONDS after the bag's first
+    /// message (default: the topic's first frame).
+    #[arg(long, value_name = "SECONDS", requires = "topic", conflicts_with = "all", value_parser = parse_seconds, allow_hyphen_values = true)]
+    pub at: Option<f64>,
+    /// With a bag: perceive every frame of the topic, one result each (with --json one JSON
+    /// object per line).
+    #[arg(long, requires = "topic", conflicts_with = "render")]
+    pub all: bool,
     /// "Up" in the camera's optical frame (x right, y down, z forward), e.g. 0,-1,0; estimated
     /// from the dominant planar normals when absent.
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_up, allow_hyphen_values = true)]
@@ -84,6 +103,15 @@ pub struct Args {
 pub fn parse_segmentation(text: &str) -> Result<SegmentationMethod, String> {
     text.parse()
         .map_err(|e: perception::UnknownSegmentation| e.to_string())
+}
+
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s >= 0.0 => Ok(s),
+        _ => Err(format!(
+            "`{text}` is not a time in the bag; give seconds after its first message, 0 or more"
+        )),
+    }
 }
 
 fn parse_up(text: &str) -> Result<[f64; 3], String> {
@@ -152,7 +180,11 @@ pub fn read_cloud(file: &Path, intrinsics: Option<&Path>) -> anyhow::Result<Orga
 
 /// Perceives the file `args.file` `args.repeat` times.
 pub fn perceive_file(args: &Args) -> anyhow::Result<Perceived> {
-    let mut cloud = read_cloud(&args.file, args.intrinsics.as_deref())?;
+    perceive_cloud(read_cloud(&args.file, args.intrinsics.as_deref())?, args)
+}
+
+/// Perceives `cloud` `args.repeat` times with the settings of `args`.
+pub fn perceive_cloud(mut cloud: OrganizedCloud, args: &Args) -> anyhow::Result<Perceived> {
     if args.subsample > 1 {
         cloud = cloud.subsample(args.subsample as usize)?;
     }
@@ -348,11 +380,77 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         shoulder_above_support_m: args.shoulder_above_plane,
     };
     placement.validate()?;
+    if Ros2Bag::is_mcap(&args.file) {
+        return run_bag(&args, &placement);
+    }
+    anyhow::ensure!(
+        args.topic.is_none(),
+        "{}: --topic reads a ROS 2 bag (.mcap); this is not one",
+        args.file.display()
+    );
     let perceived = perceive_file(&args)?;
+    report(&args, &placement, &perceived, None)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Perceives the frames of a ROS 2 bag's depth topic that `--at`/`--all` select.
+fn run_bag(args: &Args, placement: &RobotPlacement) -> anyhow::Result<ExitCode> {
+    let bag = Ros2Bag::open(&args.file)?;
+    let Some(topic) = &args.topic else {
+        let topics: Vec<String> = bag
+            .topics()
+            .map(|t| format!("{} ({})", t.name, t.type_name))
+            .collect();
+        anyhow::bail!(
+            "{} is a bag: give the depth topic with --topic; its topics: {}",
+            args.file.display(),
+            topics.join(", ")
+        );
+    };
+    let selection = match (args.at, args.all) {
+        (_, true) => FrameSelection::All,
+        (Some(seconds), false) => FrameSelection::At(seconds),
+        (None, false) => FrameSelection::First,
+    };
+    bag.for_each_frame(topic, args.camera_info.as_deref(), selection, |frame| {
+        let BagFrame {
+            index,
+            log_time_s,
+            stamp_s,
+            cloud,
+        } = frame;
+        let perceived = perceive_cloud(cloud, args)?;
+        let source = FrameSource {
+            topic,
+            index,
+            log_time_s,
+            stamp_s,
+        };
+        report(args, placement, &perceived, Some(&source))
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Where in a bag a perceived frame came from.
+#[derive(Debug)]
+struct FrameSource<'a> {
+    topic: &'a str,
+    index: usize,
+    log_time_s: f64,
+    stamp_s: f64,
+}
+
+/// Renders, plans grasps for and prints one perceived frame.
+fn report(
+    args: &Args,
+    placement: &RobotPlacement,
+    perceived: &Perceived,
+    source: Option<&FrameSource<'_>>,
+) -> anyhow::Result<()> {
     let with_candidates = args.candidates || args.render.is_some();
     let grasps = args
         .grasps
-        .then(|| grasps::plan_scene(&perceived.scene, &placement, with_candidates, args.repeat));
+        .then(|| grasps::plan_scene(&perceived.scene, placement, with_candidates, args.repeat));
     if let Some(out) = &args.render {
         let mut picture = perception::render(&perceived.cloud, &perceived.scene);
         if let Some(grasps) = &grasps {
@@ -361,16 +459,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         perception::write_png(&picture, out).with_context(|| "--render")?;
     }
     if args.json {
-        let mut out = scene_json(&perceived);
+        let mut out = scene_json(perceived);
         if let Some(grasps) = &grasps {
             grasps::add_to_json(&mut out, grasps, args.candidates);
         }
+        if let Some(s) = source {
+            out.insert(
+                "bag".into(),
+                json!({
+                    "topic": s.topic,
+                    "index": s.index,
+                    "log_time_s": round(s.log_time_s, 6),
+                    "stamp_s": round(s.stamp_s, 6),
+                }),
+            );
+        }
         println!("{}", Value::Object(out));
     } else {
-        print_text(&perceived);
+        if let Some(s) = source {
+            println!(
+                "bag: {} message {} at {:.3} s (stamp {:.3} s)",
+                s.topic, s.index, s.log_time_s, s.stamp_s
+            );
+        }
+        print_text(perceived);
         if let Some(grasps) = &grasps {
             grasps::print_text(grasps, args.candidates, args.repeat);
         }
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }

@@ -7,11 +7,17 @@
 //! `--perception` runs perception again on every recorded depth frame that has a recorded
 //! scene and compares the result with the objects recorded for that frame ([`compare`]).
 //!
+//! A ROS 2 bag (an MCAP file of CDR messages, as `ros2 bag record -s mcap` writes) is listed
+//! instead: its topics with their types and message counts, and with `--topic` the objects
+//! perception finds in every frame of that depth topic ([`run_ros2_bag`]).
+//!
 //! Exit codes: 0 the file was read (even if it ends early) and, with `--perception`, every
 //! frame agrees; 1 with `--perception`, a frame differs or none could be compared; 2 the file
 //! cannot be read at all or is not an MCAP file.
 
 mod compare;
+
+use super::ros2_bag::{FrameSelection, Ros2Bag};
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -22,6 +28,7 @@ use interfaces::{
     DepthFrame, NodeStatus, NodeTransition, PerceptionInput, RunOutcome, SceneObjects, ServiceCall,
     TreeStructure, codec,
 };
+use perception::{Orientation, Perception, PerceptionParams};
 
 /// Arguments of `mantis replay`.
 #[derive(Debug, clap::Args)]
@@ -31,6 +38,14 @@ pub struct Args {
     /// Run perception again on the recorded depth frames and compare with the recorded objects.
     #[arg(long)]
     pub perception: bool,
+    /// In a ROS 2 bag: perceive every frame of this depth topic (sensor_msgs/msg/Image or
+    /// PointCloud2) and print the objects of each.
+    #[arg(long, value_name = "TOPIC")]
+    pub topic: Option<String>,
+    /// In a ROS 2 bag, with an image --topic: its camera info topic (default: camera_info
+    /// beside it, else the bag's only one).
+    #[arg(long, value_name = "TOPIC", requires = "topic")]
+    pub camera_info: Option<String>,
 }
 
 /// One recorded message of interest, in recording order.
@@ -78,8 +93,7 @@ fn decode_entry(topic: &str, data: &[u8]) -> Option<Result<Entry, codec::CodecEr
     Some(entry)
 }
 
-fn read_recording(path: &Path) -> anyhow::Result<Recording> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+fn read_recording(path: &Path, bytes: Vec<u8>) -> anyhow::Result<Recording> {
     if !bytes.starts_with(MCAP_MAGIC) {
         anyhow::bail!(
             "{} is not an MCAP file (it does not start with MCAP's magic bytes); give a \
@@ -228,7 +242,23 @@ fn print_summary(r: &Recording) {
 
 /// Runs `mantis replay`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let recording = read_recording(&args.file)?;
+    let bytes = std::fs::read(&args.file)
+        .with_context(|| format!("cannot read {}", args.file.display()))?;
+    if Ros2Bag::holds_ros2_messages(&bytes) {
+        anyhow::ensure!(
+            !args.perception,
+            "{} is a ROS 2 bag: --perception compares a mantis recording's scenes; give \
+             --topic DEPTH_TOPIC to perceive a topic's frames",
+            args.file.display()
+        );
+        return run_ros2_bag(&args, Ros2Bag::from_bytes(&args.file, bytes)?);
+    }
+    anyhow::ensure!(
+        args.topic.is_none(),
+        "{}: --topic reads a ROS 2 bag; this file has no CDR channel (a mantis recording?)",
+        args.file.display()
+    );
+    let recording = read_recording(&args.file, bytes)?;
     print_timeline(&recording);
     print_summary(&recording);
     if args.perception {
@@ -240,5 +270,69 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         });
         return Ok(compare::run(recorded));
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Lists a ROS 2 bag's topics and, with `--topic`, prints the objects of every frame of it.
+pub fn run_ros2_bag(args: &Args, bag: Ros2Bag) -> anyhow::Result<ExitCode> {
+    println!("ROS 2 bag {}", args.file.display());
+    println!("{:<40}  {:<36}  messages", "topic", "type");
+    for t in bag.topics() {
+        println!("{:<40}  {:<36}  {}", t.name, t.type_name, t.messages);
+    }
+    let Some(topic) = &args.topic else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    let mut perception = Perception::new(PerceptionParams::default());
+    let (mut frames, mut objects, mut without_plane) = (0usize, 0usize, 0usize);
+    println!(
+        "{:>9}  {:>5}  objects (box centre and extents, metres, estimated base frame)",
+        "t_s", "frame"
+    );
+    bag.for_each_frame(
+        topic,
+        args.camera_info.as_deref(),
+        FrameSelection::All,
+        |frame| {
+            let scene = perception.perceive(&frame.cloud, Orientation::Estimate);
+            frames += 1;
+            objects += scene.objects.len();
+            without_plane += usize::from(scene.support.is_none());
+            let listed: Vec<String> = scene
+                .objects
+                .iter()
+                .map(|o| {
+                    format!(
+                        "[{:.3}, {:.3}, {:.3}] {:.3}x{:.3}x{:.3}",
+                        o.box_center_m[0],
+                        o.box_center_m[1],
+                        o.box_center_m[2],
+                        o.extents_m[0],
+                        o.extents_m[1],
+                        o.extents_m[2]
+                    )
+                })
+                .collect();
+            let note = scene
+                .note
+                .as_deref()
+                .map_or(String::new(), |n| format!(" ({n})"));
+            println!(
+                "{:>9.3}  {:>5}  {}{}{note}",
+                frame.log_time_s,
+                frame.index,
+                scene.objects.len(),
+                if listed.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {}", listed.join("; "))
+                }
+            );
+            Ok(())
+        },
+    )?;
+    println!(
+        "summary: {frames} frames of {topic}, {objects} objects, {without_plane} frames without a support plane"
+    );
     Ok(ExitCode::SUCCESS)
 }
