@@ -7,7 +7,8 @@
 //! borrow from the payload). Each message knows its type description and REP-2011 type hash
 //! ([`Message`]), as rmw_zenoh's key expressions and a bag's schemas name them. [`depth`]
 //! turns depth images and point clouds into mantis's [`interfaces::DepthFrame`] and
-//! coordinate arrays.
+//! coordinate arrays; [`rmw_zenoh`] names topics, liveliness tokens and sample attachments
+//! the way ROS 2's Zenoh middleware does.
 //!
 //! ```
 //! use ros2::msg::std_msgs::StringMessage;
@@ -24,6 +25,7 @@
 mod cdr;
 pub mod depth;
 pub mod msg;
+pub mod rmw_zenoh;
 mod type_description;
 
 pub use cdr::{ByteSequence, CDR_BE_HEADER, CDR_LE_HEADER, CdrError, LongArray, decode, encode};
