@@ -8,6 +8,7 @@ pub mod exec_robot;
 pub mod monitor;
 pub mod perceive;
 pub mod perception;
+pub mod perception_ros2;
 pub mod planner;
 mod progress;
 pub mod replay;

@@ -1,0 +1,440 @@
+//! `mantis perception --ros2`: the perception service as a ROS 2 node on rmw_zenoh.
+//!
+//! The node `mantis_perception` (in `--namespace`, on `--domain-id`) declares rmw_zenoh
+//! liveliness tokens for itself, its subscriptions (the depth image, its camera info, `/tf`,
+//! `/tf_static`) and its publication (the objects as a `visualization_msgs/MarkerArray`).
+//! Each depth image becomes a mantis depth frame whose camera pose is the chain of transforms
+//! from `--base-frame` to the image's frame; the frame goes to the perception service on the
+//! same session as a camera frame would (its query service is unchanged on mantis keys), and
+//! every scene it publishes goes out as markers: a DELETEALL, then one CUBE per object (its
+//! box in the base frame) and the support's hull as a LINE_STRIP.
+
+use std::collections::HashMap;
+
+use anyhow::Context as _;
+use bytes::Bytes;
+use interfaces::{Keys, Pose, SceneObjects, codec};
+use ros2::msg::builtin_interfaces::{Duration, Time};
+use ros2::msg::geometry_msgs::{Point, Pose as RosPose, Quaternion, TransformStamped, Vector3};
+use ros2::msg::sensor_msgs::{CameraInfo, Image};
+use ros2::msg::std_msgs::{ColorRGBA, Header};
+use ros2::msg::tf2_msgs::TFMessage;
+use ros2::msg::visualization_msgs::{Marker, MarkerArray};
+use ros2::rmw_zenoh::{
+    Attachment, Durability, Endpoint, EntityIds, EntityKind, NodeName, Qos, Reliability,
+    liveliness_token, topic_key_expr,
+};
+
+/// The node's name on the ROS 2 graph.
+pub const NODE_NAME: &str = "mantis_perception";
+
+/// What `--ros2` needs.
+#[derive(Debug, Clone)]
+pub struct Ros2Options {
+    /// ROS domain id.
+    pub domain_id: u32,
+    /// The node's namespace.
+    pub namespace: String,
+    /// The depth image topic.
+    pub depth: String,
+    /// Its camera info topic.
+    pub camera_info: String,
+    /// The frame objects are reported in (the camera pose's parent).
+    pub base_frame: String,
+    /// Where the markers go.
+    pub objects_topic: String,
+}
+
+/// Transforms from `/tf` and `/tf_static`: child frame → (parent frame, pose of the child in
+/// the parent).
+#[derive(Debug, Default)]
+struct TfTree {
+    parents: HashMap<String, (String, Pose)>,
+}
+
+impl TfTree {
+    fn add(&mut self, t: &TransformStamped) {
+        let tr = &t.transform;
+        let pose = Pose {
+            position: [tr.translation.x, tr.translation.y, tr.translation.z],
+            orientation: [tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w],
+        };
+        self.parents.insert(
+            t.child_frame_id.trim_start_matches('/').to_owned(),
+            (t.header.frame_id.trim_start_matches('/').to_owned(), pose),
+        );
+    }
+
+    /// The pose of `frame` in `base`, when `base` is an ancestor of `frame`.
+    fn pose_in(&self, base: &str, frame: &str) -> Result<Pose, String> {
+        let mut iso = nalgebra::Isometry3::identity();
+        let mut at = frame.trim_start_matches('/').to_owned();
+        let mut chain = vec![at.clone()];
+        while at != base {
+            let Some((parent, pose)) = self.parents.get(&at) else {
+                return Err(format!(
+                    "no transform from {base} to {frame} on /tf or /tf_static (the chain \
+                     {} ends without reaching {base})",
+                    chain.join(" <- ")
+                ));
+            };
+            iso = pose.to_isometry() * iso;
+            at = parent.clone();
+            if chain.len() > 64 || chain.contains(&at) {
+                return Err(format!("the transforms above {frame} form a loop"));
+            }
+            chain.push(at.clone());
+        }
+        Ok(Pose::from_isometry(&iso))
+    }
+}
+
+/// A publication or subscription declared on the graph.
+struct Declared {
+    key: String,
+    _token: zenoh::liveliness::LivelinessToken,
+}
+
+async fn declare(
+    session: &zenoh::Session,
+    node: &NodeName,
+    ids: EntityIds<'_>,
+    kind: EntityKind,
+    endpoint: Endpoint,
+) -> anyhow::Result<Declared> {
+    let token_key = liveliness_token(node, ids, kind, Some(&endpoint));
+    let token = session
+        .liveliness()
+        .declare_token(token_key.clone())
+        .await
+        .map_err(|e| anyhow::anyhow!("cannot declare the liveliness token {token_key}: {e}"))?;
+    let key = topic_key_expr(
+        node.domain_id(),
+        &endpoint.topic,
+        &endpoint.dds_type_name,
+        &endpoint.type_hash,
+    );
+    Ok(Declared { key, _token: token })
+}
+
+fn endpoint<M: ros2::Message>(node: &NodeName, topic: &str, qos: Qos) -> anyhow::Result<Endpoint> {
+    Ok(Endpoint {
+        topic: node.resolve_topic(topic)?,
+        dds_type_name: M::dds_type_name(),
+        type_hash: M::type_hash(),
+        qos,
+    })
+}
+
+/// The subscription key of a topic: any type hash (a Humble robot sends `TypeHashNotSupported`).
+fn any_hash(key: &str) -> String {
+    match key.rsplit_once('/') {
+        Some((head, _)) => format!("{head}/*"),
+        None => key.to_owned(),
+    }
+}
+
+/// Runs the ROS 2 side until the session closes: images in, markers out.
+pub async fn run(
+    session: &zenoh::Session,
+    keys: &Keys,
+    options: Ros2Options,
+) -> anyhow::Result<()> {
+    let node = NodeName::new(options.domain_id, &options.namespace, NODE_NAME)?;
+    let zid = session.zid().to_string();
+    let ids = |entity_id| EntityIds {
+        session_id: &zid,
+        node_id: 0,
+        entity_id,
+    };
+    let node_key = liveliness_token(&node, ids(0), EntityKind::Node, None);
+    let _node_token = session
+        .liveliness()
+        .declare_token(node_key.clone())
+        .await
+        .map_err(|e| anyhow::anyhow!("cannot declare the liveliness token {node_key}: {e}"))?;
+    let tf_static_qos = Qos {
+        reliability: Reliability::Reliable,
+        durability: Durability::TransientLocal,
+        depth: 1,
+    };
+    let depth = declare(
+        session,
+        &node,
+        ids(1),
+        EntityKind::Subscription,
+        endpoint::<Image<'_>>(&node, &options.depth, Qos::SENSOR_DATA)?,
+    )
+    .await?;
+    let info = declare(
+        session,
+        &node,
+        ids(2),
+        EntityKind::Subscription,
+        endpoint::<CameraInfo>(&node, &options.camera_info, Qos::SENSOR_DATA)?,
+    )
+    .await?;
+    let tf = declare(
+        session,
+        &node,
+        ids(3),
+        EntityKind::Subscription,
+        endpoint::<TFMessage>(
+            &node,
+            "/tf",
+            Qos {
+                depth: 100,
+                ..Qos::DEFAULT
+            },
+        )?,
+    )
+    .await?;
+    let tf_static = declare(
+        session,
+        &node,
+        ids(4),
+        EntityKind::Subscription,
+        endpoint::<TFMessage>(&node, "/tf_static", tf_static_qos)?,
+    )
+    .await?;
+    let markers_endpoint =
+        endpoint::<MarkerArray<'_>>(&node, &options.objects_topic, Qos::DEFAULT)?;
+    let markers_token = liveliness_token(
+        &node,
+        ids(5),
+        EntityKind::Publisher,
+        Some(&markers_endpoint),
+    );
+    let gid = ros2::rmw_zenoh::gid(&markers_token);
+    let markers = declare(
+        session,
+        &node,
+        ids(5),
+        EntityKind::Publisher,
+        markers_endpoint,
+    )
+    .await?;
+
+    let subscribe = |key: String| async move {
+        session
+            .declare_subscriber(any_hash(&key))
+            .await
+            .map_err(|e| anyhow::anyhow!("cannot subscribe to {key}: {e}"))
+    };
+    let depth_sub = subscribe(depth.key.clone()).await?;
+    let info_sub = subscribe(info.key.clone()).await?;
+    let tf_sub = subscribe(tf.key.clone()).await?;
+    let tf_static_sub = subscribe(tf_static.key.clone()).await?;
+    let scenes = session
+        .declare_subscriber(keys.perception_objects())
+        .await
+        .map_err(|e| anyhow::anyhow!("cannot subscribe to {}: {e}", keys.perception_objects()))?;
+    let publisher = session
+        .declare_publisher(markers.key.clone())
+        .await
+        .map_err(|e| anyhow::anyhow!("cannot publish on {}: {e}", markers.key))?;
+    eprintln!(
+        "perception: ROS 2 node {}{}{NODE_NAME} on domain {}: depth {}, camera info {}, markers {}",
+        node.namespace(),
+        if node.namespace() == "/" { "" } else { "/" },
+        node.domain_id(),
+        depth.key,
+        info.key,
+        markers.key
+    );
+
+    let mut tree = TfTree::default();
+    let mut camera_info: Option<CameraInfo> = None;
+    let mut sequence = 0u64;
+    let mut published = 0i64;
+    let mut last_problem = String::new();
+    let mut warn = |problem: String| {
+        if problem != last_problem {
+            eprintln!("perception: {problem}");
+            last_problem = problem;
+        }
+    };
+    loop {
+        tokio::select! {
+            sample = info_sub.recv_async() => {
+                let Ok(sample) = sample else { break };
+                match ros2::decode::<CameraInfo>(&sample.payload().to_bytes()) {
+                    Ok(i) => camera_info = Some(i),
+                    Err(e) => warn(format!("{}: {e}", info.key)),
+                }
+            }
+            sample = tf_sub.recv_async() => {
+                let Ok(sample) = sample else { break };
+                add_transforms(&mut tree, &sample.payload().to_bytes(), &tf.key, &mut warn);
+            }
+            sample = tf_static_sub.recv_async() => {
+                let Ok(sample) = sample else { break };
+                add_transforms(&mut tree, &sample.payload().to_bytes(), &tf_static.key, &mut warn);
+            }
+            sample = depth_sub.recv_async() => {
+                let Ok(sample) = sample else { break };
+                let Some(info) = &camera_info else {
+                    warn(format!("waiting for camera info on {}", options.camera_info));
+                    continue;
+                };
+                let payload = Bytes::from(sample.payload().to_bytes().into_owned());
+                let frame_id = match ros2::decode::<Image<'_>>(&payload) {
+                    Ok(image) => image.header.frame_id,
+                    Err(e) => { warn(format!("{}: {e}", depth.key)); continue; }
+                };
+                let mut frame = match ros2::depth_frame(&payload, info) {
+                    Ok(f) => f,
+                    Err(e) => { warn(format!("{}: {e}", depth.key)); continue; }
+                };
+                match tree.pose_in(&options.base_frame, &frame_id) {
+                    Ok(pose) => frame.t_base_camera = pose,
+                    Err(e) => { warn(e); continue; }
+                }
+                sequence += 1;
+                frame.sequence = sequence;
+                match codec::encode_zbytes(&frame) {
+                    Ok(bytes) => {
+                        if let Err(e) = session.put(keys.camera_depth(), bytes).await {
+                            warn(format!("cannot hand the frame to perception: {e}"));
+                        }
+                    }
+                    Err(e) => warn(format!("cannot encode the frame: {e}")),
+                }
+            }
+            sample = scenes.recv_async() => {
+                let Ok(sample) = sample else { break };
+                let Ok(scene) = codec::decode_zbytes::<SceneObjects>(sample.payload()) else {
+                    continue;
+                };
+                let array = marker_array(&scene, &options.base_frame);
+                let payload = match ros2::encode(&array) {
+                    Ok(p) => p,
+                    Err(e) => { warn(format!("cannot encode the markers: {e}")); continue; }
+                };
+                published += 1;
+                let now_ns = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
+                let attachment = Attachment {
+                    sequence_number: published,
+                    source_timestamp_ns: now_ns,
+                    source_gid: gid,
+                };
+                if let Err(e) = publisher.put(payload).attachment(attachment.encode()).await {
+                    warn(format!("cannot publish on {}: {e}", markers.key));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn add_transforms(tree: &mut TfTree, payload: &[u8], key: &str, warn: &mut impl FnMut(String)) {
+    match ros2::decode::<TFMessage>(payload) {
+        Ok(message) => message.transforms.iter().for_each(|t| tree.add(t)),
+        Err(e) => warn(format!("{key}: {e}")),
+    }
+}
+
+/// The scene as markers in `base_frame`: a DELETEALL, a CUBE per object, the hull.
+pub fn marker_array(scene: &SceneObjects, base_frame: &str) -> MarkerArray<'static> {
+    let header = Header {
+        stamp: Time::from_secs_f64(scene.stamp_s),
+        frame_id: base_frame.to_owned(),
+    };
+    let mut markers = vec![Marker {
+        header: header.clone(),
+        action: Marker::DELETEALL,
+        ..Marker::default()
+    }];
+    for o in &scene.objects {
+        let yaw = o.axes[0][1].atan2(o.axes[0][0]);
+        markers.push(Marker {
+            header: header.clone(),
+            ns: "mantis_objects".into(),
+            id: i32::try_from(o.id).unwrap_or(i32::MAX),
+            r#type: Marker::CUBE,
+            action: Marker::ADD,
+            pose: RosPose {
+                position: Point {
+                    x: o.box_center_m[0],
+                    y: o.box_center_m[1],
+                    z: o.box_center_m[2],
+                },
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: (yaw / 2.0).sin(),
+                    w: (yaw / 2.0).cos(),
+                },
+            },
+            scale: Vector3 {
+                x: o.extents_m[0],
+                y: o.extents_m[1],
+                z: o.extents_m[2],
+            },
+            color: ColorRGBA {
+                r: 0.9,
+                g: 0.3,
+                b: 0.1,
+                a: 0.8,
+            },
+            lifetime: Duration::default(),
+            text: format!("object {}", o.id),
+            ..Marker::default()
+        });
+    }
+    if let Some(plane) = &scene.plane {
+        let mut points: Vec<Point> = plane
+            .hull
+            .iter()
+            .map(|[x, y]| Point {
+                x: *x,
+                y: *y,
+                z: plane.height_m,
+            })
+            .collect();
+        if let Some(first) = points.first().cloned() {
+            points.push(first);
+        }
+        markers.push(Marker {
+            header,
+            ns: "mantis_support".into(),
+            id: 0,
+            r#type: Marker::LINE_STRIP,
+            action: Marker::ADD,
+            pose: RosPose {
+                orientation: Quaternion::IDENTITY,
+                ..RosPose::default()
+            },
+            scale: Vector3 {
+                x: 0.01,
+                y: 0.0,
+                z: 0.0,
+            },
+            color: ColorRGBA {
+                r: 1.0,
+                g: 1.0,
+                b: 0.0,
+                a: 1.0,
+            },
+            points,
+            ..Marker::default()
+        });
+    }
+    MarkerArray { markers }
+}
+
+/// Checks the node name and topics before anything starts.
+pub fn validate(options: &Ros2Options) -> anyhow::Result<()> {
+    let node =
+        NodeName::new(options.domain_id, &options.namespace, NODE_NAME).context("--namespace")?;
+    for (flag, topic) in [
+        ("--depth", &options.depth),
+        ("--camera-info", &options.camera_info),
+        ("--objects-topic", &options.objects_topic),
+    ] {
+        node.resolve_topic(topic).with_context(|| flag.to_owned())?;
+    }
+    Ok(())
+}
