@@ -102,4 +102,11 @@ fn a_ros2_peer_gets_the_objects_as_markers_and_sees_the_node() {
         ),
         "{tokens:?}"
     );
+    assert!(
+        has(
+            "MP",
+            "/%mantis%detections/vision_msgs::msg::dds_::Detection3DArray_/RIHS01_793f5eab9595ac1c0da07873cc859db42eae51f0ee76056db8562515d830e018/"
+        ),
+        "{tokens:?}"
+    );
 }

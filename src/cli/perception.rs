@@ -48,6 +48,9 @@ pub struct Args {
     /// With --ros2: the MarkerArray topic (relative names are in the namespace).
     #[arg(long, value_name = "TOPIC", default_value = "mantis/objects")]
     pub objects_topic: String,
+    /// With --ros2: the vision_msgs/msg/Detection3DArray topic.
+    #[arg(long, value_name = "TOPIC", default_value = "mantis/detections")]
+    pub detections_topic: String,
 }
 
 /// Runs the service until Ctrl-C.
@@ -63,6 +66,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     camera_info: camera_info.clone(),
                     base_frame: args.base_frame.clone(),
                     objects_topic: args.objects_topic.clone(),
+                    detections_topic: args.detections_topic.clone(),
                 };
                 perception_ros2::validate(&options)?;
                 Some(options)

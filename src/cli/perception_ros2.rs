@@ -5,9 +5,11 @@
 //! `/tf_static`) and its publication (the objects as a `visualization_msgs/MarkerArray`).
 //! Each depth image becomes a mantis depth frame whose camera pose is the chain of transforms
 //! from `--base-frame` to the image's frame; the frame goes to the perception service on the
-//! same session as a camera frame would (its query service is unchanged on mantis keys), and
-//! every scene it publishes goes out as markers: a DELETEALL, then one CUBE per object (its
-//! box in the base frame) and the support's hull as a LINE_STRIP.
+//! same session as a camera frame would (its query service is unchanged on mantis keys); while
+//! that chain is missing, `/tf_static`'s publication caches are asked for it. And
+//! every scene it publishes goes out as markers (a DELETEALL, then one CUBE per object, its
+//! box in the base frame, and the support's hull as a LINE_STRIP) and as a
+//! `vision_msgs/Detection3DArray`.
 
 use std::collections::HashMap;
 
@@ -15,10 +17,15 @@ use anyhow::Context as _;
 use bytes::Bytes;
 use interfaces::{Keys, Pose, SceneObjects, codec};
 use ros2::msg::builtin_interfaces::{Duration, Time};
-use ros2::msg::geometry_msgs::{Point, Pose as RosPose, Quaternion, TransformStamped, Vector3};
+use ros2::msg::geometry_msgs::{
+    Point, Pose as RosPose, PoseWithCovariance, Quaternion, TransformStamped, Vector3,
+};
 use ros2::msg::sensor_msgs::{CameraInfo, Image};
 use ros2::msg::std_msgs::{ColorRGBA, Header};
 use ros2::msg::tf2_msgs::TFMessage;
+use ros2::msg::vision_msgs::{
+    BoundingBox3D, Detection3D, Detection3DArray, ObjectHypothesis, ObjectHypothesisWithPose,
+};
 use ros2::msg::visualization_msgs::{Marker, MarkerArray};
 use ros2::rmw_zenoh::{
     Attachment, Durability, Endpoint, EntityIds, EntityKind, NodeName, Qos, Reliability,
@@ -43,6 +50,8 @@ pub struct Ros2Options {
     pub base_frame: String,
     /// Where the markers go.
     pub objects_topic: String,
+    /// Where the detections go.
+    pub detections_topic: String,
 }
 
 /// Transforms from `/tf` and `/tf_static`: child frame → (parent frame, pose of the child in
@@ -214,6 +223,22 @@ pub async fn run(
         markers_endpoint,
     )
     .await?;
+    let detections_endpoint =
+        endpoint::<Detection3DArray>(&node, &options.detections_topic, Qos::DEFAULT)?;
+    let detections_gid = ros2::rmw_zenoh::gid(&liveliness_token(
+        &node,
+        ids(6),
+        EntityKind::Publisher,
+        Some(&detections_endpoint),
+    ));
+    let detections = declare(
+        session,
+        &node,
+        ids(6),
+        EntityKind::Publisher,
+        detections_endpoint,
+    )
+    .await?;
 
     let subscribe = |key: String| async move {
         session
@@ -233,6 +258,10 @@ pub async fn run(
         .declare_publisher(markers.key.clone())
         .await
         .map_err(|e| anyhow::anyhow!("cannot publish on {}: {e}", markers.key))?;
+    let detections_publisher = session
+        .declare_publisher(detections.key.clone())
+        .await
+        .map_err(|e| anyhow::anyhow!("cannot publish on {}: {e}", detections.key))?;
     eprintln!(
         "perception: ROS 2 node {}{}{NODE_NAME} on domain {}: depth {}, camera info {}, markers {}",
         node.namespace(),
@@ -244,6 +273,7 @@ pub async fn run(
     );
 
     let mut tree = TfTree::default();
+    let mut last_static_query: Option<std::time::Instant> = None;
     let mut camera_info: Option<CameraInfo> = None;
     let mut sequence = 0u64;
     let mut published = 0i64;
@@ -286,6 +316,12 @@ pub async fn run(
                     Ok(f) => f,
                     Err(e) => { warn(format!("{}: {e}", depth.key)); continue; }
                 };
+                if tree.pose_in(&options.base_frame, &frame_id).is_err()
+                    && last_static_query.is_none_or(|t| t.elapsed().as_secs_f64() > 2.0)
+                {
+                    last_static_query = Some(std::time::Instant::now());
+                    query_static_transforms(session, &tf_static.key, &mut tree, &mut warn).await;
+                }
                 match tree.pose_in(&options.base_frame, &frame_id) {
                     Ok(pose) => frame.t_base_camera = pose,
                     Err(e) => { warn(e); continue; }
@@ -306,27 +342,61 @@ pub async fn run(
                 let Ok(scene) = codec::decode_zbytes::<SceneObjects>(sample.payload()) else {
                     continue;
                 };
-                let array = marker_array(&scene, &options.base_frame);
-                let payload = match ros2::encode(&array) {
-                    Ok(p) => p,
-                    Err(e) => { warn(format!("cannot encode the markers: {e}")); continue; }
-                };
                 published += 1;
                 let now_ns = std::time::SystemTime::now()
                     .duration_since(std::time::UNIX_EPOCH)
                     .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
-                let attachment = Attachment {
+                let attachment = |source_gid| Attachment {
                     sequence_number: published,
                     source_timestamp_ns: now_ns,
-                    source_gid: gid,
-                };
-                if let Err(e) = publisher.put(payload).attachment(attachment.encode()).await {
-                    warn(format!("cannot publish on {}: {e}", markers.key));
+                    source_gid,
+                }
+                .encode();
+                match ros2::encode(&marker_array(&scene, &options.base_frame)) {
+                    Ok(payload) => {
+                        if let Err(e) = publisher.put(payload).attachment(attachment(gid)).await {
+                            warn(format!("cannot publish on {}: {e}", markers.key));
+                        }
+                    }
+                    Err(e) => warn(format!("cannot encode the markers: {e}")),
+                }
+                match ros2::encode(&detection_array(&scene, &options.base_frame)) {
+                    Ok(payload) => {
+                        let put = detections_publisher.put(payload).attachment(attachment(detections_gid));
+                        if let Err(e) = put.await {
+                            warn(format!("cannot publish on {}: {e}", detections.key));
+                        }
+                    }
+                    Err(e) => warn(format!("cannot encode the detections: {e}")),
                 }
             }
         }
     }
     Ok(())
+}
+
+/// Asks the publication caches of `/tf_static` for the transforms published before this node
+/// started (rmw_zenoh serves transient-local topics from a cache that answers queries on the
+/// topic's key expression and below it).
+async fn query_static_transforms(
+    session: &zenoh::Session,
+    key: &str,
+    tree: &mut TfTree,
+    warn: &mut impl FnMut(String),
+) {
+    let selector = format!("{}/**", any_hash(key));
+    let Ok(replies) = session
+        .get(selector)
+        .timeout(std::time::Duration::from_millis(500))
+        .await
+    else {
+        return;
+    };
+    while let Ok(reply) = replies.recv_async().await {
+        if let Ok(sample) = reply.result() {
+            add_transforms(tree, &sample.payload().to_bytes(), key, warn);
+        }
+    }
 }
 
 fn add_transforms(tree: &mut TfTree, payload: &[u8], key: &str, warn: &mut impl FnMut(String)) {
@@ -425,6 +495,58 @@ pub fn marker_array(scene: &SceneObjects, base_frame: &str) -> MarkerArray<'stat
     MarkerArray { markers }
 }
 
+/// The scene as `vision_msgs/Detection3DArray` in `base_frame`: one detection per object,
+/// its box, id the object's track id, one hypothesis `object` with score 1.
+pub fn detection_array(scene: &SceneObjects, base_frame: &str) -> Detection3DArray {
+    let header = Header {
+        stamp: Time::from_secs_f64(scene.stamp_s),
+        frame_id: base_frame.to_owned(),
+    };
+    let detections = scene
+        .objects
+        .iter()
+        .map(|o| {
+            let yaw = o.axes[0][1].atan2(o.axes[0][0]);
+            let center = RosPose {
+                position: Point {
+                    x: o.box_center_m[0],
+                    y: o.box_center_m[1],
+                    z: o.box_center_m[2],
+                },
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: (yaw / 2.0).sin(),
+                    w: (yaw / 2.0).cos(),
+                },
+            };
+            Detection3D {
+                header: header.clone(),
+                results: vec![ObjectHypothesisWithPose {
+                    hypothesis: ObjectHypothesis {
+                        class_id: "object".into(),
+                        score: 1.0,
+                    },
+                    pose: PoseWithCovariance {
+                        pose: center.clone(),
+                        ..PoseWithCovariance::default()
+                    },
+                }],
+                bbox: BoundingBox3D {
+                    center,
+                    size: Vector3 {
+                        x: o.extents_m[0],
+                        y: o.extents_m[1],
+                        z: o.extents_m[2],
+                    },
+                },
+                id: o.id.to_string(),
+            }
+        })
+        .collect();
+    Detection3DArray { header, detections }
+}
+
 /// Checks the node name and topics before anything starts.
 pub fn validate(options: &Ros2Options) -> anyhow::Result<()> {
     let node =
@@ -433,8 +555,78 @@ pub fn validate(options: &Ros2Options) -> anyhow::Result<()> {
         ("--depth", &options.depth),
         ("--camera-info", &options.camera_info),
         ("--objects-topic", &options.objects_topic),
+        ("--detections-topic", &options.detections_topic),
     ] {
         node.resolve_topic(topic).with_context(|| flag.to_owned())?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    fn transform(parent: &str, child: &str, xyz: [f64; 3], xyzw: [f64; 4]) -> TransformStamped {
+        TransformStamped {
+            header: Header {
+                frame_id: parent.into(),
+                ..Header::default()
+            },
+            child_frame_id: child.into(),
+            transform: ros2::msg::geometry_msgs::Transform {
+                translation: Vector3 {
+                    x: xyz[0],
+                    y: xyz[1],
+                    z: xyz[2],
+                },
+                rotation: Quaternion {
+                    x: xyzw[0],
+                    y: xyzw[1],
+                    z: xyzw[2],
+                    w: xyzw[3],
+                },
+            },
+        }
+    }
+
+    #[test]
+    fn the_camera_pose_is_the_chain_from_the_base_frame() {
+        let mut tree = TfTree::default();
+        let half = std::f64::consts::FRAC_1_SQRT_2;
+        // camera_link 1 m up, turned 90° about z; the optical frame 0.1 m along its x.
+        tree.add(&transform(
+            "base_link",
+            "camera_link",
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, half, half],
+        ));
+        tree.add(&transform(
+            "camera_link",
+            "/optical",
+            [0.1, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ));
+        let pose = tree.pose_in("base_link", "optical").unwrap();
+        assert!((pose.position[0]).abs() < 1e-9, "{pose:?}");
+        assert!((pose.position[1] - 0.1).abs() < 1e-9, "{pose:?}");
+        assert!((pose.position[2] - 1.0).abs() < 1e-9, "{pose:?}");
+
+        let missing = tree.pose_in("odom", "optical").unwrap_err();
+        assert!(
+            missing.contains("optical <- camera_link <- base_link"),
+            "{missing}"
+        );
+        tree.add(&transform(
+            "optical",
+            "base_link",
+            [0.0; 3],
+            [0.0, 0.0, 0.0, 1.0],
+        ));
+        assert!(
+            tree.pose_in("odom", "optical")
+                .unwrap_err()
+                .contains("loop")
+        );
+    }
 }
