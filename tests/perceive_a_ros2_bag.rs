@@ -310,8 +310,8 @@ fn perception_on_a_ros2_bag_finds_the_objects_of_its_source_clouds() {
 
 #[test]
 fn bad_bag_requests_say_what_would_be_valid() {
-    let sources = sources();
-    let bag = write_bag(&sources[..1], "bad-requests");
+    let source = data_dir::repository_file("milk_cartoon_all_small_clorox.pcd");
+    let bag = write_bag(&[source], "bad-requests");
     let bag_arg = bag.to_str().unwrap();
     let fails = |args: &[&str], says: &[&str]| {
         let out = mantis(args);
