@@ -68,6 +68,13 @@ fn a_ros2_peer_gets_the_objects_as_markers_and_sees_the_node() {
         assert!((0.23..=0.35).contains(s), "{cube}");
     }
     assert_eq!(report["attachment_bytes"], 33);
+    // The camera trigger of fresh queries gets the next ROS 2 image as a mantis frame.
+    let frame = &report["trigger"]["frame"];
+    assert_eq!(
+        (&frame[0], &frame[1]),
+        (&Value::from(160), &Value::from(120)),
+        "{report}"
+    );
 
     let tokens: Vec<&str> = report["tokens"]
         .as_array()

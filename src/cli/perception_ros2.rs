@@ -6,7 +6,8 @@
 //! Each depth image becomes a mantis depth frame whose camera pose is the chain of transforms
 //! from `--base-frame` to the image's frame; the frame goes to the perception service on the
 //! same session as a camera frame would (its query service is unchanged on mantis keys); while
-//! that chain is missing, `/tf_static`'s publication caches are asked for it. And
+//! that chain is missing, `/tf_static`'s publication caches are asked for it. A fresh query's
+//! camera trigger is answered with the next such frame. And
 //! every scene it publishes goes out as markers (a DELETEALL, then one CUBE per object, its
 //! box in the base frame, and the support's hull as a LINE_STRIP) and as a
 //! `vision_msgs/Detection3DArray`.
@@ -15,7 +16,7 @@ use std::collections::HashMap;
 
 use anyhow::Context as _;
 use bytes::Bytes;
-use interfaces::{Keys, Pose, SceneObjects, codec};
+use interfaces::{CameraTrigger, DepthFrame, Keys, Pose, SceneObjects, codec};
 use ros2::msg::builtin_interfaces::{Duration, Time};
 use ros2::msg::geometry_msgs::{
     Point, Pose as RosPose, PoseWithCovariance, Quaternion, TransformStamped, Vector3,
@@ -31,6 +32,9 @@ use ros2::rmw_zenoh::{
     Attachment, Durability, Endpoint, EntityIds, EntityKind, NodeName, Qos, Reliability,
     liveliness_token, topic_key_expr,
 };
+
+/// How long a camera trigger waits for the next ROS 2 depth image.
+const TRIGGER_WAIT: std::time::Duration = std::time::Duration::from_secs(2);
 
 /// The node's name on the ROS 2 graph.
 pub const NODE_NAME: &str = "mantis_perception";
@@ -272,6 +276,34 @@ pub async fn run(
         markers.key
     );
 
+    // Fresh perception queries trigger the camera: the trigger is answered with the next
+    // depth image that arrives from ROS 2 (a ROS 2 camera cannot be triggered or resized).
+    let (frames, next_frame) = tokio::sync::watch::channel::<Option<DepthFrame>>(None);
+    let trigger_key = keys.camera_trigger();
+    let depth_topic = options.depth.clone();
+    let _trigger = interfaces::serve(session, &trigger_key, move |t: CameraTrigger| {
+        let mut next = next_frame.clone();
+        let topic = depth_topic.clone();
+        async move {
+            if let Some((w, h)) = t.resolution {
+                return Err(format!(
+                    "a ROS 2 camera ({topic}) captures at its own resolution; {w}x{h} cannot be asked for"
+                ));
+            }
+            next.borrow_and_update();
+            match tokio::time::timeout(TRIGGER_WAIT, next.changed()).await {
+                Ok(Ok(())) => next
+                    .borrow()
+                    .clone()
+                    .ok_or_else(|| format!("no depth image on {topic} yet")),
+                _ => Err(format!(
+                    "no depth image on {topic} with its camera info and transforms within {} s",
+                    TRIGGER_WAIT.as_secs_f64()
+                )),
+            }
+        }
+    })
+    .await?;
     let mut tree = TfTree::default();
     let mut last_static_query: Option<std::time::Instant> = None;
     let mut camera_info: Option<CameraInfo> = None;
@@ -328,6 +360,7 @@ pub async fn run(
                 }
                 sequence += 1;
                 frame.sequence = sequence;
+                frames.send_replace(Some(frame.clone()));
                 match codec::encode_zbytes(&frame) {
                     Ok(bytes) => {
                         if let Err(e) = session.put(keys.camera_depth(), bytes).await {

@@ -8,7 +8,8 @@ camera_depth_optical_frame: 1.75 m up, looking straight down), /camera/depth/cam
 and /camera/depth/image_raw (160x120 16UC1: a table 1.0 m below the camera, a 0.2 m block on
 it). Subscribes to /mantis/objects (visualization_msgs/MarkerArray) and decodes it with
 mcap_ros2's deserializer, then lists the graph's liveliness tokens. Prints one JSON object:
-{"cubes": [...], "tokens": [...], "attachment_bytes": N}.
+{"cubes": [...], "tokens": [...], "trigger": {...}, "attachment_bytes": N}; before
+listing the tokens it triggers mantis's camera the way a fresh perception query does.
 """
 
 import json
@@ -17,6 +18,7 @@ import threading
 import time
 import array
 
+import cbor2
 import zenoh
 from zenoh.ext import z_serialize, Int64
 from mcap_ros2._dynamic import generate_dynamic, serialize_dynamic
@@ -165,11 +167,31 @@ def main():
                     encode_image(image), attachment=attachment)
         done.wait(0.3)
 
+    # A fresh perception query triggers the camera: mantis answers the trigger with the next
+    # ROS 2 depth image, so keep publishing while the trigger waits.
+    trigger = {}
+
+    def ask_trigger():
+        for reply in session.get("mantis/cosero/robot/camera/trigger",
+                                 payload=cbor2.dumps({"resolution": None}), timeout=5.0):
+            if reply.ok is not None:
+                frame = cbor2.loads(reply.ok.payload.to_bytes())
+                trigger["frame"] = [frame["width"], frame["height"], frame["sequence"]]
+            else:
+                trigger["error"] = bytes(reply.err.payload.to_bytes()).decode("utf-8", "replace")
+
+    asking = threading.Thread(target=ask_trigger)
+    asking.start()
+    while asking.is_alive():
+        session.put(key("/camera/depth/image_raw", "sensor_msgs::msg::dds_::Image_"),
+                    encode_image(image), attachment=attachment)
+        asking.join(0.2)
+
     tokens = sorted(str(reply.ok.key_expr) for reply in
                     session.liveliness().get("@ros2_lv/0/**", timeout=3.0) if reply.ok)
     subscriber.undeclare()
     session.close()
-    print(json.dumps({"cubes": got.get("cubes", []), "tokens": tokens,
+    print(json.dumps({"cubes": got.get("cubes", []), "tokens": tokens, "trigger": trigger,
                       "attachment_bytes": got.get("attachment_bytes", 0)}))
     return 0 if done.is_set() else 1
 
