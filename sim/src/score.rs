@@ -40,7 +40,7 @@ pub struct ItemScore {
 /// One kind of penalty's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PenaltyScore {
-    /// Event kind: `dropped`, `knocked_over`, `collision`.
+    /// Event kind: `dropped`, `knocked_over`, `collision`, `pushed`.
     pub kind: String,
     /// How many such events.
     pub count: usize,
@@ -82,6 +82,7 @@ impl World {
             ("dropped", p.dropped),
             ("knocked_over", p.knocked_over),
             ("collision", p.collision),
+            ("pushed", p.pushed),
         ]
         .into_iter()
         .map(|(kind, per)| {

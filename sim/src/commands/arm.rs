@@ -149,9 +149,9 @@ impl Simulation {
         let Some(reason) = held.slip else {
             return;
         };
-        let a = self.world.robot.arm_mut(arm);
-        a.held = None;
-        a.width_m = 0.0;
+        // The fingers stay where they gripped: closing them further would put them inside
+        // the body lying just below them, and the next lift would report a collision.
+        self.world.robot.arm_mut(arm).held = None;
         let id = held.body;
         self.world.bodies[id].state = BodyState::Fallen;
         for (c, _) in &held.contents {

@@ -32,7 +32,7 @@ impl Simulation {
                 if self.world.robot.arm(arm).held.is_some() {
                     return self.finish(CommandOutcome::Reached, 0.0);
                 }
-                let closed = grasp::close(&self.world, arm, &self.contact, self.limits.payload_kg);
+                let closed = grasp::close(&self.world, arm, &self.contact, &self.limits);
                 let duration = (before - closed.width_m).abs() / speed;
                 let fraction = self.run_fraction(duration);
                 if fraction < 1.0 {
@@ -64,6 +64,14 @@ impl Simulation {
                     self.world.robot.arm_mut(arm).held = Some(held);
                 } else if let Some(miss) = closed.miss {
                     tracing::debug!(%arm, %miss, "grasp missed");
+                    if let Some(c) = closed.collision {
+                        let name = self.world.bodies[c.body].name.clone();
+                        self.world.event(
+                            "collision",
+                            &name,
+                            format!("{arm} gripper's {} closing: {miss}", c.finger.as_str()),
+                        );
+                    }
                 }
                 self.finish(CommandOutcome::Reached, f64::from(duration))
             }

@@ -8,15 +8,20 @@ pub mod push;
 pub mod release;
 pub mod sweep;
 
-/// Constants of the contact model.
+/// Constants of the contact model (the friction coefficients are the bodies' own, the grip
+/// force is the robot's, [`crate::robot::RobotLimits::grip_force_n`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactModel {
-    /// Friction coefficient between fingers and objects (and objects and supports).
-    pub friction: f32,
-    /// Grip force of a closed gripper, newtons.
-    pub grip_force_n: f32,
     /// Radius of a finger's contact patch on a long, round object, metres (torsional friction).
     pub patch_radius_m: f32,
+    /// How far the finger pads yield under the grip, metres: the surface within this depth of
+    /// the first contact touches the pad.
+    pub pad_compliance_m: f32,
+    /// Spacing of the points sampled over a finger's pad to find its contact patch, metres.
+    pub pad_sample_m: f32,
+    /// Smallest contact patch on each finger that holds, square metres: the pad area touching a
+    /// face of the body that lies within its friction cone.
+    pub min_patch_m2: f32,
     /// Longest over second-longest extent from which an object counts as long (it can slip).
     pub long_ratio: f32,
     /// Releases that fall at most this far count as placing, farther as dropping, metres.
@@ -28,9 +33,10 @@ pub struct ContactModel {
 impl Default for ContactModel {
     fn default() -> Self {
         ContactModel {
-            friction: 0.5,
-            grip_force_n: 10.0,
             patch_radius_m: 0.005,
+            pad_compliance_m: 0.0015,
+            pad_sample_m: 0.001,
+            min_patch_m2: 40e-6,
             long_ratio: 2.0,
             place_fall_m: 0.08,
             step_m: 0.005,

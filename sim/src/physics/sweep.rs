@@ -1,5 +1,6 @@
 //! Sweeping the robot along a motion: every step casts the moving pieces (base, torso,
-//! fingers, palm, forearm and held objects) against every body with parry's `cast_shapes`,
+//! fingers, palm, forearm and held objects), translating and turning, against every body with
+//! parry's `cast_shapes` (`cast_shapes_nonlinear` for a piece that turns),
 //! checks the guards' IR readings, and starts pushes on contact with pushable bodies.
 
 use interfaces::{Arm, Guard, IrSensor};
@@ -150,6 +151,68 @@ struct Contact {
     toi: f32,
     piece: usize,
     body: Option<BodyId>,
+    /// Displacement over the step of the piece's point that touched.
+    point_vel: Vector,
+    /// That point in the piece's frame.
+    point_local: Vector,
+}
+
+/// A piece's motion over one step: the translation of its origin and its rotation (axis ×
+/// angle, map frame) about its origin.
+fn step_motion(a: &Piece, b: &Piece) -> (Vector, Vector) {
+    let lin = b.pose.translation - a.pose.translation;
+    let (axis, angle) = (b.pose.rotation * a.pose.rotation.inverse()).to_axis_angle();
+    let ang = if angle.abs() < 1e-6 {
+        Vector::ZERO
+    } else {
+        axis * angle
+    };
+    (lin, ang)
+}
+
+/// Casts a moving piece over one step (translating and turning) against a static part, up to
+/// `limit` of the step: the time of impact (fraction of the step) and the touching point in
+/// the piece's frame.
+fn cast_piece(
+    a: &Piece,
+    lin: Vector,
+    ang: Vector,
+    part_pose: &Iso,
+    part: &dyn parry3d::shape::Shape,
+    limit: f32,
+) -> Option<(f32, Vector)> {
+    // A piece touching a part while it slides along it or moves away (a finger beside an
+    // object it let go of, lifted) does not run into it.
+    let grazing = |_toi: f32, normal1: Vector, witness1: Vector| {
+        let n = a.pose.rotation * normal1;
+        let v = lin + ang.cross(a.pose.rotation * witness1);
+        n.dot(v) <= 0.05 * v.length()
+    };
+    if ang == Vector::ZERO {
+        let opts = ShapeCastOptions {
+            max_time_of_impact: limit,
+            stop_at_penetration: false,
+            ..Default::default()
+        };
+        let hit = query::cast_shapes(
+            &a.pose,
+            lin,
+            a.shape.as_ref(),
+            part_pose,
+            Vector::ZERO,
+            part,
+            opts,
+        )
+        .ok()??;
+        return (!grazing(hit.time_of_impact, hit.normal1, hit.witness1))
+            .then_some((hit.time_of_impact, hit.witness1));
+    }
+    let m1 = query::NonlinearRigidMotion::new(a.pose, Vector::ZERO, lin, ang);
+    let m2 = query::NonlinearRigidMotion::constant_position(*part_pose);
+    let hit = query::cast_shapes_nonlinear(&m1, a.shape.as_ref(), &m2, part, 0.0, limit, false)
+        .ok()??;
+    (!grazing(hit.time_of_impact, hit.normal1, hit.witness1))
+        .then_some((hit.time_of_impact, hit.witness1))
 }
 
 /// Sweeps the motion through the world, moving pushed bodies as it goes.
@@ -175,7 +238,7 @@ pub fn sweep(
         let robot1 = (motion.at)(s1);
         let p0 = robot_pieces(world, &prev_robot);
         let p1 = robot_pieces(world, &robot1);
-        if let Some(stop) = contact_in_step(world, &p0, &p1, &mut pushes, model) {
+        if let Some(stop) = contact_in_step(world, &p0, &p1, &mut pushes) {
             let (s_c, stop) = stop;
             let s_back = (s0 + s_c * (s1 - s0) - 0.001 / motion.travel_m.max(1e-3)).max(0.0);
             return SweepOutcome {
@@ -184,9 +247,25 @@ pub fn sweep(
                 pushes,
             };
         }
-        for push in &mut pushes {
-            let delta = piece_delta(&p0, &p1, &push.pusher);
-            push.advance(world, delta);
+        for k in 0..pushes.len() {
+            let delta = piece_delta(&p0, &p1, &pushes[k].pusher, pushes[k].pusher_point);
+            if let Some(blocker) = pushes[k].advance(world, delta) {
+                // The pushed body met something it cannot push: it stops, and so does the
+                // robot where this step began.
+                let piece = format!(
+                    "{} pushed by the {}",
+                    world.bodies[pushes[k].body].name,
+                    pushes[k].pusher.describe(world)
+                );
+                return SweepOutcome {
+                    s_stop: s0,
+                    stop: SweepStop::Collided {
+                        body: Some(blocker),
+                        piece,
+                    },
+                    pushes,
+                };
+            }
         }
         let reading = guard_readings(world, &robot1, motion, ir_range_m);
         if let Some((sensor, r1)) = fired(motion, &reading) {
@@ -230,10 +309,9 @@ fn contact_in_step(
     p0: &[Piece],
     p1: &[Piece],
     pushes: &mut Vec<Push>,
-    model: &ContactModel,
 ) -> Option<(f32, SweepStop)> {
     let c = first_contact(world, p0, p1, pushes)?;
-    let vel = p1[c.piece].pose.translation - p0[c.piece].pose.translation;
+    let vel = c.point_vel;
     let sideways = vel.z.abs() < vel.truncate().length();
     match c.body {
         Some(b) if sideways && world.bodies[b].is_pushable() => {
@@ -242,9 +320,9 @@ fn contact_in_step(
                 world,
                 b,
                 p0[c.piece].owner.clone(),
+                c.point_local,
                 &aabb,
                 vel,
-                model,
             ));
             None
         }
@@ -258,28 +336,29 @@ fn contact_in_step(
     }
 }
 
-fn piece_delta(p0: &[Piece], p1: &[Piece], owner: &PieceOwner) -> Vector {
+/// How far the point `local` (in the piece's frame) of the piece owned by `owner` moved.
+fn piece_delta(p0: &[Piece], p1: &[Piece], owner: &PieceOwner, local: Vector) -> Vector {
     p0.iter()
         .zip(p1)
         .find(|(a, _)| &a.owner == owner)
-        .map_or(Vector::ZERO, |(a, b)| {
-            b.pose.translation - a.pose.translation
-        })
+        .map_or(Vector::ZERO, |(a, b)| b.pose * local - a.pose * local)
 }
 
-/// The earliest contact of any moving piece with any body (or the floor) in this step.
+/// The earliest contact of any moving piece with any body (or the floor) in this step; the
+/// pieces' translations and rotations are both swept.
 fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> Option<Contact> {
     let mut best: Option<Contact> = None;
     let aabbs = world.aabbs();
     for (i, (a, b)) in p0.iter().zip(p1).enumerate() {
-        let vel = b.pose.translation - a.pose.translation;
-        if vel.length_squared() < 1e-14 {
+        let (lin, ang) = step_motion(a, b);
+        if lin.length_squared() < 1e-14 && ang.length_squared() < 1e-12 {
             // Pieces that do not move this step touch nothing new (a resting arm stays put).
             continue;
         }
         let box0 = a.shape.compute_aabb(&a.pose);
         let box1 = b.shape.compute_aabb(&b.pose);
         let swept = box0.merged(&box1);
+        let point_vel = |p: Vector| lin + ang.cross(p - a.pose.translation);
         if box1.mins.z < -1e-3 && box0.mins.z >= -1e-3 {
             let toi = (box0.mins.z / (box0.mins.z - box1.mins.z)).clamp(0.0, 1.0);
             if best.as_ref().is_none_or(|c| toi < c.toi) {
@@ -287,6 +366,8 @@ fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> 
                     toi,
                     piece: i,
                     body: None,
+                    point_vel: lin,
+                    point_local: Vector::ZERO,
                 });
             }
         }
@@ -294,28 +375,19 @@ fn first_contact(world: &World, p0: &[Piece], p1: &[Piece], pushes: &[Push]) -> 
             if skip_body(world, id, &a.owner, pushes) || !intersects(&swept, &aabbs[id]) {
                 continue;
             }
-            let limit = best.as_ref().map_or(1.0, |c| c.toi);
             for part in &body.parts {
+                let limit = best.as_ref().map_or(1.0, |c| c.toi);
                 let part_pose = body.part_pose(part);
-                let opts = ShapeCastOptions {
-                    max_time_of_impact: limit,
-                    stop_at_penetration: false,
-                    ..Default::default()
-                };
-                if let Ok(Some(hit)) = query::cast_shapes(
-                    &a.pose,
-                    vel,
-                    a.shape.as_ref(),
-                    &part_pose,
-                    Vector::ZERO,
-                    part.shape.as_ref(),
-                    opts,
-                ) && best.as_ref().is_none_or(|c| hit.time_of_impact < c.toi)
+                if let Some((toi, local)) =
+                    cast_piece(a, lin, ang, &part_pose, part.shape.as_ref(), limit)
+                    && best.as_ref().is_none_or(|c| toi < c.toi)
                 {
                     best = Some(Contact {
-                        toi: hit.time_of_impact,
+                        toi,
                         piece: i,
                         body: Some(id),
+                        point_vel: point_vel(a.pose * local),
+                        point_local: local,
                     });
                 }
             }
@@ -335,7 +407,7 @@ fn skip_body(world: &World, id: BodyId, owner: &PieceOwner, pushes: &[Push]) -> 
     matches!(
         body.state,
         BodyState::HeldByRobot(_) | BodyState::HeldByPerson(_)
-    ) || pushes.iter().any(|p| p.body == id)
+    ) || pushes.iter().any(|p| p.moved_bodies().any(|b| b == id))
         || matches!(owner, PieceOwner::Held(_, b) if *b == id)
 }
 

@@ -45,6 +45,8 @@ pub struct RobotLimits {
     pub pour_hold_s: f32,
     /// Payload, kilograms.
     pub payload_kg: f32,
+    /// Squeeze of a closed gripper, newtons (each finger presses with it).
+    pub grip_force_n: f32,
 }
 
 impl Default for RobotLimits {
@@ -70,6 +72,7 @@ impl Default for RobotLimits {
             pour_tilt_rad: 2.6,
             pour_hold_s: 1.5,
             payload_kg: 1.5,
+            grip_force_n: 10.0,
         }
     }
 }

@@ -15,10 +15,10 @@ pub use validate::MAX_TRIALS;
 pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
 pub use schema::{
-    ContainerKind, ContainerShapeSpec, ContainerSpec, DoorSpec, FurnitureKind, FurnitureSpec,
-    ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PersonSpec, PlacementSpec, Pose2Spec,
-    PredicateSpec, RoomSpec, ScenarioFile, ScenarioInfo, ScoreItemSpec, ShapeSpec, SimSettings,
-    TrialsSpec, WallSide,
+    ContainerKind, ContainerShapeSpec, ContainerSpec, DEFAULT_FRICTION, DoorSpec, FurnitureKind,
+    FurnitureSpec, ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PersonSpec, PlacementSpec,
+    Pose2Spec, PredicateSpec, RoomSpec, ScenarioFile, ScenarioInfo, ScoreItemSpec, ShapeSpec,
+    SimSettings, TrialsSpec, WallSide,
 };
 
 /// A scenario that could not be loaded.

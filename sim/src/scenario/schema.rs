@@ -353,6 +353,9 @@ pub struct ContainerSpec {
     /// Mass, kilograms (a container at most the payload can be grasped).
     #[serde(default = "default_container_mass")]
     pub mass_kg: f64,
+    /// Coulomb friction coefficient of its surface against the fingers and its support.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
     /// Tilt from upright past which the content spills, degrees.
     #[serde(default = "default_spill_angle")]
     pub spill_angle_deg: f64,
@@ -374,6 +377,11 @@ fn default_container_mass() -> f64 {
 fn default_spill_angle() -> f64 {
     60.0
 }
+/// Friction coefficient of objects and containers when the scenario gives none.
+pub const DEFAULT_FRICTION: f64 = 0.5;
+fn default_friction() -> f64 {
+    DEFAULT_FRICTION
+}
 
 /// An `[[object]]` entry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -388,9 +396,13 @@ pub struct ObjectSpec {
     pub shape: ShapeSpec,
     /// Mass, kilograms.
     pub mass_kg: f64,
+    /// Coulomb friction coefficient of its surface against the fingers and its support.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
     /// Colour.
     pub colour: [u8; 3],
-    /// Rigid, or deformable like cloth (grasps of deformable objects need no friction cone).
+    /// Rigid, or deformable like cloth (it conforms to the fingers: no friction cone on its
+    /// contact normals, but both fingers must touch it and friction must carry its weight).
     #[serde(default)]
     pub deformable: bool,
     /// The depth camera gets no reading from it, as from glass or matte black surfaces; the
@@ -552,6 +564,8 @@ pub struct PenaltySpec {
     pub knocked_over: i64,
     /// Per `collision` event.
     pub collision: i64,
+    /// Per `pushed` event (the robot moved a body it did not grasp).
+    pub pushed: i64,
 }
 
 impl Default for PenaltySpec {
@@ -560,6 +574,7 @@ impl Default for PenaltySpec {
             dropped: 10,
             knocked_over: 10,
             collision: 5,
+            pushed: 2,
         }
     }
 }

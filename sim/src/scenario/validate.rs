@@ -30,6 +30,9 @@ fn fail(entry: Option<&str>, field: String, value: impl ToString, valid: &str) -
     }
 }
 
+/// Valid friction coefficients: from ice on steel to rubber on rubber.
+const FRICTION: [f64; 2] = [0.05, 1.5];
+
 fn positive(entry: &str, field: String, v: f64) -> Check {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -502,6 +505,13 @@ fn check_container(c: &super::ContainerSpec) -> Check {
     positive(&c.name, format!("{p}.mass_kg"), c.mass_kg)?;
     in_range(
         e,
+        format!("{p}.friction"),
+        c.friction,
+        FRICTION[0],
+        FRICTION[1],
+    )?;
+    in_range(
+        e,
         format!("{p}.spill_angle_deg"),
         c.spill_angle_deg,
         5.0,
@@ -515,6 +525,13 @@ fn check_object(o: &super::ObjectSpec, held_by_person: bool) -> Check {
     let e = Some(o.name.as_str());
     check_shape(&o.name, &p, &o.shape)?;
     positive(&o.name, format!("{p}.mass_kg"), o.mass_kg)?;
+    in_range(
+        e,
+        format!("{p}.friction"),
+        o.friction,
+        FRICTION[0],
+        FRICTION[1],
+    )?;
     match (&o.on, &o.placement, held_by_person) {
         (Some(_), Some(pl), false) => check_placement(&o.name, &p, pl),
         (None, None, true) => Ok(()),

@@ -116,6 +116,8 @@ pub struct Body {
     pub colour: [u8; 3],
     /// Mass, kilograms (0 for static bodies).
     pub mass_kg: f32,
+    /// Coulomb friction coefficient against the fingers and supports.
+    pub friction: f32,
     /// Deformable like cloth.
     pub deformable: bool,
     /// The depth camera gets no reading from it (glass, matte black); the IR distance sensors

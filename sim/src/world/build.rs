@@ -14,7 +14,8 @@ use super::shapes::{
 use super::{Body, BodyKind, BodyState, Door, Person, Room, World, WorldError};
 use crate::robot::Robot;
 use crate::scenario::{
-    ContainerSpec, DoorSpec, FurnitureSpec, ObjectSpec, Pose2Spec, RoomSpec, Scenario, WallSide,
+    ContainerSpec, DEFAULT_FRICTION, DoorSpec, FurnitureSpec, ObjectSpec, Pose2Spec, RoomSpec,
+    Scenario, WallSide,
 };
 
 /// Torso lift the robot starts with, metres.
@@ -86,6 +87,7 @@ impl World {
             ),
             colour: fu.colour,
             mass_kg: 0.0,
+            friction: DEFAULT_FRICTION as f32,
             deformable: false,
             depth_invisible: false,
             state: BodyState::Upright,
@@ -110,6 +112,7 @@ impl World {
             pose: Iso::IDENTITY,
             colour: c.colour,
             mass_kg: c.mass_kg as f32,
+            friction: c.friction as f32,
             deformable: false,
             depth_invisible: false,
             state: BodyState::Upright,
@@ -132,6 +135,7 @@ impl World {
             pose: Iso::IDENTITY,
             colour: o.colour,
             mass_kg: o.mass_kg as f32,
+            friction: o.friction as f32,
             deformable: o.deformable,
             depth_invisible: o.depth_invisible,
             state: BodyState::Upright,
@@ -195,6 +199,7 @@ impl World {
                 pose: Iso::IDENTITY,
                 colour: room.colour,
                 mass_kg: 0.0,
+                friction: DEFAULT_FRICTION as f32,
                 deformable: false,
                 depth_invisible: false,
                 state: BodyState::Upright,
@@ -218,6 +223,7 @@ impl World {
                 pose: crate::convert::iso_from_pose2(&pose),
                 colour: p.colour,
                 mass_kg: 0.0,
+                friction: DEFAULT_FRICTION as f32,
                 deformable: false,
                 depth_invisible: false,
                 state: BodyState::Upright,
@@ -303,6 +309,7 @@ impl World {
                 pose: base,
                 colour: [0; 3],
                 mass_kg: 0.0,
+                friction: DEFAULT_FRICTION as f32,
                 deformable: false,
                 depth_invisible: false,
                 state: BodyState::Upright,
