@@ -20,6 +20,9 @@ struct Cli {
 enum Command {
     /// Run a scenario: world, robot, perception, planner and executive in one process.
     Run(cli::run::Args),
+    /// Run a scenario once per seed, in parallel: success rate with its Wilson 95 % interval,
+    /// grasp success at the first attempt and after retries, failures by root cause, times.
+    Trials(cli::trials::Args),
     /// Validate behavior-tree files against the registered node models.
     Check(cli::check::Args),
     /// Serve grasp planning over Zenoh until Ctrl-C.
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
     cli::init_tracing();
     let outcome = match cli.command {
         Command::Run(args) => cli::run::run(args),
+        Command::Trials(args) => cli::trials::run(args),
         Command::Check(args) => cli::check::run(args),
         Command::Planner(args) => cli::planner::run(args),
         Command::Sim(args) => cli::sim::run(args),

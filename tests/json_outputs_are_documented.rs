@@ -1,4 +1,4 @@
-//! Every field that `perceive --json`, `run --json` and `driver-check --json` print is
+//! Every field that `perceive --json`, `run --json`, `trials --json` and `driver-check --json` print is
 //! described in docs/json-outputs.md (exec's are checked in cli_check_exec.rs): the commands'
 //! real outputs are walked key by key, so a new field without a description fails here.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -96,6 +96,26 @@ fn run_json_fields_are_documented() {
     let value = mantis(&["run", "scenarios/pick_and_place.toml", "--json"]);
     assert_eq!(value["success"], true, "{value}");
     assert_documented(&value, "## `mantis run SCENARIO --json`");
+}
+
+#[test]
+fn trials_json_fields_are_documented() {
+    // Seeds 2..3 of pick_three_objects: enough for every field, grasps and a failure or not.
+    let value = mantis(&[
+        "trials",
+        "scenarios/pick_three_objects.toml",
+        "--seeds",
+        "2..3",
+        "--jobs",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(value["runs"], 2, "{value}");
+    assert!(
+        value["grasps"]["objects"].as_u64().is_some_and(|n| n > 0),
+        "{value}"
+    );
+    assert_documented(&value, "## `mantis trials SCENARIO --seeds A..B --json`");
 }
 
 #[test]

@@ -17,7 +17,9 @@ pub mod scenario_list;
 pub mod sim;
 mod sim_time;
 mod stop_signal;
-mod trials;
+mod table_two;
+mod trial_stats;
+pub mod trials;
 
 use std::path::PathBuf;
 

@@ -27,7 +27,7 @@ use super::progress::Progress;
 use super::run_report::{GraspReport, RunReport, StartPositions};
 use super::sim_time::SimTime;
 use super::stop_signal::StopSignals;
-use super::trials;
+use super::table_two;
 
 /// Arguments of `mantis run`.
 #[derive(Debug, clap::Args)]
@@ -67,9 +67,9 @@ pub struct Args {
 const CLOSE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// One run of a scenario's tree: the report, and the stop signal that cut it short if one did.
-struct Finished {
-    report: RunReport,
-    interrupted: Option<&'static str>,
+pub(super) struct Finished {
+    pub(super) report: RunReport,
+    pub(super) interrupted: Option<&'static str>,
 }
 
 /// The services of one run, kept alive while the tree runs.
@@ -271,10 +271,15 @@ fn run_trials(
             return Ok(ExitCode::from(2));
         };
         let report = finished.report;
-        let result = trials::TrialResult {
+        let result = table_two::TrialResult {
             object: object.clone(),
             yaw_deg,
             kind: report.grasps.last().map(|g| g.kind),
+            first_attempt: report
+                .grasps
+                .iter()
+                .find(|g| !g.halted)
+                .map(|g| (g.kind, g.success)),
             success: report.score.items.iter().all(|i| i.points == i.max),
             reason: report.reason.clone(),
         };
@@ -298,11 +303,11 @@ fn run_trials(
         }
     }
     let name = &scenario.file.scenario.name;
-    let json = trials::to_json(name, seed, &done, spec.min_successes);
+    let json = table_two::to_json(name, seed, &done, spec.min_successes);
     if args.json {
         println!("{}", serde_json::to_string(&json)?);
     } else {
-        print!("{}", trials::to_text(&done, &spec.objects));
+        print!("{}", table_two::to_text(&done, &spec.objects));
     }
     let ok = done.iter().filter(|t| t.success).count();
     Ok(
@@ -316,7 +321,7 @@ fn run_trials(
 
 /// One run of the scenario's tree; `None` when the tree does not load (reported already).
 /// `progress` prints the finished sub-tasks as they happen; a stop signal halts the tree.
-async fn run_scenario(
+pub(super) async fn run_scenario(
     args: &Args,
     scenario: &sim::Scenario,
     simulation: sim::Simulation,

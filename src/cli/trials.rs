@@ -1,122 +1,424 @@
-//! `mantis run` on a scenario with a `[trials]` table: the seed paper's Table II with the full
-//! system. Each object of the table is tried alone on its support, turned evenly through the
-//! yaw range, through the simulated robot, perception, the planner and the grasp primitives;
-//! a trial succeeds when the robot ends holding the object. Prints success / trials per grasp
-//! type per object, as the paper's table.
+//! `mantis trials SCENARIO --seeds A..B [--jobs N] [--json]`: runs a scenario once per seed,
+//! as `mantis run` does (world, robot, perception, planner and executive on one embedded
+//! Zenoh session per run), `N` runs at a time on worker threads, and reports the success
+//! rate with its Wilson 95 % interval, grasp success at the first attempt and after retries,
+//! the failed runs by root cause, and the simulated and wall time per run.
+//!
+//! A run succeeds when its tree ends in SUCCESS and the score sheet gives every item its full
+//! points. Exit codes: 0 every run done (whatever their outcome), 1 interrupted, 2 bad input.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
 
-use interfaces::GraspKind;
+use anyhow::Context as _;
 use serde_json::json;
 
-/// The paper's Table II: (object, side successes / trials, top successes / trials).
-const PAPER: [(&str, [u32; 4]); 8] = [
-    ("filter_box", [10, 10, 0, 0]),
-    ("tea_box", [1, 1, 9, 9]),
-    ("banana", [0, 0, 10, 10]),
-    ("cup", [10, 10, 0, 0]),
-    ("chewing_gums", [0, 0, 10, 10]),
-    ("tissues", [0, 0, 9, 10]),
-    ("cloth", [3, 3, 7, 7]),
-    ("pen", [0, 0, 10, 10]),
-];
+use super::ZenohArgs;
+use super::run;
+use super::run_report::RunReport;
+use super::stop_signal::StopSignals;
+use super::trial_stats::{GraspCounts, median_p90_max, root_cause, wilson_95};
 
-/// One trial's result.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TrialResult {
-    /// The object.
-    pub object: String,
-    /// Its yaw, degrees.
-    pub yaw_deg: f64,
-    /// The kind of the last grasp executed, if any.
-    pub kind: Option<GraspKind>,
-    /// The robot holds the object at the end.
-    pub success: bool,
-    /// Why not.
-    pub reason: Option<String>,
+/// Most seeds one call runs.
+pub const MAX_SEEDS: u64 = 100_000;
+/// Most parallel runs.
+pub const MAX_JOBS: usize = 64;
+
+/// Arguments of `mantis trials`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file (TOML); not a `[trials]` scenario (`mantis run` runs those).
+    pub scenario: PathBuf,
+    /// The seeds, `A..B` with both ends included (`1000..1099` is 100 runs).
+    #[arg(long, value_name = "A..B", value_parser = parse_seeds)]
+    pub seeds: SeedRange,
+    /// Runs at a time, each on its own thread with its own Zenoh session (default: the
+    /// number of cores).
+    #[arg(long, value_name = "N", value_parser = parse_jobs)]
+    pub jobs: Option<usize>,
+    /// Print the statistics as one JSON object on stdout (docs/json-outputs.md).
+    #[arg(long)]
+    pub json: bool,
 }
 
-/// Counts per object and kind: `[side ok, side trials, top ok, top trials, none]`.
-fn table(trials: &[TrialResult]) -> BTreeMap<String, [u32; 5]> {
-    let mut t: BTreeMap<String, [u32; 5]> = BTreeMap::new();
-    for trial in trials {
-        let row = t.entry(trial.object.clone()).or_default();
-        let ok = u32::from(trial.success);
-        match trial.kind {
-            Some(GraspKind::Side) => {
-                row[0] += ok;
-                row[1] += 1;
-            }
-            Some(GraspKind::Top) => {
-                row[2] += ok;
-                row[3] += 1;
-            }
-            None => row[4] += 1,
+/// Seeds `first..=last`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SeedRange {
+    /// First seed.
+    pub first: u64,
+    /// Last seed, included.
+    pub last: u64,
+}
+
+impl SeedRange {
+    /// Number of seeds.
+    pub fn len(&self) -> u64 {
+        self.last - self.first + 1
+    }
+}
+
+/// Parses `--seeds A..B`.
+fn parse_seeds(text: &str) -> Result<SeedRange, String> {
+    let valid =
+        format!("valid: A..B, two seeds with A ≤ B and at most {MAX_SEEDS} seeds, e.g. 1000..1099");
+    let (a, b) = text
+        .split_once("..")
+        .ok_or_else(|| format!("`{text}` is not a range; {valid}"))?;
+    let num = |s: &str| {
+        s.trim().parse::<u64>().map_err(|_| {
+            format!(
+                "`{s}` in `{text}` is not a seed (0 to {}); {valid}",
+                u64::MAX
+            )
+        })
+    };
+    let (first, last) = (num(a)?, num(b)?);
+    if first > last || last - first >= MAX_SEEDS {
+        return Err(format!("`{text}`: {valid}"));
+    }
+    Ok(SeedRange { first, last })
+}
+
+/// Parses `--jobs N`.
+fn parse_jobs(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if (1..=MAX_JOBS).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "`{text}`: valid: a number of runs at a time from 1 to {MAX_JOBS}"
+        )),
+    }
+}
+
+/// What one seed's run reports.
+#[derive(Debug, Clone)]
+struct SeedRun {
+    report: RunReport,
+    /// The tree succeeded and the score sheet gives every item its full points.
+    achieved: bool,
+    /// Why not, when not: the run's reason, or the items the score sheet did not give.
+    reason: Option<String>,
+    interrupted: bool,
+}
+
+impl SeedRun {
+    fn new(report: RunReport, interrupted: bool) -> SeedRun {
+        let missing: Vec<&str> = report
+            .score
+            .items
+            .iter()
+            .filter(|i| i.points < i.max)
+            .map(|i| i.task.as_str())
+            .collect();
+        let achieved = report.success && missing.is_empty();
+        let reason = match (&report.reason, report.success) {
+            (Some(r), _) => Some(r.clone()),
+            (None, true) if !missing.is_empty() => Some(format!(
+                "the tree succeeded but the score sheet does not give {}",
+                missing.join(", ")
+            )),
+            (None, false) => Some("the tree failed without a reason".to_owned()),
+            (None, true) => None,
+        };
+        SeedRun {
+            report,
+            achieved,
+            reason,
+            interrupted,
         }
     }
-    t
 }
 
-/// The table as text, with the paper's figures beside it.
-pub fn to_text(trials: &[TrialResult], order: &[String]) -> String {
-    let t = table(trials);
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "\n{:<14} {:>10} {:>10} {:>9}   paper: side   top",
-        "object", "side-grasp", "top-grasp", "no grasp"
-    );
-    for name in order {
-        let row = t.get(name).copied().unwrap_or_default();
-        let paper = PAPER
-            .iter()
-            .find(|(n, _)| *n == name.as_str())
-            .map(|(_, p)| *p);
-        let paper = paper.map_or(String::new(), |p| {
-            format!("{:>2} / {:<2} {:>2} / {:<2}", p[0], p[1], p[2], p[3])
-        });
+/// Runs `mantis trials`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let scenario = match sim::Scenario::load(&args.scenario) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    if scenario.file.trials.is_some() {
+        eprintln!(
+            "error: {} has a [trials] table (one run per object and orientation): run it with `mantis run {}`",
+            args.scenario.display(),
+            args.scenario.display()
+        );
+        return Ok(ExitCode::from(2));
+    }
+    let seeds = args.seeds;
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(seeds.len() as usize);
+    // Every world is built first: a seed whose world cannot be built is bad input.
+    for seed in seeds.first..=seeds.last {
+        if let Err(e) = sim::Simulation::new(&scenario, seed) {
+            eprintln!("error: {} with seed {seed}: {e}", args.scenario.display());
+            return Ok(ExitCode::from(2));
+        }
+    }
+    let run_args = run::Args {
+        scenario: args.scenario.clone(),
+        seed: None,
+        speed: None,
+        realtime: false,
+        json: false,
+        record: None,
+        segmentation: None,
+        zenoh: ZenohArgs {
+            listen: Vec::new(),
+            connect: Vec::new(),
+            zenoh_config: None,
+            robot: None,
+            connect_timeout: std::time::Duration::ZERO,
+        },
+    };
+    let wall = Instant::now();
+    let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let results: Mutex<Vec<SeedRun>> = Mutex::new(Vec::new());
+    let failure: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                if let Err(e) = worker(&run_args, &scenario, seeds, &next, &stop, &results) {
+                    stop.store(true, Ordering::SeqCst);
+                    if let Ok(mut f) = failure.lock() {
+                        f.get_or_insert(e);
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = failure.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let mut runs = results
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a run panicked"))?;
+    runs.sort_by_key(|r| r.report.seed);
+    let stats = Stats::of(&runs, wall.elapsed().as_secs_f64());
+    let name = &scenario.file.scenario.name;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&stats.to_json(name, seeds, jobs, &runs))?
+        );
+    } else {
+        print!("{}", stats.to_text(name, seeds, jobs));
+    }
+    let interrupted = runs.iter().any(|r| r.interrupted) || runs.len() < seeds.len() as usize;
+    Ok(if interrupted {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// One worker: takes the next seed until none is left or a stop signal came, runs it on its
+/// own runtime and session.
+fn worker(
+    run_args: &run::Args,
+    scenario: &sim::Scenario,
+    seeds: SeedRange,
+    next: &AtomicUsize,
+    stop: &AtomicBool,
+    results: &Mutex<Vec<SeedRun>>,
+) -> anyhow::Result<()> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?;
+    let mut signals = {
+        let _inside = runtime.enter();
+        StopSignals::install()?
+    };
+    loop {
+        let k = next.fetch_add(1, Ordering::SeqCst) as u64;
+        if k >= seeds.len() || stop.load(Ordering::SeqCst) {
+            return Ok(());
+        }
+        let seed = seeds.first + k;
+        let simulation = sim::Simulation::new(scenario, seed)
+            .with_context(|| format!("seed {seed}: the world cannot be built"))?;
+        let finished = runtime
+            .block_on(run::run_scenario(
+                run_args,
+                scenario,
+                simulation,
+                seed,
+                false,
+                &mut signals,
+            ))?
+            .ok_or_else(|| anyhow::anyhow!("the scenario's tree does not load"))?;
+        let interrupted = finished.interrupted.is_some();
+        if interrupted {
+            stop.store(true, Ordering::SeqCst);
+        }
+        let run = SeedRun::new(finished.report, interrupted);
+        if !run.achieved {
+            eprintln!(
+                "seed {seed}: failed: {}",
+                run.reason.as_deref().unwrap_or("no reason")
+            );
+        }
+        results
+            .lock()
+            .map_err(|_| anyhow::anyhow!("a run panicked"))?
+            .push(run);
+    }
+}
+
+/// The statistics of a set of runs.
+#[derive(Debug, Clone, PartialEq)]
+struct Stats {
+    runs: usize,
+    successes: usize,
+    wilson: [f64; 2],
+    grasps: GraspCounts,
+    failures: Vec<(String, usize)>,
+    sim_time_s: [f64; 3],
+    wall_time_s: [f64; 3],
+    total_wall_s: f64,
+}
+
+impl Stats {
+    fn of(runs: &[SeedRun], total_wall_s: f64) -> Stats {
+        let successes = runs.iter().filter(|r| r.achieved).count();
+        let mut grasps = GraspCounts::default();
+        for r in runs {
+            grasps.add_run(&r.report.grasps);
+        }
+        let mut failures: Vec<(String, usize)> = Vec::new();
+        for r in runs.iter().filter(|r| !r.achieved) {
+            let cause = root_cause(r.reason.as_deref().unwrap_or("no reason"));
+            match failures.iter_mut().find(|(c, _)| *c == cause) {
+                Some((_, n)) => *n += 1,
+                None => failures.push((cause, 1)),
+            }
+        }
+        failures.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+        let sim: Vec<f64> = runs.iter().map(|r| r.report.sim_time_s).collect();
+        let wall: Vec<f64> = runs.iter().map(|r| r.report.wall_time_s).collect();
+        Stats {
+            runs: runs.len(),
+            successes,
+            wilson: wilson_95(successes, runs.len()),
+            grasps,
+            failures,
+            sim_time_s: median_p90_max(&sim),
+            wall_time_s: median_p90_max(&wall),
+            total_wall_s,
+        }
+    }
+
+    fn to_text(&self, name: &str, seeds: SeedRange, jobs: usize) -> String {
+        let pct = |a: usize, b: usize| {
+            if b == 0 {
+                0.0
+            } else {
+                100.0 * a as f64 / b as f64
+            }
+        };
+        let mut out = String::new();
         let _ = writeln!(
             out,
-            "{name:<14} {:>5} / {:<3} {:>4} / {:<3} {:>9}   {paper}",
-            row[0], row[1], row[2], row[3], row[4]
+            "\n{name}: {} runs, seeds {}..{}, {jobs} at a time, {:.1} s wall",
+            self.runs, seeds.first, seeds.last, self.total_wall_s
         );
+        let _ = writeln!(
+            out,
+            "success        {} / {} = {:.1} % (Wilson 95 %: {:.1} – {:.1} %)",
+            self.successes,
+            self.runs,
+            pct(self.successes, self.runs),
+            100.0 * self.wilson[0],
+            100.0 * self.wilson[1]
+        );
+        let g = self.grasps;
+        let _ = writeln!(
+            out,
+            "grasps         first attempt {} / {} = {:.1} %, after retries {} / {} = {:.1} %",
+            g.first_attempt,
+            g.objects,
+            pct(g.first_attempt, g.objects),
+            g.after_retry,
+            g.objects,
+            pct(g.after_retry, g.objects)
+        );
+        if !self.failures.is_empty() {
+            let _ = writeln!(out, "failures by root cause");
+            for (cause, n) in &self.failures {
+                let _ = writeln!(out, "  {n:>4}  {cause}");
+            }
+        }
+        let t = |v: [f64; 3]| format!("median {:.1} s, p90 {:.1} s, max {:.1} s", v[0], v[1], v[2]);
+        let _ = writeln!(out, "simulated time {}", t(self.sim_time_s));
+        let _ = writeln!(out, "wall time      {}", t(self.wall_time_s));
+        out
     }
-    let ok = trials.iter().filter(|t| t.success).count();
-    let _ = writeln!(
-        out,
-        "\n{ok} of {} grasps held (the paper: 79 of 80)",
-        trials.len()
-    );
-    for t in trials.iter().filter(|t| !t.success) {
-        let reason = t.reason.as_deref().unwrap_or("no reason given");
-        let _ = writeln!(out, "  failed: {} at {:.0}°: {reason}", t.object, t.yaw_deg);
+
+    fn to_json(
+        &self,
+        name: &str,
+        seeds: SeedRange,
+        jobs: usize,
+        runs: &[SeedRun],
+    ) -> serde_json::Value {
+        let r4 = |x: f64| (x * 1e4).round() / 1e4;
+        let r3 = |x: f64| (x * 1e3).round() / 1e3;
+        let dist = |v: [f64; 3]| json!({"median": r3(v[0]), "p90": r3(v[1]), "max": r3(v[2])});
+        let rate = if self.runs == 0 {
+            0.0
+        } else {
+            self.successes as f64 / self.runs as f64
+        };
+        json!({
+            "scenario": name,
+            "seeds": {"first": seeds.first, "last": seeds.last},
+            "jobs": jobs,
+            "runs": self.runs,
+            "successes": self.successes,
+            "success_rate": r4(rate),
+            "wilson_95": [r4(self.wilson[0]), r4(self.wilson[1])],
+            "grasps": {"objects": self.grasps.objects,
+                       "first_attempt": self.grasps.first_attempt,
+                       "after_retry": self.grasps.after_retry},
+            "failures": self.failures.iter()
+                .map(|(cause, count)| json!({"cause": cause, "count": count}))
+                .collect::<Vec<_>>(),
+            "sim_time_s": dist(self.sim_time_s),
+            "wall_time_s": dist(self.wall_time_s),
+            "total_wall_s": r3(self.total_wall_s),
+            "per_seed": runs.iter().map(|r| json!({
+                "seed": r.report.seed,
+                "success": r.achieved,
+                "reason": r.reason,
+                "sim_time_s": r3(r.report.sim_time_s),
+                "wall_time_s": r3(r.report.wall_time_s),
+            })).collect::<Vec<_>>(),
+        })
     }
-    out
 }
 
-/// The trials as JSON.
-pub fn to_json(
-    name: &str,
-    seed: u64,
-    trials: &[TrialResult],
-    min_successes: u32,
-) -> serde_json::Value {
-    let ok = trials.iter().filter(|t| t.success).count();
-    let rows: Vec<serde_json::Value> = table(trials)
-        .into_iter()
-        .map(|(object, r)| {
-            json!({"object": object, "side": {"success": r[0], "trials": r[1]},
-                   "top": {"success": r[2], "trials": r[3]}, "no_grasp": r[4]})
-        })
-        .collect();
-    let each: Vec<serde_json::Value> = trials
-        .iter()
-        .map(|t| {
-            json!({"object": t.object, "yaw_deg": t.yaw_deg, "kind": t.kind.map(GraspKind::as_str),
-                   "success": t.success, "reason": t.reason})
-        })
-        .collect();
-    json!({"scenario": name, "seed": seed, "success": ok >= min_successes as usize,
-           "successes": ok, "trials": trials.len(), "table": rows, "runs": each})
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_ranges_include_both_ends_and_refuse_bad_text() {
+        let r = parse_seeds("1000..1099").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((r.first, r.last, r.len()), (1000, 1099, 100));
+        for bad in ["1000", "9..3", "a..4", "0..100000"] {
+            let e = parse_seeds(bad).err().unwrap_or_default();
+            assert!(e.contains("valid: A..B"), "{bad}: {e}");
+        }
+        assert!(parse_jobs("0").is_err() && parse_jobs("65").is_err());
+        assert_eq!(parse_jobs("2"), Ok(2));
+    }
 }

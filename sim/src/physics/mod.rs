@@ -36,7 +36,7 @@ impl Default for ContactModel {
             patch_radius_m: 0.005,
             pad_compliance_m: 0.0015,
             pad_sample_m: 0.001,
-            min_patch_m2: 40e-6,
+            min_patch_m2: 16e-6,
             long_ratio: 2.0,
             place_fall_m: 0.08,
             step_m: 0.005,

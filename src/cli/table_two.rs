@@ -1,0 +1,145 @@
+//! `mantis run` on a scenario with a `[trials]` table: the seed paper's Table II with the full
+//! system. Each object of the table is tried alone on its support, turned evenly through the
+//! yaw range, through the simulated robot, perception, the planner and the grasp primitives;
+//! a trial succeeds when the robot ends holding the object. Prints, per object, the first
+//! attempts' successes per grasp type (the paper counts first attempts) and beside them the
+//! trials that ended holding the object after retries.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use interfaces::GraspKind;
+use serde_json::json;
+
+/// The paper's Table II: (object, side successes / trials, top successes / trials).
+const PAPER: [(&str, [u32; 4]); 8] = [
+    ("filter_box", [10, 10, 0, 0]),
+    ("tea_box", [1, 1, 9, 9]),
+    ("banana", [0, 0, 10, 10]),
+    ("cup", [10, 10, 0, 0]),
+    ("chewing_gums", [0, 0, 10, 10]),
+    ("tissues", [0, 0, 9, 10]),
+    ("cloth", [3, 3, 7, 7]),
+    ("pen", [0, 0, 10, 10]),
+];
+
+/// One trial's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialResult {
+    /// The object.
+    pub object: String,
+    /// Its yaw, degrees.
+    pub yaw_deg: f64,
+    /// The kind of the last grasp executed, if any.
+    pub kind: Option<GraspKind>,
+    /// The first grasp attempt (not halted by the tree): its kind and whether it held.
+    pub first_attempt: Option<(GraspKind, bool)>,
+    /// The robot holds the object at the end.
+    pub success: bool,
+    /// Why not.
+    pub reason: Option<String>,
+}
+
+/// Counts per object: `[side first-attempt ok, side first attempts, top first-attempt ok,
+/// top first attempts, no grasp, held after retries]`.
+fn table(trials: &[TrialResult]) -> BTreeMap<String, [u32; 6]> {
+    let mut t: BTreeMap<String, [u32; 6]> = BTreeMap::new();
+    for trial in trials {
+        let row = t.entry(trial.object.clone()).or_default();
+        match trial.first_attempt {
+            Some((GraspKind::Side, ok)) => {
+                row[0] += u32::from(ok);
+                row[1] += 1;
+            }
+            Some((GraspKind::Top, ok)) => {
+                row[2] += u32::from(ok);
+                row[3] += 1;
+            }
+            None => row[4] += 1,
+        }
+        row[5] += u32::from(trial.success);
+    }
+    t
+}
+
+/// Trials whose first grasp attempt held.
+fn first_attempt_successes(trials: &[TrialResult]) -> usize {
+    trials
+        .iter()
+        .filter(|t| t.first_attempt.is_some_and(|(_, ok)| ok))
+        .count()
+}
+
+/// The table as text, with the paper's figures beside it.
+pub fn to_text(trials: &[TrialResult], order: &[String]) -> String {
+    let t = table(trials);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "\n{:<14} {:>10} {:>10} {:>9} {:>8}   paper: side   top",
+        "object", "side 1st", "top 1st", "no grasp", "retries"
+    );
+    for name in order {
+        let row = t.get(name).copied().unwrap_or_default();
+        let paper = PAPER
+            .iter()
+            .find(|(n, _)| *n == name.as_str())
+            .map(|(_, p)| *p);
+        let paper = paper.map_or(String::new(), |p| {
+            format!("{:>2} / {:<2} {:>2} / {:<2}", p[0], p[1], p[2], p[3])
+        });
+        let _ = writeln!(
+            out,
+            "{name:<14} {:>5} / {:<3} {:>4} / {:<3} {:>9} {:>4} / {:<3}  {paper}",
+            row[0],
+            row[1],
+            row[2],
+            row[3],
+            row[4],
+            row[5],
+            row[1] + row[3] + row[4]
+        );
+    }
+    let ok = trials.iter().filter(|t| t.success).count();
+    let _ = writeln!(
+        out,
+        "\n{} of {} first grasp attempts held (the paper: 79 of 80); {ok} of {} trials held after retries",
+        first_attempt_successes(trials),
+        trials.len(),
+        trials.len()
+    );
+    for t in trials.iter().filter(|t| !t.success) {
+        let reason = t.reason.as_deref().unwrap_or("no reason given");
+        let _ = writeln!(out, "  failed: {} at {:.0}°: {reason}", t.object, t.yaw_deg);
+    }
+    out
+}
+
+/// The trials as JSON.
+pub fn to_json(
+    name: &str,
+    seed: u64,
+    trials: &[TrialResult],
+    min_successes: u32,
+) -> serde_json::Value {
+    let ok = trials.iter().filter(|t| t.success).count();
+    let rows: Vec<serde_json::Value> = table(trials)
+        .into_iter()
+        .map(|(object, r)| {
+            json!({"object": object, "side": {"success": r[0], "trials": r[1]},
+                   "top": {"success": r[2], "trials": r[3]}, "no_grasp": r[4],
+                   "held_after_retry": r[5]})
+        })
+        .collect();
+    let each: Vec<serde_json::Value> = trials
+        .iter()
+        .map(|t| {
+            json!({"object": t.object, "yaw_deg": t.yaw_deg, "kind": t.kind.map(GraspKind::as_str),
+                   "first_attempt": t.first_attempt.map(|(k, ok)| json!({"kind": k.as_str(), "success": ok})),
+                   "success": t.success, "reason": t.reason})
+        })
+        .collect();
+    json!({"scenario": name, "seed": seed, "success": ok >= min_successes as usize,
+           "successes": ok, "first_attempt_successes": first_attempt_successes(trials),
+           "trials": trials.len(), "table": rows, "runs": each})
+}
