@@ -75,7 +75,7 @@ pub fn root_cause(reason: &str) -> String {
         None => (None, reason),
     };
     let cut = message
-        .find(|c: char| matches!(c, '#' | '(' | '`' | '['))
+        .find(['#', '(', '`', '['])
         .unwrap_or(message.len());
     let mut words = String::new();
     let mut in_number = false;
