@@ -7,12 +7,6 @@ mod common;
 use interfaces::{Arm, CommandOutcome, PourCommand};
 use sim::world::BodyState;
 
-fn with_table(objects: &str) -> sim::Simulation {
-    let mut sim = common::sim(&format!("{}{objects}", common::TABLE));
-    common::torso_for(&mut sim, 0.805);
-    sim
-}
-
 fn object(name: &str, shape: &str, mass: f64, x: f64, y: f64, yaw: f64) -> String {
     format!(
         "[[object]]\nname = \"{name}\"\nshape = {shape}\nmass_kg = {mass}\ncolour = [200, 100, 0]\non = \"table\"\nplacement = {{ fixed = {{ x_m = {x}, y_m = {y}, yaw_deg = {yaw} }} }}\n"
@@ -32,7 +26,7 @@ fn z_of(sim: &sim::Simulation, name: &str) -> f32 {
 
 #[test]
 fn straddled_cup_is_held_and_lifted() {
-    let mut sim = with_table(&object(
+    let mut sim = common::with_table(&object(
         "cup",
         "{ cylinder = { radius_m = 0.035, height_m = 0.10 } }",
         0.2,
@@ -65,7 +59,7 @@ fn straddled_cup_is_held_and_lifted() {
 
 #[test]
 fn object_outside_the_fingers_is_not_held() {
-    let mut sim = with_table(&object(
+    let mut sim = common::with_table(&object(
         "cup",
         "{ cylinder = { radius_m = 0.035, height_m = 0.10 } }",
         0.2,
@@ -108,12 +102,12 @@ fn wedge(base_half_y: f64, top_half_y: f64) -> String {
 fn contacts_outside_the_friction_cone_miss() {
     // Sides leaning 0.045 m over 0.06 m: the finger contacts' normals are 36.9° off the
     // closing direction, outside the cone of atan(0.5) = 26.6°.
-    let mut sim = with_table(&wedge(0.05, 0.005));
+    let mut sim = common::with_table(&wedge(0.05, 0.005));
     let (approach, closed) = common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
     assert!(approach.outcome.is_reached(), "{}", approach.outcome);
     assert!(!closed.state.right.holding, "the wedge squeezes out");
     // Sides leaning 0.01 m over 0.06 m (9.5°) are inside the cone.
-    let mut steep = with_table(&wedge(0.035, 0.025));
+    let mut steep = common::with_table(&wedge(0.035, 0.025));
     let (_, closed) = common::side_grasp(&mut steep, Arm::Right, 0.6, -0.2, 0.75);
     assert!(
         closed.state.right.holding,
@@ -125,7 +119,7 @@ fn contacts_outside_the_friction_cone_miss() {
 fn high_approach_into_a_tall_box_knocks_it_over() {
     // The box is wider than the opening, so the fingers hit its face; at 0.2 m above the table
     // friction at its base holds (μ·h = 0.1 > b = 0.025) and it tips past its tipping point.
-    let mut sim = with_table(&object(
+    let mut sim = common::with_table(&object(
         "cereal",
         "{ box = { size_m = [0.05, 0.14, 0.3] } }",
         0.4,
@@ -189,7 +183,7 @@ fn high_approach_into_a_tall_box_knocks_it_over() {
 
 #[test]
 fn low_push_slides_the_box_instead() {
-    let mut sim = with_table(&object(
+    let mut sim = common::with_table(&object(
         "cereal",
         "{ box = { size_m = [0.05, 0.14, 0.3] } }",
         0.4,
@@ -232,7 +226,7 @@ fn low_push_slides_the_box_instead() {
 
 /// A side grasp along a lying carrot's axis, 0.08 m from its centre of mass.
 fn carrot_grasp(mass_kg: f64) -> sim::Simulation {
-    let mut sim = with_table(&object(
+    let mut sim = common::with_table(&object(
         "carrot",
         "{ capsule = { radius_m = 0.02, length_m = 0.19 } }",
         mass_kg,
@@ -327,7 +321,7 @@ colour = [30, 120, 220]
 on = "table"
 placement = { fixed = { x_m = 0.63, y_m = -0.3 } }
 "#;
-    let mut sim = with_table(text);
+    let mut sim = common::with_table(text);
     let (_, closed) = common::side_grasp(&mut sim, Arm::Right, 0.5, -0.2, 0.75);
     assert!(closed.state.right.holding);
     let up = sim.torso(&interfaces::TorsoCommand {
@@ -375,7 +369,7 @@ fn pouring_past_the_spill_angle_moves_the_content_into_the_bowl() {
 
 #[test]
 fn pouring_needs_a_container() {
-    let mut sim = with_table("");
+    let mut sim = common::with_table("");
     let r = sim.pour(&PourCommand {
         arm: Arm::Left,
         tilt_rad: 1.0,
@@ -414,7 +408,7 @@ holds = "cloth"
 
 #[test]
 fn a_person_takes_the_offered_object_pulling_the_compliant_hand() {
-    let mut sim = with_table(PEOPLE);
+    let mut sim = common::with_table(PEOPLE);
     let (_, closed) = common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
     assert!(closed.state.right.holding);
     common::arm_to(
@@ -466,7 +460,7 @@ fn a_person_takes_the_offered_object_pulling_the_compliant_hand() {
 
 #[test]
 fn the_robot_receives_what_a_person_holds_out() {
-    let mut sim = with_table(PEOPLE);
+    let mut sim = common::with_table(PEOPLE);
     let cloth = sim.world.body_id("cloth").unwrap();
     let c = sim.world.bodies[cloth].aabb().center();
     let t_base = sim.world.t_map_base();
@@ -498,7 +492,7 @@ fn the_robot_receives_what_a_person_holds_out() {
 
 #[test]
 fn top_grasp_pitched_down_holds_a_small_box() {
-    let mut sim = with_table(&object(
+    let mut sim = common::with_table(&object(
         "gum",
         "{ box = { size_m = [0.06, 0.06, 0.08] } }",
         0.1,
@@ -540,7 +534,7 @@ colour = [80, 80, 80]
 on = "floor"
 placement = { fixed = { x_m = 0.2, y_m = -0.56 } }
 "#;
-    let mut sim = with_table(&format!(
+    let mut sim = common::with_table(&format!(
         "{}{bin}",
         object(
             "can",

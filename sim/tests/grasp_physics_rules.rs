@@ -9,12 +9,6 @@ mod common;
 use interfaces::{Arm, ArmCommand, CommandOutcome, OrientationChange};
 use sim::world::BodyState;
 
-fn with_table(objects: &str) -> sim::Simulation {
-    let mut sim = common::sim(&format!("{}{objects}", common::TABLE));
-    common::torso_for(&mut sim, 0.805);
-    sim
-}
-
 /// An `[[object]]` on the table; `extra` adds fields (`friction = 0.8`, `deformable = true`).
 fn object(name: &str, shape: &str, mass: f64, xy: [f64; 2], yaw: f64, extra: &str) -> String {
     format!(
@@ -47,7 +41,7 @@ fn lift(sim: &mut sim::Simulation, z: f64) -> interfaces::CommandResult {
 #[test]
 fn a_cup_heavier_than_the_grips_friction_slips_when_lifted() {
     // 2·μ·F = 2 × 0.5 × 10 N = 10 N < 1.3 kg × 9.81 = 12.8 N.
-    let mut sim = with_table(&cup(1.3, ""));
+    let mut sim = common::with_table(&cup(1.3, ""));
     let (_, closed) = common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
     assert!(
         closed.state.right.holding,
@@ -63,7 +57,7 @@ fn a_cup_heavier_than_the_grips_friction_slips_when_lifted() {
     );
     // The same cup with grippier surface (2 × 0.8 × 10 N = 16 N) and a lighter one stay held.
     for (mass, extra) in [(1.3, "friction = 0.8"), (0.9, "")] {
-        let mut sim = with_table(&cup(mass, extra));
+        let mut sim = common::with_table(&cup(mass, extra));
         common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
         assert!(
             lift(&mut sim, 0.95).state.right.holding,
@@ -85,11 +79,11 @@ fn a_heavy_deformable_slips_too() {
             "deformable = true",
         )
     };
-    let mut sim = with_table(&towel(1.2));
+    let mut sim = common::with_table(&towel(1.2));
     let (_, closed) = common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
     assert!(closed.state.right.holding);
     assert!(!lift(&mut sim, 0.95).state.right.holding);
-    let mut light = with_table(&towel(0.2));
+    let mut light = common::with_table(&towel(0.2));
     common::side_grasp(&mut light, Arm::Right, 0.6, -0.2, 0.75);
     assert!(lift(&mut light, 0.95).state.right.holding);
 }
@@ -110,7 +104,7 @@ fn rod(yaw_deg: f64) -> String {
 fn a_rod_gripped_on_its_edges_is_not_held() {
     // At 45° the fingers meet the rod's edges 0.0566 m apart; the faces under them are 45° off
     // the closing direction, outside the cone of atan(0.5) = 26.6°.
-    let mut sim = with_table(&rod(45.0));
+    let mut sim = common::with_table(&rod(45.0));
     let (approach, closed) = common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
     assert!(approach.outcome.is_reached(), "{}", approach.outcome);
     assert!(!closed.state.right.holding, "edge on edge does not hold");
@@ -120,7 +114,7 @@ fn a_rod_gripped_on_its_edges_is_not_held() {
         closed.state.right.gripper_width_m
     );
     // Face on, the same rod is held.
-    let mut face_on = with_table(&rod(0.0));
+    let mut face_on = common::with_table(&rod(0.0));
     let (_, closed) = common::side_grasp(&mut face_on, Arm::Right, 0.6, -0.2, 0.75);
     assert!(closed.state.right.holding);
 }
@@ -139,7 +133,7 @@ fn a_sliver_of_finger_contact_does_not_hold() {
     let near_face = 0.6 - 0.025;
     let reach = |overlap: f64| near_face + overlap - 0.04;
     for (overlap, holds) in [(0.003, false), (0.02, true)] {
-        let mut sim = with_table(&scene);
+        let mut sim = common::with_table(&scene);
         let (approach, closed) =
             common::side_grasp(&mut sim, Arm::Right, reach(overlap), -0.2, 0.75);
         assert!(approach.outcome.is_reached(), "{}", approach.outcome);
@@ -173,7 +167,7 @@ fn a_finger_closing_into_a_neighbour_is_a_collision_and_no_grasp() {
             ""
         )
     );
-    let mut sim = with_table(&scene);
+    let mut sim = common::with_table(&scene);
     let (approach, closed) = common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
     assert!(approach.outcome.is_reached(), "{}", approach.outcome);
     assert!(!closed.state.right.holding, "the grasp is refused");
@@ -190,7 +184,7 @@ fn a_finger_closing_into_a_neighbour_is_a_collision_and_no_grasp() {
         .unwrap();
     assert_eq!(c.count, 1);
     // Without the marker the box is held.
-    let mut alone = with_table(&object(
+    let mut alone = common::with_table(&object(
         "box",
         "{ box = { size_m = [0.05, 0.05, 0.08] } }",
         0.1,
@@ -206,7 +200,7 @@ fn a_finger_closing_into_a_neighbour_is_a_collision_and_no_grasp() {
 fn after_a_slip_the_next_lifts_touch_nothing() {
     // Regression: the fingers were set to width 0 after a slip, inside the object lying below
     // them, and the next lift reported a collision with it.
-    let mut sim = with_table(&cup(1.3, ""));
+    let mut sim = common::with_table(&cup(1.3, ""));
     common::side_grasp(&mut sim, Arm::Right, 0.6, -0.2, 0.75);
     let first = lift(&mut sim, 0.85);
     assert!(!first.state.right.holding);
@@ -236,7 +230,7 @@ fn turn_wrist(sim: &mut sim::Simulation, yaw_rad: f64) -> interfaces::CommandRes
 /// The open right hand level at `(0.58, -0.2, 0.805)`, a 3 cm box 5 mm outside its left
 /// finger.
 fn wrist_scene(mass: f64) -> sim::Simulation {
-    let mut sim = with_table(&object(
+    let mut sim = common::with_table(&object(
         "box",
         "{ box = { size_m = [0.03, 0.03, 0.08] } }",
         mass,
@@ -309,7 +303,7 @@ fn push_scene(front_mass: f64) -> (sim::Simulation, interfaces::CommandResult) {
             ""
         )
     );
-    let mut sim = with_table(&scene);
+    let mut sim = common::with_table(&scene);
     common::open(&mut sim, Arm::Right, 0.11);
     for x in [0.25, 0.45] {
         common::arm_to(

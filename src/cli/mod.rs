@@ -105,6 +105,35 @@ pub fn registry() -> executive::Registry {
     registry
 }
 
+/// Loads a scenario file; a file that cannot be read or is invalid is reported on stderr
+/// (file, line and field) and becomes exit code 2.
+pub(crate) fn load_scenario(
+    path: &std::path::Path,
+) -> Result<::sim::Scenario, std::process::ExitCode> {
+    ::sim::Scenario::load(path).map_err(|e| {
+        eprintln!("error: {e}");
+        std::process::ExitCode::from(2)
+    })
+}
+
+/// A multi-threaded async runtime with `workers` threads, and the stop signals (SIGINT,
+/// SIGTERM) installed inside it.
+pub(crate) fn runtime_with_stop_signals(
+    workers: usize,
+) -> anyhow::Result<(tokio::runtime::Runtime, stop_signal::StopSignals)> {
+    use anyhow::Context as _;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(workers)
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?;
+    let signals = {
+        let _inside = runtime.enter();
+        stop_signal::StopSignals::install()?
+    };
+    Ok((runtime, signals))
+}
+
 /// Logs to stderr, filtered by `RUST_LOG` (warnings by default; Zenoh's own only from errors,
 /// since it warns about settings mantis makes on purpose, such as gossip scouting off).
 pub fn init_tracing() {

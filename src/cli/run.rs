@@ -135,12 +135,9 @@ fn configure(args: &Args, simulation: sim::Simulation) -> sim::Simulation {
 
 /// Runs `mantis run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scenario = match sim::Scenario::load(&args.scenario) {
+    let scenario = match super::load_scenario(&args.scenario) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Ok(ExitCode::from(2));
-        }
+        Err(code) => return Ok(code),
     };
     if let Some(speed) = args.speed
         && !(speed.is_finite() && (0.0..=sim::MAX_SPEED).contains(&speed))
@@ -185,15 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .context("cannot start the async runtime")?;
-    let mut signals = {
-        let _inside = runtime.enter();
-        StopSignals::install()?
-    };
+    let (runtime, mut signals) = super::runtime_with_stop_signals(2)?;
     if let Some(spec) = scenario.file.trials.clone() {
         return run_trials(&args, &scenario, &spec, seed, &runtime, &mut signals);
     }

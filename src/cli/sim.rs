@@ -69,12 +69,9 @@ fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
 
 /// Runs `mantis sim`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scenario = match sim::Scenario::load(&args.scenario) {
+    let scenario = match super::load_scenario(&args.scenario) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Ok(ExitCode::from(2));
-        }
+        Err(code) => return Ok(code),
     };
     let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
     let mut simulation = match sim::Simulation::new(&scenario, seed) {

@@ -74,9 +74,7 @@ pub fn root_cause(reason: &str) -> String {
         }
         None => (None, reason),
     };
-    let cut = message
-        .find(['#', '(', '`', '['])
-        .unwrap_or(message.len());
+    let cut = message.find(['#', '(', '`', '[']).unwrap_or(message.len());
     let mut words = String::new();
     let mut in_number = false;
     for c in message[..cut].chars() {

@@ -20,7 +20,6 @@ use serde_json::json;
 use super::ZenohArgs;
 use super::run;
 use super::run_report::RunReport;
-use super::stop_signal::StopSignals;
 use super::trial_stats::{GraspCounts, median_p90_max, root_cause, wilson_95};
 
 /// Most seeds one call runs.
@@ -134,12 +133,9 @@ impl SeedRun {
 
 /// Runs `mantis trials`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scenario = match sim::Scenario::load(&args.scenario) {
+    let scenario = match super::load_scenario(&args.scenario) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Ok(ExitCode::from(2));
-        }
+        Err(code) => return Ok(code),
     };
     if scenario.file.trials.is_some() {
         eprintln!(
@@ -229,15 +225,7 @@ fn worker(
     stop: &AtomicBool,
     results: &Mutex<Vec<SeedRun>>,
 ) -> anyhow::Result<()> {
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .context("cannot start the async runtime")?;
-    let mut signals = {
-        let _inside = runtime.enter();
-        StopSignals::install()?
-    };
+    let (runtime, mut signals) = super::runtime_with_stop_signals(1)?;
     loop {
         let k = next.fetch_add(1, Ordering::SeqCst) as u64;
         if k >= seeds.len() || stop.load(Ordering::SeqCst) {

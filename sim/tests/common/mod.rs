@@ -35,6 +35,13 @@ pub fn sim(body: &str) -> Simulation {
     Simulation::new(&scenario, 1).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// A simulation of [`TABLE`] plus `objects`, the torso lowered for the table top.
+pub fn with_table(objects: &str) -> Simulation {
+    let mut sim = self::sim(&format!("{TABLE}{objects}"));
+    torso_for(&mut sim, 0.805);
+    sim
+}
+
 /// A horizontal gripper pose in the base frame with the given yaw.
 pub fn level(x: f64, y: f64, z: f64, yaw_rad: f64) -> Pose {
     Pose::from_xyz_rpy([x, y, z], 0.0, 0.0, yaw_rad)
