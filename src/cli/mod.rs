@@ -11,6 +11,7 @@ pub mod perception;
 pub mod planner;
 mod progress;
 pub mod replay;
+mod root_cause;
 pub mod run;
 mod run_report;
 pub mod scenario_list;

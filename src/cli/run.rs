@@ -24,6 +24,7 @@ use skills::{GraspLog, Heartbeats, RobotLink, Timeouts};
 
 use super::ZenohArgs;
 use super::progress::Progress;
+use super::root_cause::LeafFailures;
 use super::run_report::{GraspReport, RunReport, StartPositions};
 use super::sim_time::SimTime;
 use super::stop_signal::StopSignals;
@@ -354,6 +355,8 @@ pub(super) async fn run_scenario(
     if progress {
         tree.attach_observer(Box::new(Progress::new(&tree.nodes(), clock.clone())));
     }
+    let (leaf_failures, last_leaf_failure) = LeafFailures::new(&tree.nodes());
+    tree.attach_observer(Box::new(leaf_failures));
     // The recorder first, so that it sees the tree's structure; then the run is published for
     // monitors (`mantis monitor` over `--listen`/`--connect`) as `mantis exec` publishes it.
     let recorder = match &args.record {
@@ -426,12 +429,28 @@ pub(super) async fn run_scenario(
             "the time limit of {limit_s} s passed before the task was done"
         ))
     } else {
-        outcome.reason.clone()
+        last_leaf_failure.root_cause(outcome.reason.clone())
+    };
+    // A run succeeds when the tree does and the score sheet gives every item its points.
+    let missing: Vec<&str> = score
+        .items
+        .iter()
+        .filter(|i| i.points < i.max)
+        .map(|i| i.task.as_str())
+        .collect();
+    let tree_success = outcome.status == NodeStatus::Success;
+    let success = tree_success && missing.is_empty();
+    let reason = match reason {
+        None if tree_success && !missing.is_empty() => Some(format!(
+            "the tree succeeded but the score sheet does not give {}",
+            missing.join(", ")
+        )),
+        other => other,
     };
     let report = RunReport {
         scenario: scenario.file.scenario.name.clone(),
         seed,
-        success: outcome.status == NodeStatus::Success,
+        success,
         reason,
         score,
         sim_time_s,

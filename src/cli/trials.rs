@@ -96,39 +96,7 @@ fn parse_jobs(text: &str) -> Result<usize, String> {
 #[derive(Debug, Clone)]
 struct SeedRun {
     report: RunReport,
-    /// The tree succeeded and the score sheet gives every item its full points.
-    achieved: bool,
-    /// Why not, when not: the run's reason, or the items the score sheet did not give.
-    reason: Option<String>,
     interrupted: bool,
-}
-
-impl SeedRun {
-    fn new(report: RunReport, interrupted: bool) -> SeedRun {
-        let missing: Vec<&str> = report
-            .score
-            .items
-            .iter()
-            .filter(|i| i.points < i.max)
-            .map(|i| i.task.as_str())
-            .collect();
-        let achieved = report.success && missing.is_empty();
-        let reason = match (&report.reason, report.success) {
-            (Some(r), _) => Some(r.clone()),
-            (None, true) if !missing.is_empty() => Some(format!(
-                "the tree succeeded but the score sheet does not give {}",
-                missing.join(", ")
-            )),
-            (None, false) => Some("the tree failed without a reason".to_owned()),
-            (None, true) => None,
-        };
-        SeedRun {
-            report,
-            achieved,
-            reason,
-            interrupted,
-        }
-    }
 }
 
 /// Runs `mantis trials`.
@@ -248,11 +216,14 @@ fn worker(
         if interrupted {
             stop.store(true, Ordering::SeqCst);
         }
-        let run = SeedRun::new(finished.report, interrupted);
-        if !run.achieved {
+        let run = SeedRun {
+            report: finished.report,
+            interrupted,
+        };
+        if !run.report.success {
             eprintln!(
                 "seed {seed}: failed: {}",
-                run.reason.as_deref().unwrap_or("no reason")
+                run.report.reason.as_deref().unwrap_or("no reason")
             );
         }
         results
@@ -277,14 +248,14 @@ struct Stats {
 
 impl Stats {
     fn of(runs: &[SeedRun], total_wall_s: f64) -> Stats {
-        let successes = runs.iter().filter(|r| r.achieved).count();
+        let successes = runs.iter().filter(|r| r.report.success).count();
         let mut grasps = GraspCounts::default();
         for r in runs {
             grasps.add_run(&r.report.grasps);
         }
         let mut failures: Vec<(String, usize)> = Vec::new();
-        for r in runs.iter().filter(|r| !r.achieved) {
-            let cause = root_cause(r.reason.as_deref().unwrap_or("no reason"));
+        for r in runs.iter().filter(|r| !r.report.success) {
+            let cause = root_cause(r.report.reason.as_deref().unwrap_or("no reason"));
             match failures.iter_mut().find(|(c, _)| *c == cause) {
                 Some((_, n)) => *n += 1,
                 None => failures.push((cause, 1)),
@@ -385,8 +356,8 @@ impl Stats {
             "total_wall_s": r3(self.total_wall_s),
             "per_seed": runs.iter().map(|r| json!({
                 "seed": r.report.seed,
-                "success": r.achieved,
-                "reason": r.reason,
+                "success": r.report.success,
+                "reason": r.report.reason,
                 "sim_time_s": r3(r.report.sim_time_s),
                 "wall_time_s": r3(r.report.wall_time_s),
             })).collect::<Vec<_>>(),

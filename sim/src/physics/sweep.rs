@@ -181,12 +181,12 @@ fn cast_piece(
     part: &dyn parry3d::shape::Shape,
     limit: f32,
 ) -> Option<(f32, Vector)> {
-    // A piece touching a part while it slides along it or moves away (a finger beside an
-    // object it let go of, lifted) does not run into it.
-    let grazing = |_toi: f32, normal1: Vector, witness1: Vector| {
+    // A piece touching a part while it slides along it (within 0.6°) or moves away (a finger
+    // beside an object it let go of, lifted) does not run into it.
+    let grazing = |normal1: Vector, witness1: Vector| {
         let n = a.pose.rotation * normal1;
         let v = lin + ang.cross(a.pose.rotation * witness1);
-        n.dot(v) <= 0.05 * v.length()
+        n.dot(v) <= 0.01 * v.length()
     };
     if ang == Vector::ZERO {
         let opts = ShapeCastOptions {
@@ -204,15 +204,13 @@ fn cast_piece(
             opts,
         )
         .ok()??;
-        return (!grazing(hit.time_of_impact, hit.normal1, hit.witness1))
-            .then_some((hit.time_of_impact, hit.witness1));
+        return (!grazing(hit.normal1, hit.witness1)).then_some((hit.time_of_impact, hit.witness1));
     }
     let m1 = query::NonlinearRigidMotion::new(a.pose, Vector::ZERO, lin, ang);
     let m2 = query::NonlinearRigidMotion::constant_position(*part_pose);
     let hit = query::cast_shapes_nonlinear(&m1, a.shape.as_ref(), &m2, part, 0.0, limit, false)
         .ok()??;
-    (!grazing(hit.time_of_impact, hit.normal1, hit.witness1))
-        .then_some((hit.time_of_impact, hit.witness1))
+    (!grazing(hit.normal1, hit.witness1)).then_some((hit.time_of_impact, hit.witness1))
 }
 
 /// Sweeps the motion through the world, moving pushed bodies as it goes.
