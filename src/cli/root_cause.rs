@@ -1,7 +1,7 @@
-//! The root cause of a failed run: the deepest failing leaf and its message. The tree's own
-//! failure chain ends at a leaf when every node on it recorded the child that failed it; when
-//! it ends at a control node instead (`… returned FAILURE`, e.g. a fallback whose last child
-//! was a decorator), the cause is the last leaf that failed with a message before the end.
+//! The root cause of a failed run: the earliest leaf failure that nothing recovered (no node
+//! above the leaf succeeded after it), with its message. The tree's own failure chain follows
+//! the last fallback down to its last failing child; the root cause is the failure that set
+//! the fallbacks off (a grasp that slipped, not the re-plan that found nothing after it).
 
 use std::sync::{Arc, Mutex};
 
@@ -12,51 +12,77 @@ use executive::{NodeDescription, NodeKind, NodeStatus, Observer, Transition};
 pub struct LeafFailures {
     /// Per uid: an action or a condition.
     leaf: Vec<bool>,
-    last: Arc<Mutex<Option<String>>>,
+    /// Per uid: its parent.
+    parent: Vec<Option<u32>>,
+    failures: Arc<Mutex<Vec<(u32, String)>>>,
 }
 
-/// The last leaf failure a [`LeafFailures`] saw, shared with it.
+/// The unrecovered leaf failures a [`LeafFailures`] saw, shared with it.
 #[derive(Debug, Clone, Default)]
-pub struct LastLeafFailure(Arc<Mutex<Option<String>>>);
+pub struct UnrecoveredFailures(Arc<Mutex<Vec<(u32, String)>>>);
 
 impl LeafFailures {
     /// An observer for a tree with these nodes, and the handle that reads what it saw.
-    pub fn new(nodes: &[NodeDescription]) -> (LeafFailures, LastLeafFailure) {
+    pub fn new(nodes: &[NodeDescription]) -> (LeafFailures, UnrecoveredFailures) {
         let mut leaf = vec![false; nodes.len()];
+        let mut parent = vec![None; nodes.len()];
         for n in nodes {
-            if let Some(l) = leaf.get_mut(n.uid as usize) {
-                *l = matches!(n.kind, NodeKind::Action | NodeKind::Condition);
+            let i = n.uid as usize;
+            if i < leaf.len() {
+                leaf[i] = matches!(n.kind, NodeKind::Action | NodeKind::Condition);
+                parent[i] = n.parent;
             }
         }
-        let handle = LastLeafFailure::default();
+        let handle = UnrecoveredFailures::default();
         let observer = LeafFailures {
             leaf,
-            last: Arc::clone(&handle.0),
+            parent,
+            failures: Arc::clone(&handle.0),
         };
         (observer, handle)
+    }
+
+    /// True when node `ancestor` is `uid` or above it.
+    fn is_at_or_above(&self, ancestor: u32, uid: u32) -> bool {
+        let mut at = Some(uid);
+        for _ in 0..self.parent.len() {
+            match at {
+                Some(a) if a == ancestor => return true,
+                Some(a) => at = self.parent.get(a as usize).copied().flatten(),
+                None => return false,
+            }
+        }
+        false
     }
 }
 
 impl Observer for LeafFailures {
     fn on_transition(&mut self, t: &Transition<'_>) {
-        if t.status != NodeStatus::Failure || self.leaf.get(t.uid as usize) != Some(&true) {
+        let Ok(mut failures) = self.failures.lock() else {
             return;
-        }
-        if let (Some(reason), Ok(mut last)) = (t.reason, self.last.lock()) {
-            *last = Some(reason.to_owned());
+        };
+        match t.status {
+            NodeStatus::Success => failures.retain(|(leaf, _)| !self.is_at_or_above(t.uid, *leaf)),
+            NodeStatus::Failure if self.leaf.get(t.uid as usize) == Some(&true) => {
+                if let Some(reason) = t.reason {
+                    failures.push((t.uid, reason.to_owned()));
+                }
+            }
+            _ => {}
         }
     }
 }
 
-impl LastLeafFailure {
-    /// The run's root cause from the tree's failure `chain`: the chain itself when it ends at
-    /// a leaf's message, else the last leaf failure seen (the chain when there was none).
+impl UnrecoveredFailures {
+    /// The run's root cause: the earliest unrecovered leaf failure, else the tree's failure
+    /// `chain`.
     pub fn root_cause(&self, chain: Option<String>) -> Option<String> {
-        let leaf = self.0.lock().ok().and_then(|l| l.clone());
-        match chain {
-            Some(c) if c.ends_with(" returned FAILURE") => leaf.or(Some(c)),
-            other => other,
-        }
+        let first = self
+            .0
+            .lock()
+            .ok()
+            .and_then(|f| f.first().map(|(_, r)| r.clone()));
+        chain.map(|c| first.unwrap_or(c))
     }
 }
 
@@ -65,19 +91,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_chain_ending_at_a_control_node_gives_way_to_the_last_failing_leaf() {
-        let handle = LastLeafFailure::default();
+    fn the_earliest_unrecovered_failure_is_the_cause() {
+        let handle = UnrecoveredFailures::default();
         let chain = Some("grasp/any arm may grasp returned FAILURE".to_owned());
         assert_eq!(handle.root_cause(chain.clone()), chain);
-        if let Ok(mut l) = handle.0.lock() {
-            *l = Some("grasp/ExecuteGrasp failed: the object slipped out".to_owned());
+        if let Ok(mut f) = handle.0.lock() {
+            f.push((
+                3,
+                "grasp/ExecuteGrasp failed: the object slipped out".to_owned(),
+            ));
+            f.push((5, "grasp/PlanGrasp failed: no feasible grasp".to_owned()));
         }
         assert_eq!(
             handle.root_cause(chain).as_deref(),
             Some("grasp/ExecuteGrasp failed: the object slipped out")
         );
-        let leaf_chain = Some("pick/PlanGrasp failed: no feasible grasp".to_owned());
-        assert_eq!(handle.root_cause(leaf_chain.clone()), leaf_chain);
-        assert_eq!(handle.root_cause(None), None);
+        assert_eq!(
+            handle.root_cause(None),
+            None,
+            "no cause for a run that did not fail"
+        );
     }
 }

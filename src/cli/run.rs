@@ -355,7 +355,7 @@ pub(super) async fn run_scenario(
     if progress {
         tree.attach_observer(Box::new(Progress::new(&tree.nodes(), clock.clone())));
     }
-    let (leaf_failures, last_leaf_failure) = LeafFailures::new(&tree.nodes());
+    let (leaf_failures, unrecovered) = LeafFailures::new(&tree.nodes());
     tree.attach_observer(Box::new(leaf_failures));
     // The recorder first, so that it sees the tree's structure; then the run is published for
     // monitors (`mantis monitor` over `--listen`/`--connect`) as `mantis exec` publishes it.
@@ -429,7 +429,7 @@ pub(super) async fn run_scenario(
             "the time limit of {limit_s} s passed before the task was done"
         ))
     } else {
-        last_leaf_failure.root_cause(outcome.reason.clone())
+        unrecovered.root_cause(outcome.reason.clone())
     };
     // A run succeeds when the tree does and the score sheet gives every item its points.
     let missing: Vec<&str> = score
