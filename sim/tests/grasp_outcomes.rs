@@ -195,25 +195,7 @@ fn low_push_slides_the_box_instead() {
         .pose
         .translation
         .x;
-    common::open(&mut sim, Arm::Right, 0.11);
-    common::arm_to(
-        &mut sim,
-        Arm::Right,
-        common::level(0.25, -0.2, 0.79, 0.0),
-        vec![],
-    );
-    common::arm_to(
-        &mut sim,
-        Arm::Right,
-        common::level(0.45, -0.2, 0.79, 0.0),
-        vec![],
-    );
-    let r = common::arm_to(
-        &mut sim,
-        Arm::Right,
-        common::level(0.58, -0.2, 0.79, 0.0),
-        vec![],
-    );
+    let r = common::push_low(&mut sim);
     assert!(r.outcome.is_reached(), "{}", r.outcome);
     assert_eq!(state_of(&sim, "cereal"), BodyState::Upright);
     let x1 = sim.world.bodies[sim.world.body_id("cereal").unwrap()]

@@ -304,21 +304,7 @@ fn push_scene(front_mass: f64) -> (sim::Simulation, interfaces::CommandResult) {
         )
     );
     let mut sim = common::with_table(&scene);
-    common::open(&mut sim, Arm::Right, 0.11);
-    for x in [0.25, 0.45] {
-        common::arm_to(
-            &mut sim,
-            Arm::Right,
-            common::level(x, -0.2, 0.79, 0.0),
-            vec![],
-        );
-    }
-    let r = common::arm_to(
-        &mut sim,
-        Arm::Right,
-        common::level(0.58, -0.2, 0.79, 0.0),
-        vec![],
-    );
+    let r = common::push_low(&mut sim);
     (sim, r)
 }
 

@@ -95,6 +95,17 @@ pub fn side_grasp(
     (approach, closed)
 }
 
+/// Opens the right hand and moves it level 0.04 m above the table top along y = −0.2 m, from
+/// x = 0.25 m through 0.45 m to 0.58 m: a low push of what stands at x ≈ 0.6 m. The last move's
+/// result.
+pub fn push_low(sim: &mut Simulation) -> CommandResult {
+    open(sim, Arm::Right, 0.11);
+    for x in [0.25, 0.45] {
+        arm_to(sim, Arm::Right, level(x, -0.2, 0.79, 0.0), vec![]);
+    }
+    arm_to(sim, Arm::Right, level(0.58, -0.2, 0.79, 0.0), vec![])
+}
+
 /// Lowers the torso so the shoulders are 0.05 m above `z` (within reach of a table top).
 pub fn torso_for(sim: &mut Simulation, z: f64) -> CommandResult {
     let r = sim.torso(&interfaces::TorsoCommand {
