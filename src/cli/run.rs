@@ -24,10 +24,11 @@ use skills::{GraspLog, Heartbeats, RobotLink, Timeouts};
 
 use super::ZenohArgs;
 use super::progress::Progress;
+use super::root_cause::LeafFailures;
 use super::run_report::{GraspReport, RunReport, StartPositions};
 use super::sim_time::SimTime;
 use super::stop_signal::StopSignals;
-use super::trials;
+use super::table_two;
 
 /// Arguments of `mantis run`.
 #[derive(Debug, clap::Args)]
@@ -67,9 +68,9 @@ pub struct Args {
 const CLOSE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// One run of a scenario's tree: the report, and the stop signal that cut it short if one did.
-struct Finished {
-    report: RunReport,
-    interrupted: Option<&'static str>,
+pub(super) struct Finished {
+    pub(super) report: RunReport,
+    pub(super) interrupted: Option<&'static str>,
 }
 
 /// The services of one run, kept alive while the tree runs.
@@ -135,12 +136,9 @@ fn configure(args: &Args, simulation: sim::Simulation) -> sim::Simulation {
 
 /// Runs `mantis run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scenario = match sim::Scenario::load(&args.scenario) {
+    let scenario = match super::load_scenario(&args.scenario) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Ok(ExitCode::from(2));
-        }
+        Err(code) => return Ok(code),
     };
     if let Some(speed) = args.speed
         && !(speed.is_finite() && (0.0..=sim::MAX_SPEED).contains(&speed))
@@ -185,15 +183,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .context("cannot start the async runtime")?;
-    let mut signals = {
-        let _inside = runtime.enter();
-        StopSignals::install()?
-    };
+    let (runtime, mut signals) = super::runtime_with_stop_signals(2)?;
     if let Some(spec) = scenario.file.trials.clone() {
         return run_trials(&args, &scenario, &spec, seed, &runtime, &mut signals);
     }
@@ -271,10 +261,15 @@ fn run_trials(
             return Ok(ExitCode::from(2));
         };
         let report = finished.report;
-        let result = trials::TrialResult {
+        let result = table_two::TrialResult {
             object: object.clone(),
             yaw_deg,
             kind: report.grasps.last().map(|g| g.kind),
+            first_attempt: report
+                .grasps
+                .iter()
+                .find(|g| !g.halted)
+                .map(|g| (g.kind, g.success)),
             success: report.score.items.iter().all(|i| i.points == i.max),
             reason: report.reason.clone(),
         };
@@ -298,11 +293,11 @@ fn run_trials(
         }
     }
     let name = &scenario.file.scenario.name;
-    let json = trials::to_json(name, seed, &done, spec.min_successes);
+    let json = table_two::to_json(name, seed, &done, spec.min_successes);
     if args.json {
         println!("{}", serde_json::to_string(&json)?);
     } else {
-        print!("{}", trials::to_text(&done, &spec.objects));
+        print!("{}", table_two::to_text(&done, &spec.objects));
     }
     let ok = done.iter().filter(|t| t.success).count();
     Ok(
@@ -316,7 +311,7 @@ fn run_trials(
 
 /// One run of the scenario's tree; `None` when the tree does not load (reported already).
 /// `progress` prints the finished sub-tasks as they happen; a stop signal halts the tree.
-async fn run_scenario(
+pub(super) async fn run_scenario(
     args: &Args,
     scenario: &sim::Scenario,
     simulation: sim::Simulation,
@@ -360,6 +355,8 @@ async fn run_scenario(
     if progress {
         tree.attach_observer(Box::new(Progress::new(&tree.nodes(), clock.clone())));
     }
+    let (leaf_failures, unrecovered) = LeafFailures::new(&tree.nodes());
+    tree.attach_observer(Box::new(leaf_failures));
     // The recorder first, so that it sees the tree's structure; then the run is published for
     // monitors (`mantis monitor` over `--listen`/`--connect`) as `mantis exec` publishes it.
     let recorder = match &args.record {
@@ -432,12 +429,28 @@ async fn run_scenario(
             "the time limit of {limit_s} s passed before the task was done"
         ))
     } else {
-        outcome.reason.clone()
+        unrecovered.root_cause(outcome.reason.clone())
+    };
+    // A run succeeds when the tree does and the score sheet gives every item its points.
+    let missing: Vec<&str> = score
+        .items
+        .iter()
+        .filter(|i| i.points < i.max)
+        .map(|i| i.task.as_str())
+        .collect();
+    let tree_success = outcome.status == NodeStatus::Success;
+    let success = tree_success && missing.is_empty();
+    let reason = match reason {
+        None if tree_success && !missing.is_empty() => Some(format!(
+            "the tree succeeded but the score sheet does not give {}",
+            missing.join(", ")
+        )),
+        other => other,
     };
     let report = RunReport {
         scenario: scenario.file.scenario.name.clone(),
         seed,
-        success: outcome.status == NodeStatus::Success,
+        success,
         reason,
         score,
         sim_time_s,

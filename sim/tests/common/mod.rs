@@ -35,6 +35,13 @@ pub fn sim(body: &str) -> Simulation {
     Simulation::new(&scenario, 1).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// A simulation of [`TABLE`] plus `objects`, the torso lowered for the table top.
+pub fn with_table(objects: &str) -> Simulation {
+    let mut sim = self::sim(&format!("{TABLE}{objects}"));
+    torso_for(&mut sim, 0.805);
+    sim
+}
+
 /// A horizontal gripper pose in the base frame with the given yaw.
 pub fn level(x: f64, y: f64, z: f64, yaw_rad: f64) -> Pose {
     Pose::from_xyz_rpy([x, y, z], 0.0, 0.0, yaw_rad)
@@ -86,6 +93,17 @@ pub fn side_grasp(
     let approach = arm_to(sim, arm, level(x, y, z, 0.0), vec![]);
     let closed = close(sim, arm);
     (approach, closed)
+}
+
+/// Opens the right hand and moves it level 0.04 m above the table top along y = −0.2 m, from
+/// x = 0.25 m through 0.45 m to 0.58 m: a low push of what stands at x ≈ 0.6 m. The last move's
+/// result.
+pub fn push_low(sim: &mut Simulation) -> CommandResult {
+    open(sim, Arm::Right, 0.11);
+    for x in [0.25, 0.45] {
+        arm_to(sim, Arm::Right, level(x, -0.2, 0.79, 0.0), vec![]);
+    }
+    arm_to(sim, Arm::Right, level(0.58, -0.2, 0.79, 0.0), vec![])
 }
 
 /// Lowers the torso so the shoulders are 0.05 m above `z` (within reach of a table top).
