@@ -127,6 +127,8 @@ impl BlackboardLayout {
 #[derive(Debug, Default)]
 pub(crate) struct BlackboardData {
     pub values: Vec<Option<Value>>,
+    /// How many times each slot was written or unset (BehaviorTree.CPP's `sequence_id`).
+    pub writes: Vec<u64>,
     /// Slots written since the observers last looked, when any observer is attached.
     pub written: Vec<SlotId>,
     pub observed: bool,
@@ -137,6 +139,7 @@ impl BlackboardData {
     pub fn with_slots(count: usize) -> Self {
         Self {
             values: vec![None; count],
+            writes: vec![0; count],
             written: Vec::new(),
             observed: false,
         }
@@ -151,7 +154,11 @@ impl BlackboardData {
         if i >= self.values.len() {
             self.values.resize(i + 1, None);
         }
+        if i >= self.writes.len() {
+            self.writes.resize(i + 1, 0);
+        }
         self.values[i] = Some(value);
+        self.writes[i] += 1;
         if self.observed {
             self.written.push(slot);
         }
@@ -160,6 +167,9 @@ impl BlackboardData {
     pub fn unset(&mut self, slot: SlotId) {
         if let Some(v) = self.values.get_mut(slot as usize) {
             *v = None;
+            if let Some(n) = self.writes.get_mut(slot as usize) {
+                *n += 1;
+            }
             if self.observed {
                 self.written.push(slot);
             }
@@ -167,6 +177,11 @@ impl BlackboardData {
     }
 
     /// The root scope's entries, sorted by key.
+    /// How many times `slot` was written or unset; 0 for a slot never written.
+    pub fn write_count(&self, slot: SlotId) -> u64 {
+        self.writes.get(slot as usize).copied().unwrap_or(0)
+    }
+
     pub fn root_entries<'a>(
         &'a self,
         layout: &'a BlackboardLayout,

@@ -221,6 +221,28 @@ pub(crate) fn builtin_models() -> Vec<(NodeModel, Builtin)> {
             Builtin::UnsetBlackboard,
         ),
         (
+            NodeModel::action("WasEntryUpdated")
+                .input::<String>("entry", "the blackboard entry, `key` or `{key}`")
+                .describe("SUCCESS if the entry was written since this node last ran"),
+            Builtin::WasEntryUpdated,
+        ),
+        (
+            decorator(
+                "SkipUnlessUpdated",
+                "Runs the child if the entry was written since it last looked, else SKIPPED",
+            )
+            .input::<String>("entry", "the blackboard entry, `key` or `{key}`"),
+            Builtin::SkipUnlessUpdated,
+        ),
+        (
+            decorator(
+                "WaitValueUpdate",
+                "RUNNING until the entry is written, then runs the child",
+            )
+            .input::<String>("entry", "the blackboard entry, `key` or `{key}`"),
+            Builtin::WaitValueUpdate,
+        ),
+        (
             NodeModel::action("Script")
                 .input::<String>("code", "script")
                 .describe("Runs a script"),

@@ -51,6 +51,9 @@ pub(crate) enum Builtin {
     UnsetBlackboard,
     Script,
     ScriptCondition,
+    WasEntryUpdated,
+    SkipUnlessUpdated,
+    WaitValueUpdate,
 }
 
 /// How a registered node runs.
@@ -267,6 +270,16 @@ impl Registry {
         options: &TreeOptions,
     ) -> Result<crate::CheckSummary, LoadError> {
         let project = crate::xml::document::Project::from_file(path);
+        crate::xml::build::check(self, project, options)
+    }
+
+    /// Validates every tree of XML text, as [`Registry::check_file`] does for a file.
+    pub fn check_str(
+        &self,
+        xml: &str,
+        options: &TreeOptions,
+    ) -> Result<crate::CheckSummary, LoadError> {
+        let project = crate::xml::document::Project::from_str(xml, "<string>");
         crate::xml::build::check(self, project, options)
     }
 

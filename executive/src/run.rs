@@ -52,8 +52,12 @@ impl Tree {
         self.now = self.clock.now();
         self.next_deadline = None;
         self.retick = false;
+        self.watches.clear();
         self.ticks += 1;
         let status = self.execute(0);
+        if status == NodeStatus::Running && self.watched_entry_written() {
+            self.retick = true;
+        }
         self.end_observed_tick();
         status
     }
@@ -72,6 +76,12 @@ impl Tree {
                 o.on_tick_end();
             }
         }
+    }
+
+    /// Whether the last tick asked to be ticked again at once (a node yielded RUNNING to let
+    /// the rest of the tree react, as BehaviorTree.CPP's `emitWakeUpSignal`).
+    pub fn wants_retick(&self) -> bool {
+        self.retick
     }
 
     /// The time at which the last tick asked to be ticked again (a timer), if any.

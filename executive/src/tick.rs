@@ -162,6 +162,8 @@ impl Tree {
             Behavior::RunOnce { .. } => self.tick_run_once(id),
             Behavior::Precondition(_) => self.tick_precondition(id),
             Behavior::Loop(_) => self.tick_loop(id),
+            Behavior::EntryUpdated(_) => self.tick_entry_updated(id),
+            Behavior::WasEntryUpdated { .. } => self.tick_was_entry_updated(id),
             Behavior::AlwaysSuccess => NodeStatus::Success,
             Behavior::AlwaysFailure => {
                 self.nodes[id as usize].reason = None;
@@ -332,6 +334,7 @@ impl Tree {
             }
             Behavior::Precondition(p) => p.children_running = false,
             Behavior::Loop(l) => l.child_running = false,
+            Behavior::EntryUpdated(e) => e.child_running = false,
             Behavior::Async(_) => return self.cancel_async_leaf(id),
             Behavior::Test(t) => t.deadline = None,
             _ => {}

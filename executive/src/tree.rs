@@ -160,12 +160,17 @@ pub struct Tree {
     pub(crate) now: Duration,
     pub(crate) next_deadline: Option<Duration>,
     pub(crate) retick: bool,
+    /// Entries that nodes waiting for a write looked at in this tick, with the write count
+    /// they saw.
+    pub(crate) watches: Vec<(crate::blackboard::SlotId, u64)>,
     /// Cleanups of halted leaves still running; no leaf starts until they finish.
     pub(crate) cleanups: Vec<BoxFuture<'static, ()>>,
     /// Running children of the reactive nodes being ticked (see `fire_guards`).
     pub(crate) guards: Vec<Guard>,
     pub(crate) tree_id: String,
     pub(crate) ticks: u64,
+    /// What loaded but is probably a mistake.
+    pub(crate) warnings: Vec<crate::Diagnostic>,
 }
 
 impl std::fmt::Debug for Tree {
@@ -202,6 +207,12 @@ impl Tree {
     /// The main tree's ID.
     pub fn tree_id(&self) -> &str {
         &self.tree_id
+    }
+
+    /// What loaded but is probably a mistake (an unknown attribute starting with `_`, which
+    /// is ignored), with file:line:column and the nearest known name.
+    pub fn load_warnings(&self) -> &[crate::Diagnostic] {
+        &self.warnings
     }
 
     /// Number of nodes.

@@ -138,3 +138,42 @@ fn check_validates_every_tree_of_a_library_file() {
         .unwrap();
     assert_eq!(summary.trees, ["Greet"]);
 }
+
+#[test]
+fn unknown_underscore_attributes_load_with_a_warning_naming_the_known_one() {
+    // BehaviorTree.CPP ignores such attributes; mantis loads too and warns with the nearest name
+    let xml = "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n\
+               <BehaviorTree ID=\"Main\">\n\
+               <Sequence _comment=\"why\">\n\
+               <Note text=\"a\" _skipif=\"true\"/>\n\
+               <SubTree ID=\"Sub\" _autoremapp=\"true\"/>\n\
+               </Sequence>\n\
+               </BehaviorTree>\n\
+               <BehaviorTree ID=\"Sub\"><Note text=\"b\"/></BehaviorTree>\n\
+               </root>";
+    let mut r = fixture::rig_xml(xml);
+    let warnings: Vec<String> = r
+        .tree
+        .load_warnings()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    assert_eq!(
+        warnings,
+        [
+            "<string>:3:11: unknown attribute `_comment` ignored",
+            "<string>:4:16: unknown attribute `_skipif` ignored; did you mean `_skipIf`?",
+            "<string>:5:19: unknown attribute `_autoremapp` ignored; did you mean `_autoremap`?",
+        ]
+    );
+    assert_eq!(r.tick(), executive::NodeStatus::Success);
+    assert_eq!(
+        r.events.take(),
+        ["a", "b"],
+        "the mis-cased `_skipif` is ignored"
+    );
+    let summary = registry()
+        .check_str(xml, &TreeOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(summary.warnings.len(), 3, "check reports them too");
+}

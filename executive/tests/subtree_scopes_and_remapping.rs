@@ -119,3 +119,38 @@ fn equals_remaps_a_port_to_the_entry_of_the_same_name() {
     assert_eq!(r.tick(), Success);
     assert_eq!(r.tree.get::<String>("reached").unwrap(), "door reached");
 }
+
+#[test]
+fn literal_subtree_values_work_as_numbers_in_scripts_and_ports() {
+    // BehaviorTree.CPP stores `times="3"` as the string "3" in the subtree's blackboard; a
+    // string that is a whole number takes part in arithmetic and in typed ports as that number
+    let mut r = rig_xml(
+        r#"<root BTCPP_format="4" main_tree_to_execute="Main">
+             <BehaviorTree ID="Main"><SubTree ID="Count" times="3" total="{total}" joined="{joined}"/></BehaviorTree>
+             <BehaviorTree ID="Count"><Sequence>
+               <Script code="total := times * 2 + 1; n := 0; joined := times + '4'"/>
+               <Repeat num_cycles="{times}"><Script code="n += 1"/></Repeat>
+               <Script code="total := total + n - -times"/>
+               <ScriptCondition code="times > 2 &amp;&amp; times == 3"/>
+             </Sequence></BehaviorTree>
+           </root>"#,
+    );
+    let mut status = r.tick();
+    for _ in 0..10 {
+        if status != Running {
+            break;
+        }
+        status = r.tick();
+    }
+    assert_eq!(status, Success);
+    assert_eq!(
+        r.tree.get::<f64>("total").unwrap(),
+        13.0,
+        "3*2+1 + 3 repeats + 3"
+    );
+    assert_eq!(
+        r.tree.get::<String>("joined").unwrap(),
+        "34",
+        "`+` of two strings still joins them"
+    );
+}

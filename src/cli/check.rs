@@ -30,6 +30,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for path in &args.trees {
         match registry.check_file(path, &TreeOptions::default()) {
             Ok(s) => {
+                for w in &s.warnings {
+                    println!("{}:{}:{}: warning: {}", w.file, w.line, w.column, w.message);
+                }
                 let main = s.main.as_deref().unwrap_or("none");
                 println!(
                     "{}: ok: {} tree(s) [{}], main tree {main} with {} nodes, {} file(s) read",

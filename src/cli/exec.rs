@@ -100,7 +100,10 @@ fn load(args: &Args) -> Result<(Tree, TreeOptions), ExitCode> {
     }
     super::registry()
         .load_file(&args.tree, &options)
-        .map(|tree| (tree, options.clone()))
+        .map(|tree| {
+            super::print_load_warnings(&tree);
+            (tree, options.clone())
+        })
         .map_err(|e| {
             eprintln!("{e}");
             eprintln!(

@@ -105,6 +105,13 @@ pub fn registry() -> executive::Registry {
 
 /// Logs to stderr, filtered by `RUST_LOG` (warnings by default; Zenoh's own only from errors,
 /// since it warns about settings mantis makes on purpose, such as gossip scouting off).
+/// Prints what loaded but is probably a mistake, one `file:line:column: warning: …` a line.
+pub(crate) fn print_load_warnings(tree: &executive::Tree) {
+    for w in tree.load_warnings() {
+        eprintln!("{}:{}:{}: warning: {}", w.file, w.line, w.column, w.message);
+    }
+}
+
 pub fn init_tracing() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn,zenoh=error"));

@@ -346,7 +346,10 @@ async fn run_scenario(
         .with_resources(Resources::new().with(link).with(grasps.clone()));
     let tree_path = scenario.tree_path();
     let mut tree = match super::registry().load_file(&tree_path, &options) {
-        Ok(tree) => tree,
+        Ok(tree) => {
+            super::print_load_warnings(&tree);
+            tree
+        }
         Err(e) => {
             eprintln!("{e}");
             eprintln!(

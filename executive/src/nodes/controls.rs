@@ -27,6 +27,9 @@ impl Tree {
 
     /// Sequence and SequenceWithMemory. The plain one restarts from the first child after a
     /// failure or a halt; the memory one retries the failed child and resumes after a halt.
+    /// After a child that succeeded on its first tick, with children left, the memory one
+    /// returns RUNNING and asks for an immediate re-tick (BehaviorTree.CPP 4.10's wake-up), so
+    /// that an enclosing reactive node re-checks its conditions between the children.
     pub(crate) fn tick_sequence(&mut self, id: u32) -> NodeStatus {
         if !matches!(self.status_of(id), NodeStatus::Running) {
             self.seq_state(id).skipped = 0;
@@ -39,8 +42,17 @@ impl Tree {
                 break;
             }
             let child = self.child(id, index);
+            let first_tick = self.status_of(child) == NodeStatus::Idle;
             match self.execute(child) {
                 NodeStatus::Running => return NodeStatus::Running,
+                NodeStatus::Success if self.seq_state(id).memory => {
+                    let s = self.seq_state(id);
+                    s.index += 1;
+                    if first_tick && s.index < n {
+                        self.retick = true;
+                        return NodeStatus::Running;
+                    }
+                }
                 NodeStatus::Failure => {
                     self.fail_from(id, child);
                     if self.seq_state(id).memory {

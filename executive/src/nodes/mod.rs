@@ -5,6 +5,7 @@
 
 pub(crate) mod controls;
 pub(crate) mod decorators;
+pub(crate) mod entry_updated;
 pub(crate) mod leaves;
 
 use std::collections::VecDeque;
@@ -18,6 +19,7 @@ use crate::mock::TestLeaf;
 use crate::script::Script;
 use crate::tree::Board;
 use crate::value::{PortValue, Value};
+pub(crate) use entry_updated::EntryUpdatedState;
 
 /// A port argument: a literal parsed when the tree was built, or a blackboard entry.
 #[derive(Debug, Clone)]
@@ -164,6 +166,12 @@ pub(crate) enum Behavior {
     },
     Precondition(Box<PreconditionState>),
     Loop(Box<LoopState>),
+    /// SkipUnlessUpdated, WaitValueUpdate.
+    EntryUpdated(Box<EntryUpdatedState>),
+    WasEntryUpdated {
+        entry: SlotId,
+        seen: u64,
+    },
     AlwaysSuccess,
     AlwaysFailure,
     Sleep(Box<TimerState>),

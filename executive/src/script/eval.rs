@@ -1,5 +1,7 @@
 //! Evaluation of parsed scripts against the blackboard, with BehaviorTree.CPP 4.10's typing.
 
+use std::borrow::Cow;
+
 use super::Script;
 use super::parser::{AssignOp, BinaryOp, CmpOp, Expr, UnaryOp};
 use crate::blackboard::{BlackboardData, SlotId};
@@ -86,7 +88,33 @@ fn eval(expr: &Expr, env: &mut Env<'_>) -> Result<Value, String> {
     }
 }
 
+/// The number a string holds when all of it, apart from surrounding spaces, is a finite
+/// decimal number (`"3"`, `" -1.5e3 "`; not `"+5"`, `"0x10"`, `"nan"`, `"3 apples"`). Such a
+/// string, as a literal SubTree port value is stored, takes part in arithmetic as its number.
+fn numeric_string(v: &Value) -> Option<f64> {
+    let Value::Str(s) = v else { return None };
+    let t = s.trim();
+    let decimal = t.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '.')
+        && t.bytes().any(|b| b.is_ascii_digit())
+        && t.bytes()
+            .all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+' | b'e' | b'E'));
+    if !decimal {
+        return None;
+    }
+    t.parse::<f64>().ok().filter(|x| x.is_finite())
+}
+
+/// An arithmetic operand: a number, or a string that holds one (see [`numeric_string`]).
+fn arithmetic_operand(v: &Value) -> Cow<'_, Value> {
+    match numeric_string(v) {
+        Some(x) => Cow::Owned(Value::Double(x)),
+        None => Cow::Borrowed(v),
+    }
+}
+
 fn unary(op: UnaryOp, v: &Value) -> Result<Value, String> {
+    let v = arithmetic_operand(v);
+    let v = v.as_ref();
     let Some(x) = v.as_f64() else {
         return Err(match v {
             Value::Str(_) => "Invalid operator for std::string".to_string(),
@@ -133,6 +161,14 @@ fn as_integer(v: &Value) -> Option<i64> {
 }
 
 fn binary(op: BinaryOp, l: &Value, r: &Value) -> Result<Value, String> {
+    let joins_strings = op == BinaryOp::Concat
+        || (op == BinaryOp::Plus && matches!((l, r), (Value::Str(_), Value::Str(_))));
+    let (l, r) = if joins_strings {
+        (Cow::Borrowed(l), Cow::Borrowed(r))
+    } else {
+        (arithmetic_operand(l), arithmetic_operand(r))
+    };
+    let (l, r) = (l.as_ref(), r.as_ref());
     if let (Some(a), Some(b)) = (l.as_f64(), r.as_f64()) {
         return match op {
             BinaryOp::Plus => Ok(Value::Double(a + b)),

@@ -44,6 +44,8 @@ pub(crate) struct Builder<'a> {
     pub project: &'a Project,
     pub options: &'a TreeOptions,
     pub diags: Vec<(Loc, String)>,
+    /// What loads but is probably a mistake (an unknown `_` attribute).
+    pub warnings: Vec<(Loc, String)>,
     pub nodes: Vec<Node>,
     pub info: Vec<NodeInfo>,
     pub child_ids: Vec<u32>,
@@ -110,6 +112,7 @@ impl<'a> Builder<'a> {
             project,
             options,
             diags: Vec::new(),
+            warnings: Vec::new(),
             nodes: Vec::new(),
             info: Vec::new(),
             child_ids: Vec::new(),
@@ -152,6 +155,15 @@ impl<'a> Builder<'a> {
             );
         }
         false
+    }
+
+    /// An unknown attribute starting with `_` (a `_comment`, a mis-cased `_skipif`) is
+    /// ignored, as BehaviorTree.CPP ignores it, with a warning naming the nearest known one.
+    fn warn_unknown_underscore_attribute(&mut self, loc: Loc, name: &str) {
+        let known = SCRIPT_ATTRS.iter().chain(&IGNORED_ATTRS).copied();
+        let hint = did_you_mean(&nearest(name, known));
+        self.warnings
+            .push((loc, format!("unknown attribute `{name}` ignored{hint}")));
     }
 
     pub fn diag(&mut self, loc: Loc, message: String) {
@@ -445,8 +457,7 @@ impl<'a> Builder<'a> {
                 continue;
             }
             if n.starts_with('_') {
-                let hint = did_you_mean(&nearest(n, SCRIPT_ATTRS));
-                self.diag(a.name_loc, format!("unknown attribute `{n}`{hint}"));
+                self.warn_unknown_underscore_attribute(a.name_loc, n);
                 continue;
             }
             if model.port_named(n).is_none() && !substituted {
@@ -655,13 +666,7 @@ impl<'a> Builder<'a> {
             let n = a.name.as_str();
             if n == "ID" || n == "name" || n.starts_with('_') {
                 if n.starts_with('_') && !SCRIPT_ATTRS.contains(&n) && !IGNORED_ATTRS.contains(&n) {
-                    self.diag(
-                        a.name_loc,
-                        format!(
-                            "unknown attribute `{n}`{}",
-                            did_you_mean(&nearest(n, SCRIPT_ATTRS))
-                        ),
-                    );
+                    self.warn_unknown_underscore_attribute(a.name_loc, n);
                 }
                 continue;
             }
@@ -718,6 +723,7 @@ impl<'a> Builder<'a> {
         } = self;
         board.with(|d| {
             d.values.resize(layout.slots.len(), None);
+            d.writes.resize(layout.slots.len(), 0);
             for (slot, value) in inits {
                 d.set(slot, value);
             }
@@ -742,10 +748,12 @@ impl<'a> Builder<'a> {
             now: std::time::Duration::ZERO,
             next_deadline: None,
             retick: false,
+            watches: Vec::new(),
             cleanups: Vec::new(),
             guards: Vec::new(),
             tree_id,
             ticks: 0,
+            warnings: Vec::new(),
         }
     }
 }
@@ -770,8 +778,16 @@ fn typed_literal(text: &str, declared: Option<&str>) -> Value {
     parsed.unwrap_or_else(|| Value::str(text))
 }
 
+/// The project's own problems (reading, includes) and `diags`, sorted by place.
 fn diagnostics(project: &Project, diags: &[(Loc, String)]) -> Vec<Diagnostic> {
     let mut out = project.diagnostics.clone();
+    out.append(&mut diagnostics_only(project, diags));
+    out
+}
+
+/// `diags` with their file names, sorted by place, duplicates removed.
+fn diagnostics_only(project: &Project, diags: &[(Loc, String)]) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
     let mut sorted: Vec<&(Loc, String)> = diags.iter().collect();
     sorted.sort_by_key(|(l, _)| (l.file, l.line, l.column));
     sorted.dedup();
@@ -854,24 +870,39 @@ pub(crate) fn build(
     let left = MAX_CHECKED_NODES.saturating_sub(b.nodes.len());
     let mut used = b.expanded.clone();
     used.extend(main.map(|d| d.id.as_str()));
-    validate_trees(registry, &project, options, &used, left, &mut b.diags);
-    let all = diagnostics(&project, &b.diags);
+    let mut found = Found {
+        diags: std::mem::take(&mut b.diags),
+        warnings: std::mem::take(&mut b.warnings),
+    };
+    validate_trees(registry, &project, options, &used, left, &mut found);
+    let all = diagnostics(&project, &found.diags);
     if !all.is_empty() || b.nodes.is_empty() {
         return Err(LoadError { diagnostics: all });
     }
-    Ok(b.into_tree(tree_id))
+    let warnings = diagnostics_only(&project, &found.warnings);
+    let mut tree = b.into_tree(tree_id);
+    tree.warnings = warnings;
+    Ok(tree)
+}
+
+/// What building found: problems that refuse the file, and warnings.
+#[derive(Default)]
+struct Found {
+    diags: Vec<(Loc, String)>,
+    warnings: Vec<(Loc, String)>,
 }
 
 /// Builds each tree of `project` not in `except` as a root, within `budget` nodes for all
-/// of them; appends their problems to `diags`; the node count of each tree built.
+/// of them; appends their problems and warnings to `found`; the node count of each tree built.
 fn validate_trees<'p>(
     registry: &Registry,
     project: &'p Project,
     options: &TreeOptions,
     except: &HashSet<&str>,
     budget: usize,
-    diags: &mut Vec<(Loc, String)>,
+    found: &mut Found,
 ) -> HashMap<&'p str, usize> {
+    let diags = &mut found.diags;
     let mut left = budget;
     let mut counts = HashMap::new();
     for def in project
@@ -897,6 +928,7 @@ fn validate_trees<'p>(
         left = left.saturating_sub(b.nodes.len());
         counts.insert(def.id.as_str(), b.nodes.len());
         diags.append(&mut b.diags);
+        found.warnings.append(&mut b.warnings);
     }
     counts
 }
@@ -912,6 +944,8 @@ pub struct CheckSummary {
     pub main: Option<String>,
     /// Nodes of the main tree once built (0 without a main tree).
     pub nodes: usize,
+    /// What loads but is probably a mistake, with file:line:column.
+    pub warnings: Vec<Diagnostic>,
 }
 
 /// Validates every tree of `project`, each built as a root; returns all problems.
@@ -920,7 +954,8 @@ pub(crate) fn check(
     project: Project,
     options: &TreeOptions,
 ) -> Result<CheckSummary, LoadError> {
-    let mut diags = Vec::new();
+    let mut found = Found::default();
+    let diags = &mut found.diags;
     let mut main_nodes = 0;
     let main_id = match (&project.main, project.trees.len()) {
         (Some((id, _)), _) => Some(id.clone()),
@@ -928,7 +963,7 @@ pub(crate) fn check(
         _ => None,
     };
     if project.main.is_some() {
-        main_tree(&project, &mut diags);
+        main_tree(&project, diags);
     } else if project.trees.is_empty() && project.diagnostics.is_empty() {
         diags.push((
             Loc {
@@ -945,16 +980,17 @@ pub(crate) fn check(
         options,
         &HashSet::new(),
         MAX_CHECKED_NODES,
-        &mut diags,
+        &mut found,
     );
     if let Some(id) = &main_id {
         main_nodes = counts.get(id.as_str()).copied().unwrap_or(0);
     }
-    let all = diagnostics(&project, &diags);
+    let all = diagnostics(&project, &found.diags);
     if !all.is_empty() {
         return Err(LoadError { diagnostics: all });
     }
     Ok(CheckSummary {
+        warnings: diagnostics_only(&project, &found.warnings),
         files: project.files.len(),
         trees: project.trees.iter().map(|t| t.id.clone()).collect(),
         main: main_id,

@@ -146,6 +146,22 @@ impl Builder<'_> {
                 Some(s) => Behavior::ScriptCondition(Box::new(s)),
                 None => Behavior::AlwaysFailure,
             },
+            Builtin::WasEntryUpdated => Behavior::WasEntryUpdated {
+                entry: self.key_port(elem, bindings, scope, "entry"),
+                seen: 0,
+            },
+            Builtin::SkipUnlessUpdated | Builtin::WaitValueUpdate => {
+                Behavior::EntryUpdated(Box::new(crate::nodes::EntryUpdatedState {
+                    entry: self.key_port(elem, bindings, scope, "entry"),
+                    seen: 0,
+                    if_not_updated: if b == Builtin::SkipUnlessUpdated {
+                        NodeStatus::Skipped
+                    } else {
+                        NodeStatus::Running
+                    },
+                    child_running: false,
+                }))
+            }
             _ => Behavior::AlwaysFailure,
         }
     }
