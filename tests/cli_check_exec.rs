@@ -221,3 +221,66 @@ fn exec_exits_2_on_a_load_error() {
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_file(bad_rules).unwrap();
 }
+
+#[test]
+fn exec_starts_from_the_blackboard_given_by_file_and_set() {
+    let input = temp_file("bb-in.json");
+    std::fs::write(
+        &input,
+        r#"{"times": 10, "step": 0.5, "count": 1.0, "greeting": "hi"}"#,
+    )
+    .unwrap();
+    let output = temp_file("bb-in-out.json");
+    let out = mantis(&[
+        "exec",
+        &tree("repeat_from_the_blackboard.xml"),
+        "--blackboard-in",
+        &input.display().to_string(),
+        "--set",
+        "times=3",
+        "--set",
+        "object=cup",
+        "--blackboard-out",
+        &output.display().to_string(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        stdout(&out),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&output).unwrap()).unwrap();
+    // --set overrides the file: 3 repeats, not 10; numbers keep their JSON types
+    assert_eq!(json["count"], serde_json::json!(2.5));
+    assert_eq!(json["times"], serde_json::json!(3));
+    assert_eq!(json["label"], serde_json::json!("hi cup"));
+    std::fs::remove_file(output).unwrap();
+
+    let out = mantis(&[
+        "exec",
+        &tree("repeat_from_the_blackboard.xml"),
+        "--set",
+        "tims=3",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(
+            "--set tims=3: the tree uses no root blackboard entry `tims`; did you mean `times`?"
+        ),
+        "{err}"
+    );
+    std::fs::write(&input, "{\"times\": 3,\n \"step\": }").unwrap();
+    let out = mantis(&[
+        "exec",
+        &tree("repeat_from_the_blackboard.xml"),
+        "--blackboard-in",
+        &input.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(":2:10: not JSON"), "{err}");
+    std::fs::remove_file(input).unwrap();
+}

@@ -1,13 +1,14 @@
 //! `tick_1001_nodes`: one complete tick of the 1001-node tree, without and with observers,
-//! with the monitor publisher attached, and with the publisher and the MCAP recorder.
+//! with the monitor publisher attached, with the publisher and the MCAP recorder, and with
+//! the Groot2 server attached.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use executive::{
-    MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions, Recorder, Transition, Tree,
-    TreeOptions,
+    Groot2Options, Groot2Server, MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions,
+    Recorder, Transition, Tree, TreeOptions,
 };
 use interfaces::{Keys, ZenohOptions};
 
@@ -58,6 +59,11 @@ fn tick(c: &mut Criterion) {
         false,
     );
     monitored(&mut group, registry.load_str(&xml, &options).unwrap(), true);
+    groot2(
+        &mut group,
+        registry.load_str(&xml, &options).unwrap(),
+        &registry,
+    );
     group.finish();
     black_box(transitions);
 }
@@ -150,6 +156,41 @@ fn monitored(
         );
         let _ = std::fs::remove_file(&path);
     }
+}
+
+/// The tree with the Groot2 server attached (its task on a background runtime, no client):
+/// the cost on the ticking thread of keeping the status buffer Groot2 polls.
+fn groot2(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    mut tree: Tree,
+    registry: &executive::Registry,
+) {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap();
+    let server = (0..50)
+        .find_map(|_| {
+            let port = std::net::TcpListener::bind("127.0.0.1:0")
+                .ok()?
+                .local_addr()
+                .ok()?
+                .port();
+            let options = Groot2Options {
+                port,
+                ..Groot2Options::default()
+            };
+            runtime
+                .block_on(Groot2Server::start(&tree, registry, &options))
+                .ok()
+        })
+        .expect("two free ports for the Groot2 server");
+    tree.attach_observer(Box::new(server.observer()));
+    group.bench_function("tick_1001_nodes_groot2", |b| {
+        b.iter(|| assert_eq!(black_box(tree.tick_once()), NodeStatus::Success))
+    });
+    runtime.block_on(server.stop());
 }
 
 criterion_group!(benches, tick);

@@ -46,6 +46,7 @@
 mod blackboard;
 mod builtin_models;
 mod clock;
+pub mod groot2;
 mod leaf;
 mod mock;
 mod model;
@@ -67,6 +68,7 @@ mod value;
 mod xml;
 
 pub use clock::{Clock, ManualClock, WallClock};
+pub use groot2::{Groot2Error, Groot2Observer, Groot2Options, Groot2Server};
 pub use interfaces::NodeStatus;
 pub use leaf::{IntoLeafStatus, LeafContext, LeafError, LeafInputs, PortError};
 pub use mock::{MockError, Substitution, SubstitutionRules, TestNodeConfig};

@@ -290,7 +290,7 @@ pub fn tree_nodes_model_xml<'a>(models: impl IntoIterator<Item = &'a NodeModel>)
     out
 }
 
-fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -287,6 +287,62 @@ impl Tree {
         self.board.shared.with(|d| d.set(slot, value.into_value()));
     }
 
+    /// Writes a root blackboard entry the tree uses (before or between ticks); refuses a key
+    /// the tree does not use, naming the nearest one and those it uses.
+    pub fn set_root_entry(&mut self, key: &str, value: Value) -> Result<(), String> {
+        let Some(slot) = self.board.layout.root_slot(key) else {
+            let keys = self.root_keys();
+            let hint =
+                crate::validate::did_you_mean(&crate::validate::nearest(key, keys.iter().copied()));
+            let known = if keys.is_empty() {
+                "none".to_string()
+            } else {
+                keys.join(", ")
+            };
+            return Err(format!(
+                "the tree uses no root blackboard entry `{key}`{hint} (its root entries: {known})"
+            ));
+        };
+        self.board.shared.with(|d| d.set(slot, value));
+        Ok(())
+    }
+
+    /// Every blackboard scope (`/` for the root, the subtree path otherwise) with the
+    /// entries that hold a value, in scope order.
+    pub(crate) fn blackboard_scopes(&self) -> Vec<(String, BTreeMap<String, Value>)> {
+        let layout = &self.board.layout;
+        let mut scopes: Vec<(String, BTreeMap<String, Value>)> = layout
+            .scopes
+            .iter()
+            .map(|s| (s.path.clone(), BTreeMap::new()))
+            .collect();
+        let data = self.board.shared.lock();
+        for (slot, info) in layout.slots.iter().enumerate() {
+            if let (Some(v), Some((_, entries))) = (
+                data.get(slot as crate::blackboard::SlotId),
+                scopes.get_mut(info.scope as usize),
+            ) {
+                entries.insert(info.key.clone(), v.clone());
+            }
+        }
+        scopes
+    }
+
+    /// The keys of the root blackboard entries the tree uses, sorted.
+    pub fn root_keys(&self) -> Vec<&str> {
+        let mut keys: Vec<&str> = self
+            .board
+            .layout
+            .slots
+            .iter()
+            .filter(|s| s.scope == ROOT_SCOPE)
+            .map(|s| s.key.as_str())
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        keys
+    }
+
     /// Reads a root blackboard entry as `T`.
     pub fn get<T: PortValue>(&self, key: &str) -> Result<T, String> {
         let Some(slot) = self.board.layout.root_slot(key) else {

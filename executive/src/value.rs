@@ -57,6 +57,44 @@ impl Value {
         Value::Str(Arc::from(text))
     }
 
+    /// A JSON value as a blackboard value: booleans, integers (`3`), doubles (`0.5`), strings
+    /// and arrays keep their types; an object is kept as its JSON text, which a port of a
+    /// serde type ([`port_value_via_serde!`](crate::port_value_via_serde)) reads. `null`
+    /// has no value to hold and is refused.
+    ///
+    /// ```
+    /// use executive::Value;
+    /// let v = Value::from_json(&serde_json::json!([1, 2.5, "a"])).unwrap();
+    /// assert_eq!(v.to_bt_string(), "1;2.500000;a");
+    /// assert!(Value::from_json(&serde_json::Value::Null).is_err());
+    /// ```
+    pub fn from_json(json: &serde_json::Value) -> Result<Self, String> {
+        Ok(match json {
+            serde_json::Value::Null => {
+                return Err("null is no value; leave the key out to leave the entry unset".into());
+            }
+            serde_json::Value::Bool(b) => Value::Bool(*b),
+            serde_json::Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+                (Some(i), _) => Value::Int(i),
+                (None, Some(d)) => Value::Double(d),
+                (None, None) => {
+                    return Err(format!("{n} does not fit a 64-bit integer or a double"));
+                }
+            },
+            serde_json::Value::String(s) => Value::str(s),
+            serde_json::Value::Array(items) => Value::List(Arc::new(
+                items
+                    .iter()
+                    .enumerate()
+                    .map(|(k, item)| {
+                        Value::from_json(item).map_err(|e| format!("element {k}: {e}"))
+                    })
+                    .collect::<Result<_, _>>()?,
+            )),
+            serde_json::Value::Object(_) => Value::str(&json.to_string()),
+        })
+    }
+
     /// True for booleans, integers and doubles (BehaviorTree.CPP's `isNumber`).
     pub fn is_number(&self) -> bool {
         matches!(self, Value::Bool(_) | Value::Int(_) | Value::Double(_))

@@ -177,3 +177,30 @@ fn unknown_underscore_attributes_load_with_a_warning_naming_the_known_one() {
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(summary.warnings.len(), 3, "check reports them too");
 }
+
+#[test]
+fn ports_of_different_types_sharing_an_entry_are_refused_at_load_naming_both() {
+    // BehaviorTree.CPP refuses this when it builds the tree; without the check the second
+    // port would fail mid-run when it reads the entry
+    let xml = "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n\
+               <BehaviorTree ID=\"Main\">\n\
+               <Sequence>\n\
+               <Repeat num_cycles=\"{n}\"><AlwaysSuccess/></Repeat>\n\
+               <Work msec=\"{n}\"/>\n\
+               <SubTree ID=\"Check\" answer=\"{n}\"/>\n\
+               <Note text=\"{n}\"/>\n\
+               <Repeat num_cycles=\"{n}\"><AlwaysSuccess/></Repeat>\n\
+               </Sequence>\n\
+               </BehaviorTree>\n\
+               <BehaviorTree ID=\"Check\"><Flag value=\"{answer}\"/></BehaviorTree>\n\
+               </root>";
+    let got = load_error(xml);
+    assert_eq!(
+        got,
+        [
+            "<string>:5:13: blackboard entry `n` (n here) is `unsigned long` for port `msec` of `Work` but `long` for port `num_cycles` of `Repeat` at <string>:4:21; ports sharing an entry need one type",
+            "<string>:11:39: blackboard entry `n` (answer here) is `bool` for port `value` of `Flag` but `long` for port `num_cycles` of `Repeat` at <string>:4:21; ports sharing an entry need one type",
+        ],
+        "a string port and a second port of the same type are fine"
+    );
+}

@@ -1,5 +1,5 @@
-//! `mantis exec TREE [--mock RULES.json] [--blackboard-out FILE.json] [--record FILE.mcap]
-//! [--foxglove]`: run a tree standalone, published for monitors over Zenoh; a tree of skills
+//! `mantis exec TREE [--mock RULES.json] [--blackboard-in FILE.json] [--set KEY=VALUE]…
+//! [--blackboard-out FILE.json] [--record FILE.mcap] [--foxglove] [--groot2 [PORT]]`: run a tree standalone, published for monitors over Zenoh; a tree of skills
 //! runs against the robot and the services reached over Zenoh (`--connect`, see
 //! [`super::exec_robot`]), on the robot's clock.
 //!
@@ -25,6 +25,7 @@ use interfaces::Keys;
 use interfaces::zenoh::Session;
 
 use super::exec_robot::{ClockChoice, RobotConnection};
+use super::initial_blackboard::InitialBlackboard;
 use super::stop_signal::StopSignals;
 
 /// Longest wait for each step of the teardown that talks to Zenoh (publishing the outcome,
@@ -39,6 +40,15 @@ pub struct Args {
     /// Substitution rules (BehaviorTree.CPP's JSON: TestNodeConfigs, SubstitutionRules).
     #[arg(long, value_name = "RULES.json")]
     pub mock: Option<PathBuf>,
+    /// Start with these root blackboard entries: a JSON object of key to value (`3` an
+    /// integer, `0.5` a double, `"cup"` a string, …).
+    #[arg(long, value_name = "FILE.json")]
+    pub blackboard_in: Option<PathBuf>,
+    /// Set a root blackboard entry before the first tick, after `--blackboard-in`; the value
+    /// is typed as JSON (`count=3`, `speed=0.5`, `go=true`, `id="007"`), else kept as text
+    /// (`object=cup`, `target=0.4;0;0.8`). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Write the root blackboard at the end as a JSON object of key to value.
     #[arg(long, value_name = "FILE.json")]
     pub blackboard_out: Option<PathBuf>,
@@ -59,6 +69,9 @@ pub struct Args {
     /// (it must not exist yet).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
+    /// Groot2 live monitoring.
+    #[command(flatten)]
+    pub groot2: super::groot2::Groot2Args,
     /// Serve the recorded channels live on a Foxglove WebSocket server on 127.0.0.1.
     #[arg(long)]
     pub foxglove: bool,
@@ -87,7 +100,23 @@ fn wait_for_services(text: &str) -> Result<Duration, String> {
     super::seconds_up_to_a_day("--wait-for-services", text)
 }
 
-fn load(args: &Args) -> Result<(Tree, TreeOptions), ExitCode> {
+/// The tree with its initial blackboard written, its options, and that blackboard (written
+/// again into the tree that [`super::exec_robot::connect`] may build anew).
+fn load(args: &Args) -> Result<(Tree, TreeOptions, InitialBlackboard), ExitCode> {
+    let initial =
+        InitialBlackboard::from_args(&args.set, args.blackboard_in.as_deref()).map_err(|e| {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        })?;
+    let (mut tree, options) = load_tree(args)?;
+    initial.apply(&mut tree).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })?;
+    Ok((tree, options, initial))
+}
+
+fn load_tree(args: &Args) -> Result<(Tree, TreeOptions), ExitCode> {
     let mut options = TreeOptions::default();
     if let Some(path) = &args.mock {
         match SubstitutionRules::from_file(path) {
@@ -117,7 +146,7 @@ fn load(args: &Args) -> Result<(Tree, TreeOptions), ExitCode> {
 
 /// Runs `mantis exec`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let (tree, options) = match load(&args) {
+    let (tree, options, initial) = match load(&args) {
         Ok(loaded) => loaded,
         Err(code) => return Ok(code),
     };
@@ -127,7 +156,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
-    let status = runtime.block_on(run_published(&args, &keys, tree, &options));
+    let status = runtime.block_on(run_published(&args, &keys, tree, &options, &initial));
     // Tasks a frozen peer keeps waiting do not hold the exit up.
     runtime.shutdown_timeout(TEARDOWN_TIMEOUT);
     let status = status?;
@@ -224,6 +253,7 @@ async fn run_published(
     keys: &Keys,
     tree: Tree,
     options: &TreeOptions,
+    initial: &InitialBlackboard,
 ) -> anyhow::Result<NodeStatus> {
     let mut signals = StopSignals::install()?;
     let session = args.zenoh.options().open().await?;
@@ -238,10 +268,13 @@ async fn run_published(
         args.clock, &session, keys, tree, &args.tree, options, discovery,
     )
     .await?;
+    // The same keys were accepted by the tree as first loaded.
+    initial.apply(&mut tree).map_err(anyhow::Error::msg)?;
     let recorder = start_recorder(args, &session, keys).await?;
     let publisher =
         MonitorPublisher::start(&session, keys, &tree, MonitorOptions::default()).await?;
     tree.attach_observer(Box::new(publisher.observer()));
+    let groot2 = args.groot2.start(&mut tree, "mantis exec").await?;
     let log = args.log_transitions.as_ref().map(|_| TransitionLog::new());
     if let Some(log) = &log {
         tree.attach_observer(Box::new(log.clone()));
@@ -278,6 +311,9 @@ async fn run_published(
         ),
     }
     super::finish_recording("mantis exec", recorder).await;
+    if let Some(groot2) = groot2 {
+        groot2.stop().await;
+    }
     if let (Some(path), Some(log)) = (&args.log_transitions, &log)
         && let Err(e) = write_transitions(path, log)
     {

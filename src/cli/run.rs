@@ -54,6 +54,9 @@ pub struct Args {
     /// channels, to this MCAP file (it must not exist yet; not with a `[trials]` scenario).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
+    /// Groot2 live monitoring (not with a `[trials]` scenario).
+    #[command(flatten)]
+    pub groot2: super::groot2::Groot2Args,
     /// Perception's segmentation: `organized` (default: cuts at depth jumps and concave
     /// creases) or `euclidean` (the seed paper's clustering).
     #[arg(long, value_name = "organized|euclidean", value_parser = super::perceive::parse_segmentation)]
@@ -183,6 +186,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
             return Ok(ExitCode::from(2));
         }
+    }
+    if args.groot2.groot2.is_some() && scenario.file.trials.is_some() {
+        eprintln!(
+            "error: --groot2 serves one run; {} has [trials] (one run per trial)",
+            args.scenario.display()
+        );
+        return Ok(ExitCode::from(2));
     }
     let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
     let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -379,6 +389,7 @@ async fn run_scenario(
     let publisher =
         MonitorPublisher::start(&session, &keys, &tree, MonitorOptions::default()).await?;
     tree.attach_observer(Box::new(publisher.observer()));
+    let groot2 = args.groot2.start(&mut tree, "mantis run").await?;
     // In real time the simulator's watchdog follows the run's heartbeats, as a driver in
     // another process does (instant commands never run long enough to need it).
     let heartbeats = if args.realtime {
@@ -414,6 +425,9 @@ async fn run_scenario(
         eprintln!("warning: cannot publish the run's outcome for monitors: {e}");
     }
     super::finish_recording("warning", recorder).await;
+    if let Some(groot2) = groot2 {
+        groot2.stop().await;
+    }
     let (score, attempts, events) = services.sim.with_simulation(|s| {
         let attempts = GraspReport::from_attempts(&grasps.attempts(), &start, &s.world);
         (s.score(), attempts, s.world.events.clone())

@@ -154,7 +154,7 @@ pub fn python() -> PathBuf {
 /// Runs `mantis ARGS` in the repository root to its end, its output captured; killed after
 /// `limit`.
 pub fn run_bounded(args: &[&str], limit: Duration) -> std::process::Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mantis"))
+    let child = Command::new(env!("CARGO_BIN_EXE_mantis"))
         .args(args)
         .current_dir(root())
         .stdin(Stdio::null())
@@ -162,6 +162,11 @@ pub fn run_bounded(args: &[&str], limit: Duration) -> std::process::Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("start mantis");
+    wait_bounded(child, limit)
+}
+
+/// Waits for `child` to exit, killing it after `limit`; its captured output.
+pub fn wait_bounded(mut child: Child, limit: Duration) -> std::process::Output {
     let deadline = Instant::now() + limit;
     while child.try_wait().unwrap().is_none() {
         if Instant::now() > deadline {

@@ -61,6 +61,8 @@ pub(crate) struct Builder<'a> {
     pub text_bytes: usize,
     /// The expansion limit was reported.
     pub limit_reported: bool,
+    /// The first typed port bound to each blackboard entry, to check the others against.
+    pub entry_types: HashMap<SlotId, super::entry_types::EntryUse>,
 }
 
 /// Resolves script names in one scope.
@@ -124,6 +126,7 @@ impl<'a> Builder<'a> {
             node_limit: MAX_NODES,
             text_bytes: 0,
             limit_reported: false,
+            entry_types: HashMap::new(),
         }
     }
 
@@ -515,6 +518,7 @@ impl<'a> Builder<'a> {
             };
             if let Some(key) = blackboard_key(&text, &p.name) {
                 let slot = self.layout.resolve(scope, key);
+                self.check_entry_type(slot, key, p, &model.id, loc);
                 out.push((p.name.clone(), PortBinding::Slot(slot, key.to_string())));
                 continue;
             }

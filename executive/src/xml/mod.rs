@@ -3,3 +3,4 @@
 pub(crate) mod build;
 mod construct;
 pub(crate) mod document;
+mod entry_types;
