@@ -112,6 +112,17 @@ struct State {
     recording_since: Option<SystemTime>,
 }
 
+impl State {
+    /// Writes node `uid`'s status byte.
+    fn set_status(&mut self, uid: u32, code: u8) {
+        if let Some(&at) = self.offsets.get(uid as usize)
+            && let Some(byte) = self.status.get_mut(at)
+        {
+            *byte = code;
+        }
+    }
+}
+
 #[derive(Debug)]
 struct Shared {
     state: Mutex<State>,
@@ -169,11 +180,7 @@ impl Observer for Groot2Observer {
         let state = &mut *state;
         let since = state.recording_since.map(wall_micros);
         for (uid, code, micros) in self.pending.drain(..) {
-            if let Some(at) = state.offsets.get(uid as usize).copied() {
-                if let Some(byte) = state.status.get_mut(at) {
-                    *byte = code;
-                }
-            }
+            state.set_status(uid, code);
             if let (Some(since), Some(micros)) = (since, micros) {
                 state.transitions.push_back((
                     micros.saturating_sub(since),
@@ -318,11 +325,7 @@ fn initial_state(tree: &Tree, order: &[u32]) -> State {
     for (uid, node) in tree.nodes.iter().enumerate() {
         if node.status != interfaces::NodeStatus::Idle {
             let code = protocol::status_code(interfaces::NodeStatus::Idle, node.status);
-            if let Some(&at) = state.offsets.get(uid) {
-                if let Some(b) = state.status.get_mut(at) {
-                    *b = code;
-                }
-            }
+            state.set_status(uid as u32, code);
         }
     }
     for (scope, entries) in tree.blackboard_scopes() {
