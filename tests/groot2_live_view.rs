@@ -35,7 +35,7 @@ fn a_python_groot2_client_watches_a_run() {
         "--groot2",
         &port_text,
         "--set",
-        "cycles=60",
+        "cycles=150",
     ]);
     let started = Instant::now();
     let client = Command::new(python())

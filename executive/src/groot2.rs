@@ -20,8 +20,8 @@
 //! subtree instance's path (its `_fullpath`) for a subtree.
 //!
 //! The tree feeds the server through a [`Groot2Observer`] that takes each tick's journal,
-//! the same one the Zenoh monitor takes: it applies the tick's transitions and blackboard
-//! writes to the shared state under `try_lock`, and keeps them for the next tick when the
+//! the same one the Zenoh monitor takes: it writes the tick's transitions and blackboard
+//! writes into the shared state under `try_lock`, and keeps them for a later tick when the
 //! server is copying that state, so ticking never waits for Groot2.
 
 mod protocol;
@@ -30,7 +30,7 @@ mod tree_xml;
 use std::collections::{BTreeMap, VecDeque};
 use std::net::IpAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError, TryLockError};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use bytes::Bytes;
@@ -113,6 +113,25 @@ struct State {
 }
 
 impl State {
+    /// Writes transitions `(uid, status code, wall clock µs when recording)` into the status
+    /// buffer, and into the record while recording.
+    fn apply(&mut self, transitions: impl Iterator<Item = (u32, u8, Option<u64>)>) {
+        let since = self.recording_since.map(wall_micros);
+        for (uid, code, micros) in transitions {
+            self.set_status(uid, code);
+            if let (Some(since), Some(micros)) = (since, micros) {
+                self.transitions.push_back((
+                    micros.saturating_sub(since),
+                    tree_xml::groot_uid(uid),
+                    code,
+                ));
+                if self.transitions.len() > MAX_RECORDED_TRANSITIONS {
+                    self.transitions.pop_front();
+                }
+            }
+        }
+    }
+
     /// Writes node `uid`'s status byte.
     fn set_status(&mut self, uid: u32, code: u8) {
         if let Some(&at) = self.offsets.get(uid as usize)
@@ -130,8 +149,17 @@ struct Shared {
 }
 
 impl Shared {
-    fn lock(&self) -> std::sync::MutexGuard<'_, State> {
+    fn lock(&self) -> MutexGuard<'_, State> {
         self.state.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// The state if nobody holds it now (the tick's side: it never waits).
+    fn try_lock(&self) -> Option<MutexGuard<'_, State>> {
+        match self.state.try_lock() {
+            Ok(guard) => Some(guard),
+            Err(TryLockError::Poisoned(p)) => Some(p.into_inner()),
+            Err(TryLockError::WouldBlock) => None,
+        }
     }
 }
 
@@ -156,9 +184,18 @@ impl Observer for Groot2Observer {
         } else {
             None
         };
-        for e in journal.entries() {
-            let code = protocol::status_code(e.previous, e.status);
-            self.pending.push((e.uid, code, micros));
+        let entries = journal
+            .entries()
+            .iter()
+            .map(|e| (e.uid, protocol::status_code(e.previous, e.status), micros));
+        // The common case writes the status bytes at once; while the server copies the
+        // state, the tick's transitions wait here for a later tick.
+        match self.shared.try_lock() {
+            Some(mut state) => {
+                state.apply(self.pending.drain(..));
+                state.apply(entries);
+            }
+            None => self.pending.extend(entries),
         }
     }
 
@@ -174,24 +211,10 @@ impl Observer for Groot2Observer {
         if self.pending.is_empty() && self.pending_writes.is_empty() {
             return;
         }
-        let Ok(mut state) = self.shared.state.try_lock() else {
+        let Some(mut state) = self.shared.try_lock() else {
             return;
         };
-        let state = &mut *state;
-        let since = state.recording_since.map(wall_micros);
-        for (uid, code, micros) in self.pending.drain(..) {
-            state.set_status(uid, code);
-            if let (Some(since), Some(micros)) = (since, micros) {
-                state.transitions.push_back((
-                    micros.saturating_sub(since),
-                    tree_xml::groot_uid(uid),
-                    code,
-                ));
-                if state.transitions.len() > MAX_RECORDED_TRANSITIONS {
-                    state.transitions.pop_front();
-                }
-            }
-        }
+        state.apply(self.pending.drain(..));
         for (scope, key, value) in self.pending_writes.drain(..) {
             let Some(name) = state.scope_names.get(&scope).cloned() else {
                 continue;
