@@ -5,6 +5,8 @@ pub mod driver_check;
 pub mod eval_seg;
 pub mod exec;
 pub mod exec_robot;
+mod groot2;
+mod initial_blackboard;
 pub mod monitor;
 pub mod perceive;
 pub mod perception;
@@ -139,6 +141,13 @@ pub(crate) fn runtime_with_stop_signals(
 
 /// Logs to stderr, filtered by `RUST_LOG` (warnings by default; Zenoh's own only from errors,
 /// since it warns about settings mantis makes on purpose, such as gossip scouting off).
+/// Prints what loaded but is probably a mistake, one `file:line:column: warning: …` a line.
+pub(crate) fn print_load_warnings(tree: &executive::Tree) {
+    for w in tree.load_warnings() {
+        eprintln!("{}:{}:{}: warning: {}", w.file, w.line, w.column, w.message);
+    }
+}
+
 pub fn init_tracing() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn,zenoh=error"));
