@@ -132,6 +132,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         realtime: false,
         json: false,
         record: None,
+        groot2: super::groot2::Groot2Args {
+            groot2: None,
+            groot2_address: std::net::Ipv4Addr::LOCALHOST.into(),
+        },
         segmentation: None,
         zenoh: ZenohArgs {
             listen: Vec::new(),
