@@ -35,13 +35,7 @@ placement = {{ fixed = {{ x_m = {}, y_m = 0.0 }} }}
 
 /// Mean and standard deviation of the panel's depth (metres) in the central 100x100 pixels.
 fn central_stats(sim: &sim::Simulation, seed: u64) -> (f64, f64, usize) {
-    let r = render(
-        &sim.world,
-        &NoiseModel::default(),
-        intrinsics(640, 480, None),
-        (640, 480),
-        (seed, 0),
-    );
+    let r = kinect_frame(sim, &NoiseModel::default(), (640, 480), (seed, 0));
     let d = r.frame.depth_mm();
     let vals: Vec<f64> = (190..290)
         .flat_map(|v| (270..370).map(move |u| v * 640 + u))
@@ -52,6 +46,22 @@ fn central_stats(sim: &sim::Simulation, seed: u64) -> (f64, f64, usize) {
     let mean = vals.iter().sum::<f64>() / n;
     let var = vals.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
     (mean, var.sqrt(), vals.len())
+}
+
+/// The Kinect camera's frame of `sim` at `size` through `noise`, for `(seed, sequence)`.
+fn kinect_frame(
+    sim: &sim::Simulation,
+    noise: &NoiseModel,
+    (width, height): (u32, u32),
+    seeds: (u64, u64),
+) -> sim::render::Rendered {
+    render(
+        &sim.world,
+        noise,
+        intrinsics(width, height, None),
+        (width, height),
+        seeds,
+    )
 }
 
 #[test]
@@ -95,33 +105,15 @@ fn depth_spread_grows_with_the_square_of_distance_as_modelled() {
 #[test]
 fn same_seed_same_frame_and_other_seed_other_noise() {
     let sim = panel_at(1.5);
-    let a = render(
-        &sim.world,
-        &NoiseModel::default(),
-        intrinsics(160, 120, None),
-        (160, 120),
-        (9, 3),
-    )
-    .frame
-    .depth_mm();
-    let b = render(
-        &sim.world,
-        &NoiseModel::default(),
-        intrinsics(160, 120, None),
-        (160, 120),
-        (9, 3),
-    )
-    .frame
-    .depth_mm();
-    let c = render(
-        &sim.world,
-        &NoiseModel::default(),
-        intrinsics(160, 120, None),
-        (160, 120),
-        (10, 3),
-    )
-    .frame
-    .depth_mm();
+    let a = kinect_frame(&sim, &NoiseModel::default(), (160, 120), (9, 3))
+        .frame
+        .depth_mm();
+    let b = kinect_frame(&sim, &NoiseModel::default(), (160, 120), (9, 3))
+        .frame
+        .depth_mm();
+    let c = kinect_frame(&sim, &NoiseModel::default(), (160, 120), (10, 3))
+        .frame
+        .depth_mm();
     assert_eq!(a, b);
     assert_ne!(a, c);
 }
@@ -186,20 +178,8 @@ placement = { fixed = { x_m = 0.7, y_m = 0.0 } }
         .outcome
         .is_reached()
     );
-    let r = render(
-        &sim.world,
-        &NoiseModel::default(),
-        intrinsics(640, 480, None),
-        (640, 480),
-        (2, 0),
-    );
-    let exact = render(
-        &sim.world,
-        &NoiseModel::exact(),
-        intrinsics(640, 480, None),
-        (640, 480),
-        (2, 0),
-    );
+    let r = kinect_frame(&sim, &NoiseModel::default(), (640, 480), (2, 0));
+    let exact = kinect_frame(&sim, &NoiseModel::exact(), (640, 480), (2, 0));
     let d = r.frame.depth_mm();
     let id = (sim.world.body_id("box").unwrap() + 1) as u16;
     // Pixels of the table right next to the box (its shadow band) are mostly missing.
