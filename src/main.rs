@@ -31,7 +31,8 @@ enum Command {
     Sim(cli::sim::Args),
     /// Run a behavior tree standalone (exit 0 SUCCESS, 1 FAILURE, 2 load error).
     Exec(cli::exec::Args),
-    /// One-shot table-top perception of a PCD file, a 16-bit PNG depth image or a sim snapshot.
+    /// One-shot table-top perception of a PCD file, a 16-bit PNG depth image, a sim snapshot or
+    /// a ROS 2 bag (.mcap, with --topic).
     Perceive(cli::perceive::Args),
     /// Score perception's segmentation on labelled PCD files (per scene and in total).
     ///
@@ -42,7 +43,8 @@ enum Command {
     Perception(cli::perception::Args),
     /// Watch a running executive over Zenoh (terminal UI, or one line per event with --plain).
     Monitor(cli::monitor::Args),
-    /// Print the timeline of a recorded run (MCAP), optionally re-running perception.
+    /// Print the timeline of a recorded run (MCAP), optionally re-running perception; a ROS 2
+    /// bag's topics, or the objects of each frame of its depth topic.
     Replay(cli::replay::Args),
     /// Check a robot driver against docs/robot-interface.md, one line per clause (exit 1 on a failure).
     DriverCheck(cli::driver_check::Args),

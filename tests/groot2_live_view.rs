@@ -98,4 +98,10 @@ fn a_python_groot2_client_watches_a_run() {
         serde_json::json!(["error", "wrong request header"]),
         "{report}"
     );
+    // as one for another protocol than groot2_protocol.h's kProtocolID (2)
+    assert_eq!(
+        report["wrong_protocol"],
+        serde_json::json!(["error", "wrong protocol"]),
+        "{report}"
+    );
 }

@@ -12,18 +12,30 @@ use child::{Mantis, free_port};
 
 const LIMIT: Duration = Duration::from_secs(60);
 
+/// The monitor listens and the run connects to it, so the monitor is there from the run's
+/// first transition (a monitor connecting to the run may join seconds late on a loaded
+/// machine, and then sees a shorter span).
 #[test]
 fn a_monitor_sees_a_realtime_run_progress_live() {
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
     let mut monitor = Mantis::start(&[
         "monitor",
         "--plain",
         "--until-outcome",
         "--robot",
         "live",
-        "--connect",
+        "--listen",
         &endpoint,
     ]);
+    let listening = Instant::now();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            listening.elapsed() < LIMIT,
+            "the monitor does not listen on {endpoint}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
     let mut run = Mantis::start(&[
         "run",
         "scenarios/pick_and_place.toml",
@@ -32,7 +44,7 @@ fn a_monitor_sees_a_realtime_run_progress_live() {
         "4",
         "--robot",
         "live",
-        "--listen",
+        "--connect",
         &endpoint,
         "--json",
     ]);

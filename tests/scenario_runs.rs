@@ -162,7 +162,7 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
 
 /// The pen (12 mm across, lying on the table) is held by the finger tips of a 45° top grasp:
 /// a contact patch of 3–6 mm each way, at the simulator's 5 mm minimum; it fails a few of its
-/// ten trials (the README says why), every other object holds at the first attempt.
+/// ten trials (the README says why); every failure after retries is the pen.
 #[test]
 fn table_ii_with_the_full_system_holds_at_least_77_of_80_grasps() {
     let (code, json) = run(&scenario("grasp_robustness"), None);

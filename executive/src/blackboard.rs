@@ -176,12 +176,12 @@ impl BlackboardData {
         }
     }
 
-    /// The root scope's entries, sorted by key.
     /// How many times `slot` was written or unset; 0 for a slot never written.
     pub fn write_count(&self, slot: SlotId) -> u64 {
         self.writes.get(slot as usize).copied().unwrap_or(0)
     }
 
+    /// The root scope's entries, sorted by key.
     pub fn root_entries<'a>(
         &'a self,
         layout: &'a BlackboardLayout,

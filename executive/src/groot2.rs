@@ -396,6 +396,9 @@ fn answer(request: &ZmqMessage, shared: &Shared, xml: &str, uuid: &[u8; 16]) -> 
     let Some(header) = request.get(0).and_then(|f| RequestHeader::parse(f)) else {
         return error_reply("wrong request header");
     };
+    if header.protocol != protocol::PROTOCOL_ID {
+        return error_reply("wrong protocol");
+    }
     let mut frames = vec![Bytes::copy_from_slice(&header.reply(uuid))];
     let second = request.get(1);
     match header.request_type() {

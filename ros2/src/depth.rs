@@ -42,6 +42,14 @@ pub enum DepthError {
         /// Bytes present.
         len: usize,
     },
+    /// An image without pixels.
+    #[error("the image is {width}x{height}; a depth image has at least one pixel")]
+    Empty {
+        /// Width, pixels.
+        width: u32,
+        /// Height, rows.
+        height: u32,
+    },
     /// A row is shorter than its pixels.
     #[error("row step {step} bytes is shorter than {width} pixels of {bytes_per_pixel} bytes")]
     Step {
@@ -143,6 +151,12 @@ fn depth_mm_le(image: &Image<'_>, payload: &Bytes) -> Result<Bytes, DepthError> 
         "32FC1" => 4,
         other => return Err(DepthError::Encoding(other.to_owned())),
     };
+    if image.width == 0 || image.height == 0 {
+        return Err(DepthError::Empty {
+            width: image.width,
+            height: image.height,
+        });
+    }
     let row_bytes = u64::from(image.width) * bytes_per_pixel;
     if u64::from(image.step) < row_bytes {
         return Err(DepthError::Step {

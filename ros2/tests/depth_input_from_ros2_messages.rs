@@ -168,6 +168,21 @@ fn unusable_images_are_errors_that_say_why() {
 
     let err = depth_frame(&Bytes::from_static(&[0, 1, 0]), &info(W, H)).unwrap_err();
     assert!(matches!(err, DepthError::Cdr(_)), "{err}");
+
+    // Regression: a 0x0 image (and camera info) that needs converting divided its data into
+    // rows of 0 bytes, a panic.
+    for (encoding, big_endian) in [("32FC1", false), ("16UC1", true)] {
+        let empty = Bytes::from(
+            encode(&Image {
+                encoding: encoding.into(),
+                is_bigendian: u8::from(big_endian),
+                ..Image::default()
+            })
+            .unwrap(),
+        );
+        let err = depth_frame(&empty, &info(0, 0)).unwrap_err();
+        assert!(matches!(err, DepthError::Empty { .. }), "{err}");
+    }
 }
 
 fn field(name: &str, offset: u32, datatype: u8) -> PointField {

@@ -58,7 +58,8 @@ struct CameraPose {
 }
 
 /// The camera's pose in the base frame recorded in the snapshot directory `dir`
-/// (`camera.toml`'s `t_base_camera`); `None` when the directory has no `camera.toml`.
+/// (`camera.toml`'s `t_base_camera`, a regular file of at most 64 KiB); `None` when the
+/// directory has no `camera.toml`.
 pub fn read_camera_pose(dir: &Path) -> Result<Option<Pose>, SnapshotError> {
     use std::io::Read as _;
     let path = dir.join("camera.toml");
@@ -66,11 +67,18 @@ pub fn read_camera_pose(dir: &Path) -> Result<Option<Pose>, SnapshotError> {
         path: path.clone(),
         message,
     };
-    let file = match std::fs::File::open(&path) {
-        Ok(f) => f,
+    match std::fs::metadata(&path) {
+        Ok(m) if m.is_file() => {}
+        Ok(_) => {
+            return Err(read_err(
+                "not a regular file; a snapshot's camera.toml is read from a regular file only"
+                    .into(),
+            ));
+        }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(read_err(e.to_string())),
-    };
+    }
+    let file = std::fs::File::open(&path).map_err(|e| read_err(e.to_string()))?;
     let mut text = String::new();
     file.take(MAX_CAMERA_FILE_BYTES + 1)
         .read_to_string(&mut text)

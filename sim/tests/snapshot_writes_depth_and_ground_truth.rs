@@ -64,6 +64,31 @@ placement = { fixed = { x_m = 0.7, y_m = 0.0 } }
             .len()
             == 3
     );
+    // The pose reads back as the frame carried it.
+    let pose = sim::snapshot::read_camera_pose(&dir).unwrap().unwrap();
+    let written = camera["t_base_camera"]["position"].as_array().unwrap();
+    for (read, written) in pose.position.iter().zip(written) {
+        assert_eq!(Some(*read), written.as_float(), "{pose:?}");
+    }
+    // A bad pose, a camera.toml that is not a file and a missing one.
+    let bad = std::fs::read_to_string(dir.join("camera.toml"))
+        .unwrap()
+        .replacen("orientation = [", "orientation = [3.0, ", 1);
+    let other = std::env::temp_dir().join(format!("mantis-sim-bad-pose-{}", std::process::id()));
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("camera.toml"), &bad).unwrap();
+    let e = sim::snapshot::read_camera_pose(&other)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unit quaternion"), "{e}");
+    std::fs::remove_file(other.join("camera.toml")).unwrap();
+    assert!(sim::snapshot::read_camera_pose(&other).unwrap().is_none());
+    std::fs::create_dir(other.join("camera.toml")).unwrap();
+    let e = sim::snapshot::read_camera_pose(&other)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not a regular file"), "{e}");
+    std::fs::remove_dir_all(&other).unwrap();
     let truth: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("ground_truth.json")).unwrap())
             .unwrap();

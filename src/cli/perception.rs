@@ -27,7 +27,8 @@ pub struct Args {
     #[arg(long, value_name = "organized|euclidean", value_parser = super::perceive::parse_segmentation)]
     pub segmentation: Option<perception::SegmentationMethod>,
     /// Also be a ROS 2 node on rmw_zenoh (`mantis_perception`): depth images in, the camera
-    /// pose from /tf and /tf_static, the objects out as a visualization_msgs/MarkerArray.
+    /// pose from /tf and /tf_static, the objects out as a visualization_msgs/MarkerArray and a
+    /// vision_msgs/Detection3DArray.
     #[arg(long, requires_all = ["depth", "camera_info"], conflicts_with = "no_stream")]
     pub ros2: bool,
     /// With --ros2: the sensor_msgs/msg/Image depth topic (16UC1 or 32FC1).
@@ -37,19 +38,34 @@ pub struct Args {
     #[arg(long, value_name = "TOPIC", requires = "ros2")]
     pub camera_info: Option<String>,
     /// With --ros2: the frame the camera pose is looked up in and objects are reported in.
-    #[arg(long, value_name = "FRAME", default_value = "base_link")]
+    #[arg(
+        long,
+        value_name = "FRAME",
+        default_value = "base_link",
+        requires = "ros2"
+    )]
     pub base_frame: String,
     /// With --ros2: the ROS domain id.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = 0, requires = "ros2")]
     pub domain_id: u32,
     /// With --ros2: the node's namespace.
-    #[arg(long, value_name = "NS", default_value = "/")]
+    #[arg(long, value_name = "NS", default_value = "/", requires = "ros2")]
     pub namespace: String,
     /// With --ros2: the MarkerArray topic (relative names are in the namespace).
-    #[arg(long, value_name = "TOPIC", default_value = "mantis/objects")]
+    #[arg(
+        long,
+        value_name = "TOPIC",
+        default_value = "mantis/objects",
+        requires = "ros2"
+    )]
     pub objects_topic: String,
     /// With --ros2: the vision_msgs/msg/Detection3DArray topic.
-    #[arg(long, value_name = "TOPIC", default_value = "mantis/detections")]
+    #[arg(
+        long,
+        value_name = "TOPIC",
+        default_value = "mantis/detections",
+        requires = "ros2"
+    )]
     pub detections_topic: String,
 }
 

@@ -80,6 +80,7 @@ impl TfTree {
 
     /// The pose of `frame` in `base`, when `base` is an ancestor of `frame`.
     fn pose_in(&self, base: &str, frame: &str) -> Result<Pose, String> {
+        let base = base.trim_start_matches('/');
         let mut iso = nalgebra::Isometry3::identity();
         let mut at = frame.trim_start_matches('/').to_owned();
         let mut chain = vec![at.clone()];

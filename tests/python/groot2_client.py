@@ -141,6 +141,13 @@ def main():
         bad = [f.decode() for f in client.socket.recv_multipart()]
     except zmq.Again:
         client.connect()
+    other_protocol = None
+    try:
+        # A whole header with another protocol than kProtocolID.
+        client.socket.send_multipart([struct.pack("<BBI", K_PROTOCOL_ID + 1, ord("S"), 7)])
+        other_protocol = [f.decode() for f in client.socket.recv_multipart()]
+    except zmq.Again:
+        client.connect()
 
     seen_wait = set()
     counts = []
@@ -203,6 +210,7 @@ def main():
         "hooks_dump": dumped[1][0].decode() if dumped and dumped[0] == "ok" else None,
         "hook_insert": list(hook) if hook else None,
         "wrong_header": bad,
+        "wrong_protocol": other_protocol,
     }))
 
 
