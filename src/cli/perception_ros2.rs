@@ -440,6 +440,24 @@ fn add_transforms(tree: &mut TfTree, payload: &[u8], key: &str, warn: &mut impl 
     }
 }
 
+/// An object's box as a ROS pose: its centre, turned about z to its first axis.
+fn box_pose(o: &interfaces::PerceivedObject) -> RosPose {
+    let yaw = o.axes[0][1].atan2(o.axes[0][0]);
+    RosPose {
+        position: Point {
+            x: o.box_center_m[0],
+            y: o.box_center_m[1],
+            z: o.box_center_m[2],
+        },
+        orientation: Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: (yaw / 2.0).sin(),
+            w: (yaw / 2.0).cos(),
+        },
+    }
+}
+
 /// The scene as markers in `base_frame`: a DELETEALL, a CUBE per object, the hull.
 pub fn marker_array(scene: &SceneObjects, base_frame: &str) -> MarkerArray<'static> {
     let header = Header {
@@ -452,26 +470,13 @@ pub fn marker_array(scene: &SceneObjects, base_frame: &str) -> MarkerArray<'stat
         ..Marker::default()
     }];
     for o in &scene.objects {
-        let yaw = o.axes[0][1].atan2(o.axes[0][0]);
         markers.push(Marker {
             header: header.clone(),
             ns: "mantis_objects".into(),
             id: i32::try_from(o.id).unwrap_or(i32::MAX),
             r#type: Marker::CUBE,
             action: Marker::ADD,
-            pose: RosPose {
-                position: Point {
-                    x: o.box_center_m[0],
-                    y: o.box_center_m[1],
-                    z: o.box_center_m[2],
-                },
-                orientation: Quaternion {
-                    x: 0.0,
-                    y: 0.0,
-                    z: (yaw / 2.0).sin(),
-                    w: (yaw / 2.0).cos(),
-                },
-            },
+            pose: box_pose(o),
             scale: Vector3 {
                 x: o.extents_m[0],
                 y: o.extents_m[1],
@@ -540,20 +545,7 @@ pub fn detection_array(scene: &SceneObjects, base_frame: &str) -> Detection3DArr
         .objects
         .iter()
         .map(|o| {
-            let yaw = o.axes[0][1].atan2(o.axes[0][0]);
-            let center = RosPose {
-                position: Point {
-                    x: o.box_center_m[0],
-                    y: o.box_center_m[1],
-                    z: o.box_center_m[2],
-                },
-                orientation: Quaternion {
-                    x: 0.0,
-                    y: 0.0,
-                    z: (yaw / 2.0).sin(),
-                    w: (yaw / 2.0).cos(),
-                },
-            };
+            let center = box_pose(o);
             Detection3D {
                 header: header.clone(),
                 results: vec![ObjectHypothesisWithPose {
