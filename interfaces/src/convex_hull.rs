@@ -14,6 +14,8 @@ pub struct ConvexHull {
     vertices: Vec<[f64; 2]>,
 }
 
+// Inlined across crates: the point-in-hull tests of perception's hot loops call it per point.
+#[inline(always)]
 fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 }
@@ -84,10 +86,11 @@ impl ConvexHull {
         let range = f64::from(hi) - f64::from(lo);
         let width = XY_HULL_TOLERANCE_M.max(range / MAX_XY_COLUMNS as f64);
         let columns = (range / width) as usize + 1;
+        let per_width = 1.0 / width;
         // Per column: the point with the smallest y and the one with the largest.
         let mut extremes = vec![([0.0f32; 2], [0.0f32; 2], false); columns];
         for p in points.into_iter().filter(finite) {
-            let c = (((f64::from(p[0]) - f64::from(lo)) / width) as usize).min(columns - 1);
+            let c = (((f64::from(p[0]) - f64::from(lo)) * per_width) as usize).min(columns - 1);
             let e = &mut extremes[c];
             if !e.2 {
                 *e = (p, p, true);

@@ -39,7 +39,7 @@
 mod parts;
 mod surface;
 
-use crate::cloud::OrganizedCloud;
+use crate::cloud::{OrganizedCloud, RowMajor};
 use crate::depth_noise::DepthNoise;
 use crate::normals::Normals;
 use crate::tabletop::PointsAbove;
@@ -130,6 +130,8 @@ const NONE: u32 = u32::MAX;
 pub struct SurfaceSegmenter {
     /// Per pixel: index of its point, or `NONE`; all `NONE` between calls.
     slot: Vec<u32>,
+    /// Per point: its image column (found once, without a division per pixel test).
+    column: Vec<u32>,
     seed: Vec<bool>,
     crease: Vec<bool>,
     bend: Vec<f32>,
@@ -207,8 +209,11 @@ impl SurfaceSegmenter {
             return;
         }
         self.slot.resize(width * height, NONE);
+        self.column.clear();
+        let mut split = RowMajor::new(width);
         for (k, &p) in pixels.iter().enumerate() {
             self.slot[p as usize] = k as u32;
+            self.column.push(split.row_col(p).1 as u32);
         }
         let stride = ((radius_px as f32 * params.stride_factor).round() as usize).max(1);
         let crease = CreaseTest {
@@ -232,32 +237,22 @@ impl SurfaceSegmenter {
         }
     }
 
+    /// Per point: whether it lies on a crease, whether it is a seed, and its bend along the
+    /// row (the normalised concavity `stride` pixels to either side, negative: concave; NaN
+    /// where there is none).
     fn mark_seeds(&mut self, s: &Surface<'_>, pixels: &[u32], stride: usize, crease: &CreaseTest) {
         self.crease.clear();
-        self.crease.extend(
-            pixels
-                .iter()
-                .map(|&p| s.on_crease(p as usize, stride, crease)),
-        );
         self.seed.clear();
-        self.seed.extend(
-            pixels
-                .iter()
-                .zip(&self.crease)
-                .map(|(&p, &crease)| !crease && !s.nx[p as usize].is_nan()),
-        );
-        // The bend along the row: the normalised concavity `stride` pixels to either side
-        // (negative: concave), NaN where there is none.
         self.bend.clear();
-        self.bend.extend(pixels.iter().map(|&p| {
+        let mut split = RowMajor::new(s.width);
+        for &p in pixels {
+            let (r, c) = split.row_col(p);
             let p = p as usize;
-            let c = p % s.width;
-            if c < stride || c + stride >= s.width {
-                return f32::NAN;
-            }
-            s.concavity(p - stride, p + stride)
-                .map_or(f32::NAN, |(dot, len)| dot / len.max(1e-6))
-        }));
+            let (on_crease, bend) = s.crease_and_bend(p, r, c, stride, crease);
+            self.crease.push(on_crease);
+            self.seed.push(!on_crease && !s.nx[p].is_nan());
+            self.bend.push(bend);
+        }
     }
 
     /// Union-find over the seeds' continuous right and lower neighbours; labels the seeds'
@@ -271,7 +266,7 @@ impl SurfaceSegmenter {
                 continue;
             }
             let p = p as usize;
-            let c = p % s.width;
+            let c = self.column[k] as usize;
             for q in [(c + 1 < s.width).then_some(p + 1), Some(p + s.width)]
                 .into_iter()
                 .flatten()
@@ -300,10 +295,11 @@ impl SurfaceSegmenter {
         self.components = next as usize;
     }
 
-    /// The 4-neighbours of pixel `p` that hold a point, by point index.
+    /// The 4-neighbours (left, right, up, down) of point `k` at pixel `p` that hold a point,
+    /// by point index.
     #[inline(always)]
-    fn neighbours(&self, s: &Surface<'_>, p: usize) -> [u32; 4] {
-        let c = p % s.width;
+    fn neighbours(&self, s: &Surface<'_>, k: usize, p: usize) -> [u32; 4] {
+        let c = self.column[k] as usize;
         let at = |q: Option<usize>| q.and_then(|q| self.slot.get(q).copied()).unwrap_or(NONE);
         [
             at((c > 0).then(|| p - 1)),
@@ -321,7 +317,7 @@ impl SurfaceSegmenter {
             head += 1;
             let p = pixels[k as usize] as usize;
             let label = self.labels[k as usize];
-            for j in self.neighbours(s, p) {
+            for j in self.neighbours(s, k as usize, p) {
                 if j != NONE
                     && self.labels[j as usize] == NONE
                     && s.continuous(p, pixels[j as usize] as usize)
@@ -375,7 +371,7 @@ impl SurfaceSegmenter {
         for (k, &p) in pixels.iter().enumerate() {
             let p = p as usize;
             let a = self.labels[k];
-            let [_, right, _, down] = self.neighbours(s, p);
+            let [_, right, _, down] = self.neighbours(s, k, p);
             for j in [right, down] {
                 if j == NONE {
                     continue;
@@ -566,9 +562,13 @@ mod tests {
                 fold_ratio: 0.7,
             };
             let centre = 24 * w + 32;
-            assert_eq!(s.on_crease(centre, 2, &test), crease, "sign {sign}");
+            assert_eq!(
+                s.crease_and_bend(centre, 24, 32, 2, &test).0,
+                crease,
+                "sign {sign}"
+            );
             // Far from the fold both faces are flat: no crease.
-            assert!(!s.on_crease(24 * w + 8, 2, &test));
+            assert!(!s.crease_and_bend(24 * w + 8, 24, 8, 2, &test).0);
         }
     }
 }

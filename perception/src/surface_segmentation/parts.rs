@@ -39,7 +39,7 @@ impl SurfaceSegmenter {
         for (k, &p) in pixels.iter().enumerate() {
             let p = p as usize;
             let a = self.labels[k];
-            let [_, right, up, down] = self.neighbours(s, p);
+            let [_, right, up, down] = self.neighbours(s, k, p);
             for j in [right, down] {
                 if j != NONE {
                     let b = self.labels[j as usize];

@@ -74,19 +74,24 @@ impl Surface<'_> {
         Some((dot, (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()))
     }
 
-    /// True when pixel `p` lies on a concave fold at `stride` pixels: the normals `stride`
-    /// pixels to either side turn towards each other by more than `crease.min_concavity`, and
+    /// Whether pixel `p` (at row `r`, column `c`) lies on a concave fold at `stride` pixels,
+    /// and its bend along the row (the normalised concavity `stride` pixels to either side,
+    /// NaN where there is none). On a fold the normals `stride` pixels to either side (along
+    /// the row or the column) turn towards each other by more than `crease.min_concavity`, and
     /// those `2 × stride` away by not much more (a fold's normals are those of its two faces at
     /// any distance; on a smoothly curved concave surface, the inside of a bowl, the turn grows
     /// with the distance).
     #[inline(always)]
-    pub(super) fn on_crease(&self, p: usize, stride: usize, crease: &CreaseTest) -> bool {
-        let (r, c) = (p / self.width, p % self.width);
-        let folded = |step: usize, reach: usize| {
-            let Some((dot, len)) = self.concavity(p - step, p + step) else {
-                return false;
-            };
-            let near = dot / len.max(1e-6);
+    pub(super) fn crease_and_bend(
+        &self,
+        p: usize,
+        r: usize,
+        c: usize,
+        stride: usize,
+        crease: &CreaseTest,
+    ) -> (bool, f32) {
+        let normalised = |(dot, len): (f32, f32)| dot / len.max(1e-6);
+        let folded = |near: f32, step: usize, reach: usize| {
             if near >= -crease.min_concavity {
                 return false;
             }
@@ -95,11 +100,22 @@ impl Surface<'_> {
             } else {
                 None
             };
-            wide.is_none_or(|(dot, len)| near <= crease.fold_ratio * dot / len.max(1e-6))
+            wide.is_none_or(|wide| near <= crease.fold_ratio * normalised(wide))
         };
         let (right, below) = (self.width - 1 - c, self.height - 1 - r);
-        (c.min(right) >= stride && folded(stride, c.min(right)))
-            || (r.min(below) >= stride && folded(stride * self.width, r.min(below)))
+        let along_row = (c.min(right) >= stride)
+            .then(|| self.concavity(p - stride, p + stride))
+            .flatten()
+            .map(normalised);
+        let bend = along_row.unwrap_or(f32::NAN);
+        let on_crease = along_row.is_some_and(|near| folded(near, stride, c.min(right)))
+            || (r.min(below) >= stride
+                && self
+                    .concavity(p - stride * self.width, p + stride * self.width)
+                    .is_some_and(|near| {
+                        folded(normalised(near), stride * self.width, r.min(below))
+                    }));
+        (on_crease, bend)
     }
 }
 
