@@ -77,8 +77,13 @@ impl ConvexHull {
             .clone()
             .into_iter()
             .filter(finite)
+            // Plain comparisons: the points are finite, so the NaN handling of `f32::min` is
+            // not needed (it costs a blend per point).
             .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p[0]), hi.max(p[0]))
+                (
+                    if p[0] < lo { p[0] } else { lo },
+                    if p[0] > hi { p[0] } else { hi },
+                )
             });
         if lo > hi {
             return Self::default();
