@@ -8,10 +8,13 @@
 mod data_dir;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use perception::stages::{
+    EuclideanClusterer, IntegralNormals, PlaneFinder, PointsAbove, describe as describe_object,
+    points_above, support_hull,
+};
 use perception::{
-    BaseFrame, EuclideanClusterer, IntegralNormals, NormalParams, Normals, OrganizedCloud,
-    Orientation, Perception, PerceptionParams, PlaneFinder, PointsAbove, describe_object,
-    points_above, read_pcd, support_hull,
+    BaseFrame, NormalParams, Normals, OrganizedCloud, Orientation, Perception, PerceptionParams,
+    read_pcd,
 };
 
 /// The benchmarks' cloud, from the shared research data.

@@ -75,7 +75,8 @@ fn glyph(c: char) -> &'static [&'static str; GLYPH_HEIGHT] {
 }
 
 /// True when `c` has a glyph of its own (lower-case letters have their capital's).
-pub fn has_glyph(c: char) -> bool {
+#[cfg(test)]
+fn has_glyph(c: char) -> bool {
     let c = c.to_ascii_uppercase();
     GLYPHS.iter().any(|(g, _)| *g == c)
 }

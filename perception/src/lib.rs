@@ -39,7 +39,7 @@
 //! assert!((scene.objects[0].height_m - 0.2).abs() < 0.01);
 //! ```
 mod base_frame;
-pub mod bitmap_font;
+mod bitmap_font;
 mod cloud;
 mod clustering;
 mod depth_noise;
@@ -65,9 +65,8 @@ mod tracker;
 #[path = "../../tests/support/memory_cap.rs"]
 mod memory_cap;
 
-pub use base_frame::{BaseFrame, Orientation, UpError, UpSource, estimate_up};
+pub use base_frame::{BaseFrame, Orientation, UpError, UpSource};
 pub use cloud::{CloudError, DepthRange, OrganizedCloud};
-pub use clustering::{ClusterError, EuclideanClusterer};
 pub use depth_noise::DepthNoise;
 pub use depth_png::{
     DepthPngError, IntrinsicsFile, find_intrinsics, read_depth_png, read_depth_png_with_limits,
@@ -76,21 +75,33 @@ pub use depth_png::{
 pub use interfaces::ConvexHull;
 pub use lzf::LzfError;
 pub use message::{FrameStamp, object_message, scene_message, scene_message_with};
-pub use normals::{IntegralNormals, NormalParams, Normals};
-pub use object::{SegmentedObject, describe as describe_object};
+pub use normals::{NormalParams, Normals};
+pub use object::SegmentedObject;
 pub use pcd::{PcdError, parse_pcd, parse_pcd_with_limits, read_pcd};
 pub use perceiver::{Perceiver, Tracking};
 pub use pipeline::{
     DropReason, DroppedSegment, PerceiveError, Perception, PerceptionParams, Scene,
     SegmentationMethod, Support, UnknownSegmentation,
 };
-pub use plane::{NoPlane, PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
+pub use plane::{NoPlane, PlaneFit, PlaneParams, RegionOfInterest};
 pub use render::{
-    Picture, RenderError, Swatch, legend_entries, legend_size, object_colour, render,
-    scale_bar_length, text_scale, write_png,
+    Picture, RenderError, Swatch, legend_size, object_colour, render, text_scale, write_png,
 };
 pub use reprojection::{MAX_SIDE_PX, SENSOR_FOCAL_PX, UnorganizedPoints, reproject};
 pub use segmentation_score::{SegmentationScore, score_segmentation};
-pub use surface_segmentation::{SurfaceParams, SurfaceSegmenter};
-pub use tabletop::{PointsAbove, TabletopParams, points_above, support_hull};
+pub use surface_segmentation::SurfaceParams;
+pub use tabletop::TabletopParams;
 pub use tracker::{Detection, Track, TrackedDetection, Tracker, TrackerCounts, TrackerParams};
+
+/// The pipeline's stages one by one, for the benchmark that times each (`benches/pipeline.rs`).
+/// Not part of the crate's interface: [`Perception`] runs them in order.
+#[doc(hidden)]
+pub mod stages {
+    pub use crate::base_frame::estimate_up;
+    pub use crate::clustering::{ClusterError, EuclideanClusterer};
+    pub use crate::normals::IntegralNormals;
+    pub use crate::object::describe;
+    pub use crate::plane::PlaneFinder;
+    pub use crate::surface_segmentation::SurfaceSegmenter;
+    pub use crate::tabletop::{PointsAbove, points_above, support_hull};
+}

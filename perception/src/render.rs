@@ -146,7 +146,7 @@ fn ink_on(background: [u8; 3]) -> [u8; 3] {
 
 /// The longest of 1 cm, 2 cm, 5 cm … 2 m that is at most `max_px` long at `pixels_per_m`,
 /// with its label; `None` when even 1 cm is longer (or the scale is not a finite positive).
-pub fn scale_bar_length(pixels_per_m: f64, max_px: f64) -> Option<(f64, String)> {
+fn scale_bar_length(pixels_per_m: f64, max_px: f64) -> Option<(f64, String)> {
     if !(pixels_per_m.is_finite() && pixels_per_m > 0.0) {
         return None;
     }
@@ -408,7 +408,7 @@ pub fn render(cloud: &OrganizedCloud, scene: &Scene) -> Picture {
 }
 
 /// The legend of a segmentation picture.
-pub fn legend_entries(scene: &Scene) -> Vec<(Swatch, String)> {
+fn legend_entries(scene: &Scene) -> Vec<(Swatch, String)> {
     let objects = (0..scene.objects.len().min(PALETTE.len()))
         .map(object_colour)
         .collect::<Vec<_>>();
