@@ -391,17 +391,16 @@ impl IntegralNormals {
             let diff = |a: i32, b: i32| a.wrapping_sub(b) as f32;
             let full_valid = diff(bands.strip(VALID, rr), bands.strip(VALID, l));
             let full_edges = diff(bands.strip(EDGES, rr), bands.strip(EDGES, l));
-            let halves = [0, 1, 2, VALID].map(
-                #[inline(always)]
-                |ch| {
-                    [
-                        diff(bands.strip(ch, c), bands.strip(ch, l)),
-                        diff(bands.strip(ch, rr), bands.strip(ch, c + 1)),
-                        diff(bands.upper(ch, rr), bands.upper(ch, l)),
-                        diff(bands.lower(ch, rr), bands.lower(ch, l)),
-                    ]
-                },
-            );
+            // Called four times rather than through `array::map`, which is not inlined here.
+            let half = |ch: usize| {
+                [
+                    diff(bands.strip(ch, c), bands.strip(ch, l)),
+                    diff(bands.strip(ch, rr), bands.strip(ch, c + 1)),
+                    diff(bands.upper(ch, rr), bands.upper(ch, l)),
+                    diff(bands.lower(ch, rr), bands.lower(ch, l)),
+                ]
+            };
+            let halves = [half(0), half(1), half(2), half(VALID)];
             let ok = full_edges == 0.0 && full_valid >= min_valid;
             let n = normal_kernel(halves, [centre.x[c], centre.y[c], centre.z[c]], ok);
             out.nx[start + c] = n[0];
