@@ -56,6 +56,7 @@ mod nodes;
 mod observer;
 pub mod recorder;
 mod registry;
+pub mod remote_leaf;
 mod resources;
 mod run;
 mod script;
@@ -83,6 +84,9 @@ pub use observer::{
 };
 pub use recorder::{RecordError, RecordOptions, RecordSummary, Recorder};
 pub use registry::{Registry, RegistryError, TreeOptions};
+pub use remote_leaf::{
+    Discovered, RemoteLeafModel, discover_remote_leaves, remote_leaves_from_json_file,
+};
 pub use resources::Resources;
 pub use run::{RunOptions, RunOutcome};
 pub use script::ScriptSyntaxError;

@@ -134,6 +134,19 @@ impl Keys {
     pub fn executive_all(&self) -> String {
         self.key("executive/**")
     }
+    /// A remote leaf type's node model (queryable and liveliness token of the process that
+    /// serves it): `nodes/<id>`.
+    pub fn node_model(&self, id: &str) -> String {
+        self.key(&format!("nodes/{id}"))
+    }
+    /// Query: tick or halt a remote leaf (`nodes/<id>/tick`).
+    pub fn node_tick(&self, id: &str) -> String {
+        self.key(&format!("nodes/{id}/tick"))
+    }
+    /// Every remote leaf model: `nodes/*` (discovery).
+    pub fn node_models(&self) -> String {
+        self.key("nodes/*")
+    }
     /// An operator or person speaking on a topic.
     pub fn operator(&self, topic: &str) -> String {
         self.key(&format!("operator/{topic}"))

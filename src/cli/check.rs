@@ -1,5 +1,7 @@
-//! `mantis check TREE…`: validate tree files against the registered node models, and
-//! `mantis check --models`: print those models for Groot2.
+//! `mantis check TREE…`: validate tree files against the registered node models (the
+//! built-ins, the skills, and remote leaves announced over Zenoh with `--connect`/`--listen`
+//! or read with `--remote-models`), and `mantis check --models`: print those models for
+//! Groot2.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -18,11 +20,17 @@ pub struct Args {
     /// With --models: also list the built-in nodes.
     #[arg(long, requires = "models")]
     pub with_builtins: bool,
+    /// Remote leaves: models announced over Zenoh or from a file.
+    #[command(flatten)]
+    pub remote: super::remote_leaves::RemoteLeafArgs,
+    /// Zenoh session options for discovering remote leaves (`mantis/<robot>/nodes/`).
+    #[command(flatten)]
+    pub zenoh: super::ZenohArgs,
 }
 
 /// Runs `mantis check`: 0 when every file is valid, 1 when any has problems (all printed).
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let registry = super::registry();
+    let registry = registry(&args)?;
     if args.models {
         print!("{}", registry.models_xml(args.with_builtins));
     }
@@ -56,5 +64,44 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
+    })
+}
+
+/// The registry to check with: the built-ins and skills, and the remote leaves when some tree
+/// does not check without them (discovered until every tree checks or `--remote-wait` passed).
+fn registry(args: &Args) -> anyhow::Result<executive::Registry> {
+    if args.remote.remote_models.is_none() && !args.zenoh.reaches_other_processes() {
+        return Ok(super::registry());
+    }
+    let keys = args.zenoh.keys()?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()?;
+    let all_check = |registry: &executive::Registry| {
+        let failing = args
+            .trees
+            .iter()
+            .filter(|path| registry.check_file(path, &TreeOptions::default()).is_err())
+            .count();
+        match failing {
+            0 => Ok(()),
+            n => Err(format!("{n} file(s) do not check")),
+        }
+    };
+    runtime.block_on(async {
+        let with = super::remote_leaves::load_with_remote_leaves(
+            &args.remote,
+            &args.zenoh,
+            &keys,
+            "mantis check",
+            all_check,
+        )
+        .await?;
+        if let Some(session) = with.session {
+            let _ = tokio::time::timeout(std::time::Duration::from_secs(5), session.close()).await;
+        }
+        // Files that do not check are checked again by `run`, which prints their problems.
+        Ok(with.registry)
     })
 }

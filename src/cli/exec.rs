@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
 use executive::{
-    MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions, Recorder, RunOptions,
+    MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions, Recorder, Registry, RunOptions,
     SubstitutionRules, TransitionLog, Tree, TreeOptions,
 };
 use interfaces::Keys;
@@ -85,6 +85,9 @@ pub struct Args {
     /// Write every node transition as one JSON object per line (the run's own record).
     #[arg(long, value_name = "FILE.jsonl")]
     pub log_transitions: Option<PathBuf>,
+    /// Remote leaves: models announced over Zenoh or from a file.
+    #[command(flatten)]
+    pub remote: super::remote_leaves::RemoteLeafArgs,
     /// The tree's clock.
     #[arg(long, value_enum, default_value_t = ClockChoice::Auto)]
     pub clock: ClockChoice,
@@ -101,68 +104,75 @@ fn wait_for_services(text: &str) -> Result<Duration, String> {
 }
 
 /// The tree with its initial blackboard written, its options, and that blackboard (written
-/// again into the tree that [`super::exec_robot::connect`] may build anew).
-fn load(args: &Args) -> Result<(Tree, TreeOptions, InitialBlackboard), ExitCode> {
-    let initial =
-        InitialBlackboard::from_args(&args.set, args.blackboard_in.as_deref()).map_err(|e| {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        })?;
-    let (mut tree, options) = load_tree(args)?;
-    initial.apply(&mut tree).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(2)
-    })?;
+/// again into the tree that [`super::exec_robot::connect`] may build anew); the message to
+/// print when it cannot be loaded.
+fn load(
+    args: &Args,
+    registry: &Registry,
+) -> Result<(Tree, TreeOptions, InitialBlackboard), String> {
+    let initial = InitialBlackboard::from_args(&args.set, args.blackboard_in.as_deref())
+        .map_err(|e| format!("error: {e}"))?;
+    let (mut tree, options) = load_tree(args, registry)?;
+    initial
+        .apply(&mut tree)
+        .map_err(|e| format!("error: {e}"))?;
     Ok((tree, options, initial))
 }
 
-fn load_tree(args: &Args) -> Result<(Tree, TreeOptions), ExitCode> {
+fn load_tree(args: &Args, registry: &Registry) -> Result<(Tree, TreeOptions), String> {
     let mut options = TreeOptions::default();
     if let Some(path) = &args.mock {
-        match SubstitutionRules::from_file(path) {
-            Ok(rules) => options = options.with_substitutions(rules),
-            Err(e) => {
-                eprintln!("error: {e}");
-                return Err(ExitCode::from(2));
-            }
-        }
+        let rules = SubstitutionRules::from_file(path).map_err(|e| format!("error: {e}"))?;
+        options = options.with_substitutions(rules);
     }
-    super::registry()
+    registry
         .load_file(&args.tree, &options)
         .map(|tree| {
             super::print_load_warnings(&tree);
             (tree, options.clone())
         })
         .map_err(|e| {
-            eprintln!("{e}");
-            eprintln!(
-                "{}: {} problem(s); not run",
+            format!(
+                "{e}\n{}: {} problem(s); not run",
                 args.tree.display(),
                 e.diagnostics.len()
-            );
-            ExitCode::from(2)
+            )
         })
 }
 
 /// Runs `mantis exec`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let (tree, options, initial) = match load(&args) {
-        Ok(loaded) => loaded,
-        Err(code) => return Ok(code),
-    };
     let keys = args.zenoh.keys()?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
-    let status = runtime.block_on(run_published(&args, &keys, tree, &options, &initial));
+    let status = runtime.block_on(async {
+        let loaded = super::remote_leaves::load_with_remote_leaves(
+            &args.remote,
+            &args.zenoh,
+            &keys,
+            "mantis exec",
+            |registry| load(&args, registry),
+        )
+        .await?;
+        match loaded.loaded {
+            Ok(tree) => run_published(&args, &keys, loaded.registry, loaded.session, tree)
+                .await
+                .map(Some),
+            Err(message) => {
+                eprintln!("{message}");
+                Ok(None)
+            }
+        }
+    });
     // Tasks a frozen peer keeps waiting do not hold the exit up.
     runtime.shutdown_timeout(TEARDOWN_TIMEOUT);
-    let status = status?;
-    Ok(match status {
-        NodeStatus::Failure => ExitCode::from(1),
-        _ => ExitCode::SUCCESS,
+    Ok(match status? {
+        None => ExitCode::from(2),
+        Some(NodeStatus::Failure) => ExitCode::from(1),
+        Some(_) => ExitCode::SUCCESS,
     })
 }
 
@@ -246,17 +256,20 @@ async fn start_recorder(
     Ok(recorder)
 }
 
-/// Opens the session, connects a tree of skills to the robot, publishes (and records) the
+/// Opens the session (unless loading the remote leaves opened it), connects a tree of skills to the robot, publishes (and records) the
 /// run, runs it, reports the outcome, and stops everything; the tree's final status.
 async fn run_published(
     args: &Args,
     keys: &Keys,
-    tree: Tree,
-    options: &TreeOptions,
-    initial: &InitialBlackboard,
+    registry: Registry,
+    session: Option<Session>,
+    (tree, options, initial): (Tree, TreeOptions, InitialBlackboard),
 ) -> anyhow::Result<NodeStatus> {
     let mut signals = StopSignals::install()?;
-    let session = args.zenoh.options().open().await?;
+    let session = match session {
+        Some(session) => session,
+        None => args.zenoh.options().open().await?,
+    };
     // A session that neither listens nor connects (the embedded default) can reach only
     // what runs in this process: nothing to wait for.
     let discovery = if args.zenoh.reaches_other_processes() {
@@ -265,7 +278,7 @@ async fn run_published(
         std::time::Duration::ZERO
     };
     let (mut tree, robot) = super::exec_robot::connect(
-        args.clock, &session, keys, tree, &args.tree, options, discovery,
+        args.clock, &session, keys, &registry, tree, &args.tree, &options, discovery,
     )
     .await?;
     // The same keys were accepted by the tree as first loaded.

@@ -120,6 +120,7 @@ pub async fn connect(
     clock: ClockChoice,
     session: &Session,
     keys: &Keys,
+    registry: &executive::Registry,
     tree: Tree,
     path: &Path,
     options: &TreeOptions,
@@ -146,7 +147,7 @@ pub async fn connect(
     if let Some(clock) = robot_clock(clock, &link).await? {
         options = options.with_clock(clock);
     }
-    let tree = super::registry()
+    let tree = registry
         .load_file(path, &options)
         .map_err(|e| anyhow::anyhow!("{e}"))
         .with_context(|| {

@@ -13,6 +13,7 @@ pub mod perception;
 pub mod perception_ros2;
 pub mod planner;
 mod progress;
+mod remote_leaves;
 pub mod replay;
 mod root_cause;
 pub mod ros2_bag;

@@ -1,0 +1,157 @@
+//! Remote leaves for `check` and `exec`: node models announced over Zenoh by other processes
+//! (docs/remote-leaves.md) or read from a file, registered beside the built-ins and skills.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use executive::{Registry, RemoteLeafModel};
+use interfaces::Keys;
+use interfaces::zenoh::Session;
+
+/// Options of the commands that load trees with remote leaves.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RemoteLeafArgs {
+    /// Remote leaf models from this JSON file (one announcement or an array of them, the
+    /// fields of docs/remote-leaves.md), besides the ones announced over Zenoh.
+    #[arg(long, value_name = "FILE.json")]
+    pub remote_models: Option<PathBuf>,
+    /// When the session listens or connects and the tree uses nodes not known here: look for
+    /// remote leaves announced under `mantis/<robot>/nodes/` up to this long, seconds.
+    #[arg(long, value_name = "SECS", default_value = "3", value_parser = remote_wait)]
+    pub remote_wait: Duration,
+    /// Fail a remote leaf whose process does not reply to a tick within this long, seconds
+    /// (default: the model's `timeout_s`, else 5).
+    #[arg(long, value_name = "SECS", value_parser = remote_timeout)]
+    pub remote_timeout: Option<Duration>,
+}
+
+fn remote_wait(text: &str) -> Result<Duration, String> {
+    super::seconds_up_to_a_day("--remote-wait", text)
+}
+
+fn remote_timeout(text: &str) -> Result<Duration, String> {
+    let d = super::seconds_up_to_a_day("--remote-timeout", text)?;
+    if d.is_zero() {
+        return Err("--remote-timeout must be more than 0 seconds".into());
+    }
+    Ok(d)
+}
+
+/// What [`load_with_remote_leaves`] loaded (or the message of its last failure), the registry
+/// it used last, and the session the remote leaves call over (when it opened one).
+pub(crate) struct WithRemote<T> {
+    pub registry: Registry,
+    pub session: Option<Session>,
+    pub loaded: Result<T, String>,
+}
+
+/// Longest single discovery query.
+const DISCOVERY_QUERY: Duration = Duration::from_secs(1);
+/// Pause between two discovery queries.
+const DISCOVERY_PAUSE: Duration = Duration::from_millis(200);
+
+/// Calls `load` with the registry of the built-ins and skills; when that fails and remote
+/// leaves may help (a models file, or a session that reaches other processes), opens the
+/// session and calls `load` again with the remote leaves added, discovering them again until
+/// `load` succeeds or `--remote-wait` has passed. A failure of `load` is the message in
+/// [`WithRemote::loaded`], for the caller to print.
+///
+/// # Errors
+/// The models file cannot be used, or the Zenoh session does not open.
+pub(crate) async fn load_with_remote_leaves<T>(
+    args: &RemoteLeafArgs,
+    zenoh: &super::ZenohArgs,
+    keys: &Keys,
+    what: &str,
+    mut load: impl FnMut(&Registry) -> Result<T, String>,
+) -> anyhow::Result<WithRemote<T>> {
+    let base = super::registry();
+    let discover = zenoh.reaches_other_processes();
+    if args.remote_models.is_none() {
+        let loaded = load(&base);
+        if loaded.is_ok() || !discover {
+            return Ok(WithRemote {
+                registry: base,
+                session: None,
+                loaded,
+            });
+        }
+    }
+    let from_file = match &args.remote_models {
+        Some(path) => executive::remote_leaves_from_json_file(path).map_err(anyhow::Error::msg)?,
+        None => Vec::new(),
+    };
+    let session = zenoh.options().open().await?;
+    let deadline = Instant::now() + args.remote_wait;
+    loop {
+        let mut found = from_file.clone();
+        let mut problems = Vec::new();
+        if discover {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let wait = left.clamp(Duration::from_millis(50), DISCOVERY_QUERY);
+            match executive::discover_remote_leaves(&session, keys, wait).await {
+                Ok(discovered) => {
+                    let known: Vec<String> = found.iter().map(|m| m.id().to_string()).collect();
+                    found.extend(
+                        discovered
+                            .leaves
+                            .into_iter()
+                            .filter(|m| !known.iter().any(|k| k == m.id())),
+                    );
+                    problems = discovered.problems;
+                }
+                Err(e) => problems.push(e.to_string()),
+            }
+        }
+        let registry = with_remote(
+            &base,
+            &found,
+            &session,
+            keys,
+            args.remote_timeout,
+            &mut problems,
+        );
+        let result = load(&registry);
+        if result.is_ok() || !discover || Instant::now() >= deadline {
+            for p in &problems {
+                eprintln!("warning: remote leaf not used: {p}");
+            }
+            if !found.is_empty() {
+                let names: Vec<String> = found
+                    .iter()
+                    .map(|m| format!("{} ({})", m.id(), m.process))
+                    .collect();
+                eprintln!("{what}: remote leaves: {}", names.join(", "));
+            }
+            return Ok(WithRemote {
+                registry,
+                session: Some(session),
+                loaded: result,
+            });
+        }
+        tokio::time::sleep(DISCOVERY_PAUSE).await;
+    }
+}
+
+/// `base` with the remote leaves `found` registered; a remote ID that `base` already has
+/// (a built-in or a skill) is left out with a problem.
+fn with_remote(
+    base: &Registry,
+    found: &[RemoteLeafModel],
+    session: &Session,
+    keys: &Keys,
+    timeout: Option<Duration>,
+    problems: &mut Vec<String>,
+) -> Registry {
+    let mut registry = base.clone();
+    for leaf in found {
+        if let Err(e) = registry.register_remote(leaf.clone(), session.clone(), keys, timeout) {
+            problems.push(format!(
+                "`{}` of `{}`: {e} (a built-in or a skill has that ID)",
+                leaf.id(),
+                leaf.process
+            ));
+        }
+    }
+    registry
+}
