@@ -1,5 +1,6 @@
 //! `mantis exec TREE [--mock RULES.json] [--blackboard-in FILE.json] [--set KEY=VALUE]…
-//! [--blackboard-out FILE.json] [--record FILE.mcap] [--foxglove] [--groot2 [PORT]]`: run a tree standalone, published for monitors over Zenoh; a tree of skills
+//! [--blackboard-out FILE.json] [--record FILE.mcap] [--foxglove] [--groot2 [PORT]]
+//! [--remote-models FILE.json] [--remote-wait SECS] [--remote-timeout SECS]`: run a tree standalone, published for monitors over Zenoh; a tree of skills
 //! runs against the robot and the services reached over Zenoh (`--connect`, see
 //! [`super::exec_robot`]), on the robot's clock.
 //!
@@ -278,7 +279,16 @@ async fn run_published(
         std::time::Duration::ZERO
     };
     let (mut tree, robot) = super::exec_robot::connect(
-        args.clock, &session, keys, &registry, tree, &args.tree, &options, discovery,
+        args.clock,
+        &session,
+        keys,
+        tree,
+        super::exec_robot::TreeSource {
+            registry: &registry,
+            path: &args.tree,
+        },
+        &options,
+        discovery,
     )
     .await?;
     // The same keys were accepted by the tree as first loaded.

@@ -76,6 +76,16 @@ impl RobotConnection {
     }
 }
 
+/// Where a tree is loaded from again: its file, and the registry that loaded it (built-ins,
+/// skills, remote leaves).
+#[derive(Debug, Clone, Copy)]
+pub struct TreeSource<'a> {
+    /// The registry.
+    pub registry: &'a executive::Registry,
+    /// The tree file.
+    pub path: &'a Path,
+}
+
 /// True when a node of `tree` is a skill that runs as itself (not replaced by a test node).
 fn uses_skills(tree: &Tree, rules: Option<&SubstitutionRules>) -> bool {
     let mut skills_only = executive::Registry::empty();
@@ -120,9 +130,8 @@ pub async fn connect(
     clock: ClockChoice,
     session: &Session,
     keys: &Keys,
-    registry: &executive::Registry,
     tree: Tree,
-    path: &Path,
+    source: TreeSource<'_>,
     options: &TreeOptions,
     discovery: Duration,
 ) -> anyhow::Result<(Tree, Option<RobotConnection>)> {
@@ -147,6 +156,7 @@ pub async fn connect(
     if let Some(clock) = robot_clock(clock, &link).await? {
         options = options.with_clock(clock);
     }
+    let TreeSource { registry, path } = source;
     let tree = registry
         .load_file(path, &options)
         .map_err(|e| anyhow::anyhow!("{e}"))

@@ -493,7 +493,8 @@ mod tests {
 
     #[test]
     fn bad_announcements_say_what_would_be_valid() {
-        let cases: [(fn(&mut Announcement), &str); 6] = [
+        type Change = fn(&mut Announcement);
+        let cases: [(Change, &str); 6] = [
             (|a| a.v = 2, "protocol version 2"),
             (|a| a.id = "a/b".into(), "letters, digits or `_`"),
             (|a| a.kind = "control".into(), "`action` or a `condition`"),
