@@ -25,6 +25,8 @@ enum Command {
     Trials(cli::trials::Args),
     /// Validate behavior-tree files against the registered node models.
     Check(cli::check::Args),
+    /// Write behavior-tree files back as canonical XML, comments kept.
+    Fmt(cli::fmt::Args),
     /// Serve grasp planning over Zenoh until Ctrl-C.
     Planner(cli::planner::Args),
     /// Serve the simulated robot of a scenario over Zenoh, or write a camera snapshot.
@@ -70,6 +72,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cli::run::run(args),
         Command::Trials(args) => cli::trials::run(args),
         Command::Check(args) => cli::check::run(args),
+        Command::Fmt(args) => cli::fmt::run(args),
         Command::Planner(args) => cli::planner::run(args),
         Command::Sim(args) => cli::sim::run(args),
         Command::Exec(args) => cli::exec::run(args),

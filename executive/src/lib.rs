@@ -96,6 +96,7 @@ pub use tree::{NodeDescription, Tree};
 pub use validate::{Diagnostic, LoadError};
 pub use value::{ObjectValue, PortValue, Value, format_double};
 pub use xml::build::CheckSummary;
+pub use xml::format::format_xml;
 
 #[doc(hidden)]
 pub use serde_json;

@@ -5,6 +5,7 @@ pub mod driver_check;
 pub mod eval_seg;
 pub mod exec;
 pub mod exec_robot;
+pub mod fmt;
 mod groot2;
 mod initial_blackboard;
 pub mod monitor;

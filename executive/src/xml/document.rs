@@ -412,7 +412,7 @@ impl<'a> LineIndex<'a> {
 }
 
 /// Deepest element nesting read (keeps the recursive builder and ticks within the stack).
-const MAX_DEPTH: usize = 128;
+pub(crate) const MAX_DEPTH: usize = 128;
 
 fn convert(
     lines: &LineIndex<'_>,

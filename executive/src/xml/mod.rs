@@ -4,3 +4,4 @@ pub(crate) mod build;
 mod construct;
 pub(crate) mod document;
 mod entry_types;
+pub(crate) mod format;
