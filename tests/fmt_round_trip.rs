@@ -95,7 +95,10 @@ fn formatted_trees_load_the_same_keep_comments_and_format_to_themselves() {
         );
         loads += usize::from(original.starts_with('['));
     }
-    eprintln!("{} files, {loads} load as a tree, all the same after mantis fmt", files.len());
+    eprintln!(
+        "{} files, {loads} load as a tree, all the same after mantis fmt",
+        files.len()
+    );
     assert!(loads >= 10);
     let _ = std::fs::remove_dir_all(&mirror);
 }
@@ -113,13 +116,22 @@ fn mantis_fmt_prints_checks_and_rewrites() {
     assert!(printed.status.success());
     let expected = "<root BTCPP_format=\"4\">\n  <!-- keep me -->\n  <BehaviorTree ID=\"M\">\n    <AlwaysSuccess/>\n  </BehaviorTree>\n</root>\n";
     assert_eq!(String::from_utf8_lossy(&printed.stdout), expected);
-    let check = run_bounded(&["fmt", "--check", path], std::time::Duration::from_secs(60));
+    let check = run_bounded(
+        &["fmt", "--check", path],
+        std::time::Duration::from_secs(60),
+    );
     assert_eq!(check.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&check.stdout).contains("not canonical"));
-    let write = run_bounded(&["fmt", "--write", path], std::time::Duration::from_secs(60));
+    let write = run_bounded(
+        &["fmt", "--write", path],
+        std::time::Duration::from_secs(60),
+    );
     assert!(write.status.success());
     assert_eq!(std::fs::read_to_string(&messy).unwrap(), expected);
-    let check = run_bounded(&["fmt", "--check", path], std::time::Duration::from_secs(60));
+    let check = run_bounded(
+        &["fmt", "--check", path],
+        std::time::Duration::from_secs(60),
+    );
     assert_eq!(check.status.code(), Some(0));
     std::fs::write(&messy, "<root>\n  <Sequence>\n</root>\n").unwrap();
     let broken = run_bounded(&["fmt", path], std::time::Duration::from_secs(60));

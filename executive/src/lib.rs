@@ -67,6 +67,7 @@ mod tree;
 mod validate;
 mod value;
 mod xml;
+mod xsd;
 
 pub use clock::{Clock, ManualClock, WallClock};
 pub use groot2::{Groot2Error, Groot2Observer, Groot2Options, Groot2Server};

@@ -1,7 +1,7 @@
 //! `mantis check TREE…`: validate tree files against the registered node models (the
 //! built-ins, the skills, and remote leaves announced over Zenoh with `--connect`/`--listen`
-//! or read with `--remote-models`), and `mantis check --models`: print those models for
-//! Groot2.
+//! or read with `--remote-models`), `mantis check --models`: print those models for
+//! Groot2, and `mantis check --xsd`: print an XML Schema of the tree files they make.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -12,11 +12,15 @@ use executive::TreeOptions;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Tree files (BehaviorTree.CPP v4 XML); every tree in each file is validated.
-    #[arg(required_unless_present = "models")]
+    #[arg(required_unless_present_any = ["models", "xsd"])]
     pub trees: Vec<PathBuf>,
     /// Print the registered node models as Groot2 `<TreeNodesModel>` XML (import it in Groot2).
     #[arg(long)]
     pub models: bool,
+    /// Print an XML Schema (XSD 1.0) of the tree files the registered nodes make (built-ins,
+    /// skills, remote leaves), for editors.
+    #[arg(long, conflicts_with = "models")]
+    pub xsd: bool,
     /// With --models: also list the built-in nodes.
     #[arg(long, requires = "models")]
     pub with_builtins: bool,
@@ -33,6 +37,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let registry = registry(&args)?;
     if args.models {
         print!("{}", registry.models_xml(args.with_builtins));
+    }
+    if args.xsd {
+        print!("{}", registry.xsd());
     }
     let mut failed = false;
     for path in &args.trees {
