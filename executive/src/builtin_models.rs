@@ -2,15 +2,15 @@
 
 use interfaces::NodeStatus;
 
-use crate::model::{NodeKind, NodeModel, PortDirection};
+use crate::model::{NodeModel, PortDirection};
 use crate::registry::Builtin;
 
 fn control(id: &str, description: &str) -> NodeModel {
-    NodeModel::new(NodeKind::Control, id).describe(description)
+    NodeModel::control(id).describe(description)
 }
 
 fn decorator(id: &str, description: &str) -> NodeModel {
-    NodeModel::new(NodeKind::Decorator, id).describe(description)
+    NodeModel::decorator(id).describe(description)
 }
 
 fn loop_model<T: crate::PortValue>(id: &str) -> NodeModel {

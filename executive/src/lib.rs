@@ -46,6 +46,7 @@
 mod blackboard;
 mod builtin_models;
 mod clock;
+mod custom_node;
 pub mod groot2;
 mod leaf;
 mod mock;
@@ -70,6 +71,7 @@ mod xml;
 mod xsd;
 
 pub use clock::{Clock, ManualClock, WallClock};
+pub use custom_node::{Children, CustomNode};
 pub use groot2::{Groot2Error, Groot2Observer, Groot2Options, Groot2Server};
 pub use interfaces::NodeStatus;
 pub use leaf::{IntoLeafStatus, LeafContext, LeafError, LeafInputs, PortError};

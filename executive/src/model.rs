@@ -139,6 +139,16 @@ impl NodeModel {
         Self::new(NodeKind::Action, id)
     }
 
+    /// A control model (children: one or more), for [`Registry::register_custom`](crate::Registry::register_custom).
+    pub fn control(id: &str) -> Self {
+        Self::new(NodeKind::Control, id)
+    }
+
+    /// A decorator model (exactly one child), for [`Registry::register_custom`](crate::Registry::register_custom).
+    pub fn decorator(id: &str) -> Self {
+        Self::new(NodeKind::Decorator, id)
+    }
+
     /// A condition model.
     pub fn condition(id: &str) -> Self {
         Self::new(NodeKind::Condition, id)

@@ -6,6 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use crate::clock::{Clock, WallClock};
+use crate::custom_node::{CustomNode, CustomNodeFactory};
 use crate::leaf::{
     AsyncLeafFn, IntoLeafStatus, LeafContext, LeafInputs, SyncLeafFn, async_leaf_fn,
     async_leaf_with_inputs, sync_leaf_fn,
@@ -62,6 +63,7 @@ pub(crate) enum Implementation {
     Builtin(Builtin),
     Async(AsyncLeafFn),
     Sync(SyncLeafFn),
+    Custom(CustomNodeFactory),
 }
 
 /// A registration that cannot be made.
@@ -76,6 +78,16 @@ pub enum RegistryError {
         "node `{id}` is registered as a leaf but its model says {kind}; use NodeModel::action or NodeModel::condition"
     )]
     NotALeaf {
+        /// The ID.
+        id: String,
+        /// The model's kind.
+        kind: &'static str,
+    },
+    /// Custom nodes must be controls or decorators.
+    #[error(
+        "node `{id}` is registered as a control or decorator but its model says {kind}; use NodeModel::control or NodeModel::decorator (leaves: register_async or register_sync)"
+    )]
+    NotStructural {
         /// The ID.
         id: String,
         /// The model's kind.
@@ -226,6 +238,34 @@ impl Registry {
         R: IntoLeafStatus,
     {
         self.insert_leaf(model, Implementation::Sync(sync_leaf_fn(run)))
+    }
+
+    /// Registers a control or decorator node (as its model says): `make` creates the node's
+    /// [`CustomNode`] for each node of a tree that uses it. Loading checks its children (at
+    /// least one for a control, exactly one for a decorator) and ports as for the built-ins;
+    /// the engine halts and resets its children when it completes or is halted.
+    pub fn register_custom<F, N>(
+        &mut self,
+        model: NodeModel,
+        make: F,
+    ) -> Result<&mut Self, RegistryError>
+    where
+        F: Fn() -> N + Send + Sync + 'static,
+        N: CustomNode,
+    {
+        if !matches!(model.kind, NodeKind::Control | NodeKind::Decorator) {
+            return Err(RegistryError::NotStructural {
+                id: model.id,
+                kind: model.kind.as_str(),
+            });
+        }
+        if self.entries.contains_key(&model.id) {
+            return Err(RegistryError::Duplicate(model.id));
+        }
+        let factory: CustomNodeFactory = Arc::new(move || Box::new(make()) as Box<dyn CustomNode>);
+        self.entries
+            .insert(model.id.clone(), (model, Implementation::Custom(factory)));
+        Ok(self)
     }
 
     /// Registers enum names that scripts and integer ports understand (`RED` → 0 …).

@@ -177,6 +177,7 @@ impl Tree {
             Behavior::Sync(_) => self.tick_sync_leaf(id),
             Behavior::Async(_) => self.tick_async_leaf(id),
             Behavior::Test(_) => self.tick_test_leaf(id),
+            Behavior::Custom(_) => self.tick_custom(id),
         }
     }
 
@@ -336,6 +337,7 @@ impl Tree {
             Behavior::Loop(l) => l.child_running = false,
             Behavior::EntryUpdated(e) => e.child_running = false,
             Behavior::Async(_) => return self.cancel_async_leaf(id),
+            Behavior::Custom(_) => return self.halt_custom(id),
             Behavior::Test(t) => t.deadline = None,
             _ => {}
         }

@@ -187,4 +187,6 @@ pub(crate) enum Behavior {
     Sync(Box<SyncLeaf>),
     Async(Box<AsyncLeaf>),
     Test(Box<TestLeaf>),
+    /// A control or decorator registered from Rust.
+    Custom(Box<crate::custom_node::CustomState>),
 }

@@ -364,6 +364,12 @@ impl<'a> Builder<'a> {
                 run: Arc::clone(run),
                 ctx: self.leaf_context(path, bindings, inputs),
             })),
+            Implementation::Custom(make) => {
+                Behavior::Custom(Box::new(crate::custom_node::CustomState {
+                    node: make(),
+                    ctx: self.leaf_context(path, bindings, inputs),
+                }))
+            }
         }
     }
 
