@@ -176,6 +176,19 @@ impl Registry {
         r
     }
 
+    fn insert(
+        &mut self,
+        model: NodeModel,
+        implementation: Implementation,
+    ) -> Result<&mut Self, RegistryError> {
+        if self.entries.contains_key(&model.id) {
+            return Err(RegistryError::Duplicate(model.id));
+        }
+        self.entries
+            .insert(model.id.clone(), (model, implementation));
+        Ok(self)
+    }
+
     fn insert_leaf(
         &mut self,
         model: NodeModel,
@@ -187,12 +200,7 @@ impl Registry {
                 kind: model.kind.as_str(),
             });
         }
-        if self.entries.contains_key(&model.id) {
-            return Err(RegistryError::Duplicate(model.id));
-        }
-        self.entries
-            .insert(model.id.clone(), (model, implementation));
-        Ok(self)
+        self.insert(model, implementation)
     }
 
     /// Registers an async leaf (action or condition, as its model says): `run` is called
@@ -259,13 +267,8 @@ impl Registry {
                 kind: model.kind.as_str(),
             });
         }
-        if self.entries.contains_key(&model.id) {
-            return Err(RegistryError::Duplicate(model.id));
-        }
         let factory: CustomNodeFactory = Arc::new(move || Box::new(make()) as Box<dyn CustomNode>);
-        self.entries
-            .insert(model.id.clone(), (model, Implementation::Custom(factory)));
-        Ok(self)
+        self.insert(model, Implementation::Custom(factory))
     }
 
     /// Registers enum names that scripts and integer ports understand (`RED` → 0 …).

@@ -294,8 +294,17 @@ impl RemoteLink {
                 bytes.len()
             ));
         }
-        let raw = interfaces::service::call_raw(&self.session, &self.tick_key, bytes, self.timeout)
+        // In a task of its own: a halt drops the leaf's future, and the query then still
+        // takes its reply (or times out) instead of leaving Zenoh a closed channel to send to.
+        let runtime = tokio::runtime::Handle::try_current()
+            .map_err(|e| format!("{}: remote leaves run on a tokio runtime: {e}", self.who()))?;
+        let (session, key, timeout) = (self.session.clone(), self.tick_key.clone(), self.timeout);
+        let call = runtime.spawn(async move {
+            interfaces::service::call_raw(&session, &key, bytes, timeout).await
+        });
+        let raw = call
             .await
+            .map_err(|e| format!("{}: {what}: the call's task ended: {e}", self.who()))?
             .map_err(|e| match e {
                 interfaces::CallError::Timeout { .. } => format!(
                     "{}: no reply to {what} within {} ms",
