@@ -209,7 +209,9 @@ fn killing_the_python_process_fails_the_leaf_naming_it_within_its_timeout() {
         "{line}"
     );
     assert!(
-        line.contains("the process is gone") || line.contains("no reply to tick"),
+        line.contains("the process is gone")
+            || line.contains("the process is not running")
+            || line.contains("no reply to tick"),
         "{line}"
     );
     // The bound is the leaf's behaviour (its reply timeout), not a speed claim: the slack is

@@ -312,7 +312,7 @@ impl RemoteLink {
                     self.timeout.as_millis()
                 ),
                 interfaces::CallError::NoService { key } => format!(
-                    "{}: the process is gone (nothing serves `{key}` any more)",
+                    "{}: the process is not running (nothing serves `{key}`)",
                     self.who()
                 ),
                 other => format!("{}: {what}: {other}", self.who()),
