@@ -288,6 +288,27 @@ fn check_validates_against_the_announced_models_and_a_models_file() {
         "{stdout}"
     );
 
+    // The announced model is among the printed ones.
+    let models_out = run_bounded(
+        &[
+            "check",
+            "--models",
+            "--connect",
+            &skill.endpoint,
+            "--robot",
+            "pycheck",
+        ],
+        LIMIT,
+    );
+    let printed_models = text(&models_out.stdout);
+    assert!(models_out.status.success(), "{printed_models}");
+    assert!(
+        printed_models.contains("<Action ID=\"Countdown\">")
+            && printed_models
+                .contains("<input_port name=\"seconds\" type=\"double\" default=\"1.0\">"),
+        "{printed_models}"
+    );
+
     // The same from the model printed to a file, without Zenoh.
     let models = temp_path("countdown-model.json");
     let printed = Command::new(python())

@@ -75,7 +75,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// The registry to check with: the built-ins and skills, and the remote leaves when some tree
-/// does not check without them (discovered until every tree checks or `--remote-wait` passed).
+/// does not check without them or the models are printed (discovered until every tree checks
+/// or `--remote-wait` passed).
 fn registry(args: &Args) -> anyhow::Result<executive::Registry> {
     if args.remote.remote_models.is_none() && !args.zenoh.reaches_other_processes() {
         return Ok(super::registry());
@@ -102,6 +103,7 @@ fn registry(args: &Args) -> anyhow::Result<executive::Registry> {
             &args.zenoh,
             &keys,
             "mantis check",
+            args.models || args.xsd,
             all_check,
         )
         .await?;

@@ -155,6 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             &args.zenoh,
             &keys,
             "mantis exec",
+            false,
             |registry| load(&args, registry),
         )
         .await?;

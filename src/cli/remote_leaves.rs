@@ -50,10 +50,10 @@ const DISCOVERY_QUERY: Duration = Duration::from_secs(1);
 /// Pause between two discovery queries.
 const DISCOVERY_PAUSE: Duration = Duration::from_millis(200);
 
-/// Calls `load` with the registry of the built-ins and skills; when that fails and remote
-/// leaves may help (a models file, or a session that reaches other processes), opens the
-/// session and calls `load` again with the remote leaves added, discovering them again until
-/// `load` succeeds or `--remote-wait` has passed. A failure of `load` is the message in
+/// Calls `load` with the registry of the built-ins and skills; when that fails (or `always`,
+/// for printing every model) and remote leaves may help (a models file, or a session that
+/// reaches other processes), opens the session and calls `load` again with the remote leaves
+/// added, discovering them again until `load` succeeds or `--remote-wait` has passed. A failure of `load` is the message in
 /// [`WithRemote::loaded`], for the caller to print.
 ///
 /// # Errors
@@ -63,11 +63,12 @@ pub(crate) async fn load_with_remote_leaves<T>(
     zenoh: &super::ZenohArgs,
     keys: &Keys,
     what: &str,
+    always: bool,
     mut load: impl FnMut(&Registry) -> Result<T, String>,
 ) -> anyhow::Result<WithRemote<T>> {
     let base = super::registry();
     let discover = zenoh.reaches_other_processes();
-    if args.remote_models.is_none() {
+    if args.remote_models.is_none() && !(always && discover) {
         let loaded = load(&base);
         if loaded.is_ok() || !discover {
             return Ok(WithRemote {
