@@ -46,6 +46,7 @@
 mod blackboard;
 mod builtin_models;
 mod clock;
+mod custom_node;
 pub mod groot2;
 mod leaf;
 mod mock;
@@ -56,6 +57,7 @@ mod nodes;
 mod observer;
 pub mod recorder;
 mod registry;
+pub mod remote_leaf;
 mod resources;
 mod run;
 mod script;
@@ -66,8 +68,10 @@ mod tree;
 mod validate;
 mod value;
 mod xml;
+mod xsd;
 
 pub use clock::{Clock, ManualClock, WallClock};
+pub use custom_node::{Children, CustomNode};
 pub use groot2::{Groot2Error, Groot2Observer, Groot2Options, Groot2Server};
 pub use interfaces::NodeStatus;
 pub use leaf::{IntoLeafStatus, LeafContext, LeafError, LeafInputs, PortError};
@@ -83,6 +87,9 @@ pub use observer::{
 };
 pub use recorder::{RecordError, RecordOptions, RecordSummary, Recorder};
 pub use registry::{Registry, RegistryError, TreeOptions};
+pub use remote_leaf::{
+    Discovered, RemoteLeafModel, discover_remote_leaves, remote_leaves_from_json_file,
+};
 pub use resources::Resources;
 pub use run::{RunOptions, RunOutcome};
 pub use script::ScriptSyntaxError;
@@ -92,6 +99,7 @@ pub use tree::{NodeDescription, Tree};
 pub use validate::{Diagnostic, LoadError};
 pub use value::{ObjectValue, PortValue, Value, format_double};
 pub use xml::build::CheckSummary;
+pub use xml::format::format_xml;
 
 #[doc(hidden)]
 pub use serde_json;
