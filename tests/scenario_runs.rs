@@ -160,11 +160,12 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
     }
 }
 
-/// The pen (12 mm across, lying on the table) is held by the finger tips of a 45° top grasp:
-/// a contact patch of 3–6 mm each way, at the simulator's 5 mm minimum; it fails a few of its
-/// ten trials (the README says why); every failure after retries is the pen.
+/// The pen (12 mm across, lying on the table) is the thin object: its top grasp brings the
+/// finger tips down to 2 mm above the table so the pads reach its widest part; it may still
+/// miss one or two of its ten trials (the README says why); every failure after retries is
+/// the pen.
 #[test]
-fn table_ii_with_the_full_system_holds_at_least_77_of_80_grasps() {
+fn table_ii_with_the_full_system_holds_at_least_79_of_80_grasps() {
     let (code, json) = run(&scenario("grasp_robustness"), None);
     assert_eq!(json["trials"], 80, "{json}");
     let ok = json["successes"].as_u64().unwrap();
@@ -175,8 +176,8 @@ fn table_ii_with_the_full_system_holds_at_least_77_of_80_grasps() {
         .iter()
         .filter(|r| r["success"] != true)
         .collect();
-    assert!(ok >= 77, "{ok} of 80 held; failures: {failed:?}");
-    assert!(first >= 75, "{first} of 80 held at the first attempt");
+    assert!(ok >= 79, "{ok} of 80 held; failures: {failed:?}");
+    assert!(first >= 77, "{first} of 80 held at the first attempt");
     assert!(failed.iter().all(|r| r["object"] == "pen"), "{failed:?}");
     assert_eq!(code, 0);
     let rows = json["table"].as_array().unwrap();

@@ -82,9 +82,13 @@ pub struct GripperGeometry {
     pub finger_length_m: f64,
     /// Preferred grasp width, metres (0.08 in the paper).
     pub preferred_width_m: f64,
-    /// r_g: radius of the circle around the grasp position that must be free of obstacles,
-    /// metres; the seed paper sets it to the open gripper's largest diameter.
-    pub open_radius_m: f64,
+    /// Thickness of each finger across the closing direction, metres.
+    pub finger_thickness_m: f64,
+    /// Depth of the palm behind the fingers along the approach, metres.
+    pub palm_depth_m: f64,
+    /// Clearance the open gripper keeps from obstacles while it moves from the pre-grasp to
+    /// the grasp (perception and execution error), metres.
+    pub clearance_m: f64,
 }
 
 /// Weights of the ranking criteria (seed paper, Sec. V-B.3); the score is their weighted mean.
@@ -132,11 +136,9 @@ impl RobotGeometry {
     /// (grasps from the floor) and 1.35 m (a 1.0 m shelf); the defaults place them for a lift
     /// of 0.60 m (shoulder height 1.05 m, 0.3 m above a 0.75 m table).
     ///
-    /// The collision shapes are chosen so that the planner's 2-D checks contain the open
-    /// gripper swept along its approach: `open_radius_m` r_g = 0.14 m is the open gripper's
-    /// largest diameter as the seed paper sets it (0.12 m opening plus two 0.01 m fingers), and
-    /// the forearm cone opens α = 65° so that, beyond r_g, it still covers the open gripper's
-    /// 0.07 m half-width over the 0.1 m approach (tan 32.5° × 0.12 m ≥ 0.07 m).
+    /// The planner's 2-D checks contain the open gripper swept along its approach: its
+    /// footprint (0.12 m opening, 0.015 m fingers, 0.03 m palm) swept from the pre-grasp to the
+    /// grasp with 0.01 m clearance, and the forearm cone of opening α = 65° behind the grasp.
     pub fn cosero() -> Self {
         let lift_m = 0.60;
         let shoulder_height_over_lift_m = 0.45;
@@ -165,7 +167,9 @@ impl RobotGeometry {
                 height_m: 0.05,
                 finger_length_m: 0.08,
                 preferred_width_m: 0.08,
-                open_radius_m: 0.14,
+                finger_thickness_m: 0.015,
+                palm_depth_m: 0.03,
+                clearance_m: 0.01,
             },
             weights: RankingWeights {
                 center_distance: 1.0,
@@ -254,7 +258,9 @@ impl RobotGeometry {
         positive("gripper.height_m", g.height_m)?;
         positive("gripper.finger_length_m", g.finger_length_m)?;
         positive("gripper.preferred_width_m", g.preferred_width_m)?;
-        positive("gripper.open_radius_m", g.open_radius_m)?;
+        positive("gripper.finger_thickness_m", g.finger_thickness_m)?;
+        non_negative("gripper.palm_depth_m", g.palm_depth_m)?;
+        non_negative("gripper.clearance_m", g.clearance_m)?;
         let w = &self.weights;
         non_negative("weights.center_distance", w.center_distance)?;
         non_negative("weights.width", w.width)?;

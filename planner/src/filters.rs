@@ -5,7 +5,8 @@
 //! Collisions are checked against the obstacle points projected into the horizontal plane:
 //! no point within the upper-arm length r_u of the shoulder, none inside the cone of opening
 //! α and length r_f behind the grasp (extended towards the robot's centre to cover the
-//! reaching motion), none within r_g of the grasp position.
+//! reaching motion), none in the footprint of the open gripper swept from the pre-grasp to the
+//! grasp.
 
 use interfaces::{Arm, ArmGeometry, GraspKind, GripperGeometry, RejectReason, RobotGeometry};
 
@@ -102,9 +103,32 @@ pub(crate) fn forearm_clear(
     !grid.any_in_polygon(&forearm_region(c, arm, robot_center_m))
 }
 
-/// True when no obstacle lies within r_g of the grasp position.
+/// The footprint of the open gripper swept from the pre-grasp to the grasp, grown by its
+/// clearance: at each end the fingers (±half length along the approach, projected with the
+/// pitch, plus the palm behind them) and the opening with both fingers across it.
+pub(crate) fn gripper_region(c: &Candidate, gripper: &GripperGeometry) -> ConvexPolygon {
+    let [ax, ay] = c.approach_xy();
+    let (sp, cp) = c.pitch_rad.sin_cos();
+    let (half_l, half_h) = (0.5 * gripper.finger_length_m, 0.5 * gripper.height_m);
+    let slant = half_h * sp.abs();
+    let front = half_l * cp + slant + gripper.clearance_m;
+    let back = (half_l + gripper.palm_depth_m) * cp + slant + gripper.clearance_m;
+    let across = 0.5 * gripper.max_opening_m + gripper.finger_thickness_m + gripper.clearance_m;
+    let mut corners = Vec::with_capacity(8);
+    for p in [c.grasp_m, c.pregrasp_m] {
+        for (along, side) in [(front, 1.0), (front, -1.0), (-back, 1.0), (-back, -1.0)] {
+            corners.push([
+                p[0] + along * ax - side * across * ay,
+                p[1] + along * ay + side * across * ax,
+            ]);
+        }
+    }
+    ConvexPolygon::hull(corners)
+}
+
+/// True when no obstacle lies in the swept footprint of the open gripper.
 pub(crate) fn gripper_clear(grid: &ObstacleGrid, c: &Candidate, gripper: &GripperGeometry) -> bool {
-    !grid.any_in_disk(c.grasp_xy(), gripper.open_radius_m)
+    !grid.any_in_polygon(&gripper_region(c, gripper))
 }
 
 /// The first feasibility filter the candidate fails, in the order excluded kind, grasp
@@ -138,11 +162,14 @@ pub(crate) fn collision_bounds(
 ) -> ([f64; 2], [f64; 2]) {
     let arm = geometry.arm(c.arm);
     let [sx, sy, _] = arm.shoulder_base_m;
-    let [gx, gy] = c.grasp_xy();
-    let (r_u, r_g) = (arm.upper_arm_m, geometry.gripper.open_radius_m);
-    let mut lo = [(sx - r_u).min(gx - r_g), (sy - r_u).min(gy - r_g)];
-    let mut hi = [(sx + r_u).max(gx + r_g), (sy + r_u).max(gy + r_g)];
-    if let Some((plo, phi)) = forearm_region(c, arm, robot_center_m).bounds() {
+    let r_u = arm.upper_arm_m;
+    let mut lo = [sx - r_u, sy - r_u];
+    let mut hi = [sx + r_u, sy + r_u];
+    let regions = [
+        forearm_region(c, arm, robot_center_m),
+        gripper_region(c, &geometry.gripper),
+    ];
+    for (plo, phi) in regions.iter().filter_map(ConvexPolygon::bounds) {
         for k in 0..2 {
             lo[k] = lo[k].min(plo[k]);
             hi[k] = hi[k].max(phi[k]);
@@ -292,22 +319,22 @@ mod tests {
     }
 
     #[test]
-    fn gripper_circle_has_radius_r_g() {
+    fn gripper_footprint_is_the_open_gripper_swept_from_the_pregrasp() {
         let gripper = RobotGeometry::cosero().gripper;
         let c = forward_grasp();
-        assert!(!gripper_clear(
-            &grid(&[[0.45, -0.2 + 0.139, 0.8]]),
-            &c,
-            &gripper
-        ));
-        assert!(gripper_clear(
-            &grid(&[[0.45, -0.2 + 0.141, 0.8]]),
-            &c,
-            &gripper
-        ));
+        let clear = |p: [f32; 3]| gripper_clear(&grid(&[p]), &c, &gripper);
+        // Across: 0.06 opening half + 0.015 finger + 0.01 clearance = 0.085 m.
+        assert!(!clear([0.45, -0.2 + 0.084, 0.8]), "beside the left finger");
+        assert!(clear([0.45, -0.2 + 0.086, 0.8]), "past the left finger");
+        assert!(!clear([0.45, -0.2 - 0.084, 0.8]), "beside the right finger");
+        // Ahead: 0.04 half finger + 0.01 clearance beyond the grasp centre.
+        assert!(!clear([0.499, -0.2, 0.8]), "at the finger tips");
+        assert!(clear([0.501, -0.2, 0.8]), "beyond the finger tips");
+        // Behind: the palm at the pre-grasp, 0.1 m back, 0.04 + 0.03 + 0.01 behind it.
         assert!(
-            !gripper_clear(&grid(&[[0.58, -0.2, 0.8]]), &c, &gripper),
-            "in front, inside r_g"
+            !clear([0.35 - 0.079, -0.2, 0.8]),
+            "behind the palm at the pre-grasp"
         );
+        assert!(clear([0.35 - 0.081, -0.2, 0.8]), "behind the swept palm");
     }
 }

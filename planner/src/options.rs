@@ -23,6 +23,13 @@ pub struct PlannerOptions {
     pub top_grasp_depth_m: f64,
     /// Finger tips of a top grasp stay this far above the support, metres (0.005).
     pub top_tip_clearance_m: f64,
+    /// Objects no taller than this are thin: the finger tips of their top grasps come down to
+    /// `thin_top_tip_clearance_m` instead, metres (0.03).
+    pub thin_object_height_m: f64,
+    /// Finger tips of a top grasp on a thin object stay this far above the support, metres
+    /// (0.002): low enough that the pads, not only the tips, reach the object's widest part
+    /// (a 12 mm pen's faces within the friction cone span 3.3–8.7 mm above the table).
+    pub thin_top_tip_clearance_m: f64,
     /// The robot's centre in the base frame, `[x, y]` metres: the forearm cone is extended
     /// towards it to cover the reaching motion (the base origin).
     pub robot_center_m: [f64; 2],
@@ -48,6 +55,8 @@ impl Default for PlannerOptions {
             side_bias: 0.15,
             top_grasp_depth_m: 0.03,
             top_tip_clearance_m: 0.005,
+            thin_object_height_m: 0.03,
+            thin_top_tip_clearance_m: 0.002,
             robot_center_m: [0.0, 0.0],
             obstacle_cell_m: 0.025,
             max_contact_angle_rad: 20f64.to_radians(),
@@ -84,6 +93,8 @@ impl PlannerOptions {
             ("side_bias", self.side_bias),
             ("top_grasp_depth_m", self.top_grasp_depth_m),
             ("top_tip_clearance_m", self.top_tip_clearance_m),
+            ("thin_object_height_m", self.thin_object_height_m),
+            ("thin_top_tip_clearance_m", self.thin_top_tip_clearance_m),
         ];
         for (field, v) in finite_non_negative {
             if !(v.is_finite() && v >= 0.0) {

@@ -114,7 +114,7 @@ impl Realizer<'_> {
     /// grasp the pre-grasp distance further in, half the gripper height plus the clearance
     /// above the support. Top grasps: pitched down, the lowest corner of the finger tips on the
     /// anchor, `top_grasp_depth_m` below the object's top but `top_tip_clearance_m` above the
-    /// support; the pre-grasp on the approach line, the pre-grasp distance above the object
+    /// support (`thin_top_tip_clearance_m` for a thin object); the pre-grasp on the approach line, the pre-grasp distance above the object
     /// and at least that above the support. Both are then moved across the closing direction
     /// to the middle of the object between the fingers.
     pub(crate) fn realize(
@@ -183,10 +183,15 @@ impl Realizer<'_> {
     fn top_poses(&self, anchor: [f64; 2], x: [f64; 2]) -> ([f64; 3], [f64; 3], f64, f64) {
         let (fp, g) = (self.fp, self.geometry);
         let pitch = g.top_grasp_pitch_rad;
+        let tip_clearance_m = if fp.height_m <= self.opts.thin_object_height_m {
+            self.opts.thin_top_tip_clearance_m
+        } else {
+            self.opts.top_tip_clearance_m
+        };
         let (sp, cp) = pitch.sin_cos();
         let (half_l, half_h) = (0.5 * g.gripper.finger_length_m, 0.5 * g.gripper.height_m);
-        let corner_z = (fp.top_z_m() - self.opts.top_grasp_depth_m)
-            .max(fp.support_z_m + self.opts.top_tip_clearance_m);
+        let corner_z =
+            (fp.top_z_m() - self.opts.top_grasp_depth_m).max(fp.support_z_m + tip_clearance_m);
         // corner = grasp + half_l·x3 − half_h·z3, x3 = (cp·x, −sp), z3 = (sp·x, cp).
         let back = -half_l * cp + half_h * sp;
         let grasp = [
@@ -322,6 +327,38 @@ mod tests {
         let dz = c.pregrasp_m[2] - c.grasp_m[2];
         let dxy = (c.pregrasp_m[0] - c.grasp_m[0]).hypot(c.pregrasp_m[1] - c.grasp_m[1]);
         assert!((dz - dxy).abs() < 1e-9 && dz > 0.0);
+    }
+
+    /// The lowest corner of a top grasp's finger tips above the support, metres.
+    fn tip_corner_above_support_m(fp: &Footprint) -> f64 {
+        let geometry = RobotGeometry::cosero();
+        let opts = PlannerOptions::default();
+        let r = Realizer {
+            fp,
+            geometry: &geometry,
+            opts: &opts,
+        };
+        let top = samples(fp, &geometry, &opts)
+            .into_iter()
+            .find(|s| matches!(s, Sample::Top { .. }))
+            .unwrap();
+        let c = r.realize(&top, Arm::Right, top.yaw_rad(), false);
+        let (sp, cp) = c.pitch_rad.sin_cos();
+        let g = geometry.gripper;
+        // corner = grasp + L/2 · x (pitched down) − h/2 · z.
+        c.grasp_m[2] - 0.5 * g.finger_length_m * sp - 0.5 * g.height_m * cp - fp.support_z_m
+    }
+
+    #[test]
+    fn thin_objects_get_their_top_grasp_tips_lower() {
+        let mut pen = long_box();
+        pen.height_m = 0.012;
+        let thin = tip_corner_above_support_m(&pen);
+        assert!((thin - 0.002).abs() < 1e-9, "{thin}");
+        let mut low_box = long_box();
+        low_box.height_m = 0.031;
+        let not_thin = tip_corner_above_support_m(&low_box);
+        assert!((not_thin - 0.005).abs() < 1e-9, "{not_thin}");
     }
 
     #[test]

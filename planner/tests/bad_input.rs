@@ -122,9 +122,9 @@ fn negative_geometry_and_bad_options_are_named() {
     let e = plan(&small_box(0.42), &[], 0.75, &g, &PlannerOptions::default()).unwrap_err();
     assert!(e.to_string().contains("right.upper_arm_m"), "{e}");
     let mut g = RobotGeometry::cosero();
-    g.gripper.open_radius_m = -0.01;
+    g.gripper.finger_thickness_m = -0.01;
     let e = plan(&small_box(0.42), &[], 0.75, &g, &PlannerOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("gripper.open_radius_m"), "{e}");
+    assert!(e.to_string().contains("gripper.finger_thickness_m"), "{e}");
     let opts = PlannerOptions {
         top_candidates_per_axis: 0,
         ..Default::default()

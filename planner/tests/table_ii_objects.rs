@@ -19,7 +19,7 @@ use planner::{PlannerOptions, plan};
 /// Other things on the table: a can to the left of the spot and a box behind it.
 fn distractors() -> Vec<Item> {
     vec![
-        can("can", [0.47, -0.01], 0.033, 0.12),
+        can("can", [0.47, -0.06], 0.033, 0.12),
         block("box", [0.74, -0.24], [0.12, 0.08, 0.15], 0.3),
     ]
 }
