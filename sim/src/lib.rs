@@ -43,6 +43,7 @@
 mod clock;
 mod commands;
 mod convert;
+mod execution_error;
 mod noise;
 mod operator;
 pub mod physics;
@@ -57,6 +58,7 @@ pub mod snapshot;
 pub mod world;
 
 pub use clock::{Clock, MAX_SPEED, MAX_TIME_LIMIT_S};
+pub use execution_error::{ArmPoseError, ExecutionError};
 pub use noise::NoiseModel;
 pub use operator::OperatorScript;
 pub use realtime::WATCHDOG_RANGE_MS;

@@ -32,6 +32,8 @@ pub struct Simulation {
     pub(crate) settings: SimSettings,
     pub(crate) seed: u64,
     pub(crate) localisation_rng: ChaCha8Rng,
+    /// Draws the execution error of each motion.
+    pub(crate) execution_rng: ChaCha8Rng,
     sequence: u64,
     /// Scripted operator messages.
     pub operator: OperatorScript,
@@ -60,6 +62,7 @@ impl Simulation {
             settings,
             seed,
             localisation_rng: ChaCha8Rng::seed_from_u64(seed ^ 0x10CA_715E),
+            execution_rng: ChaCha8Rng::seed_from_u64(seed ^ 0xE7EC_E770),
             sequence: 0,
             operator: OperatorScript::new(&scenario.file.operator),
             score_sheet: ScoreSheet::from_scenario(&scenario.file),
@@ -147,7 +150,7 @@ impl Simulation {
             let grasp = r.t_map_grasp(arm);
             let d = a.displacement_m;
             ArmState {
-                ee_pose: pose_from_iso(&a.t_base_grasp_actual()),
+                ee_pose: pose_from_iso(&a.t_base_grasp_reported()),
                 shoulder_base_m: [f64::from(s.x), f64::from(s.y), f64::from(s.z)],
                 gripper_width_m: f64::from(a.width_m),
                 holding: a.held.is_some(),

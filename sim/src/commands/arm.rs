@@ -121,10 +121,17 @@ impl Simulation {
             self.slip_if_marked(arm);
         }
         let path = ArmPath::new(start, target, cmd, self.limits.wrist_radps);
+        let error0 = self.world.robot.arm(arm).pose_error;
+        let error1 = self
+            .settings
+            .execution_error()
+            .draw_arm(&mut self.execution_rng);
         let robot0 = self.world.robot.clone();
         let at = |s: f32| {
             let mut r: Robot = robot0.clone();
-            r.arm_mut(arm).t_base_grasp = path.pose_at(s);
+            let a = r.arm_mut(arm);
+            a.t_base_grasp = path.pose_at(s);
+            a.pose_error = error0.lerp(&error1, s);
             r
         };
         let motion = Motion {
@@ -134,7 +141,9 @@ impl Simulation {
         };
         let fraction = self.run_fraction(path.duration_s());
         let result = self.sweep_part(&motion, fraction);
-        self.world.robot.arm_mut(arm).t_base_grasp = path.pose_at(result.s_stop);
+        let a = self.world.robot.arm_mut(arm);
+        a.t_base_grasp = path.pose_at(result.s_stop);
+        a.pose_error = error0.lerp(&error1, result.s_stop);
         self.world.sync_held();
         let outcome = self.sweep_outcome(&result, &format!("cmd/arm {arm}"));
         let outcome = self.part_outcome(outcome, fraction);

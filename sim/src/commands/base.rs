@@ -15,6 +15,15 @@ use crate::world::draw_localisation_error;
 /// Lever arm that converts turning into travel of the farthest piece, metres.
 const TURN_LEVER_M: f32 = 0.8;
 
+/// How localisation follows a base move.
+#[derive(Debug, Clone, Copy)]
+enum Belief {
+    /// An absolute move: localisation is off by this new error.
+    Localised(Pose2),
+    /// A relative move: odometry believes the base made this motion (its frame at the start).
+    Odometry(Pose2),
+}
+
 impl Simulation {
     /// The speed limit of a base command, or the refusal naming the limit.
     fn base_speed(&self, cmd: &BaseCommand) -> Result<f32, String> {
@@ -30,8 +39,10 @@ impl Simulation {
         }
     }
 
-    /// Where the base truly ends and, for absolute moves, the new localisation error.
-    fn base_target(&mut self, target: &BaseTarget) -> Result<(Pose2, Option<Pose2>), String> {
+    /// Where the base truly ends and how localisation follows: for absolute moves the new
+    /// localisation error, for relative ones the commanded motion odometry believes it made
+    /// (the true one is off by the odometry error).
+    fn base_target(&mut self, target: &BaseTarget) -> Result<(Pose2, Belief), String> {
         match *target {
             BaseTarget::Absolute(p) | BaseTarget::Relative(p) if !p.is_finite() => {
                 Err("base target must be finite".to_owned())
@@ -43,9 +54,19 @@ impl Simulation {
                     s.localisation_error_m as f32,
                     s.localisation_error_deg as f32,
                 );
-                Ok((p.compose(&e.relative_to_self(&Pose2::default())), Some(e)))
+                Ok((
+                    p.compose(&e.relative_to_self(&Pose2::default())),
+                    Belief::Localised(e),
+                ))
             }
-            BaseTarget::Relative(p) => Ok((self.world.robot.base_true.compose(&p), None)),
+            BaseTarget::Relative(p) => {
+                let truly = self
+                    .settings
+                    .execution_error()
+                    .draw_odometry(&mut self.execution_rng, &p);
+                let end = self.world.robot.base_true.compose(&truly);
+                Ok((end, Belief::Odometry(p)))
+            }
         }
     }
 
@@ -95,7 +116,7 @@ impl Simulation {
         let result = self.sweep_part(&motion, fraction);
         let end = pose_at(result.s_stop);
         self.world.robot.base_true = end;
-        self.update_localisation(&start, &end, new_error);
+        self.update_localisation(&start, &end, new_error, result.s_stop);
         self.record_doors(&start, &end);
         let outcome = self.sweep_outcome(&result, "cmd/base");
         let outcome = self.part_outcome(outcome, fraction);
@@ -103,15 +124,17 @@ impl Simulation {
     }
 
     /// After an absolute move localisation is off by the new error; after a relative one
-    /// odometry carries the belief along the same motion (believed ∘ done).
-    fn update_localisation(&mut self, start: &Pose2, end: &Pose2, new_error: Option<Pose2>) {
-        self.world.robot.localisation_error = match new_error {
-            Some(e) => e,
-            None => {
-                let done = start.relative_to_self(end);
-                let undo = done.relative_to_self(&Pose2::default());
-                undo.compose(&self.world.robot.localisation_error)
-                    .compose(&done)
+    /// odometry carries the belief along the commanded motion, as far as it went (`s` of it):
+    /// believed ∘ s·commanded, whatever the base truly did.
+    fn update_localisation(&mut self, start: &Pose2, end: &Pose2, belief: Belief, s: f32) {
+        self.world.robot.localisation_error = match belief {
+            Belief::Localised(e) => e,
+            Belief::Odometry(commanded) => {
+                let s = f64::from(s);
+                let measured =
+                    Pose2::new(commanded.x_m * s, commanded.y_m * s, commanded.yaw_rad * s);
+                let believed_start = start.compose(&self.world.robot.localisation_error);
+                end.relative_to_self(&believed_start.compose(&measured))
             }
         };
     }

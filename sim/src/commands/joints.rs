@@ -90,9 +90,18 @@ impl Simulation {
             .max((cmd.tilt_rad as f32 - tilt0).abs());
         let duration = d / l.head_radps;
         let fraction = self.run_fraction(duration);
+        let error1 = self
+            .settings
+            .execution_error()
+            .draw_head(&mut self.execution_rng);
         let r = &mut self.world.robot;
         r.head_pan_rad = lerp(pan0, cmd.pan_rad as f32, fraction);
         r.head_tilt_rad = lerp(tilt0, cmd.tilt_rad as f32, fraction);
+        let error0 = r.head_error_rad;
+        r.head_error_rad = [
+            lerp(error0[0], error1[0], fraction),
+            lerp(error0[1], error1[1], fraction),
+        ];
         let outcome = self.part_outcome(CommandOutcome::Reached, fraction);
         self.finish(outcome, f64::from(duration * fraction))
     }

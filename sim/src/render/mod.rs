@@ -65,8 +65,20 @@ pub struct Rendered {
     pub t_map_camera: Iso,
 }
 
-/// The camera pose in the base frame for the robot's current torso and head.
+/// The true camera pose in the base frame for the robot's current torso and head (with the
+/// head's execution error).
 pub fn t_base_camera_of(world: &World) -> Iso {
+    let r = &world.robot;
+    t_base_camera(
+        r.torso_lift_m,
+        r.torso_yaw_rad,
+        r.head_pan_rad + r.head_error_rad[0],
+        r.head_tilt_rad + r.head_error_rad[1],
+    )
+}
+
+/// The camera pose in the base frame as the robot reports it: from the commanded head angles.
+pub fn t_base_camera_reported(world: &World) -> Iso {
     let r = &world.robot;
     t_base_camera(
         r.torso_lift_m,
@@ -101,7 +113,7 @@ pub fn render(
         height,
         &depth_mm,
         intrinsics,
-        pose_from_iso(&t_base_cam),
+        pose_from_iso(&t_base_camera_reported(world)),
     );
     frame.t_map_base = world.robot.base_believed();
     frame.stamp_s = world.time_s;

@@ -13,6 +13,7 @@ pub(crate) mod limits;
 use interfaces::{Arm, Pose2};
 use parry3d::math::{Pose as Iso, Vector};
 
+use crate::execution_error::ArmPoseError;
 use crate::world::BodyId;
 pub use limits::RobotLimits;
 
@@ -42,11 +43,22 @@ pub struct ArmSim {
     pub compliant: [bool; 3],
     /// Displacement of the hand by external forces (a person's pull), base frame, metres.
     pub displacement_m: Vector,
+    /// Execution error of the last arm command: the hand stands at `error ∘ commanded`.
+    pub pose_error: ArmPoseError,
 }
 
 impl ArmSim {
-    /// The actual grasp-frame pose in the base frame: commanded plus displacement.
+    /// The actual grasp-frame pose in the base frame: commanded with the execution error,
+    /// plus displacement.
     pub fn t_base_grasp_actual(&self) -> Iso {
+        let mut p = self.pose_error.apply(&self.t_base_grasp);
+        p.translation += self.displacement_m;
+        p
+    }
+
+    /// The grasp-frame pose the robot reports: commanded plus displacement (the execution
+    /// error is unknown to it).
+    pub fn t_base_grasp_reported(&self) -> Iso {
         let mut p = self.t_base_grasp;
         p.translation += self.displacement_m;
         p
@@ -68,6 +80,9 @@ pub struct Robot {
     pub head_pan_rad: f32,
     /// Head tilt, radians (positive down).
     pub head_tilt_rad: f32,
+    /// Execution error of the head, `[pan, tilt]` radians: the camera truly looks from
+    /// `head_pan_rad + error[0]`, `head_tilt_rad + error[1]`.
+    pub head_error_rad: [f32; 2],
     /// Right arm.
     pub right: ArmSim,
     /// Left arm.
@@ -84,12 +99,14 @@ impl Robot {
             torso_yaw_rad: 0.0,
             head_pan_rad: 0.0,
             head_tilt_rad: 0.6,
+            head_error_rad: [0.0; 2],
             right: ArmSim {
                 t_base_grasp: kinematics::home_pose(Arm::Right, lift_m, 0.0),
                 width_m: 0.0,
                 held: None,
                 compliant: [false; 3],
                 displacement_m: Vector::ZERO,
+                pose_error: ArmPoseError::default(),
             },
             left: ArmSim {
                 t_base_grasp: kinematics::home_pose(Arm::Left, lift_m, 0.0),
@@ -97,6 +114,7 @@ impl Robot {
                 held: None,
                 compliant: [false; 3],
                 displacement_m: Vector::ZERO,
+                pose_error: ArmPoseError::default(),
             },
         }
     }

@@ -122,6 +122,17 @@ pub struct SimSettings {
     pub speed: f64,
     /// The depth camera's noise (`[sim.depth_noise]`; Kinect-like by default).
     pub depth_noise: crate::noise::NoiseModel,
+    /// The arm's, the odometry's and the head's execution error (`[sim.execution_error]`);
+    /// none when the table is absent, its documented defaults for the fields it leaves out.
+    pub execution_error: Option<crate::execution_error::ExecutionError>,
+}
+
+impl SimSettings {
+    /// The execution error in effect: the scenario's, or none.
+    pub fn execution_error(&self) -> crate::execution_error::ExecutionError {
+        self.execution_error
+            .unwrap_or_else(crate::execution_error::ExecutionError::none)
+    }
 }
 
 impl Default for SimSettings {
@@ -134,6 +145,7 @@ impl Default for SimSettings {
             localisation_error_deg: 2.0,
             speed: 1.0,
             depth_noise: crate::noise::NoiseModel::default(),
+            execution_error: None,
         }
     }
 }

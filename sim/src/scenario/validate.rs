@@ -281,6 +281,15 @@ fn check_settings(f: &ScenarioFile) -> Check {
     )?;
     in_range(None, "sim.speed".into(), sim.speed, 0.0, crate::MAX_SPEED)?;
     check_depth_noise(&sim.depth_noise)?;
+    let e = sim.execution_error();
+    for (field, v, hi) in [
+        ("sim.execution_error.arm_position_m", e.arm_position_m, 0.05),
+        ("sim.execution_error.arm_angle_deg", e.arm_angle_deg, 10.0),
+        ("sim.execution_error.odometry_ratio", e.odometry_ratio, 0.2),
+        ("sim.execution_error.head_angle_deg", e.head_angle_deg, 5.0),
+    ] {
+        in_range(None, field.into(), v, 0.0, hi)?;
+    }
     let p = &f.penalties;
     for (field, v) in [
         ("penalties.dropped", p.dropped),
