@@ -161,11 +161,11 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
 }
 
 /// The pen (12 mm across, lying on the table) is the thin object: its top grasp brings the
-/// finger tips down to 2 mm above the table so the pads reach its widest part; it may still
-/// miss one or two of its ten trials (the README says why); every failure after retries is
-/// the pen.
+/// finger tips down to 2 mm above the table so the pads reach its widest part; with the
+/// projector's shadow hiding one side of it, it still misses one or two of its ten trials (the
+/// README says why); every failure after retries is the pen.
 #[test]
-fn table_ii_with_the_full_system_holds_at_least_79_of_80_grasps() {
+fn table_ii_with_the_full_system_holds_at_least_78_of_80_grasps() {
     let (code, json) = run(&scenario("grasp_robustness"), None);
     assert_eq!(json["trials"], 80, "{json}");
     let ok = json["successes"].as_u64().unwrap();
@@ -176,8 +176,8 @@ fn table_ii_with_the_full_system_holds_at_least_79_of_80_grasps() {
         .iter()
         .filter(|r| r["success"] != true)
         .collect();
-    assert!(ok >= 79, "{ok} of 80 held; failures: {failed:?}");
-    assert!(first >= 77, "{first} of 80 held at the first attempt");
+    assert!(ok >= 78, "{ok} of 80 held; failures: {failed:?}");
+    assert!(first >= 74, "{first} of 80 held at the first attempt");
     assert!(failed.iter().all(|r| r["object"] == "pen"), "{failed:?}");
     assert_eq!(code, 0);
     let rows = json["table"].as_array().unwrap();

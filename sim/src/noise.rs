@@ -3,8 +3,10 @@
 //! The Kinect measures disparity `d = f·b / z` (focal length `f` in full-resolution pixels,
 //! baseline `b`) and quantises it to 1/8 pixel, so the depth error grows with z². This model
 //! adds Gaussian disparity noise, quantises, converts back, and drops depth where the sensor
-//! has none: outside its range, at grazing incidence, and along depth discontinuities (the
-//! shadow band behind an object's edge, and some pixels on the edge itself).
+//! has none: outside its range, at grazing incidence, where the projector (`baseline_m` to the
+//! camera's right, +x of the optical frame) cannot light the surface — the one-sided shadow
+//! left of a near object's edge — and along depth discontinuities (the shadow band behind an
+//! object's edge, and some pixels on the edge itself).
 
 use rand::rngs::SmallRng;
 use rand::{RngCore, SeedableRng};
@@ -36,6 +38,10 @@ pub struct NoiseModel {
     pub shadow_dropout: f32,
     /// Chance that a pixel on the near side of an edge has no depth.
     pub edge_dropout: f32,
+    /// Whether pixels the projector cannot light (it stands `baseline_m` to the camera's
+    /// right) get no depth: the band left of a near object's edge, as wide as the disparity
+    /// step across it.
+    pub projector_shadow: bool,
 }
 
 impl Default for NoiseModel {
@@ -51,6 +57,7 @@ impl Default for NoiseModel {
             edge_jump_ratio: 0.04,
             shadow_dropout: 0.8,
             edge_dropout: 0.25,
+            projector_shadow: true,
         }
     }
 }
@@ -64,6 +71,7 @@ impl NoiseModel {
             grazing_deg: 90.0,
             shadow_dropout: 0.0,
             edge_dropout: 0.0,
+            projector_shadow: false,
             ..Self::default()
         }
     }
@@ -75,9 +83,14 @@ impl NoiseModel {
         z_m * z_m / (self.focal_px * self.baseline_m) * sd
     }
 
-    /// Noisy depth in millimetres (0 = no reading) of a ray image, deterministic in
-    /// `(seed, sequence)`.
-    pub fn apply(&self, img: &RayImage, seed: u64, sequence: u64) -> Vec<u16> {
+    /// Noisy depth in millimetres (0 = no reading) of a ray image whose focal length is
+    /// `fx_px`, deterministic in `(seed, sequence)`.
+    pub fn apply(&self, img: &RayImage, fx_px: f32, seed: u64, sequence: u64) -> Vec<u16> {
+        let shadow = if self.projector_shadow {
+            self.projector_shadow_mask(img, fx_px)
+        } else {
+            Vec::new()
+        };
         let mut rng = SmallRng::seed_from_u64(seed ^ sequence.wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let (w, h) = (img.width as usize, img.height as usize);
         let fb = self.focal_px * self.baseline_m;
@@ -95,6 +108,7 @@ impl NoiseModel {
                 let noise_bits = rng.next_u64();
                 if !(z >= self.min_range_m && z <= self.max_range_m)
                     || img.cos_incidence[k] < cos_min
+                    || shadow.get(k).copied().unwrap_or(false)
                 {
                     continue;
                 }
@@ -124,6 +138,34 @@ impl NoiseModel {
             }
         }
         out
+    }
+
+    /// The pixels the projector cannot light, row-major. The projector stands `baseline_m` to
+    /// the camera's right, so a surface point at column u and depth z appears to it at column
+    /// `u − fx·b/z` of the same row; scanning each row from the projector's side, a point whose
+    /// projector column is not left of every nearer-to-the-projector point's is hidden from
+    /// it by them.
+    pub fn projector_shadow_mask(&self, img: &RayImage, fx_px: f32) -> Vec<bool> {
+        let (w, h) = (img.width as usize, img.height as usize);
+        let fb = fx_px * self.baseline_m;
+        let mut mask = vec![false; w * h];
+        for v in 0..h {
+            let mut min_column = f32::INFINITY;
+            for u in (0..w).rev() {
+                let k = v * w + u;
+                let z = img.depth_m[k];
+                if !z.is_finite() || z <= 0.0 {
+                    continue;
+                }
+                let column = u as f32 - fb / z;
+                if column >= min_column {
+                    mask[k] = true;
+                } else {
+                    min_column = column;
+                }
+            }
+        }
+        mask
     }
 
     /// Whether a pixel lies in the shadow behind an edge (a 4-neighbour is much nearer) or on
@@ -179,6 +221,52 @@ mod tests {
             mean.abs() < 0.01 && (var - 1.0).abs() < 0.02,
             "{mean} {var}"
         );
+    }
+
+    /// A 100 × 4 image: a wall at 2 m with a block at 1 m over columns 40..60.
+    fn block_before_a_wall() -> RayImage {
+        let (w, h) = (100u32, 4u32);
+        let depth_m: Vec<f32> = (0..w * h)
+            .map(|k| {
+                if (40..60).contains(&(k % w)) {
+                    1.0
+                } else {
+                    2.0
+                }
+            })
+            .collect();
+        RayImage {
+            width: w,
+            height: h,
+            cos_incidence: vec![1.0; depth_m.len()],
+            ids: vec![1; depth_m.len()],
+            depth_m,
+        }
+    }
+
+    #[test]
+    fn the_projector_shadow_lies_left_of_a_near_edge_and_is_the_disparity_step_wide() {
+        let img = block_before_a_wall();
+        // fx = 100 px, b = 0.075 m: disparity 7.5 px at 1 m, 3.75 px at 2 m; the wall behind
+        // the block's left edge (projector column 40 − 7.5) hides the wall from the projector
+        // where u − 3.75 ≥ 32.5: columns 37..=39, 3.75 px wide.
+        let m = NoiseModel::default();
+        let mask = m.projector_shadow_mask(&img, 100.0);
+        for v in 0..4 {
+            let row = &mask[v * 100..(v + 1) * 100];
+            let shadowed: Vec<usize> = (0..100).filter(|&u| row[u]).collect();
+            assert_eq!(shadowed, vec![37, 38, 39], "row {v}");
+        }
+        let exact = NoiseModel {
+            projector_shadow: true,
+            ..NoiseModel::exact()
+        };
+        let depth = exact.apply(&img, 100.0, 1, 0);
+        assert!((37..40).all(|u| depth[u] == 0), "{:?}", &depth[30..45]);
+        assert!(depth[36] == 2000 && depth[40] == 1000 && depth[60] == 2000);
+        // Without it the wall keeps its depth there.
+        let depth = NoiseModel::exact().apply(&img, 100.0, 1, 0);
+        assert!((37..40).all(|u| depth[u] == 2000));
     }
 
     #[test]

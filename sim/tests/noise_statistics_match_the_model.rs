@@ -139,7 +139,7 @@ fn grazing_floor_and_far_range_give_no_depth() {
         160,
         120,
     );
-    let depth = NoiseModel::default().apply(&img, 1, 0);
+    let depth = NoiseModel::default().apply(&img, i.fx as f32, 1, 0);
     let mut checked = 0;
     for (k, z) in img.depth_m.iter().enumerate() {
         if z.is_finite() && (*z > 4.0 || img.cos_incidence[k] < 80f32.to_radians().cos()) {

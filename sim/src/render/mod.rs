@@ -106,7 +106,7 @@ pub fn render(
         intrinsics.cy as f32,
     ];
     let img = cast_image(world, &t_map_camera, intr, width, height);
-    let depth_mm = noise.apply(&img, seed, sequence);
+    let depth_mm = noise.apply(&img, intr[0], seed, sequence);
     let rgb = colour_image(world, &img);
     let mut frame = DepthFrame::from_depth_mm(
         width,
