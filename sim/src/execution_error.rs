@@ -13,6 +13,8 @@
 //!   commanded.
 //! - **Head.** Each head command leaves pan and tilt off by uniform ±`head_angle_deg`; the
 //!   state and the frames' camera extrinsics report the commanded angles.
+//! - **IR.** Each IR distance reading gets Gaussian noise of `ir_sigma_m` (clamped to the
+//!   sensor's range), a function of the seed and the hand's pose.
 
 use interfaces::Pose2;
 use parry3d::math::{Pose as Iso, Rotation, Vector};
@@ -32,6 +34,8 @@ pub struct ExecutionError {
     pub odometry_ratio: f64,
     /// Bound of the head's pan and tilt error, degrees (0.5).
     pub head_angle_deg: f64,
+    /// Standard deviation of the IR distance readings, metres (0.002).
+    pub ir_sigma_m: f64,
 }
 
 impl Default for ExecutionError {
@@ -41,6 +45,7 @@ impl Default for ExecutionError {
             arm_angle_deg: 2.0,
             odometry_ratio: 0.02,
             head_angle_deg: 0.5,
+            ir_sigma_m: 0.002,
         }
     }
 }
@@ -62,6 +67,7 @@ impl ExecutionError {
             arm_angle_deg: 0.0,
             odometry_ratio: 0.0,
             head_angle_deg: 0.0,
+            ir_sigma_m: 0.0,
         }
     }
 

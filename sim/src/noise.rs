@@ -200,7 +200,7 @@ impl NoiseModel {
 
 /// An approximately standard normal number from 64 random bits: the sum of four 16-bit
 /// uniforms (Irwin–Hall), centred and scaled to unit variance.
-fn gaussian(bits: u64) -> f32 {
+pub(crate) fn gaussian(bits: u64) -> f32 {
     let s: u32 = (0..4).map(|i| ((bits >> (16 * i)) & 0xFFFF) as u32).sum();
     let sum = s as f32 / 65535.0;
     (sum - 2.0) * 3f32.sqrt()

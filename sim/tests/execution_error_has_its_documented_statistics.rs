@@ -212,6 +212,47 @@ fn head_angles_are_off_by_half_a_degree_and_frames_report_the_commanded_camera_p
     );
 }
 
+/// The finger tips' downward IR reading with the right hand at `n` poses 0.3 mm apart, 0.1 m
+/// above a table.
+fn tip_down_readings(sim: &mut Simulation, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| {
+            let x = 0.44 + 0.0003 * k as f64;
+            let cmd = ArmCommand {
+                arm: Arm::Right,
+                target: interfaces::Pose::from_xyz_rpy([x, -0.25, 0.86], 0.0, 0.0, 0.0),
+                speed_mps: 0.3,
+                yaw: OrientationChange::AtStart,
+                pitch: OrientationChange::AtStart,
+                guards: Vec::new(),
+            };
+            let r = sim.arm(&cmd);
+            assert!(r.outcome.is_reached(), "{}", r.outcome);
+            r.state.right.ir.tip_down_m
+        })
+        .collect()
+}
+
+#[test]
+fn ir_readings_get_gaussian_noise_of_2_mm() {
+    let table = "[[furniture]]\nname = \"table\"\nkind = \"table\"\ncenter_m = [0.70, -0.25]\nsize_m = [0.6, 0.6]\nheight_m = 0.75\n";
+    let noisy_scene = scene(&format!(
+        "[sim.execution_error]\narm_position_m = 0.0\narm_angle_deg = 0.0\n{table}"
+    ));
+    let mut noisy = Simulation::new(&noisy_scene, 9).unwrap().with_speed(0.0);
+    let mut exact = Simulation::new(&scene(table), 9).unwrap().with_speed(0.0);
+    let a = tip_down_readings(&mut noisy, 400);
+    let b = tip_down_readings(&mut exact, 400);
+    assert!(b.iter().all(|z| *z > 0.05 && *z < 0.2), "{:?}", &b[..4]);
+    let d: Vec<f64> = a.iter().zip(&b).map(|(a, b)| a - b).collect();
+    let (mean, sd) = stats(&d);
+    assert!(mean.abs() < 0.0004, "mean {mean}");
+    assert!((sd - 0.002).abs() < 0.0003, "sd {sd}");
+    // The same seed reads the same.
+    let mut again = Simulation::new(&noisy_scene, 9).unwrap().with_speed(0.0);
+    assert_eq!(tip_down_readings(&mut again, 20), a[..20].to_vec());
+}
+
 #[test]
 fn out_of_range_execution_error_is_named() {
     let e = Scenario::parse(

@@ -7,6 +7,8 @@
 use interfaces::{GripperGeometry, IrReadings, IrSensor};
 use parry3d::math::{Pose as Iso, Vector};
 use parry3d::query::Ray;
+use rand::rngs::SmallRng;
+use rand::{RngCore, SeedableRng};
 
 use super::hand::{finger_y, half_finger};
 use crate::world::World;
@@ -46,7 +48,7 @@ pub fn reading(
 ) -> f32 {
     let (origins, dir) = sensor_rays(g, width_m, sensor);
     let dir_map = t_map_grasp.rotation * dir;
-    origins
+    let exact = origins
         .iter()
         .map(|o| {
             let ray = Ray::new(t_map_grasp * *o, dir_map);
@@ -54,7 +56,24 @@ pub fn reading(
                 .cast_ray(&ray, range_m, None)
                 .map_or(range_m, |(t, _)| t)
         })
-        .fold(range_m, f32::min)
+        .fold(range_m, f32::min);
+    let (sigma_m, seed) = world.ir_noise;
+    if sigma_m <= 0.0 || exact >= range_m {
+        return exact;
+    }
+    (exact + sigma_m * noise_at(seed, t_map_grasp, sensor)).clamp(0.0, range_m)
+}
+
+/// A standard normal number that is a function of the seed, the sensor and the hand's pose
+/// (to 0.1 mm and 0.1 mrad): the same pose reads the same noise, another pose other noise.
+fn noise_at(seed: u64, t_map_grasp: &Iso, sensor: IrSensor) -> f32 {
+    let t = t_map_grasp.translation;
+    let r = t_map_grasp.rotation;
+    let mut h = seed ^ (sensor as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    for v in [t.x, t.y, t.z, r.x, r.y, r.z, r.w] {
+        h = SmallRng::seed_from_u64(h ^ ((v * 1e4).round() as i64 as u64)).next_u64();
+    }
+    crate::noise::gaussian(h)
 }
 
 /// All three readings.

@@ -287,6 +287,7 @@ fn check_settings(f: &ScenarioFile) -> Check {
         ("sim.execution_error.arm_angle_deg", e.arm_angle_deg, 10.0),
         ("sim.execution_error.odometry_ratio", e.odometry_ratio, 0.2),
         ("sim.execution_error.head_angle_deg", e.head_angle_deg, 5.0),
+        ("sim.execution_error.ir_sigma_m", e.ir_sigma_m, 0.05),
     ] {
         in_range(None, field.into(), v, 0.0, hi)?;
     }

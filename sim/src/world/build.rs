@@ -51,6 +51,10 @@ impl World {
             events: Vec::new(),
             doors_passed: BTreeSet::new(),
             time_s: 0.0,
+            ir_noise: (
+                f.sim.execution_error().ir_sigma_m as f32,
+                seed ^ 0x1E5E_9503,
+            ),
         };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         for room in &f.rooms {

@@ -142,6 +142,9 @@ pub struct World {
     pub doors_passed: BTreeSet<String>,
     /// The current simulated time, seconds (stamps of new events).
     pub time_s: f64,
+    /// Noise of the IR distance sensors: standard deviation in metres and the seed it is
+    /// drawn from (a function of the hand's pose, so the same run reads the same).
+    pub ir_noise: (f32, u64),
 }
 
 impl World {
