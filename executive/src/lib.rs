@@ -46,15 +46,11 @@
 mod blackboard;
 mod builtin_models;
 mod clock;
-pub mod groot2;
 mod leaf;
 mod mock;
 mod model;
-mod monitor_publisher;
-mod monitoring;
 mod nodes;
 mod observer;
-pub mod recorder;
 mod registry;
 mod resources;
 mod run;
@@ -68,20 +64,14 @@ mod value;
 mod xml;
 
 pub use clock::{Clock, ManualClock, WallClock};
-pub use groot2::{Groot2Error, Groot2Observer, Groot2Options, Groot2Server};
 pub use interfaces::NodeStatus;
 pub use leaf::{IntoLeafStatus, LeafContext, LeafError, LeafInputs, PortError};
 pub use mock::{MockError, Substitution, SubstitutionRules, TestNodeConfig};
-pub use model::{NodeKind, NodeModel, PortDirection, PortModel, tree_nodes_model_xml};
-pub use monitor_publisher::{
-    DEFAULT_MAX_TRANSITIONS_PER_S, MonitorError, MonitorObserver, MonitorOptions, MonitorPublisher,
-    MonitorReport,
-};
+pub use model::{NodeKind, NodeModel, PortDirection, PortModel, tree_nodes_model_xml, xml_escape};
 pub use observer::{
     BlackboardWrite, JournalEntry, Observer, RecordedTransition, RecordedWrite, TickJournal,
     Transition, TransitionLog,
 };
-pub use recorder::{RecordError, RecordOptions, RecordSummary, Recorder};
 pub use registry::{Registry, RegistryError, TreeOptions};
 pub use resources::Resources;
 pub use run::{RunOptions, RunOutcome};

@@ -238,7 +238,11 @@ impl NodeModel {
 
     /// This model as one `<Action ID=…>…</Action>` element of `<TreeNodesModel>`.
     pub fn to_xml(&self) -> String {
-        let mut out = format!("    <{} ID=\"{}\"", self.kind.xml_tag(), escape(&self.id));
+        let mut out = format!(
+            "    <{} ID=\"{}\"",
+            self.kind.xml_tag(),
+            xml_escape(&self.id)
+        );
         if self.ports.is_empty() && self.description.is_empty() {
             out.push_str("/>\n");
             return out;
@@ -248,18 +252,18 @@ impl NodeModel {
             out.push_str(&format!(
                 "      <{} name=\"{}\" type=\"{}\"",
                 p.direction.xml_tag(),
-                escape(&p.name),
-                escape(&p.type_name)
+                xml_escape(&p.name),
+                xml_escape(&p.type_name)
             ));
             if let Some(d) = &p.default {
-                out.push_str(&format!(" default=\"{}\"", escape(d)));
+                out.push_str(&format!(" default=\"{}\"", xml_escape(d)));
             }
             if p.description.is_empty() {
                 out.push_str("/>\n");
             } else {
                 out.push_str(&format!(
                     ">{}</{}>\n",
-                    escape(&p.description),
+                    xml_escape(&p.description),
                     p.direction.xml_tag()
                 ));
             }
@@ -269,7 +273,7 @@ impl NodeModel {
             // (`TreeNodeManifest::metadata`), which Groot2 shows and keeps.
             out.push_str(&format!(
                 "      <MetadataFields>\n        <Metadata description=\"{}\"/>\n      </MetadataFields>\n",
-                escape(&self.description)
+                xml_escape(&self.description)
             ));
         }
         out.push_str(&format!("    </{}>\n", self.kind.xml_tag()));
@@ -290,7 +294,8 @@ pub fn tree_nodes_model_xml<'a>(models: impl IntoIterator<Item = &'a NodeModel>)
     out
 }
 
-pub(crate) fn escape(text: &str) -> String {
+/// `text` escaped for an XML attribute or element: `&`, `<`, `>` and `"` as entities.
+pub fn xml_escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

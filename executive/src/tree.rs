@@ -309,7 +309,7 @@ impl Tree {
 
     /// Every blackboard scope (`/` for the root, the subtree path otherwise) with the
     /// entries that hold a value, in scope order.
-    pub(crate) fn blackboard_scopes(&self) -> Vec<(String, BTreeMap<String, Value>)> {
+    pub fn blackboard_scopes(&self) -> Vec<(String, BTreeMap<String, Value>)> {
         let layout = &self.board.layout;
         let mut scopes: Vec<(String, BTreeMap<String, Value>)> = layout
             .scopes
@@ -368,6 +368,17 @@ impl Tree {
                 .map(|(k, v)| (k.to_string(), v.to_json()))
                 .collect(),
         )
+    }
+
+    /// The children of node `uid`, in order (none for a leaf or an unknown uid).
+    pub fn children(&self, uid: u32) -> &[u32] {
+        let Some(node) = self.nodes.get(uid as usize) else {
+            return &[];
+        };
+        let first = node.first_child as usize;
+        self.child_ids
+            .get(first..first + node.child_count as usize)
+            .unwrap_or(&[])
     }
 
     #[inline]

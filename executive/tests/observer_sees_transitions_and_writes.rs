@@ -1,5 +1,5 @@
 //! Observers see every status transition (with reason and clock time) and blackboard write;
-//! the run summary counts ticks, results and time running; the structure is exported.
+//! the run summary counts ticks, results and time running.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod fixture;
@@ -7,8 +7,8 @@ mod fixture;
 use std::time::Duration;
 
 use executive::NodeStatus::*;
-use executive::{NodeKind, TransitionLog};
-use fixture::{rig, rig_xml};
+use executive::TransitionLog;
+use fixture::rig;
 
 #[test]
 fn every_transition_is_observed_with_the_clock_time() {
@@ -68,51 +68,4 @@ fn the_summary_counts_ticks_results_and_running_time() {
     assert_eq!(w.running, Duration::from_millis(100));
     let text = summary.to_string();
     assert!(text.contains("w (Work)"), "{text}");
-}
-
-#[test]
-fn the_structure_lists_every_node_with_kind_parent_and_ports() {
-    let r = rig_xml(
-        r#"<root BTCPP_format="4" main_tree_to_execute="Main">
-             <BehaviorTree ID="Main"><Sequence name="top"><SubTree ID="Sub" goal="{g}"/></Sequence></BehaviorTree>
-             <BehaviorTree ID="Sub"><Flag name="check" value="{goal}"/></BehaviorTree>
-           </root>"#,
-    );
-    let s = r.tree.structure(7);
-    assert_eq!((s.run_id, s.tree_id.as_str()), (7, "Main"));
-    let kinds: Vec<(&str, &str, Option<u32>)> = s
-        .nodes
-        .iter()
-        .map(|n| (n.path.as_str(), n.kind.as_str(), n.parent))
-        .collect();
-    assert_eq!(
-        kinds,
-        [
-            ("top", "control", None),
-            ("Sub", "subtree", Some(0)),
-            ("Sub/check", "condition", Some(1))
-        ]
-    );
-    assert_eq!(s.nodes[1].ports, [("goal".to_string(), "{g}".to_string())]);
-    assert_eq!(r.tree.nodes()[2].kind, NodeKind::Condition);
-}
-
-#[test]
-fn transitions_convert_to_monitoring_messages() {
-    let mut r = rig(r#"<Flag value="false"/>"#);
-    let mut seen = Vec::new();
-    let (tx, rx) = std::sync::mpsc::channel();
-    r.tree
-        .attach_observer(Box::new(move |t: &executive::Transition<'_>| {
-            let _ = tx.send(t.to_message(1, 0));
-        }));
-    r.tick();
-    while let Ok(m) = rx.try_recv() {
-        seen.push(m);
-    }
-    assert_eq!(seen.len(), 1);
-    assert_eq!(
-        (seen[0].previous, seen[0].status, seen[0].path.as_str()),
-        (Idle, Failure, "Flag")
-    );
 }

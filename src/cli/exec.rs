@@ -17,10 +17,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use executive::{
-    MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions, Recorder, RunOptions,
-    SubstitutionRules, TransitionLog, Tree, TreeOptions,
-};
+use executive::{NodeStatus, RunOptions, SubstitutionRules, TransitionLog, Tree, TreeOptions};
 use interfaces::Keys;
 use interfaces::zenoh::Session;
 
@@ -222,30 +219,6 @@ fn report_text(
     }
 }
 
-/// Starts the recorder (first, so that it sees the structure) when asked for one.
-async fn start_recorder(
-    args: &Args,
-    session: &Session,
-    keys: &Keys,
-) -> anyhow::Result<Option<Recorder>> {
-    let options = RecordOptions {
-        foxglove_port: args.foxglove.then_some(args.foxglove_port),
-        ..RecordOptions::default()
-    };
-    let recorder = match (&args.record, args.foxglove) {
-        (Some(path), _) => Some(Recorder::start(session, keys, path, options).await?),
-        (None, true) => Some(Recorder::live(session, keys, options).await?),
-        (None, false) => None,
-    };
-    if let Some(path) = &args.record {
-        eprintln!("mantis exec: recording to {}", path.display());
-    }
-    if let Some(port) = recorder.as_ref().and_then(Recorder::foxglove_port) {
-        eprintln!("mantis exec: Foxglove WebSocket on ws://127.0.0.1:{port}");
-    }
-    Ok(recorder)
-}
-
 /// Opens the session, connects a tree of skills to the robot, publishes (and records) the
 /// run, runs it, reports the outcome, and stops everything; the tree's final status.
 async fn run_published(
@@ -270,11 +243,16 @@ async fn run_published(
     .await?;
     // The same keys were accepted by the tree as first loaded.
     initial.apply(&mut tree).map_err(anyhow::Error::msg)?;
-    let recorder = start_recorder(args, &session, keys).await?;
-    let publisher =
-        MonitorPublisher::start(&session, keys, &tree, MonitorOptions::default()).await?;
-    tree.attach_observer(Box::new(publisher.observer()));
-    let groot2 = args.groot2.start(&mut tree, "mantis exec").await?;
+    let telemetry = super::telemetry::attach(
+        "mantis exec",
+        &session,
+        keys,
+        &mut tree,
+        args.record.as_deref(),
+        args.foxglove.then_some(args.foxglove_port),
+        &args.groot2,
+    )
+    .await?;
     let log = args.log_transitions.as_ref().map(|_| TransitionLog::new());
     if let Some(log) = &log {
         tree.attach_observer(Box::new(log.clone()));
@@ -294,26 +272,7 @@ async fn run_published(
         .await;
     report(args, &outcome, &tree, robot.as_ref());
     // The tree's outcome stands whatever happens to its monitoring and recording.
-    let finished = tokio::time::timeout(
-        TEARDOWN_TIMEOUT,
-        publisher.finish(&outcome, tree.clock().now()),
-    );
-    match finished.await {
-        Ok(Ok(report)) if report.dropped > 0 => eprintln!(
-            "mantis exec: monitoring dropped {} of {} messages (slow subscriber)",
-            report.dropped,
-            report.dropped + report.transitions + report.writes
-        ),
-        Ok(Ok(_)) => {}
-        Ok(Err(e)) => eprintln!("warning: cannot publish the run's outcome for monitors: {e}"),
-        Err(_) => eprintln!(
-            "warning: the run's outcome was not published for monitors within {TEARDOWN_TIMEOUT:?}"
-        ),
-    }
-    super::finish_recording("mantis exec", recorder).await;
-    if let Some(groot2) = groot2 {
-        groot2.stop().await;
-    }
+    super::telemetry::finish("mantis exec", telemetry, &outcome, tree.clock().now()).await;
     if let (Some(path), Some(log)) = (&args.log_transitions, &log)
         && let Err(e) = write_transitions(path, log)
     {

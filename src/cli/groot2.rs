@@ -1,9 +1,9 @@
 //! `--groot2 [PORT]` for `mantis exec` and `mantis run`: serve the run to Groot2 as a
-//! BehaviorTree.CPP executor does (see [`executive::groot2`]).
+//! BehaviorTree.CPP executor does (see [`telemetry::groot2`]).
 
 use std::net::IpAddr;
 
-use executive::{Groot2Options, Groot2Server, Tree};
+use telemetry::Groot2Options;
 
 /// Groot2 live monitoring options.
 #[derive(Debug, Clone, clap::Args)]
@@ -24,26 +24,11 @@ pub struct Groot2Args {
 }
 
 impl Groot2Args {
-    /// Starts the server and attaches its observer to `tree`, when asked for; says where.
-    pub async fn start(
-        &self,
-        tree: &mut Tree,
-        program: &str,
-    ) -> anyhow::Result<Option<Groot2Server>> {
-        let Some(port) = self.groot2 else {
-            return Ok(None);
-        };
-        let options = Groot2Options {
+    /// Where to serve Groot2, when asked for.
+    pub fn options(&self) -> Option<Groot2Options> {
+        self.groot2.map(|port| Groot2Options {
             address: self.groot2_address,
             port,
-        };
-        let server = Groot2Server::start(tree, &super::registry(), &options).await?;
-        tree.attach_observer(Box::new(server.observer()));
-        eprintln!(
-            "{program}: Groot2 on tcp://{}:{port} (publisher on port {})",
-            self.groot2_address,
-            u32::from(port) + 1
-        );
-        Ok(Some(server))
+        })
     }
 }

@@ -23,6 +23,7 @@ pub mod sim;
 mod sim_time;
 mod stop_signal;
 mod table_two;
+mod telemetry;
 mod trial_stats;
 pub mod trials;
 
@@ -155,20 +156,4 @@ pub fn init_tracing() {
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .try_init();
-}
-
-/// Finishes a run's recording, if there is one; a failure or dropped messages only go to
-/// stderr (dropped messages after `prefix`), so the run's own result stands.
-pub(crate) async fn finish_recording(prefix: &str, recorder: Option<executive::Recorder>) {
-    let Some(recorder) = recorder else {
-        return;
-    };
-    match recorder.finish().await {
-        Ok(summary) if summary.dropped > 0 => eprintln!(
-            "{prefix}: the recording dropped {} messages",
-            summary.dropped
-        ),
-        Ok(_) => {}
-        Err(e) => eprintln!("warning: the recording did not finish cleanly: {e}"),
-    }
 }

@@ -1,6 +1,7 @@
 //! `mantis replay FILE.mcap [--perception]`: the timeline of a recorded run.
 //!
-//! Reads the CBOR channels the recorder wrote (one per Zenoh key expression) and prints, in
+//! Reads the CBOR channels the recorder wrote (one per Zenoh key expression,
+//! [`telemetry::Recording`]) and prints, in
 //! recording order, the tree's structure, every node transition, every service call with its
 //! latency and the outcome, then a summary. A file whose recording process was killed has no
 //! summary section: it is read up to its last complete chunk and the replay says so.
@@ -20,15 +21,13 @@ mod compare;
 use super::ros2_bag::{FrameSelection, Ros2Bag};
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context as _;
-use interfaces::{
-    DepthFrame, NodeStatus, NodeTransition, PerceptionInput, RunOutcome, SceneObjects, ServiceCall,
-    TreeStructure, codec,
-};
+use interfaces::{NodeStatus, NodeTransition};
 use perception::{Orientation, Perception, PerceptionParams};
+use telemetry::{Entry, Recording};
 
 /// Arguments of `mantis replay`.
 #[derive(Debug, clap::Args)]
@@ -46,93 +45,6 @@ pub struct Args {
     /// beside it, else the bag's only one).
     #[arg(long, value_name = "TOPIC", requires = "topic")]
     pub camera_info: Option<String>,
-}
-
-/// One recorded message of interest, in recording order.
-enum Entry {
-    Structure(TreeStructure),
-    Transition(NodeTransition),
-    Call(ServiceCall),
-    Outcome(RunOutcome),
-    Frame(Box<DepthFrame>),
-    Input(Box<PerceptionInput>),
-    Scene(Box<SceneObjects>),
-}
-
-/// The bytes every MCAP file starts with (the MCAP specification, "Magic").
-const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
-
-/// What was read from a recording.
-struct Recording {
-    /// `(log time in ns, entry)`.
-    entries: Vec<(u64, Entry)>,
-    messages: u64,
-    channels: BTreeMap<String, u64>,
-    undecodable: Vec<String>,
-    /// Why reading stopped before the end of a complete file.
-    ended_early: Option<String>,
-}
-
-/// The part of a key expression after `mantis/<robot>/`.
-fn suffix(topic: &str) -> Option<&str> {
-    let rest = topic.strip_prefix("mantis/")?;
-    rest.split_once('/').map(|(_, s)| s)
-}
-
-fn decode_entry(topic: &str, data: &[u8]) -> Option<Result<Entry, codec::CodecError>> {
-    let entry = match suffix(topic)? {
-        "executive/structure" => codec::decode(data).map(Entry::Structure),
-        "executive/status" => codec::decode(data).map(Entry::Transition),
-        "executive/calls" => codec::decode(data).map(Entry::Call),
-        "executive/outcome" => codec::decode(data).map(Entry::Outcome),
-        "robot/camera/depth" => codec::decode(data).map(|f| Entry::Frame(Box::new(f))),
-        "perception/objects" => codec::decode(data).map(|s| Entry::Scene(Box::new(s))),
-        "perception/input" => codec::decode(data).map(|i| Entry::Input(Box::new(i))),
-        _ => return None,
-    };
-    Some(entry)
-}
-
-fn read_recording(path: &Path, bytes: Vec<u8>) -> anyhow::Result<Recording> {
-    if !bytes.starts_with(MCAP_MAGIC) {
-        anyhow::bail!(
-            "{} is not an MCAP file (it does not start with MCAP's magic bytes); give a \
-             recording written by `mantis run --record` or `mantis exec --record`",
-            path.display()
-        );
-    }
-    let stream = mcap::MessageStream::new(&bytes)
-        .with_context(|| format!("{} is not an MCAP file", path.display()))?;
-    let mut r = Recording {
-        entries: Vec::new(),
-        messages: 0,
-        channels: BTreeMap::new(),
-        undecodable: Vec::new(),
-        ended_early: None,
-    };
-    for message in stream {
-        let message = match message {
-            Ok(m) => m,
-            Err(e) => {
-                r.ended_early = Some(e.to_string());
-                break;
-            }
-        };
-        r.messages += 1;
-        let topic = &message.channel.topic;
-        *r.channels.entry(topic.clone()).or_default() += 1;
-        if message.channel.message_encoding != "cbor" {
-            continue;
-        }
-        match decode_entry(topic, &message.data) {
-            Some(Ok(entry)) => r.entries.push((message.log_time, entry)),
-            Some(Err(e)) => r
-                .undecodable
-                .push(format!("{topic} at {} ns: {e}", message.log_time)),
-            None => {}
-        }
-    }
-    Ok(r)
 }
 
 fn describe_transition(t: &NodeTransition) -> String {
@@ -258,7 +170,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "{}: --topic reads a ROS 2 bag; this file has no CDR channel (a mantis recording?)",
         args.file.display()
     );
-    let recording = read_recording(&args.file, bytes)?;
+    let recording =
+        Recording::read(&bytes).map_err(|e| anyhow::anyhow!("{} {e}", args.file.display()))?;
     print_timeline(&recording);
     print_summary(&recording);
     if args.perception {

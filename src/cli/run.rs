@@ -14,10 +14,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use executive::{
-    MonitorOptions, MonitorPublisher, NodeStatus, RecordOptions, Recorder, Resources, RunOptions,
-    TreeOptions,
-};
+use executive::{NodeStatus, Resources, RunOptions, TreeOptions};
 use interfaces::Keys;
 use interfaces::zenoh::Session;
 use skills::{GraspLog, Heartbeats, RobotLink, Timeouts};
@@ -370,23 +367,18 @@ pub(super) async fn run_scenario(
     }
     let (leaf_failures, unrecovered) = LeafFailures::new(&tree.nodes());
     tree.attach_observer(Box::new(leaf_failures));
-    // The recorder first, so that it sees the tree's structure; then the run is published for
-    // monitors (`mantis monitor` over `--listen`/`--connect`) as `mantis exec` publishes it.
-    let recorder = match &args.record {
-        Some(path) => Some(
-            Recorder::start(&session, &keys, path, RecordOptions::default())
-                .await
-                .with_context(|| format!("cannot record to {}", path.display()))?,
-        ),
-        None => None,
-    };
-    if let Some(path) = &args.record {
-        eprintln!("mantis run: recording to {}", path.display());
-    }
-    let publisher =
-        MonitorPublisher::start(&session, &keys, &tree, MonitorOptions::default()).await?;
-    tree.attach_observer(Box::new(publisher.observer()));
-    let groot2 = args.groot2.start(&mut tree, "mantis run").await?;
+    // Recorded (`--record`), published for monitors (`mantis monitor` over
+    // `--listen`/`--connect`) and served to Groot2 as `mantis exec` does.
+    let telemetry = super::telemetry::attach(
+        "mantis run",
+        &session,
+        &keys,
+        &mut tree,
+        args.record.as_deref(),
+        None,
+        &args.groot2,
+    )
+    .await?;
     // In real time the simulator's watchdog follows the run's heartbeats, as a driver in
     // another process does (instant commands never run long enough to need it).
     let heartbeats = if args.realtime {
@@ -415,16 +407,13 @@ pub(super) async fn run_scenario(
     let sim_time_s = services.sim.clock().now_s();
     drop(heartbeats);
     // The run's result stands whatever happens to its monitoring and recording.
-    if let Err(e) = publisher
-        .finish(&outcome, executive::Clock::now(&clock))
-        .await
-    {
-        eprintln!("warning: cannot publish the run's outcome for monitors: {e}");
-    }
-    super::finish_recording("warning", recorder).await;
-    if let Some(groot2) = groot2 {
-        groot2.stop().await;
-    }
+    super::telemetry::finish(
+        "mantis run",
+        telemetry,
+        &outcome,
+        executive::Clock::now(&clock),
+    )
+    .await;
     let (score, attempts, events) = services.sim.with_simulation(|s| {
         let attempts = GraspReport::from_attempts(&grasps.attempts(), &start, &s.world);
         (s.score(), attempts, s.world.events.clone())

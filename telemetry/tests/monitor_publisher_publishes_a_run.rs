@@ -5,12 +5,11 @@
 
 use std::time::Duration;
 
-use executive::{
-    MonitorOptions, MonitorPublisher, NodeStatus, Registry, TransitionLog, TreeOptions,
-};
+use executive::{NodeStatus, Registry, TransitionLog, TreeOptions};
 use interfaces::{
     BlackboardChange, Keys, NodeTransition, RunOutcome, TreeStructure, ZenohOptions, call, codec,
 };
+use telemetry::{MonitorOptions, MonitorPublisher};
 
 const XML: &str = r#"<root BTCPP_format="4"><BehaviorTree ID="Main">
     <Sequence>

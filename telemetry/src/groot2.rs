@@ -41,10 +41,7 @@ pub use protocol::{
 };
 use protocol::{RequestHeader, RequestType};
 
-use crate::observer::{BlackboardWrite, Observer, TickJournal};
-use crate::registry::Registry;
-use crate::tree::Tree;
-use crate::value::Value;
+use executive::{BlackboardWrite, Observer, Registry, TickJournal, Tree, Value};
 
 /// Groot2's default server port (the publisher is on the next one).
 pub const DEFAULT_PORT: u16 = 1667;
@@ -257,8 +254,8 @@ impl Groot2Server {
         registry: &Registry,
         options: &Groot2Options,
     ) -> Result<Self, Groot2Error> {
-        if tree.info.len() >= usize::from(u16::MAX) {
-            return Err(Groot2Error::TooManyNodes(tree.info.len()));
+        if tree.len() >= usize::from(u16::MAX) {
+            return Err(Groot2Error::TooManyNodes(tree.len()));
         }
         let publisher_port = options
             .port
@@ -336,7 +333,7 @@ async fn bind(
 /// The status buffer with every node IDLE, in `order`, and the blackboards as they are now.
 fn initial_state(tree: &Tree, order: &[u32]) -> State {
     let mut state = State {
-        offsets: vec![usize::MAX; tree.info.len()],
+        offsets: vec![usize::MAX; tree.len()],
         ..State::default()
     };
     for &uid in order {
@@ -345,10 +342,12 @@ fn initial_state(tree: &Tree, order: &[u32]) -> State {
             *o = state.status.len() - 1;
         }
     }
-    for (uid, node) in tree.nodes.iter().enumerate() {
-        if node.status != interfaces::NodeStatus::Idle {
-            let code = protocol::status_code(interfaces::NodeStatus::Idle, node.status);
-            state.set_status(uid as u32, code);
+    for uid in 0..tree.len() as u32 {
+        if let Some(status) = tree.node_status(uid)
+            && status != interfaces::NodeStatus::Idle
+        {
+            let code = protocol::status_code(interfaces::NodeStatus::Idle, status);
+            state.set_status(uid, code);
         }
     }
     for (scope, entries) in tree.blackboard_scopes() {

@@ -29,8 +29,9 @@ use interfaces::{BlackboardChange, Keys, NodeStatus, RunSnapshot, Service, codec
 pub use batch::MonitorObserver;
 use batch::{Batch, Shared};
 
-use crate::run::RunOutcome;
-use crate::tree::Tree;
+use executive::{RunOutcome, Tree};
+
+use crate::monitoring;
 
 /// How to publish.
 #[derive(Debug, Clone)]
@@ -201,7 +202,7 @@ impl MonitorPublisher {
         options: MonitorOptions,
     ) -> Result<Self, MonitorError> {
         let run_id = options.run_id.unwrap_or_else(wall_clock_run_id);
-        let structure = Arc::new(tree.structure(run_id));
+        let structure = Arc::new(monitoring::tree_structure(tree, run_id));
         let serve_error = |e: interfaces::service::ServeError| MonitorError::Zenoh {
             action: "serve",
             key: e.key,
@@ -297,7 +298,8 @@ impl MonitorPublisher {
         };
         let mut report = publishers.report;
         report.dropped = self.shared.dropped();
-        let message = outcome.to_message(self.run_id, stamp.as_secs_f64(), report.dropped);
+        let message =
+            monitoring::outcome_message(outcome, self.run_id, stamp.as_secs_f64(), report.dropped);
         put(&self.session, &key, &message).await?;
         Ok(report)
     }

@@ -15,8 +15,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use crate::observer::{BlackboardWrite, JournalEntry, Observer, TickJournal};
-use crate::value::Value;
+use executive::{BlackboardWrite, JournalEntry, Observer, TickJournal};
 
 /// A blackboard write, owned.
 #[derive(Debug, Clone)]
@@ -129,7 +128,7 @@ impl Shared {
 }
 
 /// The [`Observer`] of a [`MonitorPublisher`](crate::MonitorPublisher): attach it with
-/// [`Tree::attach_observer`](crate::Tree::attach_observer).
+/// [`Tree::attach_observer`](executive::Tree::attach_observer).
 #[derive(Debug)]
 pub struct MonitorObserver {
     shared: Arc<Shared>,
@@ -230,10 +229,7 @@ impl Observer for MonitorObserver {
             stamp: w.stamp,
             scope: w.scope.to_string(),
             key: w.key.to_string(),
-            value_json: w
-                .value
-                .map_or(serde_json::Value::Null, Value::to_json)
-                .to_string(),
+            value_json: crate::monitoring::value_json(w.value),
         });
         self.next_write_sequence += 1;
     }

@@ -10,9 +10,7 @@
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
-use crate::model::{NodeKind, escape};
-use crate::registry::Registry;
-use crate::tree::Tree;
+use executive::{NodeDescription, NodeKind, Registry, Tree, xml_escape as escape};
 
 /// The XML, and the node uids in the order of the status buffer (subtree by subtree).
 pub(crate) struct GrootTree {
@@ -27,21 +25,22 @@ pub(crate) fn groot_uid(uid: u32) -> u16 {
 
 /// Builds the XML of `tree`, with the models `registry` has for its nodes.
 pub(crate) fn groot_tree(tree: &Tree, registry: &Registry) -> GrootTree {
+    let nodes = tree.nodes();
     // The subtree instances in expansion order: `(tree ID, instance path, root uid)`.
     let mut blocks: Vec<(String, String, Option<u32>)> = vec![(
         tree.tree_id().to_string(),
         String::new(),
-        (!tree.info.is_empty()).then_some(0),
+        (!nodes.is_empty()).then_some(0),
     )];
-    for (uid, info) in tree.info.iter().enumerate() {
-        if info.kind == NodeKind::SubTree {
-            let root = (tree.child_count(uid as u32) > 0).then(|| tree.child(uid as u32, 0));
-            blocks.push((info.id.clone(), info.path.to_string(), root));
+    for node in &nodes {
+        if node.kind == NodeKind::SubTree {
+            let root = tree.children(node.uid).first().copied();
+            blocks.push((node.id.clone(), node.path.clone(), root));
         }
     }
     let mut xml =
         String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<root BTCPP_format=\"4\">\n");
-    let mut status_order = Vec::with_capacity(tree.info.len());
+    let mut status_order = Vec::with_capacity(nodes.len());
     for (id, path, root) in &blocks {
         let _ = writeln!(
             xml,
@@ -50,13 +49,12 @@ pub(crate) fn groot_tree(tree: &Tree, registry: &Registry) -> GrootTree {
             escape(path)
         );
         if let Some(root) = root {
-            write_node(tree, *root, 2, &mut xml, &mut status_order);
+            write_node(tree, &nodes, *root, 2, &mut xml, &mut status_order);
         }
         xml.push_str("  </BehaviorTree>\n");
     }
     xml.push_str("  <TreeNodesModel>\n");
-    let ids: BTreeSet<&str> = tree
-        .info
+    let ids: BTreeSet<&str> = nodes
         .iter()
         .filter(|i| i.kind != NodeKind::SubTree)
         .map(|i| i.id.as_str())
@@ -72,8 +70,17 @@ pub(crate) fn groot_tree(tree: &Tree, registry: &Registry) -> GrootTree {
 
 /// Writes node `uid` and, unless it is a SubTree (whose content is its own block), its
 /// children; appends the written nodes to `order`.
-fn write_node(tree: &Tree, uid: u32, depth: usize, xml: &mut String, order: &mut Vec<u32>) {
-    let info = &tree.info[uid as usize];
+fn write_node(
+    tree: &Tree,
+    nodes: &[NodeDescription],
+    uid: u32,
+    depth: usize,
+    xml: &mut String,
+    order: &mut Vec<u32>,
+) {
+    let Some(info) = nodes.get(uid as usize) else {
+        return;
+    };
     order.push(uid);
     let indent = "  ".repeat(depth);
     let _ = if info.kind == NodeKind::SubTree {
@@ -98,17 +105,17 @@ fn write_node(tree: &Tree, uid: u32, depth: usize, xml: &mut String, order: &mut
         }
     }
     let children = if info.kind == NodeKind::SubTree {
-        0
+        &[][..]
     } else {
-        tree.child_count(uid)
+        tree.children(uid)
     };
-    if children == 0 {
+    if children.is_empty() {
         xml.push_str("/>\n");
         return;
     }
     xml.push_str(">\n");
-    for k in 0..children {
-        write_node(tree, tree.child(uid, k), depth + 1, xml, order);
+    for &child in children {
+        write_node(tree, nodes, child, depth + 1, xml, order);
     }
     let _ = writeln!(xml, "{indent}</{}>", escape(&info.id));
 }
