@@ -28,6 +28,7 @@ fn tick(c: &mut Criterion) {
         b.iter(|| assert_eq!(black_box(plain.tick_once()), NodeStatus::Success))
     });
 
+    let mut transitions = 0u64;
     let mut messaged = registry.load_str(&xml, &options).unwrap();
     let (tx, rx) = std::sync::mpsc::channel();
     let mut sequence = 0u64;
