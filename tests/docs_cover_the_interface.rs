@@ -18,7 +18,8 @@ fn read(relative: &str) -> String {
 }
 
 /// `(method, key suffix)` for every `pub fn` of `Keys` that builds a key, the suffix with
-/// `{arg}` written `<arg>` as the documents write it.
+/// `{arg}` written `<arg>` as the documents write it: the methods written in keys.rs, and
+/// those the tables of topics.rs generate (`method => CONSTANT…= "suffix";`).
 fn keys_methods() -> Vec<(String, String)> {
     let source = read("interfaces/src/keys.rs");
     let mut found = Vec::new();
@@ -35,6 +36,17 @@ fn keys_methods() -> Vec<(String, String)> {
             let suffix = call[start..end].replace('{', "<").replace('}', ">");
             found.push((name.clone(), suffix));
             method = None;
+        }
+    }
+    for line in read("interfaces/src/topics.rs").lines() {
+        let line = line.trim();
+        let Some((name, rest)) = line.split_once(" => ") else {
+            continue;
+        };
+        let is_method = name.chars().all(|c| c.is_ascii_lowercase() || c == '_');
+        if let (true, Some((_, quoted))) = (is_method, rest.split_once(" = \"")) {
+            let suffix = quoted.trim_end_matches("\";");
+            found.push((name.to_owned(), suffix.to_owned()));
         }
     }
     found
@@ -301,4 +313,44 @@ fn nothing_cites_a_design_document_outside_the_repository() {
         .map(|p| p.strip_prefix(root()).unwrap().display().to_string())
         .collect();
     assert!(citing.is_empty(), "{needle} is cited in {citing:?}");
+}
+
+/// The message column of docs/zenoh-keys.md's row for `suffix`.
+fn message_column<'a>(doc: &'a str, suffix: &str) -> Option<&'a str> {
+    doc.lines()
+        .find(|l| l.starts_with(&format!("| `{suffix}` |")))
+        .and_then(|l| l.trim_end_matches('|').rsplit('|').next())
+}
+
+#[test]
+fn zenoh_keys_md_names_the_types_of_the_topic_table() {
+    let doc = read("docs/zenoh-keys.md");
+    for (suffix, message) in interfaces::topics::PUBLISHED {
+        let column = message_column(&doc, suffix)
+            .unwrap_or_else(|| panic!("docs/zenoh-keys.md has no row for `{suffix}`"));
+        assert!(
+            column.contains(&format!("`{message}`")),
+            "docs/zenoh-keys.md: `{suffix}` carries `{message}` (interfaces::topics), the row says {column}"
+        );
+    }
+    let commands = interfaces::topics::COMMANDS
+        .iter()
+        .map(|(suffix, command)| (*suffix, *command, "CommandResult"));
+    for (suffix, request, reply) in interfaces::topics::SERVICES.iter().copied().chain(commands) {
+        let column = message_column(&doc, suffix)
+            .unwrap_or_else(|| panic!("docs/zenoh-keys.md has no row for `{suffix}`"));
+        let (asked, answered) = column.split_once('→').unwrap_or_else(|| {
+            panic!("docs/zenoh-keys.md: the row of `{suffix}` has no `request → reply`: {column}")
+        });
+        let request_named = if request == "()" {
+            asked.contains("empty")
+        } else {
+            asked.contains(&format!("`{request}`"))
+        };
+        assert!(
+            request_named && answered.contains(&format!("`{reply}`")),
+            "docs/zenoh-keys.md: `{suffix}` takes `{request}` and answers `{reply}` \
+             (interfaces::topics), the row says {column}"
+        );
+    }
 }

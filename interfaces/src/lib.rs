@@ -1,4 +1,5 @@
-//! The shared vocabulary of mantis: message types, key expressions, the CBOR codec, the typed
+//! The shared vocabulary of mantis: message types, key expressions, the typed topics and
+//! services that pair each key with its message types ([`topics`]), the CBOR codec, the typed
 //! service layer and the Zenoh configuration.
 //!
 //! Every part of mantis (perception, planner, simulator or robot driver, executive, skills)
@@ -33,6 +34,7 @@ mod robot;
 mod robot_model;
 pub mod seconds;
 pub mod service;
+pub mod topics;
 mod watchdog;
 mod zenoh_config;
 

@@ -20,6 +20,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
+use interfaces::topics;
 use interfaces::zenoh::Session;
 use interfaces::{
     BaseBox, CameraTrigger, DepthFrame, Keys, PerceptionInput, PerceptionQuery, PointSet,
@@ -199,10 +200,8 @@ pub async fn start(
     let query_session = session.clone();
     let query_keys = keys.clone();
     let timeout = config.trigger_timeout;
-    let query = service::serve(
-        session,
-        &keys.perception_query(),
-        move |request: PerceptionQuery| {
+    let query = topics::PERCEPTION_QUERY
+        .serve(session, &keys, move |request: PerceptionQuery| {
             let state = query_state.clone();
             let session = query_session.clone();
             let keys = query_keys.clone();
@@ -221,13 +220,12 @@ pub async fn start(
                     without_points(&scene)
                 })
             }
-        },
-    )
-    .await
-    .map_err(|e| StartError::Declare {
-        key: e.key,
-        message: e.message,
-    })?;
+        })
+        .await
+        .map_err(|e| StartError::Declare {
+            key: e.key,
+            message: e.message,
+        })?;
     Ok(PerceptionService {
         shared,
         worker,
@@ -384,7 +382,8 @@ async fn answer(
     }
     if request.fresh {
         let trigger = CameraTrigger { resolution: None };
-        match service::call::<_, DepthFrame>(session, &keys.camera_trigger(), &trigger, timeout)
+        match topics::CAMERA_TRIGGER
+            .call(session, keys, &trigger, timeout)
             .await
         {
             Ok(frame) => {

@@ -81,10 +81,8 @@ pub async fn serve_planner(
 ) -> Result<Service, ServeError> {
     let config = std::sync::Arc::new(config);
     let publish = (session.clone(), keys.planner_plans());
-    interfaces::serve(
-        session,
-        &keys.planner_grasp(),
-        move |request: GraspRequest| {
+    interfaces::topics::PLANNER_GRASP
+        .serve(session, keys, move |request: GraspRequest| {
             let config = config.clone();
             let (session, plans_key) = publish.clone();
             async move {
@@ -96,9 +94,8 @@ pub async fn serve_planner(
                 publish_plan(&session, &plans_key, &plan).await;
                 Ok(plan)
             }
-        },
-    )
-    .await
+        })
+        .await
 }
 
 /// Publishes a plan for monitors; a plan that cannot be published is logged, the reply

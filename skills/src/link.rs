@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use interfaces::service::call;
+use interfaces::topics;
 use interfaces::zenoh::Session;
 use interfaces::{
     ArmCommand, BaseBox, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame,
@@ -91,90 +91,83 @@ impl RobotLink {
 
     async fn command<C: serde::Serialize>(
         &self,
-        name: &'static str,
+        command: topics::Service<C, CommandResult>,
         cmd: &C,
     ) -> Result<CommandResult, SkillError> {
-        call(
-            &self.session,
-            &self.keys.robot_cmd(name),
-            cmd,
-            self.timeouts.command,
-        )
-        .await
-        .map_err(|source| SkillError::Call {
-            what: "the robot driver",
-            source,
-        })
+        command
+            .call(&self.session, &self.keys, cmd, self.timeouts.command)
+            .await
+            .map_err(|source| SkillError::Call {
+                what: "the robot driver",
+                source,
+            })
     }
 
     /// Drives the base; the reply comes when the base stops.
     pub async fn base(&self, cmd: &BaseCommand) -> Result<CommandResult, SkillError> {
-        self.command("base", cmd).await
+        self.command(topics::BASE_COMMAND, cmd).await
     }
 
     /// Moves the torso lift and yaw.
     pub async fn torso(&self, cmd: &TorsoCommand) -> Result<CommandResult, SkillError> {
-        self.command("torso", cmd).await
+        self.command(topics::TORSO_COMMAND, cmd).await
     }
 
     /// Points the head.
     pub async fn head(&self, cmd: &HeadCommand) -> Result<CommandResult, SkillError> {
-        self.command("head", cmd).await
+        self.command(topics::HEAD_COMMAND, cmd).await
     }
 
     /// A linear end-effector move, possibly guarded by IR sensors.
     pub async fn arm(&self, cmd: &ArmCommand) -> Result<CommandResult, SkillError> {
-        self.command("arm", cmd).await
+        self.command(topics::ARM_COMMAND, cmd).await
     }
 
     /// Opens or closes a gripper.
     pub async fn gripper(&self, cmd: &GripperCommand) -> Result<CommandResult, SkillError> {
-        self.command("gripper", cmd).await
+        self.command(topics::GRIPPER_COMMAND, cmd).await
     }
 
     /// Sets an arm's compliance.
     pub async fn compliance(&self, cmd: &ComplianceCommand) -> Result<CommandResult, SkillError> {
-        self.command("compliance", cmd).await
+        self.command(topics::COMPLIANCE_COMMAND, cmd).await
     }
 
     /// Tilts a held container to pour and turns it back.
     pub async fn pour(&self, cmd: &PourCommand) -> Result<CommandResult, SkillError> {
-        self.command("pour", cmd).await
+        self.command(topics::POUR_COMMAND, cmd).await
     }
 
     /// Stops every motion.
     pub async fn stop(&self) -> Result<CommandResult, SkillError> {
-        self.command("stop", &StopCommand {}).await
+        self.command(topics::STOP_COMMAND, &StopCommand {}).await
     }
 
     /// The robot's current state.
     pub async fn state(&self) -> Result<RobotState, SkillError> {
-        call(
-            &self.session,
-            &self.keys.robot_state_query(),
-            &(),
-            self.timeouts.state,
-        )
-        .await
-        .map_err(|source| SkillError::Call {
-            what: "the robot driver",
-            source,
-        })
+        topics::ROBOT_STATE_QUERY
+            .call(&self.session, &self.keys, &(), self.timeouts.state)
+            .await
+            .map_err(|source| SkillError::Call {
+                what: "the robot driver",
+                source,
+            })
     }
 
     /// One depth frame captured now.
     pub async fn capture(&self) -> Result<DepthFrame, SkillError> {
-        call(
-            &self.session,
-            &self.keys.camera_trigger(),
-            &CameraTrigger::default(),
-            self.timeouts.perception,
-        )
-        .await
-        .map_err(|source| SkillError::Call {
-            what: "the robot's camera",
-            source,
-        })
+        topics::CAMERA_TRIGGER
+            .call(
+                &self.session,
+                &self.keys,
+                &CameraTrigger::default(),
+                self.timeouts.perception,
+            )
+            .await
+            .map_err(|source| SkillError::Call {
+                what: "the robot's camera",
+                source,
+            })
     }
 
     /// The scene perceived in a frame captured now, with every object's points.
@@ -216,31 +209,23 @@ impl RobotLink {
             exclude,
             region,
         };
-        call(
-            &self.session,
-            &self.keys.perception_query(),
-            &query,
-            self.timeouts.perception,
-        )
-        .await
-        .map_err(|source| SkillError::Call {
-            what: "perception",
-            source,
-        })
+        topics::PERCEPTION_QUERY
+            .call(&self.session, &self.keys, &query, self.timeouts.perception)
+            .await
+            .map_err(|source| SkillError::Call {
+                what: "perception",
+                source,
+            })
     }
 
     /// A grasp plan for one object.
     pub async fn plan(&self, request: &GraspRequest) -> Result<GraspPlan, SkillError> {
-        call(
-            &self.session,
-            &self.keys.planner_grasp(),
-            request,
-            self.timeouts.planner,
-        )
-        .await
-        .map_err(|source| SkillError::Call {
-            what: "the grasp planner",
-            source,
-        })
+        topics::PLANNER_GRASP
+            .call(&self.session, &self.keys, request, self.timeouts.planner)
+            .await
+            .map_err(|source| SkillError::Call {
+                what: "the grasp planner",
+                source,
+            })
     }
 }

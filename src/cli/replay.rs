@@ -25,9 +25,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context as _;
+use interfaces::topics::Published;
 use interfaces::{NodeStatus, NodeTransition};
 use perception::{Orientation, Perception, PerceptionParams};
-use telemetry::{Entry, Recording};
+use telemetry::Recording;
 
 /// Arguments of `mantis replay`.
 #[derive(Debug, clap::Args)]
@@ -62,12 +63,12 @@ fn print_timeline(r: &Recording) {
     for (log_time, entry) in &r.entries {
         let t_s = log_time.saturating_sub(start) as f64 / 1e9;
         let (tree_s, text) = match entry {
-            Entry::Structure(s) => (
+            Published::ExecutiveStructure(s) => (
                 None,
                 format!("structure {} ({} nodes)", s.tree_id, s.nodes.len()),
             ),
-            Entry::Transition(t) => (Some(t.stamp_s), describe_transition(t)),
-            Entry::Call(c) => (
+            Published::ExecutiveStatus(t) => (Some(t.stamp_s), describe_transition(t)),
+            Published::ExecutiveCalls(c) => (
                 None,
                 format!(
                     "call {} {:.1} ms {}",
@@ -76,14 +77,14 @@ fn print_timeline(r: &Recording) {
                     c.error.as_deref().unwrap_or("ok")
                 ),
             ),
-            Entry::Outcome(o) => (
+            Published::ExecutiveOutcome(o) => (
                 Some(o.stamp_s),
                 match &o.reason {
                     Some(reason) => format!("outcome {}: {reason}", o.status),
                     None => format!("outcome {}", o.status),
                 },
             ),
-            Entry::Frame(_) | Entry::Input(_) | Entry::Scene(_) => continue,
+            _ => continue,
         };
         let tree = tree_s.map_or("-".to_owned(), |s| format!("{s:.3}"));
         println!("{t_s:>9.3}  {tree:>9}  {text}");
@@ -100,22 +101,22 @@ fn print_summary(r: &Recording) {
     let mut outcome = None;
     for (_, e) in &r.entries {
         match e {
-            Entry::Transition(t) => {
+            Published::ExecutiveStatus(t) => {
                 transitions += 1;
                 failures += u64::from(t.status == NodeStatus::Failure);
             }
-            Entry::Call(c) => {
+            Published::ExecutiveCalls(c) => {
                 let s = calls.entry(&c.key).or_insert((0, 0.0, 0.0, 0));
                 s.0 += 1;
                 s.1 += c.latency_ms;
                 s.2 = s.2.max(c.latency_ms);
                 s.3 += u64::from(!c.ok());
             }
-            Entry::Outcome(o) => outcome = Some(o),
-            Entry::Frame(_) => frames += 1,
-            Entry::Input(_) => inputs += 1,
-            Entry::Scene(_) => scenes += 1,
-            Entry::Structure(_) => {}
+            Published::ExecutiveOutcome(o) => outcome = Some(o),
+            Published::CameraDepth(_) => frames += 1,
+            Published::PerceptionInput(_) => inputs += 1,
+            Published::PerceptionObjects(_) => scenes += 1,
+            _ => {}
         }
     }
     println!(
@@ -176,9 +177,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     print_summary(&recording);
     if args.perception {
         let recorded = recording.entries.iter().filter_map(|(_, e)| match e {
-            Entry::Frame(f) => Some(compare::Recorded::Frame(f)),
-            Entry::Input(i) => Some(compare::Recorded::Input(i)),
-            Entry::Scene(s) => Some(compare::Recorded::Scene(s)),
+            Published::CameraDepth(f) => Some(compare::Recorded::Frame(f)),
+            Published::PerceptionInput(i) => Some(compare::Recorded::Input(i)),
+            Published::PerceptionObjects(s) => Some(compare::Recorded::Scene(s)),
             _ => None,
         });
         return Ok(compare::run(recorded));

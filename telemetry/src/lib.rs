@@ -18,7 +18,7 @@
 //! | [`monitoring`] | the tree's structure, transitions, writes and outcome as `interfaces` messages |
 //! | [`recorder`], `recorder/{channels,file}.rs`, [`recorder::foxglove_messages`] | the MCAP recorder and its Foxglove channels, written off the tick path |
 //! | [`groot2`], `groot2/{protocol,tree_xml}.rs` | the Groot2 server: request/reply protocol, the tree as XML with `_uid`s, status buffer, blackboards |
-//! | [`replay`] | a recording's CBOR channels read back as messages |
+//! | [`replay`] | a recording's CBOR channels read back as messages, decoded by the topic table of `interfaces::topics` |
 //!
 //! ```
 //! use executive::{NodeStatus, Registry, TreeOptions};
@@ -62,4 +62,4 @@ pub use monitor_publisher::{
     MonitorReport,
 };
 pub use recorder::{RecordError, RecordOptions, RecordSummary, Recorder};
-pub use replay::{Entry, Recording, ReplayError};
+pub use replay::{Recording, ReplayError};

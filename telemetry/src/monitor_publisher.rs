@@ -24,7 +24,7 @@ use std::time::Duration;
 use interfaces::zenoh::Session;
 use interfaces::zenoh::pubsub::Publisher;
 use interfaces::zenoh::qos::CongestionControl;
-use interfaces::{BlackboardChange, Keys, NodeStatus, RunSnapshot, Service, codec};
+use interfaces::{BlackboardChange, Keys, NodeStatus, RunSnapshot, Service, codec, topics};
 
 pub use batch::MonitorObserver;
 use batch::{Batch, Shared};
@@ -210,22 +210,23 @@ impl MonitorPublisher {
         };
         let structure_key = keys.executive_structure();
         let served = Arc::clone(&structure);
-        let service = interfaces::serve(session, &structure_key, move |_: ()| {
-            let s = Arc::clone(&served);
-            async move { Ok::<_, std::convert::Infallible>((*s).clone()) }
-        })
-        .await
-        .map_err(serve_error)?;
+        let service = topics::STRUCTURE_QUERY
+            .serve(session, keys, move |()| {
+                let s = Arc::clone(&served);
+                async move { Ok::<_, std::convert::Infallible>((*s).clone()) }
+            })
+            .await
+            .map_err(serve_error)?;
         put(session, &structure_key, &*structure).await?;
         let live = Arc::new(Mutex::new(LiveState::new(run_id, structure.nodes.len())));
-        let state_key = keys.executive_state();
         let served = Arc::clone(&live);
-        let state_service = interfaces::serve(session, &state_key, move |_: ()| {
-            let snapshot = lock(&served).snapshot();
-            async move { Ok::<_, std::convert::Infallible>(snapshot) }
-        })
-        .await
-        .map_err(serve_error)?;
+        let state_service = topics::EXECUTIVE_STATE
+            .serve(session, keys, move |()| {
+                let snapshot = lock(&served).snapshot();
+                async move { Ok::<_, std::convert::Infallible>(snapshot) }
+            })
+            .await
+            .map_err(serve_error)?;
         let alive_key = keys.executive_alive();
         let alive = session
             .liveliness()

@@ -1,34 +1,13 @@
 //! Reading a recording back: the CBOR channels the [`Recorder`](crate::Recorder) wrote (one
-//! per Zenoh key expression), decoded into the messages of `interfaces`, in recording order.
+//! per Zenoh key expression), decoded by the topic table of `interfaces::topics` into
+//! [`Published`] messages, in recording order.
 //!
 //! A file whose recording process was killed has no summary section: it is read up to its
 //! last complete chunk, and [`Recording::ended_early`] says why reading stopped.
 
 use std::collections::BTreeMap;
 
-use interfaces::{
-    DepthFrame, NodeTransition, PerceptionInput, RunOutcome, SceneObjects, ServiceCall,
-    TreeStructure, codec,
-};
-
-/// One recorded message of interest.
-#[derive(Debug, Clone)]
-pub enum Entry {
-    /// `executive/structure`.
-    Structure(TreeStructure),
-    /// `executive/status`.
-    Transition(NodeTransition),
-    /// `executive/calls`.
-    Call(ServiceCall),
-    /// `executive/outcome`.
-    Outcome(RunOutcome),
-    /// `robot/camera/depth`.
-    Frame(Box<DepthFrame>),
-    /// `perception/input`: a frame perception was triggered on.
-    Input(Box<PerceptionInput>),
-    /// `perception/objects`.
-    Scene(Box<SceneObjects>),
-}
+use interfaces::topics::{self, Published};
 
 /// The bytes every MCAP file starts with (the MCAP specification, "Magic").
 pub const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
@@ -51,36 +30,16 @@ pub enum ReplayError {
 /// What was read from a recording.
 #[derive(Debug, Clone, Default)]
 pub struct Recording {
-    /// `(log time in ns, entry)`, in recording order.
-    pub entries: Vec<(u64, Entry)>,
+    /// `(log time in ns, message)`, in recording order.
+    pub entries: Vec<(u64, Published)>,
     /// Messages read, on every channel.
     pub messages: u64,
     /// Messages per channel topic.
     pub channels: BTreeMap<String, u64>,
-    /// Messages on known keys that did not decode: `topic at NS ns: why`.
+    /// Messages on published topics that did not decode: `topic at NS ns: why`.
     pub undecodable: Vec<String>,
     /// Why reading stopped before the end of a complete file.
     pub ended_early: Option<String>,
-}
-
-/// The part of a key expression after `mantis/<robot>/`.
-fn suffix(topic: &str) -> Option<&str> {
-    let rest = topic.strip_prefix("mantis/")?;
-    rest.split_once('/').map(|(_, s)| s)
-}
-
-fn decode_entry(topic: &str, data: &[u8]) -> Option<Result<Entry, codec::CodecError>> {
-    let entry = match suffix(topic)? {
-        "executive/structure" => codec::decode(data).map(Entry::Structure),
-        "executive/status" => codec::decode(data).map(Entry::Transition),
-        "executive/calls" => codec::decode(data).map(Entry::Call),
-        "executive/outcome" => codec::decode(data).map(Entry::Outcome),
-        "robot/camera/depth" => codec::decode(data).map(|f| Entry::Frame(Box::new(f))),
-        "perception/objects" => codec::decode(data).map(|s| Entry::Scene(Box::new(s))),
-        "perception/input" => codec::decode(data).map(|i| Entry::Input(Box::new(i))),
-        _ => return None,
-    };
-    Some(entry)
 }
 
 impl Recording {
@@ -106,7 +65,7 @@ impl Recording {
             if message.channel.message_encoding != "cbor" {
                 continue;
             }
-            match decode_entry(topic, &message.data) {
+            match topics::suffix(topic).and_then(|k| Published::decode(k, &message.data)) {
                 Some(Ok(entry)) => r.entries.push((message.log_time, entry)),
                 Some(Err(e)) => r
                     .undecodable

@@ -6,9 +6,8 @@ use std::sync::Arc;
 
 use foxglove::messages::{FrameTransforms, Log, RawImage, SceneUpdate};
 use foxglove::{Channel, Context, PartialMetadata, RawChannel};
-use interfaces::{
-    DepthFrame, GraspPlan, Keys, NodeTransition, RobotState, RunOutcome, SceneObjects, codec,
-};
+use interfaces::topics::{Published, suffix as key_suffix};
+use interfaces::{Keys, codec};
 
 use super::foxglove_messages as fm;
 
@@ -109,42 +108,45 @@ impl Channels {
         }
     }
 
-    /// Logs the Foxglove messages derived from a message on `key`; returns how many.
+    /// Logs the Foxglove messages derived from a message on `key` (decoded as the topic
+    /// table of `interfaces::topics` says); returns how many.
     fn derive(&self, key: &str, payload: &[u8], ns: u64) -> Result<u64, codec::CodecError> {
-        let k = &self.keys;
-        if key == k.camera_depth() {
-            let frame: DepthFrame = codec::decode(payload)?;
-            self.tf
-                .log_with_time(&fm::camera_transforms(&frame, ns), ns);
-            match fm::depth_image(&frame, ns) {
-                Some(image) => {
-                    self.image.log_with_time(&image, ns);
-                    Ok(2)
+        let Some(decoded) = key_suffix(key).and_then(|s| Published::decode(s, payload)) else {
+            return Ok(0);
+        };
+        match decoded? {
+            Published::CameraDepth(frame) => {
+                self.tf
+                    .log_with_time(&fm::camera_transforms(&frame, ns), ns);
+                match fm::depth_image(&frame, ns) {
+                    Some(image) => {
+                        self.image.log_with_time(&image, ns);
+                        Ok(2)
+                    }
+                    None => Ok(1),
                 }
-                None => Ok(1),
             }
-        } else if key == k.robot_state() {
-            let state: RobotState = codec::decode(payload)?;
-            self.tf.log_with_time(&fm::robot_transforms(&state, ns), ns);
-            Ok(1)
-        } else if key == k.perception_objects() {
-            let scene: SceneObjects = codec::decode(payload)?;
-            self.scene.log_with_time(&fm::scene_update(&scene, ns), ns);
-            Ok(1)
-        } else if key == k.planner_plans() {
-            let plan: GraspPlan = codec::decode(payload)?;
-            self.grasps.log_with_time(&fm::grasp_update(&plan, ns), ns);
-            Ok(1)
-        } else if key == k.executive_status() {
-            let t: NodeTransition = codec::decode(payload)?;
-            self.log.log_with_time(&fm::transition_log(&t, ns), ns);
-            Ok(1)
-        } else if key == k.executive_outcome() {
-            let o: RunOutcome = codec::decode(payload)?;
-            self.log.log_with_time(&fm::outcome_log(&o, ns), ns);
-            Ok(1)
-        } else {
-            Ok(0)
+            Published::RobotState(state) => {
+                self.tf.log_with_time(&fm::robot_transforms(&state, ns), ns);
+                Ok(1)
+            }
+            Published::PerceptionObjects(scene) => {
+                self.scene.log_with_time(&fm::scene_update(&scene, ns), ns);
+                Ok(1)
+            }
+            Published::PlannerPlans(plan) => {
+                self.grasps.log_with_time(&fm::grasp_update(&plan, ns), ns);
+                Ok(1)
+            }
+            Published::ExecutiveStatus(t) => {
+                self.log.log_with_time(&fm::transition_log(&t, ns), ns);
+                Ok(1)
+            }
+            Published::ExecutiveOutcome(o) => {
+                self.log.log_with_time(&fm::outcome_log(&o, ns), ns);
+                Ok(1)
+            }
+            _ => Ok(0),
         }
     }
 }
