@@ -23,7 +23,8 @@
 //!     dropped_messages: 0,
 //! };
 //! let payload = topics::EXECUTIVE_OUTCOME.encode(&outcome).unwrap();
-//! let suffix = topics::suffix(&keys.executive_outcome()).unwrap();
+//! let key = keys.executive_outcome();
+//! let suffix = topics::suffix(&key).unwrap();
 //! let Some(Ok(Published::ExecutiveOutcome(back))) = Published::decode(suffix, &payload) else {
 //!     panic!("not decoded as the outcome");
 //! };
