@@ -24,13 +24,14 @@ use std::time::Duration;
 use interfaces::zenoh::Session;
 use interfaces::zenoh::pubsub::Publisher;
 use interfaces::zenoh::qos::CongestionControl;
-use interfaces::{BlackboardChange, Keys, NodeStatus, RunSnapshot, Service, codec};
+use interfaces::{BlackboardChange, Keys, NodeStatus, RunSnapshot, Service, codec, topics};
 
 pub use batch::MonitorObserver;
 use batch::{Batch, Shared};
 
-use crate::run::RunOutcome;
-use crate::tree::Tree;
+use executive::{RunOutcome, Tree};
+
+use crate::monitoring;
 
 /// How to publish.
 #[derive(Debug, Clone)]
@@ -201,7 +202,7 @@ impl MonitorPublisher {
         options: MonitorOptions,
     ) -> Result<Self, MonitorError> {
         let run_id = options.run_id.unwrap_or_else(wall_clock_run_id);
-        let structure = Arc::new(tree.structure(run_id));
+        let structure = Arc::new(monitoring::tree_structure(tree, run_id));
         let serve_error = |e: interfaces::service::ServeError| MonitorError::Zenoh {
             action: "serve",
             key: e.key,
@@ -209,22 +210,23 @@ impl MonitorPublisher {
         };
         let structure_key = keys.executive_structure();
         let served = Arc::clone(&structure);
-        let service = interfaces::serve(session, &structure_key, move |_: ()| {
-            let s = Arc::clone(&served);
-            async move { Ok::<_, std::convert::Infallible>((*s).clone()) }
-        })
-        .await
-        .map_err(serve_error)?;
+        let service = topics::STRUCTURE_QUERY
+            .serve(session, keys, move |()| {
+                let s = Arc::clone(&served);
+                async move { Ok::<_, std::convert::Infallible>((*s).clone()) }
+            })
+            .await
+            .map_err(serve_error)?;
         put(session, &structure_key, &*structure).await?;
         let live = Arc::new(Mutex::new(LiveState::new(run_id, structure.nodes.len())));
-        let state_key = keys.executive_state();
         let served = Arc::clone(&live);
-        let state_service = interfaces::serve(session, &state_key, move |_: ()| {
-            let snapshot = lock(&served).snapshot();
-            async move { Ok::<_, std::convert::Infallible>(snapshot) }
-        })
-        .await
-        .map_err(serve_error)?;
+        let state_service = topics::EXECUTIVE_STATE
+            .serve(session, keys, move |()| {
+                let snapshot = lock(&served).snapshot();
+                async move { Ok::<_, std::convert::Infallible>(snapshot) }
+            })
+            .await
+            .map_err(serve_error)?;
         let alive_key = keys.executive_alive();
         let alive = session
             .liveliness()
@@ -297,7 +299,8 @@ impl MonitorPublisher {
         };
         let mut report = publishers.report;
         report.dropped = self.shared.dropped();
-        let message = outcome.to_message(self.run_id, stamp.as_secs_f64(), report.dropped);
+        let message =
+            monitoring::outcome_message(outcome, self.run_id, stamp.as_secs_f64(), report.dropped);
         put(&self.session, &key, &message).await?;
         Ok(report)
     }
