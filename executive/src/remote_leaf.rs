@@ -66,6 +66,7 @@ pub async fn discover_remote_leaves(
             })?;
     let mut found = Discovered::default();
     let mut by_id: BTreeMap<String, RemoteLeafModel> = BTreeMap::new();
+    let mut contested: std::collections::BTreeSet<String> = std::collections::BTreeSet::new();
     let deadline = tokio::time::Instant::now() + wait;
     while let Ok(Ok(reply)) = tokio::time::timeout_at(deadline, replies.recv_async()).await {
         let sample = match reply.into_result() {
@@ -86,15 +87,28 @@ pub async fn discover_remote_leaves(
                 keys.node_model(leaf.id())
             )),
             Ok(leaf) => {
-                if let Some(first) = by_id.get(leaf.id()) {
-                    found.problems.push(format!(
-                        "`{at}`: `{}` is announced by `{}` and by `{}`; using the first",
-                        leaf.id(),
-                        first.process,
-                        leaf.process
-                    ));
-                } else {
-                    by_id.insert(leaf.id().to_string(), leaf);
+                if contested.contains(leaf.id()) {
+                    continue;
+                }
+                match by_id.get(leaf.id()) {
+                    // The same process reached twice.
+                    Some(first) if first.process == leaf.process => {}
+                    // Ticks and the liveliness watch go to the ID's keys, which both processes
+                    // serve: neither can be used alone.
+                    Some(first) => {
+                        found.problems.push(format!(
+                            "`{at}`: `{}` is announced by `{}` and by `{}`; a leaf type needs \
+                             one process, so it is not used (stop one of them)",
+                            leaf.id(),
+                            first.process,
+                            leaf.process
+                        ));
+                        contested.insert(leaf.id().to_string());
+                        by_id.remove(leaf.id());
+                    }
+                    None => {
+                        by_id.insert(leaf.id().to_string(), leaf);
+                    }
                 }
             }
             Err(e) => found.problems.push(format!("`{at}`: {e}")),

@@ -7,7 +7,7 @@
 //! The schema checks structure and attribute names; what it cannot say (that a literal parses
 //! for a port's type, remappings, scripts, subtree IDs) `mantis check` checks.
 
-use crate::model::{NodeKind, NodeModel, PortDirection, escape};
+use crate::model::{NodeKind, NodeModel, PortDirection, xml_escape as escape};
 use crate::registry::Registry;
 
 /// Attributes every node takes besides its ports (BehaviorTree.CPP's pre- and

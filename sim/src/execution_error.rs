@@ -52,7 +52,9 @@ impl Default for ExecutionError {
 
 /// A uniform draw in `[-bound, bound]`, 0 for a bound of 0.
 fn uniform(rng: &mut ChaCha8Rng, bound: f64) -> f32 {
-    if bound > 0.0 {
+    // An infinite bound (a command's huge but finite target, whose length overflows) draws no
+    // error: the command's own limits refuse it afterwards.
+    if bound > 0.0 && bound.is_finite() {
         rng.random_range(-bound..=bound) as f32
     } else {
         0.0
@@ -141,5 +143,26 @@ impl ArmPoseError {
             commanded.translation + self.translation_m,
             rot * commanded.rotation,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn a_huge_relative_move_draws_no_error_instead_of_panicking() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let error = ExecutionError::default();
+        // Its length overflows to infinity: no draw (rand panics on an infinite range).
+        let huge = Pose2::new(1.5e308, 1.5e308, 0.0);
+        let truly = error.draw_odometry(&mut rng, &huge);
+        assert_eq!((truly.x_m, truly.y_m), (huge.x_m, huge.y_m));
+        // Its turn bound overflows; a NaN target draws nothing either.
+        let turning = error.draw_odometry(&mut rng, &Pose2::new(1e308, 0.0, 1e308));
+        assert!(turning.x_m.is_finite());
+        let nan = error.draw_odometry(&mut rng, &Pose2::new(f64::NAN, 0.0, 0.0));
+        assert!(nan.x_m.is_nan() && nan.y_m == 0.0);
     }
 }

@@ -273,6 +273,7 @@ async fn run_published(
         "mantis exec",
         &session,
         keys,
+        &registry,
         &mut tree,
         args.record.as_deref(),
         args.foxglove.then_some(args.foxglove_port),

@@ -347,7 +347,8 @@ pub(super) async fn run_scenario(
         .with_clock(clock.clone())
         .with_resources(Resources::new().with(link).with(grasps.clone()));
     let tree_path = scenario.tree_path();
-    let mut tree = match super::registry().load_file(&tree_path, &options) {
+    let registry = super::registry();
+    let mut tree = match registry.load_file(&tree_path, &options) {
         Ok(tree) => {
             super::print_load_warnings(&tree);
             tree
@@ -373,6 +374,7 @@ pub(super) async fn run_scenario(
         "mantis run",
         &session,
         &keys,
+        &registry,
         &mut tree,
         args.record.as_deref(),
         None,

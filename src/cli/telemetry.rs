@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::time::Duration;
 
-use executive::{RunOutcome, Tree};
+use executive::{Registry, RunOutcome, Tree};
 use interfaces::Keys;
 use interfaces::zenoh::Session;
 use telemetry::{RecordOptions, Telemetry, TelemetryOptions};
@@ -13,11 +13,14 @@ use telemetry::{RecordOptions, Telemetry, TelemetryOptions};
 use super::groot2::Groot2Args;
 
 /// Starts the recorder (when `record` or `foxglove_port`), the monitor publisher and the
-/// Groot2 server (when `groot2` asks for it) and attaches them to `tree`; says where.
+/// Groot2 server (when `groot2` asks for it; with the node models of `registry`, the one that
+/// loaded `tree`) and attaches them to `tree`; says where.
+#[allow(clippy::too_many_arguments)]
 pub(super) async fn attach(
     program: &str,
     session: &Session,
     keys: &Keys,
+    registry: &Registry,
     tree: &mut Tree,
     record: Option<&Path>,
     foxglove_port: Option<u16>,
@@ -32,7 +35,7 @@ pub(super) async fn attach(
         groot2: groot2.options(),
         ..TelemetryOptions::default()
     };
-    let telemetry = Telemetry::attach(session, keys, tree, &super::registry(), options).await?;
+    let telemetry = Telemetry::attach(session, keys, tree, registry, options).await?;
     if let Some(path) = record {
         eprintln!("{program}: recording to {}", path.display());
     }

@@ -212,8 +212,12 @@ fn seconds(field: &str, value: Option<f64>, default: f64, max: f64) -> Result<Du
     Ok(Duration::from_secs_f64(v))
 }
 
+/// A name that can be an XML element or attribute name: letters, digits and `_`, not a digit
+/// first.
 fn valid_id(id: &str) -> bool {
-    !id.is_empty() && id.len() <= 128 && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    id.len() <= 128
+        && id.chars().next().is_some_and(|c| !c.is_ascii_digit())
+        && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// Adds one port of wire type `ty` to `model`, typed as the matching Rust type.
@@ -267,7 +271,7 @@ impl RemoteLeafModel {
         }
         if !valid_id(&a.id) {
             return Err(fail(
-                "the ID must be 1 to 128 letters, digits or `_`".to_string(),
+                "the ID must be 1 to 128 letters, digits or `_`, not a digit first".to_string(),
             ));
         }
         let kind = match a.kind.as_str() {
@@ -286,19 +290,16 @@ impl RemoteLeafModel {
             )));
         }
         let timeout = seconds("timeout_s", a.timeout_s, DEFAULT_TIMEOUT_S, 3600.0).map_err(fail)?;
-        let poll = seconds(
-            "poll_ms",
-            a.poll_ms.map(|ms| ms / 1e3),
-            DEFAULT_POLL_MS / 1e3,
-            60.0,
-        )
-        .map_err(fail)?;
+        // Checked in the field's own unit, so that the message names it.
+        let poll = seconds("poll_ms", a.poll_ms, DEFAULT_POLL_MS, 60_000.0)
+            .map_err(fail)?
+            .div_f64(1e3);
         let mut model = NodeModel::new(kind, &a.id).describe(&a.description);
         let mut port_types = Vec::with_capacity(a.ports.len());
         for p in &a.ports {
             if !valid_id(&p.name) || p.name.starts_with('_') {
                 return Err(fail(format!(
-                    "port name `{}`: use letters, digits and `_`, not first",
+                    "port name `{}`: use letters, digits and `_`, neither `_` nor a digit first",
                     p.name
                 )));
             }

@@ -111,7 +111,20 @@ impl Channels {
     /// Logs the Foxglove messages derived from a message on `key` (decoded as the topic
     /// table of `interfaces::topics` says); returns how many.
     fn derive(&self, key: &str, payload: &[u8], ns: u64) -> Result<u64, codec::CodecError> {
-        let Some(decoded) = key_suffix(key).and_then(|s| Published::decode(s, payload)) else {
+        // Only the topics that have Foxglove channels are decoded: the others (depth frames for
+        // perception, heartbeats, blackboard writes) are recorded as they came.
+        let derives = [
+            interfaces::topics::CAMERA_DEPTH.suffix(),
+            interfaces::topics::ROBOT_STATE.suffix(),
+            interfaces::topics::PERCEPTION_OBJECTS.suffix(),
+            interfaces::topics::PLANNER_PLANS.suffix(),
+            interfaces::topics::EXECUTIVE_STATUS.suffix(),
+            interfaces::topics::EXECUTIVE_OUTCOME.suffix(),
+        ];
+        let Some(decoded) = key_suffix(key)
+            .filter(|s| derives.contains(s))
+            .and_then(|s| Published::decode(s, payload))
+        else {
             return Ok(0);
         };
         match decoded? {
