@@ -10,21 +10,9 @@
 use crate::model::{NodeKind, NodeModel, PortDirection, xml_escape as escape};
 use crate::registry::Registry;
 
-/// Attributes every node takes besides its ports (BehaviorTree.CPP's pre- and
-/// post-conditions, and what Groot2 writes).
-const NODE_ATTRIBUTES: [&str; 11] = [
-    "name",
-    "_failureIf",
-    "_successIf",
-    "_skipIf",
-    "_while",
-    "_onSuccess",
-    "_onFailure",
-    "_onHalted",
-    "_post",
-    "_description",
-    "_uid",
-];
+/// Attributes every node takes besides its ports and BehaviorTree.CPP's pre- and
+/// post-conditions (the loader's `SCRIPT_ATTRS`, written after `name`): what Groot2 writes.
+const NODE_ATTRIBUTES: [&str; 3] = ["name", "_description", "_uid"];
 
 impl Registry {
     /// The XSD of the tree files this registry loads (`mantis check --xsd`).
@@ -161,7 +149,11 @@ fn direction(d: PortDirection) -> &'static str {
 /// The end of the attribute group every node references (its start ends [`HEADER`]).
 fn node_attributes_group() -> String {
     let mut out = String::new();
-    for a in NODE_ATTRIBUTES {
+    let [name, rest @ ..] = NODE_ATTRIBUTES;
+    for a in std::iter::once(name)
+        .chain(crate::xml::build::SCRIPT_ATTRS)
+        .chain(rest)
+    {
         out.push_str(&format!(
             "    <xs:attribute name=\"{a}\" type=\"xs:string\"/>\n"
         ));

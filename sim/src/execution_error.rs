@@ -159,9 +159,12 @@ mod tests {
         let huge = Pose2::new(1.5e308, 1.5e308, 0.0);
         let truly = error.draw_odometry(&mut rng, &huge);
         assert_eq!((truly.x_m, truly.y_m), (huge.x_m, huge.y_m));
-        // Its turn bound overflows; a NaN target draws nothing either.
-        let turning = error.draw_odometry(&mut rng, &Pose2::new(1e308, 0.0, 1e308));
-        assert!(turning.x_m.is_finite());
+        // Its turn bound overflows: no turn error (the distance error, beyond `f32`, may be
+        // infinite, which the move's distance limit refuses).
+        let turning = Pose2::new(1e308, 0.0, 1e308);
+        let truly = error.draw_odometry(&mut rng, &turning);
+        assert_eq!(truly.yaw_rad, interfaces::wrap_angle(turning.yaw_rad));
+        // A NaN target draws nothing.
         let nan = error.draw_odometry(&mut rng, &Pose2::new(f64::NAN, 0.0, 0.0));
         assert!(nan.x_m.is_nan() && nan.y_m == 0.0);
     }

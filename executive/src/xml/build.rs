@@ -18,7 +18,7 @@ use crate::validate::{Diagnostic, LoadError, did_you_mean, nearest};
 use crate::value::{Value, parse_bool};
 
 /// Attributes that configure a node rather than naming a port.
-const SCRIPT_ATTRS: [&str; 8] = [
+pub(crate) const SCRIPT_ATTRS: [&str; 8] = [
     "_failureIf",
     "_successIf",
     "_skipIf",
