@@ -2,14 +2,15 @@
 # Median `timings_ms.total` of `mantis perceive --repeat N --json` over every scene of a folder,
 # organized against Euclidean segmentation at full resolution and every 4th pixel, in one run.
 #
-#   scripts/perceive_speed.sh [FOLDER] [REPEAT]
+#   scripts/perceive_speed.sh FOLDER [REPEAT]
 #
-# FOLDER defaults to ../shared/data/mosd_learn, REPEAT (runs per file, the median is kept) to 50;
+# FOLDER holds the .pcd scenes (the README's figures: the 45 of the mOSD learn set); REPEAT (runs
+# per file, the median is kept) defaults to 50;
 # MANTIS overrides the binary (default target/release/mantis, or $CARGO_TARGET_DIR's).
 # Prints one line per configuration: the median over the files of their per-file medians, and
 # the smallest and largest of those, milliseconds. The pipeline runs on one thread.
 set -eu
-folder=${1:-../shared/data/mosd_learn}
+folder=${1:?usage: scripts/perceive_speed.sh FOLDER [REPEAT] (FOLDER: .pcd scenes)}
 repeat=${2:-50}
 mantis=${MANTIS:-${CARGO_TARGET_DIR:-target}/release/mantis}
 [ -x "$mantis" ] || { echo "error: $mantis is not an executable; build with cargo build --release or set MANTIS" >&2; exit 2; }
