@@ -4,11 +4,11 @@
 //!
 //! A transition costs the tree an 8-byte push into its journal (no virtual call, no
 //! allocation, no lock) and this observer an 8-byte copy; the tick's stamp is stored once per
-//! tick and failure reasons beside the batch. At the end of a tick
-//! the batch goes to the queue under `try_lock`, so the tick never waits for the publishing
-//! task: when the queue is full or busy, the batch waits in the observer or, past the queue's
-//! capacity, is dropped and counted. Sequence numbers are given at observation time, so the
-//! receivers see a gap where messages were dropped.
+//! tick and failure reasons beside the batch. At the end of a tick the batch goes to the queue
+//! under its lock, which the publishing task holds only to move the queue out or put a few
+//! emptied batches back (so the tick waits for no publishing, and the last tick's batch is never
+//! left behind); past the queue's capacity the batch is dropped and counted. Sequence numbers
+//! are given at observation time, so the receivers see a gap where messages were dropped.
 
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -110,10 +110,18 @@ impl Shared {
 
     /// Gives published batches back for reuse.
     pub fn recycle(&self, batches: impl IntoIterator<Item = Batch>) {
+        // Emptied before the lock is taken: the observer's hand-over waits for it.
+        let emptied: Vec<Batch> = batches
+            .into_iter()
+            .take(8)
+            .map(|mut b| {
+                b.clear();
+                b
+            })
+            .collect();
         if let Ok(mut q) = self.queue.lock() {
-            for mut b in batches {
+            for b in emptied {
                 if q.spare.len() < 8 {
-                    b.clear();
                     q.spare.push(b);
                 }
             }
@@ -169,15 +177,15 @@ impl MonitorObserver {
         self.next_batch();
     }
 
-    /// Moves the local batch to the queue if the queue is free and has room.
+    /// Moves the local batch to the queue if it has room. The lock is taken even when the
+    /// publishing task holds it: the task holds it only to move the queue out or to put a few
+    /// emptied batches back, and a batch kept for the next tick would be lost after the last.
     fn hand_over(&mut self) {
         if self.batch.is_empty() {
             return;
         }
-        let Ok(mut queue) = self.shared.queue.try_lock() else {
-            if self.pending() > self.capacity {
-                self.drop_batch();
-            }
+        let Ok(mut queue) = self.shared.queue.lock() else {
+            self.drop_batch();
             return;
         };
         if queue.queued + self.pending() > self.capacity {
