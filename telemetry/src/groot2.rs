@@ -21,7 +21,7 @@
 //!
 //! The tree feeds the server through a [`Groot2Observer`] that takes each tick's journal,
 //! the same one the Zenoh monitor takes: it writes the tick's transitions and blackboard
-//! writes into the shared state under `try_lock`, and keeps them for a later tick when the
+//! writes (one status byte per transition) into the shared state under `try_lock`, and keeps them for a later tick when the
 //! server is copying that state, so ticking never waits for Groot2.
 
 mod protocol;
@@ -41,7 +41,7 @@ pub use protocol::{
 };
 use protocol::{RequestHeader, RequestType};
 
-use executive::{BlackboardWrite, Observer, Registry, TickJournal, Tree, Value};
+use executive::{BlackboardWrite, JournalEntry, Observer, Registry, TickJournal, Tree, Value};
 
 /// Groot2's default server port (the publisher is on the next one).
 pub const DEFAULT_PORT: u16 = 1667;
@@ -97,9 +97,10 @@ pub enum Groot2Error {
 /// What the observer writes and the server reads.
 #[derive(Debug, Default)]
 struct State {
-    /// The status buffer as `STATUS` sends it; `offsets[uid]` is where node `uid`'s byte is.
-    status: Vec<u8>,
-    offsets: Vec<usize>,
+    /// Each node's status code, by uid: the observer's one write per transition.
+    codes: Vec<u8>,
+    /// The node uids in the order of the status buffer `STATUS` sends, built on request.
+    order: Vec<u32>,
     /// `blackboard name → key → value`.
     blackboards: BTreeMap<String, BTreeMap<String, Value>>,
     /// Scope path (`/` for the root) → blackboard name.
@@ -110,9 +111,24 @@ struct State {
 }
 
 impl State {
+    /// Writes a tick's transitions into the status codes; while recording, into the record
+    /// too, stamped `micros` (the wall clock when the observer took them).
+    fn apply(&mut self, entries: &[JournalEntry], micros: Option<u64>) {
+        let transitions = entries
+            .iter()
+            .map(|e| (e.uid, protocol::status_code(e.previous, e.status)));
+        match (self.recording_since, micros) {
+            (Some(_), Some(micros)) => {
+                self.apply_pending(transitions.map(|(uid, code)| (uid, code, Some(micros))));
+            }
+            // The common case: one byte written per transition.
+            _ => transitions.for_each(|(uid, code)| self.set_status(uid, code)),
+        }
+    }
+
     /// Writes transitions `(uid, status code, wall clock µs when recording)` into the status
-    /// buffer, and into the record while recording.
-    fn apply(&mut self, transitions: impl Iterator<Item = (u32, u8, Option<u64>)>) {
+    /// codes, and into the record while recording.
+    fn apply_pending(&mut self, transitions: impl Iterator<Item = (u32, u8, Option<u64>)>) {
         let since = self.recording_since.map(wall_micros);
         for (uid, code, micros) in transitions {
             self.set_status(uid, code);
@@ -129,13 +145,22 @@ impl State {
         }
     }
 
-    /// Writes node `uid`'s status byte.
+    /// Writes node `uid`'s status code.
+    #[inline]
     fn set_status(&mut self, uid: u32, code: u8) {
-        if let Some(&at) = self.offsets.get(uid as usize)
-            && let Some(byte) = self.status.get_mut(at)
-        {
+        if let Some(byte) = self.codes.get_mut(uid as usize) {
             *byte = code;
         }
+    }
+
+    /// The status buffer as `STATUS` sends it: 3 bytes per node, in Groot2's order.
+    fn status_buffer(&self) -> Vec<u8> {
+        let mut buffer = Vec::with_capacity(self.order.len() * protocol::STATUS_ENTRY_LEN);
+        for &uid in &self.order {
+            let code = self.codes.get(uid as usize).copied().unwrap_or(0);
+            protocol::push_status_entry(&mut buffer, tree_xml::groot_uid(uid), code);
+        }
+        buffer
     }
 }
 
@@ -181,18 +206,19 @@ impl Observer for Groot2Observer {
         } else {
             None
         };
-        let entries = journal
-            .entries()
-            .iter()
-            .map(|e| (e.uid, protocol::status_code(e.previous, e.status), micros));
-        // The common case writes the status bytes at once; while the server copies the
+        // The common case writes the status codes at once; while the server copies the
         // state, the tick's transitions wait here for a later tick.
         match self.shared.try_lock() {
             Some(mut state) => {
-                state.apply(self.pending.drain(..));
-                state.apply(entries);
+                state.apply_pending(self.pending.drain(..));
+                state.apply(journal.entries(), micros);
             }
-            None => self.pending.extend(entries),
+            None => self.pending.extend(
+                journal
+                    .entries()
+                    .iter()
+                    .map(|e| (e.uid, protocol::status_code(e.previous, e.status), micros)),
+            ),
         }
     }
 
@@ -211,7 +237,7 @@ impl Observer for Groot2Observer {
         let Some(mut state) = self.shared.try_lock() else {
             return;
         };
-        state.apply(self.pending.drain(..));
+        state.apply_pending(self.pending.drain(..));
         for (scope, key, value) in self.pending_writes.drain(..) {
             let Some(name) = state.scope_names.get(&scope).cloned() else {
                 continue;
@@ -333,15 +359,10 @@ async fn bind(
 /// The status buffer with every node IDLE, in `order`, and the blackboards as they are now.
 fn initial_state(tree: &Tree, order: &[u32]) -> State {
     let mut state = State {
-        offsets: vec![usize::MAX; tree.len()],
+        codes: vec![0; tree.len()],
+        order: order.to_vec(),
         ..State::default()
     };
-    for &uid in order {
-        protocol::push_status_entry(&mut state.status, tree_xml::groot_uid(uid), 0);
-        if let Some(o) = state.offsets.get_mut(uid as usize) {
-            *o = state.status.len() - 1;
-        }
-    }
     for uid in 0..tree.len() as u32 {
         if let Some(status) = tree.node_status(uid)
             && status != interfaces::NodeStatus::Idle
@@ -402,7 +423,7 @@ fn answer(request: &ZmqMessage, shared: &Shared, xml: &str, uuid: &[u8; 16]) -> 
     let second = request.get(1);
     match header.request_type() {
         RequestType::FullTree => frames.push(Bytes::copy_from_slice(xml.as_bytes())),
-        RequestType::Status => frames.push(Bytes::from(shared.lock().status.clone())),
+        RequestType::Status => frames.push(Bytes::from(shared.lock().status_buffer())),
         RequestType::Blackboard => {
             let (Some(names), 2) = (second, request.len()) else {
                 return error_reply("must be 2 parts message");
