@@ -185,6 +185,34 @@ fn halting_the_tree_halts_the_python_leaf_which_sees_the_cancel() {
 }
 
 #[test]
+fn a_halt_goes_out_only_after_the_reply_to_the_tick_it_cancels() {
+    // Tick 0's reply comes a second late (the run has started); the tree is halted at once.
+    let mut skill = PythonProcess::skill("pyorder", &["--slow-first-reply", "1"]);
+    let mut exec = Mantis::start(&[
+        "exec",
+        &tree("countdown_long.xml"),
+        "--connect",
+        &skill.endpoint,
+        "--robot",
+        "pyorder",
+    ]);
+    let started = skill.wait_for(|l| l.starts_with("started run"));
+    let run = started.split_whitespace().nth(2).unwrap().to_string();
+    let sent = Command::new("kill")
+        .args(["-TERM", &exec.child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let line = skill.wait_for(|l| l.starts_with("cancelled run") || l.starts_with("halt of run"));
+    assert!(
+        line.starts_with(&format!("cancelled run {run} of long wait with ")),
+        "the halt overtook the tick: {line}; saw {:?}",
+        skill.seen
+    );
+    assert_eq!(exec.finish(LIMIT), Some(1), "{:?}", exec.seen);
+}
+
+#[test]
 fn killing_the_python_process_fails_the_leaf_naming_it_within_its_timeout() {
     let mut skill = PythonProcess::skill("pykill", &[]);
     let pid = skill.child.id();

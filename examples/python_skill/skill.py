@@ -59,8 +59,11 @@ class Countdown:
     def __init__(self):
         self.lock = threading.Lock()
         self.runs = {}
-        # Runs halted before (or without) their tick 0 reached us: a halt can overtake it.
+        # Runs halted before their tick 0 reached us: the executive sends a halt only after the
+        # reply to the last tick, but a tick whose request timed out can still arrive later.
         self.halted = collections.OrderedDict()
+        # Runs whose tick 0 is not answered yet (with --slow-first-reply).
+        self.unanswered = set()
 
     def tick(self, request):
         run = request["run"]
@@ -92,6 +95,8 @@ class Countdown:
     def halt(self, request):
         run = request["run"]
         with self.lock:
+            if run in self.unanswered:
+                say(f"halt of run {run} came before the reply to its tick 0")
             state = self.runs.pop(run, None)
             self.halted[run] = True
             while len(self.halted) > 1024:
@@ -138,6 +143,19 @@ def serve(session, args):
         if args.malformed_replies:
             query.reply(f"{key}/tick", b"\xa1\x61v")  # BROKEN on purpose: a truncated map
             return
+        if args.slow_first_reply > 0 and op == "tick" and request.get("tick") == 0:
+            # The run has started; its reply comes later, as over a slow link.
+            run = request["run"]
+            with countdown.lock:
+                countdown.unanswered.add(run)
+
+            def answer_late():
+                with countdown.lock:
+                    countdown.unanswered.discard(run)
+                query.reply(f"{key}/tick", cbor2.dumps(answer))
+
+            threading.Timer(args.slow_first_reply, answer_late).start()
+            return
         query.reply(f"{key}/tick", cbor2.dumps(answer))
 
     keep = [
@@ -163,9 +181,14 @@ def parse_args(argv):
                    help="print the model as JSON (for `mantis check --remote-models`) and exit")
     p.add_argument("--malformed-replies", action="store_true",
                    help="BROKEN on purpose: answer every tick with a truncated CBOR map")
+    p.add_argument("--slow-first-reply", type=float, default=0.0, metavar="S",
+                   help="answer each run's tick 0 only after S seconds (the run starts at once), "
+                        "as over a slow link; a halt arriving before that answer is reported")
     args = p.parse_args(argv)
     if not args.timeout_s > 0 or not args.poll_ms > 0:
         p.error("--timeout-s and --poll-ms must be > 0")
+    if not args.slow_first_reply >= 0:
+        p.error("--slow-first-reply must be 0 or more")
     return args
 
 

@@ -7,9 +7,10 @@
 //! start of the node is a run with its own id: tick 0 sends the inputs and starts it, the
 //! leaf ticks again every `poll` while the reply says `running`, writes the outputs of every
 //! reply, and ends with the reply's `success` or `failure` (with its reason). Halting the
-//! node sends `halt` for the run and awaits the acknowledgement (the halt's cleanup). The
-//! leaf fails, naming the node and the process, when the process's liveliness token ends, a
-//! reply does not come within the model's timeout, or a reply is malformed.
+//! node sends `halt` for the run once the reply to its last tick request is in (or that
+//! request timed out), and awaits the acknowledgement (the halt's cleanup). The leaf fails,
+//! naming the node and the process, when the process's liveliness token ends, a reply does
+//! not come within the model's timeout, or a reply is malformed.
 //! docs/remote-leaves.md describes the protocol for other languages.
 
 mod protocol;
@@ -227,10 +228,17 @@ impl RemoteLink {
             }
         };
         tokio::pin!(gone);
+        // Held by the task of each tick request until its reply (or its timeout): the halt
+        // takes it first, so a process never sees a run's halt before the tick it cancels.
+        let in_flight = Arc::new(tokio::sync::Mutex::new(()));
         {
             let link = Arc::clone(&self);
             let run = run.clone();
-            ctx.on_halt(async move { link.halt(&run).await });
+            let in_flight = Arc::clone(&in_flight);
+            ctx.on_halt(async move {
+                let _answered = in_flight.lock().await;
+                link.halt(&run).await;
+            });
         }
         let mut tick = 0u64;
         loop {
@@ -246,7 +254,7 @@ impl RemoteLink {
                 },
             };
             let reply = tokio::select! {
-                reply = self.call(&request) => reply?,
+                reply = self.call(&request, Some(&in_flight)) => reply?,
                 () = &mut gone => return Err(self.gone()),
             };
             let status = self
@@ -296,8 +304,13 @@ impl RemoteLink {
         Ok(inputs)
     }
 
-    /// Sends one request and decodes the reply, bounded in size and time.
-    async fn call(&self, request: &TickRequest) -> Result<TickReply, String> {
+    /// Sends one request and decodes the reply, bounded in size and time; `in_flight` (a
+    /// tick's) is held until the reply or the timeout, even when the leaf is halted meanwhile.
+    async fn call(
+        &self,
+        request: &TickRequest,
+        in_flight: Option<&Arc<tokio::sync::Mutex<()>>>,
+    ) -> Result<TickReply, String> {
         let what = format!("{} {}", request.op, request.tick);
         let bytes = interfaces::codec::encode(request)
             .map_err(|e| format!("{}: cannot encode {what}: {e}", self.who()))?;
@@ -313,8 +326,14 @@ impl RemoteLink {
         let runtime = tokio::runtime::Handle::try_current()
             .map_err(|e| format!("{}: remote leaves run on a tokio runtime: {e}", self.who()))?;
         let (session, key, timeout) = (self.session.clone(), self.tick_key.clone(), self.timeout);
+        let pending = match in_flight {
+            Some(lock) => Some(Arc::clone(lock).lock_owned().await),
+            None => None,
+        };
         let call = runtime.spawn(async move {
-            interfaces::service::call_raw(&session, &key, bytes, timeout).await
+            let reply = interfaces::service::call_raw(&session, &key, bytes, timeout).await;
+            drop(pending);
+            reply
         });
         let raw = call
             .await
@@ -375,7 +394,7 @@ impl RemoteLink {
             tick: 0,
             inputs: BTreeMap::new(),
         };
-        let acknowledged = self.call(&request).await.and_then(|reply| {
+        let acknowledged = self.call(&request, None).await.and_then(|reply| {
             match self.leaf.check_reply(&reply, run)? {
                 ReplyStatus::Halted => Ok(()),
                 other => Err(format!("answered a halt with {other:?}")),
