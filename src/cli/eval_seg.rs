@@ -15,7 +15,9 @@ use perception::{
     Orientation, Perception, PerceptionParams, SegmentationMethod, SegmentationScore, read_pcd,
     score_segmentation,
 };
-use serde_json::{Value, json};
+use serde::Serialize;
+
+use super::rounding::round;
 
 /// Arguments of `mantis eval-seg`.
 #[derive(Debug, Clone, clap::Args)]
@@ -126,14 +128,52 @@ fn score_file(
     })
 }
 
-fn round(v: f64, digits: i32) -> f64 {
-    let s = 10f64.powi(digits);
-    (v * s).round() / s
+/// `mantis eval-seg --json`: every scene's score and the totals (fields in docs/eval-seg.md).
+#[derive(Debug, Serialize)]
+struct EvalSegOutput<'a> {
+    scenes: Vec<SceneOutput<'a>>,
+    total: TotalOutput,
+}
+
+/// One scene's score.
+#[derive(Debug, Serialize)]
+struct SceneOutput<'a> {
+    file: &'a str,
+    gt_objects: usize,
+    segments: usize,
+    matched: usize,
+    mean_best_iou: f64,
+    best_iou: Vec<ObjectIou>,
+    over: usize,
+    under: usize,
+    ms: f64,
+    note: Option<&'a str>,
+}
+
+/// A ground-truth object's best IoU.
+#[derive(Debug, Serialize)]
+struct ObjectIou {
+    object: u32,
+    iou: f64,
+}
+
+/// Totals over the scenes.
+#[derive(Debug, Serialize)]
+struct TotalOutput {
+    scenes: usize,
+    gt_objects: usize,
+    segments: usize,
+    matched: usize,
+    mean_best_iou: f64,
+    over: usize,
+    under: usize,
+    ms_mean: f64,
+    ms_median: f64,
 }
 
 /// Totals over scenes: objects, segments, matched, mean best IoU over all objects, over,
 /// under, mean ms per frame.
-fn totals(results: &[SceneResult]) -> Value {
+fn totals(results: &[SceneResult]) -> TotalOutput {
     let objects: usize = results.iter().map(|r| r.score.gt_objects()).sum();
     let iou_sum: f64 = results
         .iter()
@@ -141,35 +181,50 @@ fn totals(results: &[SceneResult]) -> Value {
         .sum();
     let mut ms: Vec<f64> = results.iter().map(|r| r.ms).collect();
     ms.sort_by(f64::total_cmp);
-    json!({
-        "scenes": results.len(),
-        "gt_objects": objects,
-        "segments": results.iter().map(|r| r.score.segments).sum::<usize>(),
-        "matched": results.iter().map(|r| r.score.matched).sum::<usize>(),
-        "mean_best_iou": round(if objects == 0 { 0.0 } else { iou_sum / objects as f64 }, 4),
-        "over": results.iter().map(|r| r.score.over).sum::<usize>(),
-        "under": results.iter().map(|r| r.score.under).sum::<usize>(),
-        "ms_mean": round(ms.iter().sum::<f64>() / ms.len().max(1) as f64, 3),
-        "ms_median": round(ms.get(ms.len() / 2).copied().unwrap_or(0.0), 3),
-    })
+    TotalOutput {
+        scenes: results.len(),
+        gt_objects: objects,
+        segments: results.iter().map(|r| r.score.segments).sum(),
+        matched: results.iter().map(|r| r.score.matched).sum(),
+        mean_best_iou: round(
+            if objects == 0 {
+                0.0
+            } else {
+                iou_sum / objects as f64
+            },
+            4,
+        ),
+        over: results.iter().map(|r| r.score.over).sum(),
+        under: results.iter().map(|r| r.score.under).sum(),
+        ms_mean: round(ms.iter().sum::<f64>() / ms.len().max(1) as f64, 3),
+        ms_median: round(ms.get(ms.len() / 2).copied().unwrap_or(0.0), 3),
+    }
 }
 
-fn scene_json(r: &SceneResult) -> Value {
-    json!({
-        "file": r.file,
-        "gt_objects": r.score.gt_objects(),
-        "segments": r.score.segments,
-        "matched": r.score.matched,
-        "mean_best_iou": round(r.score.mean_best_iou(), 4),
-        "best_iou": r.score.best_iou.iter().map(|(id, v)| json!({"object": id, "iou": round(*v, 4)})).collect::<Vec<_>>(),
-        "over": r.score.over,
-        "under": r.score.under,
-        "ms": round(r.ms, 3),
-        "note": r.note,
-    })
+fn scene_output(r: &SceneResult) -> SceneOutput<'_> {
+    SceneOutput {
+        file: &r.file,
+        gt_objects: r.score.gt_objects(),
+        segments: r.score.segments,
+        matched: r.score.matched,
+        mean_best_iou: round(r.score.mean_best_iou(), 4),
+        best_iou: r
+            .score
+            .best_iou
+            .iter()
+            .map(|(id, v)| ObjectIou {
+                object: *id,
+                iou: round(*v, 4),
+            })
+            .collect(),
+        over: r.score.over,
+        under: r.score.under,
+        ms: round(r.ms, 3),
+        note: r.note.as_deref(),
+    }
 }
 
-fn print_text(results: &[SceneResult], total: &Value) {
+fn print_text(results: &[SceneResult], total: &TotalOutput) {
     println!(
         "{:<24} {:>7} {:>8} {:>7} {:>9} {:>4} {:>5} {:>8}",
         "scene", "objects", "segments", "matched", "mean IoU", "over", "under", "ms"
@@ -187,17 +242,16 @@ fn print_text(results: &[SceneResult], total: &Value) {
             r.ms
         );
     }
-    let get = |k: &str| total.get(k).cloned().unwrap_or(Value::Null);
     println!(
-        "total: {} scenes, {} objects, {} segments, {} matched (IoU >= 0.5), mean best IoU {}, over {}, under {}, {} ms per frame (median)",
-        get("scenes"),
-        get("gt_objects"),
-        get("segments"),
-        get("matched"),
-        get("mean_best_iou"),
-        get("over"),
-        get("under"),
-        get("ms_median")
+        "total: {} scenes, {} objects, {} segments, {} matched (IoU >= 0.5), mean best IoU {:.4}, over {}, under {}, {:.3} ms per frame (median)",
+        total.scenes,
+        total.gt_objects,
+        total.segments,
+        total.matched,
+        total.mean_best_iou,
+        total.over,
+        total.under,
+        total.ms_median
     );
 }
 
@@ -215,8 +269,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .collect::<anyhow::Result<Vec<_>>>()?;
     let total = totals(&results);
     if args.json {
-        let scenes: Vec<Value> = results.iter().map(scene_json).collect();
-        println!("{}", json!({"scenes": scenes, "total": total}));
+        let output = EvalSegOutput {
+            scenes: results.iter().map(scene_output).collect(),
+            total,
+        };
+        println!("{}", serde_json::to_string(&output)?);
     } else {
         print_text(&results, &total);
     }

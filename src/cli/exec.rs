@@ -23,8 +23,9 @@ use executive::{
 };
 use interfaces::Keys;
 use interfaces::zenoh::Session;
+use serde::Serialize;
 
-use super::exec_robot::{ClockChoice, RobotConnection};
+use super::exec_robot::{ClockChoice, ExecGraspOutput, RobotConnection};
 use super::initial_blackboard::InitialBlackboard;
 use super::stop_signal::StopSignals;
 
@@ -177,6 +178,29 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
 }
 
+/// `mantis exec TREE --json`: the run (fields in docs/json-outputs.md).
+#[derive(Debug, Serialize)]
+struct ExecOutput<'a> {
+    tree: String,
+    status: &'static str,
+    reason: Option<&'a str>,
+    ticks: u64,
+    elapsed_s: f64,
+    grasps: Vec<ExecGraspOutput>,
+}
+
+/// A line of `--log-transitions`: one node transition.
+#[derive(Debug, Serialize)]
+struct TransitionLine<'a> {
+    sequence: usize,
+    stamp_s: f64,
+    uid: u32,
+    path: &'a str,
+    previous: NodeStatus,
+    status: NodeStatus,
+    reason: Option<&'a str>,
+}
+
 /// Prints the outcome, the grasps and the summary on stdout (or the JSON object), and writes `--blackboard-out`
 /// (a failure to write it is a warning: the outcome stands).
 fn report(
@@ -186,15 +210,18 @@ fn report(
     robot: Option<&RobotConnection>,
 ) {
     if args.json {
-        let json = serde_json::json!({
-            "tree": args.tree.display().to_string(),
-            "status": outcome.status.as_str(),
-            "reason": outcome.reason,
-            "ticks": outcome.ticks,
-            "elapsed_s": outcome.elapsed.as_secs_f64(),
-            "grasps": robot.map_or_else(Vec::new, RobotConnection::grasps_json),
-        });
-        println!("{json}");
+        let output = ExecOutput {
+            tree: args.tree.display().to_string(),
+            status: outcome.status.as_str(),
+            reason: outcome.reason.as_deref(),
+            ticks: outcome.ticks,
+            elapsed_s: outcome.elapsed.as_secs_f64(),
+            grasps: robot.map_or_else(Vec::new, RobotConnection::grasps_output),
+        };
+        match serde_json::to_string(&output) {
+            Ok(json) => println!("{json}"),
+            Err(e) => eprintln!("mantis exec: cannot write the JSON output: {e}"),
+        }
     } else {
         report_text(args, outcome, tree, robot);
     }
@@ -347,16 +374,19 @@ fn write_transitions(path: &Path, log: &TransitionLog) -> anyhow::Result<()> {
         std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?,
     );
     for (sequence, t) in log.transitions().iter().enumerate() {
-        let line = serde_json::json!({
-            "sequence": sequence,
-            "stamp_s": t.stamp.as_secs_f64(),
-            "uid": t.uid,
-            "path": t.path,
-            "previous": t.previous,
-            "status": t.status,
-            "reason": t.reason,
-        });
-        writeln!(out, "{line}").with_context(|| format!("cannot write {}", path.display()))?;
+        let line = TransitionLine {
+            sequence,
+            stamp_s: t.stamp.as_secs_f64(),
+            uid: t.uid,
+            path: &t.path,
+            previous: t.previous,
+            status: t.status,
+            reason: t.reason.as_deref(),
+        };
+        serde_json::to_writer(&mut out, &line)
+            .map_err(std::io::Error::from)
+            .and_then(|()| writeln!(out))
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     out.flush()
         .with_context(|| format!("cannot write {}", path.display()))

@@ -14,6 +14,7 @@ use anyhow::Context as _;
 use executive::{Resources, Substitution, SubstitutionRules, Tree, TreeOptions};
 use interfaces::Keys;
 use interfaces::zenoh::Session;
+use serde::Serialize;
 use skills::{GraspLog, Heartbeats, RobotClock, RobotLink, Timeouts};
 
 /// Which clock a tree's Timeout, Delay, Sleep and skills count.
@@ -27,6 +28,28 @@ pub enum ClockChoice {
     Wall,
 }
 
+/// A grasp attempt of `ExecuteGrasp` in `mantis exec --json` (fields in
+/// docs/json-outputs.md): tree clock, map frame, numbers as measured (not rounded).
+#[derive(Debug, Serialize)]
+pub struct ExecGraspOutput {
+    /// Tree clock, seconds.
+    pub stamp_s: f64,
+    /// `side` or `top`.
+    pub kind: &'static str,
+    /// `right` or `left`.
+    pub arm: &'static str,
+    /// It held the object.
+    pub success: bool,
+    /// The tree halted it and the robot was stopped.
+    pub halted: bool,
+    /// Why it failed or where it was halted.
+    pub reason: Option<String>,
+    /// The grasp position in the map, as the robot believed it, metres.
+    pub position_map_m: [f64; 3],
+    /// The centre of the object it aimed at, map frame, metres.
+    pub target_map_m: [f64; 3],
+}
+
 /// The resources a tree of skills runs on (over the caller's Zenoh session).
 #[derive(Debug)]
 pub struct RobotConnection {
@@ -36,22 +59,20 @@ pub struct RobotConnection {
 }
 
 impl RobotConnection {
-    /// The grasp attempts of the run as JSON objects (`mantis exec --json`).
-    pub fn grasps_json(&self) -> Vec<serde_json::Value> {
+    /// The grasp attempts of the run (`mantis exec --json`).
+    pub fn grasps_output(&self) -> Vec<ExecGraspOutput> {
         self.grasps
             .attempts()
-            .iter()
-            .map(|a| {
-                serde_json::json!({
-                    "stamp_s": a.stamp_s,
-                    "kind": a.kind.as_str(),
-                    "arm": a.arm.as_str(),
-                    "success": a.success,
-                    "halted": a.halted,
-                    "reason": a.reason,
-                    "position_map_m": a.position_map_m,
-                    "target_map_m": a.target_map_m,
-                })
+            .into_iter()
+            .map(|a| ExecGraspOutput {
+                stamp_s: a.stamp_s,
+                kind: a.kind.as_str(),
+                arm: a.arm.as_str(),
+                success: a.success,
+                halted: a.halted,
+                reason: a.reason,
+                position_map_m: a.position_map_m,
+                target_map_m: a.target_map_m,
             })
             .collect()
     }

@@ -18,6 +18,7 @@ mod remote_leaves;
 pub mod replay;
 mod root_cause;
 pub mod ros2_bag;
+mod rounding;
 pub mod run;
 mod run_report;
 pub mod scenario_list;

@@ -1,11 +1,11 @@
 //! `mantis perceive FILE`: one-shot table-top perception of an organized PCD file, a 16-bit
 //! PNG depth image (with an intrinsics file) or the depth frames of a ROS 2 bag's topic
 //! ([`super::ros2_bag`]), printed as text or as JSON (its keys are listed in
-//! perception/README.md).
+//! docs/json-outputs.md).
 //!
 //! The command is built to be extended: [`perceive_file`] returns the perceived scene with its
-//! organized image and median timings, [`scene_json`] turns it into the JSON object, to which
-//! other steps add keys. `--grasps` plans a grasp for every object ([`grasps`]; the robot
+//! organized image and median timings, [`scene_output`] turns it into the JSON output
+//! ([`PerceiveOutput`]), to which other steps add fields. `--grasps` plans a grasp for every object ([`grasps`]; the robot
 //! stands as [`robot_placement`] says) and, with `--render`, draws the plans next to the
 //! segmentation ([`grasp_picture`]).
 
@@ -22,7 +22,9 @@ use perception::{
     DepthRange, OrganizedCloud, Orientation, Perception, PerceptionParams, Scene,
     SegmentationMethod, find_intrinsics, read_depth_png, read_pcd,
 };
-use serde_json::{Map, Value, json};
+use serde::Serialize;
+
+use super::rounding::{round, round_all};
 
 use self::robot_placement::RobotPlacement;
 use super::ros2_bag::{BagFrame, FrameSelection, Ros2Bag};
@@ -236,97 +238,215 @@ fn median_timings(runs: &[StageTimings]) -> StageTimings {
     }
 }
 
-fn round(v: f64, digits: i32) -> f64 {
-    let s = 10f64.powi(digits);
-    (v * s).round() / s
+/// `mantis perceive FILE --json`: the segmented scene (fields in docs/json-outputs.md).
+#[derive(Debug, Serialize)]
+pub struct PerceiveOutput {
+    /// The organized image's size.
+    pub frame: FrameSize,
+    /// The support plane, if one was found.
+    pub plane: Option<PlaneOutput>,
+    /// One per object on the plane, in the text output's order.
+    pub objects: Vec<ObjectOutput>,
+    /// Median stage times over `--repeat N`.
+    pub timings_ms: TimingsOutput,
+    /// `organized` or `euclidean`.
+    pub segmentation: &'static str,
+    /// The depth noise model used: σ per m² of depth.
+    pub noise_sigma_per_m2: f64,
+    /// Segments that are not objects.
+    pub dropped: DroppedOutput,
+    /// Why the scene is empty or partial.
+    pub note: Option<String>,
+    /// The base frame's up direction in the camera frame.
+    pub up_camera: Option<[f64; 3]>,
+    /// From a ROS 2 bag: where the frame came from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bag: Option<BagOutput>,
+    /// With `--grasps`: where the plans place the robot and a plan per object.
+    #[serde(flatten)]
+    pub grasps: Option<grasps::GraspsOutput>,
 }
 
-/// The scene as a JSON object (without `grasps`; keys in perception/README.md), with `note`,
-/// `up_camera` (base z in the camera frame), and per object `box_center_m` and `mean_rgb`.
-pub fn scene_json(p: &Perceived) -> Map<String, Value> {
+/// An image size, pixels.
+#[derive(Debug, Serialize)]
+pub struct FrameSize {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+}
+
+/// The support plane in the base frame.
+#[derive(Debug, Serialize)]
+pub struct PlaneOutput {
+    /// Unit normal.
+    pub normal: [f64; 3],
+    /// Its height, metres.
+    pub height_m: f64,
+    /// Its inlier pixels.
+    pub inliers: usize,
+    /// The convex hull's vertices `[x, y]`, metres.
+    pub hull: Vec<[f64; 2]>,
+}
+
+/// One segmented object, base frame.
+#[derive(Debug, Serialize)]
+pub struct ObjectOutput {
+    /// Its number (as in `object 0` and the rendering).
+    pub id: usize,
+    /// Mean of its points.
+    pub centroid_m: [f64; 3],
+    /// Centre of its oriented bounding box.
+    pub box_center_m: [f64; 3],
+    /// The box's size along its major and minor axes and its height.
+    pub extents_m: [f64; 3],
+    /// The box's major and minor horizontal axes, unit vectors.
+    pub axes: [[f64; 2]; 2],
+    /// Top of the object above the plane, metres.
+    pub height_m: f64,
+    /// Its number of points.
+    pub points: usize,
+    /// Mean colour, when the cloud has colour.
+    pub mean_rgb: Option<[u8; 3]>,
+    /// Its pixel indices (row × width + column).
+    pub pixels: Vec<u32>,
+}
+
+/// Median stage times, milliseconds.
+#[derive(Debug, Serialize)]
+pub struct TimingsOutput {
+    /// Normal estimation.
+    pub normals: f64,
+    /// Plane fit.
+    pub plane: f64,
+    /// Segmentation into objects.
+    pub objects: f64,
+    /// The whole pipeline.
+    pub total: f64,
+    /// With `--grasps`: planning every object.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub planning: Option<f64>,
+}
+
+/// The segments that are not objects.
+#[derive(Debug, Serialize)]
+pub struct DroppedOutput {
+    /// Each segment too large or cut by the view.
+    pub segments: Vec<DroppedSegment>,
+    /// The too-small segments (noise, fragments), summed up.
+    pub too_small: TooSmall,
+}
+
+/// A segment too large or cut by the view.
+#[derive(Debug, Serialize)]
+pub struct DroppedSegment {
+    /// `too_large` or `cut_by_view`.
+    pub reason: &'static str,
+    /// Its number of points.
+    pub points: usize,
+    /// Mean of its points, base frame.
+    pub centroid_m: [f64; 3],
+}
+
+/// The too-small segments summed up.
+#[derive(Debug, Serialize)]
+pub struct TooSmall {
+    /// Their number.
+    pub segments: usize,
+    /// Their points summed.
+    pub points: usize,
+}
+
+/// Where in a ROS 2 bag a frame came from.
+#[derive(Debug, Serialize)]
+pub struct BagOutput {
+    /// The topic.
+    pub topic: String,
+    /// Its place among the topic's messages, from 0.
+    pub index: usize,
+    /// Recorded this long after the bag's first message, seconds.
+    pub log_time_s: f64,
+    /// The message header's stamp, seconds.
+    pub stamp_s: f64,
+}
+
+/// The scene's JSON output (without `grasps` and `bag`), numbers rounded as
+/// docs/json-outputs.md says.
+pub fn scene_output(p: &Perceived) -> PerceiveOutput {
     let scene = &p.scene;
-    let mm = |v: &[f64]| v.iter().map(|x| round(*x, 4)).collect::<Vec<_>>();
-    let plane = scene.support.as_ref().map(|s| {
-        json!({
-            "normal": mm(&s.fit.normal),
-            "height_m": round(s.fit.offset_m, 4),
-            "inliers": s.fit.inlier_pixels.len(),
-            "hull": s.hull.vertices().iter().map(|v| mm(v)).collect::<Vec<_>>(),
-        })
+    let plane = scene.support.as_ref().map(|s| PlaneOutput {
+        normal: round_all(s.fit.normal, 4),
+        height_m: round(s.fit.offset_m, 4),
+        inliers: s.fit.inlier_pixels.len(),
+        hull: s.hull.vertices().iter().map(|v| round_all(*v, 4)).collect(),
     });
-    let objects: Vec<Value> = scene
+    let objects = scene
         .objects
         .iter()
         .enumerate()
-        .map(|(id, o)| {
-            json!({
-                "id": id,
-                "centroid_m": mm(&o.centroid_m),
-                "box_center_m": mm(&o.box_center_m),
-                "extents_m": mm(&o.extents_m),
-                "axes": o.axes.iter().map(|a| mm(a)).collect::<Vec<_>>(),
-                "height_m": round(o.height_m, 4),
-                "points": o.points_base.len(),
-                "mean_rgb": o.mean_rgb,
-                "pixels": o.pixels,
-            })
+        .map(|(id, o)| ObjectOutput {
+            id,
+            centroid_m: round_all(o.centroid_m, 4),
+            box_center_m: round_all(o.box_center_m, 4),
+            extents_m: round_all(o.extents_m, 4),
+            axes: o.axes.map(|a| round_all(a, 4)),
+            height_m: round(o.height_m, 4),
+            points: o.points_base.len(),
+            mean_rgb: o.mean_rgb,
+            pixels: o.pixels.clone(),
         })
         .collect();
     let t = &p.timings;
-    let mut out = Map::new();
-    out.insert(
-        "frame".into(),
-        json!({"width": scene.width, "height": scene.height}),
-    );
-    out.insert("plane".into(), plane.unwrap_or(Value::Null));
-    out.insert("objects".into(), Value::Array(objects));
-    out.insert(
-        "timings_ms".into(),
-        json!({
-            "normals": round(t.normals_ms, 3),
-            "plane": round(t.plane_ms, 3),
-            "objects": round(t.objects_ms, 3),
-            "total": round(t.total_ms, 3),
-        }),
-    );
-    out.insert("segmentation".into(), json!(p.segmentation.name()));
-    out.insert(
-        "noise_sigma_per_m2".into(),
-        json!(round(f64::from(scene.noise.sigma_per_m2), 6)),
-    );
-    out.insert("dropped".into(), dropped_json(scene));
-    out.insert(
-        "note".into(),
-        scene.note.clone().map_or(Value::Null, Value::String),
-    );
-    out.insert(
-        "up_camera".into(),
-        scene.base.map_or(Value::Null, |b| {
-            json!(b.up_in_camera().map(|v| round(f64::from(v), 4)))
-        }),
-    );
-    out
+    PerceiveOutput {
+        frame: FrameSize {
+            width: scene.width,
+            height: scene.height,
+        },
+        plane,
+        objects,
+        timings_ms: TimingsOutput {
+            normals: round(t.normals_ms, 3),
+            plane: round(t.plane_ms, 3),
+            objects: round(t.objects_ms, 3),
+            total: round(t.total_ms, 3),
+            planning: None,
+        },
+        segmentation: p.segmentation.name(),
+        noise_sigma_per_m2: round(f64::from(scene.noise.sigma_per_m2), 6),
+        dropped: dropped_output(scene),
+        note: scene.note.clone(),
+        up_camera: scene
+            .base
+            .map(|b| b.up_in_camera().map(|v| round(f64::from(v), 4))),
+        grasps: None,
+        bag: None,
+    }
 }
 
 /// The dropped segments: each one too large or cut by the view with its size, centroid and
 /// reason, the too-small ones (noise, fragments) summed up.
-fn dropped_json(scene: &Scene) -> Value {
-    let mm = |v: &[f64]| v.iter().map(|x| round(*x, 4)).collect::<Vec<_>>();
-    let (mut small, mut small_points) = (0usize, 0usize);
-    let mut listed = Vec::new();
+fn dropped_output(scene: &Scene) -> DroppedOutput {
+    let mut too_small = TooSmall {
+        segments: 0,
+        points: 0,
+    };
+    let mut segments = Vec::new();
     for d in &scene.dropped {
         if d.reason == perception::DropReason::TooSmall {
-            small += 1;
-            small_points += d.points;
+            too_small.segments += 1;
+            too_small.points += d.points;
         } else {
-            listed.push(json!({
-                "reason": d.reason.name(),
-                "points": d.points,
-                "centroid_m": mm(&d.centroid_m),
-            }));
+            segments.push(DroppedSegment {
+                reason: d.reason.name(),
+                points: d.points,
+                centroid_m: round_all(d.centroid_m, 4),
+            });
         }
     }
-    json!({"segments": listed, "too_small": {"segments": small, "points": small_points}})
+    DroppedOutput {
+        segments,
+        too_small,
+    }
 }
 
 fn print_text(p: &Perceived) {
@@ -465,22 +585,18 @@ fn report(
         perception::write_png(&picture, out).with_context(|| "--render")?;
     }
     if args.json {
-        let mut out = scene_json(perceived);
+        let mut out = scene_output(perceived);
         if let Some(grasps) = &grasps {
-            grasps::add_to_json(&mut out, grasps, args.candidates);
+            out.timings_ms.planning = Some(round(grasps.planning_ms, 4));
+            out.grasps = Some(grasps::output(grasps, args.candidates));
         }
-        if let Some(s) = source {
-            out.insert(
-                "bag".into(),
-                json!({
-                    "topic": s.topic,
-                    "index": s.index,
-                    "log_time_s": round(s.log_time_s, 6),
-                    "stamp_s": round(s.stamp_s, 6),
-                }),
-            );
-        }
-        println!("{}", Value::Object(out));
+        out.bag = source.map(|s| BagOutput {
+            topic: s.topic.to_owned(),
+            index: s.index,
+            log_time_s: round(s.log_time_s, 6),
+            stamp_s: round(s.stamp_s, 6),
+        });
+        println!("{}", serde_json::to_string(&out)?);
     } else {
         if let Some(s) = source {
             println!(

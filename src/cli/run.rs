@@ -217,7 +217,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         eprintln!("mantis run: {signal}: the tree was halted; the score sheet as it stands:");
     }
     if args.json {
-        println!("{}", serde_json::to_string(&report.to_json())?);
+        println!("{}", serde_json::to_string(&report.output())?);
     } else {
         print!("{}", report.to_text());
     }
@@ -300,9 +300,9 @@ fn run_trials(
         }
     }
     let name = &scenario.file.scenario.name;
-    let json = table_two::to_json(name, seed, &done, spec.min_successes);
     if args.json {
-        println!("{}", serde_json::to_string(&json)?);
+        let output = table_two::output(name, seed, &done, spec.min_successes);
+        println!("{}", serde_json::to_string(&output)?);
     } else {
         print!("{}", table_two::to_text(&done, &spec.objects));
     }

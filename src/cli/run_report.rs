@@ -4,8 +4,10 @@
 use std::fmt::Write as _;
 
 use interfaces::GraspKind;
-use serde_json::json;
+use serde::Serialize;
 use skills::GraspAttempt;
+
+use super::rounding::round;
 
 /// One grasp attempt, with the object the simulator says it was aimed at.
 #[derive(Debug, Clone, PartialEq)]
@@ -111,6 +113,92 @@ fn nearest_body(
         .map_or_else(|| "nothing".to_owned(), |(_, name)| name.clone())
 }
 
+/// `mantis run SCENARIO --json`: the run (fields in docs/json-outputs.md).
+#[derive(Debug, Serialize)]
+pub struct RunOutput<'a> {
+    /// The scenario's name.
+    pub scenario: &'a str,
+    /// The seed of the world.
+    pub seed: u64,
+    /// The task was achieved.
+    pub success: bool,
+    /// Why not.
+    pub reason: Option<&'a str>,
+    /// The score sheet.
+    pub score: ScoreOutput<'a>,
+    /// Simulated time at the end, seconds.
+    pub sim_time_s: f64,
+    /// Wall time of the run, seconds.
+    pub wall_time_s: f64,
+    /// Every grasp attempt.
+    pub grasps: Vec<GraspOutput<'a>>,
+    /// What happened in the world, in order.
+    pub events: Vec<EventOutput<'a>>,
+}
+
+/// The score sheet.
+#[derive(Debug, Serialize)]
+pub struct ScoreOutput<'a> {
+    /// Points scored (penalties deducted).
+    pub points: i64,
+    /// Points possible.
+    pub max: i64,
+    /// One per task of the sheet.
+    pub items: Vec<ScoreItemOutput<'a>>,
+    /// One per kind of penalty.
+    pub penalties: Vec<PenaltyOutput<'a>>,
+}
+
+/// A task of the score sheet.
+#[derive(Debug, Serialize)]
+pub struct ScoreItemOutput<'a> {
+    /// The task.
+    pub task: &'a str,
+    /// Points scored.
+    pub points: i64,
+    /// Points possible.
+    pub max: i64,
+}
+
+/// A kind of penalty.
+#[derive(Debug, Serialize)]
+pub struct PenaltyOutput<'a> {
+    /// What was penalised.
+    pub kind: &'a str,
+    /// How often.
+    pub count: usize,
+    /// Points deducted.
+    pub points: i64,
+}
+
+/// A grasp attempt of `mantis run`.
+#[derive(Debug, Serialize)]
+pub struct GraspOutput<'a> {
+    /// The perceived object's nearest body.
+    pub object: &'a str,
+    /// `side` or `top`.
+    pub kind: &'static str,
+    /// It held the object.
+    pub success: bool,
+    /// The tree halted it while it ran.
+    pub halted: bool,
+    /// Why it failed or where it was halted.
+    pub reason: Option<&'a str>,
+}
+
+/// Something that happened in the world.
+#[derive(Debug, Serialize)]
+pub struct EventOutput<'a> {
+    /// Simulated time, seconds.
+    pub stamp_s: f64,
+    /// `grasped`, `placed`, `dropped`, `collision`, …
+    pub kind: &'a str,
+    /// The body.
+    pub subject: &'a str,
+    /// What else is known.
+    pub detail: &'a str,
+}
+
 /// Everything `mantis run` reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunReport {
@@ -135,42 +223,62 @@ pub struct RunReport {
 }
 
 impl RunReport {
-    /// The JSON object `mantis run SCENARIO --json` prints, with penalties and the
-    /// failed grasps' reasons.
-    pub fn to_json(&self) -> serde_json::Value {
-        let items: Vec<serde_json::Value> = self
-            .score
-            .items
-            .iter()
-            .map(|i| json!({"task": i.task, "points": i.points, "max": i.max}))
-            .collect();
-        let penalties: Vec<serde_json::Value> = self
-            .score
-            .penalties
-            .iter()
-            .map(|p| json!({"kind": p.kind, "count": p.count, "points": p.points}))
-            .collect();
-        let grasps: Vec<serde_json::Value> = self
-            .grasps
-            .iter()
-            .map(|g| {
-                json!({"object": g.object, "kind": g.kind.as_str(), "success": g.success,
-                       "halted": g.halted, "reason": g.reason})
-            })
-            .collect();
-        json!({
-            "scenario": self.scenario,
-            "seed": self.seed,
-            "success": self.success,
-            "reason": self.reason,
-            "score": {"points": self.score.points, "max": self.score.max, "items": items,
-                      "penalties": penalties},
-            "sim_time_s": round3(self.sim_time_s),
-            "wall_time_s": round3(self.wall_time_s),
-            "grasps": grasps,
-            "events": self.events.iter().map(|e| json!({"stamp_s": round3(e.stamp_s),
-                "kind": e.kind, "subject": e.subject, "detail": e.detail})).collect::<Vec<_>>(),
-        })
+    /// The JSON output of `mantis run SCENARIO --json`, with penalties and the failed grasps'
+    /// reasons.
+    pub fn output(&self) -> RunOutput<'_> {
+        RunOutput {
+            scenario: &self.scenario,
+            seed: self.seed,
+            success: self.success,
+            reason: self.reason.as_deref(),
+            score: ScoreOutput {
+                points: self.score.points,
+                max: self.score.max,
+                items: self
+                    .score
+                    .items
+                    .iter()
+                    .map(|i| ScoreItemOutput {
+                        task: &i.task,
+                        points: i.points,
+                        max: i.max,
+                    })
+                    .collect(),
+                penalties: self
+                    .score
+                    .penalties
+                    .iter()
+                    .map(|p| PenaltyOutput {
+                        kind: &p.kind,
+                        count: p.count,
+                        points: p.points,
+                    })
+                    .collect(),
+            },
+            sim_time_s: round(self.sim_time_s, 3),
+            wall_time_s: round(self.wall_time_s, 3),
+            grasps: self
+                .grasps
+                .iter()
+                .map(|g| GraspOutput {
+                    object: &g.object,
+                    kind: g.kind.as_str(),
+                    success: g.success,
+                    halted: g.halted,
+                    reason: g.reason.as_deref(),
+                })
+                .collect(),
+            events: self
+                .events
+                .iter()
+                .map(|e| EventOutput {
+                    stamp_s: round(e.stamp_s, 3),
+                    kind: &e.kind,
+                    subject: &e.subject,
+                    detail: &e.detail,
+                })
+                .collect(),
+        }
     }
 
     /// The score sheet as text.
@@ -227,10 +335,6 @@ impl RunReport {
         );
         out
     }
-}
-
-fn round3(v: f64) -> f64 {
-    (v * 1000.0).round() / 1000.0
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use interfaces::GraspKind;
-use serde_json::json;
+use serde::Serialize;
 
 /// The paper's Table II: (object, side successes / trials, top successes / trials).
 const PAPER: [(&str, [u32; 4]); 8] = [
@@ -115,31 +115,124 @@ pub fn to_text(trials: &[TrialResult], order: &[String]) -> String {
     out
 }
 
-/// The trials as JSON.
-pub fn to_json(
-    name: &str,
+/// `mantis run` on a trials scenario with `--json`: the table and every trial (fields in
+/// docs/json-outputs.md).
+#[derive(Debug, Serialize)]
+pub struct TableTwoOutput<'a> {
+    /// The scenario's name.
+    pub scenario: &'a str,
+    /// The seed of the world.
+    pub seed: u64,
+    /// At least the scenario's `min_successes` trials succeeded.
+    pub success: bool,
+    /// Trials that ended holding the object.
+    pub successes: usize,
+    /// Trials run.
+    pub trials: usize,
+    /// Trials whose first grasp attempt held.
+    pub first_attempt_successes: usize,
+    /// One row per object.
+    pub table: Vec<TableRow>,
+    /// Every trial.
+    pub runs: Vec<TrialOutput<'a>>,
+}
+
+/// The row of one object.
+#[derive(Debug, Serialize)]
+pub struct TableRow {
+    /// The object.
+    pub object: String,
+    /// First attempts by side grasp and how many held.
+    pub side: SuccessCount,
+    /// First attempts by top grasp and how many held.
+    pub top: SuccessCount,
+    /// Trials without a grasp attempt.
+    pub no_grasp: u32,
+    /// Trials that ended holding it.
+    pub held_after_retry: u32,
+}
+
+/// Successes out of trials.
+#[derive(Debug, Serialize)]
+pub struct SuccessCount {
+    /// Trials that succeeded.
+    pub success: u32,
+    /// Trials.
+    pub trials: u32,
+}
+
+/// One trial.
+#[derive(Debug, Serialize)]
+pub struct TrialOutput<'a> {
+    /// The object.
+    pub object: &'a str,
+    /// Its orientation, degrees.
+    pub yaw_deg: f64,
+    /// The grasp type of the last attempt.
+    pub kind: Option<&'static str>,
+    /// The first attempt.
+    pub first_attempt: Option<FirstAttempt>,
+    /// It ended holding the object.
+    pub success: bool,
+    /// Why not.
+    pub reason: Option<&'a str>,
+}
+
+/// The first grasp attempt of a trial.
+#[derive(Debug, Serialize)]
+pub struct FirstAttempt {
+    /// `side` or `top`.
+    pub kind: &'static str,
+    /// It held.
+    pub success: bool,
+}
+
+/// The trials as JSON output.
+pub fn output<'a>(
+    name: &'a str,
     seed: u64,
-    trials: &[TrialResult],
+    trials: &'a [TrialResult],
     min_successes: u32,
-) -> serde_json::Value {
+) -> TableTwoOutput<'a> {
     let ok = trials.iter().filter(|t| t.success).count();
-    let rows: Vec<serde_json::Value> = table(trials)
+    let table = table(trials)
         .into_iter()
-        .map(|(object, r)| {
-            json!({"object": object, "side": {"success": r[0], "trials": r[1]},
-                   "top": {"success": r[2], "trials": r[3]}, "no_grasp": r[4],
-                   "held_after_retry": r[5]})
+        .map(|(object, r)| TableRow {
+            object,
+            side: SuccessCount {
+                success: r[0],
+                trials: r[1],
+            },
+            top: SuccessCount {
+                success: r[2],
+                trials: r[3],
+            },
+            no_grasp: r[4],
+            held_after_retry: r[5],
         })
         .collect();
-    let each: Vec<serde_json::Value> = trials
+    let runs = trials
         .iter()
-        .map(|t| {
-            json!({"object": t.object, "yaw_deg": t.yaw_deg, "kind": t.kind.map(GraspKind::as_str),
-                   "first_attempt": t.first_attempt.map(|(k, ok)| json!({"kind": k.as_str(), "success": ok})),
-                   "success": t.success, "reason": t.reason})
+        .map(|t| TrialOutput {
+            object: &t.object,
+            yaw_deg: t.yaw_deg,
+            kind: t.kind.map(GraspKind::as_str),
+            first_attempt: t.first_attempt.map(|(k, ok)| FirstAttempt {
+                kind: k.as_str(),
+                success: ok,
+            }),
+            success: t.success,
+            reason: t.reason.as_deref(),
         })
         .collect();
-    json!({"scenario": name, "seed": seed, "success": ok >= min_successes as usize,
-           "successes": ok, "first_attempt_successes": first_attempt_successes(trials),
-           "trials": trials.len(), "table": rows, "runs": each})
+    TableTwoOutput {
+        scenario: name,
+        seed,
+        success: ok >= min_successes as usize,
+        successes: ok,
+        trials: trials.len(),
+        first_attempt_successes: first_attempt_successes(trials),
+        table,
+        runs,
+    }
 }

@@ -32,7 +32,7 @@ pub fn median_p90_max(values: &[f64]) -> [f64; 3] {
 
 /// Grasp success over the objects of some runs: how many objects had a first attempt, how
 /// many of those held at once, and how many held after retries.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct GraspCounts {
     /// Objects attempted (attempts the tree halted are not counted).
     pub objects: usize,

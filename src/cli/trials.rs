@@ -15,9 +15,10 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::Context as _;
-use serde_json::json;
+use serde::Serialize;
 
 use super::ZenohArgs;
+use super::rounding::{round, round_all};
 use super::run;
 use super::run_report::RunReport;
 use super::trial_stats::{GraspCounts, median_p90_max, root_cause, wilson_95};
@@ -45,7 +46,7 @@ pub struct Args {
 }
 
 /// Seeds `first..=last`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct SeedRange {
     /// First seed.
     pub first: u64,
@@ -174,7 +175,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string(&stats.to_json(name, seeds, jobs, &runs))?
+            serde_json::to_string(&stats.output(name, seeds, jobs, &runs))?
         );
     } else {
         print!("{}", stats.to_text(name, seeds, jobs));
@@ -326,47 +327,99 @@ impl Stats {
         out
     }
 
-    fn to_json(
-        &self,
-        name: &str,
+    fn output<'a>(
+        &'a self,
+        name: &'a str,
         seeds: SeedRange,
         jobs: usize,
-        runs: &[SeedRun],
-    ) -> serde_json::Value {
-        let r4 = |x: f64| (x * 1e4).round() / 1e4;
-        let r3 = |x: f64| (x * 1e3).round() / 1e3;
-        let dist = |v: [f64; 3]| json!({"median": r3(v[0]), "p90": r3(v[1]), "max": r3(v[2])});
+        runs: &'a [SeedRun],
+    ) -> TrialsOutput<'a> {
+        let dist = |v: [f64; 3]| Distribution {
+            median: round(v[0], 3),
+            p90: round(v[1], 3),
+            max: round(v[2], 3),
+        };
         let rate = if self.runs == 0 {
             0.0
         } else {
             self.successes as f64 / self.runs as f64
         };
-        json!({
-            "scenario": name,
-            "seeds": {"first": seeds.first, "last": seeds.last},
-            "jobs": jobs,
-            "runs": self.runs,
-            "successes": self.successes,
-            "success_rate": r4(rate),
-            "wilson_95": [r4(self.wilson[0]), r4(self.wilson[1])],
-            "grasps": {"objects": self.grasps.objects,
-                       "first_attempt": self.grasps.first_attempt,
-                       "after_retry": self.grasps.after_retry},
-            "failures": self.failures.iter()
-                .map(|(cause, count)| json!({"cause": cause, "count": count}))
-                .collect::<Vec<_>>(),
-            "sim_time_s": dist(self.sim_time_s),
-            "wall_time_s": dist(self.wall_time_s),
-            "total_wall_s": r3(self.total_wall_s),
-            "per_seed": runs.iter().map(|r| json!({
-                "seed": r.report.seed,
-                "success": r.report.success,
-                "reason": r.report.reason,
-                "sim_time_s": r3(r.report.sim_time_s),
-                "wall_time_s": r3(r.report.wall_time_s),
-            })).collect::<Vec<_>>(),
-        })
+        TrialsOutput {
+            scenario: name,
+            seeds,
+            jobs,
+            runs: self.runs,
+            successes: self.successes,
+            success_rate: round(rate, 4),
+            wilson_95: round_all(self.wilson, 4),
+            grasps: self.grasps,
+            failures: self
+                .failures
+                .iter()
+                .map(|(cause, count)| FailureCount {
+                    cause,
+                    count: *count,
+                })
+                .collect(),
+            sim_time_s: dist(self.sim_time_s),
+            wall_time_s: dist(self.wall_time_s),
+            total_wall_s: round(self.total_wall_s, 3),
+            per_seed: runs
+                .iter()
+                .map(|r| SeedOutput {
+                    seed: r.report.seed,
+                    success: r.report.success,
+                    reason: r.report.reason.as_deref(),
+                    sim_time_s: round(r.report.sim_time_s, 3),
+                    wall_time_s: round(r.report.wall_time_s, 3),
+                })
+                .collect(),
+        }
     }
+}
+
+/// `mantis trials SCENARIO --seeds A..B --json`: the statistics of the runs (fields in
+/// docs/json-outputs.md).
+#[derive(Debug, Serialize)]
+struct TrialsOutput<'a> {
+    scenario: &'a str,
+    seeds: SeedRange,
+    jobs: usize,
+    runs: usize,
+    successes: usize,
+    success_rate: f64,
+    wilson_95: [f64; 2],
+    grasps: GraspCounts,
+    failures: Vec<FailureCount<'a>>,
+    sim_time_s: Distribution,
+    wall_time_s: Distribution,
+    total_wall_s: f64,
+    per_seed: Vec<SeedOutput<'a>>,
+}
+
+/// Failed runs of one root cause.
+#[derive(Debug, Serialize)]
+struct FailureCount<'a> {
+    cause: &'a str,
+    count: usize,
+}
+
+/// Median, 90th percentile and maximum (nearest rank), seconds.
+#[derive(Debug, Serialize)]
+struct Distribution {
+    median: f64,
+    p90: f64,
+    max: f64,
+}
+
+/// One run of the seed range.
+#[derive(Debug, Serialize)]
+struct SeedOutput<'a> {
+    seed: u64,
+    success: bool,
+    reason: Option<&'a str>,
+    sim_time_s: f64,
+    wall_time_s: f64,
 }
 
 #[cfg(test)]

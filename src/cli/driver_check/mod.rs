@@ -16,6 +16,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::Context as _;
+use serde::Serialize;
 
 use clauses::{CLAUSES, Clause, Verdict};
 use preemption::Timing;
@@ -101,7 +102,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string(&to_json(keys.robot(), &verdicts))?
+            serde_json::to_string(&output(keys.robot(), &verdicts))?
         );
     } else {
         for (c, v) in &verdicts {
@@ -208,19 +209,41 @@ async fn restored(
     }
 }
 
-/// The `--json` object.
-fn to_json(robot: &str, verdicts: &[(&'static Clause, Verdict)]) -> serde_json::Value {
+/// `mantis driver-check --json` (fields in docs/json-outputs.md).
+#[derive(Debug, Serialize)]
+struct DriverCheckOutput<'a> {
+    robot: &'a str,
+    passed: usize,
+    failed: usize,
+    not_applicable: usize,
+    clauses: Vec<ClauseOutput<'a>>,
+}
+
+/// One clause's verdict.
+#[derive(Debug, Serialize)]
+struct ClauseOutput<'a> {
+    id: &'static str,
+    title: &'static str,
+    verdict: &'static str,
+    detail: &'a str,
+}
+
+/// The `--json` output.
+fn output<'a>(robot: &'a str, verdicts: &'a [(&'static Clause, Verdict)]) -> DriverCheckOutput<'a> {
     let count = |f: fn(&Verdict) -> bool| verdicts.iter().filter(|(_, v)| f(v)).count();
-    serde_json::json!({
-        "robot": robot,
-        "passed": count(|v| matches!(v, Verdict::Pass(_))),
-        "failed": count(Verdict::failed),
-        "not_applicable": count(|v| matches!(v, Verdict::NotApplicable(_))),
-        "clauses": verdicts.iter().map(|(c, v)| serde_json::json!({
-            "id": c.id,
-            "title": c.title,
-            "verdict": v.label(),
-            "detail": v.detail(),
-        })).collect::<Vec<_>>(),
-    })
+    DriverCheckOutput {
+        robot,
+        passed: count(|v| matches!(v, Verdict::Pass(_))),
+        failed: count(Verdict::failed),
+        not_applicable: count(|v| matches!(v, Verdict::NotApplicable(_))),
+        clauses: verdicts
+            .iter()
+            .map(|(c, v)| ClauseOutput {
+                id: c.id,
+                title: c.title,
+                verdict: v.label(),
+                detail: v.detail(),
+            })
+            .collect(),
+    }
 }

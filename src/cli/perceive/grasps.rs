@@ -1,6 +1,6 @@
 //! `mantis perceive FILE --grasps`: a grasp plan for every perceived object (seed paper,
-//! Sec. V, with [`planner::plan`]), as text or as the JSON `grasps` array (its keys are
-//! listed in planner/README.md).
+//! Sec. V, with [`planner::plan`]), as text or as the JSON `grasps` array ([`GraspsOutput`], its
+//! fields in docs/json-outputs.md).
 //!
 //! Each object is planned against every other point above the support plane: the other
 //! objects' points and the scene's other points (clusters too small or too large to be
@@ -12,8 +12,11 @@ use std::time::Instant;
 use interfaces::{Grasp, GraspCandidate, GraspPlan, Pose};
 use perception::Scene;
 use planner::{PlanError, PlannerOptions};
-use serde_json::{Map, Value, json};
+use std::collections::BTreeMap;
 
+use serde::Serialize;
+
+use super::super::rounding::{round, round_all};
 use super::robot_placement::{PlacedRobot, RobotPlacement};
 
 /// The plan of one perceived object.
@@ -135,37 +138,125 @@ pub fn plan_scene(
     }
 }
 
-fn round(v: f64, digits: i32) -> f64 {
-    let s = 10f64.powi(digits);
-    (v * s).round() / s
+/// The `--grasps` fields of `mantis perceive --json`: `robot` and `grasps`.
+#[derive(Debug, Serialize)]
+pub struct GraspsOutput {
+    /// Where the plans place the robot; `None` without a support plane.
+    pub robot: Option<RobotOutput>,
+    /// One per object.
+    pub grasps: Vec<ObjectPlanOutput>,
 }
 
-fn pose_json(p: &Pose) -> Value {
-    json!({
-        "position": p.position.map(|v| round(v, 4)),
-        "orientation": p.orientation.map(|v| round(v, 6)),
-    })
+/// Where the plans place the robot, base frame, metres.
+#[derive(Debug, Serialize)]
+pub struct RobotOutput {
+    /// The base origin `[x, y]`.
+    pub base_xy_m: [f64; 2],
+    /// The right shoulder.
+    pub right_shoulder_m: [f64; 3],
+    /// The left shoulder.
+    pub left_shoulder_m: [f64; 3],
 }
 
-fn grasp_json(g: &Grasp) -> Map<String, Value> {
-    let mut m = Map::new();
-    m.insert("kind".into(), json!(g.kind.as_str()));
-    m.insert("arm".into(), json!(g.arm.as_str()));
-    m.insert("grasp_pose".into(), pose_json(&g.grasp_pose));
-    m.insert("pregrasp_pose".into(), pose_json(&g.pregrasp_pose));
-    m.insert("width_m".into(), json!(round(g.width_m, 4)));
-    m.insert("score".into(), json!(round(g.score, 4)));
-    m.insert("yaw_clamped".into(), json!(g.yaw_clamped));
-    m
+/// The plan of one object.
+#[derive(Debug, Serialize)]
+pub struct ObjectPlanOutput {
+    /// The object's `id`.
+    pub object: usize,
+    /// The chosen grasp.
+    pub chosen: Option<GraspOutput>,
+    /// Candidates sampled.
+    pub candidates: u32,
+    /// Rejected candidates by reason (reason → count).
+    pub rejected: BTreeMap<String, u32>,
+    /// Candidates not rejected.
+    pub feasible: u32,
+    /// The object as the planner measured it (absent when it refused the points).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object_properties: Option<ObjectPropertiesOutput>,
+    /// With `--candidates`: every candidate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub candidate_grasps: Option<Vec<CandidateOutput>>,
+    /// Why the planner refused the object's points.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// Median planning time of this object, milliseconds.
+    pub planning_ms: f64,
 }
 
-fn candidate_json(c: &GraspCandidate) -> Value {
-    let mut m = grasp_json(&c.grasp);
-    m.insert(
-        "rejected".into(),
-        c.rejected.map_or(Value::Null, |r| json!(r.as_str())),
-    );
-    Value::Object(m)
+/// A grasp, base frame.
+#[derive(Debug, Serialize)]
+pub struct GraspOutput {
+    /// `side` or `top`.
+    pub kind: &'static str,
+    /// `right` or `left`.
+    pub arm: &'static str,
+    /// Where the gripper closes.
+    pub grasp_pose: PoseOutput,
+    /// Where the approach starts.
+    pub pregrasp_pose: PoseOutput,
+    /// The opening, metres.
+    pub width_m: f64,
+    /// The ranking's score.
+    pub score: f64,
+    /// The yaw was limited to the arm's range.
+    pub yaw_clamped: bool,
+}
+
+/// A candidate grasp and why it was rejected.
+#[derive(Debug, Serialize)]
+pub struct CandidateOutput {
+    /// The grasp.
+    #[serde(flatten)]
+    pub grasp: GraspOutput,
+    /// Its rejection reason, `None` when feasible.
+    pub rejected: Option<&'static str>,
+}
+
+/// A pose: position (metres, 4 decimals), quaternion `[x, y, z, w]` (6 decimals).
+#[derive(Debug, Serialize)]
+pub struct PoseOutput {
+    /// Metres.
+    pub position: [f64; 3],
+    /// Quaternion `[x, y, z, w]`.
+    pub orientation: [f64; 4],
+}
+
+/// The object as the planner measured it, base frame.
+#[derive(Debug, Serialize)]
+pub struct ObjectPropertiesOutput {
+    /// Its centre, metres.
+    pub center_m: [f64; 3],
+    /// Its major and minor horizontal axes, unit vectors.
+    pub axes: [[f64; 2]; 2],
+    /// Its size along the axes and its height, metres.
+    pub extents_m: [f64; 3],
+}
+
+fn pose_output(p: &Pose) -> PoseOutput {
+    PoseOutput {
+        position: round_all(p.position, 4),
+        orientation: round_all(p.orientation, 6),
+    }
+}
+
+fn grasp_output(g: &Grasp) -> GraspOutput {
+    GraspOutput {
+        kind: g.kind.as_str(),
+        arm: g.arm.as_str(),
+        grasp_pose: pose_output(&g.grasp_pose),
+        pregrasp_pose: pose_output(&g.pregrasp_pose),
+        width_m: round(g.width_m, 4),
+        score: round(g.score, 4),
+        yaw_clamped: g.yaw_clamped,
+    }
+}
+
+fn candidate_output(c: &GraspCandidate) -> CandidateOutput {
+    CandidateOutput {
+        grasp: grasp_output(&c.grasp),
+        rejected: c.rejected.map(|r| r.as_str()),
+    }
 }
 
 /// Candidates that no filter rejected.
@@ -174,65 +265,53 @@ pub fn feasible_count(plan: &GraspPlan) -> u32 {
     plan.candidate_count.saturating_sub(rejected)
 }
 
-/// One entry of the `grasps` array: `object`, `chosen` (or null), `candidates` (the count),
-/// `rejected` (count by reason), plus `feasible`, `planning_ms`, `object_properties` (as the
-/// planner measured the object), `candidate_grasps` (every candidate with its `rejected`
-/// reason or null, when `with_candidates`) and `error` (when the planner refused the points).
-fn object_json(p: &ObjectPlan, with_candidates: bool) -> Value {
-    let mut m = Map::new();
-    m.insert("object".into(), json!(p.object));
+/// One entry of the `grasps` array; `candidate_grasps` only when `with_candidates`.
+fn object_output(p: &ObjectPlan, with_candidates: bool) -> ObjectPlanOutput {
+    let planning_ms = round(p.planning_ms, 4);
     match &p.outcome {
-        Ok(plan) => {
-            let chosen = plan.chosen.as_ref().map(grasp_json);
-            m.insert("chosen".into(), chosen.map_or(Value::Null, Value::Object));
-            m.insert("candidates".into(), json!(plan.candidate_count));
-            m.insert("rejected".into(), json!(plan.rejected));
-            m.insert("feasible".into(), json!(feasible_count(plan)));
-            let o = &plan.object;
-            m.insert(
-                "object_properties".into(),
-                json!({
-                    "center_m": o.center_m.map(|v| round(v, 4)),
-                    "axes": o.axes.map(|a| a.map(|v| round(v, 4))),
-                    "extents_m": o.extents_m.map(|v| round(v, 4)),
-                }),
-            );
-            if with_candidates {
-                let all = plan.candidates.iter().map(candidate_json).collect();
-                m.insert("candidate_grasps".into(), Value::Array(all));
-            }
-        }
-        Err(e) => {
-            m.insert("chosen".into(), Value::Null);
-            m.insert("candidates".into(), json!(0));
-            m.insert("rejected".into(), json!({}));
-            m.insert("feasible".into(), json!(0));
-            m.insert("error".into(), json!(e.to_string()));
-        }
+        Ok(plan) => ObjectPlanOutput {
+            object: p.object,
+            chosen: plan.chosen.as_ref().map(grasp_output),
+            candidates: plan.candidate_count,
+            rejected: plan.rejected.clone(),
+            feasible: feasible_count(plan),
+            object_properties: Some(ObjectPropertiesOutput {
+                center_m: round_all(plan.object.center_m, 4),
+                axes: plan.object.axes.map(|a| round_all(a, 4)),
+                extents_m: round_all(plan.object.extents_m, 4),
+            }),
+            candidate_grasps: with_candidates
+                .then(|| plan.candidates.iter().map(candidate_output).collect()),
+            error: None,
+            planning_ms,
+        },
+        Err(e) => ObjectPlanOutput {
+            object: p.object,
+            chosen: None,
+            candidates: 0,
+            rejected: BTreeMap::new(),
+            feasible: 0,
+            object_properties: None,
+            candidate_grasps: None,
+            error: Some(e.to_string()),
+            planning_ms,
+        },
     }
-    m.insert("planning_ms".into(), json!(round(p.planning_ms, 4)));
-    Value::Object(m)
 }
 
-/// Adds `grasps`, `robot` (where the plans put the shoulders and the base origin) and
-/// `timings_ms.planning` to the JSON object of [`scene_json`](super::scene_json).
-pub fn add_to_json(out: &mut Map<String, Value>, grasps: &SceneGrasps, with_candidates: bool) {
-    let entries = grasps
-        .plans
-        .iter()
-        .map(|p| object_json(p, with_candidates))
-        .collect();
-    out.insert("grasps".into(), Value::Array(entries));
-    let robot = grasps.robot.as_ref().map_or(Value::Null, |r| {
-        json!({
-            "base_xy_m": r.base_xy_m.map(|v| round(v, 4)),
-            "right_shoulder_m": r.geometry.right.shoulder_base_m.map(|v| round(v, 4)),
-            "left_shoulder_m": r.geometry.left.shoulder_base_m.map(|v| round(v, 4)),
-        })
-    });
-    out.insert("robot".into(), robot);
-    if let Some(Value::Object(timings)) = out.get_mut("timings_ms") {
-        timings.insert("planning".into(), json!(round(grasps.planning_ms, 4)));
+/// The `robot` and `grasps` fields of [`PerceiveOutput`](super::PerceiveOutput).
+pub fn output(grasps: &SceneGrasps, with_candidates: bool) -> GraspsOutput {
+    GraspsOutput {
+        robot: grasps.robot.as_ref().map(|r| RobotOutput {
+            base_xy_m: round_all(r.base_xy_m, 4),
+            right_shoulder_m: round_all(r.geometry.right.shoulder_base_m, 4),
+            left_shoulder_m: round_all(r.geometry.left.shoulder_base_m, 4),
+        }),
+        grasps: grasps
+            .plans
+            .iter()
+            .map(|p| object_output(p, with_candidates))
+            .collect(),
     }
 }
 
@@ -368,12 +447,9 @@ mod tests {
     fn a_scene_without_a_plane_plans_nothing_and_says_so_in_the_json() {
         let grasps = plan_scene(&scene(), &RobotPlacement::default(), false, 3);
         assert!(grasps.robot.is_none() && grasps.plans.is_empty());
-        let mut out = Map::new();
-        out.insert("timings_ms".into(), json!({"total": 1.0}));
-        add_to_json(&mut out, &grasps, false);
-        assert_eq!(out["grasps"], json!([]));
-        assert_eq!(out["robot"], Value::Null);
-        assert_eq!(out["timings_ms"]["planning"], json!(0.0));
+        let out = serde_json::to_value(output(&grasps, false)).unwrap();
+        assert_eq!(out, serde_json::json!({"grasps": [], "robot": null}));
+        assert_eq!(grasps.planning_ms, 0.0);
     }
 
     #[test]
@@ -386,11 +462,12 @@ mod tests {
             }),
             planning_ms: 0.01,
         };
-        let v = object_json(&p, true);
+        let v = serde_json::to_value(object_output(&p, true)).unwrap();
         assert_eq!(v["object"], 2);
         assert!(v["chosen"].is_null());
         assert_eq!(v["candidates"], 0);
-        assert_eq!(v["rejected"], json!({}));
+        assert_eq!(v["rejected"], serde_json::json!({}));
+        assert!(v.get("candidate_grasps").is_none() && v.get("object_properties").is_none());
         assert!(v["error"].as_str().unwrap().contains("at least 3 points"));
     }
 
