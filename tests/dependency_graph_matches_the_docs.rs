@@ -13,10 +13,11 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Crate name → its normal dependencies (every one, inside and outside the workspace), and
-/// the names of the workspace's crates.
+/// Crate name → its normal dependencies (every one, inside and outside the workspace), its
+/// dev-dependencies, and the names of the workspace's crates.
 struct Graph {
     dependencies: BTreeMap<String, BTreeSet<String>>,
+    dev_dependencies: BTreeMap<String, BTreeSet<String>>,
     members: BTreeSet<String>,
 }
 
@@ -41,19 +42,25 @@ impl Graph {
         );
         let metadata: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
         let mut dependencies = BTreeMap::new();
+        let mut dev_dependencies = BTreeMap::new();
         for package in metadata["packages"].as_array().unwrap() {
-            let normal = package["dependencies"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .filter(|d| d["kind"].is_null())
-                .map(|d| d["name"].as_str().unwrap().to_owned())
-                .collect();
-            dependencies.insert(package["name"].as_str().unwrap().to_owned(), normal);
+            let of_kind = |kind: Option<&str>| -> BTreeSet<String> {
+                package["dependencies"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .filter(|d| d["kind"].as_str() == kind)
+                    .map(|d| d["name"].as_str().unwrap().to_owned())
+                    .collect()
+            };
+            let name = package["name"].as_str().unwrap().to_owned();
+            dependencies.insert(name.clone(), of_kind(None));
+            dev_dependencies.insert(name, of_kind(Some("dev")));
         }
         let members = dependencies.keys().cloned().collect();
         Self {
             dependencies,
+            dev_dependencies,
             members,
         }
     }
@@ -156,6 +163,27 @@ fn interfaces_is_at_the_bottom_and_the_robot_parts_stand_alone() {
             );
         }
     }
+}
+
+/// The tests of perception and the planner render their scenes with the simulator's depth
+/// camera (a dev-dependency): that is allowed only while the simulator needs neither of them.
+#[test]
+fn the_simulated_camera_of_the_tests_depends_on_neither_part_it_tests() {
+    let graph = Graph::from_cargo_metadata();
+    let sim_uses: BTreeSet<&String> = graph.dependencies["sim"]
+        .iter()
+        .chain(&graph.dev_dependencies["sim"])
+        .collect();
+    for part in ["perception", "planner"] {
+        assert!(
+            !sim_uses.contains(&part.to_owned()),
+            "sim depends on {part}, whose tests use sim's camera"
+        );
+    }
+    assert!(
+        graph.dev_dependencies["perception"].contains("sim"),
+        "perception's tests render with sim::DepthCamera (docs/architecture.md)"
+    );
 }
 
 #[test]

@@ -2,12 +2,12 @@
 //! objects are the clusters of the points inside the region (an object a person holds out).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-#[path = "support/raycast.rs"]
-mod raycast;
+#[path = "support/table_scene.rs"]
+mod table_scene;
 
 use interfaces::BaseBox;
 use perception::{Perception, PerceptionParams};
-use raycast::{Solid, TableScene};
+use table_scene::{Solid, TableScene};
 
 fn scene() -> TableScene {
     TableScene::dining_table(vec![

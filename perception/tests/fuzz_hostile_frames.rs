@@ -8,13 +8,13 @@
 #[path = "../../tests/support/memory_cap.rs"]
 mod memory_cap;
 
-#[path = "support/raycast.rs"]
-mod raycast;
+#[path = "support/table_scene.rs"]
+mod table_scene;
 
 use interfaces::{BaseBox, Bytes, DepthFrame, codec};
 use perception::{Perception, PerceptionParams};
 use proptest::prelude::*;
-use raycast::{Solid, TableScene};
+use table_scene::{Solid, TableScene};
 
 fn frame() -> DepthFrame {
     TableScene::dining_table(vec![

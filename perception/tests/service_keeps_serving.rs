@@ -3,8 +3,8 @@
 //! gets a note while the service keeps serving.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-#[path = "support/raycast.rs"]
-mod raycast;
+#[path = "support/table_scene.rs"]
+mod table_scene;
 
 use std::time::{Duration, Instant};
 
@@ -13,7 +13,7 @@ use interfaces::{
     codec,
 };
 use perception::service::{ServiceConfig, start};
-use raycast::{Solid, TableScene};
+use table_scene::{Solid, TableScene};
 
 fn table() -> TableScene {
     TableScene::dining_table(vec![

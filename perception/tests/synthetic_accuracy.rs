@@ -2,11 +2,11 @@
 //! by a Kinect-like camera (quantised disparity, missing pixels at depth edges).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-#[path = "support/raycast.rs"]
-mod raycast;
+#[path = "support/table_scene.rs"]
+mod table_scene;
 
 use perception::{Perception, PerceptionParams, SegmentedObject};
-use raycast::{Solid, TableScene};
+use table_scene::{Solid, TableScene};
 
 fn scene(seed: u64) -> TableScene {
     use rand::{Rng, SeedableRng};

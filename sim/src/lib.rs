@@ -7,7 +7,8 @@
 //! outcome is judged from geometry (parry3d sweeps, friction cones, tipping). Depth frames are
 //! ray cast from the head camera with Kinect-like noise ([`NoiseModel`]). [`serve`] puts all of
 //! it on Zenoh under `mantis/<robot>/robot/`; [`snapshot::write`] writes a frame with its ground
-//! truth to disk. Simulated time ([`Clock`]) jumps by each command's duration; in real-time
+//! truth to disk; [`DepthCamera`] renders a world from any pose (the scenes of perception's
+//! tests). Simulated time ([`Clock`]) jumps by each command's duration; in real-time
 //! mode ([`Simulation::with_realtime`]) each command runs over its duration in wall time
 //! (scaled by the clock's speed), can be stopped part-way, and a watchdog stops the robot when
 //! the executive commanding it is gone.
@@ -43,6 +44,7 @@
 mod clock;
 mod commands;
 mod convert;
+mod depth_camera;
 mod execution_error;
 mod noise;
 mod operator;
@@ -58,6 +60,7 @@ pub mod snapshot;
 pub mod world;
 
 pub use clock::{Clock, MAX_SPEED, MAX_TIME_LIMIT_S};
+pub use depth_camera::DepthCamera;
 pub use execution_error::{ArmPoseError, ExecutionError};
 pub use noise::NoiseModel;
 pub use operator::OperatorScript;
