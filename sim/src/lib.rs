@@ -48,16 +48,16 @@ mod depth_camera;
 mod execution_error;
 mod noise;
 mod operator;
-pub mod physics;
+mod physics;
 mod realtime;
-pub mod render;
-pub mod robot;
-pub mod scenario;
+mod render;
+mod robot;
+mod scenario;
 mod score;
 mod service;
 mod simulation;
 pub mod snapshot;
-pub mod world;
+mod world;
 
 pub use clock::{Clock, MAX_SPEED, MAX_TIME_LIMIT_S};
 pub use depth_camera::DepthCamera;
@@ -65,6 +65,7 @@ pub use execution_error::{ArmPoseError, ExecutionError};
 pub use noise::NoiseModel;
 pub use operator::OperatorScript;
 pub use realtime::WATCHDOG_RANGE_MS;
+pub use render::{FLOOR_ID, Rendered, intrinsics, resolution_error};
 pub use scenario::{
     BadValue, PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial,
     TrialsSpec,
@@ -72,4 +73,11 @@ pub use scenario::{
 pub use score::{ItemScore, PenaltyScore, ScoreReport, ScoreSheet};
 pub use service::{MIN_REALTIME_SPEED, ServeOptions, ServiceError, SimService, serve, serve_with};
 pub use simulation::Simulation;
-pub use world::{World, WorldError};
+pub use world::{BodyState, World, WorldError};
+
+/// The renderer's stages, for sim's own tests and benches that check them one by one; not a
+/// stable interface.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::render::{cast_image, render, t_base_camera_of};
+}

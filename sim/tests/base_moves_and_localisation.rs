@@ -102,7 +102,7 @@ fn walls_stop_the_base_and_doors_are_recorded() {
     let r = drive(&mut sim, BaseTarget::Absolute(Pose2::new(3.0, 0.0, 0.0)));
     assert!(r.outcome.is_reached(), "{}", r.outcome);
     assert!(sim.world.doors_passed.contains("dining_door"));
-    let through = sim::scenario::PredicateSpec::RobotThroughDoor {
+    let through = sim::PredicateSpec::RobotThroughDoor {
         door: "dining_door".into(),
     };
     assert!(sim.world.holds(&through));

@@ -5,7 +5,7 @@
 mod common;
 
 use interfaces::{Arm, CommandOutcome, PourCommand};
-use sim::world::BodyState;
+use sim::BodyState;
 
 fn object(name: &str, shape: &str, mass: f64, x: f64, y: f64, yaw: f64) -> String {
     format!(
@@ -342,7 +342,7 @@ fn pouring_past_the_spill_angle_moves_the_content_into_the_bowl() {
         common::events(&sim, "poured"),
         vec!["cereal from cup into bowl".to_owned()]
     );
-    let in_bowl = sim::scenario::PredicateSpec::InContainer {
+    let in_bowl = sim::PredicateSpec::InContainer {
         object: "cereal".into(),
         container: "bowl".into(),
     };
@@ -432,7 +432,7 @@ fn a_person_takes_the_offered_object_pulling_the_compliant_hand() {
         common::events(&sim, "handed_over"),
         vec!["apple to alice".to_owned()]
     );
-    let p = sim::scenario::PredicateSpec::HeldByPerson {
+    let p = sim::PredicateSpec::HeldByPerson {
         object: "apple".into(),
         person: "alice".into(),
     };
@@ -554,7 +554,7 @@ placement = { fixed = { x_m = 0.2, y_m = -0.56 } }
         common::events(&sim, "disposed"),
         vec!["can into trash".to_owned()]
     );
-    let inside = sim::scenario::PredicateSpec::InContainer {
+    let inside = sim::PredicateSpec::InContainer {
         object: "can".into(),
         container: "trash".into(),
     };

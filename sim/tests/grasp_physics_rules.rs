@@ -7,7 +7,7 @@
 mod common;
 
 use interfaces::{Arm, ArmCommand, CommandOutcome, OrientationChange};
-use sim::world::BodyState;
+use sim::BodyState;
 
 /// An `[[object]]` on the table; `extra` adds fields (`friction = 0.8`, `deformable = true`).
 fn object(name: &str, shape: &str, mass: f64, xy: [f64; 2], yaw: f64, extra: &str) -> String {

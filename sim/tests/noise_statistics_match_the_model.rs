@@ -6,7 +6,8 @@
 mod common;
 
 use sim::NoiseModel;
-use sim::render::{cast_image, intrinsics, render, t_base_camera_of};
+use sim::internals::{cast_image, render, t_base_camera_of};
+use sim::intrinsics;
 
 fn panel_at(face_x: f64) -> sim::Simulation {
     let text = format!(
@@ -54,7 +55,7 @@ fn kinect_frame(
     noise: &NoiseModel,
     (width, height): (u32, u32),
     seeds: (u64, u64),
-) -> sim::render::Rendered {
+) -> sim::Rendered {
     render(
         &sim.world,
         noise,

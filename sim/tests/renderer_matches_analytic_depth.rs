@@ -5,7 +5,8 @@
 mod common;
 
 use sim::NoiseModel;
-use sim::render::{FLOOR_ID, intrinsics, render};
+use sim::internals::render;
+use sim::{FLOOR_ID, intrinsics};
 
 /// A wide panel whose front face is at map x = 1.5, filling most of the view of a level camera.
 const PANEL: &str = r#"

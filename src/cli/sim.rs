@@ -60,7 +60,7 @@ fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
         w.parse::<u32>().map_err(|_| bad())?,
         h.parse::<u32>().map_err(|_| bad())?,
     );
-    match sim::render::resolution_error(w, h) {
+    match sim::resolution_error(w, h) {
         None => Ok((w, h)),
         Some(e) => Err(e),
     }

@@ -9,16 +9,14 @@ mod validate;
 
 use std::path::{Path, PathBuf};
 
-pub use validate::MAX_TRIALS;
-
 /// The largest scenario file read, bytes.
 pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
 pub use schema::{
     ContainerKind, ContainerShapeSpec, ContainerSpec, DEFAULT_FRICTION, DoorSpec, FurnitureKind,
-    FurnitureSpec, ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PersonSpec, PlacementSpec,
-    Pose2Spec, PredicateSpec, RoomSpec, ScenarioFile, ScenarioInfo, ScoreItemSpec, ShapeSpec,
-    SimSettings, TrialsSpec, WallSide,
+    FurnitureSpec, ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PlacementSpec, Pose2Spec,
+    PredicateSpec, RoomSpec, ScenarioFile, ScoreItemSpec, ShapeSpec, SimSettings, TrialsSpec,
+    WallSide,
 };
 
 /// A scenario that could not be loaded.
@@ -82,7 +80,7 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// Reads and checks a scenario file: a regular file of at most [`MAX_FILE_BYTES`].
+    /// Reads and checks a scenario file: a regular file of at most 4 MiB (`MAX_FILE_BYTES`).
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let read_error = |message: String| ScenarioError::Read {
             path: path.to_owned(),

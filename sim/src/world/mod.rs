@@ -17,7 +17,7 @@ use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose as Iso, Vector};
 use parry3d::query::{Ray, RayCast};
 
-pub use body::{Body, BodyId, BodyKind, BodyState, Opening, PUSHABLE_MASS_KG, Part, Surface};
+pub use body::{Body, BodyId, BodyKind, BodyState, Opening, Part};
 pub use build::draw_localisation_error;
 pub use shapes::person_hand_local;
 
