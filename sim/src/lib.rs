@@ -7,7 +7,8 @@
 //! outcome is judged from geometry (parry3d sweeps, friction cones, tipping). Depth frames are
 //! ray cast from the head camera with Kinect-like noise ([`NoiseModel`]). [`serve`] puts all of
 //! it on Zenoh under `mantis/<robot>/robot/`; [`snapshot::write`] writes a frame with its ground
-//! truth to disk. Simulated time ([`Clock`]) jumps by each command's duration; in real-time
+//! truth to disk; [`DepthCamera`] renders a world from any pose (the scenes of perception's
+//! tests). Simulated time ([`Clock`]) jumps by each command's duration; in real-time
 //! mode ([`Simulation::with_realtime`]) each command runs over its duration in wall time
 //! (scaled by the clock's speed), can be stopped part-way, and a watchdog stops the robot when
 //! the executive commanding it is gone.
@@ -43,25 +44,28 @@
 mod clock;
 mod commands;
 mod convert;
+mod depth_camera;
 mod execution_error;
 mod noise;
 mod operator;
-pub mod physics;
+mod physics;
 mod realtime;
-pub mod render;
-pub mod robot;
-pub mod scenario;
+mod render;
+mod robot;
+mod scenario;
 mod score;
 mod service;
 mod simulation;
 pub mod snapshot;
-pub mod world;
+mod world;
 
 pub use clock::{Clock, MAX_SPEED, MAX_TIME_LIMIT_S};
+pub use depth_camera::DepthCamera;
 pub use execution_error::{ArmPoseError, ExecutionError};
 pub use noise::NoiseModel;
 pub use operator::OperatorScript;
 pub use realtime::WATCHDOG_RANGE_MS;
+pub use render::{FLOOR_ID, Rendered, intrinsics, resolution_error};
 pub use scenario::{
     BadValue, PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial,
     TrialsSpec,
@@ -69,4 +73,11 @@ pub use scenario::{
 pub use score::{ItemScore, PenaltyScore, ScoreReport, ScoreSheet};
 pub use service::{MIN_REALTIME_SPEED, ServeOptions, ServiceError, SimService, serve, serve_with};
 pub use simulation::Simulation;
-pub use world::{World, WorldError};
+pub use world::{BodyState, World, WorldError};
+
+/// The renderer's stages, for sim's own tests and benches that check them one by one; not a
+/// stable interface.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::render::{cast_image, render, t_base_camera_of};
+}
