@@ -13,7 +13,7 @@
 use interfaces::NodeStatus;
 
 use crate::leaf::{LeafContext, PortError};
-use crate::tree::{NO_NODE, Tree};
+use crate::tree::Tree;
 use crate::value::PortValue;
 
 /// A control or decorator node. One value per node of a tree (made by the registered factory),
@@ -135,7 +135,7 @@ impl Tree {
     pub(crate) fn tick_custom(&mut self, id: u32) -> NodeStatus {
         let crate::nodes::Behavior::Custom(state) = std::mem::replace(
             &mut self.nodes[id as usize].behavior,
-            crate::nodes::Behavior::AlwaysFailure,
+            crate::nodes::Behavior::unbuilt(),
         ) else {
             return NodeStatus::Failure;
         };
@@ -167,9 +167,7 @@ impl Tree {
                 (Some(reason), _) => self.fail_with(id, &reason),
                 (None, Some(child)) => self.fail_from(id, child),
                 (None, None) => {
-                    let node = &mut self.nodes[id as usize];
-                    node.reason = None;
-                    node.failed_child = NO_NODE;
+                    self.fail_without_reason(id);
                 }
             }
         }

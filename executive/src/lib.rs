@@ -44,7 +44,6 @@
 //! ```
 
 mod blackboard;
-mod builtin_models;
 mod clock;
 mod custom_node;
 mod leaf;

@@ -337,6 +337,14 @@ impl Tree {
         }
         status
     }
+
+    /// Halting a test node: its delay starts again on its next tick.
+    pub(crate) fn halt_test_leaf(&mut self, id: u32) {
+        if let Behavior::Test(t) = &mut self.nodes[id as usize].behavior {
+            t.deadline = None;
+        }
+        self.reset_children(id);
+    }
 }
 
 #[cfg(test)]

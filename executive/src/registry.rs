@@ -17,50 +17,10 @@ use crate::resources::Resources;
 use crate::tree::Tree;
 use crate::validate::LoadError;
 
-/// The built-in nodes, by BehaviorTree.CPP name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Builtin {
-    Sequence,
-    SequenceWithMemory,
-    ReactiveSequence,
-    Fallback,
-    ReactiveFallback,
-    Parallel,
-    ParallelAll,
-    IfThenElse,
-    WhileDoElse,
-    TryCatch,
-    Switch(u8),
-    Inverter,
-    ForceSuccess,
-    ForceFailure,
-    Repeat,
-    RetryUntilSuccessful,
-    KeepRunningUntilFailure,
-    Timeout,
-    Delay,
-    RunOnce,
-    Precondition,
-    LoopInt,
-    LoopDouble,
-    LoopString,
-    LoopBool,
-    AlwaysSuccess,
-    AlwaysFailure,
-    Sleep,
-    SetBlackboard,
-    UnsetBlackboard,
-    Script,
-    ScriptCondition,
-    WasEntryUpdated,
-    SkipUnlessUpdated,
-    WaitValueUpdate,
-}
-
 /// How a registered node runs.
 #[derive(Clone)]
 pub(crate) enum Implementation {
-    Builtin(Builtin),
+    Builtin(crate::nodes::Construction),
     Async(AsyncLeafFn),
     Sync(SyncLeafFn),
     Custom(CustomNodeFactory),
@@ -169,9 +129,10 @@ impl Registry {
     /// A registry with BehaviorTree.CPP's built-in nodes.
     pub fn with_builtins() -> Self {
         let mut r = Self::empty();
-        for (model, builtin) in crate::builtin_models::builtin_models() {
+        for builtin in crate::nodes::builtins() {
+            let implementation = Implementation::Builtin(builtin.construction);
             r.entries
-                .insert(model.id.clone(), (model, Implementation::Builtin(builtin)));
+                .insert(builtin.model.id.clone(), (builtin.model, implementation));
         }
         r
     }

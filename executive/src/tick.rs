@@ -5,9 +5,8 @@ use std::sync::atomic::Ordering;
 
 use interfaces::NodeStatus;
 
-use crate::nodes::Behavior;
 use crate::observer::{BlackboardWrite, JournalEntry, Transition};
-use crate::tree::{NO_NODE, Tree};
+use crate::tree::Tree;
 
 /// What the pre-conditions decided.
 enum Pre {
@@ -138,49 +137,6 @@ impl Tree {
         NodeStatus::Failure
     }
 
-    fn tick_behavior(&mut self, id: u32) -> NodeStatus {
-        match &self.nodes[id as usize].behavior {
-            Behavior::Sequence(_) => self.tick_sequence(id),
-            Behavior::Fallback(_) => self.tick_fallback(id),
-            Behavior::ReactiveSequence { .. } => self.tick_reactive(id, true),
-            Behavior::ReactiveFallback { .. } => self.tick_reactive(id, false),
-            Behavior::Parallel(_) => self.tick_parallel(id),
-            Behavior::ParallelAll(_) => self.tick_parallel_all(id),
-            Behavior::IfThenElse { .. } => self.tick_if_then_else(id),
-            Behavior::WhileDoElse => self.tick_while_do_else(id),
-            Behavior::TryCatch(_) => self.tick_try_catch(id),
-            Behavior::Switch(_) => self.tick_switch(id),
-            Behavior::Inverter
-            | Behavior::ForceSuccess
-            | Behavior::ForceFailure
-            | Behavior::SubTree => self.tick_simple_decorator(id),
-            Behavior::KeepRunningUntilFailure => self.tick_keep_running(id),
-            Behavior::Repeat { .. } => self.tick_repeat(id),
-            Behavior::Retry { .. } => self.tick_retry(id),
-            Behavior::Timeout(_) => self.tick_timeout(id),
-            Behavior::Delay(_) => self.tick_delay(id),
-            Behavior::RunOnce { .. } => self.tick_run_once(id),
-            Behavior::Precondition(_) => self.tick_precondition(id),
-            Behavior::Loop(_) => self.tick_loop(id),
-            Behavior::EntryUpdated(_) => self.tick_entry_updated(id),
-            Behavior::WasEntryUpdated { .. } => self.tick_was_entry_updated(id),
-            Behavior::AlwaysSuccess => NodeStatus::Success,
-            Behavior::AlwaysFailure => {
-                self.nodes[id as usize].reason = None;
-                self.nodes[id as usize].failed_child = NO_NODE;
-                NodeStatus::Failure
-            }
-            Behavior::Sleep(_) => self.tick_sleep(id),
-            Behavior::SetBlackboard { .. } => self.tick_set_blackboard(id),
-            Behavior::UnsetBlackboard { .. } => self.tick_unset_blackboard(id),
-            Behavior::Script(_) | Behavior::ScriptCondition(_) => self.tick_script(id),
-            Behavior::Sync(_) => self.tick_sync_leaf(id),
-            Behavior::Async(_) => self.tick_async_leaf(id),
-            Behavior::Test(_) => self.tick_test_leaf(id),
-            Behavior::Custom(_) => self.tick_custom(id),
-        }
-    }
-
     /// Sets a status; counts it for the summary and tells the observers.
     #[inline]
     pub(crate) fn set_status(&mut self, id: u32, status: NodeStatus) {
@@ -302,46 +258,6 @@ impl Tree {
         if let Err(e) = self.board.run_script(script) {
             tracing::warn!(node = %self.info[id as usize].path, "script error in _onHalted: {e}");
         }
-    }
-
-    fn halt_behavior(&mut self, id: u32) {
-        match &mut self.nodes[id as usize].behavior {
-            Behavior::Sequence(s) | Behavior::Fallback(s) => {
-                // SequenceWithMemory keeps its index: after a halt it resumes where it was.
-                if !s.memory {
-                    s.index = 0;
-                }
-                s.skipped = 0;
-            }
-            Behavior::ReactiveSequence { running } | Behavior::ReactiveFallback { running } => {
-                *running = None
-            }
-            Behavior::Parallel(p) => {
-                p.completed.fill(false);
-                p.successes = 0;
-                p.failures = 0;
-            }
-            Behavior::ParallelAll(p) => {
-                p.completed.fill(false);
-                p.failures = 0;
-            }
-            Behavior::IfThenElse { child_index } => *child_index = 0,
-            Behavior::TryCatch(_) => return self.halt_try_catch(id),
-            Behavior::Switch(s) => s.running = None,
-            Behavior::Repeat { count, .. } | Behavior::Retry { count, .. } => *count = 0,
-            Behavior::Timeout(t) | Behavior::Delay(t) | Behavior::Sleep(t) => {
-                t.deadline = None;
-                t.child_done = false;
-            }
-            Behavior::Precondition(p) => p.children_running = false,
-            Behavior::Loop(l) => l.child_running = false,
-            Behavior::EntryUpdated(e) => e.child_running = false,
-            Behavior::Async(_) => return self.cancel_async_leaf(id),
-            Behavior::Custom(_) => return self.halt_custom(id),
-            Behavior::Test(t) => t.deadline = None,
-            _ => {}
-        }
-        self.reset_children(id);
     }
 
     /// Stops the whole tree: halts every running node (their cleanups are queued).

@@ -410,6 +410,15 @@ impl Tree {
         node.failed_child = child;
     }
 
+    /// This node failed without a reason of its own (`path returned FAILURE`).
+    #[inline]
+    pub(crate) fn fail_without_reason(&mut self, id: u32) -> NodeStatus {
+        let node = &mut self.nodes[id as usize];
+        node.reason = None;
+        node.failed_child = NO_NODE;
+        NodeStatus::Failure
+    }
+
     /// This node failed for its own reason.
     pub(crate) fn fail_with(&mut self, id: u32, message: &str) {
         let path = Arc::clone(&self.info[id as usize].path);

@@ -1,25 +1,26 @@
-//! The built-in nodes: their per-node state and how they tick and halt.
+//! The nodes of a tree: one module per built-in node (its model, its construction from the
+//! element's attributes, its tick and halt) and the ticking of registered leaves.
 //!
 //! Every node lives in the tree's flat arena; its behaviour is one variant of [`Behavior`]
-//! holding its parsed port arguments and its running state, so a tick allocates nothing.
+//! holding its parsed port arguments and its running state, so a tick allocates nothing and
+//! dispatches with one `match` (no virtual call). The variants, the dispatch and the list of
+//! built-ins the registry starts with are all generated from the one list at the end of this
+//! file: adding a built-in is a module implementing [`NodeType`] and one line there.
 
-pub(crate) mod controls;
-pub(crate) mod decorators;
-pub(crate) mod entry_updated;
 pub(crate) mod leaves;
+mod timer;
 
-use std::collections::VecDeque;
-use std::time::Duration;
+use std::sync::Arc;
 
 use interfaces::NodeStatus;
 
 use crate::blackboard::SlotId;
 use crate::leaf::{AsyncLeaf, SyncLeaf};
 use crate::mock::TestLeaf;
-use crate::script::Script;
-use crate::tree::Board;
-use crate::value::{PortValue, Value};
-pub(crate) use entry_updated::EntryUpdatedState;
+use crate::model::NodeModel;
+use crate::tree::{Board, Tree};
+use crate::value::PortValue;
+use crate::xml::construct::Construct;
 
 /// A port argument: a literal parsed when the tree was built, or a blackboard entry.
 #[derive(Debug, Clone)]
@@ -38,155 +39,236 @@ impl<T: PortValue + Clone> PortArg<T> {
     }
 }
 
-/// Index state of Sequence, SequenceWithMemory, Fallback and TryCatch.
-#[derive(Debug, Default, Clone)]
-pub(crate) struct SeqState {
-    pub index: u32,
-    pub skipped: u32,
-    pub memory: bool,
+/// A built-in node type: what its [`Behavior`] variant holds, the models it registers, how it
+/// ticks and how it halts. Called through the generated `match`, never through a vtable.
+pub(crate) trait NodeType {
+    /// The variant's payload: parsed port arguments and running state (boxed when large, so
+    /// that every node of the arena stays small).
+    type State;
+
+    /// The IDs this type implements, each with its model and its constructor.
+    fn builtins() -> Vec<Builtin>;
+
+    /// One tick of node `id` (BehaviorTree.CPP's `tick`).
+    fn tick(tree: &mut Tree, id: u32) -> NodeStatus;
+
+    /// Halting node `id` (BehaviorTree.CPP's `halt`): by default its children are halted
+    /// and reset; a node with running state forgets it first.
+    #[inline]
+    fn halt(tree: &mut Tree, id: u32) {
+        tree.reset_children(id);
+    }
 }
 
-#[derive(Debug)]
-pub(crate) struct ParallelState {
-    pub success_count: PortArg<i64>,
-    pub failure_count: PortArg<i64>,
-    pub completed: Vec<bool>,
-    pub successes: u32,
-    pub failures: u32,
+/// Access to a node type's state in its [`Behavior`] variant (generated for every type of
+/// the list).
+pub(crate) trait Stored: NodeType {
+    fn stored(behavior: &Behavior) -> Option<&Self::State>;
+    fn stored_mut(behavior: &mut Behavior) -> Option<&mut Self::State>;
 }
 
-#[derive(Debug)]
-pub(crate) struct ParallelAllState {
-    pub max_failures: PortArg<i64>,
-    pub completed: Vec<bool>,
-    pub failures: u32,
+/// Builds a built-in's behaviour from its element's bound ports.
+pub(crate) type Constructor = Arc<dyn Fn(&mut Construct<'_, '_>) -> Behavior + Send + Sync>;
+
+/// How many children a built-in takes, where its kind's rule (at least one for a control,
+/// exactly one for a decorator, none for a leaf) does not say it.
+#[derive(Debug, Clone)]
+pub(crate) struct ChildRule {
+    pub min: usize,
+    pub max: usize,
+    /// The rule as the load error says it ("2 or 3").
+    pub expected: String,
 }
 
-#[derive(Debug)]
-pub(crate) struct TryCatchState {
-    pub seq: SeqState,
-    pub in_catch: bool,
-    pub catch_on_halt: PortArg<bool>,
+/// What the registry keeps of a built-in besides its model.
+#[derive(Clone)]
+pub(crate) struct Construction {
+    pub construct: Constructor,
+    pub children: Option<ChildRule>,
 }
 
-#[derive(Debug)]
-pub(crate) struct SwitchState {
-    pub variable: Option<PortArg<String>>,
-    pub cases: Vec<Option<PortArg<String>>>,
-    /// The enum value of each case written as a registered enum name.
-    pub case_enums: Vec<Option<i64>>,
-    pub running: Option<u32>,
+/// One built-in ID: its model and how a node of it is built.
+pub(crate) struct Builtin {
+    pub model: NodeModel,
+    pub construction: Construction,
 }
 
-/// Timeout, Delay and Sleep: a duration and, once started, its deadline on the tree's clock.
-#[derive(Debug)]
-pub(crate) struct TimerState {
-    pub msec: PortArg<u64>,
-    pub deadline: Option<Duration>,
-    pub msec_now: u64,
-    pub child_done: bool,
+impl Builtin {
+    /// A built-in with this model, built by `construct`.
+    pub fn new(
+        model: NodeModel,
+        construct: impl Fn(&mut Construct<'_, '_>) -> Behavior + Send + Sync + 'static,
+    ) -> Self {
+        Self {
+            model,
+            construction: Construction {
+                construct: Arc::new(construct),
+                children: None,
+            },
+        }
+    }
+
+    /// The same with its own rule for the number of children.
+    pub fn children(mut self, min: usize, max: usize, expected: impl Into<String>) -> Self {
+        self.construction.children = Some(ChildRule {
+            min,
+            max,
+            expected: expected.into(),
+        });
+        self
+    }
 }
 
-#[derive(Debug)]
-pub(crate) struct PreconditionState {
-    pub condition: Script,
-    pub else_status: PortArg<NodeStatus>,
-    pub children_running: bool,
+/// Whether a status completes a child's run.
+#[inline]
+pub(crate) fn completed(s: NodeStatus) -> bool {
+    matches!(s, NodeStatus::Success | NodeStatus::Failure)
 }
 
-/// Element type of LoopInt, LoopDouble, LoopString, LoopBool.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum LoopElement {
-    Int,
-    Double,
-    Str,
-    Bool,
+impl Tree {
+    /// The state of node `id`, of type `N` (the node was built as one).
+    #[inline]
+    pub(crate) fn state<N: Stored>(&mut self, id: u32) -> &mut N::State {
+        match N::stored_mut(&mut self.nodes[id as usize].behavior) {
+            Some(s) => s,
+            None => unreachable!("node {id} is not a {}", std::any::type_name::<N>()),
+        }
+    }
+
+    /// The same, shared, borrowing only the node.
+    #[inline]
+    pub(crate) fn state_ref<N: Stored>(&self, id: u32) -> &N::State {
+        match N::stored(&self.nodes[id as usize].behavior) {
+            Some(s) => s,
+            None => unreachable!("node {id} is not a {}", std::any::type_name::<N>()),
+        }
+    }
+
+    /// A decorator's usual tick: RUNNING, its child ticked, and when the child completed,
+    /// the child halted and reset and its status returned as `Ok` (else the status as `Err`).
+    #[inline]
+    pub(crate) fn tick_only_child(&mut self, id: u32) -> Result<(u32, NodeStatus), NodeStatus> {
+        self.set_status(id, NodeStatus::Running);
+        let child = self.child(id, 0);
+        let status = self.execute(child);
+        if !completed(status) {
+            return Err(status);
+        }
+        self.halt_child(child);
+        Ok((child, status))
+    }
+
+    /// Returns a child's completed status, inheriting its reason when it failed.
+    #[inline]
+    pub(crate) fn pass_on(&mut self, id: u32, child: u32, status: NodeStatus) -> NodeStatus {
+        if status == NodeStatus::Failure {
+            self.fail_from(id, child);
+        }
+        status
+    }
 }
 
-#[derive(Debug)]
-pub(crate) enum LoopQueue {
-    Static(Vec<Value>),
-    Slot(SlotId),
+macro_rules! node_types {
+    ($($variant:ident => $module:ident :: $node:ident,)*) => {
+        $(pub(crate) mod $module;)*
+
+        /// What a node does when ticked, with its state.
+        #[derive(Debug)]
+        pub(crate) enum Behavior {
+            $($variant(<$module::$node as NodeType>::State),)*
+            Sync(Box<SyncLeaf>),
+            Async(Box<AsyncLeaf>),
+            Test(Box<TestLeaf>),
+            /// A control or decorator registered from Rust.
+            Custom(Box<crate::custom_node::CustomState>),
+        }
+
+        $(impl Stored for $module::$node {
+            #[inline]
+            fn stored(behavior: &Behavior) -> Option<&Self::State> {
+                match behavior {
+                    Behavior::$variant(s) => Some(s),
+                    _ => None,
+                }
+            }
+            #[inline]
+            fn stored_mut(behavior: &mut Behavior) -> Option<&mut Self::State> {
+                match behavior {
+                    Behavior::$variant(s) => Some(s),
+                    _ => None,
+                }
+            }
+        })*
+
+        /// Every built-in ID with its model and construction.
+        pub(crate) fn builtins() -> Vec<Builtin> {
+            let mut all = Vec::new();
+            $(all.extend(<$module::$node as NodeType>::builtins());)*
+            all
+        }
+
+        impl Tree {
+            /// The node's own tick.
+            pub(crate) fn tick_behavior(&mut self, id: u32) -> NodeStatus {
+                match &self.nodes[id as usize].behavior {
+                    $(Behavior::$variant(_) => <$module::$node as NodeType>::tick(self, id),)*
+                    Behavior::Sync(_) => self.tick_sync_leaf(id),
+                    Behavior::Async(_) => self.tick_async_leaf(id),
+                    Behavior::Test(_) => self.tick_test_leaf(id),
+                    Behavior::Custom(_) => self.tick_custom(id),
+                }
+            }
+
+            /// The node's own halt (its children included).
+            pub(crate) fn halt_behavior(&mut self, id: u32) {
+                match &self.nodes[id as usize].behavior {
+                    $(Behavior::$variant(_) => <$module::$node as NodeType>::halt(self, id),)*
+                    Behavior::Sync(_) => self.reset_children(id),
+                    Behavior::Async(_) => self.cancel_async_leaf(id),
+                    Behavior::Test(_) => self.halt_test_leaf(id),
+                    Behavior::Custom(_) => self.halt_custom(id),
+                }
+            }
+        }
+    };
 }
 
-#[derive(Debug)]
-pub(crate) struct LoopState {
-    pub queue: LoopQueue,
-    pub element: LoopElement,
-    pub if_empty: PortArg<NodeStatus>,
-    pub value_out: Option<SlotId>,
-    pub current: Option<VecDeque<Value>>,
-    pub child_running: bool,
+impl Behavior {
+    /// What a node that could not be built does (the load reports why): fail.
+    pub(crate) fn unbuilt() -> Self {
+        Behavior::AlwaysFailure(())
+    }
 }
 
-/// SetBlackboard's `value`: a literal string or a copy of another entry.
-#[derive(Debug)]
-pub(crate) enum SetValue {
-    Literal(Value),
-    Copy(SlotId),
-}
-
-/// What a node does when ticked, with its state.
-#[derive(Debug)]
-pub(crate) enum Behavior {
-    Sequence(SeqState),
-    Fallback(SeqState),
-    ReactiveSequence {
-        running: Option<u32>,
-    },
-    ReactiveFallback {
-        running: Option<u32>,
-    },
-    Parallel(Box<ParallelState>),
-    ParallelAll(Box<ParallelAllState>),
-    IfThenElse {
-        child_index: u32,
-    },
-    WhileDoElse,
-    TryCatch(Box<TryCatchState>),
-    Switch(Box<SwitchState>),
-    Inverter,
-    ForceSuccess,
-    ForceFailure,
-    KeepRunningUntilFailure,
-    SubTree,
-    Repeat {
-        cycles: PortArg<i64>,
-        count: i64,
-    },
-    Retry {
-        attempts: PortArg<i64>,
-        count: i64,
-    },
-    Timeout(Box<TimerState>),
-    Delay(Box<TimerState>),
-    RunOnce {
-        then_skip: PortArg<bool>,
-        done: Option<NodeStatus>,
-    },
-    Precondition(Box<PreconditionState>),
-    Loop(Box<LoopState>),
-    /// SkipUnlessUpdated, WaitValueUpdate.
-    EntryUpdated(Box<EntryUpdatedState>),
-    WasEntryUpdated {
-        entry: SlotId,
-        seen: u64,
-    },
-    AlwaysSuccess,
-    AlwaysFailure,
-    Sleep(Box<TimerState>),
-    SetBlackboard {
-        value: SetValue,
-        key: SlotId,
-    },
-    UnsetBlackboard {
-        key: SlotId,
-    },
-    Script(Box<Script>),
-    ScriptCondition(Box<Script>),
-    Sync(Box<SyncLeaf>),
-    Async(Box<AsyncLeaf>),
-    Test(Box<TestLeaf>),
-    /// A control or decorator registered from Rust.
-    Custom(Box<crate::custom_node::CustomState>),
+// The node types: one line each, `Variant => module::Type`.
+node_types! {
+    Sequence => sequence::Sequence,
+    Fallback => fallback::Fallback,
+    Reactive => reactive::Reactive,
+    Parallel => parallel::Parallel,
+    ParallelAll => parallel_all::ParallelAll,
+    IfThenElse => if_then_else::IfThenElse,
+    WhileDoElse => while_do_else::WhileDoElse,
+    TryCatch => try_catch::TryCatch,
+    Switch => switch::Switch,
+    Inverter => inverter::Inverter,
+    ForceSuccess => force_success::ForceSuccess,
+    ForceFailure => force_failure::ForceFailure,
+    KeepRunningUntilFailure => keep_running_until_failure::KeepRunningUntilFailure,
+    SubTree => subtree::SubTree,
+    Repeat => repeat::Repeat,
+    RetryUntilSuccessful => retry_until_successful::RetryUntilSuccessful,
+    Timeout => timeout::Timeout,
+    Delay => delay::Delay,
+    RunOnce => run_once::RunOnce,
+    Precondition => precondition::Precondition,
+    Loop => loop_queue::Loop,
+    WasEntryUpdated => was_entry_updated::WasEntryUpdated,
+    EntryUpdated => entry_updated::EntryUpdated,
+    AlwaysSuccess => always_success::AlwaysSuccess,
+    AlwaysFailure => always_failure::AlwaysFailure,
+    Sleep => sleep::Sleep,
+    SetBlackboard => set_blackboard::SetBlackboard,
+    UnsetBlackboard => unset_blackboard::UnsetBlackboard,
+    Script => script::Script,
 }

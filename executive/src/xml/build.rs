@@ -10,7 +10,8 @@ use crate::leaf::{AsyncLeaf, LeafContext, LeafShared, PortBinding, SyncLeaf};
 use crate::mock::Substitution;
 use crate::model::{NodeKind, NodeModel, PortDirection};
 use crate::nodes::Behavior;
-use crate::registry::{Builtin, Implementation, Registry, TreeOptions};
+use crate::nodes::ChildRule;
+use crate::registry::{Implementation, Registry, TreeOptions};
 use crate::run::WakeSignal;
 use crate::script::{NameResolver, Script, parse};
 use crate::tree::{Board, NO_NODE, Node, NodeInfo, NodeScripts, NodeStats, SharedBoard, Tree};
@@ -325,11 +326,11 @@ impl<'a> Builder<'a> {
             );
             self.diag(elem.loc, msg);
         }
-        let builtin = match implementation {
-            Implementation::Builtin(b) => Some(*b),
+        let rule = match implementation {
+            Implementation::Builtin(b) => b.children.as_ref(),
             _ => None,
         };
-        self.check_children(elem, &id, model.kind, builtin);
+        self.check_children(elem, &id, model.kind, rule);
         let bindings = self.bind_ports(elem, model, scope, substituted);
         let scripts = self.node_scripts(elem, scope);
         let inputs: Vec<String> = model
@@ -354,7 +355,7 @@ impl<'a> Builder<'a> {
         path: &Arc<str>,
     ) -> Behavior {
         match implementation {
-            Implementation::Builtin(b) => self.construct(*b, elem, &bindings, scope),
+            Implementation::Builtin(b) => self.construct(b, elem, &bindings, scope),
             Implementation::Async(run) => Behavior::Async(Box::new(AsyncLeaf {
                 run: Arc::clone(run),
                 ctx: self.leaf_context(path, bindings, inputs),
@@ -393,7 +394,7 @@ impl<'a> Builder<'a> {
         parent: Option<u32>,
     ) -> u32 {
         let uid = self.push(
-            Behavior::AlwaysFailure,
+            Behavior::unbuilt(),
             None,
             Self::info(elem, id, name, NodeKind::Action, path, parent),
         );
@@ -433,18 +434,11 @@ impl<'a> Builder<'a> {
         elem: &Element,
         id: &str,
         kind: NodeKind,
-        builtin: Option<Builtin>,
+        rule: Option<&ChildRule>,
     ) {
         let n = elem.children.len();
-        let (ok, expected) = match (kind, builtin) {
-            (NodeKind::Control, Some(Builtin::IfThenElse | Builtin::WhileDoElse)) => {
-                (n == 2 || n == 3, "2 or 3".to_string())
-            }
-            (NodeKind::Control, Some(Builtin::TryCatch)) => (n >= 2, "at least 2".to_string()),
-            (NodeKind::Control, Some(Builtin::Switch(k))) => (
-                n == usize::from(k) + 1,
-                format!("exactly {} ({k} cases and the default)", k + 1),
-            ),
+        let (ok, expected) = match (kind, rule) {
+            (_, Some(rule)) => ((rule.min..=rule.max).contains(&n), rule.expected.clone()),
             (NodeKind::Control, _) => (n >= 1, "at least 1".to_string()),
             (NodeKind::Decorator, _) => (n == 1, "exactly 1".to_string()),
             _ => (n == 0, "no".to_string()),
@@ -629,7 +623,7 @@ impl<'a> Builder<'a> {
         };
         let scripts = self.node_scripts(elem, scope);
         let info = Self::info(elem, id, &name, NodeKind::SubTree, path, parent);
-        let uid = self.push(Behavior::SubTree, scripts, info);
+        let uid = self.push(Behavior::SubTree(()), scripts, info);
         let child_scope = self
             .layout
             .add_scope(scope, path.to_string(), remaps, autoremap);

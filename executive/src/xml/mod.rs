@@ -1,7 +1,7 @@
 //! BehaviorTree.CPP v4 XML: reading files with their includes, and building trees.
 
 pub(crate) mod build;
-mod construct;
+pub(crate) mod construct;
 pub(crate) mod document;
 mod entry_types;
 pub(crate) mod format;
