@@ -119,6 +119,14 @@ impl Builtin {
     }
 }
 
+/// A node type's code reached a node of another type: a bug of the engine, not of a tree
+/// (every node's type is fixed when it is built). Kept out of line, off the tick path.
+#[cold]
+#[inline(never)]
+fn wrong_type<N>() -> ! {
+    unreachable!("a node is not a {}", std::any::type_name::<N>())
+}
+
 /// Whether a status completes a child's run.
 #[inline]
 pub(crate) fn completed(s: NodeStatus) -> bool {
@@ -131,7 +139,7 @@ impl Tree {
     pub(crate) fn state<N: Stored>(&mut self, id: u32) -> &mut N::State {
         match N::stored_mut(&mut self.nodes[id as usize].behavior) {
             Some(s) => s,
-            None => unreachable!("node {id} is not a {}", std::any::type_name::<N>()),
+            None => wrong_type::<N>(),
         }
     }
 
@@ -140,7 +148,7 @@ impl Tree {
     pub(crate) fn state_ref<N: Stored>(&self, id: u32) -> &N::State {
         match N::stored(&self.nodes[id as usize].behavior) {
             Some(s) => s,
-            None => unreachable!("node {id} is not a {}", std::any::type_name::<N>()),
+            None => wrong_type::<N>(),
         }
     }
 
