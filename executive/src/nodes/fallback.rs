@@ -2,7 +2,7 @@
 
 use interfaces::NodeStatus;
 
-use super::sequence::SeqState;
+use super::sequence::{SeqState, begin_tick, current_child, end_tick};
 use super::{Behavior, Builtin, NodeType};
 use crate::model::NodeModel;
 use crate::tree::Tree;
@@ -21,17 +21,8 @@ impl NodeType for Fallback {
 
     /// The first child that does not fail decides.
     fn tick(tree: &mut Tree, id: u32) -> NodeStatus {
-        if !matches!(tree.status_of(id), NodeStatus::Running) {
-            tree.state::<Self>(id).skipped = 0;
-        }
-        tree.set_status(id, NodeStatus::Running);
-        let n = tree.child_count(id);
-        loop {
-            let index = tree.state::<Self>(id).index;
-            if index >= n {
-                break;
-            }
-            let child = tree.child(id, index);
+        let n = begin_tick::<Self>(tree, id);
+        while let Some((_, child)) = current_child::<Self>(tree, id, n) {
             match tree.execute(child) {
                 NodeStatus::Running => return NodeStatus::Running,
                 NodeStatus::Success => {
@@ -46,13 +37,7 @@ impl NodeType for Fallback {
                 }
             }
         }
-        let all_skipped = tree.state::<Self>(id).finish_pass(n);
-        tree.reset_children(id);
-        if all_skipped {
-            NodeStatus::Skipped
-        } else {
-            NodeStatus::Failure
-        }
+        end_tick::<Self>(tree, id, n, NodeStatus::Failure)
     }
 
     fn halt(tree: &mut Tree, id: u32) {

@@ -2,7 +2,7 @@
 
 use interfaces::NodeStatus;
 
-use super::{Builtin, NodeType};
+use super::{Builtin, NodeType, Stored};
 use crate::model::NodeModel;
 use crate::tree::Tree;
 
@@ -80,17 +80,8 @@ impl NodeType for Sequence {
     /// immediate re-tick (BehaviorTree.CPP 4.10's wake-up), so that an enclosing reactive
     /// node re-checks its conditions between the children.
     fn tick(tree: &mut Tree, id: u32) -> NodeStatus {
-        if !matches!(tree.status_of(id), NodeStatus::Running) {
-            tree.state::<Self>(id).skipped = 0;
-        }
-        tree.set_status(id, NodeStatus::Running);
-        let n = tree.child_count(id);
-        loop {
-            let index = tree.state::<Self>(id).index;
-            if index >= n {
-                break;
-            }
-            let child = tree.child(id, index);
+        let n = begin_tick::<Self>(tree, id);
+        while let Some((index, child)) = current_child::<Self>(tree, id, n) {
             let first_tick = tree.status_of(child) == NodeStatus::Idle;
             match tree.execute(child) {
                 NodeStatus::Running => return NodeStatus::Running,
@@ -119,17 +110,49 @@ impl NodeType for Sequence {
                 _ => tree.state::<Self>(id).index += 1,
             }
         }
-        let all_skipped = tree.state::<Self>(id).finish_pass(n);
-        tree.reset_children(id);
-        if all_skipped {
-            NodeStatus::Skipped
-        } else {
-            NodeStatus::Success
-        }
+        end_tick::<Self>(tree, id, n, NodeStatus::Success)
     }
 
     fn halt(tree: &mut Tree, id: u32) {
         tree.state::<Self>(id).halt();
         tree.reset_children(id);
     }
+}
+
+/// The start of a Sequence's or Fallback's tick: a new run counts its skipped children from
+/// zero; the node is RUNNING; returns the number of children.
+pub(crate) fn begin_tick<N: Stored<State = SeqState>>(tree: &mut Tree, id: u32) -> u32 {
+    if !matches!(tree.status_of(id), NodeStatus::Running) {
+        tree.state::<N>(id).skipped = 0;
+    }
+    tree.set_status(id, NodeStatus::Running);
+    tree.child_count(id)
+}
+
+/// The end of a pass of a Sequence or Fallback over all `n` children: back at the first,
+/// the children reset; SKIPPED if every child was skipped, else `status`.
+pub(crate) fn end_tick<N: Stored<State = SeqState>>(
+    tree: &mut Tree,
+    id: u32,
+    n: u32,
+    status: NodeStatus,
+) -> NodeStatus {
+    let all_skipped = tree.state::<N>(id).finish_pass(n);
+    tree.reset_children(id);
+    if all_skipped {
+        NodeStatus::Skipped
+    } else {
+        status
+    }
+}
+
+/// The child a Sequence or Fallback is at, with its index; `None` past the last of `n`.
+#[inline]
+pub(crate) fn current_child<N: Stored<State = SeqState>>(
+    tree: &mut Tree,
+    id: u32,
+    n: u32,
+) -> Option<(u32, u32)> {
+    let index = tree.state::<N>(id).index;
+    (index < n).then(|| (index, tree.child(id, index)))
 }
