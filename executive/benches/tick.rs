@@ -4,25 +4,15 @@
 
 use std::hint::black_box;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 use executive::{NodeStatus, Transition, TreeOptions};
 
 #[path = "fixture/tree_1001.rs"]
 mod tree_1001;
 
 fn tick(c: &mut Criterion) {
-    let registry = tree_1001::registry();
-    let xml = tree_1001::xml();
+    let (mut group, registry, xml) = tree_1001::tick_group(c, "tick");
     let options = TreeOptions::default();
-
-    let mut plain = registry.load_str(&xml, &options).unwrap();
-    assert_eq!(plain.len(), 1001);
-    let mut group = c.benchmark_group("tick");
-    group.throughput(Throughput::Elements(1001));
-    group.bench_function("tick_1001_nodes", |b| {
-        b.iter(|| assert_eq!(black_box(plain.tick_once()), NodeStatus::Success))
-    });
-
     let mut counted = registry.load_str(&xml, &options).unwrap();
     let mut seen = 0u64;
     counted.attach_observer(Box::new(move |t: &Transition<'_>| {

@@ -5,7 +5,7 @@
 
 use std::hint::black_box;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 use executive::{NodeStatus, Transition, Tree, TreeOptions};
 use interfaces::{Keys, ZenohOptions};
 use telemetry::{
@@ -16,17 +16,8 @@ use telemetry::{
 mod tree_1001;
 
 fn tick(c: &mut Criterion) {
-    let registry = tree_1001::registry();
-    let xml = tree_1001::xml();
+    let (mut group, registry, xml) = tree_1001::tick_group(c, "tick_watched");
     let options = TreeOptions::default();
-
-    let mut plain = registry.load_str(&xml, &options).unwrap();
-    assert_eq!(plain.len(), 1001);
-    let mut group = c.benchmark_group("tick_watched");
-    group.throughput(Throughput::Elements(1001));
-    group.bench_function("tick_1001_nodes", |b| {
-        b.iter(|| assert_eq!(black_box(plain.tick_once()), NodeStatus::Success))
-    });
 
     let mut transitions = 0u64;
     let mut messaged = registry.load_str(&xml, &options).unwrap();
