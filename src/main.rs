@@ -33,6 +33,8 @@ enum Command {
     Sim(cli::sim::Args),
     /// Run a behavior tree standalone (exit 0 SUCCESS, 1 FAILURE, 2 load error).
     Exec(cli::exec::Args),
+    /// Send a command to an execution server (`mantis exec --serve`) and print its reply.
+    Executor(cli::executor::Args),
     /// One-shot table-top perception of a PCD file, a 16-bit PNG depth image, a sim snapshot or
     /// a ROS 2 bag (.mcap, with --topic).
     Perceive(cli::perceive::Args),
@@ -76,6 +78,7 @@ fn main() -> ExitCode {
         Command::Planner(args) => cli::planner::run(args),
         Command::Sim(args) => cli::sim::run(args),
         Command::Exec(args) => cli::exec::run(args),
+        Command::Executor(args) => cli::executor::run(args),
         Command::Perceive(args) => cli::perceive::run(args),
         Command::Perception(args) => cli::perception::run(args),
         Command::EvalSeg(args) => cli::eval_seg::run(args),

@@ -80,6 +80,15 @@ impl Keys {
     pub fn node_models(&self) -> String {
         self.key("nodes/*")
     }
+    /// Query: one command of the execution server (`mantis exec --serve`): `executor/<command>`
+    /// with `<command>` one of [`EXECUTOR_COMMANDS`](crate::executor::EXECUTOR_COMMANDS).
+    pub fn executor_command(&self, command: &str) -> String {
+        self.key(&format!("executor/{command}"))
+    }
+    /// Every command of the execution server: `executor/*` (its one queryable).
+    pub fn executor_commands(&self) -> String {
+        self.key("executor/*")
+    }
     /// An operator or person speaking on a topic.
     pub fn operator(&self, topic: &str) -> String {
         self.key(&format!("operator/{topic}"))

@@ -23,6 +23,7 @@ mod byte_string;
 mod camera;
 pub mod codec;
 mod convex_hull;
+pub mod executor;
 pub mod fuzz;
 mod geometry;
 mod grasp;

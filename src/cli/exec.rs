@@ -2,7 +2,8 @@
 //! [--blackboard-out FILE.json] [--record FILE.mcap] [--foxglove] [--groot2 [PORT]]
 //! [--remote-models FILE.json] [--remote-wait SECS] [--remote-timeout SECS]`: run a tree standalone, published for monitors over Zenoh; a tree of skills
 //! runs against the robot and the services reached over Zenoh (`--connect`, see
-//! [`super::exec_robot`]), on the robot's clock.
+//! [`super::exec_robot`]), on the robot's clock. `mantis exec --serve [TREE]` is the execution
+//! server ([`super::exec_server`]).
 //!
 //! Exit codes: 0 the tree ended in SUCCESS (or SKIPPED), 1 in FAILURE (or was stopped with
 //! Ctrl-C or SIGTERM), 2 the tree or the rules could not be loaded, the Zenoh session did not
@@ -35,8 +36,14 @@ const TEARDOWN_TIMEOUT: Duration = Duration::from_secs(5);
 /// Arguments of `mantis exec`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The tree file (BehaviorTree.CPP v4 XML).
-    pub tree: PathBuf,
+    /// The tree file (BehaviorTree.CPP v4 XML); with --serve, a tree to load at the start.
+    #[arg(required_unless_present = "serve")]
+    pub tree: Option<PathBuf>,
+    /// Keep running as an execution server: take load, start, halt, status and swap as
+    /// Zenoh queries on `mantis/<robot>/executor/<command>` (docs/execution-server.md;
+    /// `mantis executor` is a client) until Ctrl-C or SIGTERM.
+    #[arg(long, conflicts_with_all = ["json", "summary", "blackboard_out", "log_transitions", "wait_for_monitor"])]
+    pub serve: bool,
     /// Substitution rules (BehaviorTree.CPP's JSON: TestNodeConfigs, SubstitutionRules).
     #[arg(long, value_name = "RULES.json")]
     pub mock: Option<PathBuf>,
@@ -126,7 +133,7 @@ fn load_tree(args: &Args, registry: &Registry) -> Result<(Tree, TreeOptions), St
         options = options.with_substitutions(rules);
     }
     registry
-        .load_file(&args.tree, &options)
+        .load_file(args.tree_path(), &options)
         .map(|tree| {
             super::print_load_warnings(&tree);
             (tree, options.clone())
@@ -134,14 +141,24 @@ fn load_tree(args: &Args, registry: &Registry) -> Result<(Tree, TreeOptions), St
         .map_err(|e| {
             format!(
                 "{e}\n{}: {} problem(s); not run",
-                args.tree.display(),
+                args.tree_path().display(),
                 e.diagnostics.len()
             )
         })
 }
 
+impl Args {
+    /// The tree file (given unless `--serve`).
+    fn tree_path(&self) -> &Path {
+        self.tree.as_deref().unwrap_or(Path::new(""))
+    }
+}
+
 /// Runs `mantis exec`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if args.serve {
+        return super::exec_server::run(args);
+    }
     let keys = args.zenoh.keys()?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -187,7 +204,7 @@ fn report(
 ) {
     if args.json {
         let json = serde_json::json!({
-            "tree": args.tree.display().to_string(),
+            "tree": args.tree_path().display().to_string(),
             "status": outcome.status.as_str(),
             "reason": outcome.reason,
             "ticks": outcome.ticks,
@@ -261,7 +278,7 @@ async fn run_published(
         tree,
         super::exec_robot::TreeSource {
             registry: &registry,
-            path: &args.tree,
+            path: args.tree_path(),
         },
         &options,
         discovery,

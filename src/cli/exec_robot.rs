@@ -135,6 +135,29 @@ pub async fn connect(
     options: &TreeOptions,
     discovery: Duration,
 ) -> anyhow::Result<(Tree, Option<RobotConnection>)> {
+    let TreeSource { registry, path } = source;
+    let from = executive::TreeSource::file(path);
+    connect_source(
+        clock, session, keys, tree, registry, &from, options, discovery,
+    )
+    .await
+}
+
+/// [`connect`] for a tree from any [`executive::TreeSource`] (a file or XML text).
+///
+/// # Errors
+/// As [`connect`].
+#[allow(clippy::too_many_arguments)]
+pub async fn connect_source(
+    clock: ClockChoice,
+    session: &Session,
+    keys: &Keys,
+    tree: Tree,
+    registry: &executive::Registry,
+    source: &executive::TreeSource,
+    options: &TreeOptions,
+    discovery: Duration,
+) -> anyhow::Result<(Tree, Option<RobotConnection>)> {
     let skilled = uses_skills(&tree, options.substitutions.as_ref());
     if !skilled && clock != ClockChoice::Robot {
         return Ok((tree, None));
@@ -156,14 +179,13 @@ pub async fn connect(
     if let Some(clock) = robot_clock(clock, &link).await? {
         options = options.with_clock(clock);
     }
-    let TreeSource { registry, path } = source;
     let tree = registry
-        .load_file(path, &options)
+        .load_source(source, &options)
         .map_err(|e| anyhow::anyhow!("{e}"))
         .with_context(|| {
             format!(
                 "cannot load {} again with the robot's resources and clock",
-                path.display()
+                source.name()
             )
         })?;
     // A tree of skills commands the robot: the driver's watchdog follows these heartbeats.

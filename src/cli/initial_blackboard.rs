@@ -1,5 +1,6 @@
 //! The initial root blackboard of `mantis exec`: `--blackboard-in FILE.json` (an object of
-//! key to value), then each `--set KEY=VALUE` over it.
+//! key to value), then each `--set KEY=VALUE` over it; the same from the `blackboard` and
+//! `set` fields of an execution server's load request.
 //!
 //! Values are typed as JSON types them: `3` an integer, `0.5` a double, `true` a boolean,
 //! `"007"` a string, `[1, 2]` a list, an object its JSON text (for ports of serde types);
@@ -25,6 +26,28 @@ impl InitialBlackboard {
         for arg in sets {
             let (key, value) = parse_set(arg)?;
             board.entries.push((key, value, format!("--set {arg}")));
+        }
+        Ok(board)
+    }
+
+    /// The entries of an execution server's load request: `entries` (key to JSON value, as
+    /// in `--blackboard-in`), then each `KEY=VALUE` of `sets` (as `--set`).
+    pub fn from_request<'a>(
+        entries: impl IntoIterator<Item = (&'a String, &'a serde_json::Value)>,
+        sets: &[String],
+    ) -> Result<Self, String> {
+        let mut board = Self::default();
+        for (key, json) in entries {
+            check_key(key).map_err(|e| format!("blackboard: {e}"))?;
+            let value =
+                Value::from_json(json).map_err(|e| format!("blackboard: key `{key}`: {e}"))?;
+            board
+                .entries
+                .push((key.clone(), value, "blackboard".to_string()));
+        }
+        for arg in sets {
+            let (key, value) = parse_set(arg)?;
+            board.entries.push((key, value, format!("set {arg}")));
         }
         Ok(board)
     }

@@ -78,19 +78,73 @@ pub(crate) async fn load_with_remote_leaves<T>(
             });
         }
     }
-    let from_file = match &args.remote_models {
-        Some(path) => executive::remote_leaves_from_json_file(path).map_err(anyhow::Error::msg)?,
-        None => Vec::new(),
-    };
+    let from_file = models_file(args)?;
     let session = zenoh.options().open().await?;
+    let (registry, loaded) =
+        load_discovering(args, &from_file, &session, keys, what, discover, load).await;
+    Ok(WithRemote {
+        registry,
+        session: Some(session),
+        loaded,
+    })
+}
+
+/// The models of `--remote-models` (none without it).
+///
+/// # Errors
+/// The file cannot be read or holds an invalid model.
+pub(crate) fn models_file(args: &RemoteLeafArgs) -> anyhow::Result<Vec<RemoteLeafModel>> {
+    match &args.remote_models {
+        Some(path) => executive::remote_leaves_from_json_file(path).map_err(anyhow::Error::msg),
+        None => Ok(Vec::new()),
+    }
+}
+
+/// Calls `load` with the built-ins and the skills alone when no models file is given, and only
+/// when that fails (the tree uses nodes not known here) and `discover`, as
+/// [`load_discovering`] does; `mantis run` and the execution server load this way over the
+/// session they already have.
+pub(crate) async fn load_known_first<T, E>(
+    args: &RemoteLeafArgs,
+    from_file: &[RemoteLeafModel],
+    session: &Session,
+    keys: &Keys,
+    what: &str,
+    discover: bool,
+    mut load: impl FnMut(&Registry) -> Result<T, E>,
+) -> (Registry, Result<T, E>) {
+    if from_file.is_empty() {
+        let base = super::registry();
+        let loaded = load(&base);
+        if loaded.is_ok() || !discover {
+            return (base, loaded);
+        }
+    }
+    load_discovering(args, from_file, session, keys, what, discover, load).await
+}
+
+/// Calls `load` with the built-ins, the skills and the remote leaves of `from_file` and (when
+/// `discover`) those announced over `session`, discovering them again until `load` succeeds
+/// or `--remote-wait` has passed; says on stderr which remote leaves it used and which it
+/// left out. The registry used last and what `load` returned with it.
+pub(crate) async fn load_discovering<T, E>(
+    args: &RemoteLeafArgs,
+    from_file: &[RemoteLeafModel],
+    session: &Session,
+    keys: &Keys,
+    what: &str,
+    discover: bool,
+    mut load: impl FnMut(&Registry) -> Result<T, E>,
+) -> (Registry, Result<T, E>) {
+    let base = super::registry();
     let deadline = Instant::now() + args.remote_wait;
     loop {
-        let mut found = from_file.clone();
+        let mut found = from_file.to_vec();
         let mut problems = Vec::new();
         if discover {
             let left = deadline.saturating_duration_since(Instant::now());
             let wait = left.clamp(Duration::from_millis(50), DISCOVERY_QUERY);
-            match executive::discover_remote_leaves(&session, keys, wait).await {
+            match executive::discover_remote_leaves(session, keys, wait).await {
                 Ok(discovered) => {
                     let known: Vec<String> = found.iter().map(|m| m.id().to_string()).collect();
                     found.extend(
@@ -107,7 +161,7 @@ pub(crate) async fn load_with_remote_leaves<T>(
         let registry = with_remote(
             &base,
             &found,
-            &session,
+            session,
             keys,
             args.remote_timeout,
             &mut problems,
@@ -124,11 +178,7 @@ pub(crate) async fn load_with_remote_leaves<T>(
                     .collect();
                 eprintln!("{what}: remote leaves: {}", names.join(", "));
             }
-            return Ok(WithRemote {
-                registry,
-                session: Some(session),
-                loaded: result,
-            });
+            return (registry, result);
         }
         tokio::time::sleep(DISCOVERY_PAUSE).await;
     }

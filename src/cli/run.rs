@@ -62,6 +62,10 @@ pub struct Args {
     /// Zenoh options (`--robot` overrides the scenario's robot name).
     #[command(flatten)]
     pub zenoh: ZenohArgs,
+    /// Remote leaves: models announced over Zenoh (`--connect` to their processes) or from a
+    /// file, as for `mantis exec`.
+    #[command(flatten)]
+    pub remote: super::remote_leaves::RemoteLeafArgs,
 }
 
 /// Longest wait for a run's Zenoh session to close.
@@ -347,8 +351,18 @@ pub(super) async fn run_scenario(
         .with_clock(clock.clone())
         .with_resources(Resources::new().with(link).with(grasps.clone()));
     let tree_path = scenario.tree_path();
-    let registry = super::registry();
-    let mut tree = match registry.load_file(&tree_path, &options) {
+    let from_file = super::remote_leaves::models_file(&args.remote)?;
+    let (registry, loaded) = super::remote_leaves::load_known_first(
+        &args.remote,
+        &from_file,
+        &session,
+        &keys,
+        "mantis run",
+        args.zenoh.reaches_other_processes(),
+        |registry| registry.load_file(&tree_path, &options),
+    )
+    .await;
+    let mut tree = match loaded {
         Ok(tree) => {
             super::print_load_warnings(&tree);
             tree

@@ -144,6 +144,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             robot: None,
             connect_timeout: std::time::Duration::ZERO,
         },
+        // The runs' sessions reach no other process: no remote leaves.
+        remote: super::remote_leaves::RemoteLeafArgs {
+            remote_models: None,
+            remote_wait: std::time::Duration::ZERO,
+            remote_timeout: None,
+        },
     };
     let wall = Instant::now();
     let next = AtomicUsize::new(0);
