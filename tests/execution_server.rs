@@ -11,76 +11,19 @@
 #[path = "support/child.rs"]
 mod child;
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::sync::mpsc::Receiver;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use child::{Mantis, free_port, python, root, run_bounded, temp_path, tree};
+use child::{Mantis, PythonProcess, free_port, python, root, run_bounded, temp_path, tree};
 
 /// Longest a command or a wait may take.
 const LIMIT: Duration = Duration::from_secs(120);
 
-/// The Python Countdown skill on a free port, its stdout read line by line; killed when dropped.
-struct Skill {
-    child: Child,
-    endpoint: String,
-    lines: Receiver<String>,
-    seen: Vec<String>,
-}
-
-impl Skill {
-    fn start(robot: &str) -> Skill {
-        let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-        let mut child = Command::new(python())
-            .arg(root().join("examples/python_skill/skill.py"))
-            .args(["--listen", &endpoint, "--robot", robot])
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("start the Python skill");
-        let stdout = child.stdout.take().unwrap();
-        let (tx, lines) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-                if tx.send(line).is_err() {
-                    return;
-                }
-            }
-        });
-        let mut skill = Skill {
-            child,
-            endpoint,
-            lines,
-            seen: Vec::new(),
-        };
-        skill.wait_for(|l| l.starts_with("python skill: serving"));
-        skill
-    }
-
-    fn wait_for(&mut self, pred: impl Fn(&str) -> bool) -> String {
-        let deadline = Instant::now() + LIMIT;
-        loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match self.lines.recv_timeout(left) {
-                Ok(line) => {
-                    self.seen.push(line.clone());
-                    if pred(&line) {
-                        return line;
-                    }
-                }
-                Err(e) => panic!("{e}: no expected line; saw:\n{}", self.seen.join("\n")),
-            }
-        }
-    }
-}
-
-impl Drop for Skill {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+/// The Python Countdown skill, once it serves.
+fn skill(robot: &str) -> PythonProcess {
+    let mut skill = PythonProcess::start("examples/python_skill/skill.py", robot, &[]);
+    skill.wait_for(LIMIT, |l| l.starts_with("python skill: serving"));
+    skill
 }
 
 /// `mantis executor ARGS --connect ENDPOINT --robot ROBOT`: exit code and stdout.
@@ -128,7 +71,7 @@ fn wait_status(
 #[test]
 fn python_and_mantis_clients_load_start_halt_and_swap_trees_on_one_server() {
     let robot = "execserver";
-    let mut skill = Skill::start(robot);
+    let mut skill = skill(robot);
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
     let record = temp_path("served.mcap");
     let mut server = Mantis::start(&[
@@ -175,7 +118,7 @@ fn python_and_mantis_clients_load_start_halt_and_swap_trees_on_one_server() {
         said.contains("ok swap: run 2 of ShortRun: SUCCESS"),
         "{said}"
     );
-    let cancelled = skill.wait_for(|l| l.starts_with("cancelled run"));
+    let cancelled = skill.wait_for(LIMIT, |l| l.starts_with("cancelled run"));
     assert!(
         cancelled.contains(" of python wait with "),
         "the halt reached the Python leaf: {cancelled}"
@@ -242,7 +185,9 @@ fn python_and_mantis_clients_load_start_halt_and_swap_trees_on_one_server() {
         stdout.contains("load: refused: run 3 is going on"),
         "{stdout}"
     );
-    skill.wait_for(|l| l.starts_with("started run") && l.contains(" of mantis wait: 30"));
+    skill.wait_for(LIMIT, |l| {
+        l.starts_with("started run") && l.contains(" of mantis wait: 30")
+    });
     wait_status(&endpoint, robot, "run 3 ticking", |s| {
         s["state"] == "running" && s["ticks"].as_u64().unwrap_or(0) >= 2
     });
@@ -257,19 +202,23 @@ fn python_and_mantis_clients_load_start_halt_and_swap_trees_on_one_server() {
             ),
         "{stdout}"
     );
-    let cancelled = skill.wait_for(|l| l.starts_with("cancelled run"));
+    let cancelled = skill.wait_for(LIMIT, |l| l.starts_with("cancelled run"));
     assert!(cancelled.contains(" of mantis wait with "), "{cancelled}");
 
     // Start again (a fresh load of the same tree), then swap mid-run to the short tree.
     let (code, stdout) = executor(&endpoint, robot, &["start"]);
     assert_eq!(code, Some(0), "{stdout}");
-    skill.wait_for(|l| l.starts_with("started run") && l.contains(" of mantis wait: 30"));
+    skill.wait_for(LIMIT, |l| {
+        l.starts_with("started run") && l.contains(" of mantis wait: 30")
+    });
     let (code, stdout) = executor(&endpoint, robot, &["swap", &short, "--start", "--json"]);
     assert_eq!(code, Some(0), "{stdout}");
     let reply: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
     assert_eq!(reply["server"]["run_id"], 5, "{reply}");
     assert_eq!(reply["server"]["tree_id"], "ShortRun", "{reply}");
-    skill.wait_for(|l| l.starts_with("cancelled run") && l.contains(" of mantis wait with "));
+    skill.wait_for(LIMIT, |l| {
+        l.starts_with("cancelled run") && l.contains(" of mantis wait with ")
+    });
     let done = wait_status(&endpoint, robot, "run 5 done", |s| s["state"] == "finished");
     assert_eq!(done["status"], "SUCCESS", "{done}");
     assert_eq!(done["halted"], false, "{done}");

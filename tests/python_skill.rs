@@ -11,88 +11,23 @@
 #[path = "support/child.rs"]
 mod child;
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::sync::mpsc::Receiver;
+use std::process::Command;
 use std::time::{Duration, Instant};
 
-use child::{Mantis, free_port, python, root, run_bounded, temp_path, tree};
+use child::{Mantis, PythonProcess, python, root, run_bounded, temp_path, tree};
 
 /// Longest a command may take.
 const LIMIT: Duration = Duration::from_secs(120);
 /// The reply timeout the Python skill announces here, seconds.
 const TIMEOUT_S: &str = "2";
 
-/// A Python process of the examples, listening on a free port, its stdout read line by line;
-/// killed when dropped.
-struct PythonProcess {
-    child: Child,
-    endpoint: String,
-    lines: Receiver<String>,
-    seen: Vec<String>,
-}
-
-impl PythonProcess {
-    fn start(script: &str, robot: &str, extra: &[&str]) -> PythonProcess {
-        let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-        let mut child = Command::new(python())
-            .arg(root().join(script))
-            .args(["--listen", &endpoint, "--robot", robot])
-            .args(extra)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("start the Python process");
-        let stdout = child.stdout.take().unwrap();
-        let (tx, lines) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-                if tx.send(line).is_err() {
-                    return;
-                }
-            }
-        });
-        PythonProcess {
-            child,
-            endpoint,
-            lines,
-            seen: Vec::new(),
-        }
-    }
-
-    /// The Countdown skill, announcing `TIMEOUT_S`.
-    fn skill(robot: &str, extra: &[&str]) -> PythonProcess {
-        let mut args = vec!["--timeout-s", TIMEOUT_S];
-        args.extend_from_slice(extra);
-        let mut skill = Self::start("examples/python_skill/skill.py", robot, &args);
-        skill.wait_for(|l| l.starts_with("python skill: serving"));
-        skill
-    }
-
-    /// Reads lines until one satisfies `pred` (returned), at most `LIMIT`.
-    fn wait_for(&mut self, pred: impl Fn(&str) -> bool) -> String {
-        let deadline = Instant::now() + LIMIT;
-        loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match self.lines.recv_timeout(left) {
-                Ok(line) => {
-                    self.seen.push(line.clone());
-                    if pred(&line) {
-                        return line;
-                    }
-                }
-                Err(e) => panic!("{e}: no expected line; saw:\n{}", self.seen.join("\n")),
-            }
-        }
-    }
-}
-
-impl Drop for PythonProcess {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+/// The Countdown skill, announcing `TIMEOUT_S`, once it serves.
+fn skill(robot: &str, extra: &[&str]) -> PythonProcess {
+    let mut args = vec!["--timeout-s", TIMEOUT_S];
+    args.extend_from_slice(extra);
+    let mut skill = PythonProcess::start("examples/python_skill/skill.py", robot, &args);
+    skill.wait_for(LIMIT, |l| l.starts_with("python skill: serving"));
+    skill
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -106,7 +41,7 @@ fn a_tree_of_built_ins_a_rust_skill_and_the_python_leaf_succeeds() {
         "pyskill",
         &["--watchdog-ms", "500"],
     );
-    let mut skill = PythonProcess::skill("pyskill", &[]);
+    let mut skill = skill("pyskill", &[]);
     let board = temp_path("python-skill-board.json");
     let out = run_bounded(
         &[
@@ -139,7 +74,9 @@ fn a_tree_of_built_ins_a_rust_skill_and_the_python_leaf_succeeds() {
     assert!(said.starts_with("settle: waited 0.6"), "{board}");
     assert_eq!(board["left_s"], 0.0, "{board}");
     // Both runs of the leaf (the settle and the short pause) started and finished.
-    skill.wait_for(|l| l.starts_with("finished run") && l.ends_with(" of pause"));
+    skill.wait_for(LIMIT, |l| {
+        l.starts_with("finished run") && l.ends_with(" of pause")
+    });
     assert_eq!(
         skill
             .seen
@@ -154,7 +91,7 @@ fn a_tree_of_built_ins_a_rust_skill_and_the_python_leaf_succeeds() {
 
 #[test]
 fn halting_the_tree_halts_the_python_leaf_which_sees_the_cancel() {
-    let mut skill = PythonProcess::skill("pyhalt", &[]);
+    let mut skill = skill("pyhalt", &[]);
     let mut exec = Mantis::start(&[
         "exec",
         &tree("countdown_long.xml"),
@@ -163,14 +100,14 @@ fn halting_the_tree_halts_the_python_leaf_which_sees_the_cancel() {
         "--robot",
         "pyhalt",
     ]);
-    let started = skill.wait_for(|l| l.starts_with("started run"));
+    let started = skill.wait_for(LIMIT, |l| l.starts_with("started run"));
     let run = started.split_whitespace().nth(2).unwrap().to_string();
     let sent = Command::new("kill")
         .args(["-TERM", &exec.child.id().to_string()])
         .status()
         .unwrap();
     assert!(sent.success());
-    let cancelled = skill.wait_for(|l| l.starts_with("cancelled run"));
+    let cancelled = skill.wait_for(LIMIT, |l| l.starts_with("cancelled run"));
     assert!(
         cancelled.starts_with(&format!("cancelled run {run} of long wait with ")),
         "{cancelled}"
@@ -186,7 +123,7 @@ fn halting_the_tree_halts_the_python_leaf_which_sees_the_cancel() {
 
 #[test]
 fn killing_the_python_process_fails_the_leaf_naming_it_within_its_timeout() {
-    let mut skill = PythonProcess::skill("pykill", &[]);
+    let mut skill = skill("pykill", &[]);
     let pid = skill.child.id();
     let mut exec = Mantis::start(&[
         "exec",
@@ -196,7 +133,7 @@ fn killing_the_python_process_fails_the_leaf_naming_it_within_its_timeout() {
         "--robot",
         "pykill",
     ]);
-    skill.wait_for(|l| l.starts_with("started run"));
+    skill.wait_for(LIMIT, |l| l.starts_with("started run"));
     let killed = Instant::now();
     skill.child.kill().unwrap();
     skill.child.wait().unwrap();
@@ -226,7 +163,7 @@ fn killing_the_python_process_fails_the_leaf_naming_it_within_its_timeout() {
 
 #[test]
 fn a_malformed_reply_fails_the_leaf_clearly_and_exec_ends_normally() {
-    let skill = PythonProcess::skill("pybroken", &["--malformed-replies"]);
+    let skill = skill("pybroken", &["--malformed-replies"]);
     let out = run_bounded(
         &[
             "exec",
@@ -257,7 +194,7 @@ fn a_malformed_reply_fails_the_leaf_clearly_and_exec_ends_normally() {
 
 #[test]
 fn check_validates_against_the_announced_models_and_a_models_file() {
-    let skill = PythonProcess::skill("pycheck", &[]);
+    let skill = skill("pycheck", &[]);
     let check = |extra: &[&str]| {
         let mut args = vec![
             "check",

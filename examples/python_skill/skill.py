@@ -12,7 +12,6 @@ run and prints `cancelled run RUN of LABEL with S s left` on stdout.
 """
 
 import argparse
-import collections
 import json
 import math
 import os
@@ -59,16 +58,12 @@ class Countdown:
     def __init__(self):
         self.lock = threading.Lock()
         self.runs = {}
-        # Runs halted before (or without) their tick 0 reached us: a halt can overtake it.
-        self.halted = collections.OrderedDict()
 
     def tick(self, request):
         run = request["run"]
         with self.lock:
             state = self.runs.get(run)
             if state is None:
-                if run in self.halted:
-                    return reply(run, "halted", {})
                 if request.get("tick", 0) != 0:
                     return failure(run, f"run {run} is unknown here (was this process restarted?)")
                 inputs = request.get("inputs", {})
@@ -91,11 +86,10 @@ class Countdown:
 
     def halt(self, request):
         run = request["run"]
+        # The executive sends a halt only after the reply to the tick in flight: a run not
+        # known here was halted before its first tick, and is acknowledged all the same.
         with self.lock:
             state = self.runs.pop(run, None)
-            self.halted[run] = True
-            while len(self.halted) > 1024:
-                self.halted.popitem(last=False)
         if state is not None:
             left = max(0.0, state["seconds"] - (time.monotonic() - state["start"]))
             say(f"cancelled run {run} of {state['label']} with {left:.2f} s left")

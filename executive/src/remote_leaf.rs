@@ -227,10 +227,17 @@ impl RemoteLink {
             }
         };
         tokio::pin!(gone);
+        // Held by the tick in flight until its reply (or timeout): the halt waits for it, so
+        // the process never sees a halt before the tick it cancels.
+        let in_flight = Arc::new(tokio::sync::Mutex::new(()));
         {
             let link = Arc::clone(&self);
             let run = run.clone();
-            ctx.on_halt(async move { link.halt(&run).await });
+            let in_flight = Arc::clone(&in_flight);
+            ctx.on_halt(async move {
+                let _replied = in_flight.lock().await;
+                link.halt(&run).await;
+            });
         }
         let mut tick = 0u64;
         loop {
@@ -246,7 +253,7 @@ impl RemoteLink {
                 },
             };
             let reply = tokio::select! {
-                reply = self.call(&request) => reply?,
+                reply = self.call(&request, Some(Arc::clone(&in_flight))) => reply?,
                 () = &mut gone => return Err(self.gone()),
             };
             let status = self
@@ -296,8 +303,13 @@ impl RemoteLink {
         Ok(inputs)
     }
 
-    /// Sends one request and decodes the reply, bounded in size and time.
-    async fn call(&self, request: &TickRequest) -> Result<TickReply, String> {
+    /// Sends one request and decodes the reply, bounded in size and time; `in_flight` (a
+    /// tick's) is held until the reply came or the timeout passed.
+    async fn call(
+        &self,
+        request: &TickRequest,
+        in_flight: Option<Arc<tokio::sync::Mutex<()>>>,
+    ) -> Result<TickReply, String> {
         let what = format!("{} {}", request.op, request.tick);
         let bytes = interfaces::codec::encode(request)
             .map_err(|e| format!("{}: cannot encode {what}: {e}", self.who()))?;
@@ -313,8 +325,14 @@ impl RemoteLink {
         let runtime = tokio::runtime::Handle::try_current()
             .map_err(|e| format!("{}: remote leaves run on a tokio runtime: {e}", self.who()))?;
         let (session, key, timeout) = (self.session.clone(), self.tick_key.clone(), self.timeout);
+        let held = match in_flight {
+            Some(lock) => Some(lock.lock_owned().await),
+            None => None,
+        };
         let call = runtime.spawn(async move {
-            interfaces::service::call_raw(&session, &key, bytes, timeout).await
+            let reply = interfaces::service::call_raw(&session, &key, bytes, timeout).await;
+            drop(held);
+            reply
         });
         let raw = call
             .await
@@ -375,7 +393,7 @@ impl RemoteLink {
             tick: 0,
             inputs: BTreeMap::new(),
         };
-        let acknowledged = self.call(&request).await.and_then(|reply| {
+        let acknowledged = self.call(&request, None).await.and_then(|reply| {
             match self.leaf.check_reply(&reply, run)? {
                 ReplyStatus::Halted => Ok(()),
                 other => Err(format!("answered a halt with {other:?}")),

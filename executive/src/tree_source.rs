@@ -29,18 +29,18 @@ pub enum TreeXml {
 /// use executive::{Registry, TreeOptions, TreeSource};
 ///
 /// let xml = r#"<root BTCPP_format="4">
-///   <BehaviorTree ID="A"><AlwaysSuccess/></BehaviorTree>
-///   <BehaviorTree ID="B"><AlwaysFailure/></BehaviorTree>
+///   <BehaviorTree ID="Approach"><AlwaysSuccess/></BehaviorTree>
+///   <BehaviorTree ID="Grasp"><AlwaysFailure/></BehaviorTree>
 /// </root>"#;
 /// let registry = Registry::with_builtins();
-/// let source = TreeSource::text(xml, "two.xml").with_main_tree("B");
+/// let source = TreeSource::text(xml, "two.xml").with_main_tree("Grasp");
 /// let tree = registry.load_source(&source, &TreeOptions::default()).unwrap();
-/// assert_eq!(tree.tree_id(), "B");
-/// let wrong = TreeSource::text(xml, "two.xml").with_main_tree("C");
+/// assert_eq!(tree.tree_id(), "Grasp");
+/// let wrong = TreeSource::text(xml, "two.xml").with_main_tree("Pour");
 /// let err = registry.load_source(&wrong, &TreeOptions::default()).unwrap_err();
 /// assert_eq!(
 ///     err.to_string(),
-///     "two.xml:1:1: the main tree `C` asked for is not a <BehaviorTree> of this file (its trees: A, B)"
+///     "two.xml:1:1: the main tree `Pour` asked for is not a <BehaviorTree> of this file (its trees: Approach, Grasp)"
 /// );
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -5,7 +5,7 @@ pub mod driver_check;
 pub mod eval_seg;
 pub mod exec;
 pub mod exec_robot;
-mod exec_server;
+pub mod exec_server;
 pub mod executor;
 pub mod fmt;
 mod groot2;

@@ -1,5 +1,5 @@
-//! A `mantis` child process whose stdout is read line by line, with bounded waits, killed
-//! when dropped.
+//! A `mantis` child process, or a Python one of the examples, whose stdout is read line by
+//! line, with bounded waits, killed when dropped.
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
 
 use std::io::{BufRead, BufReader};
@@ -176,4 +176,68 @@ pub fn wait_bounded(mut child: Child, limit: Duration) -> std::process::Output {
         std::thread::sleep(Duration::from_millis(50));
     }
     child.wait_with_output().unwrap()
+}
+
+/// A Python process of the examples (`script` under the repository root) listening on a free
+/// port, its stdout read line by line; killed when dropped.
+pub struct PythonProcess {
+    pub child: Child,
+    pub endpoint: String,
+    lines: Receiver<String>,
+    pub seen: Vec<String>,
+}
+
+impl PythonProcess {
+    /// Starts `python SCRIPT --listen tcp/127.0.0.1:PORT --robot ROBOT EXTRA…`.
+    pub fn start(script: &str, robot: &str, extra: &[&str]) -> PythonProcess {
+        let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+        let mut child = Command::new(python())
+            .arg(root().join(script))
+            .args(["--listen", &endpoint, "--robot", robot])
+            .args(extra)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("start the Python process");
+        let stdout = child.stdout.take().unwrap();
+        let (tx, lines) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+                if tx.send(line).is_err() {
+                    return;
+                }
+            }
+        });
+        PythonProcess {
+            child,
+            endpoint,
+            lines,
+            seen: Vec::new(),
+        }
+    }
+
+    /// Reads lines until one satisfies `pred` (returned), at most `limit` (panics).
+    pub fn wait_for(&mut self, limit: Duration, pred: impl Fn(&str) -> bool) -> String {
+        let deadline = Instant::now() + limit;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.lines.recv_timeout(left) {
+                Ok(line) => {
+                    self.seen.push(line.clone());
+                    if pred(&line) {
+                        return line;
+                    }
+                }
+                Err(e) => panic!("{e}: no expected line; saw:\n{}", self.seen.join("\n")),
+            }
+        }
+    }
+}
+
+impl Drop for PythonProcess {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
 }
