@@ -12,7 +12,6 @@ run and prints `cancelled run RUN of LABEL with S s left` on stdout.
 """
 
 import argparse
-import collections
 import json
 import math
 import os
@@ -59,9 +58,6 @@ class Countdown:
     def __init__(self):
         self.lock = threading.Lock()
         self.runs = {}
-        # Runs halted before their tick 0 reached us: the executive sends a halt only after the
-        # reply to the last tick, but a tick whose request timed out can still arrive later.
-        self.halted = collections.OrderedDict()
         # Runs whose tick 0 is not answered yet (with --slow-first-reply).
         self.unanswered = set()
 
@@ -70,8 +66,6 @@ class Countdown:
         with self.lock:
             state = self.runs.get(run)
             if state is None:
-                if run in self.halted:
-                    return reply(run, "halted", {})
                 if request.get("tick", 0) != 0:
                     return failure(run, f"run {run} is unknown here (was this process restarted?)")
                 inputs = request.get("inputs", {})
@@ -94,13 +88,12 @@ class Countdown:
 
     def halt(self, request):
         run = request["run"]
+        # The executive sends a halt only after the reply to the tick in flight: a run not
+        # known here was halted before its first tick, and is acknowledged all the same.
         with self.lock:
             if run in self.unanswered:
                 say(f"halt of run {run} came before the reply to its tick 0")
             state = self.runs.pop(run, None)
-            self.halted[run] = True
-            while len(self.halted) > 1024:
-                self.halted.popitem(last=False)
         if state is not None:
             left = max(0.0, state["seconds"] - (time.monotonic() - state["start"]))
             say(f"cancelled run {run} of {state['label']} with {left:.2f} s left")

@@ -7,10 +7,9 @@
 //! start of the node is a run with its own id: tick 0 sends the inputs and starts it, the
 //! leaf ticks again every `poll` while the reply says `running`, writes the outputs of every
 //! reply, and ends with the reply's `success` or `failure` (with its reason). Halting the
-//! node sends `halt` for the run once the reply to its last tick request is in (or that
-//! request timed out), and awaits the acknowledgement (the halt's cleanup). The leaf fails,
-//! naming the node and the process, when the process's liveliness token ends, a reply does
-//! not come within the model's timeout, or a reply is malformed.
+//! node sends `halt` for the run and awaits the acknowledgement (the halt's cleanup). The
+//! leaf fails, naming the node and the process, when the process's liveliness token ends, a
+//! reply does not come within the model's timeout, or a reply is malformed.
 //! docs/remote-leaves.md describes the protocol for other languages.
 
 mod protocol;
@@ -228,15 +227,15 @@ impl RemoteLink {
             }
         };
         tokio::pin!(gone);
-        // Held by the task of each tick request until its reply (or its timeout): the halt
-        // takes it first, so a process never sees a run's halt before the tick it cancels.
+        // Held by the tick in flight until its reply (or timeout): the halt waits for it, so
+        // the process never sees a halt before the tick it cancels.
         let in_flight = Arc::new(tokio::sync::Mutex::new(()));
         {
             let link = Arc::clone(&self);
             let run = run.clone();
             let in_flight = Arc::clone(&in_flight);
             ctx.on_halt(async move {
-                let _answered = in_flight.lock().await;
+                let _replied = in_flight.lock().await;
                 link.halt(&run).await;
             });
         }
@@ -254,7 +253,7 @@ impl RemoteLink {
                 },
             };
             let reply = tokio::select! {
-                reply = self.call(&request, Some(&in_flight)) => reply?,
+                reply = self.call(&request, Some(Arc::clone(&in_flight))) => reply?,
                 () = &mut gone => return Err(self.gone()),
             };
             let status = self
@@ -305,11 +304,11 @@ impl RemoteLink {
     }
 
     /// Sends one request and decodes the reply, bounded in size and time; `in_flight` (a
-    /// tick's) is held until the reply or the timeout, even when the leaf is halted meanwhile.
+    /// tick's) is held until the reply came or the timeout passed.
     async fn call(
         &self,
         request: &TickRequest,
-        in_flight: Option<&Arc<tokio::sync::Mutex<()>>>,
+        in_flight: Option<Arc<tokio::sync::Mutex<()>>>,
     ) -> Result<TickReply, String> {
         let what = format!("{} {}", request.op, request.tick);
         let bytes = interfaces::codec::encode(request)
@@ -326,13 +325,13 @@ impl RemoteLink {
         let runtime = tokio::runtime::Handle::try_current()
             .map_err(|e| format!("{}: remote leaves run on a tokio runtime: {e}", self.who()))?;
         let (session, key, timeout) = (self.session.clone(), self.tick_key.clone(), self.timeout);
-        let pending = match in_flight {
-            Some(lock) => Some(Arc::clone(lock).lock_owned().await),
+        let held = match in_flight {
+            Some(lock) => Some(lock.lock_owned().await),
             None => None,
         };
         let call = runtime.spawn(async move {
             let reply = interfaces::service::call_raw(&session, &key, bytes, timeout).await;
-            drop(pending);
+            drop(held);
             reply
         });
         let raw = call
