@@ -267,3 +267,54 @@ fn executor_without_a_server_says_so_and_exits_2() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_run_whose_recording_exists_is_refused_naming_the_file_and_the_server_keeps_serving() {
+    let robot = "execrecord";
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let record = temp_path("kept.mcap");
+    let first = record.with_file_name(format!(
+        "{}-run1.mcap",
+        record.file_stem().unwrap().to_str().unwrap()
+    ));
+    std::fs::write(&first, b"an earlier server's recording").unwrap();
+    let mut server = Mantis::start(&[
+        "exec",
+        "--serve",
+        "--listen",
+        &endpoint,
+        "--robot",
+        robot,
+        "--record",
+        record.to_str().unwrap(),
+    ]);
+    server.wait_for(LIMIT, |l| l.starts_with("mantis exec --serve: serving"));
+    let short = tree("executor_short.xml");
+    let (code, stdout) = executor(&endpoint, robot, &["load", &short, "--start"]);
+    assert_eq!(code, Some(1), "{stdout}");
+    assert!(
+        stdout.contains(&format!(
+            "the recording of run 1, {}, exists already",
+            first.display()
+        )),
+        "{stdout}"
+    );
+    // The earlier file is untouched; once it is moved away, the same tree starts and runs.
+    assert_eq!(
+        std::fs::read(&first).unwrap(),
+        b"an earlier server's recording"
+    );
+    std::fs::remove_file(&first).unwrap();
+    let (code, stdout) = executor(&endpoint, robot, &["start"]);
+    assert_eq!(code, Some(0), "{stdout}");
+    let done = wait_status(&endpoint, robot, "run 1 done", |s| s["state"] == "finished");
+    assert_eq!(done["status"], "SUCCESS", "{done}");
+    assert!(std::fs::metadata(&first).map(|m| m.len()).unwrap_or(0) > 0);
+    let _ = std::fs::remove_file(&first);
+    let sent = Command::new("kill")
+        .args(["-TERM", &server.child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    assert_eq!(server.finish(LIMIT), Some(0), "{:?}", server.seen);
+}

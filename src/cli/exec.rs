@@ -49,13 +49,15 @@ pub struct Args {
     #[arg(long, value_name = "RULES.json")]
     pub mock: Option<PathBuf>,
     /// Start with these root blackboard entries: a JSON object of key to value (`3` an
-    /// integer, `0.5` a double, `"cup"` a string, …).
-    #[arg(long, value_name = "FILE.json")]
+    /// integer, `0.5` a double, `"cup"` a string, …). With --serve, for the TREE loaded at
+    /// the start (a load request brings its own).
+    #[arg(long, value_name = "FILE.json", requires = "tree")]
     pub blackboard_in: Option<PathBuf>,
     /// Set a root blackboard entry before the first tick, after `--blackboard-in`; the value
     /// is typed as JSON (`count=3`, `speed=0.5`, `go=true`, `id="007"`), else kept as text
-    /// (`object=cup`, `target=0.4;0;0.8`). Repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    /// (`object=cup`, `target=0.4;0;0.8`). Repeatable. With --serve, for the TREE loaded at
+    /// the start.
+    #[arg(long = "set", value_name = "KEY=VALUE", requires = "tree")]
     pub set: Vec<String>,
     /// Write the root blackboard at the end as a JSON object of key to value.
     #[arg(long, value_name = "FILE.json")]

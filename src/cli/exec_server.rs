@@ -36,6 +36,9 @@ use super::initial_blackboard::InitialBlackboard;
 const DEFAULT_TEXT_NAME: &str = "<request>";
 /// Longest wait for each step of the teardown that talks to Zenoh.
 const TEARDOWN_TIMEOUT: Duration = Duration::from_secs(5);
+/// Longest wait for a halted run to end (its cleanups: a skill retreating the arm, a remote
+/// leaf acknowledging).
+const HALT_TIMEOUT: Duration = Duration::from_secs(60);
 
 /// Runs `mantis exec --serve` until SIGINT or SIGTERM: exit 0, or 2 when it cannot start.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -360,8 +363,10 @@ impl Server {
             }
             ExecutorRequest::Swap(load) => {
                 let mut slot = self.slot.lock().await;
-                self.halt(&mut slot).await;
-                self.load_and_maybe_start(&mut slot, load).await
+                match self.halt(&mut slot).await {
+                    Ok(()) => self.load_and_maybe_start(&mut slot, load).await,
+                    Err(e) => Answer::refused(format!("{e}; nothing loaded")),
+                }
             }
             ExecutorRequest::Start => {
                 let mut slot = self.slot.lock().await;
@@ -370,10 +375,10 @@ impl Server {
             ExecutorRequest::Halt => {
                 let mut slot = self.slot.lock().await;
                 match running(&slot) {
-                    Some(_) => {
-                        self.halt(&mut slot).await;
-                        Answer::ok()
-                    }
+                    Some(_) => match self.halt(&mut slot).await {
+                        Ok(()) => Answer::ok(),
+                        Err(e) => Answer::refused(e),
+                    },
                     None => Answer::refused(format!(
                         "nothing is running (the server is {})",
                         self.status().state.as_str()
@@ -526,9 +531,17 @@ impl Server {
                 Err(LoadFailure::Blackboard(e)) => return Answer::refused(e),
             },
         };
-        let id = self.next_run.fetch_add(1, Ordering::Relaxed);
-        let ticks = Arc::new(AtomicU64::new(0));
+        let id = self.next_run.load(Ordering::Relaxed);
         let recording = self.config.recording(id);
+        if let Some(path) = recording.as_ref().filter(|p| p.exists()) {
+            slot.fresh = Some(prepared);
+            return Answer::refused(format!(
+                "the recording of run {id}, {}, exists already; move it away, or start the server with another --record name",
+                path.display()
+            ));
+        }
+        self.next_run.fetch_add(1, Ordering::Relaxed);
+        let ticks = Arc::new(AtomicU64::new(0));
         let tree_id = prepared.tree.tree_id().to_string();
         self.set_status(|s| {
             s.live = Some((Arc::clone(&ticks), Instant::now()));
@@ -572,7 +585,35 @@ impl Server {
                     .build()
                 {
                     Ok(runtime) => {
-                        runtime.block_on(run.run(prepared, halted_rx));
+                        let (shared, ended, ticks) = (
+                            Arc::clone(&run.shared),
+                            Arc::clone(&run.ended),
+                            Arc::clone(&run.ticks),
+                        );
+                        let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                            runtime.block_on(run.run(prepared, halted_rx));
+                        }));
+                        if let Err(panic) = ran {
+                            let message = panic
+                                .downcast_ref::<&str>()
+                                .map(|s| s.to_string())
+                                .or_else(|| panic.downcast_ref::<String>().cloned())
+                                .unwrap_or_else(|| "no message".into());
+                            eprintln!("mantis exec --serve: run {id} panicked: {message}");
+                            record_end(
+                                &shared,
+                                &ended,
+                                id,
+                                RunEnd {
+                                    status: executive::NodeStatus::Failure,
+                                    reason: Some(format!("the run's thread panicked: {message}")),
+                                    halted: false,
+                                    ticks: ticks.load(Ordering::Relaxed),
+                                    elapsed_s: 0.0,
+                                    recording: None,
+                                },
+                            );
+                        }
                         runtime.shutdown_timeout(TEARDOWN_TIMEOUT);
                     }
                     Err(e) => run.record_end(RunEnd {
@@ -605,28 +646,41 @@ impl Server {
         Answer::ok()
     }
 
-    /// Halts the run going on (if any) and waits until it has ended.
-    async fn halt(&self, slot: &mut Slot) {
-        let Some(mut run) = slot.run.take() else {
-            return;
+    /// Halts the run going on (if any) and waits until it has ended, at most `HALT_TIMEOUT`:
+    /// a run whose cleanups take longer stays the run going on, and the error says so.
+    async fn halt(&self, slot: &mut Slot) -> Result<(), String> {
+        let Some(run) = slot.run.as_mut() else {
+            return Ok(());
         };
         if let Some(halt) = run.halt.take() {
             let _ = halt.send(());
         }
-        if let Some(done) = run.done.take()
-            && done.await.is_err()
-        {
-            eprintln!(
-                "warning: mantis exec --serve: run {}: its thread ended without its outcome",
-                run.id
-            );
+        if let Some(done) = run.done.as_mut() {
+            match tokio::time::timeout(HALT_TIMEOUT, done).await {
+                Err(_) => {
+                    return Err(format!(
+                        "run {} did not halt within {} s (a cleanup is still going on); ask again, or stop the server",
+                        run.id,
+                        HALT_TIMEOUT.as_secs()
+                    ));
+                }
+                Ok(Err(_)) => eprintln!(
+                    "warning: mantis exec --serve: run {}: its thread ended without its outcome",
+                    run.id
+                ),
+                Ok(Ok(())) => {}
+            }
         }
+        slot.run = None;
+        Ok(())
     }
 
     /// Halts the run going on before the server stops.
     async fn shut_down(&self) {
         let mut slot = self.slot.lock().await;
-        self.halt(&mut slot).await;
+        if let Err(e) = self.halt(&mut slot).await {
+            eprintln!("warning: mantis exec --serve: stopping anyway: {e}");
+        }
     }
 }
 
@@ -718,19 +772,7 @@ impl RunTask {
 
     /// Puts how the run ended in the status and marks it ended.
     fn record_end(&self, end: RunEnd) {
-        let mut shared = self.shared.lock().unwrap_or_else(|p| p.into_inner());
-        if shared.status.run_id == Some(self.id) {
-            shared.live = None;
-            let status = &mut shared.status;
-            status.state = ServerState::Finished;
-            status.status = Some(end.status.as_str().to_string());
-            status.reason = end.reason;
-            status.halted = end.halted;
-            status.ticks = Some(end.ticks);
-            status.elapsed_s = Some(end.elapsed_s);
-            status.recording = end.recording.map(|p| p.display().to_string());
-        }
-        self.ended.store(true, Ordering::Release);
+        record_end(&self.shared, &self.ended, self.id, end);
     }
 
     /// The run itself; its outcome (or why it could not run) and the recording it wrote.
@@ -812,6 +854,24 @@ impl RunTask {
             .map_err(anyhow::Error::msg)?;
         Ok((tree, robot))
     }
+}
+
+/// Puts how run `id` ended in the status (unless another run is the server's now) and marks
+/// it ended.
+fn record_end(shared: &Mutex<Shared>, ended: &AtomicBool, id: u64, end: RunEnd) {
+    let mut shared = shared.lock().unwrap_or_else(|p| p.into_inner());
+    if shared.status.run_id == Some(id) {
+        shared.live = None;
+        let status = &mut shared.status;
+        status.state = ServerState::Finished;
+        status.status = Some(end.status.as_str().to_string());
+        status.reason = end.reason;
+        status.halted = end.halted;
+        status.ticks = Some(end.ticks);
+        status.elapsed_s = Some(end.elapsed_s);
+        status.recording = end.recording.map(|p| p.display().to_string());
+    }
+    ended.store(true, Ordering::Release);
 }
 
 #[cfg(test)]
