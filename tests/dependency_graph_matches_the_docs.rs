@@ -165,8 +165,9 @@ fn interfaces_is_at_the_bottom_and_the_robot_parts_stand_alone() {
     }
 }
 
-/// The tests of perception and the planner render their scenes with the simulator's depth
-/// camera (a dev-dependency): that is allowed only while the simulator needs neither of them.
+/// Perception's tests render their scenes with the simulator's depth camera (a
+/// dev-dependency): that is allowed only while the simulator needs neither perception nor
+/// the planner.
 #[test]
 fn the_simulated_camera_of_the_tests_depends_on_neither_part_it_tests() {
     let graph = Graph::from_cargo_metadata();

@@ -1,5 +1,6 @@
 //! Accuracy on ray-cast frames with known ground truth: boxes and cylinders on a table, seen
-//! by a Kinect-like camera (quantised disparity, missing pixels at depth edges).
+//! by the simulator's depth camera (`sim::DepthCamera`: quantised disparity with Gaussian
+//! noise, missing pixels at grazing angles and in the projector's shadow).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "support/table_scene.rs"]

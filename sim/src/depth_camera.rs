@@ -1,6 +1,6 @@
 //! A depth camera at any pose in a world: the head camera's ray caster and noise model
-//! without the robot, for the tests and benches of perception and the planner that need
-//! frames of known scenes.
+//! without the robot, for tests that need frames of known scenes (perception's accuracy
+//! tests use it).
 
 use interfaces::{DepthFrame, Intrinsics, Pose};
 
