@@ -20,9 +20,10 @@
 //! subtree instance's path (its `_fullpath`) for a subtree.
 //!
 //! The tree feeds the server through a [`Groot2Observer`] that takes each tick's journal,
-//! the same one the Zenoh monitor takes: it writes the tick's transitions and blackboard
-//! writes (one status byte per transition) into the shared state under `try_lock`, and keeps them for a later tick when the
-//! server is copying that state, so ticking never waits for Groot2.
+//! the same one the Zenoh monitor takes: it writes the tick's transitions (one status byte
+//! per transition) and blackboard writes into the shared state under `try_lock`, and keeps
+//! them for a later tick when the server is copying that state, so ticking never waits for
+//! Groot2.
 
 mod protocol;
 mod tree_xml;
