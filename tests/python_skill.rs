@@ -89,16 +89,17 @@ fn a_tree_of_built_ins_a_rust_skill_and_the_python_leaf_succeeds() {
     );
 }
 
-#[test]
-fn halting_the_tree_halts_the_python_leaf_which_sees_the_cancel() {
-    let mut skill = skill("pyhalt", &[]);
-    let mut exec = Mantis::start(&[
+/// Runs the long countdown tree on the skill (started with `extra`) and, once the skill has
+/// started the run, halts the tree with SIGTERM: the skill, `mantis exec`, and the run's id.
+fn start_then_halt(robot: &str, extra: &[&str]) -> (PythonProcess, Mantis, String) {
+    let mut skill = skill(robot, extra);
+    let exec = Mantis::start(&[
         "exec",
         &tree("countdown_long.xml"),
         "--connect",
         &skill.endpoint,
         "--robot",
-        "pyhalt",
+        robot,
     ]);
     let started = skill.wait_for(LIMIT, |l| l.starts_with("started run"));
     let run = started.split_whitespace().nth(2).unwrap().to_string();
@@ -107,6 +108,12 @@ fn halting_the_tree_halts_the_python_leaf_which_sees_the_cancel() {
         .status()
         .unwrap();
     assert!(sent.success());
+    (skill, exec, run)
+}
+
+#[test]
+fn halting_the_tree_halts_the_python_leaf_which_sees_the_cancel() {
+    let (mut skill, mut exec, run) = start_then_halt("pyhalt", &[]);
     let cancelled = skill.wait_for(LIMIT, |l| l.starts_with("cancelled run"));
     assert!(
         cancelled.starts_with(&format!("cancelled run {run} of long wait with ")),
@@ -124,22 +131,7 @@ fn halting_the_tree_halts_the_python_leaf_which_sees_the_cancel() {
 #[test]
 fn a_halt_goes_out_only_after_the_reply_to_the_tick_it_cancels() {
     // Tick 0's reply comes a second late (the run has started); the tree is halted at once.
-    let mut skill = skill("pyorder", &["--slow-first-reply", "1"]);
-    let mut exec = Mantis::start(&[
-        "exec",
-        &tree("countdown_long.xml"),
-        "--connect",
-        &skill.endpoint,
-        "--robot",
-        "pyorder",
-    ]);
-    let started = skill.wait_for(LIMIT, |l| l.starts_with("started run"));
-    let run = started.split_whitespace().nth(2).unwrap().to_string();
-    let sent = Command::new("kill")
-        .args(["-TERM", &exec.child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    let (mut skill, mut exec, run) = start_then_halt("pyorder", &["--slow-first-reply", "1"]);
     let line = skill.wait_for(LIMIT, |l| {
         l.starts_with("cancelled run") || l.starts_with("halt of run")
     });

@@ -34,6 +34,50 @@ pub fn temp_path(name: &str) -> PathBuf {
     p
 }
 
+/// Reads `child`'s piped stdout line by line on a thread of its own.
+fn read_lines(child: &mut Child) -> Receiver<String> {
+    let stdout = child.stdout.take().unwrap();
+    let (tx, lines) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                return;
+            }
+        }
+    });
+    lines
+}
+
+/// Reads `lines` into `seen` until one satisfies `pred` (returned) or `limit` passes (panics).
+fn wait_for_line(
+    lines: &Receiver<String>,
+    seen: &mut Vec<String>,
+    limit: Duration,
+    pred: impl Fn(&str) -> bool,
+) -> String {
+    let deadline = Instant::now() + limit;
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match lines.recv_timeout(left) {
+            Ok(line) => {
+                seen.push(line.clone());
+                if pred(&line) {
+                    return line;
+                }
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                panic!(
+                    "no expected line within {limit:?}; saw:\n{}",
+                    seen.join("\n")
+                )
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                panic!("output ended; saw:\n{}", seen.join("\n"))
+            }
+        }
+    }
+}
+
 /// A running `mantis` subcommand.
 pub struct Mantis {
     pub child: Child,
@@ -51,16 +95,7 @@ impl Mantis {
             .stderr(Stdio::inherit())
             .spawn()
             .expect("start mantis");
-        let stdout = child.stdout.take().unwrap();
-        let (tx, lines) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines() {
-                let Ok(line) = line else { return };
-                if tx.send(line).is_err() {
-                    return;
-                }
-            }
-        });
+        let lines = read_lines(&mut child);
         Self {
             child,
             lines,
@@ -80,27 +115,7 @@ impl Mantis {
 
     /// Reads lines until one satisfies `pred` (returned) or `limit` passes (panics).
     pub fn wait_for(&mut self, limit: Duration, pred: impl Fn(&str) -> bool) -> String {
-        let deadline = Instant::now() + limit;
-        loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match self.lines.recv_timeout(left) {
-                Ok(line) => {
-                    self.seen.push(line.clone());
-                    if pred(&line) {
-                        return line;
-                    }
-                }
-                Err(RecvTimeoutError::Timeout) => {
-                    panic!(
-                        "no expected line within {limit:?}; saw:\n{}",
-                        self.seen.join("\n")
-                    )
-                }
-                Err(RecvTimeoutError::Disconnected) => {
-                    panic!("output ended; saw:\n{}", self.seen.join("\n"))
-                }
-            }
-        }
+        wait_for_line(&self.lines, &mut self.seen, limit, pred)
     }
 
     /// Waits (bounded) for the process to exit, reading the rest of its output; its code.
@@ -200,15 +215,7 @@ impl PythonProcess {
             .stderr(Stdio::inherit())
             .spawn()
             .expect("start the Python process");
-        let stdout = child.stdout.take().unwrap();
-        let (tx, lines) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-                if tx.send(line).is_err() {
-                    return;
-                }
-            }
-        });
+        let lines = read_lines(&mut child);
         PythonProcess {
             child,
             endpoint,
@@ -219,19 +226,7 @@ impl PythonProcess {
 
     /// Reads lines until one satisfies `pred` (returned), at most `limit` (panics).
     pub fn wait_for(&mut self, limit: Duration, pred: impl Fn(&str) -> bool) -> String {
-        let deadline = Instant::now() + limit;
-        loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match self.lines.recv_timeout(left) {
-                Ok(line) => {
-                    self.seen.push(line.clone());
-                    if pred(&line) {
-                        return line;
-                    }
-                }
-                Err(e) => panic!("{e}: no expected line; saw:\n{}", self.seen.join("\n")),
-            }
-        }
+        wait_for_line(&self.lines, &mut self.seen, limit, pred)
     }
 }
 
