@@ -65,8 +65,14 @@ pub struct Mantis {
 impl Mantis {
     /// Starts `mantis ARGS` in the repository root.
     pub fn start(args: &[&str]) -> Mantis {
+        Mantis::start_with_env(args, &[])
+    }
+
+    /// Starts `mantis ARGS` in the repository root with these environment variables set.
+    pub fn start_with_env(args: &[&str], env: &[(&str, &str)]) -> Mantis {
         let mut child = Command::new(mantis_binary())
             .args(args)
+            .envs(env.iter().copied())
             .current_dir(root())
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
