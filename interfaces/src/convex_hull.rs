@@ -105,13 +105,30 @@ impl ConvexHull {
                 e.1 = p;
             }
         }
-        let kept: Vec<[f64; 2]> = extremes
-            .iter()
-            .filter(|e| e.2)
-            .flat_map(|e| [e.0, e.1])
-            .map(|p| [f64::from(p[0]), f64::from(p[1])])
-            .collect();
-        Self::of_points(&kept)
+        Self::of_column_extremes(
+            extremes
+                .iter()
+                .filter(|e| e.2)
+                .map(|e| [e.0, e.1].map(|p| [f64::from(p[0]), f64::from(p[1])])),
+        )
+    }
+
+    /// The convex hull of points binned into columns along x, given as each column's two
+    /// extreme points (any order within a pair; the same point twice for a column of one), the
+    /// columns in increasing x, each holding the points of an x-interval that lies wholly
+    /// before the next column's: that sequence, each pair put in (x, y) order, is sorted as
+    /// [`of_points`] sorts, so the hull needs no sort. Non-finite points are ignored.
+    ///
+    /// [`of_points`]: Self::of_points
+    pub fn of_column_extremes(columns: impl Iterator<Item = [[f64; 2]; 2]>) -> Self {
+        let finite = |p: &[f64; 2]| p[0].is_finite() && p[1].is_finite();
+        let mut sorted = Vec::with_capacity(columns.size_hint().0 * 2);
+        for [a, b] in columns {
+            let in_order = a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])).is_le();
+            let (first, second) = if in_order { (a, b) } else { (b, a) };
+            sorted.extend([first, second].into_iter().filter(finite));
+        }
+        Self::of_sorted_points(sorted)
     }
 
     /// The principal axes of the enclosed area, from its second moments: `axes[0]` the major
@@ -353,6 +370,44 @@ mod tests {
                 .principal_axes()
                 .is_none()
         );
+    }
+
+    #[test]
+    fn column_extremes_give_the_hull_of_their_points_without_a_sort() {
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        for _ in 0..300 {
+            let n = rng.random_range(0..80);
+            let width = [0.5, 1.0, 3.0][rng.random_range(0..3)];
+            // Coarse values, so that duplicates, shared x and one-point columns occur.
+            let pts: Vec<[f64; 2]> = (0..n)
+                .map(|_| {
+                    [
+                        0.25 * f64::from(rng.random_range(0..40)),
+                        f64::from(rng.random_range(0..8)),
+                    ]
+                })
+                .collect();
+            let columns = 12;
+            let mut ends: Vec<Option<[[f64; 2]; 2]>> = vec![None; columns];
+            for &p in &pts {
+                let c = ((p[0] / width) as usize).min(columns - 1);
+                ends[c] = Some(match ends[c] {
+                    None => [p, p],
+                    Some([lo, hi]) => [
+                        if p[1] < lo[1] { p } else { lo },
+                        if p[1] > hi[1] { p } else { hi },
+                    ],
+                });
+            }
+            let kept: Vec<[[f64; 2]; 2]> = ends.into_iter().flatten().collect();
+            let expected = ConvexHull::of_points(&kept.concat());
+            // Each pair in either order.
+            let swapped = kept
+                .iter()
+                .enumerate()
+                .map(|(k, &[a, b])| if k % 2 == 0 { [b, a] } else { [a, b] });
+            assert_eq!(ConvexHull::of_column_extremes(swapped), expected);
+        }
     }
 
     #[test]

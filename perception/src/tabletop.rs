@@ -266,17 +266,12 @@ pub fn footprint_hull_xy(xs: &[f32], ys: &[f32]) -> ConvexHull {
             *e = (e.0, e.1, y, x);
         }
     }
-    let extremes: Vec<[f64; 2]> = ends
-        .iter()
-        .filter(|e| e.0.is_finite())
-        .flat_map(|e| {
-            [
-                [f64::from(e.1), f64::from(e.0)],
-                [f64::from(e.3), f64::from(e.2)],
-            ]
-        })
-        .collect();
-    ConvexHull::of_points(&extremes)
+    ConvexHull::of_column_extremes(ends.iter().filter(|e| e.0.is_finite()).map(|e| {
+        [
+            [f64::from(e.1), f64::from(e.0)],
+            [f64::from(e.3), f64::from(e.2)],
+        ]
+    }))
 }
 
 /// Adds to `object` the points of its image box that lie between `min_height_m` and
