@@ -194,6 +194,31 @@ impl ConvexHull {
         0.5 * twice
     }
 
+    /// A disc inside the hull, as its centre (the vertices' mean) and squared radius (the
+    /// distance from the centre to the nearest edge's line, less 1 nm so that rounding cannot
+    /// carry it past an edge): every point strictly inside it is inside the hull, which a
+    /// caller testing many points can check first with one distance. `None` for a degenerate
+    /// hull.
+    pub fn inner_disc(&self) -> Option<([f64; 2], f64)> {
+        let v = &self.vertices;
+        let n = v.len();
+        if n < 3 {
+            return None;
+        }
+        let centre = v
+            .iter()
+            .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]])
+            .map(|s| s / n as f64);
+        let mut radius = f64::INFINITY;
+        for (i, &a) in v.iter().enumerate() {
+            let b = v[(i + 1) % n];
+            let length = (b[0] - a[0]).hypot(b[1] - a[1]);
+            radius = radius.min(cross(a, b, centre) / length);
+        }
+        let radius = radius - 1e-9;
+        (radius > 0.0 && radius.is_finite()).then_some((centre, radius * radius))
+    }
+
     /// True when `p` lies inside or on the boundary; `O(log n)` by bisecting the fan of
     /// triangles around the first vertex.
     pub fn contains(&self, p: [f64; 2]) -> bool {
@@ -408,6 +433,40 @@ mod tests {
                 .map(|(k, &[a, b])| if k % 2 == 0 { [b, a] } else { [a, b] });
             assert_eq!(ConvexHull::of_column_extremes(swapped), expected);
         }
+    }
+
+    #[test]
+    fn points_in_the_inner_disc_are_in_the_hull() {
+        let mut rng = ChaCha8Rng::seed_from_u64(14);
+        let mut inside = 0;
+        for _ in 0..200 {
+            let n = rng.random_range(3..40);
+            let pts: Vec<[f64; 2]> = (0..n)
+                .map(|_| [rng.random_range(-2.0..2.0), rng.random_range(-0.5..0.5)])
+                .collect();
+            let hull = ConvexHull::of_points(&pts);
+            let Some((c, r2)) = hull.inner_disc() else {
+                assert!(hull.area() < 1e-9, "{hull:?}");
+                continue;
+            };
+            assert!(hull.contains(c));
+            for _ in 0..200 {
+                let q = [rng.random_range(-2.0..2.0), rng.random_range(-0.5..0.5)];
+                if (q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2) < r2 {
+                    inside += 1;
+                    assert!(hull.contains(q), "{q:?} in the disc of {hull:?}");
+                }
+            }
+        }
+        assert!(inside > 1000, "only {inside} points fell in the discs");
+        let square = ConvexHull::of_points(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let (c, r2) = square.inner_disc().unwrap();
+        assert_eq!(c, [0.5, 0.5]);
+        assert!((r2 - 0.25).abs() < 1e-8, "{r2}");
+        assert_eq!(
+            ConvexHull::of_points(&[[0.0, 0.0], [1.0, 1.0]]).inner_disc(),
+            None
+        );
     }
 
     #[test]

@@ -204,6 +204,8 @@ pub fn points_above(
     let n = xs.len().min(ys.len()).min(zs.len());
     let mut heights = [0.0f32; BLOCK];
     let mut wedge = 0;
+    // Most points above a table lie well inside its hull: one distance decides them.
+    let disc = hull.inner_disc();
     for start in (0..n).step_by(BLOCK) {
         let end = (start + BLOCK).min(n);
         let (bx, by, bz) = (&xs[start..end], &ys[start..end], &zs[start..end]);
@@ -220,9 +222,14 @@ pub fn points_above(
                 continue;
             }
             let p = base.point_to_base([bx[k], by[k], bz[k]]);
-            if p[0] * p[0] + p[1] * p[1] > max_d2
-                || !hull.contains_from([f64::from(p[0]), f64::from(p[1])], &mut wedge)
-            {
+            if p[0] * p[0] + p[1] * p[1] > max_d2 {
+                continue;
+            }
+            let q = [f64::from(p[0]), f64::from(p[1])];
+            let in_disc = disc.is_some_and(|(c, r2)| {
+                (q[0] - c[0]) * (q[0] - c[0]) + (q[1] - c[1]) * (q[1] - c[1]) < r2
+            });
+            if !in_disc && !hull.contains_from(q, &mut wedge) {
                 continue;
             }
             out.x.push(p[0]);
