@@ -138,6 +138,8 @@ pub struct SurfaceSegmenter {
     parent: Vec<u32>,
     labels: Vec<u32>,
     queue: Vec<u32>,
+    /// Per point, while growing: whether it has an unlabelled neighbour.
+    frontier: Vec<bool>,
     sizes: Vec<u32>,
     contacts: Vec<(u32, u32)>,
     remap: Vec<u32>,
@@ -330,10 +332,29 @@ impl SurfaceSegmenter {
         self.queue.clear();
     }
 
+    /// Grows the seeds' labels into the points no seed holds, breadth first from every
+    /// labelled point in index order. Only a labelled point next to an unlabelled one can
+    /// label anything, and the unlabelled points are few (creases, points without a normal):
+    /// they mark their neighbours, and only the marked labelled points are queued, in the
+    /// same order as a queue of all of them (the same labels, without visiting the interior).
     fn grow(&mut self, s: &Surface<'_>, pixels: &[u32]) {
+        let n = pixels.len();
+        self.frontier.clear();
+        self.frontier.resize(n, false);
+        for k in 0..n {
+            if self.labels[k] != NONE {
+                continue;
+            }
+            for j in self.neighbours(s, k, pixels[k] as usize) {
+                if let Some(f) = self.frontier.get_mut(j as usize) {
+                    *f = true;
+                }
+            }
+        }
         self.queue.clear();
-        self.queue
-            .extend((0..pixels.len() as u32).filter(|&k| self.labels[k as usize] != NONE));
+        self.queue.extend(
+            (0..n as u32).filter(|&k| self.labels[k as usize] != NONE && self.frontier[k as usize]),
+        );
         self.flood(s, pixels);
     }
 
