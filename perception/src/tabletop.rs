@@ -134,32 +134,25 @@ impl PointsAbove {
 pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) -> ConvexHull {
     let (width, height) = (cloud.width(), cloud.height());
     let mut row_ends = vec![(u32::MAX, 0u32); height];
-    let mut split = RowMajor::new(width);
-    // The ends of the current run of one row's inliers, kept in registers (the inliers come
-    // row by row) and merged into `row_ends` when the row changes.
-    let mut run: Option<(usize, u32, u32)> = None;
-    let mut merge = |run: Option<(usize, u32, u32)>| {
-        if let Some((r, lo, hi)) = run
-            && let Some(re) = row_ends.get_mut(r)
-        {
-            *re = (re.0.min(lo), re.1.max(hi));
-        }
-    };
-    for &p in &plane.inlier_pixels {
-        let (r, c) = split.row_col(p);
-        if c >= width {
-            continue;
-        }
-        let c32 = c as u32;
-        run = match run {
-            Some((row, lo, hi)) if row == r => Some((row, lo.min(c32), hi.max(c32))),
-            other => {
-                merge(other);
-                Some((r, c32, c32))
+    let inliers = &plane.inlier_pixels;
+    if inliers.is_sorted() {
+        // As the plane finder gives them: each row's inliers are a run, whose first and last
+        // are the row's ends; two binary searches a row instead of a step per inlier.
+        let mut rest = &inliers[..];
+        for (r, ends) in row_ends.iter_mut().enumerate() {
+            let row_start = r * width;
+            let n = rest.partition_point(|&p| (p as usize) < row_start + width);
+            if let (Some(&first), Some(&last)) = (rest.first(), rest[..n].last()) {
+                *ends = (
+                    (first as usize - row_start) as u32,
+                    (last as usize - row_start) as u32,
+                );
             }
-        };
+            rest = &rest[n..];
+        }
+    } else {
+        row_ends_of_any_order(inliers, width, &mut row_ends);
     }
-    merge(run);
     // The row ends as (row, column), in increasing order: the image-space hull without a sort.
     let ends: Vec<[f64; 2]> = row_ends
         .iter()
@@ -178,6 +171,37 @@ pub fn support_hull(cloud: &OrganizedCloud, base: &BaseFrame, plane: &PlaneFit) 
         })
         .collect();
     ConvexHull::of_points(&corners)
+}
+
+/// The first and last column of each row's pixels among `pixels` (any order), into
+/// `row_ends` (rows it does not reach are left as they are).
+fn row_ends_of_any_order(pixels: &[u32], width: usize, row_ends: &mut [(u32, u32)]) {
+    let mut split = RowMajor::new(width);
+    // The ends of the current run of one row's pixels, kept in registers (pixels mostly come
+    // row by row) and merged into `row_ends` when the row changes.
+    let mut run: Option<(usize, u32, u32)> = None;
+    let mut merge = |run: Option<(usize, u32, u32)>| {
+        if let Some((r, lo, hi)) = run
+            && let Some(re) = row_ends.get_mut(r)
+        {
+            *re = (re.0.min(lo), re.1.max(hi));
+        }
+    };
+    for &p in pixels {
+        let (r, c) = split.row_col(p);
+        if c >= width {
+            continue;
+        }
+        let c32 = c as u32;
+        run = match run {
+            Some((row, lo, hi)) if row == r => Some((row, lo.min(c32), hi.max(c32))),
+            other => {
+                merge(other);
+                Some((r, c32, c32))
+            }
+        };
+    }
+    merge(run);
 }
 
 /// Pixels whose height test is computed in one vectorisable loop before the survivors are
@@ -515,6 +539,14 @@ mod tests {
         for &p in &all {
             assert!(hull.contains(p) || edge_distance(p) < 1e-5, "{p:?}");
         }
+        // Inliers in any order (the sorted ones take the binary-search path): the same hull.
+        let mut shuffled = PlaneFit {
+            inlier_pixels: plane.inlier_pixels.iter().rev().copied().collect(),
+            ..plane.clone()
+        };
+        shuffled.inlier_pixels.swap(0, 7);
+        assert!(!shuffled.inlier_pixels.is_sorted());
+        assert_eq!(support_hull(&cloud, &base, &shuffled), hull);
     }
 
     #[test]
