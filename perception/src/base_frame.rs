@@ -106,10 +106,19 @@ impl BaseFrame {
 
     /// Finds the base frame for `orientation`, estimating "up" from `normals` when asked to.
     pub fn resolve(orientation: Orientation, normals: &Normals) -> Result<Self, UpError> {
+        Self::resolve_with(orientation, normals, &mut UpEstimator::default())
+    }
+
+    /// [`resolve`](Self::resolve) with the buffers of `up` (kept between frames).
+    pub fn resolve_with(
+        orientation: Orientation,
+        normals: &Normals,
+        up: &mut UpEstimator,
+    ) -> Result<Self, UpError> {
         match orientation {
             Orientation::Pose(pose) => Ok(Self::from_pose(&pose)),
             Orientation::Up(up) => Self::from_up(up, UpSource::Given),
-            Orientation::Estimate => Self::from_up(estimate_up(normals)?, UpSource::Estimated),
+            Orientation::Estimate => Self::from_up(up.estimate(normals)?, UpSource::Estimated),
         }
     }
 
@@ -185,8 +194,26 @@ const MIN_CLUSTER: usize = 100;
 ///
 /// Normals are oriented to the camera, so a surface the camera looks down on yields its upward
 /// normal; a wall facing the camera lies about 90° from −y and falls outside the cone.
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
+    UpEstimator::default().estimate(normals)
+}
+
+/// [`estimate_up`] with its buffers kept between frames (no allocation once warmed up).
+#[derive(Debug, Default)]
+pub struct UpEstimator {
+    /// The normals in the cone, structure of arrays; the first `found` of each are valid.
+    cone: [Vec<f32>; 3],
+}
+
+impl UpEstimator {
+    /// The up direction in the camera frame, as [`estimate_up`] finds it.
+    pub fn estimate(&mut self, normals: &Normals) -> Result<[f64; 3], UpError> {
+        estimate_up_into(&mut self.cone, normals)
+    }
+}
+
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn estimate_up_into(buffers: &mut [Vec<f32>; 3], normals: &Normals) -> Result<[f64; 3], UpError> {
     const SIDE: usize = (2.0 / BIN) as usize + 1;
     let cell = |v: f32| (((v + 1.0) * (1.0 / BIN)) as usize).min(SIDE - 1);
     // Every `stride`-th pixel of every `stride`-th row.
@@ -199,10 +226,20 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     // The normals in the cone, structure of arrays, gathered branch-free: every sampled normal
     // is written at the cursor, which moves past it only when it lies in the cone.
     let capacity = width.div_ceil(stride) * height.div_ceil(stride) + 1;
-    let mut cone: [Vec<f32>; 3] = std::array::from_fn(|_| vec![0.0; capacity]);
+    // Grown, never cleared: every slot up to the cursor is written before it is read.
+    for buffer in buffers.iter_mut() {
+        if buffer.len() < capacity {
+            buffer.resize(capacity, 0.0);
+        }
+    }
     let mut found = 0usize;
     {
-        let [cx, cy, cz] = &mut cone;
+        let [cx, cy, cz] = buffers;
+        let (cx, cy, cz) = (
+            &mut cx[..capacity],
+            &mut cy[..capacity],
+            &mut cz[..capacity],
+        );
         for r in (0..height).step_by(stride) {
             let row = r * width..((r + 1) * width).min(nx.len()).min(ny.len()).min(nz.len());
             let (rx, ry, rz) = (&nx[row.clone()], &ny[row.clone()], &nz[row]);
@@ -216,12 +253,10 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
             }
         }
     }
-    for v in &mut cone {
-        v.truncate(found);
-    }
+    let cone: [&[f32]; 3] = [0, 1, 2].map(|a| &buffers[a][..found]);
     // The histogram only seeds the mean shift: every second normal of the cone suffices.
     let mut histogram = [[0u32; SIDE]; SIDE];
-    for (&x, &z) in cone[0].iter().zip(&cone[2]).step_by(HISTOGRAM_STEP) {
+    for (&x, &z) in cone[0].iter().zip(cone[2]).step_by(HISTOGRAM_STEP) {
         histogram[cell(z)][cell(x)] += 1;
     }
     if cone[0].len() < MIN_CLUSTER {
@@ -237,7 +272,7 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
     let mut mean = [bx, by, bz];
     let mut support = 0usize;
     for _ in 0..3 {
-        let (sum, count) = sum_within(&cone, mean);
+        let (sum, count) = sum_within(cone, mean);
         support = count;
         let norm = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]).sqrt();
         if support == 0 || norm == 0.0 {
@@ -258,7 +293,7 @@ pub fn estimate_up(normals: &Normals) -> Result<[f64; 3], UpError> {
 /// `acos(CLUSTER_COS)` of `mean`: branch-free blocks of `f32` lanes, each block's sum added in
 /// `f64`.
 #[inline(always)]
-fn sum_within(cone: &[Vec<f32>; 3], mean: [f32; 3]) -> ([f64; 3], usize) {
+fn sum_within(cone: [&[f32]; 3], mean: [f32; 3]) -> ([f64; 3], usize) {
     const LANES: usize = 8;
     const BLOCK: usize = 64 * LANES;
     let n = cone[0].len().min(cone[1].len()).min(cone[2].len());

@@ -65,7 +65,7 @@ mod tracker;
 #[path = "../../tests/support/memory_cap.rs"]
 mod memory_cap;
 
-pub use base_frame::{BaseFrame, Orientation, UpError, UpSource};
+pub use base_frame::{BaseFrame, Orientation, UpError, UpEstimator, UpSource};
 pub use cloud::{CloudError, DepthRange, OrganizedCloud};
 pub use depth_noise::DepthNoise;
 pub use depth_png::{

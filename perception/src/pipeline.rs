@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use interfaces::{BaseBox, DepthFrame, StageTimings};
 
-use crate::base_frame::{BaseFrame, Orientation};
+use crate::base_frame::{BaseFrame, Orientation, UpEstimator};
 use crate::cloud::{CloudError, DepthRange, OrganizedCloud, RowMajor};
 use crate::clustering::EuclideanClusterer;
 use crate::depth_noise::DepthNoise;
@@ -234,6 +234,7 @@ pub struct Perception {
     params: PerceptionParams,
     estimator: IntegralNormals,
     normals: Normals,
+    up: UpEstimator,
     planes: PlaneFinder,
     above: PointsAbove,
     clusterer: EuclideanClusterer,
@@ -331,7 +332,7 @@ impl Perception {
         let normals_ms = ms_since(started);
 
         let plane_started = Instant::now();
-        let base = match BaseFrame::resolve(orientation, &self.normals) {
+        let base = match BaseFrame::resolve_with(orientation, &self.normals, &mut self.up) {
             Ok(base) => base,
             Err(e) => {
                 let mut scene = Scene::empty(width, height, e.to_string());

@@ -341,11 +341,11 @@ impl SurfaceSegmenter {
         let n = pixels.len();
         self.frontier.clear();
         self.frontier.resize(n, false);
-        for k in 0..n {
+        for (k, &p) in pixels.iter().enumerate() {
             if self.labels[k] != NONE {
                 continue;
             }
-            for j in self.neighbours(s, k, pixels[k] as usize) {
+            for j in self.neighbours(s, k, p as usize) {
                 if let Some(f) = self.frontier.get_mut(j as usize) {
                     *f = true;
                 }
