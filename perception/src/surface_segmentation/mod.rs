@@ -142,6 +142,8 @@ pub struct SurfaceSegmenter {
     frontier: Vec<bool>,
     sizes: Vec<u32>,
     contacts: Vec<(u32, u32)>,
+    /// Per label, while renumbering: the root of its union-find tree.
+    roots: Vec<u32>,
     remap: Vec<u32>,
     shapes: Vec<SegmentShape>,
     supported: Vec<bool>,
@@ -445,16 +447,20 @@ impl SurfaceSegmenter {
     /// Relabels every point by the root of its label in `self.parent`, numbering the merged
     /// components in order of their first point.
     fn renumber(&mut self) {
+        // Each label's root once (labels are far fewer than points), then one lookup a point.
+        self.roots.clear();
+        self.roots
+            .extend((0..self.components as u32).map(|l| find(&mut self.parent, l)));
         self.remap.clear();
         self.remap.resize(self.components, NONE);
         let mut next = 0u32;
-        for k in 0..self.labels.len() {
-            let root = find(&mut self.parent, self.labels[k]) as usize;
+        for label in &mut self.labels {
+            let root = self.roots[*label as usize] as usize;
             if self.remap[root] == NONE {
                 self.remap[root] = next;
                 next += 1;
             }
-            self.labels[k] = self.remap[root];
+            *label = self.remap[root];
         }
         self.components = next as usize;
     }
