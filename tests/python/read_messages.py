@@ -20,6 +20,10 @@ def main() -> int:
     conf = zenoh.Config()
     conf.insert_json5("mode", '"peer"')
     conf.insert_json5("scouting/multicast/enabled", "false")
+    # Connect only: no listener (a peer listens on every interface by default) and no
+    # gossip, so the test stays on the loopback endpoint it was given.
+    conf.insert_json5("listen/endpoints", "[]")
+    conf.insert_json5("scouting/gossip/enabled", "false")
     conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
     out = {}
     with zenoh.open(conf) as session:

@@ -99,6 +99,10 @@ def main():
     conf.insert_json5("mode", '"peer"')
     conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
     conf.insert_json5("scouting/multicast/enabled", "false")
+    # Connect only: no listener (a peer listens on every interface by default) and no
+    # gossip, so the test stays on the loopback endpoint it was given.
+    conf.insert_json5("listen/endpoints", "[]")
+    conf.insert_json5("scouting/gossip/enabled", "false")
     session = zenoh.open(conf)
 
     encode_tf = serialize_dynamic("tf2_msgs/msg/TFMessage", TF_MESSAGE)["tf2_msgs/msg/TFMessage"]
