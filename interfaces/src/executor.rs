@@ -150,6 +150,13 @@ impl ExecutorRequest {
             ));
         }
         let payload: &[u8] = if payload.is_empty() { &[0xa0] } else { payload };
+        // The version first, ignoring the other fields: a request of another version may
+        // carry fields this one does not know, and should hear about the version.
+        if EXECUTOR_COMMANDS.contains(&command)
+            && let Ok(Versioned { v }) = crate::codec::decode::<Versioned>(payload)
+        {
+            check_version(v)?;
+        }
         let expected = |shape: &str| format!("expected a CBOR map {shape}");
         let request = match command {
             "load" | "swap" => {
@@ -199,6 +206,13 @@ impl ExecutorRequest {
         };
         Ok(request)
     }
+}
+
+/// Any request's version, whatever else it holds.
+#[derive(Deserialize)]
+struct Versioned {
+    #[serde(default = "version")]
+    v: u32,
 }
 
 fn check_version(v: u32) -> Result<(), String> {
@@ -334,6 +348,18 @@ mod tests {
         assert!(err.contains("expected a CBOR map {v: 1}"), "{err}");
         let v2 = crate::codec::encode(&PlainRequest { v: 2 }).unwrap();
         let err = ExecutorRequest::decode("start", &v2).unwrap_err();
+        assert!(
+            err.contains("protocol version 2; this server speaks version 1"),
+            "{err}"
+        );
+        // A request of another version with a field this version does not know: the version
+        // is what is wrong.
+        let mut v2_load = std::collections::BTreeMap::new();
+        v2_load.insert("v", ciborium::Value::Integer(2.into()));
+        v2_load.insert("xml", ciborium::Value::Text("<root/>".into()));
+        v2_load.insert("priority", ciborium::Value::Integer(3.into()));
+        let err =
+            ExecutorRequest::decode("load", &crate::codec::encode(&v2_load).unwrap()).unwrap_err();
         assert!(
             err.contains("protocol version 2; this server speaks version 1"),
             "{err}"
