@@ -334,13 +334,23 @@ pub fn absorb_low_points(
     let (w, w0) = height_function(base, plane);
     let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
     let mut wedge = 0;
+    let mut heights = Vec::with_capacity(c1 - c0 + 1);
     for r in r0..=r1 {
-        for i in r * width + c0..=r * width + c1 {
-            let h = w[0] * xs[i] + w[1] * ys[i] + w[2] * zs[i] + w0;
+        let span = r * width + c0..r * width + c1 + 1;
+        let (bx, by, bz) = (&xs[span.clone()], &ys[span.clone()], &zs[span.clone()]);
+        // The heights of the row's span in one vectorisable loop, NaN where out of the band.
+        heights.clear();
+        heights.extend(bx.iter().zip(by).zip(bz).map(|((&x, &y), &z)| {
+            let h = w[0] * x + w[1] * y + w[2] * z + w0;
             // NaN (a hole) fails the comparisons.
-            if !(h > params.bottom_min_height_m && h <= params.lowest_height_m(zs[i])) {
+            let low = h > params.bottom_min_height_m && h <= params.lowest_height_m(z);
+            if low { h } else { f32::NAN }
+        }));
+        for (k, &h) in heights.iter().enumerate() {
+            if h.is_nan() {
                 continue;
             }
+            let i = span.start + k;
             let p = base.point_to_base([xs[i], ys[i], zs[i]]);
             if footprint.contains_from([f64::from(p[0]), f64::from(p[1])], &mut wedge) {
                 object.x.push(p[0]);
