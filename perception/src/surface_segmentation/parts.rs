@@ -15,10 +15,12 @@ impl SurfaceSegmenter {
         for (k, (&p, &h)) in above.pixel.iter().zip(&above.height).enumerate() {
             let e = &mut self.shapes[self.labels[k] as usize];
             let x = s.x[p as usize];
-            e.left = e.left.min(x);
-            e.right = e.right.max(x);
-            e.top = e.top.max(h);
-            e.bottom = e.bottom.min(h);
+            // Plain comparisons (a NaN keeps the bound, as `f32::min` would, without its
+            // blend per call).
+            e.left = if x < e.left { x } else { e.left };
+            e.right = if x > e.right { x } else { e.right };
+            e.top = if h > e.top { h } else { e.top };
+            e.bottom = if h < e.bottom { h } else { e.bottom };
             e.height_sum += h;
             e.points += 1.0;
             e.low_points += f32::from(u8::from(h <= floating_m));
