@@ -49,8 +49,8 @@ impl Keys {
         self.key("**")
     }
 
-    /// Command queryables: `robot/cmd/<name>` for base, torso, head, arm, gripper, compliance,
-    /// stop and pour.
+    /// A command queryable by name: `robot/cmd/<name>`; the commands with their message types
+    /// are the table's (`topics::COMMANDS`, `topics::ARM_COMMAND` …).
     pub fn robot_cmd(&self, name: &str) -> String {
         self.key(&format!("robot/cmd/{name}"))
     }
@@ -92,10 +92,6 @@ impl Keys {
     /// An operator or person speaking on a topic.
     pub fn operator(&self, topic: &str) -> String {
         self.key(&format!("operator/{topic}"))
-    }
-    /// Query: the simulated run's score sheet as it stands.
-    pub fn sim_score(&self) -> String {
-        self.key("sim/score")
     }
 }
 

@@ -48,8 +48,8 @@ pub use grasp::{
 };
 pub use keys::{Keys, RobotNameError};
 pub use monitoring::{
-    BlackboardChange, NodeStatus, NodeTransition, OperatorMessage, RunOutcome, RunSnapshot,
-    ServiceCall, TreeNodeInfo, TreeStructure, WorldEvent,
+    BlackboardChange, ItemScore, NodeStatus, NodeTransition, OperatorMessage, PenaltyScore,
+    RunOutcome, RunSnapshot, ScoreReport, ServiceCall, TreeNodeInfo, TreeStructure, WorldEvent,
 };
 pub use perception::{
     BaseBox, PerceivedObject, PerceptionInput, PerceptionQuery, SceneObjects, StageTimings,

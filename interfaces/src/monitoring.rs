@@ -1,4 +1,5 @@
-//! What the executive publishes under `mantis/<robot>/executive/` for monitors and recorders.
+//! What the executive publishes under `mantis/<robot>/executive/` for monitors and recorders,
+//! and what the simulated world reports under `sim/`: its events and its score.
 
 use serde::{Deserialize, Serialize};
 
@@ -181,4 +182,39 @@ pub struct WorldEvent {
     pub subject: String,
     /// Where or with what (`into basket_red`, `on table_2`).
     pub detail: String,
+}
+
+/// The score of a simulated run as it stands (`sim/score`): items minus penalties.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScoreReport {
+    /// Items minus penalties, never below zero.
+    pub points: i64,
+    /// Sum of the items' points.
+    pub max: i64,
+    /// Each item.
+    pub items: Vec<ItemScore>,
+    /// Each penalty kind.
+    pub penalties: Vec<PenaltyScore>,
+}
+
+/// One score item's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ItemScore {
+    /// The task text.
+    pub task: String,
+    /// Points earned.
+    pub points: i64,
+    /// Points possible.
+    pub max: i64,
+}
+
+/// One kind of penalty's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PenaltyScore {
+    /// Event kind: `dropped`, `knocked_over`, `collision`, `pushed`.
+    pub kind: String,
+    /// How many such events.
+    pub count: usize,
+    /// Points subtracted.
+    pub points: i64,
 }

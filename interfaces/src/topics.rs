@@ -4,9 +4,10 @@
 //! A [`Topic`] is a published key (its suffix under `mantis/<robot>/`) and the message type
 //! put on it; a [`Service`] is a queried key with its request and reply types. The tables
 //! below are the only place a fixed key's suffix is written: [`Keys`] builds its key
-//! expressions from them, publishers and subscribers encode and decode through the topic,
-//! callers call through the service ([`Service::call`], [`Service::serve`]), and a recorder
-//! or a replay decodes a message of any published key with [`Published::decode`].
+//! expressions from them, publishers put through the topic ([`Topic::publisher`],
+//! [`TopicPublisher::put`]), subscribers decode through it ([`Topic::subscribe`]), callers
+//! call through the service ([`Service::call`], [`Service::serve`]), and a recorder or a
+//! replay decodes a message of any published key with [`Published::decode`].
 //!
 //! ```
 //! use interfaces::topics::{self, Published};
@@ -36,8 +37,10 @@ use std::marker::PhantomData;
 use std::time::Duration;
 
 use serde::Serialize;
-use serde::de::DeserializeOwned;
+use serde::de::{DeserializeOwned, IgnoredAny};
 use zenoh::Session;
+use zenoh::bytes::ZBytes;
+use zenoh::pubsub::{Publisher, Subscriber};
 
 use crate::codec::{self, CodecError};
 use crate::service::{CallError, ServeError};
@@ -45,7 +48,8 @@ use crate::{
     ArmCommand, BaseCommand, BlackboardChange, CameraTrigger, CommandResult, ComplianceCommand,
     DepthFrame, GraspPlan, GraspRequest, GripperCommand, HeadCommand, Heartbeat, Keys,
     NodeTransition, PerceptionInput, PerceptionQuery, PourCommand, RobotState, RunOutcome,
-    RunSnapshot, SceneObjects, ServiceCall, StopCommand, TorsoCommand, TreeStructure, WorldEvent,
+    RunSnapshot, SceneObjects, ScoreReport, ServiceCall, StopCommand, TorsoCommand, TreeStructure,
+    WorldEvent,
 };
 
 /// A published key and the message type `T` put on it.
@@ -79,6 +83,33 @@ impl<T: Serialize> Topic<T> {
     pub fn encode(&self, message: &T) -> Result<Vec<u8>, CodecError> {
         codec::encode(message)
     }
+
+    /// A message as a Zenoh payload, its bulk byte strings spliced in without being copied
+    /// ([`codec::encode_zbytes`]).
+    pub fn encode_zbytes(&self, message: &T) -> Result<ZBytes, CodecError> {
+        codec::encode_zbytes(message)
+    }
+
+    /// Declares a publisher of this topic for `keys`' robot on `session`.
+    pub async fn publisher(
+        &self,
+        session: &Session,
+        keys: &Keys,
+    ) -> Result<TopicPublisher<T>, DeclareError> {
+        let key = self.key(keys);
+        let publisher = session
+            .declare_publisher(key.clone())
+            .await
+            .map_err(|e| DeclareError {
+                kind: "publisher",
+                key,
+                message: e.to_string(),
+            })?;
+        Ok(TopicPublisher {
+            publisher,
+            message: PhantomData,
+        })
+    }
 }
 
 impl<T: DeserializeOwned> Topic<T> {
@@ -86,6 +117,114 @@ impl<T: DeserializeOwned> Topic<T> {
     pub fn decode(&self, payload: &[u8]) -> Result<T, CodecError> {
         codec::decode(payload)
     }
+
+    /// A Zenoh payload of this topic as its message (one that arrived in fragments is
+    /// gathered first, [`codec::decode_zbytes`]).
+    pub fn decode_zbytes(&self, payload: &ZBytes) -> Result<T, CodecError> {
+        codec::decode_zbytes(payload)
+    }
+
+    /// Subscribes to this topic of `keys`' robot on `session`: `on_message` gets every
+    /// message put on it, decoded, or the error of one that did not decode. Dropping the
+    /// subscriber ends the subscription.
+    pub async fn subscribe<F>(
+        &self,
+        session: &Session,
+        keys: &Keys,
+        on_message: F,
+    ) -> Result<Subscriber<()>, DeclareError>
+    where
+        T: 'static,
+        F: Fn(Result<T, CodecError>) + Send + Sync + 'static,
+    {
+        let key = self.key(keys);
+        session
+            .declare_subscriber(key.clone())
+            .callback(move |sample| on_message(codec::decode_zbytes(sample.payload())))
+            .await
+            .map_err(|e| DeclareError {
+                kind: "subscriber",
+                key,
+                message: e.to_string(),
+            })
+    }
+}
+
+/// A publisher of one topic: it puts the topic's message type and nothing else.
+pub struct TopicPublisher<T> {
+    publisher: Publisher<'static>,
+    message: PhantomData<fn(&T)>,
+}
+
+impl<T> TopicPublisher<T> {
+    /// The key expression it publishes on.
+    pub fn key(&self) -> &str {
+        self.publisher.key_expr().as_str()
+    }
+
+    /// Whether a subscriber matches the key now (false when Zenoh cannot tell).
+    pub async fn is_watched(&self) -> bool {
+        self.publisher
+            .matching_status()
+            .await
+            .map(|m| m.matching())
+            .unwrap_or(false)
+    }
+}
+
+impl<T: Serialize> TopicPublisher<T> {
+    /// Encodes `message` ([`Topic::encode_zbytes`]: a frame's depth goes out without being
+    /// copied) and puts it.
+    pub async fn put(&self, message: &T) -> Result<(), PublishError> {
+        let payload = codec::encode_zbytes(message)?;
+        self.publisher
+            .put(payload)
+            .await
+            .map_err(|e| PublishError::Put {
+                key: self.key().to_owned(),
+                message: e.to_string(),
+            })
+    }
+}
+
+impl<T> std::fmt::Debug for TopicPublisher<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "TopicPublisher({}: {})",
+            self.key(),
+            std::any::type_name::<T>()
+        )
+    }
+}
+
+/// A publisher or a subscriber that Zenoh could not declare.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("cannot declare the {kind} of `{key}`: {message}")]
+pub struct DeclareError {
+    /// `publisher` or `subscriber`.
+    pub kind: &'static str,
+    /// The key expression.
+    pub key: String,
+    /// Zenoh's message.
+    pub message: String,
+}
+
+/// A message that could not be published.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PublishError {
+    /// The message did not encode.
+    #[error(transparent)]
+    Encode(#[from] CodecError),
+    /// Zenoh did not take the payload.
+    #[error("cannot publish on `{key}`: {message}")]
+    Put {
+        /// The key expression.
+        key: String,
+        /// Zenoh's message.
+        message: String,
+    },
 }
 
 impl<T> Clone for Topic<T> {
@@ -163,6 +302,27 @@ where
     }
 }
 
+impl<Rep> Service<(), Rep>
+where
+    Rep: Serialize + Send + 'static,
+{
+    /// Serves this argument-less query for `keys`' robot with `handler`, answering any request
+    /// payload (an empty get, CBOR `null`, anything else) as the query without arguments.
+    pub async fn serve_any_request<E, H, Fut>(
+        &self,
+        session: &Session,
+        keys: &Keys,
+        handler: H,
+    ) -> Result<crate::Service, ServeError>
+    where
+        E: std::fmt::Display + Send + 'static,
+        H: Fn() -> Fut + Send + Sync + 'static,
+        Fut: Future<Output = Result<Rep, E>> + Send + 'static,
+    {
+        crate::serve(session, &self.key(keys), move |_: IgnoredAny| handler()).await
+    }
+}
+
 impl<Req, Rep> Clone for Service<Req, Rep> {
     fn clone(&self) -> Self {
         *self
@@ -181,6 +341,12 @@ impl<Req, Rep> std::fmt::Debug for Service<Req, Rep> {
             std::any::type_name::<Rep>()
         )
     }
+}
+
+/// The key expression of a suffix of the tables ([`PUBLISHED`], [`SERVICES`], [`COMMANDS`])
+/// for `keys`' robot.
+pub fn key(keys: &Keys, suffix: &str) -> String {
+    keys.key(suffix)
 }
 
 /// The part of a key expression after `mantis/<robot>/`, or `None` for a key outside mantis.
@@ -295,6 +461,8 @@ services! {
     planner_grasp => PLANNER_GRASP: GraspRequest => GraspPlan = "planner/grasp";
     /// Query: where the running tree stands.
     executive_state => EXECUTIVE_STATE: () => RunSnapshot = "executive/state";
+    /// Query: the simulated run's score sheet as it stands.
+    sim_score => SIM_SCORE: () => ScoreReport = "sim/score";
 }
 
 /// Query: the tree structure (also published once, [`EXECUTIVE_STRUCTURE`]).

@@ -2,7 +2,8 @@
 //! from world events.
 
 use interfaces::Arm;
-use serde::{Deserialize, Serialize};
+// The score's messages travel on `sim/score`, so they are `interfaces`' types.
+pub use interfaces::{ItemScore, PenaltyScore, ScoreReport};
 
 use crate::scenario::{PenaltySpec, PredicateSpec, ScenarioFile, ScoreItemSpec};
 use crate::world::{BodyState, World};
@@ -24,41 +25,6 @@ impl ScoreSheet {
             penalties: f.penalties,
         }
     }
-}
-
-/// One item's result.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ItemScore {
-    /// The task text.
-    pub task: String,
-    /// Points earned.
-    pub points: i64,
-    /// Points possible.
-    pub max: i64,
-}
-
-/// One kind of penalty's result.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PenaltyScore {
-    /// Event kind: `dropped`, `knocked_over`, `collision`, `pushed`.
-    pub kind: String,
-    /// How many such events.
-    pub count: usize,
-    /// Points subtracted.
-    pub points: i64,
-}
-
-/// The score of a run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ScoreReport {
-    /// Items minus penalties, never below zero.
-    pub points: i64,
-    /// Sum of the items' points.
-    pub max: i64,
-    /// Each item.
-    pub items: Vec<ItemScore>,
-    /// Each penalty kind.
-    pub penalties: Vec<PenaltyScore>,
 }
 
 impl World {

@@ -1,4 +1,5 @@
-//! The robot interface on Zenoh (messages in `interfaces::robot`, keys in `interfaces::Keys`).
+//! The robot interface on Zenoh: every key and its message types come from the table of
+//! `interfaces::topics`.
 //!
 //! Queryables: `robot/cmd/{base,torso,head,arm,gripper,compliance,stop,pour}` (reply with a
 //! [`CommandResult`] when the motion ends), `robot/camera/trigger` (renders one frame now),
@@ -20,17 +21,15 @@ use std::time::Duration;
 
 use interfaces::zenoh::sample::SampleKind;
 
+use interfaces::topics::{self, DeclareError, TopicPublisher};
 use interfaces::zenoh::Session;
-use interfaces::zenoh::pubsub::Publisher;
 use interfaces::{
-    ArmCommand, BaseCommand, CameraTrigger, CommandResult, ComplianceCommand, DepthFrame,
-    GripperCommand, HeadCommand, Keys, OperatorMessage, PourCommand, RobotState, Service,
-    StopCause, StopCommand, TorsoCommand, WorldEvent, codec,
+    CameraTrigger, CommandResult, DepthFrame, Keys, OperatorMessage, RobotState, Service,
+    StopCause, WorldEvent, codec,
 };
-use serde::de::{DeserializeOwned, IgnoredAny};
+use serde::de::DeserializeOwned;
 
 use crate::realtime::{CommandFn, MOTION_TICK, RunningCommand, Started, Watchdog};
-use crate::score::ScoreReport;
 use crate::simulation::Simulation;
 
 /// How long a stop waits for the caller of the stopped command to take its reply.
@@ -63,17 +62,12 @@ pub enum ServiceError {
     /// A queryable could not be declared.
     #[error(transparent)]
     Serve(#[from] interfaces::ServeError),
-    /// A subscriber could not be declared.
-    #[error("cannot declare subscriber `{key}`: {message}")]
-    Subscriber {
-        /// The key expression.
-        key: String,
-        /// Zenoh's message.
-        message: String,
-    },
-    /// A publisher could not be declared.
-    #[error("cannot declare publisher `{key}`: {message}")]
-    Publisher {
+    /// A publisher or a subscriber of a topic could not be declared.
+    #[error(transparent)]
+    Declare(#[from] DeclareError),
+    /// The liveliness subscriber of the executive's token could not be declared.
+    #[error("cannot declare the liveliness subscriber of `{key}`: {message}")]
+    Liveliness {
         /// The key expression.
         key: String,
         /// Zenoh's message.
@@ -89,8 +83,8 @@ struct Shared {
     /// The clock's speed in real-time mode; `None` in instant mode.
     realtime_speed: Option<f64>,
     events_sent: Mutex<usize>,
-    state_pub: Publisher<'static>,
-    events_pub: Publisher<'static>,
+    state_pub: TopicPublisher<RobotState>,
+    events_pub: TopicPublisher<WorldEvent>,
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -118,14 +112,9 @@ impl Shared {
 }
 
 /// Publishes `value`; a frame's depth and colour go out without being copied.
-async fn put<T: serde::Serialize>(publisher: &Publisher<'static>, value: &T) {
-    match codec::encode_zbytes(value) {
-        Ok(bytes) => {
-            if let Err(e) = publisher.put(bytes).await {
-                tracing::warn!(key = %publisher.key_expr(), error = %e, "cannot publish");
-            }
-        }
-        Err(e) => tracing::warn!(error = %e, "cannot encode"),
+async fn put<T: serde::Serialize>(publisher: &TopicPublisher<T>, value: &T) {
+    if let Err(e) = publisher.put(value).await {
+        tracing::warn!(error = %e, "cannot publish");
     }
 }
 
@@ -171,7 +160,8 @@ impl SimService {
 /// real-time mode: over its duration, see [`realtime_command`]).
 async fn command<Req>(
     session: &Session,
-    key: String,
+    keys: &Keys,
+    command: topics::Service<Req, CommandResult>,
     shared: &Arc<Shared>,
     run: fn(&mut Simulation, &Req) -> CommandResult,
 ) -> Result<Service, ServiceError>
@@ -179,32 +169,33 @@ where
     Req: DeserializeOwned + Send + 'static,
 {
     let shared = shared.clone();
-    let preempt = if key.ends_with("/stop") {
+    let preempt = if command.suffix() == topics::STOP_COMMAND.suffix() {
         StopCause::StopCommand
     } else {
         StopCause::NewerCommand
     };
-    let service = interfaces::serve(session, &key, move |req: Req| {
-        let shared = shared.clone();
-        async move {
-            if let Some(speed) = shared.realtime_speed {
-                let run: CommandFn = Box::new(move |sim| run(sim, &req));
-                return realtime_command(shared, speed, preempt, run).await;
+    let service = command
+        .serve(session, keys, move |req: Req| {
+            let shared = shared.clone();
+            async move {
+                if let Some(speed) = shared.realtime_speed {
+                    let run: CommandFn = Box::new(move |sim| run(sim, &req));
+                    return realtime_command(shared, speed, preempt, run).await;
+                }
+                let worker = shared.clone();
+                let (result, events) = tokio::task::spawn_blocking(move || {
+                    let mut sim = lock(&worker.sim);
+                    let result = run(&mut sim, &req);
+                    let events = worker.drain_events(&sim);
+                    (result, events)
+                })
+                .await
+                .map_err(|e| format!("the simulator failed while executing the command: {e}"))?;
+                shared.publish(&result.state, events).await;
+                Ok::<CommandResult, String>(result)
             }
-            let worker = shared.clone();
-            let (result, events) = tokio::task::spawn_blocking(move || {
-                let mut sim = lock(&worker.sim);
-                let result = run(&mut sim, &req);
-                let events = worker.drain_events(&sim);
-                (result, events)
-            })
-            .await
-            .map_err(|e| format!("the simulator failed while executing the command: {e}"))?;
-            shared.publish(&result.state, events).await;
-            Ok::<CommandResult, String>(result)
-        }
-    })
-    .await?;
+        })
+        .await?;
     Ok(service)
 }
 
@@ -293,22 +284,13 @@ async fn watch_executive(
     keys: &Keys,
     shared: &Arc<Shared>,
 ) -> Result<Vec<interfaces::zenoh::pubsub::Subscriber<()>>, ServiceError> {
-    let failed = |key: &str, e: interfaces::zenoh::Error| ServiceError::Subscriber {
-        key: key.to_owned(),
-        message: e.to_string(),
-    };
-    let key = keys.executive_heartbeat();
     let s = shared.clone();
-    let beats = session
-        .declare_subscriber(key.clone())
-        .callback(move |sample| {
-            match codec::decode::<interfaces::Heartbeat>(&sample.payload().to_bytes()) {
-                Ok(_) => lock(&s.watchdog).beat(),
-                Err(e) => tracing::warn!(error = %e, "undecodable heartbeat ignored"),
-            }
+    let beats = topics::EXECUTIVE_HEARTBEAT
+        .subscribe(session, keys, move |beat| match beat {
+            Ok(_) => lock(&s.watchdog).beat(),
+            Err(e) => tracing::warn!(error = %e, "undecodable heartbeat ignored"),
         })
-        .await
-        .map_err(|e| failed(&key, e))?;
+        .await?;
     let key = keys.executive_alive();
     let s = shared.clone();
     let tokens = session
@@ -320,7 +302,10 @@ async fn watch_executive(
             }
         })
         .await
-        .map_err(|e| failed(&key, e))?;
+        .map_err(|e| ServiceError::Liveliness {
+            key: key.clone(),
+            message: e.to_string(),
+        })?;
     Ok(vec![beats, tokens])
 }
 
@@ -341,18 +326,9 @@ pub async fn serve_with(
     sim: Simulation,
     options: ServeOptions,
 ) -> Result<SimService, ServiceError> {
-    let publisher = |key: String| async move {
-        session
-            .declare_publisher(key.clone())
-            .await
-            .map_err(|e| ServiceError::Publisher {
-                key,
-                message: e.to_string(),
-            })
-    };
-    let state_pub = publisher(keys.robot_state()).await?;
-    let events_pub = publisher(keys.world_events()).await?;
-    let depth_pub = publisher(keys.camera_depth()).await?;
+    let state_pub = topics::ROBOT_STATE.publisher(session, keys).await?;
+    let events_pub = topics::WORLD_EVENTS.publisher(session, keys).await?;
+    let depth_pub = topics::CAMERA_DEPTH.publisher(session, keys).await?;
     let topics = sim.operator.asked_topics();
     let realtime_speed = sim
         .is_realtime()
@@ -397,27 +373,63 @@ async fn command_services(
     shared: &Arc<Shared>,
 ) -> Result<Vec<Service>, ServiceError> {
     Ok(vec![
-        command::<BaseCommand>(session, keys.robot_cmd("base"), shared, Simulation::base).await?,
-        command::<TorsoCommand>(session, keys.robot_cmd("torso"), shared, Simulation::torso)
-            .await?,
-        command::<HeadCommand>(session, keys.robot_cmd("head"), shared, Simulation::head).await?,
-        command::<ArmCommand>(session, keys.robot_cmd("arm"), shared, Simulation::arm).await?,
-        command::<GripperCommand>(
+        command(
             session,
-            keys.robot_cmd("gripper"),
+            keys,
+            topics::BASE_COMMAND,
+            shared,
+            Simulation::base,
+        )
+        .await?,
+        command(
+            session,
+            keys,
+            topics::TORSO_COMMAND,
+            shared,
+            Simulation::torso,
+        )
+        .await?,
+        command(
+            session,
+            keys,
+            topics::HEAD_COMMAND,
+            shared,
+            Simulation::head,
+        )
+        .await?,
+        command(session, keys, topics::ARM_COMMAND, shared, Simulation::arm).await?,
+        command(
+            session,
+            keys,
+            topics::GRIPPER_COMMAND,
             shared,
             Simulation::gripper,
         )
         .await?,
-        command::<ComplianceCommand>(
+        command(
             session,
-            keys.robot_cmd("compliance"),
+            keys,
+            topics::COMPLIANCE_COMMAND,
             shared,
             Simulation::compliance,
         )
         .await?,
-        command::<StopCommand>(session, keys.robot_cmd("stop"), shared, Simulation::stop).await?,
-        command::<PourCommand>(session, keys.robot_cmd("pour"), shared, Simulation::pour).await?,
+        command(
+            session,
+            keys,
+            topics::STOP_COMMAND,
+            shared,
+            Simulation::stop,
+        )
+        .await?,
+        command(
+            session,
+            keys,
+            topics::POUR_COMMAND,
+            shared,
+            Simulation::pour,
+        )
+        .await?,
     ])
 }
 
@@ -430,34 +442,35 @@ async fn query_services(
 ) -> Result<Vec<Service>, ServiceError> {
     let s = shared.clone();
     let mut services = vec![
-        interfaces::serve(session, &keys.robot_state_query(), move |_: IgnoredAny| {
-            let s = s.clone();
-            async move {
-                let mut sim = lock(&s.sim);
-                sim.tick();
-                Ok::<RobotState, String>(sim.state())
-            }
-        })
-        .await?,
+        topics::ROBOT_STATE_QUERY
+            .serve_any_request(session, keys, move || {
+                let s = s.clone();
+                async move {
+                    let mut sim = lock(&s.sim);
+                    sim.tick();
+                    Ok::<RobotState, String>(sim.state())
+                }
+            })
+            .await?,
     ];
     let s = shared.clone();
     services.push(
-        interfaces::serve(session, &keys.sim_score(), move |_: IgnoredAny| {
-            let s = s.clone();
-            async move {
-                let mut sim = lock(&s.sim);
-                sim.tick();
-                Ok::<ScoreReport, String>(sim.score())
-            }
-        })
-        .await?,
+        topics::SIM_SCORE
+            .serve_any_request(session, keys, move || {
+                let s = s.clone();
+                async move {
+                    let mut sim = lock(&s.sim);
+                    sim.tick();
+                    Ok::<_, String>(sim.score())
+                }
+            })
+            .await?,
     );
     let s = shared.clone();
     services.push(
-        interfaces::serve(session, &keys.camera_trigger(), move |t: CameraTrigger| {
-            trigger(s.clone(), t)
-        })
-        .await?,
+        topics::CAMERA_TRIGGER
+            .serve(session, keys, move |t: CameraTrigger| trigger(s.clone(), t))
+            .await?,
     );
     for topic in topics {
         let s = shared.clone();
@@ -501,7 +514,12 @@ async fn trigger(shared: Arc<Shared>, t: CameraTrigger) -> Result<DepthFrame, St
 
 /// Streams depth frames at the simulated camera rate while someone subscribes, the state at the
 /// same rate, and the timed operator messages.
-async fn stream(session: Session, keys: Keys, shared: Arc<Shared>, depth_pub: Publisher<'static>) {
+async fn stream(
+    session: Session,
+    keys: Keys,
+    shared: Arc<Shared>,
+    depth_pub: TopicPublisher<DepthFrame>,
+) {
     let (rate, speed) = {
         let sim = lock(&shared.sim);
         (sim.settings().camera_rate_hz, sim.clock().speed())
@@ -542,12 +560,7 @@ async fn stream(session: Session, keys: Keys, shared: Arc<Shared>, depth_pub: Pu
         }
         last_frame_s = now;
         shared.publish(&state, events).await;
-        let watched = depth_pub
-            .matching_status()
-            .await
-            .map(|m| m.matching())
-            .unwrap_or(false);
-        if !watched {
+        if !depth_pub.is_watched().await {
             continue;
         }
         let worker = shared.clone();

@@ -4,7 +4,7 @@
 //! the heartbeats stop (the process was killed, hangs, or lost its connection).
 
 use interfaces::zenoh::Session;
-use interfaces::{HEARTBEAT_PERIOD, Heartbeat, Keys, codec};
+use interfaces::{HEARTBEAT_PERIOD, Heartbeat, Keys, topics};
 
 use crate::error::SkillError;
 
@@ -20,12 +20,10 @@ impl Heartbeats {
     /// # Errors
     /// The publisher cannot be declared.
     pub async fn start(session: &Session, keys: &Keys) -> Result<Heartbeats, SkillError> {
-        let key = keys.executive_heartbeat();
-        let publisher = session.declare_publisher(key.clone()).await.map_err(|e| {
-            SkillError::Task(format!(
-                "cannot declare the heartbeat publisher `{key}`: {e}"
-            ))
-        })?;
+        let publisher = topics::EXECUTIVE_HEARTBEAT
+            .publisher(session, keys)
+            .await
+            .map_err(|e| SkillError::Task(e.to_string()))?;
         let task = tokio::spawn(async move {
             let mut interval = tokio::time::interval(HEARTBEAT_PERIOD);
             interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -35,13 +33,8 @@ impl Heartbeats {
                     sequence,
                     period_s: HEARTBEAT_PERIOD.as_secs_f64(),
                 };
-                match codec::encode(&beat) {
-                    Ok(bytes) => {
-                        if let Err(e) = publisher.put(bytes).await {
-                            tracing::debug!(error = %e, "cannot publish a heartbeat");
-                        }
-                    }
-                    Err(e) => tracing::warn!(error = %e, "cannot encode a heartbeat"),
+                if let Err(e) = publisher.put(&beat).await {
+                    tracing::debug!(error = %e, "cannot publish a heartbeat");
                 }
             }
         });

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 
 use futures::future::BoxFuture;
 use interfaces::zenoh::pubsub::Subscriber;
-use interfaces::{CallError, RobotState, codec};
+use interfaces::{CallError, RobotState, topics};
 use tokio::sync::Notify;
 
 use crate::error::SkillError;
@@ -231,19 +231,16 @@ impl RobotClock {
             estimate: Mutex::new(ClockEstimate::waiting(Instant::now())),
             changed: Notify::new(),
         });
-        let inbox = shared.clone();
-        let subscriber = link
-            .session()
-            .declare_subscriber(key.clone())
-            .callback(move |sample| {
-                let Ok(state) = codec::decode_zbytes::<RobotState>(sample.payload()) else {
-                    tracing::debug!(key = %sample.key_expr(), "undecodable robot state ignored");
-                    return;
-                };
-                take_stamp(&inbox, sample.key_expr().as_str(), state.stamp_s);
+        let (inbox, published) = (shared.clone(), key.clone());
+        let subscriber = topics::ROBOT_STATE
+            .subscribe(link.session(), link.keys(), move |state| match state {
+                Ok(state) => take_stamp(&inbox, &published, state.stamp_s),
+                Err(e) => {
+                    tracing::debug!(key = %published, error = %e, "undecodable robot state ignored")
+                }
             })
             .await
-            .map_err(|e| SkillError::Task(format!("cannot subscribe to `{key}`: {e}")))?;
+            .map_err(|e| SkillError::Task(e.to_string()))?;
         let first = first_state(link).await?;
         take_stamp(&shared, &key, first.stamp_s);
         Ok(RobotClock {

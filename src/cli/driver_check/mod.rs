@@ -22,18 +22,6 @@ use clauses::{CLAUSES, Clause, Verdict};
 use preemption::Timing;
 use probe::Probe;
 
-/// Every command key of the robot interface.
-pub const COMMANDS: [&str; 8] = [
-    "base",
-    "torso",
-    "head",
-    "arm",
-    "gripper",
-    "compliance",
-    "stop",
-    "pour",
-];
-
 /// Arguments of `mantis driver-check`.
 #[derive(Debug, clap::Args)]
 pub struct Args {

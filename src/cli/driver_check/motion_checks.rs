@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use interfaces::{
     Arm, ArmCommand, BaseCommand, BaseTarget, CommandOutcome, CommandResult, ComplianceCommand,
     GripperAction, GripperCommand, Guard, HeadCommand, IrSensor, OrientationChange, Pose, Pose2,
-    RobotState, TorsoCommand, service,
+    RobotState, TorsoCommand, service, topics,
 };
 
 use super::clauses::Checked;
@@ -152,7 +152,11 @@ pub async fn state_query(probe: &Probe) -> Checked {
 /// D4: a liveliness token on the state query and every command key.
 pub async fn liveliness(probe: &Probe) -> Checked {
     let mut keys = vec![probe.keys.robot_state_query()];
-    keys.extend(super::COMMANDS.iter().map(|c| probe.keys.robot_cmd(c)));
+    keys.extend(
+        topics::COMMANDS
+            .iter()
+            .map(|(suffix, _)| topics::key(&probe.keys, suffix)),
+    );
     let mut missing = Vec::new();
     for key in &keys {
         if !service::is_alive(&probe.session, key, Duration::from_secs(1)).await {
@@ -203,7 +207,7 @@ pub async fn head(probe: &Probe) -> Checked {
         pan_rad: pan,
         tilt_rad: before.head_tilt_rad,
     };
-    let r = probe.command("head", &cmd).await?;
+    let r = probe.command(topics::HEAD_COMMAND, &cmd).await?;
     reached("cmd/head", &r)?;
     near("head_pan_rad", r.state.head_pan_rad, pan, JOINT_TOLERANCE)?;
     near(
@@ -229,7 +233,7 @@ pub async fn torso(probe: &Probe) -> Checked {
     let lift = before.torso_lift_m + step;
     let r = probe
         .command(
-            "torso",
+            topics::TORSO_COMMAND,
             &TorsoCommand {
                 lift_m: Some(lift),
                 yaw_rad: None,
@@ -285,7 +289,10 @@ pub async fn arm(probe: &Probe) -> Checked {
     let mut detail = Vec::new();
     for (what, target) in [("up", raised(start, 0.05)), ("back down", start)] {
         let r = probe
-            .command("arm", &arm_to(Arm::Right, target, 0.1, vec![]))
+            .command(
+                topics::ARM_COMMAND,
+                &arm_to(Arm::Right, target, 0.1, vec![]),
+            )
             .await?;
         reached(&format!("cmd/arm {what}"), &r)?;
         let reached_at = r.state.right.ee_pose.position;
@@ -315,7 +322,7 @@ pub async fn gripper(probe: &Probe) -> Checked {
     for width_m in [0.05, 0.08] {
         let r = probe
             .command(
-                "gripper",
+                topics::GRIPPER_COMMAND,
                 &GripperCommand {
                     arm: Arm::Right,
                     action: GripperAction::Open { width_m },
@@ -339,7 +346,7 @@ pub async fn compliance(probe: &Probe) -> Checked {
     for axes in [[false, false, true], [false; 3]] {
         let r = probe
             .command(
-                "compliance",
+                topics::COMPLIANCE_COMMAND,
                 &ComplianceCommand {
                     arm: Arm::Right,
                     axes,
@@ -365,7 +372,7 @@ pub async fn base(probe: &Probe) -> Checked {
         let start = probe.state().await?.t_map_base;
         let r = probe
             .command(
-                "base",
+                topics::BASE_COMMAND,
                 &BaseCommand {
                     target: BaseTarget::Relative(Pose2::new(dx, 0.0, 0.0)),
                     max_speed_mps: Some(0.1),
@@ -401,7 +408,7 @@ pub async fn refusals(probe: &Probe) -> Checked {
             "pan_rad",
             probe
                 .command(
-                    "head",
+                    topics::HEAD_COMMAND,
                     &HeadCommand {
                         pan_rad: 100.0,
                         tilt_rad: before.head_tilt_rad,
@@ -414,7 +421,7 @@ pub async fn refusals(probe: &Probe) -> Checked {
             "lift_m",
             probe
                 .command(
-                    "torso",
+                    topics::TORSO_COMMAND,
                     &TorsoCommand {
                         lift_m: Some(100.0),
                         yaw_rad: None,
@@ -427,7 +434,7 @@ pub async fn refusals(probe: &Probe) -> Checked {
             "speed_mps",
             probe
                 .command(
-                    "arm",
+                    topics::ARM_COMMAND,
                     &arm_to(
                         Arm::Right,
                         raised(before.right.ee_pose, 0.01),
@@ -442,7 +449,7 @@ pub async fn refusals(probe: &Probe) -> Checked {
             "width_m",
             probe
                 .command(
-                    "gripper",
+                    topics::GRIPPER_COMMAND,
                     &GripperCommand {
                         arm: Arm::Right,
                         action: GripperAction::Open { width_m: 10.0 },
@@ -455,7 +462,7 @@ pub async fn refusals(probe: &Probe) -> Checked {
             "max_speed_mps",
             probe
                 .command(
-                    "base",
+                    topics::BASE_COMMAND,
                     &BaseCommand {
                         target: BaseTarget::Relative(Pose2::new(0.01, 0.0, 0.0)),
                         max_speed_mps: Some(100.0),
@@ -522,17 +529,24 @@ pub fn moved_by(a: &RobotState, b: &RobotState) -> f64 {
 /// D12: requests that are not the command's message get an error reply, and the driver
 /// keeps serving.
 pub async fn malformed_requests(probe: &Probe) -> Checked {
-    let cases: [(&str, Vec<u8>, &str); 3] = [
-        ("head", vec![0xff, 0x00, 0x13], "bytes that are not CBOR"),
-        ("arm", vec![0xa0], "an empty map (no fields)"),
+    let cases: [(String, Vec<u8>, &str); 3] = [
         (
-            "gripper",
+            topics::HEAD_COMMAND.key(&probe.keys),
+            vec![0xff, 0x00, 0x13],
+            "bytes that are not CBOR",
+        ),
+        (
+            topics::ARM_COMMAND.key(&probe.keys),
+            vec![0xa0],
+            "an empty map (no fields)",
+        ),
+        (
+            topics::GRIPPER_COMMAND.key(&probe.keys),
             interfaces::codec::encode(&"open wide").map_err(|e| e.to_string())?,
             "a string",
         ),
     ];
-    for (command, payload, what) in cases {
-        let key = probe.keys.robot_cmd(command);
+    for (key, payload, what) in cases {
         match service::call_raw(&probe.session, &key, payload, QUERY_TIMEOUT).await {
             Err(
                 interfaces::CallError::BadRequest { .. } | interfaces::CallError::Service { .. },
@@ -564,11 +578,11 @@ pub async fn guarded_move(probe: &Probe) -> Checked {
             lift_m: Some(before.torso_lift_m),
             yaw_rad: None,
         };
-        let r = probe.command("torso", &torso).await?;
+        let r = probe.command(topics::TORSO_COMMAND, &torso).await?;
         reached("cmd/torso back", &r)?;
         let r = probe
             .command(
-                "arm",
+                topics::ARM_COMMAND,
                 &arm_to(Arm::Right, before.right.ee_pose, 0.2, vec![]),
             )
             .await?;
@@ -583,7 +597,7 @@ pub async fn guarded_move(probe: &Probe) -> Checked {
 async fn guarded_move_from(probe: &Probe) -> Checked {
     let down = probe
         .command(
-            "torso",
+            topics::TORSO_COMMAND,
             &TorsoCommand {
                 lift_m: Some(0.0),
                 yaw_rad: None,
@@ -596,7 +610,7 @@ async fn guarded_move_from(probe: &Probe) -> Checked {
     let [x, y, _] = hand.position;
     let level = Pose::from_xyz_rpy([x, y, hand.position[2]], 0.0, 0.0, yaw);
     let r = probe
-        .command("arm", &arm_to(Arm::Right, level, 0.2, vec![]))
+        .command(topics::ARM_COMMAND, &arm_to(Arm::Right, level, 0.2, vec![]))
         .await?;
     reached(
         "cmd/arm levelling the gripper (before the guarded move)",
@@ -608,7 +622,10 @@ async fn guarded_move_from(probe: &Probe) -> Checked {
         below_m: GUARD_BELOW_M,
     };
     let r = probe
-        .command("arm", &arm_to(Arm::Right, target, 0.1, vec![guard]))
+        .command(
+            topics::ARM_COMMAND,
+            &arm_to(Arm::Right, target, 0.1, vec![guard]),
+        )
         .await?;
     match r.outcome {
         CommandOutcome::Guarded { sensor, reading_m }

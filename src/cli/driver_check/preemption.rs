@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use interfaces::{
     Arm, CommandOutcome, CommandResult, HeadCommand, MIN_MOVING_STATE_RATE_HZ, Pose, StopCause,
-    StopCommand,
+    StopCommand, topics,
 };
 
 use super::clauses::Checked;
@@ -77,7 +77,7 @@ async fn start_slow_move(
     slow: &SlowMove,
 ) -> Result<tokio::task::JoinHandle<Replied>, String> {
     let sent = Instant::now();
-    let running = probe.command_in_background("arm", slow.command());
+    let running = probe.command_in_background(topics::ARM_COMMAND, slow.command());
     tokio::time::sleep(INTERRUPT_AFTER).await;
     if running.is_finished() {
         let (result, at) = running
@@ -134,7 +134,7 @@ pub async fn stop_preempts(probe: &Probe, timing: Timing) -> (Checked, Checked) 
     };
     let stop_sent = Instant::now();
     let rate = moving_rate(&log.between(moving_from, stop_sent), &slow);
-    let stop = probe.command("stop", &StopCommand {}).await;
+    let stop = probe.command(topics::STOP_COMMAND, &StopCommand {}).await;
     let stopped = async {
         let (moving, moving_at) = reply_of(running).await?;
         stopped_by(&moving, StopCause::StopCommand)?;
@@ -220,7 +220,7 @@ pub async fn newer_command_preempts(probe: &Probe) -> Checked {
     let pan = if head.abs() > 0.1 { 0.0 } else { 0.2 };
     let newer = probe
         .command(
-            "head",
+            topics::HEAD_COMMAND,
             &HeadCommand {
                 pan_rad: pan,
                 tilt_rad: probe.state().await?.head_tilt_rad,
@@ -329,7 +329,7 @@ fn within_watchdog(latency: Duration, timing: Timing, since: &str) -> Checked {
 /// Puts the right gripper back at `pose` after the preemption clauses.
 pub async fn restore_arm(probe: &Probe, pose: Pose) -> Result<(), String> {
     let r = probe
-        .command("arm", &arm_to(Arm::Right, pose, 0.2, vec![]))
+        .command(topics::ARM_COMMAND, &arm_to(Arm::Right, pose, 0.2, vec![]))
         .await?;
     if r.outcome.is_reached() {
         Ok(())

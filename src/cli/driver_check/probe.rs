@@ -5,9 +5,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
+use interfaces::topics::{self, TopicPublisher};
 use interfaces::zenoh::Session;
 use interfaces::zenoh::pubsub::Subscriber;
-use interfaces::{CallError, CommandResult, Heartbeat, Keys, RobotState, codec, service};
+use interfaces::{CallError, CommandResult, Heartbeat, Keys, RobotState};
 use serde::Serialize;
 
 /// A published state as it arrived: when, and the state or why it did not decode.
@@ -31,60 +32,51 @@ pub struct Probe {
 }
 
 impl Probe {
-    /// Sends `cmd` on `robot/cmd/<name>` and waits for its reply.
-    pub async fn command<C: Serialize + ?Sized>(
+    /// Sends `cmd` on its command key (`robot/cmd/<name>`) and waits for its reply.
+    pub async fn command<C: Serialize>(
         &self,
-        name: &str,
+        command: topics::Service<C, CommandResult>,
         cmd: &C,
     ) -> Result<CommandResult, String> {
-        let key = self.keys.robot_cmd(name);
-        service::call(&self.session, &key, cmd, self.command_timeout)
+        command
+            .call(&self.session, &self.keys, cmd, self.command_timeout)
             .await
             .map_err(|e| call_failure(&e))
     }
 
-    /// Sends `cmd` on `robot/cmd/<name>` in a task of its own: the reply and when it came.
+    /// Sends `cmd` on its command key in a task of its own: the reply and when it came.
     pub fn command_in_background<C: Serialize + Send + Sync + 'static>(
         &self,
-        name: &'static str,
+        command: topics::Service<C, CommandResult>,
         cmd: C,
     ) -> tokio::task::JoinHandle<Replied> {
         let probe = self.clone();
         tokio::spawn(async move {
-            let result = probe.command(name, &cmd).await;
+            let result = probe.command(command, &cmd).await;
             (result, Instant::now())
         })
     }
 
     /// The state, asked on `robot/state/query`.
     pub async fn state(&self) -> Result<RobotState, String> {
-        service::call(
-            &self.session,
-            &self.keys.robot_state_query(),
-            &(),
-            QUERY_TIMEOUT,
-        )
-        .await
-        .map_err(|e| call_failure(&e))
+        topics::ROBOT_STATE_QUERY
+            .call(&self.session, &self.keys, &(), QUERY_TIMEOUT)
+            .await
+            .map_err(|e| call_failure(&e))
     }
 
     /// Starts collecting the states published on `robot/state`.
     pub async fn states(&self) -> Result<StateLog, String> {
         let samples = Arc::new(Mutex::new(Vec::new()));
         let sink = samples.clone();
-        let key = self.keys.robot_state();
-        let subscriber = self
-            .session
-            .declare_subscriber(key.clone())
-            .callback(move |sample| {
-                let decoded =
-                    codec::decode_zbytes::<RobotState>(sample.payload()).map_err(|e| e.to_string());
+        let subscriber = topics::ROBOT_STATE
+            .subscribe(&self.session, &self.keys, move |decoded| {
                 sink.lock()
                     .unwrap_or_else(PoisonError::into_inner)
-                    .push((Instant::now(), decoded));
+                    .push((Instant::now(), decoded.map_err(|e| e.to_string())));
             })
             .await
-            .map_err(|e| format!("cannot subscribe to `{key}`: {e}"))?;
+            .map_err(|e| e.to_string())?;
         Ok(StateLog {
             samples,
             _subscriber: subscriber,
@@ -96,9 +88,17 @@ impl Probe {
     pub fn heartbeat(&self) -> HeartbeatTask {
         let running = Arc::new(AtomicBool::new(true));
         let last_sent = Arc::new(Mutex::new(None));
-        let (session, key) = (self.session.clone(), self.keys.executive_heartbeat());
+        let (session, keys) = (self.session.clone(), self.keys.clone());
         let (go_on, sent) = (running.clone(), last_sent.clone());
         let task = tokio::spawn(async move {
+            let publisher: TopicPublisher<Heartbeat> =
+                match topics::EXECUTIVE_HEARTBEAT.publisher(&session, &keys).await {
+                    Ok(p) => p,
+                    Err(e) => {
+                        tracing::warn!(error = %e, "no heartbeats");
+                        return;
+                    }
+                };
             let period = interfaces::HEARTBEAT_PERIOD;
             let mut interval = tokio::time::interval(period);
             let mut sequence = 0;
@@ -109,9 +109,7 @@ impl Probe {
                     period_s: period.as_secs_f64(),
                 };
                 sequence += 1;
-                if let Ok(bytes) = codec::encode(&beat)
-                    && session.put(&key, bytes).await.is_ok()
-                {
+                if publisher.put(&beat).await.is_ok() {
                     *sent.lock().unwrap_or_else(PoisonError::into_inner) = Some(Instant::now());
                 }
             }
