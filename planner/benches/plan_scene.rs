@@ -1,5 +1,5 @@
-//! Grasp planning on a 5-object table scene seen by a 640x480 head camera: each object in
-//! turn is the target, every other point an obstacle (tens of thousands of points).
+//! Grasp planning on a 5-object table scene seen by the simulator's 640x480 head camera: each
+//! object in turn is the target, every other point an obstacle (tens of thousands of points).
 //!
 //! `cargo bench -p planner --bench plan_scene -- --warm-up-time 1 --measurement-time 3`
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
@@ -10,7 +10,7 @@ mod fixture;
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use fixture::{Camera, Item, TABLE_Z_M, block, can, capture, table_ii_object};
+use fixture::{Item, TABLE_Z_M, block, can, capture, head_camera, table_ii_object};
 use interfaces::RobotGeometry;
 use planner::{PlannerOptions, plan};
 
@@ -26,7 +26,7 @@ fn five_objects() -> Vec<Item> {
 
 fn bench(c: &mut Criterion) {
     let items = five_objects();
-    let clouds = capture(&items, &Camera::kinect_in_head(), 42);
+    let clouds = capture(&items, &head_camera(), 42);
     let geometry = RobotGeometry::cosero();
     let opts = PlannerOptions::default();
     let mut group = c.benchmark_group("plan_5_object_scene_640x480");

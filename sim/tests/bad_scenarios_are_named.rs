@@ -217,3 +217,43 @@ fn example_scenarios_load_and_build() {
     let e = Scenario::load(&dir.join("missing.toml")).unwrap_err();
     assert!(e.to_string().contains("missing.toml"), "{e}");
 }
+
+/// A compound shape's parts are checked like shapes, and a compound inside a compound is
+/// refused by the part's field.
+#[test]
+fn bad_compound_parts_are_named() {
+    let mug = |parts: &str| {
+        format!(
+            "{}[[object]]\nname = \"mug\"\nshape = {{ compound = {{ parts = [{parts}] }} }}\nmass_kg = 0.3\ncolour = [1, 2, 3]\non = \"table\"\nplacement = {{ fixed = {{ x_m = 0.6, y_m = 0.0 }} }}\n",
+            common::TABLE
+        )
+    };
+    let body =
+        "{ shape = { cylinder = { radius_m = 0.04, height_m = 0.1 } }, at_m = [0, 0, 0.05] }";
+    assert!(parse(&mug(body)).is_ok());
+    let e = parse(&mug("")).unwrap_err().to_string();
+    assert!(
+        e.contains("object[mug].shape.compound.parts") && e.contains("1 to 16 parts"),
+        "{e}"
+    );
+    let thin = "{ shape = { box = { size_m = [0.025, 0.001, 0.06] } }, at_m = [0.05, 0, 0.05] }";
+    let e = parse(&mug(&format!("{body}, {thin}")))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("object[mug].shape.compound.parts[1].shape.box.size_m[1]"),
+        "{e}"
+    );
+    let nested = format!("{{ shape = {{ compound = {{ parts = [{body}] }} }}, at_m = [0, 0, 0] }}");
+    let e = parse(&mug(&nested)).unwrap_err().to_string();
+    assert!(
+        e.contains("object[mug].shape.compound.parts[0].shape") && e.contains("do not nest"),
+        "{e}"
+    );
+    let far = body.replace("at_m = [0, 0, 0.05]", "at_m = [0, 2, 0.05]");
+    let e = parse(&mug(&far)).unwrap_err().to_string();
+    assert!(
+        e.contains("object[mug].shape.compound.parts[0].at_m[1]") && e.contains("-1 to 1"),
+        "{e}"
+    );
+}

@@ -291,6 +291,29 @@ pub enum ShapeSpec {
         /// At least four points not in one plane, metres.
         points_m: Vec<[f64; 3]>,
     },
+    /// Shapes joined into one rigid body (a mug with its handle, a banana of tilted capsules).
+    /// Unlike the others it is not recentred: the object's origin is where the parts' offsets
+    /// start (a mug's axis, say), and its lowest point rests on the support.
+    Compound {
+        /// One to [`MAX_COMPOUND_PARTS`] parts, none itself a compound.
+        parts: Vec<PartSpec>,
+    },
+}
+
+/// Most parts a compound shape may have.
+pub const MAX_COMPOUND_PARTS: usize = 16;
+
+/// One part of a compound shape: a shape placed in the object's frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartSpec {
+    /// The part's shape, in its own frame (origin at the centre of its bounding box).
+    pub shape: ShapeSpec,
+    /// Where the part's origin is in the object's frame, metres.
+    pub at_m: [f64; 3],
+    /// The part's roll, pitch and yaw in the object's frame (applied z·y·x), degrees.
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
 }
 
 /// Where a body goes.

@@ -3,7 +3,8 @@
 use std::collections::BTreeSet;
 
 use super::schema::{
-    ContainerShapeSpec, FurnitureKind, PlacementSpec, PredicateSpec, ScenarioFile, ShapeSpec,
+    ContainerShapeSpec, FurnitureKind, MAX_COMPOUND_PARTS, PartSpec, PlacementSpec, PredicateSpec,
+    ScenarioFile, ShapeSpec,
 };
 
 /// Lowest and highest table or shelf top the robot's torso lift serves, metres.
@@ -433,6 +434,7 @@ fn check_shape(entry: &str, p: &str, s: &ShapeSpec) -> Check {
                 ("capsule.length_m".into(), *length_m, 0.0, 2.0),
             ]
         }
+        ShapeSpec::Compound { parts } => return check_compound(entry, p, parts),
         ShapeSpec::ConvexHull { points_m } => {
             if points_m.len() < 4 {
                 let n = format!("{} points", points_m.len());
@@ -454,6 +456,44 @@ fn check_shape(entry: &str, p: &str, s: &ShapeSpec) -> Check {
     };
     for (field, v, lo, hi) in ranges {
         in_range(e, format!("{p}.shape.{field}"), v, lo, hi)?;
+    }
+    Ok(())
+}
+
+/// A compound's parts: one to [`MAX_COMPOUND_PARTS`], none a compound, each a valid shape
+/// within a metre of the origin.
+fn check_compound(entry: &str, p: &str, parts: &[PartSpec]) -> Check {
+    let e = Some(entry);
+    let field = format!("{p}.shape.compound.parts");
+    if parts.is_empty() || parts.len() > MAX_COMPOUND_PARTS {
+        return Err(fail(
+            e,
+            field,
+            format!("{} parts", parts.len()),
+            &format!("1 to {MAX_COMPOUND_PARTS} parts"),
+        ));
+    }
+    for (i, part) in parts.iter().enumerate() {
+        let at = format!("{field}[{i}]");
+        if matches!(part.shape, ShapeSpec::Compound { .. }) {
+            return Err(fail(
+                e,
+                format!("{at}.shape"),
+                "a compound",
+                "a box, cylinder, sphere, capsule or convex hull (compounds do not nest)",
+            ));
+        }
+        check_shape(entry, &at, &part.shape)?;
+        for k in 0..3 {
+            in_range(e, format!("{at}.at_m[{k}]"), part.at_m[k], -1.0, 1.0)?;
+            in_range(
+                e,
+                format!("{at}.rpy_deg[{k}]"),
+                part.rpy_deg[k],
+                -360.0,
+                360.0,
+            )?;
+        }
     }
     Ok(())
 }

@@ -7,6 +7,7 @@ use parry3d::shape::SharedShape;
 
 use super::WorldError;
 use super::body::{Opening, Part, Surface};
+use crate::convert::rotation_from_rpy;
 use crate::scenario::{ContainerShapeSpec, ContainerSpec, FurnitureKind, FurnitureSpec, ShapeSpec};
 
 fn part(shape: SharedShape, x: f32, y: f32, z: f32) -> Part {
@@ -24,10 +25,32 @@ fn upright_cylinder(half_height: f32, radius: f32, x: f32, y: f32, z: f32) -> Pa
     }
 }
 
-/// The parts of an object shape, centred on its bounding box.
+/// The parts of an object shape, centred on its bounding box (a compound: at its parts'
+/// offsets).
 pub fn object_parts(name: &str, shape: &ShapeSpec) -> Result<Vec<Part>, WorldError> {
     let f = |v: f64| v as f32;
     Ok(match shape {
+        ShapeSpec::Compound { parts } => {
+            let mut joined = Vec::new();
+            for p in parts {
+                if matches!(p.shape, ShapeSpec::Compound { .. }) {
+                    return Err(WorldError::Shape {
+                        body: name.to_owned(),
+                        message: "a part of `shape.compound` is itself a compound".to_owned(),
+                    });
+                }
+                let [roll, pitch, yaw] = p.rpy_deg.map(|d| f(d).to_radians());
+                let local = Iso::from_parts(
+                    Vector::new(f(p.at_m[0]), f(p.at_m[1]), f(p.at_m[2])),
+                    rotation_from_rpy(roll, pitch, yaw),
+                );
+                joined.extend(object_parts(name, &p.shape)?.into_iter().map(|q| Part {
+                    shape: q.shape,
+                    local: local * q.local,
+                }));
+            }
+            joined
+        }
         ShapeSpec::Box { size_m } => vec![part(
             SharedShape::cuboid(f(size_m[0]) / 2.0, f(size_m[1]) / 2.0, f(size_m[2]) / 2.0),
             0.0,
@@ -269,4 +292,53 @@ pub fn person_parts(height_m: f32) -> Vec<Part> {
             hand.z - 0.05,
         ),
     ]
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    fn aabb_of(parts: &[Part]) -> ([f32; 3], [f32; 3]) {
+        parts
+            .iter()
+            .fold(([f32::MAX; 3], [f32::MIN; 3]), |(lo, hi), p| {
+                let b = p.shape.compute_aabb(&p.local);
+                (
+                    [
+                        lo[0].min(b.mins.x),
+                        lo[1].min(b.mins.y),
+                        lo[2].min(b.mins.z),
+                    ],
+                    [
+                        hi[0].max(b.maxs.x),
+                        hi[1].max(b.maxs.y),
+                        hi[2].max(b.maxs.z),
+                    ],
+                )
+            })
+    }
+
+    #[test]
+    fn compound_parts_keep_their_offsets_and_turns() {
+        let shape = |toml_text: &str| -> ShapeSpec { toml::from_str(toml_text).unwrap() };
+        // A mug: its body on the origin, its handle 5 cm along +x; not recentred.
+        let mug = shape(
+            "compound = { parts = [\
+             { shape = { cylinder = { radius_m = 0.04, height_m = 0.1 } }, at_m = [0, 0, 0.05] },\
+             { shape = { box = { size_m = [0.02, 0.01, 0.06] } }, at_m = [0.05, 0, 0.05] }] }",
+        );
+        let (lo, hi) = aabb_of(&object_parts("mug", &mug).unwrap());
+        let near = |a: f32, b: f32| (a - b).abs() < 1e-4;
+        assert!(near(lo[0], -0.04) && near(hi[0], 0.06), "{lo:?} {hi:?}");
+        assert!(near(lo[2], 0.0) && near(hi[2], 0.1), "{lo:?} {hi:?}");
+        // A capsule 0.1 m long, r = 1 cm, pitched 90°: it stands along z.
+        let upright = shape(
+            "compound = { parts = [{ shape = { capsule = { radius_m = 0.01, length_m = 0.1 } }, \
+             at_m = [0, 0, 0.06], rpy_deg = [0, 90, 0] }] }",
+        );
+        let (lo, hi) = aabb_of(&object_parts("stick", &upright).unwrap());
+        assert!(near(lo[2], 0.0) && near(hi[2], 0.12), "{lo:?} {hi:?}");
+        assert!(near(hi[0] - lo[0], 0.02), "{lo:?} {hi:?}");
+    }
 }
