@@ -241,6 +241,15 @@ macro_rules! node_types {
     };
 }
 
+/// The most bytes a node's [`Behavior`] may take (four words on a 64-bit target): a state
+/// larger than that is boxed, so the tree's node arena stays small and ticks stay in cache.
+pub(crate) const MAX_BEHAVIOR_BYTES: usize = 32;
+
+const _: () = assert!(
+    std::mem::size_of::<Behavior>() <= MAX_BEHAVIOR_BYTES,
+    "a node type's state made `Behavior` larger than MAX_BEHAVIOR_BYTES: box it"
+);
+
 impl Behavior {
     /// What a node that could not be built does (the load reports why): fail.
     pub(crate) fn unbuilt() -> Self {
