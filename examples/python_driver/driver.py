@@ -199,6 +199,8 @@ class Motion:
         self.duration_s = max(duration_s, 0.0)
         self.at = at
         self.guards = guards
+        # The latest readings of each guard: it fires on the mean of its last `samples`.
+        self.windows = [[] for _ in guards]
         self.arm = arm
         self.started = time.monotonic()
 
@@ -304,10 +306,14 @@ class Robot:
             sensor = g.get("sensor") if isinstance(g, dict) else None
             if sensor not in ("tip_down", "tip_forward", "palm"):
                 raise BadRequest(f"guard sensor must be tip_down, tip_forward or palm: {g!r}")
-            guards.append((sensor, number(g, "below_m")))
+            samples = g.get("samples", 1)
+            if not isinstance(samples, int) or isinstance(samples, bool):
+                raise BadRequest(f"guard `samples` must be an integer: {g!r}")
+            guards.append((sensor, number(g, "below_m"), samples))
         refusal = within("arm speed_mps", speed, 1e-6, ARM_SPEED_MPS, "m/s")
-        for sensor, below in guards:
+        for sensor, below, samples in guards:
             refusal = refusal or within(f"guard {sensor} below_m", below, 0.0, IR_RANGE_M, "m")
+            refusal = refusal or within(f"guard {sensor} samples", samples, 1, 32, "")
         if not all(math.isfinite(v) for v in p1 + q1):
             refusal = refusal or "arm target pose must be finite"
         reach = math.dist(p1, shoulder(state, arm)) if not refusal else 0.0
@@ -414,9 +420,11 @@ class Robot:
         motion.at(s, self.state)
         if motion.guards:
             ir = ir_readings(self.state[motion.arm]["ee_pose"])
-            for sensor, below in motion.guards:
-                reading = ir[f"{sensor}_m"]
-                if reading < below:
+            for (sensor, below, samples), window in zip(motion.guards, motion.windows):
+                window.append(ir[f"{sensor}_m"])
+                del window[:-samples]
+                reading = sum(window) / len(window)
+                if len(window) == samples and reading < below:
                     self.end_motion({"guarded": {"sensor": sensor, "reading_m": reading}})
                     return
         if s >= 1.0:

@@ -58,7 +58,8 @@ pub use perception::{
 pub use robot::{
     ArmCommand, ArmState, BaseCommand, BaseTarget, CameraTrigger, CommandOutcome, CommandResult,
     ComplianceCommand, GripperAction, GripperCommand, Guard, HeadCommand, IrReadings, IrSensor,
-    OrientationChange, PourCommand, RobotState, StopCause, StopCommand, TorsoCommand,
+    OrientationChange, PourCommand, RobotState, StopCause, StopCommand, TIP_DOWN_IR_INSET_M,
+    TorsoCommand,
 };
 pub use robot_model::{
     Arm, ArmGeometry, GeometryError, GripperGeometry, RankingWeights, RobotGeometry,

@@ -6,6 +6,10 @@ use serde::{Deserialize, Serialize};
 use crate::geometry::{Pose, Pose2};
 use crate::robot_model::Arm;
 
+/// How far behind the finger tips the `tip_down` sensors sit on the fingers' lower edge,
+/// metres: a reading starts there, along the gripper's −z.
+pub const TIP_DOWN_IR_INSET_M: f64 = 0.01;
+
 /// The infrared distance sensors of one gripper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -172,13 +176,33 @@ pub enum OrientationChange {
     AtEnd,
 }
 
-/// Stop a move as soon as `sensor` reads below `below_m`.
+/// Stop a move as soon as `sensor` reads below `below_m`: with `samples` = 1 (the default) on
+/// one reading, with more on the mean of that many consecutive readings (a filter against the
+/// sensor's noise; the driver samples the sensor at its rate along the move).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Guard {
     /// The sensor to watch.
     pub sensor: IrSensor,
     /// Threshold, metres.
     pub below_m: f64,
+    /// How many consecutive readings are averaged before they are compared (1–32).
+    #[serde(default = "one_sample")]
+    pub samples: u32,
+}
+
+fn one_sample() -> u32 {
+    1
+}
+
+impl Guard {
+    /// A guard on one reading of `sensor`.
+    pub fn below(sensor: IrSensor, below_m: f64) -> Self {
+        Guard {
+            sensor,
+            below_m,
+            samples: 1,
+        }
+    }
 }
 
 /// `cmd/arm`: a linear move of the gripper to `target` (grasp frame, base frame).

@@ -446,7 +446,7 @@ proptest! {
             speed_mps: d,
             yaw,
             pitch,
-            guards: vec![Guard { sensor: s, below_m: d }],
+            guards: vec![Guard::below(s, d)],
         });
         round_trip(&GripperCommand { arm: a, action: GripperAction::Open { width_m: d } });
         round_trip(&GripperCommand { arm: a, action: GripperAction::Close });

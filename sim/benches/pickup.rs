@@ -70,6 +70,7 @@ fn pickup(sim: &mut Simulation) -> f64 {
         vec![Guard {
             sensor: IrSensor::TipForward,
             below_m: 0.02,
+            samples: 1,
         }],
     );
     let closed = sim.gripper(&GripperCommand {

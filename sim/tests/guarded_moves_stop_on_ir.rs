@@ -51,6 +51,7 @@ fn palm_guard_stops_the_approach_at_the_threshold() {
     let guard = Guard {
         sensor: IrSensor::Palm,
         below_m: 0.02,
+        samples: 1,
     };
     let r = common::arm_to(
         &mut sim,
@@ -90,6 +91,7 @@ fn finger_tip_guard_catches_a_misaligned_object_before_contact() {
     let guard = Guard {
         sensor: IrSensor::TipForward,
         below_m: 0.03,
+        samples: 1,
     };
     let r = common::arm_to(
         &mut sim,
@@ -137,6 +139,7 @@ fn guard_already_below_threshold_stops_at_once() {
     let guard = Guard {
         sensor: IrSensor::TipDown,
         below_m: 0.1,
+        samples: 1,
     };
     let r = common::arm_to(
         &mut sim,
@@ -165,6 +168,7 @@ fn out_of_limit_moves_are_refused_naming_the_limit() {
             vec![Guard {
                 sensor: IrSensor::Palm,
                 below_m: 0.5,
+                samples: 1,
             }],
         ),
         (

@@ -39,7 +39,7 @@ proptest! {
         let arm = if left { Arm::Left } else { Arm::Right };
         let mode = [OrientationChange::AtStart, OrientationChange::AlongLine, OrientationChange::AtEnd][pitch_mode];
         let target = Pose { position: [x, y, z], orientation: [a, b, c, d] };
-        let guards = vec![Guard { sensor: IrSensor::Palm, below_m: d }];
+        let guards = vec![Guard::below(IrSensor::Palm, d)];
         check(&sim.arm(&ArmCommand { arm, target, speed_mps: a, yaw: mode, pitch: mode, guards }));
         check(&sim.base(&BaseCommand { target: BaseTarget::Relative(Pose2::new(x, y, a)), max_speed_mps: Some(b) }));
         check(&sim.base(&BaseCommand { target: BaseTarget::Absolute(Pose2::new(z, c, d)), max_speed_mps: None }));

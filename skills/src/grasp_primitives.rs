@@ -6,6 +6,12 @@
 //! threshold means a finger is about to hit something — premature contact — and the primitive
 //! stops, retreats and fails instead of pushing the object over. The palm sensor reading below
 //! its threshold means the object is already between the fingers: the approach ends there.
+//! A top grasp whose finger tips come within the arm's accuracy of the table descends past the
+//! planned pose, slowly, until the `tip_down` sensors, averaged over sixteen readings, see the
+//! table about 2 mm below the tips, and closes there: the arm's end-pose error (a hand a few millimetres
+//! low or high) changes where the descent stops, not whether the tips touch the table. A
+//! `tip_down` stop higher than the arm's accuracy allows means something is under a finger:
+//! premature contact, as above.
 //! Then the gripper closes, the primitive checks that it holds the object, lifts it and moves
 //! back to the pose it started from — raised above the table if it started below the table
 //! top, so the object is never carried into the table's edge.
@@ -25,6 +31,28 @@ const CARRY_CLEARANCE_M: f64 = 0.10;
 const TIP_CONTACT_M: f64 = 0.015;
 /// A palm reading below this means the object is between the fingers, metres.
 const PALM_CONTACT_M: f64 = 0.004;
+/// The arm's end-pose accuracy at the finger tips that a top grasp's descent allows for,
+/// metres: ±5 mm of position and ±2° over the 5 cm from the grasp frame to the tips.
+const ARM_ACCURACY_M: f64 = 0.007;
+/// Height of the finger tips' lowest corner above the support at which the table guard of a
+/// top grasp aims, metres. The guard averages its readings, so it fires about 3 mm lower
+/// (the mean of sixteen readings, 0.3 mm apart at the descent speed and an IR rate of 100 Hz,
+/// lags behind): the tips stop 1–4 mm above the table, 2.3 mm in the median with the arm's
+/// ±5 mm and ±2° (`sim/tests/top_grasp_descent_stops_at_the_table.rs`).
+const TABLE_GUARD_AIM_M: f64 = 0.0053;
+/// Readings the table guard averages: the `tip_down` sensor's noise (σ 2 mm on a real IR
+/// sensor) is as large as the clearance it guards; the mean of sixteen has σ 0.5 mm.
+const TABLE_GUARD_SAMPLES: u32 = 16;
+/// Speed of a top grasp's descent to the table, m/s: slow enough that the guard's sixteen
+/// readings span 5 mm of travel.
+const DESCENT_SPEED_MPS: f64 = 0.03;
+/// How far below the support the descent of a top grasp is commanded to go, metres: the arm
+/// may stand up to its accuracy high, and the table guard, not the plan, ends the descent.
+const DESCENT_BELOW_SUPPORT_M: f64 = ARM_ACCURACY_M - 0.002;
+/// How much higher than the arm's accuracy allows the tips may stand when the table guard
+/// fires before something other than the table counts as under a finger, metres (the guard's
+/// noise and lag).
+const OBJECT_UNDER_TIP_MARGIN_M: f64 = 0.003;
 
 /// What a completed grasp leaves behind.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,13 +118,11 @@ pub async fn execute(
             "move to the pre-grasp",
         )
         .await?;
-    approach(
-        motion,
-        grasp,
-        support_height_m,
-        geometry.gripper.finger_length_m,
-    )
-    .await?;
+    let tips = Tips {
+        finger_length_m: geometry.gripper.finger_length_m,
+        height_m: geometry.gripper.height_m,
+    };
+    approach(motion, grasp, support_height_m, tips).await?;
 
     let (width_m, holding) = motion.close().await?;
     if !holding {
@@ -152,39 +178,148 @@ pub async fn execute(
     })
 }
 
+/// The finger tips of a gripper: their length and height, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Tips {
+    finger_length_m: f64,
+    height_m: f64,
+}
+
+impl Tips {
+    /// Height of the finger tips' lowest corner above the support for the gripper at `pose`
+    /// (base frame), metres.
+    fn corner_height_m(&self, pose: &Pose, support_height_m: f64) -> f64 {
+        let iso = pose.to_isometry();
+        let (hl, hz) = (self.finger_length_m / 2.0, self.height_m / 2.0);
+        let corner = iso * nalgebra::Point3::new(hl, 0.0, -hz);
+        corner.z - support_height_m
+    }
+
+    /// The `tip_down` reading of a level support when the tips' lowest corner is `height_m`
+    /// above it, for the orientation of `pose`, metres; `None` when the sensor does not look
+    /// down at it.
+    fn tip_down_reading_m(&self, pose: &Pose, height_m: f64) -> Option<f64> {
+        let rot = pose.to_isometry().rotation;
+        let (x, z) = (rot * nalgebra::Vector3::x(), rot * nalgebra::Vector3::z());
+        // The sensor sits `TIP_DOWN_IR_INSET_M` behind the corner along x and looks along −z.
+        let above_corner_m = -interfaces::TIP_DOWN_IR_INSET_M * x.z;
+        (z.z > 0.1).then(|| (height_m + above_corner_m) / z.z)
+    }
+}
+
+/// How a grasp's approach ends: the pose the arm is sent to and the guards it carries.
+#[derive(Debug, Clone, PartialEq)]
+struct ApproachPlan {
+    target: Pose,
+    guards: Vec<Guard>,
+    /// Whether a `tip_down` guard watches for the support (a top grasp's descent).
+    descent: bool,
+}
+
+/// The approach of `grasp`: to the grasp pose, guarded by the finger-tip and palm sensors. A
+/// top grasp whose finger tips come within the arm's accuracy of the support descends instead
+/// along its approach line, slowly, until the averaged `tip_down` reading says the tips are
+/// about 2 mm above it, commanded up to `DESCENT_BELOW_SUPPORT_M` below the support: wherever the arm
+/// truly stands, the tips neither touch the table nor stay high above it.
+fn approach_plan(grasp: &Grasp, support_height_m: f64, tips: Tips) -> ApproachPlan {
+    let tip_m = tip_threshold_m(&grasp.grasp_pose, support_height_m, tips.finger_length_m);
+    let mut guards = vec![
+        Guard::below(IrSensor::TipForward, tip_m),
+        Guard::below(IrSensor::Palm, PALM_CONTACT_M),
+    ];
+    let planned_m = tips.corner_height_m(&grasp.grasp_pose, support_height_m);
+    let approach = grasp.grasp_pose.to_isometry().rotation * nalgebra::Vector3::x();
+    let reading = tips.tip_down_reading_m(&grasp.grasp_pose, TABLE_GUARD_AIM_M);
+    let near_support = planned_m < TABLE_GUARD_AIM_M + ARM_ACCURACY_M;
+    match reading {
+        Some(below_m) if grasp.kind == GraspKind::Top && near_support && approach.z < -0.1 => {
+            guards.push(Guard {
+                sensor: IrSensor::TipDown,
+                below_m,
+                samples: TABLE_GUARD_SAMPLES,
+            });
+            // Along the approach the corner drops by −approach.z per metre.
+            let further_m = (planned_m + DESCENT_BELOW_SUPPORT_M).max(0.0) / -approach.z;
+            let target = shifted(
+                &grasp.grasp_pose,
+                [
+                    further_m * approach.x,
+                    further_m * approach.y,
+                    further_m * approach.z,
+                ],
+            );
+            ApproachPlan {
+                target,
+                guards,
+                descent: true,
+            }
+        }
+        _ => ApproachPlan {
+            target: grasp.grasp_pose,
+            guards,
+            descent: false,
+        },
+    }
+}
+
 /// The guarded approach from the pre-grasp to the grasp.
 async fn approach(
     motion: &ArmMotion,
     grasp: &Grasp,
     support_height_m: f64,
-    finger_length_m: f64,
+    tips: Tips,
 ) -> Result<(), SkillError> {
-    let tip_m = tip_threshold_m(&grasp.grasp_pose, support_height_m, finger_length_m);
-    let guards = vec![
-        Guard {
-            sensor: IrSensor::TipForward,
-            below_m: tip_m,
-        },
-        Guard {
-            sensor: IrSensor::Palm,
-            below_m: PALM_CONTACT_M,
-        },
-    ];
+    let plan = approach_plan(grasp, support_height_m, tips);
+    tracing::debug!(
+        kind = %grasp.kind,
+        planned_corner_m = tips.corner_height_m(&grasp.grasp_pose, support_height_m),
+        descent = plan.descent,
+        guards = ?plan.guards,
+        "approach"
+    );
+    let speed_mps = if plan.descent {
+        DESCENT_SPEED_MPS
+    } else {
+        APPROACH_SPEED_MPS
+    };
     let result = motion
         .line(
-            grasp.grasp_pose,
-            APPROACH_SPEED_MPS,
+            plan.target,
+            speed_mps,
             OrientationChange::AtStart,
-            guards,
+            plan.guards,
         )
         .await?;
-    let left_m = distance_m(&result.state.arm(motion.arm()).ee_pose, &grasp.grasp_pose);
+    let stopped_at = result.state.arm(motion.arm()).ee_pose;
+    tracing::debug!(
+        outcome = %result.outcome,
+        corner_m = tips.corner_height_m(&stopped_at, support_height_m),
+        "approach ended"
+    );
+    let left_m = distance_m(&stopped_at, &grasp.grasp_pose);
     match result.outcome {
         CommandOutcome::Reached => Ok(()),
         CommandOutcome::Guarded {
             sensor: IrSensor::Palm,
             ..
         } => Ok(()),
+        CommandOutcome::Guarded {
+            sensor: IrSensor::TipDown,
+            reading_m,
+        } if plan.descent => {
+            // The table is under the tips only if the arm, within its accuracy, can stand
+            // where the reading puts them; anything higher is something under a finger.
+            let commanded_m = tips.corner_height_m(&stopped_at, support_height_m);
+            if commanded_m <= TABLE_GUARD_AIM_M + ARM_ACCURACY_M + OBJECT_UNDER_TIP_MARGIN_M {
+                return Ok(());
+            }
+            retreat(motion, grasp).await?;
+            Err(SkillError::Task(format!(
+                "premature contact: the tip_down IR sensor read {reading_m:.3} m with the finger \
+                 tips commanded {commanded_m:.3} m above the support, {left_m:.3} m before the \
+                 top grasp pose: something is under a finger; retreated"
+            )))
+        }
         CommandOutcome::Guarded { sensor, reading_m } => {
             retreat(motion, grasp).await?;
             Err(SkillError::Task(format!(
@@ -237,5 +372,81 @@ mod tests {
         // A level side grasp keeps the fixed threshold.
         let side = Pose::from_xyz_rpy([0.5, 0.0, 0.8], 0.0, 0.0, 0.3);
         assert_eq!(tip_threshold_m(&side, 0.75, 0.08), TIP_CONTACT_M);
+    }
+
+    const TIPS: Tips = Tips {
+        finger_length_m: 0.08,
+        height_m: 0.05,
+    };
+
+    /// A grasp whose pose is pitched by `pitch` with the tips' lowest corner `corner_m` above a
+    /// support at 0.75 m.
+    fn grasp(kind: GraspKind, pitch: f64, corner_m: f64) -> Grasp {
+        let (sp, cp) = pitch.sin_cos();
+        let z = 0.75 + corner_m + 0.04 * sp + 0.025 * cp;
+        let pose = Pose::from_xyz_rpy([0.5, -0.2, z], 0.0, pitch, 0.0);
+        Grasp {
+            kind,
+            arm: interfaces::Arm::Right,
+            grasp_pose: pose,
+            pregrasp_pose: shifted(&pose, [-0.07, 0.0, 0.07]),
+            width_m: 0.012,
+            score: 1.0,
+            yaw_clamped: false,
+        }
+    }
+
+    #[test]
+    fn a_top_grasp_near_the_table_descends_until_the_averaged_tip_down_guard() {
+        let pitch = std::f64::consts::FRAC_PI_4;
+        let g = grasp(GraspKind::Top, pitch, 0.002);
+        assert!((TIPS.corner_height_m(&g.grasp_pose, 0.75) - 0.002).abs() < 1e-9);
+        let plan = approach_plan(&g, 0.75, TIPS);
+        assert!(plan.descent);
+        // Commanded past the plan, the corner 5 mm below the support on the approach line.
+        let end_m = TIPS.corner_height_m(&plan.target, 0.75);
+        assert!((end_m + DESCENT_BELOW_SUPPORT_M).abs() < 1e-9, "{end_m}");
+        let (dx, dz) = (
+            plan.target.position[0] - g.grasp_pose.position[0],
+            plan.target.position[2] - g.grasp_pose.position[2],
+        );
+        assert!(
+            (dx + dz).abs() < 1e-9 && dx > 0.0,
+            "along the 45° line: {dx} {dz}"
+        );
+        let guard = plan
+            .guards
+            .iter()
+            .find(|g| g.sensor == IrSensor::TipDown)
+            .unwrap();
+        assert_eq!(guard.samples, TABLE_GUARD_SAMPLES);
+        // At 45° the sensor, 10 mm behind the corner, is 7.07 mm above it, looking 45° down.
+        let expected = (TABLE_GUARD_AIM_M + 0.01 * pitch.sin()) / pitch.cos();
+        assert!((guard.below_m - expected).abs() < 1e-9, "{}", guard.below_m);
+        // The finger-tip and palm guards stay, on one reading each.
+        assert!(
+            plan.guards
+                .iter()
+                .any(|g| g.sensor == IrSensor::TipForward && g.samples == 1)
+        );
+        assert!(
+            plan.guards
+                .iter()
+                .any(|g| g.sensor == IrSensor::Palm && g.samples == 1)
+        );
+    }
+
+    #[test]
+    fn high_top_grasps_and_side_grasps_approach_the_planned_pose() {
+        let pitch = std::f64::consts::FRAC_PI_4;
+        for g in [
+            grasp(GraspKind::Top, pitch, 0.035),
+            grasp(GraspKind::Side, 0.0, 0.002),
+        ] {
+            let plan = approach_plan(&g, 0.75, TIPS);
+            assert!(!plan.descent, "{:?}", g.kind);
+            assert_eq!(plan.target, g.grasp_pose);
+            assert!(plan.guards.iter().all(|g| g.sensor != IrSensor::TipDown));
+        }
     }
 }

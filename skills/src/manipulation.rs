@@ -218,6 +218,7 @@ async fn place_on_surface(ctx: LeafContext) -> Result<(), LeafError> {
     let guard = Guard {
         sensor: IrSensor::TipDown,
         below_m: (tips_above_surface_m - 0.004).max(0.003),
+        samples: 1,
     };
     let lowered = motion
         .line(

@@ -280,7 +280,7 @@ fn run_trials(
                 .grasps
                 .iter()
                 .find(|g| !g.halted)
-                .map(|g| (g.kind, g.success)),
+                .map(|g| (g.kind, g.success, g.reason.clone())),
             success: report.score.items.iter().all(|i| i.points == i.max),
             reason: report.reason.clone(),
         };

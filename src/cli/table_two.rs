@@ -32,8 +32,9 @@ pub struct TrialResult {
     pub yaw_deg: f64,
     /// The kind of the last grasp executed, if any.
     pub kind: Option<GraspKind>,
-    /// The first grasp attempt (not halted by the tree): its kind and whether it held.
-    pub first_attempt: Option<(GraspKind, bool)>,
+    /// The first grasp attempt (not halted by the tree): its kind, whether it held and why
+    /// not.
+    pub first_attempt: Option<(GraspKind, bool, Option<String>)>,
     /// The robot holds the object at the end.
     pub success: bool,
     /// Why not.
@@ -47,11 +48,11 @@ fn table(trials: &[TrialResult]) -> BTreeMap<String, [u32; 6]> {
     for trial in trials {
         let row = t.entry(trial.object.clone()).or_default();
         match trial.first_attempt {
-            Some((GraspKind::Side, ok)) => {
+            Some((GraspKind::Side, ok, _)) => {
                 row[0] += u32::from(ok);
                 row[1] += 1;
             }
-            Some((GraspKind::Top, ok)) => {
+            Some((GraspKind::Top, ok, _)) => {
                 row[2] += u32::from(ok);
                 row[3] += 1;
             }
@@ -66,7 +67,7 @@ fn table(trials: &[TrialResult]) -> BTreeMap<String, [u32; 6]> {
 fn first_attempt_successes(trials: &[TrialResult]) -> usize {
     trials
         .iter()
-        .filter(|t| t.first_attempt.is_some_and(|(_, ok)| ok))
+        .filter(|t| t.first_attempt.as_ref().is_some_and(|(_, ok, _)| *ok))
         .count()
 }
 
@@ -171,7 +172,7 @@ pub struct TrialOutput<'a> {
     /// The grasp type of the last attempt.
     pub kind: Option<&'static str>,
     /// The first attempt.
-    pub first_attempt: Option<FirstAttempt>,
+    pub first_attempt: Option<FirstAttempt<'a>>,
     /// It ended holding the object.
     pub success: bool,
     /// Why not.
@@ -180,11 +181,13 @@ pub struct TrialOutput<'a> {
 
 /// The first grasp attempt of a trial.
 #[derive(Debug, Serialize)]
-pub struct FirstAttempt {
+pub struct FirstAttempt<'a> {
     /// `side` or `top`.
     pub kind: &'static str,
     /// It held.
     pub success: bool,
+    /// Why it did not (the primitive's error), else null.
+    pub reason: Option<&'a str>,
 }
 
 /// The trials as JSON output.
@@ -217,9 +220,10 @@ pub fn output<'a>(
             object: &t.object,
             yaw_deg: t.yaw_deg,
             kind: t.kind.map(GraspKind::as_str),
-            first_attempt: t.first_attempt.map(|(k, ok)| FirstAttempt {
+            first_attempt: t.first_attempt.as_ref().map(|(k, ok, why)| FirstAttempt {
                 kind: k.as_str(),
-                success: ok,
+                success: *ok,
+                reason: why.as_deref(),
             }),
             success: t.success,
             reason: t.reason.as_deref(),

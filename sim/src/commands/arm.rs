@@ -18,6 +18,9 @@ use crate::robot::limits::within;
 use crate::simulation::Simulation;
 use crate::world::BodyState;
 
+/// Most readings a guard may average.
+const MAX_GUARD_SAMPLES: u32 = 32;
+
 /// Orientation of a gripper as roll, pitch, yaw.
 #[derive(Debug, Clone, Copy)]
 struct Rpy {
@@ -51,6 +54,12 @@ impl Simulation {
                 l.ir_range_m,
                 "m",
             )?;
+            if !(1..=MAX_GUARD_SAMPLES).contains(&g.samples) {
+                return Err(format!(
+                    "guard {} samples {} is outside the limit [1, {MAX_GUARD_SAMPLES}]",
+                    g.sensor, g.samples
+                ));
+            }
         }
         let o = rpy(&target.rotation);
         within(
@@ -138,6 +147,7 @@ impl Simulation {
             at: &at,
             travel_m: path.travel_m(),
             guards: Some((arm, &cmd.guards)),
+            ir_sample_m: cmd.speed_mps as f32 / self.limits.ir_rate_hz,
         };
         let fraction = self.run_fraction(path.duration_s());
         let result = self.sweep_part(&motion, fraction);

@@ -111,6 +111,7 @@ impl Simulation {
             at: &at,
             travel_m: dist + dyaw.abs() * TURN_LEVER_M,
             guards: None,
+            ir_sample_m: 0.0,
         };
         let fraction = self.run_fraction(duration);
         let result = self.sweep_part(&motion, fraction);

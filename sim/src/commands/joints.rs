@@ -50,6 +50,7 @@ impl Simulation {
             at: &at,
             travel_m: dlift.abs() + dyaw.abs() * 0.8,
             guards: None,
+            ir_sample_m: 0.0,
         };
         let duration = (dlift.abs() / l.lift_speed_mps).max(dyaw.abs() / l.torso_turn_radps);
         let fraction = self.run_fraction(duration);

@@ -57,6 +57,7 @@ impl Simulation {
             at: &at,
             travel_m: motion.travel_m * fraction,
             guards: motion.guards,
+            ir_sample_m: motion.ir_sample_m,
         };
         let mut result = sweep(
             &mut self.world,

@@ -1,6 +1,7 @@
 //! Outcomes judged from geometry: swept contacts, pushes and tipping, grasps with a friction
 //! cone, slip, drops, pouring and handover.
 
+pub mod averaged_guard;
 pub mod grasp;
 pub mod people;
 pub mod pour;

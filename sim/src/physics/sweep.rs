@@ -1,7 +1,8 @@
 //! Sweeping the robot along a motion: every step casts the moving pieces (base, torso,
 //! fingers, palm, forearm and held objects), translating and turning, against every body with
 //! parry's `cast_shapes` (`cast_shapes_nonlinear` for a piece that turns),
-//! checks the guards' IR readings, and starts pushes on contact with pushable bodies.
+//! checks the guards' IR readings (one reading each step, or the mean of several sampled along
+//! the way, `averaged_guard`), and starts pushes on contact with pushable bodies.
 
 use interfaces::{Arm, Guard, IrSensor};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
@@ -10,6 +11,7 @@ use parry3d::query::{self, ShapeCastOptions};
 use parry3d::shape::SharedShape;
 
 use super::ContactModel;
+use super::averaged_guard::AveragedGuards;
 use super::push::Push;
 use crate::robot::Robot;
 use crate::robot::hand::{body_pieces, hand_pieces};
@@ -136,6 +138,8 @@ pub struct Motion<'a> {
     pub travel_m: f32,
     /// Guards and the arm whose sensors they watch.
     pub guards: Option<(Arm, &'a [Guard])>,
+    /// Travel between two IR samples of a guard that averages several, metres.
+    pub ir_sample_m: f32,
 }
 
 impl std::fmt::Debug for Motion<'_> {
@@ -231,8 +235,12 @@ pub fn sweep(
             pushes,
         };
     }
+    let mut averaged = AveragedGuards::new(world, motion, ir_range_m);
     for i in 0..steps {
         let (s0, s1) = (i as f32 / steps as f32, (i + 1) as f32 / steps as f32);
+        // An averaged guard firing within the step ends the step there.
+        let averaged_fired = averaged.sample_until(world, motion, s1);
+        let s1 = averaged_fired.map_or(s1, |f| f.s.max(s0));
         let robot1 = (motion.at)(s1);
         let p0 = robot_pieces(world, &prev_robot);
         let p1 = robot_pieces(world, &robot1);
@@ -265,6 +273,16 @@ pub fn sweep(
                 };
             }
         }
+        if let Some(f) = averaged_fired {
+            return SweepOutcome {
+                s_stop: s1,
+                stop: SweepStop::Guard {
+                    sensor: f.sensor,
+                    reading_m: f.mean_m,
+                },
+                pushes,
+            };
+        }
         let reading = guard_readings(world, &robot1, motion, ir_range_m);
         if let Some((sensor, r1)) = fired(motion, &reading) {
             let r0 = prev_reading
@@ -273,7 +291,7 @@ pub fn sweep(
                 .map_or(r1, |(_, r)| *r);
             let threshold = motion
                 .guards
-                .and_then(|(_, g)| g.iter().find(|g| g.sensor == sensor))
+                .and_then(|(_, g)| g.iter().find(|g| g.sensor == sensor && g.samples <= 1))
                 .map_or(r1, |g| g.below_m as f32);
             let frac = if r0 > r1 {
                 ((r0 - threshold) / (r0 - r1)).clamp(0.0, 1.0)
@@ -422,6 +440,7 @@ fn guard_readings(
     let grasp = robot.t_map_base() * a.t_base_grasp_actual();
     guards
         .iter()
+        .filter(|g| g.samples <= 1)
         .map(|g| {
             (
                 g.sensor,
@@ -440,7 +459,7 @@ fn guard_readings(
 
 fn fired(motion: &Motion<'_>, readings: &[(IrSensor, f32)]) -> Option<(IrSensor, f32)> {
     let (_, guards) = motion.guards?;
-    guards.iter().find_map(|g| {
+    guards.iter().filter(|g| g.samples <= 1).find_map(|g| {
         readings
             .iter()
             .find(|(s, r)| *s == g.sensor && f64::from(*r) < g.below_m)

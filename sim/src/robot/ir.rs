@@ -18,11 +18,12 @@ pub fn sensor_rays(g: &GripperGeometry, width_m: f32, sensor: IrSensor) -> ([Vec
     let hl = half_finger(g);
     let hz = g.height_m as f32 / 2.0;
     let y = finger_y(width_m);
+    let inset = interfaces::TIP_DOWN_IR_INSET_M as f32;
     match sensor {
         IrSensor::TipDown => (
             [
-                Vector::new(hl - 0.01, y, -hz),
-                Vector::new(hl - 0.01, -y, -hz),
+                Vector::new(hl - inset, y, -hz),
+                Vector::new(hl - inset, -y, -hz),
             ],
             Vector::NEG_Z,
         ),

@@ -39,6 +39,8 @@ pub struct RobotLimits {
     pub gripper_speed_mps: f32,
     /// Largest guard threshold (the IR sensors' range), metres.
     pub ir_range_m: f32,
+    /// Rate at which a driver samples the IR sensors for a guard of several samples, Hz.
+    pub ir_rate_hz: f32,
     /// Largest pour tilt, radians.
     pub pour_tilt_rad: f32,
     /// Time the pour is held at full tilt, seconds.
@@ -69,6 +71,7 @@ impl Default for RobotLimits {
             roll_rad: 0.05,
             gripper_speed_mps: 0.1,
             ir_range_m: 0.3,
+            ir_rate_hz: 100.0,
             pour_tilt_rad: 2.6,
             pour_hold_s: 1.5,
             payload_kg: 1.5,

@@ -606,6 +606,7 @@ async fn guarded_move_from(probe: &Probe) -> Checked {
     let guard = Guard {
         sensor: IrSensor::TipDown,
         below_m: GUARD_BELOW_M,
+        samples: 1,
     };
     let r = probe
         .command("arm", &arm_to(Arm::Right, target, 0.1, vec![guard]))
