@@ -160,12 +160,13 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
     }
 }
 
-/// The pen (12 mm across, lying on the table) is the thin object: its top grasp brings the
-/// finger tips down to 2 mm above the table so the pads reach its widest part; with the
-/// projector's shadow hiding one side of it, it still misses one or two of its ten trials (the
-/// README says why); every failure after retries is the pen.
+/// Table II with the arm's execution error (±5 mm, ±2°) and IR noise: the top grasps of the
+/// thin objects (the pen, 12 mm across, the chewing gums, the tissues) descend until the
+/// averaged finger-tip IR reading sees the table, so a hand a few millimetres low or high
+/// neither touches the table nor closes above the object's widest part. The scenario's seed
+/// holds 80 of 80 at the first attempt (seeds 1–5: 77, 79, 79, 80, 80).
 #[test]
-fn table_ii_with_the_full_system_holds_at_least_78_of_80_grasps() {
+fn table_ii_with_the_full_system_holds_at_least_79_of_80_grasps() {
     let (code, json) = run(&scenario("grasp_robustness"), None);
     assert_eq!(json["trials"], 80, "{json}");
     let ok = json["successes"].as_u64().unwrap();
@@ -174,11 +175,13 @@ fn table_ii_with_the_full_system_holds_at_least_78_of_80_grasps() {
         .as_array()
         .unwrap()
         .iter()
-        .filter(|r| r["success"] != true)
+        .filter(|r| r["first_attempt"]["success"] != true)
         .collect();
-    assert!(ok >= 78, "{ok} of 80 held; failures: {failed:?}");
-    assert!(first >= 74, "{first} of 80 held at the first attempt");
-    assert!(failed.iter().all(|r| r["object"] == "pen"), "{failed:?}");
+    assert!(ok >= 79, "{ok} of 80 held; first attempts missed: {failed:?}");
+    assert!(
+        first >= 78,
+        "{first} of 80 held at the first attempt; missed: {failed:?}"
+    );
     assert_eq!(code, 0);
     let rows = json["table"].as_array().unwrap();
     assert_eq!(rows.len(), 8, "{json}");

@@ -36,7 +36,8 @@ pub struct PlannerOptions {
     /// Cell size of the 2-D obstacle grid, metres (0.025).
     pub obstacle_cell_m: f64,
     /// Largest angle between the closing direction and a box-like object's principal axis,
-    /// radians (20°: inside the friction cone of μ ≈ 0.5, 26.6°).
+    /// radians (14°: a jaw that far off a face touches it, within the pads' 1.5 mm compliance,
+    /// over 6 mm along the finger, just above the 5 mm a grip needs, with the arm's ±2°).
     pub max_contact_angle_rad: f64,
     /// Grasp kinds to consider; both when empty. Others are rejected as `excluded`.
     pub kinds: Vec<GraspKind>,
@@ -59,7 +60,7 @@ impl Default for PlannerOptions {
             thin_top_tip_clearance_m: 0.002,
             robot_center_m: [0.0, 0.0],
             obstacle_cell_m: 0.025,
-            max_contact_angle_rad: 20f64.to_radians(),
+            max_contact_angle_rad: 14f64.to_radians(),
             kinds: Vec::new(),
             arms: Vec::new(),
             with_candidates: false,

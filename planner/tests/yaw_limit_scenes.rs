@@ -54,8 +54,9 @@ fn long_side_along_the_limit_is_approachable_at_the_limit() {
 
 #[test]
 fn yaw_beyond_the_right_limit_is_clamped_to_it() {
-    // The long side at −20°: approaching along it needs yaw −20°, beyond the right arm's 0°.
-    let (g, _) = plan_filter_box(-20.0, vec![Arm::Right], 22);
+    // The long side at −12°: approaching along it needs yaw −12°, beyond the right arm's 0°;
+    // clamped to 0° the jaws close 12° off the faces, within the 14° contact-angle limit.
+    let (g, _) = plan_filter_box(-12.0, vec![Arm::Right], 22);
     assert_eq!(g.arm, Arm::Right);
     assert!(g.yaw_clamped);
     assert!(g.grasp_pose.rpy().2.abs() < 1e-9, "clamped to 0°");
@@ -84,7 +85,7 @@ fn every_candidate_stays_within_its_arms_limits() {
 #[test]
 fn yaw_beyond_the_right_arms_range_goes_to_the_left_arm() {
     // The long side at −60°: the right arm reaches it only at its 90° limit, closing 30° off
-    // the box's faces, beyond the 20° contact-angle limit (the jaws would slip off the
+    // the box's faces, beyond the 14° contact-angle limit (the jaws would slip off the
     // corners); the left arm approaches along the long side unclamped.
     let sc = scene(
         table_ii_object("filter box", RIGHT_ARM_SPOT, (-60.0f64).to_radians()),
