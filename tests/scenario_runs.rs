@@ -177,7 +177,10 @@ fn table_ii_with_the_full_system_holds_at_least_79_of_80_grasps() {
         .iter()
         .filter(|r| r["first_attempt"]["success"] != true)
         .collect();
-    assert!(ok >= 79, "{ok} of 80 held; first attempts missed: {failed:?}");
+    assert!(
+        ok >= 79,
+        "{ok} of 80 held; first attempts missed: {failed:?}"
+    );
     assert!(
         first >= 78,
         "{first} of 80 held at the first attempt; missed: {failed:?}"

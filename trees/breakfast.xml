@@ -30,7 +30,7 @@
         <ApproachTable approach="0.30;0;0" surface_height_m="{table_m}" scene="{scene}"/>
         <SearchObject scene="{scene}" colour="blue" prefer="largest" object="{bowl}" surface_height_m="{table_m}"/>
         <AlignToObject object="{bowl}" scene="{scene}" arm="{arm}"/>
-        <PlaceOnSurface held="{spoon}" surface_height_m="{table_m}" near="{bowl}" offset="-0.17;0;0"/>
+        <PlaceOnSurface held="{spoon}" surface_height_m="{table_m}" near="{bowl}" offset="-0.10;-0.14;0"/>
       </Sequence>
       <ArmHome arm="auto"/>
       <WaitForInstruction name="ask which door" topic="door" question="which door shall I take?" answer="{door}"/>

@@ -49,6 +49,8 @@ const DESCENT_SPEED_MPS: f64 = 0.03;
 /// How far below the support the descent of a top grasp is commanded to go, metres: the arm
 /// may stand up to its accuracy high, and the table guard, not the plan, ends the descent.
 const DESCENT_BELOW_SUPPORT_M: f64 = ARM_ACCURACY_M - 0.002;
+/// How far inside the arm's reach a descent past the planned pose ends, metres.
+const REACH_MARGIN_M: f64 = 0.005;
 /// How much higher than the arm's accuracy allows the tips may stand when the table guard
 /// fires before something other than the table counts as under a finger, metres (the guard's
 /// noise and lag).
@@ -207,6 +209,28 @@ impl Tips {
     }
 }
 
+/// The sphere an arm reaches: its shoulder in the base frame and the farthest distance from
+/// it, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Reach {
+    shoulder_m: [f64; 3],
+    radius_m: f64,
+}
+
+impl Reach {
+    /// How far from `pose` along the unit vector `dir` the grasp frame stays within reach,
+    /// metres (0 when `pose` is not).
+    fn along_m(&self, pose: &Pose, dir: nalgebra::Vector3<f64>) -> f64 {
+        let d = nalgebra::Vector3::from(pose.position) - nalgebra::Vector3::from(self.shoulder_m);
+        let b = d.dot(&dir);
+        let disc = b * b - d.norm_squared() + self.radius_m * self.radius_m;
+        if disc < 0.0 {
+            return 0.0;
+        }
+        (-b + disc.sqrt()).max(0.0)
+    }
+}
+
 /// How a grasp's approach ends: the pose the arm is sent to and the guards it carries.
 #[derive(Debug, Clone, PartialEq)]
 struct ApproachPlan {
@@ -221,7 +245,7 @@ struct ApproachPlan {
 /// along its approach line, slowly, until the averaged `tip_down` reading says the tips are
 /// about 2 mm above it, commanded up to `DESCENT_BELOW_SUPPORT_M` below the support: wherever the arm
 /// truly stands, the tips neither touch the table nor stay high above it.
-fn approach_plan(grasp: &Grasp, support_height_m: f64, tips: Tips) -> ApproachPlan {
+fn approach_plan(grasp: &Grasp, support_height_m: f64, tips: Tips, reach: Reach) -> ApproachPlan {
     let tip_m = tip_threshold_m(&grasp.grasp_pose, support_height_m, tips.finger_length_m);
     let mut guards = vec![
         Guard::below(IrSensor::TipForward, tip_m),
@@ -238,8 +262,10 @@ fn approach_plan(grasp: &Grasp, support_height_m: f64, tips: Tips) -> ApproachPl
                 below_m,
                 samples: TABLE_GUARD_SAMPLES,
             });
-            // Along the approach the corner drops by −approach.z per metre.
-            let further_m = (planned_m + DESCENT_BELOW_SUPPORT_M).max(0.0) / -approach.z;
+            // Along the approach the corner drops by −approach.z per metre; the arm's reach
+            // ends the line.
+            let further_m = ((planned_m + DESCENT_BELOW_SUPPORT_M).max(0.0) / -approach.z)
+                .min(reach.along_m(&grasp.grasp_pose, approach));
             let target = shifted(
                 &grasp.grasp_pose,
                 [
@@ -269,7 +295,17 @@ async fn approach(
     support_height_m: f64,
     tips: Tips,
 ) -> Result<(), SkillError> {
-    let plan = approach_plan(grasp, support_height_m, tips);
+    let arm = motion.link().geometry().arm(motion.arm());
+    let reach = Reach {
+        shoulder_m: motion
+            .link()
+            .state()
+            .await?
+            .arm(motion.arm())
+            .shoulder_base_m,
+        radius_m: arm.upper_arm_m + arm.forearm_m - REACH_MARGIN_M,
+    };
+    let plan = approach_plan(grasp, support_height_m, tips, reach);
     tracing::debug!(
         kind = %grasp.kind,
         planned_corner_m = tips.corner_height_m(&grasp.grasp_pose, support_height_m),
@@ -374,6 +410,12 @@ mod tests {
         assert_eq!(tip_threshold_m(&side, 0.75, 0.08), TIP_CONTACT_M);
     }
 
+    /// A reach that never ends a descent.
+    const FAR: Reach = Reach {
+        shoulder_m: [0.0, -0.2, 1.0],
+        radius_m: 10.0,
+    };
+
     const TIPS: Tips = Tips {
         finger_length_m: 0.08,
         height_m: 0.05,
@@ -401,7 +443,7 @@ mod tests {
         let pitch = std::f64::consts::FRAC_PI_4;
         let g = grasp(GraspKind::Top, pitch, 0.002);
         assert!((TIPS.corner_height_m(&g.grasp_pose, 0.75) - 0.002).abs() < 1e-9);
-        let plan = approach_plan(&g, 0.75, TIPS);
+        let plan = approach_plan(&g, 0.75, TIPS, FAR);
         assert!(plan.descent);
         // Commanded past the plan, the corner 5 mm below the support on the approach line.
         let end_m = TIPS.corner_height_m(&plan.target, 0.75);
@@ -437,13 +479,45 @@ mod tests {
     }
 
     #[test]
+    fn the_descent_ends_within_the_arms_reach() {
+        let pitch = std::f64::consts::FRAC_PI_4;
+        let g = grasp(GraspKind::Top, pitch, 0.002);
+        let shoulder_m = [0.0, -0.2, 1.0];
+        let to_grasp = (0..3)
+            .map(|k| (g.grasp_pose.position[k] - shoulder_m[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        // The grasp pose 3 mm inside the reach: the descent stops there, 3 mm further.
+        let reach = Reach {
+            shoulder_m,
+            radius_m: to_grasp + 0.003,
+        };
+        let plan = approach_plan(&g, 0.75, TIPS, reach);
+        let end = (0..3)
+            .map(|k| (plan.target.position[k] - shoulder_m[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            (end - reach.radius_m).abs() < 1e-9,
+            "{end} vs {}",
+            reach.radius_m
+        );
+        // A grasp pose out of reach is not extended at all.
+        let short = Reach {
+            shoulder_m,
+            radius_m: to_grasp - 0.01,
+        };
+        assert_eq!(approach_plan(&g, 0.75, TIPS, short).target, g.grasp_pose);
+    }
+
+    #[test]
     fn high_top_grasps_and_side_grasps_approach_the_planned_pose() {
         let pitch = std::f64::consts::FRAC_PI_4;
         for g in [
             grasp(GraspKind::Top, pitch, 0.035),
             grasp(GraspKind::Side, 0.0, 0.002),
         ] {
-            let plan = approach_plan(&g, 0.75, TIPS);
+            let plan = approach_plan(&g, 0.75, TIPS, FAR);
             assert!(!plan.descent, "{:?}", g.kind);
             assert_eq!(plan.target, g.grasp_pose);
             assert!(plan.guards.iter().all(|g| g.sensor != IrSensor::TipDown));

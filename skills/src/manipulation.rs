@@ -18,8 +18,10 @@ const PLACE_CLEARANCE_M: f64 = 0.01;
 const DROP_CLEARANCE_M: f64 = 0.03;
 /// Height of the pre-place pose above the place pose, metres.
 const ABOVE_M: f64 = 0.08;
-/// Gap left between a placed object and the object it is placed next to, metres.
-const NEAR_GAP_M: f64 = 0.02;
+/// Gap left between a placed object and the object it is placed next to, metres: the arm's
+/// ±5 mm, the perceived extents' shortfall (a centimetre on each of the two objects) and the
+/// hand around the held object.
+const NEAR_GAP_M: f64 = 0.04;
 /// How much wider than the grasp the gripper opens to release, metres.
 const RELEASE_MARGIN_M: f64 = 0.03;
 
