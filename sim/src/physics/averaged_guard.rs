@@ -68,9 +68,7 @@ impl AveragedGuards {
         motion: &Motion<'_>,
         s_end: f32,
     ) -> Option<Fired> {
-        let Some((arm, _)) = motion.guards else {
-            return None;
-        };
+        let (arm, _) = motion.guards?;
         if self.windows.is_empty() {
             return None;
         }
