@@ -1,8 +1,8 @@
 //! Soak (issue 19): 200 scenario runs back to back in one `mantis run` process — the Table II
 //! trials with 25 orientations per object, each trial a fresh simulated world, perception,
 //! planner, Zenoh session and tree — with the process's anonymous resident memory and open file
-//! descriptors sampled from `/proc/<pid>` every 100 ms. Neither may grow beyond a bound over
-//! the last 150 runs, and a second process gives every seed the same result.
+//! descriptors sampled from `/proc/<pid>` every 100 ms. Neither may grow beyond a bound from
+//! the 50th run to the last ten (medians), and a second process gives every seed the same result.
 //!
 //! The leak check runs the process with one glibc malloc arena (`MALLOC_ARENA_MAX=1`), so that
 //! its resident memory follows the live heap. With the default arenas (up to 8 per core, one
@@ -12,7 +12,7 @@
 //! runs. The second process runs with the default allocator as a user's does; its memory is
 //! reported and held under an absolute bound.
 //!
-//! Ignored in the normal test run (about two minutes on two cores); `.ci/run` runs it with
+//! Ignored in the normal test run (about 70 s on two cores); `.ci/run` runs it with
 //! `cargo test --release --test soak_two_hundred_runs -- --ignored --nocapture`, which prints
 //! the figures the README quotes.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -27,7 +27,8 @@ use collected::{Mantis, root, temp_dir};
 /// Runs in the soak: 8 objects × 25 orientations.
 const RUNS: usize = 200;
 /// Growth allowed from the 50th run to the end (medians over ten runs each), bytes, of the
-/// anonymous resident memory with one malloc arena: a leak of 110 KB a run exceeds it.
+/// anonymous resident memory with one malloc arena: over the 145 runs between the two medians a
+/// leak of 120 KB a run exceeds it.
 const RSS_GROWTH: u64 = 16 * 1024 * 1024;
 /// The resident memory allowed at any time with the default allocator, bytes.
 const RSS_PEAK: u64 = 512 * 1024 * 1024;
@@ -72,18 +73,23 @@ fn sample(pid: u32, done: usize) -> Option<Sample> {
 fn soak_scenario() -> String {
     let text = std::fs::read_to_string(root().join("scenarios/grasp_robustness.toml")).unwrap();
     let tree = root().join("trees/grasp_robustness.xml");
+    let mut soak = String::new();
+    for line in text.lines() {
+        let key = line.split('=').next().unwrap_or_default().trim();
+        soak.push_str(&match key {
+            "tree" => format!("tree = {:?}", tree.display().to_string()),
+            "per_object" => "per_object = 25".to_owned(),
+            "min_successes" => "min_successes = 1".to_owned(),
+            _ => line.to_owned(),
+        });
+        soak.push('\n');
+    }
+    for key in ["tree = ", "per_object = 25", "min_successes = 1"] {
+        assert!(soak.contains(key), "the soak scenario lacks `{key}`:\n{soak}");
+    }
     let dir = temp_dir("soak");
     let path = dir.join("soak.toml");
-    std::fs::write(
-        &path,
-        text.replace(
-            "tree = \"../trees/grasp_robustness.xml\"",
-            &format!("tree = {:?}", tree.display().to_string()),
-        )
-        .replace("per_object = 10", "per_object = 25")
-        .replace("min_successes = 76", "min_successes = 1"),
-    )
-    .unwrap();
+    std::fs::write(&path, soak).unwrap();
     path.display().to_string()
 }
 

@@ -550,6 +550,7 @@ mod tests {
             assert!(hull.contains(p) || edge_distance(p) < 1e-5, "{p:?}");
         }
         // Inliers in any order (the sorted ones take the binary-search path): the same hull.
+        assert!(plane.inlier_pixels.is_sorted());
         let mut shuffled = PlaneFit {
             inlier_pixels: plane.inlier_pixels.iter().rev().copied().collect(),
             ..plane.clone()
