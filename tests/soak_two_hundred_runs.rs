@@ -85,7 +85,10 @@ fn soak_scenario() -> String {
         soak.push('\n');
     }
     for key in ["tree = ", "per_object = 25", "min_successes = 1"] {
-        assert!(soak.contains(key), "the soak scenario lacks `{key}`:\n{soak}");
+        assert!(
+            soak.contains(key),
+            "the soak scenario lacks `{key}`:\n{soak}"
+        );
     }
     let dir = temp_dir("soak");
     let path = dir.join("soak.toml");
