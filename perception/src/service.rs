@@ -20,11 +20,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
-use interfaces::topics;
+use interfaces::codec::CodecError;
+use interfaces::topics::{self, TopicPublisher};
 use interfaces::zenoh::Session;
 use interfaces::{
     BaseBox, CameraTrigger, DepthFrame, Keys, PerceptionInput, PerceptionQuery, PointSet,
-    SceneObjects, codec, service,
+    SceneObjects, service,
 };
 use tokio::sync::Notify;
 
@@ -147,31 +148,28 @@ pub async fn start(
         failed: AtomicU64::new(0),
         latest: Mutex::new(None),
     });
-    let declare_error = |key: String| {
-        move |e: interfaces::zenoh::Error| StartError::Declare {
-            key,
-            message: e.to_string(),
-        }
+    let declared = |e: topics::DeclareError| StartError::Declare {
+        key: e.key,
+        message: e.message,
     };
-    let publisher = session
-        .declare_publisher(keys.perception_objects())
+    let publisher = topics::PERCEPTION_OBJECTS
+        .publisher(session, &keys)
         .await
-        .map_err(declare_error(keys.perception_objects()))?;
+        .map_err(declared)?;
     let inbox = shared.clone();
     let subscriber = if config.subscribe {
-        let s = session
-            .declare_subscriber(keys.camera_depth())
-            .callback(move |sample| park(&inbox, sample.payload()))
+        let s = topics::CAMERA_DEPTH
+            .subscribe(session, &keys, move |frame| park(&inbox, frame))
             .await
-            .map_err(declare_error(keys.camera_depth()))?;
+            .map_err(declared)?;
         Some(s)
     } else {
         None
     };
-    let input_publisher = session
-        .declare_publisher(keys.perception_input())
+    let input_publisher = topics::PERCEPTION_INPUT
+        .publisher(session, &keys)
         .await
-        .map_err(declare_error(keys.perception_input()))?;
+        .map_err(declared)?;
     let input_publisher = Arc::new(input_publisher);
     let publisher = Arc::new(publisher);
     let fresh_publisher = publisher.clone();
@@ -235,21 +233,16 @@ pub async fn start(
 }
 
 /// Publishes a scene without its points.
-async fn publish(publisher: &interfaces::zenoh::pubsub::Publisher<'static>, scene: &SceneObjects) {
-    match codec::encode(&without_points(scene)) {
-        Ok(bytes) => {
-            if let Err(e) = publisher.put(bytes).await {
-                tracing::warn!(error = %e, "cannot publish the scene");
-            }
-        }
-        Err(e) => tracing::warn!(error = %e, "cannot encode the scene"),
+async fn publish(publisher: &TopicPublisher<SceneObjects>, scene: &SceneObjects) {
+    if let Err(e) = publisher.put(&without_points(scene)).await {
+        tracing::warn!(error = %e, "cannot publish the scene");
     }
 }
 
 /// Parks a frame in the mailbox, counting the one it replaces; undecodable payloads are parked
 /// as a note.
-fn park(shared: &Shared, payload: &interfaces::zenoh::bytes::ZBytes) {
-    let frame = match codec::decode_zbytes::<DepthFrame>(payload) {
+fn park(shared: &Shared, frame: Result<DepthFrame, CodecError>) {
+    let frame = match frame {
         Ok(frame) => frame,
         Err(e) => {
             tracing::warn!(error = %e, "undecodable depth frame");
@@ -301,25 +294,12 @@ fn settle(
 
 /// Puts a triggered frame with its query's settings on `perception/input` when something
 /// subscribes there; a failure only warns (the query is answered all the same).
-async fn publish_input(
-    publisher: &interfaces::zenoh::pubsub::Publisher<'static>,
-    input: &PerceptionInput,
-) {
-    let watched = publisher
-        .matching_status()
-        .await
-        .map(|m| m.matching())
-        .unwrap_or(false);
-    if !watched {
+async fn publish_input(publisher: &TopicPublisher<PerceptionInput>, input: &PerceptionInput) {
+    if !publisher.is_watched().await {
         return;
     }
-    match codec::encode_zbytes(input) {
-        Ok(bytes) => {
-            if let Err(e) = publisher.put(bytes).await {
-                tracing::warn!(error = %e, "cannot publish the perceived frame");
-            }
-        }
-        Err(e) => tracing::warn!(error = %e, "cannot encode the perceived frame"),
+    if let Err(e) = publisher.put(input).await {
+        tracing::warn!(error = %e, "cannot publish the perceived frame");
     }
 }
 
@@ -338,7 +318,7 @@ async fn answer(
     shared: &Arc<Shared>,
     session: &Session,
     keys: &Keys,
-    input_publisher: &interfaces::zenoh::pubsub::Publisher<'static>,
+    input_publisher: &TopicPublisher<PerceptionInput>,
     request: PerceptionQuery,
     timeout: Duration,
 ) -> SceneObjects {

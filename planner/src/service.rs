@@ -4,6 +4,7 @@
 //! A request whose points do not decode or that fails validation gets a service error naming
 //! the field; the service keeps serving.
 
+use interfaces::topics::TopicPublisher;
 use interfaces::zenoh::Session;
 use interfaces::{BulkError, GraspPlan, GraspRequest, Keys, RobotGeometry, ServeError, Service};
 
@@ -80,18 +81,26 @@ pub async fn serve_planner(
     config: PlannerConfig,
 ) -> Result<Service, ServeError> {
     let config = std::sync::Arc::new(config);
-    let publish = (session.clone(), keys.planner_plans());
+    let plans = std::sync::Arc::new(
+        interfaces::topics::PLANNER_PLANS
+            .publisher(session, keys)
+            .await
+            .map_err(|e| ServeError {
+                key: e.key,
+                message: e.message,
+            })?,
+    );
     interfaces::topics::PLANNER_GRASP
         .serve(session, keys, move |request: GraspRequest| {
             let config = config.clone();
-            let (session, plans_key) = publish.clone();
+            let plans = plans.clone();
             async move {
                 let plan =
                     match tokio::task::spawn_blocking(move || answer(&request, &config)).await {
                         Ok(result) => result.map_err(|e| e.to_string())?,
                         Err(join) => return Err(format!("planning task failed: {join}")),
                     };
-                publish_plan(&session, &plans_key, &plan).await;
+                publish_plan(&plans, &plan).await;
                 Ok(plan)
             }
         })
@@ -100,12 +109,8 @@ pub async fn serve_planner(
 
 /// Publishes a plan for monitors; a plan that cannot be published is logged, the reply
 /// still goes out.
-async fn publish_plan(session: &Session, key: &str, plan: &GraspPlan) {
-    let sent = match interfaces::codec::encode(plan) {
-        Ok(bytes) => session.put(key, bytes).await.map_err(|e| e.to_string()),
-        Err(e) => Err(e.to_string()),
-    };
-    if let Err(e) = sent {
-        tracing::debug!(key, error = %e, "cannot publish the grasp plan");
+async fn publish_plan(plans: &TopicPublisher<GraspPlan>, plan: &GraspPlan) {
+    if let Err(e) = plans.put(plan).await {
+        tracing::debug!(key = plans.key(), error = %e, "cannot publish the grasp plan");
     }
 }

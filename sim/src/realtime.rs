@@ -152,10 +152,11 @@ impl Watchdog {
         }
     }
 
-    /// A heartbeat arrived: armed, or kept armed.
+    /// A heartbeat arrived: armed, or kept armed. A token that ended stays ended until the
+    /// watchdog trips: heartbeats that go on (another process, a beat already on its way) do
+    /// not undo the executive's end.
     pub(crate) fn beat(&mut self) {
         self.last_beat = Some(Instant::now());
-        self.token_gone = false;
     }
 
     /// The executive's liveliness token ended.
@@ -200,5 +201,20 @@ mod tests {
         w.beat();
         w.token_ended();
         assert_eq!(w.trip(Duration::ZERO), Some(StopCause::ExecutiveGone));
+    }
+
+    #[test]
+    fn a_heartbeat_after_the_token_ended_does_not_undo_it() {
+        let mut w = Watchdog::new(Duration::from_secs(60));
+        w.beat();
+        w.token_ended();
+        w.beat();
+        assert_eq!(w.trip(Duration::ZERO), Some(StopCause::ExecutiveGone));
+        w.beat();
+        assert_eq!(
+            w.trip(Duration::ZERO),
+            None,
+            "re-armed, the token's end already acted on"
+        );
     }
 }
