@@ -235,11 +235,7 @@ fn python_and_mantis_clients_load_start_halt_and_swap_trees_on_one_server() {
     }
 
     // SIGTERM stops the server cleanly.
-    let sent = Command::new("kill")
-        .args(["-TERM", &server.child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    server.terminate();
     assert_eq!(server.finish(LIMIT), Some(0), "{:?}", server.seen);
 }
 
@@ -311,10 +307,6 @@ fn a_run_whose_recording_exists_is_refused_naming_the_file_and_the_server_keeps_
     assert_eq!(done["status"], "SUCCESS", "{done}");
     assert!(std::fs::metadata(&first).map(|m| m.len()).unwrap_or(0) > 0);
     let _ = std::fs::remove_file(&first);
-    let sent = Command::new("kill")
-        .args(["-TERM", &server.child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    server.terminate();
     assert_eq!(server.finish(LIMIT), Some(0), "{:?}", server.seen);
 }

@@ -103,11 +103,7 @@ fn start_then_halt(robot: &str, extra: &[&str]) -> (PythonProcess, Mantis, Strin
     ]);
     let started = skill.wait_for(LIMIT, |l| l.starts_with("started run"));
     let run = started.split_whitespace().nth(2).unwrap().to_string();
-    let sent = Command::new("kill")
-        .args(["-TERM", &exec.child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    exec.terminate();
     (skill, exec, run)
 }
 

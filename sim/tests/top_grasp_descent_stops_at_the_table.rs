@@ -6,7 +6,9 @@
 
 mod common;
 
-use interfaces::{Arm, ArmCommand, CommandOutcome, Guard, IrSensor, OrientationChange, Pose};
+use interfaces::{
+    Arm, ArmCommand, CommandOutcome, CommandResult, Guard, IrSensor, OrientationChange, Pose,
+};
 use sim::{Scenario, Simulation};
 
 const TABLE_Z: f64 = 0.75;
@@ -31,17 +33,9 @@ fn scene(seed: u64, extra: &str) -> Simulation {
 
 /// [`scene`] with the arm's end-pose error bounded by `arm_m` and `arm_deg`.
 fn scene_with(seed: u64, extra: &str, arm_m: f64, arm_deg: f64) -> Simulation {
-    let table = common::TABLE;
+    let (header, table) = (common::HEADER, common::TABLE);
     let text = format!(
-        r#"
-[scenario]
-name = "descent"
-tree = "tree.xml"
-time_limit_s = 60
-[sim]
-speed = 0.0
-localisation_error_m = 0.0
-localisation_error_deg = 0.0
+        r#"{header}
 [sim.execution_error]
 arm_position_m = {arm_m}
 arm_angle_deg = {arm_deg}
@@ -101,7 +95,7 @@ fn threshold_m() -> f64 {
     (AIM_M + interfaces::TIP_DOWN_IR_INSET_M * PITCH.sin()) / PITCH.cos()
 }
 
-fn move_arm(sim: &mut Simulation, target: Pose, guards: Vec<Guard>) -> interfaces::CommandResult {
+fn move_arm(sim: &mut Simulation, target: Pose, guards: Vec<Guard>) -> CommandResult {
     move_arm_at(sim, target, guards, 0.1)
 }
 
@@ -110,7 +104,7 @@ fn move_arm_at(
     target: Pose,
     guards: Vec<Guard>,
     speed_mps: f64,
-) -> interfaces::CommandResult {
+) -> CommandResult {
     sim.arm(&ArmCommand {
         arm: Arm::Right,
         target,
@@ -123,7 +117,7 @@ fn move_arm_at(
 
 /// Pre-grasp 6 cm up the approach line, then the descent to a commanded end with the corner
 /// `end_corner_m` above the table; where it stopped.
-fn descend(sim: &mut Simulation, end_corner_m: f64) -> interfaces::CommandResult {
+fn descend(sim: &mut Simulation, end_corner_m: f64) -> CommandResult {
     common::open(sim, Arm::Right, 0.12);
     let above = common::level(0.3, -0.2, 0.9, 0.0);
     let r = move_arm(sim, above, vec![]);
@@ -140,6 +134,17 @@ fn descend(sim: &mut Simulation, end_corner_m: f64) -> interfaces::CommandResult
     move_arm_at(sim, end, vec![guard], DESCENT_SPEED_MPS)
 }
 
+/// The descent ended on the `tip_down` guard.
+fn stopped_by_tip_down(seed: u64, r: &CommandResult) {
+    let CommandOutcome::Guarded { sensor, .. } = r.outcome else {
+        panic!(
+            "seed {seed}: expected the tip_down guard, got {}",
+            r.outcome
+        );
+    };
+    assert_eq!(sensor, IrSensor::TipDown, "seed {seed}");
+}
+
 #[test]
 fn a_hand_five_mm_low_stops_above_the_table_and_the_pen_is_held() {
     let mut stops = Vec::new();
@@ -149,13 +154,7 @@ fn a_hand_five_mm_low_stops_above_the_table_and_the_pen_is_held() {
         let mut sim = scene(seed, "");
         // The skill commands the corner 5 mm below the table; the hand stands 5 mm lower.
         let r = descend(&mut sim, -0.010);
-        let CommandOutcome::Guarded { sensor, .. } = r.outcome else {
-            panic!(
-                "seed {seed}: expected the tip_down guard, got {}",
-                r.outcome
-            );
-        };
-        assert_eq!(sensor, IrSensor::TipDown);
+        stopped_by_tip_down(seed, &r);
         let h = corner_m(&r.state.right.ee_pose);
         stops.push(h);
         assert!(
@@ -226,13 +225,7 @@ placement = { fixed = { x_m = 0.565, y_m = -0.135 } }
     for seed in seeds() {
         let mut sim = scene(seed, block);
         let r = descend(&mut sim, -0.005);
-        let CommandOutcome::Guarded { sensor, .. } = r.outcome else {
-            panic!(
-                "seed {seed}: expected the tip_down guard, got {}",
-                r.outcome
-            );
-        };
-        assert_eq!(sensor, IrSensor::TipDown);
+        stopped_by_tip_down(seed, &r);
         let h = corner_m(&r.state.right.ee_pose);
         assert!(h > 0.02, "seed {seed}: stopped {h} m above the table");
         assert!(common::events(&sim, "collision").is_empty(), "seed {seed}");

@@ -118,6 +118,15 @@ impl Mantis {
         wait_for_line(&self.lines, &mut self.seen, limit, pred)
     }
 
+    /// Sends SIGTERM (a user's Ctrl-C or a service manager's stop).
+    pub fn terminate(&self) {
+        let sent = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success(), "kill -TERM {}", self.child.id());
+    }
+
     /// Waits (bounded) for the process to exit, reading the rest of its output; its code.
     pub fn finish(&mut self, limit: Duration) -> Option<i32> {
         let deadline = Instant::now() + limit;
