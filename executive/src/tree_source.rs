@@ -116,6 +116,7 @@ impl TreeSource {
                             ids.join(", ")
                         }
                     ),
+                    unknown_node: None,
                 }],
             });
         }

@@ -13,6 +13,9 @@ pub struct Diagnostic {
     pub column: u32,
     /// What is wrong and what would be valid.
     pub message: String,
+    /// The node ID the registry lacks, when that is the problem (a node a remote process
+    /// may still announce).
+    pub unknown_node: Option<String>,
 }
 
 impl fmt::Display for Diagnostic {
@@ -30,6 +33,15 @@ impl fmt::Display for Diagnostic {
 pub struct LoadError {
     /// The problems.
     pub diagnostics: Vec<Diagnostic>,
+}
+
+impl LoadError {
+    /// Whether every problem is a node ID the registry lacks: the tree would load once those
+    /// nodes are registered (by remote leaves announced later, say). Any other problem, a
+    /// syntax error or a bad port, does not go away by waiting.
+    pub fn awaits_nodes(&self) -> bool {
+        !self.diagnostics.is_empty() && self.diagnostics.iter().all(|d| d.unknown_node.is_some())
+    }
 }
 
 impl fmt::Display for LoadError {

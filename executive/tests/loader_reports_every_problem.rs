@@ -204,3 +204,44 @@ fn ports_of_different_types_sharing_an_entry_are_refused_at_load_naming_both() {
         "a string port and a second port of the same type are fine"
     );
 }
+
+/// A node ID the registry lacks is marked as such (a remote process may announce it later):
+/// a tree whose only problems are such IDs awaits nodes; one with any other problem does not.
+#[test]
+fn unknown_node_ids_are_marked_and_only_they_await_nodes() {
+    let reg = registry();
+    let only_unknown = r#"<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>
+        <Slep msec="100"/><FetchTheMoon object="cup"/></Sequence></BehaviorTree></root>"#;
+    let err = reg
+        .load_str(only_unknown, &TreeOptions::default())
+        .unwrap_err();
+    let unknown: Vec<Option<&str>> = err
+        .diagnostics
+        .iter()
+        .map(|d| d.unknown_node.as_deref())
+        .collect();
+    assert_eq!(unknown, [Some("Slep"), Some("FetchTheMoon")], "{err}");
+    assert!(err.awaits_nodes(), "{err}");
+
+    let also_broken = r#"<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>
+        <Slep msec="100"/><Sleep msecs="100"/></Sequence></BehaviorTree></root>"#;
+    let err = reg
+        .load_str(also_broken, &TreeOptions::default())
+        .unwrap_err();
+    assert_eq!(err.diagnostics[0].unknown_node.as_deref(), Some("Slep"));
+    assert!(err.diagnostics.len() > 1, "{err}");
+    assert!(
+        err.diagnostics[1..]
+            .iter()
+            .all(|d| d.unknown_node.is_none()),
+        "{err}"
+    );
+    assert!(!err.awaits_nodes(), "{err}");
+
+    let unknown_subtree = r#"<root BTCPP_format="4"><BehaviorTree ID="T">
+        <SubTree ID="Nowhere"/></BehaviorTree></root>"#;
+    let err = reg
+        .load_str(unknown_subtree, &TreeOptions::default())
+        .unwrap_err();
+    assert!(!err.awaits_nodes(), "a subtree is never announced: {err}");
+}

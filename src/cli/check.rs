@@ -87,14 +87,15 @@ fn registry(args: &Args) -> anyhow::Result<executive::Registry> {
         .enable_all()
         .build()?;
     let all_check = |registry: &executive::Registry| {
-        let failing = args
+        let failing: Vec<executive::LoadError> = args
             .trees
             .iter()
-            .filter(|path| registry.check_file(path, &TreeOptions::default()).is_err())
-            .count();
-        match failing {
-            0 => Ok(()),
-            n => Err(format!("{n} file(s) do not check")),
+            .filter_map(|path| registry.check_file(path, &TreeOptions::default()).err())
+            .collect();
+        if failing.is_empty() {
+            Ok(())
+        } else {
+            Err(failing)
         }
     };
     runtime.block_on(async {

@@ -119,20 +119,21 @@ fn wait_for_services(text: &str) -> Result<Duration, String> {
 fn load(
     args: &Args,
     registry: &Registry,
-) -> Result<(Tree, TreeOptions, InitialBlackboard), String> {
+) -> Result<(Tree, TreeOptions, InitialBlackboard), NotLoaded> {
     let initial = InitialBlackboard::from_args(&args.set, args.blackboard_in.as_deref())
-        .map_err(|e| format!("error: {e}"))?;
+        .map_err(|e| NotLoaded::Other(e.to_string()))?;
     let (mut tree, options) = load_tree(args, registry)?;
     initial
         .apply(&mut tree)
-        .map_err(|e| format!("error: {e}"))?;
+        .map_err(|e| NotLoaded::Other(e.to_string()))?;
     Ok((tree, options, initial))
 }
 
-fn load_tree(args: &Args, registry: &Registry) -> Result<(Tree, TreeOptions), String> {
+fn load_tree(args: &Args, registry: &Registry) -> Result<(Tree, TreeOptions), NotLoaded> {
     let mut options = TreeOptions::default();
     if let Some(path) = &args.mock {
-        let rules = SubstitutionRules::from_file(path).map_err(|e| format!("error: {e}"))?;
+        let rules =
+            SubstitutionRules::from_file(path).map_err(|e| NotLoaded::Other(e.to_string()))?;
         options = options.with_substitutions(rules);
     }
     registry
@@ -141,13 +142,41 @@ fn load_tree(args: &Args, registry: &Registry) -> Result<(Tree, TreeOptions), St
             super::print_load_warnings(&tree);
             (tree, options.clone())
         })
-        .map_err(|e| {
-            format!(
-                "{e}\n{}: {} problem(s); not run",
-                args.tree_path().display(),
-                e.diagnostics.len()
-            )
+        .map_err(|error| NotLoaded::Tree {
+            path: args.tree_path().to_path_buf(),
+            error,
         })
+}
+
+/// Why `mantis exec` does not run its tree.
+enum NotLoaded {
+    /// The tree file's problems.
+    Tree {
+        path: PathBuf,
+        error: executive::LoadError,
+    },
+    /// The options around it (the initial blackboard, the substitution rules).
+    Other(String),
+}
+
+impl std::fmt::Display for NotLoaded {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NotLoaded::Tree { path, error } => write!(
+                f,
+                "{error}\n{}: {} problem(s); not run",
+                path.display(),
+                error.diagnostics.len()
+            ),
+            NotLoaded::Other(message) => write!(f, "error: {message}"),
+        }
+    }
+}
+
+impl super::remote_leaves::AwaitsNodes for NotLoaded {
+    fn awaits_nodes(&self) -> bool {
+        matches!(self, NotLoaded::Tree { error, .. } if error.awaits_nodes())
+    }
 }
 
 impl Args {

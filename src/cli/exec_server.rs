@@ -208,6 +208,12 @@ enum LoadFailure {
     Blackboard(String),
 }
 
+impl super::remote_leaves::AwaitsNodes for LoadFailure {
+    fn awaits_nodes(&self) -> bool {
+        matches!(self, LoadFailure::Tree(e) if e.awaits_nodes())
+    }
+}
+
 /// The run going on (or just ended).
 struct ActiveRun {
     id: u64,

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use executive::{Registry, RemoteLeafModel};
+use executive::{LoadError, Registry, RemoteLeafModel};
 use interfaces::Keys;
 use interfaces::zenoh::Session;
 
@@ -37,12 +37,32 @@ fn remote_timeout(text: &str) -> Result<Duration, String> {
     Ok(d)
 }
 
-/// What [`load_with_remote_leaves`] loaded (or the message of its last failure), the registry
-/// it used last, and the session the remote leaves call over (when it opened one).
-pub(crate) struct WithRemote<T> {
+/// What [`load_with_remote_leaves`] loaded (or its last failure), the registry it used last,
+/// and the session the remote leaves call over (when it opened one).
+pub(crate) struct WithRemote<T, E> {
     pub registry: Registry,
     pub session: Option<Session>,
-    pub loaded: Result<T, String>,
+    pub loaded: Result<T, E>,
+}
+
+/// A failed load that remote leaves announced later could cure: its only problems are node
+/// IDs the registry lacks. Discovery goes on for such a failure alone; any other ends it at
+/// once, since waiting does not mend a syntax error.
+pub(crate) trait AwaitsNodes {
+    fn awaits_nodes(&self) -> bool;
+}
+
+impl AwaitsNodes for LoadError {
+    fn awaits_nodes(&self) -> bool {
+        LoadError::awaits_nodes(self)
+    }
+}
+
+/// Several files' failures: worth waiting for while one of them is.
+impl AwaitsNodes for Vec<LoadError> {
+    fn awaits_nodes(&self) -> bool {
+        self.iter().any(LoadError::awaits_nodes)
+    }
 }
 
 /// Longest single discovery query.
@@ -53,24 +73,25 @@ const DISCOVERY_PAUSE: Duration = Duration::from_millis(200);
 /// Calls `load` with the registry of the built-ins and skills; when that fails (or `always`,
 /// for printing every model) and remote leaves may help (a models file, or a session that
 /// reaches other processes), opens the session and calls `load` again with the remote leaves
-/// added, discovering them again until `load` succeeds or `--remote-wait` has passed. A failure of `load` is the message in
-/// [`WithRemote::loaded`], for the caller to print.
+/// added, discovering them again while `load` fails only for want of nodes ([`AwaitsNodes`]),
+/// up to `--remote-wait`. A failure of `load` is left in [`WithRemote::loaded`], for the
+/// caller to print.
 ///
 /// # Errors
 /// The models file cannot be used, or the Zenoh session does not open.
-pub(crate) async fn load_with_remote_leaves<T>(
+pub(crate) async fn load_with_remote_leaves<T, E: AwaitsNodes>(
     args: &RemoteLeafArgs,
     zenoh: &super::ZenohArgs,
     keys: &Keys,
     what: &str,
     always: bool,
-    mut load: impl FnMut(&Registry) -> Result<T, String>,
-) -> anyhow::Result<WithRemote<T>> {
+    mut load: impl FnMut(&Registry) -> Result<T, E>,
+) -> anyhow::Result<WithRemote<T, E>> {
     let base = super::registry();
     let discover = zenoh.reaches_other_processes();
     if args.remote_models.is_none() && !(always && discover) {
         let loaded = load(&base);
-        if loaded.is_ok() || !discover {
+        if !discover || settled(&loaded) {
             return Ok(WithRemote {
                 registry: base,
                 session: None,
@@ -104,7 +125,7 @@ pub(crate) fn models_file(args: &RemoteLeafArgs) -> anyhow::Result<Vec<RemoteLea
 /// when that fails (the tree uses nodes not known here) and `discover`, as
 /// [`load_discovering`] does; `mantis run` and the execution server load this way over the
 /// session they already have.
-pub(crate) async fn load_known_first<T, E>(
+pub(crate) async fn load_known_first<T, E: AwaitsNodes>(
     args: &RemoteLeafArgs,
     from_file: &[RemoteLeafModel],
     session: &Session,
@@ -116,7 +137,7 @@ pub(crate) async fn load_known_first<T, E>(
     if from_file.is_empty() {
         let base = super::registry();
         let loaded = load(&base);
-        if loaded.is_ok() || !discover {
+        if !discover || settled(&loaded) {
             return (base, loaded);
         }
     }
@@ -124,10 +145,10 @@ pub(crate) async fn load_known_first<T, E>(
 }
 
 /// Calls `load` with the built-ins, the skills and the remote leaves of `from_file` and (when
-/// `discover`) those announced over `session`, discovering them again until `load` succeeds
-/// or `--remote-wait` has passed; says on stderr which remote leaves it used and which it
+/// `discover`) those announced over `session`, discovering them again while `load` fails only
+/// for want of nodes, up to `--remote-wait`; says on stderr which remote leaves it used and which it
 /// left out. The registry used last and what `load` returned with it.
-pub(crate) async fn load_discovering<T, E>(
+pub(crate) async fn load_discovering<T, E: AwaitsNodes>(
     args: &RemoteLeafArgs,
     from_file: &[RemoteLeafModel],
     session: &Session,
@@ -167,7 +188,7 @@ pub(crate) async fn load_discovering<T, E>(
             &mut problems,
         );
         let result = load(&registry);
-        if result.is_ok() || !discover || Instant::now() >= deadline {
+        if settled(&result) || !discover || Instant::now() >= deadline {
             for p in &problems {
                 eprintln!("warning: remote leaf not used: {p}");
             }
@@ -182,6 +203,11 @@ pub(crate) async fn load_discovering<T, E>(
         }
         tokio::time::sleep(DISCOVERY_PAUSE).await;
     }
+}
+
+/// Whether a load is done with: it succeeded, or failed for more than nodes not known yet.
+fn settled<T, E: AwaitsNodes>(loaded: &Result<T, E>) -> bool {
+    loaded.as_ref().err().is_none_or(|e| !e.awaits_nodes())
 }
 
 /// `base` with the remote leaves `found` registered; a remote ID that `base` already has

@@ -40,13 +40,32 @@ pub const MAX_NODE_TEXT_BYTES: usize = 64 * 1024 * 1024;
 pub const MAX_CHECKED_NODES: usize = 100_000;
 const IGNORED_ATTRS: [&str; 4] = ["_description", "_uid", "_fullpath", "_autoremap"];
 
+/// A problem found while building, before its place gets the file's name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Problem {
+    pub loc: Loc,
+    pub message: String,
+    /// The node ID the registry lacks, when that is the problem.
+    pub unknown_node: Option<String>,
+}
+
+impl Problem {
+    pub fn new(loc: Loc, message: String) -> Self {
+        Problem {
+            loc,
+            message,
+            unknown_node: None,
+        }
+    }
+}
+
 pub(crate) struct Builder<'a> {
     pub registry: &'a Registry,
     pub project: &'a Project,
     pub options: &'a TreeOptions,
-    pub diags: Vec<(Loc, String)>,
+    pub diags: Vec<Problem>,
     /// What loads but is probably a mistake (an unknown `_` attribute).
-    pub warnings: Vec<(Loc, String)>,
+    pub warnings: Vec<Problem>,
     pub nodes: Vec<Node>,
     pub info: Vec<NodeInfo>,
     pub child_ids: Vec<u32>,
@@ -166,12 +185,14 @@ impl<'a> Builder<'a> {
     fn warn_unknown_underscore_attribute(&mut self, loc: Loc, name: &str) {
         let known = SCRIPT_ATTRS.iter().chain(&IGNORED_ATTRS).copied();
         let hint = did_you_mean(&nearest(name, known));
-        self.warnings
-            .push((loc, format!("unknown attribute `{name}` ignored{hint}")));
+        self.warnings.push(Problem::new(
+            loc,
+            format!("unknown attribute `{name}` ignored{hint}"),
+        ));
     }
 
     pub fn diag(&mut self, loc: Loc, message: String) {
-        self.diags.push((loc, message));
+        self.diags.push(Problem::new(loc, message));
     }
 
     /// Compiles a script attribute; a syntax error is reported at its exact position.
@@ -315,7 +336,10 @@ impl<'a> Builder<'a> {
         let registry = self.registry;
         let Some((model, implementation)) = registry.entries.get(&id) else {
             let hint = did_you_mean(&nearest(&id, registry.ids()));
-            self.diag(elem.loc, format!("unknown node `{id}`{hint}"));
+            self.diags.push(Problem {
+                unknown_node: Some(id.clone()),
+                ..Problem::new(elem.loc, format!("unknown node `{id}`{hint}"))
+            });
             return self.build_placeholder(elem, &id, &name, scope, &path, parent);
         };
         if let Some(kind) = explicit.filter(|k| *k != model.kind) {
@@ -783,34 +807,35 @@ fn typed_literal(text: &str, declared: Option<&str>) -> Value {
 }
 
 /// The project's own problems (reading, includes) and `diags`, sorted by place.
-fn diagnostics(project: &Project, diags: &[(Loc, String)]) -> Vec<Diagnostic> {
+fn diagnostics(project: &Project, diags: &[Problem]) -> Vec<Diagnostic> {
     let mut out = project.diagnostics.clone();
     out.append(&mut diagnostics_only(project, diags));
     out
 }
 
 /// `diags` with their file names, sorted by place, duplicates removed.
-fn diagnostics_only(project: &Project, diags: &[(Loc, String)]) -> Vec<Diagnostic> {
+fn diagnostics_only(project: &Project, diags: &[Problem]) -> Vec<Diagnostic> {
     let mut out = Vec::new();
-    let mut sorted: Vec<&(Loc, String)> = diags.iter().collect();
-    sorted.sort_by_key(|(l, _)| (l.file, l.line, l.column));
+    let mut sorted: Vec<&Problem> = diags.iter().collect();
+    sorted.sort_by_key(|p| (p.loc.file, p.loc.line, p.loc.column));
     sorted.dedup();
-    for (loc, message) in sorted {
+    for p in sorted {
         out.push(Diagnostic {
             file: project
                 .files
-                .get(loc.file as usize)
+                .get(p.loc.file as usize)
                 .cloned()
                 .unwrap_or_default(),
-            line: loc.line,
-            column: loc.column,
-            message: message.clone(),
+            line: p.loc.line,
+            column: p.loc.column,
+            message: p.message.clone(),
+            unknown_node: p.unknown_node.clone(),
         });
     }
     out
 }
 
-fn main_tree<'p>(project: &'p Project, diags: &mut Vec<(Loc, String)>) -> Option<&'p TreeDef> {
+fn main_tree<'p>(project: &'p Project, diags: &mut Vec<Problem>) -> Option<&'p TreeDef> {
     let top = Loc {
         file: 0,
         line: 1,
@@ -822,7 +847,7 @@ fn main_tree<'p>(project: &'p Project, diags: &mut Vec<(Loc, String)>) -> Option
             let found = project.trees.iter().find(|t| &t.id == id);
             if found.is_none() {
                 let hint = did_you_mean(&nearest(id, ids.iter().copied()));
-                diags.push((
+                diags.push(Problem::new(
                     *loc,
                     format!(
                         "main_tree_to_execute=\"{id}\" names no <BehaviorTree>{hint} (trees: {})",
@@ -835,12 +860,15 @@ fn main_tree<'p>(project: &'p Project, diags: &mut Vec<(Loc, String)>) -> Option
         None if project.trees.len() == 1 => project.trees.first(),
         None if project.trees.is_empty() => {
             if project.diagnostics.is_empty() {
-                diags.push((top, "the file defines no <BehaviorTree>".to_string()));
+                diags.push(Problem::new(
+                    top,
+                    "the file defines no <BehaviorTree>".to_string(),
+                ));
             }
             None
         }
         None => {
-            diags.push((
+            diags.push(Problem::new(
                 top,
                 format!(
                     "several trees ({}) and no main_tree_to_execute on <root>",
@@ -892,8 +920,8 @@ pub(crate) fn build(
 /// What building found: problems that refuse the file, and warnings.
 #[derive(Default)]
 struct Found {
-    diags: Vec<(Loc, String)>,
-    warnings: Vec<(Loc, String)>,
+    diags: Vec<Problem>,
+    warnings: Vec<Problem>,
 }
 
 /// Builds each tree of `project` not in `except` as a root, within `budget` nodes for all
@@ -915,7 +943,7 @@ fn validate_trees<'p>(
         .filter(|d| !except.contains(d.id.as_str()))
     {
         if left == 0 {
-            diags.push((
+            diags.push(Problem::new(
                 def.loc,
                 format!(
                     "tree `{}` and the trees after it were not checked: the trees before \
@@ -969,7 +997,7 @@ pub(crate) fn check(
     if project.main.is_some() {
         main_tree(&project, diags);
     } else if project.trees.is_empty() && project.diagnostics.is_empty() {
-        diags.push((
+        diags.push(Problem::new(
             Loc {
                 file: 0,
                 line: 1,

@@ -130,6 +130,7 @@ impl Project {
             line: loc.line,
             column: loc.column,
             message,
+            unknown_node: None,
         });
     }
 

@@ -24,6 +24,7 @@ pub fn format_xml(text: &str, file: &str) -> Result<String, Diagnostic> {
         line: pos.row,
         column: pos.col,
         message,
+        unknown_node: None,
     };
     let doc = roxmltree::Document::parse(text)
         .map_err(|e| diagnostic(e.pos(), format!("not well-formed XML: {e}")))?;
