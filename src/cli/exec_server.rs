@@ -230,6 +230,9 @@ struct Slot {
     spec: Option<LoadSpec>,
     fresh: Option<Prepared>,
     run: Option<ActiveRun>,
+    /// The server is stopping: its last run halted, no run starts any more (a command that
+    /// was still waiting for the slot would start one that nobody halts).
+    stopping: bool,
 }
 
 /// The status `status` replies with, and the counters of the run going on.
@@ -513,6 +516,9 @@ impl Server {
     /// Starts the loaded tree in a task of its own; refused while a run goes on or when
     /// nothing is loaded.
     async fn start(&self, slot: &mut Slot) -> Answer {
+        if slot.stopping {
+            return Answer::refused("the server is stopping; no run starts");
+        }
         if let Some(id) = running(slot) {
             return Answer::refused(format!(
                 "run {id} is going on; halt it first, or use swap (halt, then load)"
@@ -681,9 +687,10 @@ impl Server {
         Ok(())
     }
 
-    /// Halts the run going on before the server stops.
+    /// Halts the run going on before the server stops; no run starts after it.
     async fn shut_down(&self) {
         let mut slot = self.slot.lock().await;
+        slot.stopping = true;
         if let Err(e) = self.halt(&mut slot).await {
             eprintln!("warning: mantis exec --serve: stopping anyway: {e}");
         }
@@ -883,6 +890,50 @@ fn record_end(shared: &Mutex<Shared>, ended: &AtomicBool, id: u64, end: RunEnd) 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::Parser as _;
+
+    #[derive(clap::Parser)]
+    struct Command {
+        #[command(flatten)]
+        exec: Args,
+    }
+
+    /// A command still waiting for the slot when the server stops (an answer task spawned
+    /// before the stop signal) finds it stopping: its start is refused, so no run outlives
+    /// the server unhalted.
+    #[test]
+    fn no_run_starts_once_the_server_is_stopping() {
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(1)
+            .enable_all()
+            .build()
+            .unwrap();
+        runtime.block_on(async {
+            let args = Command::try_parse_from(["exec", "--serve", "--robot", "stopping"])
+                .unwrap()
+                .exec;
+            let session = args.zenoh.options().open().await.unwrap();
+            let keys = args.zenoh.keys().unwrap();
+            let server = Server::new(ServerConfig::from_args(&args).unwrap(), session, keys);
+            let spec = LoadSpec {
+                source: TreeSource::text(
+                    r#"<root BTCPP_format="4"><BehaviorTree ID="T"><Sleep msec="50"/></BehaviorTree></root>"#,
+                    "sleep.xml",
+                ),
+                initial: InitialBlackboard::default(),
+            };
+            let loaded = server.load_spec(&mut *server.slot.lock().await, spec).await;
+            assert!(loaded.ok, "{:?}", loaded.error);
+            server.shut_down().await;
+            let reply = server.carry_out(ExecutorRequest::Start).await;
+            assert!(!reply.ok);
+            assert_eq!(
+                reply.error.as_deref(),
+                Some("the server is stopping; no run starts")
+            );
+            assert!(server.slot.lock().await.run.is_none());
+        });
+    }
 
     #[test]
     fn each_run_records_to_its_own_file() {
