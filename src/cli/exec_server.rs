@@ -888,6 +888,7 @@ fn record_end(shared: &Mutex<Shared>, ended: &AtomicBool, id: u64, end: RunEnd) 
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use clap::Parser as _;
