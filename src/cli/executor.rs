@@ -169,18 +169,10 @@ fn load_payload(args: &LoadArgs) -> anyhow::Result<Vec<u8>> {
         (Some(text), None)
     };
     let blackboard = match &args.blackboard_in {
-        Some(file) => {
-            let text = std::fs::read_to_string(file)
-                .with_context(|| format!("--blackboard-in {}: cannot read it", file.display()))?;
-            serde_json::from_str(&text).map_err(|e| {
-                anyhow::anyhow!(
-                    "--blackboard-in {}:{}:{}: expected a JSON object of key to value: {e}",
-                    file.display(),
-                    e.line(),
-                    e.column()
-                )
-            })?
-        }
+        Some(file) => super::initial_blackboard::read_json_object(file)
+            .map_err(anyhow::Error::msg)?
+            .into_iter()
+            .collect(),
         None => Default::default(),
     };
     let request = LoadRequest {

@@ -54,22 +54,7 @@ impl InitialBlackboard {
 
     fn read_file(&mut self, path: &Path) -> Result<(), String> {
         let shown = path.display();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("--blackboard-in {shown}: cannot read it: {e}"))?;
-        let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-            format!(
-                "--blackboard-in {shown}:{}:{}: not JSON: {e}",
-                e.line(),
-                e.column()
-            )
-        })?;
-        let serde_json::Value::Object(map) = json else {
-            return Err(format!(
-                "--blackboard-in {shown}: expected a JSON object of key to value, like {{\"count\": 3}}; found {}",
-                json_kind(&json)
-            ));
-        };
-        for (key, json) in &map {
+        for (key, json) in &read_json_object(path)? {
             check_key(key).map_err(|e| format!("--blackboard-in {shown}: {e}"))?;
             let value = Value::from_json(json)
                 .map_err(|e| format!("--blackboard-in {shown}: key `{key}`: {e}"))?;
@@ -86,6 +71,30 @@ impl InitialBlackboard {
                 .map_err(|e| format!("{origin}: {e}"))?;
         }
         Ok(())
+    }
+}
+
+/// The JSON object of key to value in the `--blackboard-in` file `path`.
+///
+/// # Errors
+/// The file cannot be read, is not JSON (with its line and column), or is not an object.
+pub fn read_json_object(path: &Path) -> Result<serde_json::Map<String, serde_json::Value>, String> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("--blackboard-in {shown}: cannot read it: {e}"))?;
+    let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        format!(
+            "--blackboard-in {shown}:{}:{}: not JSON: {e}",
+            e.line(),
+            e.column()
+        )
+    })?;
+    match json {
+        serde_json::Value::Object(map) => Ok(map),
+        other => Err(format!(
+            "--blackboard-in {shown}: expected a JSON object of key to value, like {{\"count\": 3}}; found {}",
+            json_kind(&other)
+        )),
     }
 }
 
