@@ -243,6 +243,28 @@ fn check_validates_against_the_announced_models_and_a_models_file() {
         "{stdout}"
     );
 
+    // A tree with another mistake besides the remote leaf is checked with the announced model
+    // (one discovery round), so the leaf is not called unknown.
+    let beside = "tests/trees/countdown_beside_a_bad_sleep.xml";
+    let out = run_bounded(
+        &[
+            "check",
+            beside,
+            "--connect",
+            &skill.endpoint,
+            "--robot",
+            "pycheck",
+        ],
+        LIMIT,
+    );
+    let reported = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{reported}");
+    assert!(
+        reported.contains(&format!("{beside}:7:14: `Sleep` has no port `msecs`")),
+        "{reported}"
+    );
+    assert!(!reported.contains("unknown node"), "{reported}");
+
     // The announced model is among the printed ones.
     let models_out = run_bounded(
         &[

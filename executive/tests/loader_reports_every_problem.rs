@@ -238,6 +238,30 @@ fn unknown_node_ids_are_marked_and_only_they_await_nodes() {
     );
     assert!(!err.awaits_nodes(), "{err}");
 
+    // A node with children, or written as a control or decorator, is never a remote leaf.
+    for tree in [
+        r#"<root BTCPP_format="4"><BehaviorTree ID="T"><Sequense><Sleep msec="1"/></Sequense></BehaviorTree></root>"#,
+        r#"<root BTCPP_format="4"><BehaviorTree ID="T"><Decorator ID="Retri"/></BehaviorTree></root>"#,
+    ] {
+        let err = reg.load_str(tree, &TreeOptions::default()).unwrap_err();
+        assert_eq!(err.diagnostics[0].unknown_node, None, "{err}");
+        assert!(!err.awaits_nodes(), "{err}");
+    }
+
+    // A script of an unknown leaf is still compiled: its mistake shows, and ends the wait.
+    let bad_script = r#"<root BTCPP_format="4"><BehaviorTree ID="T">
+        <FetchTheMoon _skipIf="x =="/></BehaviorTree></root>"#;
+    let err = reg
+        .load_str(bad_script, &TreeOptions::default())
+        .unwrap_err();
+    assert!(
+        err.diagnostics
+            .iter()
+            .any(|d| d.message.contains("script error")),
+        "{err}"
+    );
+    assert!(!err.awaits_nodes(), "{err}");
+
     let unknown_subtree = r#"<root BTCPP_format="4"><BehaviorTree ID="T">
         <SubTree ID="Nowhere"/></BehaviorTree></root>"#;
     let err = reg

@@ -75,8 +75,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// The registry to check with: the built-ins and skills, and the remote leaves when some tree
-/// does not check without them or the models are printed (discovered until every tree checks
-/// or `--remote-wait` passed).
+/// names nodes not known without them or the models are printed (discovered while some tree's
+/// only problems are unknown node IDs, up to `--remote-wait`).
 fn registry(args: &Args) -> anyhow::Result<executive::Registry> {
     if args.remote.remote_models.is_none() && !args.zenoh.reaches_other_processes() {
         return Ok(super::registry());

@@ -174,8 +174,11 @@ impl std::fmt::Display for NotLoaded {
 }
 
 impl super::remote_leaves::AwaitsNodes for NotLoaded {
-    fn awaits_nodes(&self) -> bool {
-        matches!(self, NotLoaded::Tree { error, .. } if error.awaits_nodes())
+    fn load_errors(&self) -> &[executive::LoadError] {
+        match self {
+            NotLoaded::Tree { error, .. } => std::slice::from_ref(error),
+            NotLoaded::Other(_) => &[],
+        }
     }
 }
 

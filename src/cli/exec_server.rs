@@ -209,10 +209,16 @@ enum LoadFailure {
 }
 
 impl super::remote_leaves::AwaitsNodes for LoadFailure {
-    fn awaits_nodes(&self) -> bool {
-        matches!(self, LoadFailure::Tree(e) if e.awaits_nodes())
+    fn load_errors(&self) -> &[LoadError] {
+        match self {
+            LoadFailure::Tree(e) => std::slice::from_ref(e),
+            LoadFailure::Blackboard(_) => &[],
+        }
     }
 }
+
+/// The refusal of a command that arrives while the server stops.
+const STOPPING: &str = "the server is stopping; no tree loads or starts";
 
 /// The run going on (or just ended).
 struct ActiveRun {
@@ -364,6 +370,7 @@ impl Server {
             ExecutorRequest::Load(load) => {
                 let mut slot = self.slot.lock().await;
                 match running(&slot) {
+                    _ if slot.stopping => Answer::refused(STOPPING),
                     Some(id) => Answer::refused(format!(
                         "run {id} is going on; halt it first, or use swap (halt, then load)"
                     )),
@@ -372,9 +379,13 @@ impl Server {
             }
             ExecutorRequest::Swap(load) => {
                 let mut slot = self.slot.lock().await;
-                match self.halt(&mut slot).await {
-                    Ok(()) => self.load_and_maybe_start(&mut slot, load).await,
-                    Err(e) => Answer::refused(format!("{e}; nothing loaded")),
+                if slot.stopping {
+                    Answer::refused(STOPPING)
+                } else {
+                    match self.halt(&mut slot).await {
+                        Ok(()) => self.load_and_maybe_start(&mut slot, load).await,
+                        Err(e) => Answer::refused(format!("{e}; nothing loaded")),
+                    }
                 }
             }
             ExecutorRequest::Start => {
@@ -517,7 +528,7 @@ impl Server {
     /// nothing is loaded.
     async fn start(&self, slot: &mut Slot) -> Answer {
         if slot.stopping {
-            return Answer::refused("the server is stopping; no run starts");
+            return Answer::refused(STOPPING);
         }
         if let Some(id) = running(slot) {
             return Answer::refused(format!(
@@ -899,9 +910,9 @@ mod tests {
         exec: Args,
     }
 
-    /// A command still waiting for the slot when the server stops (an answer task spawned
-    /// before the stop signal) finds it stopping: its start is refused, so no run outlives
-    /// the server unhalted.
+    /// Once the server has stopped its last run, every command that would load or start a
+    /// tree (an answer task spawned before the stop signal and carried out after it) is
+    /// refused, so no run outlives the server unhalted.
     #[test]
     fn no_run_starts_once_the_server_is_stopping() {
         let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -926,13 +937,25 @@ mod tests {
             let loaded = server.load_spec(&mut *server.slot.lock().await, spec).await;
             assert!(loaded.ok, "{:?}", loaded.error);
             server.shut_down().await;
-            let reply = server.carry_out(ExecutorRequest::Start).await;
-            assert!(!reply.ok);
-            assert_eq!(
-                reply.error.as_deref(),
-                Some("the server is stopping; no run starts")
-            );
-            assert!(server.slot.lock().await.run.is_none());
+            let load = || LoadRequest {
+                xml: Some(
+                    r#"<root BTCPP_format="4"><BehaviorTree ID="T"><Sleep msec="50"/></BehaviorTree></root>"#
+                        .into(),
+                ),
+                start: true,
+                ..LoadRequest::default()
+            };
+            for request in [
+                ExecutorRequest::Start,
+                ExecutorRequest::Load(load()),
+                ExecutorRequest::Swap(load()),
+            ] {
+                let command = request.command();
+                let reply = server.carry_out(request).await;
+                assert!(!reply.ok, "{command}");
+                assert_eq!(reply.error.as_deref(), Some(STOPPING), "{command}");
+                assert!(server.slot.lock().await.run.is_none(), "{command}");
+            }
         });
     }
 

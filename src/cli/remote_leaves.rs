@@ -16,7 +16,8 @@ pub struct RemoteLeafArgs {
     #[arg(long, value_name = "FILE.json")]
     pub remote_models: Option<PathBuf>,
     /// When the session listens or connects and the tree uses nodes not known here: look for
-    /// remote leaves announced under `mantis/<robot>/nodes/` up to this long, seconds.
+    /// remote leaves announced under `mantis/<robot>/nodes/`, while those nodes are the tree's
+    /// only problems, up to this long, seconds.
     #[arg(long, value_name = "SECS", default_value = "3", value_parser = remote_wait)]
     pub remote_wait: Duration,
     /// Fail a remote leaf whose process does not reply to a tick within this long, seconds
@@ -45,23 +46,38 @@ pub(crate) struct WithRemote<T, E> {
     pub loaded: Result<T, E>,
 }
 
-/// A failed load that remote leaves announced later could cure: its only problems are node
-/// IDs the registry lacks. Discovery goes on for such a failure alone; any other ends it at
-/// once, since waiting does not mend a syntax error.
+/// A failed load, judged by what remote leaves announced later could mend. Discovery goes on
+/// while some tree's only problems are node IDs the registry lacks; any other problem ends it
+/// at once, since waiting does not mend a syntax error.
 pub(crate) trait AwaitsNodes {
-    fn awaits_nodes(&self) -> bool;
-}
+    /// The trees' problems, when that is what failed (none for a failure around them).
+    fn load_errors(&self) -> &[LoadError];
 
-impl AwaitsNodes for LoadError {
+    /// Some tree's only problems are node IDs the registry lacks.
     fn awaits_nodes(&self) -> bool {
-        LoadError::awaits_nodes(self)
+        self.load_errors().iter().any(LoadError::awaits_nodes)
+    }
+
+    /// Some problem is a node ID the registry lacks: worth one look at the announced remote
+    /// leaves, so that their models are used for the report.
+    fn names_unknown_nodes(&self) -> bool {
+        self.load_errors()
+            .iter()
+            .flat_map(|e| &e.diagnostics)
+            .any(|d| d.unknown_node.is_some())
     }
 }
 
-/// Several files' failures: worth waiting for while one of them is.
+impl AwaitsNodes for LoadError {
+    fn load_errors(&self) -> &[LoadError] {
+        std::slice::from_ref(self)
+    }
+}
+
+/// Several files' failures.
 impl AwaitsNodes for Vec<LoadError> {
-    fn awaits_nodes(&self) -> bool {
-        self.iter().any(LoadError::awaits_nodes)
+    fn load_errors(&self) -> &[LoadError] {
+        self
     }
 }
 
@@ -91,7 +107,7 @@ pub(crate) async fn load_with_remote_leaves<T, E: AwaitsNodes>(
     let discover = zenoh.reaches_other_processes();
     if args.remote_models.is_none() && !(always && discover) {
         let loaded = load(&base);
-        if !discover || settled(&loaded) {
+        if !discover || known_suffice(&loaded) {
             return Ok(WithRemote {
                 registry: base,
                 session: None,
@@ -122,8 +138,7 @@ pub(crate) fn models_file(args: &RemoteLeafArgs) -> anyhow::Result<Vec<RemoteLea
 }
 
 /// Calls `load` with the built-ins and the skills alone when no models file is given, and only
-/// when that fails (the tree uses nodes not known here) and `discover`, as
-/// [`load_discovering`] does; `mantis run` and the execution server load this way over the
+/// when that fails naming nodes not known here and `discover`, as [`load_discovering`] does; `mantis run` and the execution server load this way over the
 /// session they already have.
 pub(crate) async fn load_known_first<T, E: AwaitsNodes>(
     args: &RemoteLeafArgs,
@@ -137,7 +152,7 @@ pub(crate) async fn load_known_first<T, E: AwaitsNodes>(
     if from_file.is_empty() {
         let base = super::registry();
         let loaded = load(&base);
-        if !discover || settled(&loaded) {
+        if !discover || known_suffice(&loaded) {
             return (base, loaded);
         }
     }
@@ -203,6 +218,15 @@ pub(crate) async fn load_discovering<T, E: AwaitsNodes>(
         }
         tokio::time::sleep(DISCOVERY_PAUSE).await;
     }
+}
+
+/// Whether a load with the built-ins and skills alone is final: it succeeded, or no problem is
+/// a node they lack (else one discovery round gives those nodes' models to the report).
+fn known_suffice<T, E: AwaitsNodes>(loaded: &Result<T, E>) -> bool {
+    loaded
+        .as_ref()
+        .err()
+        .is_none_or(|e| !e.names_unknown_nodes())
 }
 
 /// Whether a load is done with: it succeeded, or failed for more than nodes not known yet.

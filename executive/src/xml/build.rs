@@ -336,8 +336,12 @@ impl<'a> Builder<'a> {
         let registry = self.registry;
         let Some((model, implementation)) = registry.entries.get(&id) else {
             let hint = did_you_mean(&nearest(&id, registry.ids()));
+            // Another process can announce a leaf (an action or a condition), never a node
+            // with children.
+            let leaf = elem.children.is_empty()
+                && !matches!(explicit, Some(NodeKind::Control | NodeKind::Decorator));
             self.diags.push(Problem {
-                unknown_node: Some(id.clone()),
+                unknown_node: leaf.then(|| id.clone()),
                 ..Problem::new(elem.loc, format!("unknown node `{id}`{hint}"))
             });
             return self.build_placeholder(elem, &id, &name, scope, &path, parent);
@@ -422,6 +426,8 @@ impl<'a> Builder<'a> {
             None,
             Self::info(elem, id, name, NodeKind::Action, path, parent),
         );
+        // Its scripts need no model: their mistakes are reported too.
+        let _ = self.node_scripts(elem, scope);
         let prefix = path
             .rsplit_once('/')
             .map_or(String::new(), |(p, _)| format!("{p}/"));
