@@ -67,7 +67,8 @@ pub use operator::OperatorScript;
 pub use realtime::WATCHDOG_RANGE_MS;
 pub use render::{FLOOR_ID, Rendered, intrinsics, resolution_error};
 pub use scenario::{
-    BadValue, PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial,
+    BadValue, MAX_CONVEX_PARTS, MAX_MESH_FILE_BYTES, MAX_MESH_TRIANGLES, MeshError, Meshes,
+    ObjectMesh, PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial,
     TrialsSpec,
 };
 pub use score::{ItemScore, PenaltyScore, ScoreReport, ScoreSheet};

@@ -75,9 +75,10 @@ const HOSTILE: [&str; 14] = [
     "0.000001",
 ];
 
-/// Loads `text`; when it loads, builds its world (and each trial's) with a seed.
+/// Loads `text` as a file of `scenarios/` (its meshes are there); when it loads, builds its
+/// world (and each trial's) with a seed.
 fn load_and_build(text: &str) {
-    if let Ok(scenario) = Scenario::parse(text) {
+    if let Ok(scenario) = Scenario::parse_as(text, &scenarios_dir().join("fuzzed.toml")) {
         let _ = Simulation::new(&scenario, 1);
         for trial in scenario.trials().into_iter().take(3) {
             let _ = Simulation::new(&trial.scenario, 2);

@@ -4,6 +4,7 @@
 //! names the file, line and column as the TOML parser reports them; a bad value names the
 //! field path (`object[2].mass_kg`, or the entry's name) and its line where it can be found.
 
+mod meshes;
 mod schema;
 mod validate;
 
@@ -12,6 +13,9 @@ use std::path::{Path, PathBuf};
 /// The largest scenario file read, bytes.
 pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
+pub use meshes::{
+    MAX_CONVEX_PARTS, MAX_MESH_FILE_BYTES, MAX_MESH_TRIANGLES, MeshError, Meshes, ObjectMesh,
+};
 pub use schema::{
     ContainerKind, ContainerShapeSpec, ContainerSpec, DEFAULT_FRICTION, DoorSpec, FurnitureKind,
     FurnitureSpec, ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PlacementSpec, Pose2Spec,
@@ -54,6 +58,20 @@ pub enum ScenarioError {
         /// score, the trials), in that order.
         values: Vec<BadValue>,
     },
+    /// An object's mesh file is missing, malformed or out of bounds.
+    #[error("{}{}: `{field}` = {file:?}: {error}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Mesh {
+        /// The scenario file.
+        path: PathBuf,
+        /// Line of the object's entry, when it could be found.
+        line: Option<usize>,
+        /// The field, e.g. `object[cup].shape.mesh.file`.
+        field: String,
+        /// The file as the scenario names it.
+        file: String,
+        /// What is wrong with the mesh (its file, the line in it, what would be valid).
+        error: MeshError,
+    },
 }
 
 /// One field with a value that cannot be used.
@@ -77,6 +95,9 @@ pub struct Scenario {
     pub file: ScenarioFile,
     /// Where it came from (`<string>` when parsed from text).
     pub path: PathBuf,
+    /// The meshes of its objects with `mesh` shapes, read relative to `path`'s directory (the
+    /// current directory for text).
+    pub meshes: Meshes,
 }
 
 impl Scenario {
@@ -102,9 +123,15 @@ impl Scenario {
         Self::parse_named(&text, path)
     }
 
-    /// Parses and checks scenario text.
+    /// Parses and checks scenario text; mesh files resolve against the current directory.
     pub fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         Self::parse_named(text, Path::new("<string>"))
+    }
+
+    /// Parses and checks scenario text as if it had been read from `path`: errors name it,
+    /// and the tree and mesh files resolve against its directory.
+    pub fn parse_as(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        Self::parse_named(text, path)
     }
 
     fn parse_named(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
@@ -135,9 +162,18 @@ impl Scenario {
                 values,
             });
         }
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let meshes = meshes::load_all(&file, dir).map_err(|e| ScenarioError::Mesh {
+            path: path.to_owned(),
+            line: line_of_name(text, &e.object),
+            field: e.field,
+            file: e.file,
+            error: e.error,
+        })?;
         Ok(Scenario {
             file,
             path: path.to_owned(),
+            meshes,
         })
     }
 

@@ -291,13 +291,27 @@ pub enum ShapeSpec {
         /// At least four points not in one plane, metres.
         points_m: Vec<[f64; 3]>,
     },
+    /// A triangle mesh read from a Wavefront OBJ file (a cup with its handle, a curved banana,
+    /// a bowl with a rim): z up, metres times `scale`, recentred on its bounding box. Its
+    /// collision shape is the mesh's convex decomposition (`scenario::meshes`).
+    Mesh {
+        /// The OBJ file, relative to the scenario file.
+        file: String,
+        /// Factor from the file's units to metres (0.001 for a file in millimetres).
+        #[serde(default = "default_mesh_scale")]
+        scale: f64,
+    },
     /// Shapes joined into one rigid body (a mug with its handle, a banana of tilted capsules).
     /// Unlike the others it is not recentred: the object's origin is where the parts' offsets
     /// start (a mug's axis, say), and its lowest point rests on the support.
     Compound {
-        /// One to [`MAX_COMPOUND_PARTS`] parts, none itself a compound.
+        /// One to [`MAX_COMPOUND_PARTS`] parts, none itself a compound or a mesh.
         parts: Vec<PartSpec>,
     },
+}
+
+fn default_mesh_scale() -> f64 {
+    1.0
 }
 
 /// Most parts a compound shape may have.

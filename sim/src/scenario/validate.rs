@@ -1,6 +1,7 @@
 //! Value checks of a parsed scenario: ranges, references between entries, unique names.
 
 use std::collections::BTreeSet;
+use std::path::Path;
 
 use super::schema::{
     ContainerShapeSpec, FurnitureKind, MAX_COMPOUND_PARTS, PartSpec, PlacementSpec, PredicateSpec,
@@ -30,6 +31,9 @@ fn fail(entry: Option<&str>, field: String, value: impl ToString, valid: &str) -
         valid: valid.to_owned(),
     }
 }
+
+/// Valid `mesh.scale` factors (file units to metres).
+const MESH_SCALE: [f64; 2] = [1e-4, 100.0];
 
 /// Valid friction coefficients: from ice on steel to rubber on rubber.
 const FRICTION: [f64; 2] = [0.05, 1.5];
@@ -435,6 +439,20 @@ fn check_shape(entry: &str, p: &str, s: &ShapeSpec) -> Check {
             ]
         }
         ShapeSpec::Compound { parts } => return check_compound(entry, p, parts),
+        ShapeSpec::Mesh { file, scale } => {
+            let is_obj = Path::new(file)
+                .extension()
+                .is_some_and(|x| x.eq_ignore_ascii_case("obj"));
+            if !is_obj {
+                return Err(fail(
+                    e,
+                    format!("{p}.shape.mesh.file"),
+                    format!("{file:?}"),
+                    "a Wavefront OBJ file (`.obj`), relative to the scenario file",
+                ));
+            }
+            vec![("mesh.scale".into(), *scale, MESH_SCALE[0], MESH_SCALE[1])]
+        }
         ShapeSpec::ConvexHull { points_m } => {
             if points_m.len() < 4 {
                 let n = format!("{} points", points_m.len());
@@ -475,12 +493,18 @@ fn check_compound(entry: &str, p: &str, parts: &[PartSpec]) -> Check {
     }
     for (i, part) in parts.iter().enumerate() {
         let at = format!("{field}[{i}]");
-        if matches!(part.shape, ShapeSpec::Compound { .. }) {
+        let nested = match part.shape {
+            ShapeSpec::Compound { .. } => Some("a compound"),
+            ShapeSpec::Mesh { .. } => Some("a mesh"),
+            _ => None,
+        };
+        if let Some(nested) = nested {
             return Err(fail(
                 e,
                 format!("{at}.shape"),
-                "a compound",
-                "a box, cylinder, sphere, capsule or convex hull (compounds do not nest)",
+                nested,
+                "a box, cylinder, sphere, capsule or convex hull (compounds do not nest; a mesh \
+                 is a whole object's shape)",
             ));
         }
         check_shape(entry, &at, &part.shape)?;

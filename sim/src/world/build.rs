@@ -135,7 +135,7 @@ impl World {
             name: o.name.clone(),
             label: label_or_name(&o.label, &o.name),
             kind: BodyKind::Object,
-            parts: object_parts(&o.name, &o.shape)?,
+            parts: object_parts(&o.name, &o.shape, &scenario.meshes)?,
             pose: Iso::IDENTITY,
             colour: o.colour,
             mass_kg: o.mass_kg as f32,

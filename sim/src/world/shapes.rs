@@ -8,7 +8,9 @@ use parry3d::shape::SharedShape;
 use super::WorldError;
 use super::body::{Opening, Part, Surface};
 use crate::convert::rotation_from_rpy;
-use crate::scenario::{ContainerShapeSpec, ContainerSpec, FurnitureKind, FurnitureSpec, ShapeSpec};
+use crate::scenario::{
+    ContainerShapeSpec, ContainerSpec, FurnitureKind, FurnitureSpec, Meshes, ShapeSpec,
+};
 
 fn part(shape: SharedShape, x: f32, y: f32, z: f32) -> Part {
     Part {
@@ -26,10 +28,27 @@ fn upright_cylinder(half_height: f32, radius: f32, x: f32, y: f32, z: f32) -> Pa
 }
 
 /// The parts of an object shape, centred on its bounding box (a compound: at its parts'
-/// offsets).
-pub fn object_parts(name: &str, shape: &ShapeSpec) -> Result<Vec<Part>, WorldError> {
+/// offsets); a mesh's are its convex decomposition, read with the scenario into `meshes`.
+pub fn object_parts(
+    name: &str,
+    shape: &ShapeSpec,
+    meshes: &Meshes,
+) -> Result<Vec<Part>, WorldError> {
     let f = |v: f64| v as f32;
     Ok(match shape {
+        ShapeSpec::Mesh { file, .. } => {
+            let mesh = meshes.get(name).ok_or_else(|| WorldError::Shape {
+                body: name.to_owned(),
+                message: format!(
+                    "the mesh `{file}` was not read with the scenario (a shape changed after \
+                     loading?)"
+                ),
+            })?;
+            mesh.parts
+                .iter()
+                .map(|(centre, shape)| part(shape.clone(), centre.x, centre.y, centre.z))
+                .collect()
+        }
         ShapeSpec::Compound { parts } => {
             let mut joined = Vec::new();
             for p in parts {
@@ -44,10 +63,14 @@ pub fn object_parts(name: &str, shape: &ShapeSpec) -> Result<Vec<Part>, WorldErr
                     Vector::new(f(p.at_m[0]), f(p.at_m[1]), f(p.at_m[2])),
                     rotation_from_rpy(roll, pitch, yaw),
                 );
-                joined.extend(object_parts(name, &p.shape)?.into_iter().map(|q| Part {
-                    shape: q.shape,
-                    local: local * q.local,
-                }));
+                joined.extend(
+                    object_parts(name, &p.shape, meshes)?
+                        .into_iter()
+                        .map(|q| Part {
+                            shape: q.shape,
+                            local: local * q.local,
+                        }),
+                );
             }
             joined
         }
@@ -328,7 +351,7 @@ mod tests {
              { shape = { cylinder = { radius_m = 0.04, height_m = 0.1 } }, at_m = [0, 0, 0.05] },\
              { shape = { box = { size_m = [0.02, 0.01, 0.06] } }, at_m = [0.05, 0, 0.05] }] }",
         );
-        let (lo, hi) = aabb_of(&object_parts("mug", &mug).unwrap());
+        let (lo, hi) = aabb_of(&object_parts("mug", &mug, &Meshes::default()).unwrap());
         let near = |a: f32, b: f32| (a - b).abs() < 1e-4;
         assert!(near(lo[0], -0.04) && near(hi[0], 0.06), "{lo:?} {hi:?}");
         assert!(near(lo[2], 0.0) && near(hi[2], 0.1), "{lo:?} {hi:?}");
@@ -337,7 +360,7 @@ mod tests {
             "compound = { parts = [{ shape = { capsule = { radius_m = 0.01, length_m = 0.1 } }, \
              at_m = [0, 0, 0.06], rpy_deg = [0, 90, 0] }] }",
         );
-        let (lo, hi) = aabb_of(&object_parts("stick", &upright).unwrap());
+        let (lo, hi) = aabb_of(&object_parts("stick", &upright, &Meshes::default()).unwrap());
         assert!(near(lo[2], 0.0) && near(hi[2], 0.12), "{lo:?} {hi:?}");
         assert!(near(hi[0] - lo[0], 0.02), "{lo:?} {hi:?}");
     }
