@@ -240,3 +240,65 @@ fn perceive_names_a_directory_without_a_depth_image() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("without depth.png"), "{err}");
 }
+
+/// The repository's triangle-mesh objects on the table of `pick_and_place` at `x_m`, 25 cm
+/// apart, turned by `yaw_deg`: the curved banana in front of the right arm, the cup with its
+/// handle in the middle, the bowl with its rim on the left.
+fn mesh_objects_scenario(x_m: f64, yaw_deg: f64) -> String {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenarios/pick_and_place.toml")).unwrap();
+    let head = &text[..text.find("[[container]]").unwrap()];
+    let tree = root.join("trees/pick_and_place.xml");
+    let mut scenario = head.replace(
+        r#"tree = "../trees/pick_and_place.xml""#,
+        &format!("tree = {:?}", tree.display().to_string()),
+    );
+    for (name, y_m) in [("banana", -0.25), ("cup", 0.0), ("bowl", 0.25)] {
+        let mesh = root.join(format!("scenarios/meshes/{name}.obj"));
+        scenario += &format!(
+            "[[object]]\nname = \"{name}\"\nlabel = \"{name}\"\n\
+             shape = {{ mesh = {{ file = {:?} }} }}\nmass_kg = 0.2\ncolour = [200, 60, 60]\n\
+             on = \"table\"\nplacement = {{ fixed = {{ x_m = {x_m}, y_m = {y_m}, yaw_deg = {yaw_deg} }} }}\n\n",
+            mesh.display().to_string()
+        );
+    }
+    scenario
+}
+
+/// `mantis sim --snapshot` of the mesh objects, then `mantis perceive`: each is found once with
+/// its height, and `--grasps` plans a grasp for each (the robot placed 0.4 m ahead of the
+/// camera, so they are within reach), turned through the right arm's yaw range, with two seeds.
+#[test]
+fn mesh_objects_are_perceived_and_get_grasps() {
+    let dir = std::env::temp_dir().join(format!("mantis-cli-meshes-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for yaw_deg in [0.0, 40.0, 80.0] {
+        let scenario = dir.join(format!("meshes_{yaw_deg}.toml"));
+        std::fs::write(&scenario, mesh_objects_scenario(0.85, yaw_deg)).unwrap();
+        for seed in [3, 77] {
+            let snap = dir.join(format!("snap_{yaw_deg}_{seed}"));
+            snapshot_is_perceived(&scenario.display().to_string(), seed, &snap, 0.015);
+            let snapshot = snap.display().to_string();
+            let planned: serde_json::Value = serde_json::from_slice(&mantis_ok(&[
+                "perceive",
+                &snapshot,
+                "--grasps",
+                "--json",
+                "--robot-ahead",
+                "0.4",
+            ]))
+            .unwrap();
+            let grasps = planned["grasps"].as_array().unwrap();
+            assert_eq!(grasps.len(), 3, "yaw {yaw_deg}, seed {seed}: {planned}");
+            for g in grasps {
+                assert!(
+                    g["chosen"].is_object(),
+                    "yaw {yaw_deg}, seed {seed}: no grasp for {}: {g}",
+                    g["object"]
+                );
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
