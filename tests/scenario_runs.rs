@@ -163,10 +163,12 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
 /// Table II with the arm's execution error (±5 mm, ±2°) and IR noise: the top grasps of the
 /// thin objects (the pen, 12 mm across, the chewing gums, the tissues) descend until the
 /// averaged finger-tip IR reading sees the table, so a hand a few millimetres low or high
-/// neither touches the table nor closes above the object's widest part. The scenario's seed
-/// holds 80 of 80 at the first attempt (seeds 1–5: 77, 79, 79, 80, 80).
+/// neither touches the table nor closes above the object's widest part. The cup (with its
+/// handle) and the banana (curved) are triangle meshes. The scenario's seed holds 76 of 80 at
+/// the first attempt and 78 after retries (seeds 1–5: 72–76 and 77–78); the misses are mostly
+/// the curved banana's top grasps.
 #[test]
-fn table_ii_with_the_full_system_holds_at_least_79_of_80_grasps() {
+fn table_ii_with_the_full_system_holds_at_least_76_of_80_grasps() {
     let (code, json) = run(&scenario("grasp_robustness"), None);
     assert_eq!(json["trials"], 80, "{json}");
     let ok = json["successes"].as_u64().unwrap();
@@ -178,11 +180,11 @@ fn table_ii_with_the_full_system_holds_at_least_79_of_80_grasps() {
         .filter(|r| r["first_attempt"]["success"] != true)
         .collect();
     assert!(
-        ok >= 79,
+        ok >= 76,
         "{ok} of 80 held; first attempts missed: {failed:?}"
     );
     assert!(
-        first >= 78,
+        first >= 74,
         "{first} of 80 held at the first attempt; missed: {failed:?}"
     );
     assert_eq!(code, 0);

@@ -84,6 +84,9 @@ fn soak_scenario() -> String {
         });
         soak.push('\n');
     }
+    // The meshes are relative to the scenario's directory; the soak's is elsewhere.
+    let meshes = root().join("scenarios/meshes");
+    let soak = soak.replace("\"meshes/", &format!("\"{}/", meshes.display()));
     for key in ["tree = ", "per_object = 25", "min_successes = 1"] {
         assert!(
             soak.contains(key),
