@@ -287,7 +287,7 @@ fn the_cups_handle_is_a_loop_a_ray_passes_through() {
         r.ids[centre], cup_id,
         "the camera's centre ray hits the cup"
     );
-    assert!(r.ids.iter().any(|&i| i == cup_id), "the camera sees no cup");
+    assert!(r.ids.contains(&cup_id), "the camera sees no cup");
 }
 
 #[test]

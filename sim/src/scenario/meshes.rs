@@ -115,7 +115,7 @@ pub(super) struct ObjectMeshError {
 /// Reads the mesh of every object whose shape is a mesh, with files relative to `dir`, or
 /// the first object whose mesh cannot be read; a file two objects use with the same scale is
 /// read once.
-pub(super) fn load_all(file: &ScenarioFile, dir: &Path) -> Result<Meshes, ObjectMeshError> {
+pub(super) fn load_all(file: &ScenarioFile, dir: &Path) -> Result<Meshes, Box<ObjectMeshError>> {
     let mut read: BTreeMap<(PathBuf, u64), Arc<ObjectMesh>> = BTreeMap::new();
     let mut meshes = Meshes::default();
     for o in &file.objects {
@@ -127,11 +127,13 @@ pub(super) fn load_all(file: &ScenarioFile, dir: &Path) -> Result<Meshes, Object
         let mesh = match read.get(&key) {
             Some(m) => Arc::clone(m),
             None => {
-                let m = Arc::new(load(&path, *scale).map_err(|error| ObjectMeshError {
-                    object: o.name.clone(),
-                    field: format!("object[{}].shape.mesh.file", o.name),
-                    file: file.clone(),
-                    error,
+                let m = Arc::new(load(&path, *scale).map_err(|error| {
+                    Box::new(ObjectMeshError {
+                        object: o.name.clone(),
+                        field: format!("object[{}].shape.mesh.file", o.name),
+                        file: file.clone(),
+                        error,
+                    })
                 })?);
                 read.insert(key, Arc::clone(&m));
                 m

@@ -70,7 +70,7 @@ pub enum ScenarioError {
         /// The file as the scenario names it.
         file: String,
         /// What is wrong with the mesh (its file, the line in it, what would be valid).
-        error: MeshError,
+        error: Box<MeshError>,
     },
 }
 
@@ -168,7 +168,7 @@ impl Scenario {
             line: line_of_name(text, &e.object),
             field: e.field,
             file: e.file,
-            error: e.error,
+            error: Box::new(e.error),
         })?;
         Ok(Scenario {
             file,
