@@ -21,10 +21,13 @@
         <AlignToObject object="{bin}" scene="{floor}" arm="{arm}"/>
         <SetTorso name="shoulder above the bin" lift_m="0.25"/>
         <PutInto held="{milk}" container="{bin}" scene="{floor}" surface_height_m="{floor_m}"/>
+        <ArmHome name="arm home before driving on" arm="auto"/>
       </Sequence>
       <Sequence name="fetch the spoon">
         <ApproachTable approach="0;1.05;1.5708" surface_height_m="{side_m}" scene="{scene}"/>
         <SubTree ID="PickUp" kind="top" max_extent_m="0.25" held="{spoon}" arm="{arm}"/>
+        <SetTorso name="carry the spoon above the breakfast table's height" lift_m="0.8"/>
+        <MoveBase name="back to the middle of the side table, clear of the breakfast table's corner" goal="0;1.0;1.5708"/>
       </Sequence>
       <Sequence name="put the spoon next to the bowl">
         <ApproachTable approach="0.30;0;0" surface_height_m="{table_m}" scene="{scene}"/>

@@ -5,6 +5,7 @@ use interfaces::Arm;
 // The score's messages travel on `sim/score`, so they are `interfaces`' types.
 pub use interfaces::{ItemScore, PenaltyScore, ScoreReport};
 
+use crate::operator::OperatorScript;
 use crate::scenario::{PenaltySpec, PredicateSpec, ScenarioFile, ScoreItemSpec};
 use crate::world::{BodyState, World};
 
@@ -18,10 +19,16 @@ pub struct ScoreSheet {
 }
 
 impl ScoreSheet {
-    /// The sheet of a scenario file.
-    pub fn from_scenario(f: &ScenarioFile) -> Self {
+    /// The sheet of a run whose operator says what `operator` says: the items without
+    /// `if_answer` and those whose answer is said.
+    pub fn for_answers(f: &ScenarioFile, operator: &OperatorScript) -> Self {
         ScoreSheet {
-            items: f.score.clone(),
+            items: f
+                .score
+                .iter()
+                .filter(|i| i.if_answer.as_ref().is_none_or(|a| operator.says(a)))
+                .cloned()
+                .collect(),
             penalties: f.penalties,
         }
     }

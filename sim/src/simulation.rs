@@ -53,6 +53,8 @@ impl Simulation {
     pub fn new(scenario: &Scenario, seed: u64) -> Result<Simulation, WorldError> {
         let world = World::build(scenario, seed)?;
         let settings = scenario.file.sim;
+        let operator = OperatorScript::new(&scenario.file.operator, seed);
+        let score_sheet = ScoreSheet::for_answers(&scenario.file, &operator);
         Ok(Simulation {
             world,
             clock: Clock::new(settings.speed),
@@ -64,8 +66,8 @@ impl Simulation {
             localisation_rng: ChaCha8Rng::seed_from_u64(seed ^ 0x10CA_715E),
             execution_rng: ChaCha8Rng::seed_from_u64(seed ^ 0xE7EC_E770),
             sequence: 0,
-            operator: OperatorScript::new(&scenario.file.operator),
-            score_sheet: ScoreSheet::from_scenario(&scenario.file),
+            operator,
+            score_sheet,
             realtime: false,
             stop_at: None,
         })

@@ -257,3 +257,251 @@ fn bad_compound_parts_are_named() {
         "{e}"
     );
 }
+
+/// `anywhere` draws over the whole table top: every body's footprint on the table `margin_m`
+/// inside its edges, `gap_m` from every other body, and over the seeds the draws cover the top.
+#[test]
+fn anywhere_placement_covers_the_table_and_keeps_its_gap() {
+    let boxes = (0..6)
+        .map(|i| format!("[[object]]\nname = \"o{i}\"\nshape = {{ box = {{ size_m = [0.08, 0.06, 0.1] }} }}\nmass_kg = 0.2\ncolour = [1, 2, 3]\non = \"table\"\nplacement = {{ anywhere = {{ margin_m = 0.02, gap_m = 0.03 }} }}\n"))
+        .collect::<String>();
+    let scenario = parse(&format!("{}{boxes}", common::TABLE)).unwrap();
+    let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
+    for seed in (0..400).step_by(8) {
+        let sim = Simulation::new(&scenario, seed).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        let placed: Vec<_> = sim
+            .world
+            .bodies
+            .iter()
+            .filter(|b| b.name.starts_with('o'))
+            .map(|b| b.aabb())
+            .collect();
+        assert_eq!(placed.len(), 6);
+        for (i, a) in placed.iter().enumerate() {
+            // The table spans x 0.45–1.15, y −0.6–0.6; its top is at 0.75.
+            assert!(
+                a.mins.x >= 0.47 - 1e-4
+                    && a.maxs.x <= 1.13 + 1e-4
+                    && a.mins.y >= -0.58 - 1e-4
+                    && a.maxs.y <= 0.58 + 1e-4,
+                "seed {seed}: o{i} {a:?} leaves the table's margin"
+            );
+            assert!(
+                (a.mins.z - 0.75).abs() < 1e-3,
+                "seed {seed}: o{i} on the top"
+            );
+            let c = a.center();
+            for k in 0..2 {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
+            }
+            for (j, b) in placed.iter().enumerate().skip(i + 1) {
+                // Axis-aligned boxes: the gap between the boxes is that of their bounds.
+                let dx = (a.mins.x - b.maxs.x).max(b.mins.x - a.maxs.x);
+                let dy = (a.mins.y - b.maxs.y).max(b.mins.y - a.maxs.y);
+                let d = dx.max(0.0).hypot(dy.max(0.0));
+                assert!(
+                    d >= 0.03 - 1e-4,
+                    "seed {seed}: o{i} and o{j} closer than the gap ({dx}, {dy})"
+                );
+            }
+        }
+    }
+    assert!(
+        lo[0] < 0.55 && hi[0] > 1.05 && lo[1] < -0.45 && hi[1] > 0.45,
+        "the draws cover the top: x {}–{}, y {}–{}",
+        lo[0],
+        hi[0],
+        lo[1],
+        hi[1]
+    );
+}
+
+/// An operator entry says either `text` or one of `one_of`; a score item's `if_answer` must
+/// name an answer the operator can give.
+#[test]
+fn operator_answers_and_score_conditions_are_checked() {
+    let door = |said: &str, cond: &str| {
+        parse(&format!(
+            "[[room]]\nname = \"r\"\nmin_m = [-1, -1]\nmax_m = [2, 2]\n[[room.door]]\nname = \"east\"\nwall = \"east\"\ncenter_m = 0.0\nwidth_m = 1.0\n[[operator]]\ntopic = \"door\"\n{said}when = \"asked\"\n[[score]]\ntask = \"out\"\npoints = 10\npredicate = {{ robot_through_door = {{ door = \"east\" }} }}\n{cond}"
+        ))
+    };
+    assert!(
+        door(
+            "one_of = [\"east\", \"north\"]\n",
+            "if_answer = { topic = \"door\", text = \"north\" }\n"
+        )
+        .is_ok()
+    );
+    assert!(
+        door(
+            "text = \"east\"\n",
+            "if_answer = { topic = \"door\", text = \"east\" }\n"
+        )
+        .is_ok()
+    );
+    let e = door("", "").unwrap_err().to_string();
+    assert!(e.contains("operator[0]") && e.contains("one_of"), "{e}");
+    let e = door("text = \"east\"\none_of = [\"east\"]\n", "")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("operator[0]") && e.contains("either"), "{e}");
+    let e = door("one_of = [\"east\", \"\"]\n", "")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("operator[0].one_of[1]"), "{e}");
+    let e = door(
+        "one_of = [\"east\", \"north\"]\n",
+        "if_answer = { topic = \"door\", text = \"west\" }\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("score[0].if_answer") && e.contains("west"),
+        "{e}"
+    );
+}
+
+/// `scenarios/breakfast.toml` draws its layout and the referee's door per seed: over seeds
+/// 1000–1099 every world builds, the objects stand in different places, both doors are named
+/// and the sheet scores the named door only.
+#[test]
+fn breakfast_draws_its_layout_and_the_referees_door_per_seed() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/breakfast.toml");
+    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut doors = std::collections::BTreeMap::<String, usize>::new();
+    let mut spots: Vec<[f32; 2]> = Vec::new();
+    for seed in 1000..1100 {
+        let mut sim =
+            Simulation::new(&scenario, seed).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        let answer = sim.operator.answer("door").unwrap().text;
+        *doors.entry(answer.clone()).or_default() += 1;
+        let door_items: Vec<_> = sim
+            .score_sheet
+            .items
+            .iter()
+            .filter_map(|i| i.if_answer.as_ref())
+            .collect();
+        assert_eq!(door_items.len(), 1, "seed {seed}: one door item");
+        assert_eq!(door_items[0].text, answer, "seed {seed}");
+        assert_eq!(sim.score().max, 400, "seed {seed}");
+        for name in ["milk", "bowl", "spoon", "trash"] {
+            let b = &sim.world.bodies[sim.world.body_id(name).unwrap()];
+            spots.push([b.pose.translation.x, b.pose.translation.y]);
+        }
+        let milk = sim.world.body_id("milk").unwrap();
+        let content = sim.world.body_id("milk_1").unwrap();
+        assert_eq!(
+            sim.world.container_of(content),
+            Some(milk),
+            "seed {seed}: the milk is in its carton"
+        );
+    }
+    assert!(
+        doors.len() == 2 && doors.values().all(|&n| n >= 30),
+        "{doors:?}"
+    );
+    for (k, name) in ["milk", "bowl", "spoon", "trash"].iter().enumerate() {
+        let xy: Vec<_> = spots.iter().skip(k).step_by(4).collect();
+        let spread = |i: usize| {
+            let v = xy.iter().map(|p| p[i]);
+            v.clone().fold(f32::MIN, f32::max) - v.fold(f32::MAX, f32::min)
+        };
+        assert!(
+            spread(0) > 0.05 && spread(1) > 0.08,
+            "{name} moves with the seed: {} × {} m",
+            spread(0),
+            spread(1)
+        );
+    }
+}
+
+/// `next_to` sets a body beside another at the gap (0: touching, 1 mm apart) in the drawn
+/// direction; an object can stand on a rigid object listed before it; both must name bodies
+/// placed before them.
+#[test]
+fn next_to_touches_and_objects_stand_on_objects() {
+    let body = |name: &str, size: [f64; 3], on: &str, placement: &str| {
+        format!(
+            "[[object]]\nname = \"{name}\"\nshape = {{ box = {{ size_m = [{}, {}, {}] }} }}\nmass_kg = 0.2\ncolour = [1, 2, 3]\non = \"{on}\"\nplacement = {placement}\n",
+            size[0], size[1], size[2]
+        )
+    };
+    let scene = format!(
+        "{}{}{}{}",
+        common::TABLE,
+        body(
+            "a",
+            [0.1, 0.1, 0.06],
+            "table",
+            "{ fixed = { x_m = 0.8, y_m = 0.0 } }"
+        ),
+        body(
+            "b",
+            [0.06, 0.06, 0.1],
+            "table",
+            "{ next_to = { object = \"a\", direction_deg = [80, 100] } }"
+        ),
+        body(
+            "c",
+            [0.04, 0.04, 0.04],
+            "a",
+            "{ anywhere = { margin_m = 0.01 } }"
+        ),
+    );
+    let scenario = parse(&scene).unwrap();
+    for seed in 0..20 {
+        let sim = Simulation::new(&scenario, seed).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        let aabb = |n: &str| sim.world.bodies[sim.world.body_id(n).unwrap()].aabb();
+        let (a, b, c) = (aabb("a"), aabb("b"), aabb("c"));
+        let gap = b.mins.y - a.maxs.y;
+        assert!(
+            (0.0..0.0025).contains(&gap),
+            "seed {seed}: b touches a's +y side: {gap}"
+        );
+        assert!(
+            (c.mins.z - a.maxs.z).abs() < 1e-4,
+            "seed {seed}: c on a's top"
+        );
+        assert!(
+            c.mins.x >= a.mins.x + 0.01 - 1e-4 && c.maxs.x <= a.maxs.x - 0.01 + 1e-4,
+            "seed {seed}: c within a's top"
+        );
+    }
+    let e = parse(&format!(
+        "{}{}{}",
+        common::TABLE,
+        body(
+            "b",
+            [0.06, 0.06, 0.1],
+            "table",
+            "{ next_to = { object = \"a\" } }"
+        ),
+        body(
+            "a",
+            [0.1, 0.1, 0.06],
+            "table",
+            "{ fixed = { x_m = 0.8, y_m = 0.0 } }"
+        ),
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("object[b].placement.next_to.object"), "{e}");
+    let e = parse(&format!(
+        "{}{}{}",
+        common::TABLE,
+        body("c", [0.04, 0.04, 0.04], "a", "{ anywhere = {} }"),
+        body(
+            "a",
+            [0.1, 0.1, 0.06],
+            "table",
+            "{ fixed = { x_m = 0.8, y_m = 0.0 } }"
+        ),
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("object[c].on") && e.contains("listed before"),
+        "{e}"
+    );
+}

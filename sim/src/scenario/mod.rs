@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
 pub use schema::{
-    ContainerKind, ContainerShapeSpec, ContainerSpec, DEFAULT_FRICTION, DoorSpec, FurnitureKind,
-    FurnitureSpec, ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec, PlacementSpec, Pose2Spec,
-    PredicateSpec, RoomSpec, ScenarioFile, ScoreItemSpec, ShapeSpec, SimSettings, TrialsSpec,
-    WallSide,
+    AnswerSpec, ContainerKind, ContainerShapeSpec, ContainerSpec, DEFAULT_FRICTION, DoorSpec,
+    FurnitureKind, FurnitureSpec, ObjectSpec, OperatorSpec, OperatorWhen, PenaltySpec,
+    PlacementSpec, Pose2Spec, PredicateSpec, RoomSpec, ScenarioFile, ScoreItemSpec, ShapeSpec,
+    SimSettings, TrialsSpec, WallSide,
 };
 
 /// A scenario that could not be loaded.
@@ -180,13 +180,31 @@ impl Scenario {
         s.file.trials = None;
         s.file.objects.retain(|o| o.name == object);
         for o in &mut s.file.objects {
-            o.placement = match o.placement {
+            o.placement = match o.placement.take() {
                 Some(PlacementSpec::Fixed { x_m, y_m, .. }) => {
                     Some(PlacementSpec::Fixed { x_m, y_m, yaw_deg })
                 }
                 Some(PlacementSpec::Random { x_m, y_m, .. }) => Some(PlacementSpec::Random {
                     x_m,
                     y_m,
+                    yaw_deg: [yaw_deg, yaw_deg],
+                }),
+                Some(PlacementSpec::Anywhere {
+                    margin_m, gap_m, ..
+                }) => Some(PlacementSpec::Anywhere {
+                    margin_m,
+                    gap_m,
+                    yaw_deg: [yaw_deg, yaw_deg],
+                }),
+                Some(PlacementSpec::NextTo {
+                    object: beside,
+                    gap_m,
+                    direction_deg,
+                    ..
+                }) => Some(PlacementSpec::NextTo {
+                    object: beside,
+                    gap_m,
+                    direction_deg,
                     yaw_deg: [yaw_deg, yaw_deg],
                 }),
                 None => None,
@@ -199,6 +217,7 @@ impl Scenario {
                 object: object.to_owned(),
                 arm,
             },
+            if_answer: None,
         }];
         s
     }

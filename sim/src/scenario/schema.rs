@@ -340,6 +340,40 @@ pub enum PlacementSpec {
         #[serde(default)]
         yaw_deg: [f64; 2],
     },
+    /// Drawn uniformly over the whole support (a table top, a container's inside, the floor
+    /// of a room) with the run's seed: the body's footprint stays on the support `margin_m`
+    /// inside its edges and at least `gap_m` from every other body (0: it may touch them).
+    Anywhere {
+        /// Distance the footprint keeps from the support's edges, metres.
+        #[serde(default)]
+        margin_m: f64,
+        /// Smallest distance to every other body, metres (0: touching is allowed).
+        #[serde(default)]
+        gap_m: f64,
+        /// `[min, max]` heading, degrees.
+        #[serde(default)]
+        yaw_deg: [f64; 2],
+    },
+    /// Beside another body placed before it: in a direction drawn from `direction_deg` (map
+    /// frame, 0 = +x) from that body's centre, `gap_m` from it (0: touching, 1 mm apart), its
+    /// footprint on the support; drawn with the run's seed.
+    NextTo {
+        /// The `[[object]]` or `[[container]]` it stands beside.
+        object: String,
+        /// Distance to that body, metres (0: touching).
+        #[serde(default)]
+        gap_m: f64,
+        /// `[min, max]` direction from that body's centre, map degrees.
+        #[serde(default = "all_directions")]
+        direction_deg: [f64; 2],
+        /// `[min, max]` heading, degrees.
+        #[serde(default)]
+        yaw_deg: [f64; 2],
+    },
+}
+
+fn all_directions() -> [f64; 2] {
+    [0.0, 360.0]
 }
 
 /// What kind of container.
@@ -515,8 +549,13 @@ pub struct OperatorSpec {
     /// Who speaks.
     #[serde(default = "default_speaker")]
     pub from: String,
-    /// What is said.
+    /// What is said (empty when `one_of` gives the choices).
+    #[serde(default)]
     pub text: String,
+    /// Instead of `text`: the answers one of which is said, drawn with the run's seed (the
+    /// same seed, the same answer); a `[[score]]` item's `if_answer` can depend on it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub one_of: Vec<String>,
     /// When.
     pub when: OperatorWhen,
 }
@@ -592,6 +631,20 @@ pub struct ScoreItemSpec {
     pub points: i64,
     /// The condition, evaluated on the world at the end of the run.
     pub predicate: PredicateSpec,
+    /// The item is on the sheet only when the operator's answer on this topic is this text
+    /// (an `[[operator]]` entry with `one_of`); always on it when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub if_answer: Option<AnswerSpec>,
+}
+
+/// An operator answer a score item depends on: `{ topic, text }`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnswerSpec {
+    /// The `[[operator]]` topic.
+    pub topic: String,
+    /// One of that entry's `one_of` answers (or its `text`).
+    pub text: String,
 }
 
 /// The `[penalties]` table: points subtracted per event.

@@ -89,7 +89,8 @@ pub(super) fn check(f: &ScenarioFile) -> Vec<FieldError> {
         note(check_container(c).and_then(|()| {
             names.as_ref().map_or(Ok(()), |names| {
                 let field = format!("container[{}].on", c.name);
-                check_support(names, &c.name, &field, &c.on, f)
+                check_support(names, &c.name, &field, &c.on, f)?;
+                check_next_to(f, &c.name, &format!("container[{}]", c.name), &c.placement)
             })
         }));
     }
@@ -100,7 +101,10 @@ pub(super) fn check(f: &ScenarioFile) -> Vec<FieldError> {
                 match (names.as_ref(), &o.on) {
                     (Some(names), Some(on)) => {
                         let field = format!("object[{}].on", o.name);
-                        check_support(names, &o.name, &field, on, f)
+                        check_support(names, &o.name, &field, on, f)?;
+                        o.placement.as_ref().map_or(Ok(()), |pl| {
+                            check_next_to(f, &o.name, &format!("object[{}]", o.name), pl)
+                        })
                     }
                     _ => Ok(()),
                 }
@@ -508,17 +512,52 @@ fn check_placement(entry: &str, p: &str, pl: &PlacementSpec) -> Check {
         }
         PlacementSpec::Random { x_m, y_m, yaw_deg } => {
             for (name, r) in [("x_m", x_m), ("y_m", y_m), ("yaw_deg", yaw_deg)] {
-                finite(e, format!("{p}.placement.random.{name}[0]"), r[0])?;
-                if !(r[1].is_finite() && r[1] >= r[0]) {
-                    return Err(fail(
-                        e,
-                        format!("{p}.placement.random.{name}[1]"),
-                        r[1],
-                        "a finite number >= the range's first value",
-                    ));
-                }
+                ordered_range(e, format!("{p}.placement.random.{name}"), *r)?;
             }
         }
+        PlacementSpec::Anywhere {
+            margin_m,
+            gap_m,
+            yaw_deg,
+        } => {
+            in_range(
+                e,
+                format!("{p}.placement.anywhere.margin_m"),
+                *margin_m,
+                0.0,
+                1.0,
+            )?;
+            in_range(e, format!("{p}.placement.anywhere.gap_m"), *gap_m, 0.0, 1.0)?;
+            ordered_range(e, format!("{p}.placement.anywhere.yaw_deg"), *yaw_deg)?;
+        }
+        PlacementSpec::NextTo {
+            object: _,
+            gap_m,
+            direction_deg,
+            yaw_deg,
+        } => {
+            in_range(e, format!("{p}.placement.next_to.gap_m"), *gap_m, 0.0, 1.0)?;
+            ordered_range(
+                e,
+                format!("{p}.placement.next_to.direction_deg"),
+                *direction_deg,
+            )?;
+            ordered_range(e, format!("{p}.placement.next_to.yaw_deg"), *yaw_deg)?;
+        }
+    }
+    Ok(())
+}
+
+/// A `[min, max]` pair of finite numbers with `min <= max`.
+fn ordered_range(e: Option<&str>, field: String, r: [f64; 2]) -> Check {
+    finite(e, format!("{field}[0]"), r[0])?;
+    if !(r[1].is_finite() && r[1] >= r[0]) {
+        return Err(fail(
+            e,
+            format!("{field}[1]"),
+            r[1],
+            "a finite number >= the range's first value",
+        ));
     }
     Ok(())
 }
@@ -612,7 +651,8 @@ fn check_object(o: &super::ObjectSpec, held_by_person: bool) -> Check {
     }
 }
 
-/// `on` names `floor`, a furniture (shelves: `name:N`, N a level index) or a container.
+/// `on` names `floor`, a furniture (shelves: `name:N`, N a level index), a container, or a
+/// rigid object listed before the entry (a box standing on another).
 fn check_support(
     names: &BTreeSet<String>,
     entry: &str,
@@ -629,10 +669,18 @@ fn check_support(
     };
     let furniture = f.furniture.iter().find(|x| x.name == base);
     let container = f.containers.iter().any(|x| x.name == base);
+    let position = |name: &str| f.objects.iter().position(|o| o.name == name);
+    let object_below = match (position(base), position(entry)) {
+        (Some(below), Some(this)) => {
+            let o = &f.objects[below];
+            below < this && !o.deformable && o.placement.is_some()
+        }
+        _ => false,
+    };
     let ok = match (furniture, level) {
         (Some(_), None) => true,
         (Some(fu), Some(l)) => l.parse::<usize>().is_ok_and(|i| i < fu.levels_m.len()),
-        (None, None) => container && base != entry,
+        (None, None) => (container || object_below) && base != entry,
         (None, Some(_)) => false,
     };
     if ok {
@@ -652,8 +700,35 @@ fn check_support(
             field.to_owned(),
             format!("\"{on}\""),
             &format!(
-                "`floor`, a furniture or container name ({known}), or `shelf:N` for a shelf level"
+                "`floor`, a furniture or container name ({known}), `shelf:N` for a shelf level, or a rigid [[object]] listed before this one"
             ),
+        ))
+    }
+}
+
+/// A `next_to` placement names a container, or an object listed before the entry.
+fn check_next_to(f: &ScenarioFile, entry: &str, p: &str, pl: &PlacementSpec) -> Check {
+    let PlacementSpec::NextTo { object, .. } = pl else {
+        return Ok(());
+    };
+    let position = |name: &str| f.objects.iter().position(|o| o.name == name);
+    let container = |name: &str| f.containers.iter().position(|c| c.name == name);
+    let earlier = match (position(object), position(entry)) {
+        (Some(other), Some(this)) => other < this && f.objects[other].placement.is_some(),
+        _ => match (container(object), container(entry)) {
+            (Some(other), Some(this)) => other < this,
+            (Some(_), None) => true,
+            _ => false,
+        },
+    };
+    if earlier {
+        Ok(())
+    } else {
+        Err(fail(
+            Some(entry),
+            format!("{p}.placement.next_to.object"),
+            format!("\"{object}\""),
+            "a [[container]], or an [[object]] on a support listed before this one (containers are placed before objects)",
         ))
     }
 }
@@ -697,6 +772,22 @@ fn check_operator(f: &ScenarioFile) -> Check {
                 "`/`-separated words of letters, digits, `_` and `-`",
             ));
         }
+        if o.text.is_empty() == o.one_of.is_empty() {
+            return Err(fail(
+                None,
+                format!("operator[{i}]"),
+                format!("text \"{}\" and one_of {:?}", o.text, o.one_of),
+                "either `text = \"…\"` or `one_of = [\"…\", …]` (one or more answers)",
+            ));
+        }
+        if let Some(k) = o.one_of.iter().position(String::is_empty) {
+            return Err(fail(
+                None,
+                format!("operator[{i}].one_of[{k}]"),
+                "\"\"",
+                "a non-empty answer",
+            ));
+        }
         if let super::OperatorWhen::At { time_s } = o.when {
             in_range(
                 None,
@@ -717,6 +808,20 @@ fn check_score(f: &ScenarioFile) -> Check {
             return Err(fail(None, format!("{p}.points"), s.points, "points > 0"));
         }
         check_predicate(f, &p, &s.predicate)?;
+        if let Some(a) = &s.if_answer {
+            let said = f
+                .operator
+                .iter()
+                .any(|o| o.topic == a.topic && (o.text == a.text || o.one_of.contains(&a.text)));
+            if !said {
+                return Err(fail(
+                    None,
+                    format!("{p}.if_answer"),
+                    format!("{{ topic = \"{}\", text = \"{}\" }}", a.topic, a.text),
+                    "the topic of an [[operator]] entry and one of its answers (`text` or `one_of`)",
+                ));
+            }
+        }
     }
     Ok(())
 }

@@ -46,8 +46,21 @@ impl World {
                 owner: Some(id),
                 name: name.to_owned(),
             }),
+            BodyKind::Object if base == name && !body.deformable => Some(Support {
+                z_m: body.aabb().maxs.z,
+                owner: Some(id),
+                name: name.to_owned(),
+            }),
             _ => None,
         }
+    }
+
+    /// The top of an upright object as a rectangle in its own frame: centre and half extents
+    /// `[x, y]` of its bounding box's top face.
+    pub(crate) fn object_top(&self, id: BodyId) -> (Vector, [f32; 2]) {
+        let local = self.bodies[id].local_aabb();
+        let half = local.half_extents();
+        (local.center(), [half.x, half.y])
     }
 
     /// True when the map point's x, y lies over the support's usable area.
@@ -66,6 +79,10 @@ impl World {
                 .find(|s| s.name == support.name)
                 .is_some_and(|s| local.x.abs() <= s.half_m[0] && local.y.abs() <= s.half_m[1]),
             BodyKind::Container(o) => o.contains_xy(local),
+            BodyKind::Object => {
+                let (c, half) = self.object_top(id);
+                (local.x - c.x).abs() <= half[0] && (local.y - c.y).abs() <= half[1]
+            }
             _ => false,
         }
     }
