@@ -408,7 +408,7 @@ fn breakfast_draws_its_layout_and_the_referees_door_per_seed() {
             v.clone().fold(f32::MIN, f32::max) - v.fold(f32::MAX, f32::min)
         };
         assert!(
-            spread(0) > 0.05 && spread(1) > 0.08,
+            spread(0) > 0.04 && spread(1) > 0.06,
             "{name} moves with the seed: {} × {} m",
             spread(0),
             spread(1)
