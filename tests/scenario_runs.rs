@@ -38,19 +38,20 @@ fn run(path: &Path, seed: Option<u64>) -> (i32, Value) {
 }
 
 /// Runs the seeds on both cores; returns (seed, exit code, score sheet) in seed order.
-fn run_seeds(path: &Path, seeds: std::ops::RangeInclusive<u64>) -> Vec<(u64, i32, Value)> {
-    let next = Arc::new(AtomicU64::new(*seeds.start()));
-    let last = *seeds.end();
+fn run_seeds(path: &Path, seeds: impl IntoIterator<Item = u64>) -> Vec<(u64, i32, Value)> {
+    let seeds: Arc<Vec<u64>> = Arc::new(seeds.into_iter().collect());
+    let next = Arc::new(AtomicU64::new(0));
     let results = Arc::new(Mutex::new(Vec::new()));
     let workers: Vec<_> = (0..2)
         .map(|_| {
             let (next, results, path) = (next.clone(), results.clone(), path.to_owned());
+            let seeds = seeds.clone();
             std::thread::spawn(move || {
                 loop {
-                    let seed = next.fetch_add(1, Ordering::SeqCst);
-                    if seed > last {
+                    let i = next.fetch_add(1, Ordering::SeqCst) as usize;
+                    let Some(&seed) = seeds.get(i) else {
                         break;
-                    }
+                    };
                     let (code, json) = run(&path, Some(seed));
                     results.lock().unwrap().push((seed, code, json));
                 }
@@ -70,7 +71,7 @@ fn succeeded(json: &Value) -> bool {
 }
 
 /// Asserts at least `need` of the seeds succeed, listing each failure's reason.
-fn assert_seeds(name: &str, seeds: std::ops::RangeInclusive<u64>, need: usize) {
+fn assert_seeds(name: &str, seeds: impl IntoIterator<Item = u64>, need: usize) {
     let results = run_seeds(&scenario(name), seeds);
     let failures: Vec<String> = results
         .iter()
@@ -99,6 +100,14 @@ fn pick_three_objects_succeeds_on_at_least_19_of_20_seeds() {
 #[test]
 fn breakfast_succeeds_on_at_least_9_of_10_seeds() {
     assert_seeds("breakfast", 1..=10, 9);
+}
+
+/// The cluttered table, its layout drawn per seed: 20 seeds spread over 40–990 (the README's
+/// trials use 1000–1099). Measured 5 of 20 here and 43 of 100 on 1000–1099: the floor guards
+/// what works until the planner and perception clear more of the clutter (README).
+#[test]
+fn clear_the_table_succeeds_on_at_least_4_of_20_spread_seeds() {
+    assert_seeds("clear_the_table", (40..=990).step_by(50), 4);
 }
 
 #[test]
