@@ -6,7 +6,9 @@
 //! has none: outside its range, at grazing incidence, where the projector (`baseline_m` to the
 //! camera's right, +x of the optical frame) cannot light the surface — the one-sided shadow
 //! left of a near object's edge — and along depth discontinuities (the shadow band behind an
-//! object's edge, and some pixels on the edge itself).
+//! object's edge, and some pixels on the edge itself). On top of the per-pixel noise a smooth,
+//! low-frequency disparity offset, drawn afresh for every frame, shifts neighbouring pixels
+//! alike: the spatially correlated error of structured-light sensors.
 
 use rand::rngs::SmallRng;
 use rand::{RngCore, SeedableRng};
@@ -42,7 +44,17 @@ pub struct NoiseModel {
     /// right) get no depth: the band left of a near object's edge, as wide as the disparity
     /// step across it.
     pub projector_shadow: bool,
+    /// Standard deviation of the spatially correlated disparity offset, pixels (0: none).
+    pub correlated_sigma_px: f32,
+    /// Spacing of the correlated offset's grid of independent values, in pixels of a
+    /// 640-column image (scaled with the image width, so the same angle at every
+    /// resolution); between grid points the offset is interpolated.
+    pub correlated_cell_px: f32,
 }
+
+/// Mixed into the frame's seed for the correlated offset's grid, so it does not share the
+/// per-pixel stream.
+const CORRELATED_STREAM: u64 = 0xC022_E1A7_ED00_5E5D;
 
 impl Default for NoiseModel {
     fn default() -> Self {
@@ -58,6 +70,8 @@ impl Default for NoiseModel {
             shadow_dropout: 0.8,
             edge_dropout: 0.25,
             projector_shadow: true,
+            correlated_sigma_px: 0.04,
+            correlated_cell_px: 40.0,
         }
     }
 }
@@ -72,6 +86,7 @@ impl NoiseModel {
             shadow_dropout: 0.0,
             edge_dropout: 0.0,
             projector_shadow: false,
+            correlated_sigma_px: 0.0,
             ..Self::default()
         }
     }
@@ -93,6 +108,7 @@ impl NoiseModel {
         };
         let mut rng = SmallRng::seed_from_u64(seed ^ sequence.wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let (w, h) = (img.width as usize, img.height as usize);
+        let offsets = self.correlated_offsets(img.width, img.height, seed, sequence);
         let fb = self.focal_px * self.baseline_m;
         let cos_min = self.grazing_deg.to_radians().cos();
         let inv_step = if self.disparity_step_px > 0.0 {
@@ -123,7 +139,9 @@ impl NoiseModel {
                         continue;
                     }
                 }
-                let mut d = fb / z + self.disparity_sigma_px * gaussian(noise_bits);
+                let mut d = fb / z
+                    + self.disparity_sigma_px * gaussian(noise_bits)
+                    + offsets.get(k).copied().unwrap_or(0.0);
                 if self.disparity_step_px > 0.0 {
                     // Positive values: truncating `x + 0.5` rounds without a libm call.
                     d = ((d * inv_step + 0.5) as i32) as f32 * self.disparity_step_px;
@@ -135,6 +153,59 @@ impl NoiseModel {
                 if z_noisy >= self.min_range_m && z_noisy <= self.max_range_m {
                     out[k] = (z_noisy * 1000.0 + 0.5) as u16;
                 }
+            }
+        }
+        out
+    }
+
+    /// The correlated disparity offset of frame `sequence` at every pixel of a `width ×
+    /// height` image, row-major, pixels (empty when `correlated_sigma_px` is 0): independent
+    /// Gaussian values of standard deviation `correlated_sigma_px` on a grid `correlated_cell_px`
+    /// (at 640 columns) apart, interpolated bilinearly and divided by the root of the sum of the
+    /// squared weights, so every pixel's offset has the configured variance while neighbours
+    /// within a cell share most of it. Deterministic in `(seed, sequence)`.
+    pub fn correlated_offsets(
+        &self,
+        width: u32,
+        height: u32,
+        seed: u64,
+        sequence: u64,
+    ) -> Vec<f32> {
+        if self.correlated_sigma_px <= 0.0 || width == 0 || height == 0 {
+            return Vec::new();
+        }
+        let (w, h) = (width as usize, height as usize);
+        let cell = (self.correlated_cell_px * width as f32 / 640.0).max(1.0);
+        let (gw, gh) = (
+            (w as f32 / cell).ceil() as usize + 2,
+            (h as f32 / cell).ceil() as usize + 2,
+        );
+        let mut rng = SmallRng::seed_from_u64(
+            (seed ^ CORRELATED_STREAM) ^ sequence.wrapping_mul(0xD1B5_4A32_D192_ED03),
+        );
+        let grid: Vec<f32> = (0..gw * gh).map(|_| gaussian(rng.next_u64())).collect();
+        let mut out = Vec::with_capacity(w * h);
+        for v in 0..h {
+            let gy = v as f32 / cell;
+            let (j, fy) = (gy as usize, gy.fract());
+            for u in 0..w {
+                let gx = u as f32 / cell;
+                let (i, fx) = (gx as usize, gx.fract());
+                let weights = [
+                    (1.0 - fx) * (1.0 - fy),
+                    fx * (1.0 - fy),
+                    (1.0 - fx) * fy,
+                    fx * fy,
+                ];
+                let values = [
+                    grid[j * gw + i],
+                    grid[j * gw + i + 1],
+                    grid[(j + 1) * gw + i],
+                    grid[(j + 1) * gw + i + 1],
+                ];
+                let sum: f32 = weights.iter().zip(values).map(|(a, b)| a * b).sum();
+                let norm = weights.iter().map(|a| a * a).sum::<f32>().sqrt();
+                out.push(self.correlated_sigma_px * sum / norm);
             }
         }
         out
@@ -267,6 +338,99 @@ mod tests {
         // Without it the wall keeps its depth there.
         let depth = NoiseModel::exact().apply(&img, 100.0, 1, 0);
         assert!((37..40).all(|u| depth[u] == 2000));
+    }
+
+    /// The correlated offset: the configured variance at every pixel, neighbours nearly equal,
+    /// pixels several cells apart independent, the same per (seed, frame) and new per frame.
+    #[test]
+    fn correlated_offsets_have_the_configured_variance_and_correlation_length() {
+        let m = NoiseModel {
+            correlated_sigma_px: 0.05,
+            correlated_cell_px: 40.0,
+            ..NoiseModel::default()
+        };
+        let (w, h) = (160u32, 120u32);
+        // At 160 columns a cell is 10 px. Pixel pairs: (a, neighbour), (a, 6 cells away).
+        let a = 55 * 160 + 73;
+        let (near, far) = (a + 1, a + 60);
+        let (mut xs, mut ns, mut fs) = (Vec::new(), Vec::new(), Vec::new());
+        let mut all = Vec::new();
+        for frame in 0..2000u64 {
+            let o = m.correlated_offsets(w, h, 11, frame);
+            assert_eq!(o.len(), (w * h) as usize);
+            xs.push(o[a]);
+            ns.push(o[near]);
+            fs.push(o[far]);
+            if frame < 40 {
+                all.extend(o.iter().step_by(7).copied());
+            }
+        }
+        let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+        let var = |v: &[f32]| {
+            let m = mean(v);
+            v.iter().map(|x| (x - m).powi(2)).sum::<f32>() / v.len() as f32
+        };
+        let corr = |x: &[f32], y: &[f32]| {
+            let (mx, my) = (mean(x), mean(y));
+            let c: f32 = x
+                .iter()
+                .zip(y)
+                .map(|(a, b)| (a - mx) * (b - my))
+                .sum::<f32>()
+                / x.len() as f32;
+            c / (var(x) * var(y)).sqrt()
+        };
+        let sd = var(&xs).sqrt();
+        assert!((sd - 0.05).abs() < 0.004, "σ at one pixel {sd}");
+        let sd_all = var(&all).sqrt();
+        assert!((sd_all - 0.05).abs() < 0.003, "σ over the image {sd_all}");
+        let (cn, cf) = (corr(&xs, &ns), corr(&xs, &fs));
+        assert!(cn > 0.9, "neighbours correlate: {cn}");
+        assert!(cf.abs() < 0.1, "pixels 6 cells apart do not: {cf}");
+        assert_eq!(
+            m.correlated_offsets(w, h, 11, 5),
+            m.correlated_offsets(w, h, 11, 5)
+        );
+        assert_ne!(
+            m.correlated_offsets(w, h, 11, 5),
+            m.correlated_offsets(w, h, 11, 6)
+        );
+        assert!(
+            NoiseModel::exact()
+                .correlated_offsets(w, h, 11, 5)
+                .is_empty()
+        );
+    }
+
+    /// Through `apply`: on a flat wall without per-pixel noise the depth error is the offset's,
+    /// so neighbouring pixels err alike and far ones do not.
+    #[test]
+    fn correlated_offsets_shift_neighbouring_depths_alike() {
+        let m = NoiseModel {
+            correlated_sigma_px: 0.1,
+            disparity_step_px: 0.0,
+            ..NoiseModel::exact()
+        };
+        let (w, h) = (160u32, 4u32);
+        let img = RayImage {
+            width: w,
+            height: h,
+            cos_incidence: vec![1.0; (w * h) as usize],
+            ids: vec![1; (w * h) as usize],
+            depth_m: vec![1.5; (w * h) as usize],
+        };
+        let (mut near, mut far, mut total) = (0.0f64, 0.0f64, 0.0f64);
+        for frame in 0..300u64 {
+            let d = m.apply(&img, 130.0, 3, frame);
+            let e = |u: usize| f64::from(d[160 + u]) - 1500.0;
+            near += (e(20) - e(21)).powi(2);
+            far += (e(20) - e(140)).powi(2);
+            total += e(20).powi(2);
+        }
+        // z²/(f·b)·σ_d = 2.25 / 43.5 · 0.1 m = 5.2 mm at 1.5 m.
+        let sd = (total / 300.0).sqrt();
+        assert!((sd - 5.2).abs() < 0.8, "σ_z {sd} mm");
+        assert!(near < far / 10.0, "neighbours {near}, far {far}");
     }
 
     #[test]

@@ -329,6 +329,8 @@ fn check_depth_noise(n: &crate::noise::NoiseModel) -> Check {
         ("edge_jump_ratio", n.edge_jump_ratio, 0.0, 1.0),
         ("shadow_dropout", n.shadow_dropout, 0.0, 1.0),
         ("edge_dropout", n.edge_dropout, 0.0, 1.0),
+        ("correlated_sigma_px", n.correlated_sigma_px, 0.0, 1.0),
+        ("correlated_cell_px", n.correlated_cell_px, 2.0, 640.0),
     ] {
         in_range(None, format!("{p}.{field}"), f64::from(v), lo, hi)?;
     }
