@@ -67,7 +67,7 @@ pub use operator::OperatorScript;
 pub use realtime::WATCHDOG_RANGE_MS;
 pub use render::{FLOOR_ID, Rendered, intrinsics, resolution_error};
 pub use scenario::{
-    BadValue, MAX_CONVEX_PARTS, MAX_MESH_FILE_BYTES, MAX_MESH_TRIANGLES, MeshError, Meshes,
+    BadValue, MAX_CONVEX_PARTS, MAX_MESH_FILE_BYTES, MAX_MESH_VERTICES, MeshError, Meshes,
     ObjectMesh, PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial,
     TrialsSpec,
 };

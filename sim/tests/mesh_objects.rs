@@ -125,7 +125,7 @@ fn a_mesh_box_is_the_primitive_box_to_the_camera_and_to_a_grasp() {
             up.state.right.holding,
         )
     };
-    // Turned 0°, the fingers close on the 8 cm faces 6 cm apart.
+    // Turned 90°, the fingers close across the box's 6 cm side, on its 8 cm × 10 cm faces.
     let (a, b) = (
         grasp(&thing(&primitive_box(size), 90.0)),
         grasp(&thing(&mesh_shape(&path, 0.001), 90.0)),
@@ -156,10 +156,10 @@ fn load_error(scene: &str) -> String {
 fn a_bad_or_missing_mesh_file_is_an_error_naming_the_file_the_line_and_the_field() {
     let dir = temp_dir("bad");
     let field = "`object[thing].shape.mesh.file`";
-    // The object's entry is on this line of the scenario text.
+    // The object's `shape` is on this line of the scenario text.
     let line = format!("{}{}{}", common::HEADER, common::TABLE, thing("{}", 0.0))
         .lines()
-        .position(|l| l == "name = \"thing\"")
+        .position(|l| l.starts_with("shape = "))
         .unwrap()
         + 1;
 
@@ -175,13 +175,16 @@ fn a_bad_or_missing_mesh_file_is_an_error_naming_the_file_the_line_and_the_field
     let cases = [
         (
             "v 0 0 0\nv 1 0 0\nv 0 zero 1\nf 1 2 3\n",
-            "bad.obj:3: position parse error",
+            "bad.obj:3: vertex 3: coordinate `zero` is not a finite number",
         ),
         (
             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 9\no next\n",
-            "bad.obj:7: face vertex index out of bounds",
+            "bad.obj:6: face vertex `9`: the file has 4 vertices before this line",
         ),
-        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "1 triangles"),
+        (
+            "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\no three\nf 1 2 3\n",
+            "bad.obj:5: part `three` (from this line): 3 distinct vertices",
+        ),
         (
             "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\nf 1 3 2\nf 2 3 4\n",
             "expected 0.005 to 1 m along each axis",
@@ -302,16 +305,17 @@ fn the_bowl_is_hollow_inside_its_rim() {
         ray_hit(&sim, "thing", from, Vector::new(0.0, 0.0, -1.0)).map(|t| 0.9 - t - 0.75)
     };
     // The inner bottom is 5 mm above the table and the rim's top 56 mm. The decomposition's
-    // parts bridge the inner corner between the bottom and the wall: 2–3.5 cm from the axis
-    // the cavity is filled up to 3 cm above the table, still 2.6 cm below the rim.
+    // parts (committed in the file) bridge the inner corner between the bottom and the wall:
+    // 2–3.5 cm from the axis the cavity is filled up to 3.7 cm above the table, still 1.9 cm
+    // below the rim.
     for dx in [0.0, 0.01] {
         let bottom = down(dx).unwrap();
         assert!((bottom - 0.005).abs() < 0.002, "inner bottom at {bottom}");
     }
-    for dx in [0.02, 0.025, 0.03, 0.035] {
+    for dx in [0.02, 0.025, 0.03, 0.035, -0.02, -0.035] {
         let inside = down(dx).unwrap();
         assert!(
-            inside < 0.031,
+            inside < 0.038,
             "{dx} m from the axis the cavity is filled up to {inside}"
         );
     }
@@ -320,9 +324,9 @@ fn the_bowl_is_hollow_inside_its_rim() {
 }
 
 #[test]
-fn the_repositorys_meshes_load_within_their_bounds() {
-    for (name, parts) in [("cup", 5..=32), ("banana", 2..=32), ("bowl", 5..=32)] {
-        assert!(*parts.end() <= sim::MAX_CONVEX_PARTS);
+fn the_repositorys_meshes_load_with_their_committed_parts() {
+    // The parts are in the files (decomposed offline), so every platform loads these counts.
+    for (name, parts) in [("cup", 20), ("banana", 22), ("bowl", 30)] {
         let path = meshes_dir().join(format!("{name}.obj"));
         let text = format!(
             "{}{}{}",
@@ -336,16 +340,186 @@ fn the_repositorys_meshes_load_within_their_bounds() {
             Err(e) => panic!("{name}: {e}"),
         };
         let mesh = scenario.meshes.get("thing").unwrap();
-        assert!(
-            (200..=sim::MAX_MESH_TRIANGLES).contains(&mesh.triangles.len()),
-            "{name}: {} triangles",
-            mesh.triangles.len()
-        );
-        assert!(
-            parts.contains(&mesh.parts.len()),
-            "{name}: {} convex parts",
-            mesh.parts.len()
-        );
+        assert_eq!(mesh.parts.len(), parts, "{name}: convex parts");
+        assert_eq!(mesh.part_points_m.len(), parts, "{name}: named parts");
         Simulation::new(&scenario, 1).unwrap();
     }
+}
+
+/// A tetrahedron's four vertices and faces as an OBJ object named `name`, its vertices
+/// numbered from `first`.
+fn tetra(name: &str, first: usize, at: f64) -> String {
+    let mut s = format!("o {name}\n");
+    for v in [
+        [0.0, 0.0, 0.0],
+        [0.02, 0.0, 0.0],
+        [0.0, 0.02, 0.0],
+        [0.0, 0.0, 0.02],
+    ] {
+        s.push_str(&format!("v {} {} {}\n", v[0] + at, v[1], v[2]));
+    }
+    for f in [[1, 3, 2], [1, 2, 4], [1, 4, 3], [2, 3, 4]] {
+        s.push_str(&format!(
+            "f {} {} {}\n",
+            f[0] + first - 1,
+            f[1] + first - 1,
+            f[2] + first - 1
+        ));
+    }
+    s
+}
+
+#[test]
+fn hostile_mesh_files_are_refused_with_a_clear_error_and_never_panic() {
+    let dir = temp_dir("hostile");
+    let big = 0.5;
+    let repeated = {
+        // After a solid part, 20,000 copies of one large triangle: three distinct
+        // vertices, no solid.
+        let mut s = tetra("solid", 1, 0.0);
+        s.push_str(&format!("o flat\nv 0 0 0\nv {big} 0 0\nv 0 {big} 0\n"));
+        s.push_str(&"f 5 6 7\n".repeat(20_000));
+        s
+    };
+    let coplanar = {
+        // After a solid part, a flat grid of 81 quads.
+        let mut s = tetra("solid", 1, 0.0);
+        s.push_str("o sheet\n");
+        for i in 0..10 {
+            for j in 0..10 {
+                s.push_str(&format!(
+                    "v {} {} 0.01\n",
+                    f64::from(i) * 0.01,
+                    f64::from(j) * 0.01
+                ));
+            }
+        }
+        for i in 0..9 {
+            for j in 0..9 {
+                let k = 5 + i * 10 + j;
+                s.push_str(&format!("f {} {} {} {}\n", k, k + 10, k + 11, k + 1));
+            }
+        }
+        s
+    };
+    // After a solid quadrilateral pyramid, a part whose vertices are on one line.
+    let degenerate = "v 0 0 0\nv 0.02 0 0\nv 0 0.02 0.02\nv 0 0 0.02\nf 1 2 3 4\no line\n\
+                      v 0 0 0\nv 0.01 0 0\nv 0.02 0 0\nv 0.03 0 0\nf 5 6 7\nf 6 7 8\n"
+        .to_owned();
+    let too_many_vertices = "v 0 0 0\n".repeat(sim::MAX_MESH_VERTICES + 1);
+    let too_many_parts: String = (0..=sim::MAX_CONVEX_PARTS)
+        .map(|k| {
+            tetra(
+                &format!("p{k}"),
+                4 * k + 1,
+                0.03 * k as f64 / sim::MAX_CONVEX_PARTS as f64,
+            )
+        })
+        .collect();
+    let vertices_expected = format!(
+        ":{}: more than {} vertices",
+        sim::MAX_MESH_VERTICES + 1,
+        sim::MAX_MESH_VERTICES
+    );
+    let parts_expected = format!("more than {} parts", sim::MAX_CONVEX_PARTS);
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "repeated",
+            repeated,
+            ":10: part `flat` (from this line): 3 distinct vertices",
+        ),
+        (
+            "coplanar",
+            coplanar,
+            "part `sheet` (from this line): its vertices lie in one plane",
+        ),
+        (
+            "degenerate",
+            degenerate,
+            "part `line` (from this line): its vertices lie in one plane",
+        ),
+        (
+            "nan",
+            "v 0 0 0\nv 0.1 0 0\nv 0 NaN 0\nv 0 0 0.1\nf 1 2 3\n".to_owned(),
+            ":3: vertex 3: coordinate `NaN` is not a finite number",
+        ),
+        (
+            "inf",
+            "v 0 0 0\nv 1e39 0 0\n".to_owned(),
+            ":2: vertex 2: coordinate `1e39` is not a finite number",
+        ),
+        ("vertices", too_many_vertices, &vertices_expected),
+        ("parts", too_many_parts, &parts_expected),
+        (
+            "three",
+            format!(
+                "{}o few\nv 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nf 5 6 7\n",
+                tetra("ok", 1, 0.0)
+            ),
+            ":10: part `few` (from this line): 3 distinct vertices",
+        ),
+        (
+            "negative",
+            format!("{}f 1/-9 2/-9 -9\n", tetra("ok", 1, 0.0)),
+            ":10: face vertex `-9`: the file has 4 vertices before this line",
+        ),
+        (
+            "zero",
+            format!("{}f 0 1 2\n", tetra("ok", 1, 0.0)),
+            ":10: face vertex `0`",
+        ),
+        (
+            "short face",
+            format!("{}f 1 2\n", tetra("ok", 1, 0.0)),
+            ":10: a face with 2 vertices",
+        ),
+        ("no faces", "v 0 0 0\nv 1 0 0\n".to_owned(), "no faces"),
+        ("binary", "v 0 0 0\n\u{0}\u{ff}".to_owned(), "no faces"),
+    ];
+    for (what, text, expected) in &cases {
+        let path = dir.join(format!("{}.obj", what.replace(' ', "_")));
+        std::fs::write(&path, text).unwrap();
+        let e = load_error(&thing(&mesh_shape(&path, 1.0), 0.0));
+        assert!(
+            e.contains(expected) && e.contains("object[thing].shape.mesh.file"),
+            "{what}: {e}"
+        );
+    }
+    // Invalid UTF-8 names its line.
+    let path = dir.join("latin1.obj");
+    std::fs::write(&path, b"# ok\nv 0 0 0 # caf\xe9\n").unwrap();
+    let e = load_error(&thing(&mesh_shape(&path, 1.0), 0.0));
+    assert!(e.contains("latin1.obj:2: not UTF-8 text"), "{e}");
+    // A file over the size limit is refused before it is read; a sparse file costs no disk.
+    let path = dir.join("huge.obj");
+    std::fs::File::create(&path)
+        .unwrap()
+        .set_len(sim::MAX_MESH_FILE_BYTES + 1)
+        .unwrap();
+    let e = load_error(&thing(&mesh_shape(&path, 1.0), 0.0));
+    assert!(e.contains("bytes; a mesh file may have at most"), "{e}");
+    // A special file that claims no size is read no further than the limit.
+    #[cfg(unix)]
+    {
+        let link = dir.join("zero.obj");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+        let e = load_error(&thing(&mesh_shape(&link, 1.0), 0.0));
+        assert!(e.contains("not a regular file"), "{e}");
+    }
+    // Texture and normal indices (even out-of-range ones) are ignored, and a part's
+    // polygons may repeat vertices: a valid tetrahedron with `i/t/n` faces loads.
+    let mut text = String::from("v 0 0 0\nv 0.02 0 0\nv 0 0.02 0\nv 0 0 0.02\nvt 0 0\nvn 0 0 1\n");
+    text.push_str("f 1/-9/-9 3/-9/-9 2/-9/-9\nf 1//-9 2//-9 4//-9\nf -4/1 -1/1 -2/1\nf 2 3 4 4\n");
+    let path = dir.join("indices.obj");
+    std::fs::write(&path, text).unwrap();
+    let scene = format!(
+        "{}{}{}",
+        common::HEADER,
+        common::TABLE,
+        thing(&mesh_shape(&path, 1.0), 0.0)
+    );
+    let scenario = Scenario::parse(&scene).unwrap();
+    assert_eq!(scenario.meshes.get("thing").unwrap().parts.len(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -1,6 +1,9 @@
-//! The triangle meshes of `mesh` object shapes: read from Wavefront OBJ files with `tobj`,
-//! checked against size limits, scaled to metres, recentred on their bounding box and
-//! decomposed into convex parts with parry's VHACD.
+//! The convex parts of `mesh` object shapes, read from Wavefront OBJ files: each object or
+//! group (`o`, `g`) in the file is one convex part, the convex hull of the vertices its faces
+//! use. That is the form convex decompositions (V-HACD, CoACD) write and simulators load as
+//! collision meshes; `sim/examples/object_meshes.rs` decomposes the repository's meshes
+//! offline and writes their parts so. The reader checks the file against size limits, scales
+//! it to metres and recentres it on its bounding box.
 //!
 //! The convex parts are the body's collision shape and what the depth camera sees, so the
 //! physics (contacts and their face normals, sweeps, support) works on them as on any other
@@ -8,45 +11,38 @@
 //! share it.
 
 use std::collections::BTreeMap;
-use std::io::Cursor;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use parry3d::math::Vector;
 use parry3d::shape::SharedShape;
-use parry3d::transformation::vhacd::{VHACD, VHACDParameters};
 
+use super::file_read::read_bounded;
 use super::schema::{ScenarioFile, ShapeSpec};
 
 /// The largest OBJ file read, bytes.
 pub const MAX_MESH_FILE_BYTES: u64 = 8 * 1024 * 1024;
-/// Most triangles a mesh may have (after polygons are split into triangles).
-pub const MAX_MESH_TRIANGLES: usize = 20_000;
+/// Most vertices (`v` lines) a mesh file may have.
+pub const MAX_MESH_VERTICES: usize = 20_000;
+/// Most convex parts (objects or groups with faces) a mesh file may have.
+pub const MAX_CONVEX_PARTS: usize = 32;
 /// Smallest and largest extent of a mesh along each axis after scaling, metres.
 pub const MESH_EXTENT_M: [f32; 2] = [0.005, 1.0];
-/// The convex part count asked of VHACD; it splits the mesh at most `log2` of this plus one
-/// times, so a decomposition has at most twice as many parts ([`MAX_CONVEX_PARTS`]).
-const REQUESTED_CONVEX_PARTS: u32 = 16;
-/// Most convex parts a mesh is decomposed into.
-pub const MAX_CONVEX_PARTS: usize = 2 * REQUESTED_CONVEX_PARTS as usize;
-/// Voxels along the mesh's longest extent in the decomposition (1.6 mm for a 10 cm cup).
-pub const DECOMPOSITION_RESOLUTION: u32 = 64;
-/// Largest concavity VHACD leaves in a part (its default is 0.01; lower keeps a cup's
-/// handle hole open).
-pub const DECOMPOSITION_CONCAVITY: f32 = 0.001;
+/// How far, relative to its bounding box's diagonal, a part's points must reach out of the
+/// plane through three of them for the part to be a solid.
+const FLAT_PART_TOLERANCE: f32 = 1e-4;
 
-/// A mesh read for an object: its triangles and their convex decomposition, both in the
-/// object's frame (metres, origin at the centre of the bounding box, z up).
+/// A mesh read for an object: its convex parts in the object's frame (metres, origin at the
+/// centre of the bounding box of every part, z up).
 #[derive(Clone)]
 pub struct ObjectMesh {
     /// The file it was read from (resolved against the scenario's directory).
     pub path: PathBuf,
     /// The scale applied to the file's coordinates.
     pub scale: f64,
-    /// Vertices, metres.
-    pub vertices_m: Vec<Vector>,
-    /// Triangles as indices into `vertices_m`.
-    pub triangles: Vec<[u32; 3]>,
+    /// Each part's name (the `o`/`g` line's) and the points its hull was built from, metres.
+    pub part_points_m: Vec<(String, Vec<Vector>)>,
     /// The convex parts and where each one's origin (the centre of its bounding box) is.
     pub parts: Vec<(Vector, SharedShape)>,
 }
@@ -56,8 +52,14 @@ impl std::fmt::Debug for ObjectMesh {
         f.debug_struct("ObjectMesh")
             .field("path", &self.path)
             .field("scale", &self.scale)
-            .field("vertices", &self.vertices_m.len())
-            .field("triangles", &self.triangles.len())
+            .field(
+                "points",
+                &self
+                    .part_points_m
+                    .iter()
+                    .map(|(_, p)| p.len())
+                    .sum::<usize>(),
+            )
             .field("parts", &self.parts.len())
             .finish()
     }
@@ -65,12 +67,11 @@ impl std::fmt::Debug for ObjectMesh {
 
 impl PartialEq for ObjectMesh {
     /// Meshes are equal when they were read from the same file with the same scale and have
-    /// the same triangles (the decomposition is a function of these).
+    /// the same parts' points (the hulls are a function of these).
     fn eq(&self, other: &Self) -> bool {
         self.path == other.path
             && self.scale == other.scale
-            && self.vertices_m == other.vertices_m
-            && self.triangles == other.triangles
+            && self.part_points_m == other.part_points_m
     }
 }
 
@@ -144,173 +145,301 @@ pub(super) fn load_all(file: &ScenarioFile, dir: &Path) -> Result<Meshes, Box<Ob
     Ok(meshes)
 }
 
-/// Reads one OBJ file (every object and group in it joined, polygons split into triangles,
-/// materials, normals and texture coordinates ignored), scales it by `scale`, recentres it on
-/// its bounding box and decomposes it into convex parts.
+/// Reads one OBJ file: every object or group with faces is a convex part, the hull of the
+/// vertices its faces use (polygons, normals, texture coordinates, materials and other
+/// statements are not needed and ignored); scales it by `scale` and recentres it on its
+/// bounding box.
 pub fn load(path: &Path, scale: f64) -> Result<ObjectMesh, MeshError> {
     let error = |line: Option<usize>, message: String| MeshError {
         path: path.to_owned(),
         line,
         message,
     };
-    let metadata = std::fs::metadata(path).map_err(|e| error(None, e.to_string()))?;
-    if !metadata.is_file() {
-        return Err(error(None, "not a regular file".into()));
-    }
-    if metadata.len() > MAX_MESH_FILE_BYTES {
-        return Err(error(
-            None,
-            format!(
-                "{} bytes; a mesh file may have at most {MAX_MESH_FILE_BYTES}",
-                metadata.len()
-            ),
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| error(None, e.to_string()))?;
-    let (vertices, triangles) = read_obj(&bytes).map_err(|(line, m)| error(line, m))?;
-    let vertices_m = scaled_and_centred(&vertices, scale).map_err(|m| error(None, m))?;
-    let parts = convex_parts(&vertices_m, &triangles);
-    if parts.is_empty() {
-        return Err(error(
-            None,
-            "the convex decomposition found no solid part: the triangles enclose no volume".into(),
-        ));
+    let bytes = read_bounded(path, MAX_MESH_FILE_BYTES, "mesh file").map_err(|m| error(None, m))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|b| **b == b'\n')
+            .count()
+            + 1;
+        error(
+            Some(line),
+            "not UTF-8 text; expected a Wavefront OBJ file (`v x y z`, `f i j k …`)".into(),
+        )
+    })?;
+    let (vertices, parts) = read_obj(text).map_err(|(line, m)| error(Some(line), m))?;
+    let (centre, scale_f) = bounds(&vertices, scale).map_err(|m| error(None, m))?;
+    let mut part_points_m = Vec::with_capacity(parts.len());
+    let mut shapes = Vec::with_capacity(parts.len());
+    for part in parts {
+        let points: Vec<Vector> = part
+            .vertices
+            .iter()
+            .map(|&i| {
+                let v = vertices[i];
+                Vector::new(v[0], v[1], v[2]) * scale_f - centre
+            })
+            .collect();
+        let shape = convex_part(&points).map_err(|m| {
+            error(
+                Some(part.line),
+                format!("part `{}` (from this line): {m}", part.name),
+            )
+        })?;
+        shapes.push(shape);
+        part_points_m.push((part.name, points));
     }
     Ok(ObjectMesh {
         path: path.to_owned(),
         scale,
-        vertices_m,
-        triangles,
-        parts,
+        part_points_m,
+        parts: shapes,
     })
 }
 
-/// Vertices (file units) and triangles of an OBJ file's text, or the line the reader stopped
-/// at and why.
-#[allow(clippy::type_complexity)]
-fn read_obj(bytes: &[u8]) -> Result<(Vec<[f32; 3]>, Vec<[u32; 3]>), (Option<usize>, String)> {
-    let options = tobj::LoadOptions {
-        single_index: false,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let mut reader = Cursor::new(bytes);
-    // Materials are not read: a mesh is one colour, the object's.
-    let loaded = tobj::load_obj_buf(&mut reader, &options, |_| {
-        Err(tobj::LoadError::GenericFailure)
-    });
-    let models = match loaded {
-        Ok((models, _materials)) => models,
-        Err(e) => {
-            // The reader reads whole lines and stops at the first bad one; a face index
-            // beyond the vertices is found where its object or group ends.
-            let end = usize::try_from(reader.position())
-                .unwrap_or(bytes.len())
-                .min(bytes.len());
-            let read = &bytes[..end];
-            let read = read.strip_suffix(b"\n").unwrap_or(read);
-            let line = read.iter().filter(|b| **b == b'\n').count() + 1;
-            let hint = match e {
-                tobj::LoadError::FaceVertexOutOfBounds => {
-                    " (a face before this line refers to a vertex the file does not have)"
-                }
-                tobj::LoadError::ReadError => " (not UTF-8 text?)",
-                _ => "",
-            };
-            return Err((
-                Some(line),
-                format!("{e}{hint}; expected a Wavefront OBJ file (`v x y z`, `f i j k …`)"),
-            ));
-        }
-    };
-    let mut vertices = Vec::new();
-    let mut triangles = Vec::new();
-    for model in &models {
-        let m = &model.mesh;
-        let base = u32::try_from(vertices.len()).map_err(|_| (None, "too many vertices".into()))?;
-        let too_many = || {
-            (
-                None,
-                format!("more than {MAX_MESH_TRIANGLES} triangles; simplify the mesh"),
-            )
-        };
-        if triangles.len() + m.indices.len() / 3 > MAX_MESH_TRIANGLES {
-            return Err(too_many());
-        }
-        vertices.extend(m.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
-        triangles.extend(
-            m.indices
-                .chunks_exact(3)
-                .map(|t| [base + t[0], base + t[1], base + t[2]]),
-        );
-    }
-    if triangles.len() < 4 {
-        return Err((
-            None,
-            format!(
-                "{} triangles; a solid needs at least 4 (`f` lines)",
-                triangles.len()
-            ),
-        ));
-    }
-    Ok((vertices, triangles))
+/// One object or group of an OBJ file.
+struct ObjPart {
+    /// Its name, or `unnamed` when the faces precede any `o`/`g` line.
+    name: String,
+    /// The line that starts it (its `o`/`g` line, or its first face).
+    line: usize,
+    /// The vertices its faces use, each once, as indices into the file's vertices.
+    vertices: Vec<usize>,
 }
 
-/// The vertices in metres, centred on their bounding box; an error unless every coordinate
-/// is finite and every extent within [`MESH_EXTENT_M`].
-fn scaled_and_centred(vertices: &[[f32; 3]], scale: f64) -> Result<Vec<Vector>, String> {
-    let scale = scale as f32;
-    let mut scaled = Vec::with_capacity(vertices.len());
-    for (i, v) in vertices.iter().enumerate() {
-        if !v.iter().all(|c| c.is_finite()) {
-            return Err(format!(
-                "vertex {} is {v:?}; expected finite coordinates",
-                i + 1
-            ));
+/// The vertices (file units) and the parts of an OBJ file's text, or the first bad line and
+/// why.
+#[allow(clippy::type_complexity)]
+fn read_obj(text: &str) -> Result<(Vec<[f32; 3]>, Vec<ObjPart>), (usize, String)> {
+    let mut vertices: Vec<[f32; 3]> = Vec::new();
+    let mut parts: Vec<ObjPart> = Vec::new();
+    // The part being read and whether each vertex is already in it.
+    let mut current: Option<ObjPart> = None;
+    let mut in_current: Vec<bool> = Vec::new();
+    let finish =
+        |current: &mut Option<ObjPart>, parts: &mut Vec<ObjPart>, line: usize| match current.take()
+        {
+            Some(p) if !p.vertices.is_empty() => {
+                if parts.len() == MAX_CONVEX_PARTS {
+                    return Err((
+                        line,
+                        format!(
+                            "more than {MAX_CONVEX_PARTS} parts (objects or groups with faces); \
+                             a mesh may have at most {MAX_CONVEX_PARTS}"
+                        ),
+                    ));
+                }
+                parts.push(p);
+                Ok(())
+            }
+            _ => Ok(()),
+        };
+    let mut last_line = 0;
+    for (n, raw) in text.lines().enumerate() {
+        let line = n + 1;
+        last_line = line;
+        let content = raw.split('#').next().unwrap_or("");
+        let mut tokens = content.split_whitespace();
+        match tokens.next() {
+            Some("v") => {
+                if vertices.len() == MAX_MESH_VERTICES {
+                    return Err((
+                        line,
+                        format!(
+                            "more than {MAX_MESH_VERTICES} vertices; a mesh may have at most \
+                             {MAX_MESH_VERTICES} (simplify it or decompose it into fewer points)"
+                        ),
+                    ));
+                }
+                let mut v = [0.0f32; 3];
+                for (k, c) in v.iter_mut().enumerate() {
+                    let token = tokens.next().ok_or_else(|| {
+                        (
+                            line,
+                            format!(
+                                "vertex {} has {k} coordinates; expected `v x y z`",
+                                vertices.len() + 1
+                            ),
+                        )
+                    })?;
+                    *c = token
+                        .parse::<f32>()
+                        .ok()
+                        .filter(|c| c.is_finite())
+                        .ok_or_else(|| {
+                            (
+                                line,
+                                format!(
+                                    "vertex {}: coordinate `{token}` is not a finite number; \
+                                     expected `v x y z`",
+                                    vertices.len() + 1
+                                ),
+                            )
+                        })?;
+                }
+                vertices.push(v);
+                in_current.push(false);
+            }
+            Some("f") => {
+                let part = current.get_or_insert_with(|| ObjPart {
+                    name: "unnamed".to_owned(),
+                    line,
+                    vertices: Vec::new(),
+                });
+                let mut corners = 0;
+                for token in tokens {
+                    // `i`, `i/t`, `i//n` or `i/t/n`: only the vertex index is used.
+                    let index = token.split('/').next().unwrap_or("");
+                    let i = face_index(index, vertices.len()).ok_or_else(|| {
+                        (
+                            line,
+                            format!(
+                                "face vertex `{token}`: the file has {} vertices before this \
+                                 line; expected 1 to {0} or −1 to −{0}",
+                                vertices.len()
+                            ),
+                        )
+                    })?;
+                    if !in_current[i] {
+                        in_current[i] = true;
+                        part.vertices.push(i);
+                    }
+                    corners += 1;
+                }
+                if corners < 3 {
+                    return Err((
+                        line,
+                        format!("a face with {corners} vertices; expected `f i j k …`"),
+                    ));
+                }
+            }
+            Some(kind @ ("o" | "g")) => {
+                if let Some(p) = &current {
+                    p.vertices.iter().for_each(|&i| in_current[i] = false);
+                }
+                finish(&mut current, &mut parts, line)?;
+                let name: Vec<&str> = tokens.collect();
+                current = Some(ObjPart {
+                    name: if name.is_empty() {
+                        format!("unnamed `{kind}`")
+                    } else {
+                        name.join(" ")
+                    },
+                    line,
+                    vertices: Vec::new(),
+                });
+            }
+            _ => {}
         }
-        scaled.push(Vector::new(v[0], v[1], v[2]) * scale);
     }
-    let (lo, hi) = scaled.iter().fold(
+    finish(&mut current, &mut parts, last_line)?;
+    if parts.is_empty() {
+        return Err((
+            last_line.max(1),
+            "no faces; expected a Wavefront OBJ file (`v x y z`, `f i j k …`) whose objects \
+             or groups are the convex parts"
+                .into(),
+        ));
+    }
+    Ok((vertices, parts))
+}
+
+/// The 0-based vertex of an OBJ face index (1-based, or negative counting back from the last
+/// vertex read), when it names one of the `count` vertices read so far.
+fn face_index(token: &str, count: usize) -> Option<usize> {
+    let i: i64 = token.parse().ok()?;
+    let count = i64::try_from(count).ok()?;
+    let zero_based = if i > 0 { i - 1 } else { count + i };
+    (0..count)
+        .contains(&zero_based)
+        .then_some(zero_based as usize)
+}
+
+/// The centre of the vertices' bounding box in metres and the scale as `f32`; an error unless
+/// every extent is within [`MESH_EXTENT_M`].
+fn bounds(vertices: &[[f32; 3]], scale: f64) -> Result<(Vector, f32), String> {
+    let scale = scale as f32;
+    let (lo, hi) = vertices.iter().fold(
         (Vector::splat(f32::MAX), Vector::splat(f32::MIN)),
-        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        |(lo, hi), v| {
+            let p = Vector::new(v[0], v[1], v[2]) * scale;
+            (lo.min(p), hi.max(p))
+        },
     );
     let extent = hi - lo;
     let [min, max] = MESH_EXTENT_M;
-    if extent.min_element() < min || extent.max_element() > max {
+    if !extent.is_finite() || extent.min_element() < min || extent.max_element() > max {
         return Err(format!(
             "the mesh spans {:.4} × {:.4} × {:.4} m at scale {scale}; expected {min} to {max} m \
              along each axis (a file in millimetres needs `scale = 0.001`)",
             extent.x, extent.y, extent.z
         ));
     }
-    let centre = (lo + hi) / 2.0;
-    Ok(scaled.into_iter().map(|p| p - centre).collect())
+    Ok(((lo + hi) / 2.0, scale))
 }
 
-/// The convex decomposition of a mesh: VHACD's parts, each the convex hull of the mesh's
-/// surface clipped to the part's voxels (tighter than the hull of the whole triangles the
-/// part touches, which for a long triangle reaches far outside the part), recentred on its
-/// bounding box.
-fn convex_parts(vertices: &[Vector], triangles: &[[u32; 3]]) -> Vec<(Vector, SharedShape)> {
-    let params = VHACDParameters {
-        resolution: DECOMPOSITION_RESOLUTION,
-        concavity: DECOMPOSITION_CONCAVITY,
-        max_convex_hulls: REQUESTED_CONVEX_PARTS,
-        ..VHACDParameters::default()
+/// The convex hull of a part's points, recentred on their bounding box, with that centre; an
+/// error (never a panic) unless the points span a solid.
+pub(crate) fn convex_part(points: &[Vector]) -> Result<(Vector, SharedShape), String> {
+    if points.len() < 4 {
+        return Err(format!(
+            "{} distinct vertices; a convex part needs at least 4 that are not in one plane",
+            points.len()
+        ));
+    }
+    if !points.iter().all(|p| p.is_finite()) {
+        return Err("a vertex is not finite; expected finite coordinates".into());
+    }
+    let (lo, hi) = points.iter().fold(
+        (Vector::splat(f32::MAX), Vector::splat(f32::MIN)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let centre = (lo + hi) / 2.0;
+    let centred: Vec<Vector> = points.iter().map(|p| *p - centre).collect();
+    let flat = || {
+        "its vertices lie in one plane or on one line; a convex part needs at least 4 that \
+         are not in one plane"
+            .to_owned()
     };
-    let decomposition = VHACD::decompose(&params, vertices, triangles, true);
-    decomposition
-        .compute_primitive_intersections(vertices, triangles)
-        .into_iter()
-        .filter_map(|points| {
-            let (lo, hi) = points.iter().fold(
-                (Vector::splat(f32::MAX), Vector::splat(f32::MIN)),
-                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-            );
-            let centre = (lo + hi) / 2.0;
-            let centred: Vec<Vector> = points.iter().map(|p| *p - centre).collect();
-            SharedShape::convex_hull(&centred).map(|hull| (centre, hull))
-        })
-        .collect()
+    if out_of_plane(&centred) <= FLAT_PART_TOLERANCE * (hi - lo).length() {
+        return Err(flat());
+    }
+    // Validated as above, parry should not panic; a panic it still raises is this part's
+    // error, not the process's end.
+    match catch_unwind(AssertUnwindSafe(|| SharedShape::convex_hull(&centred))) {
+        Ok(Some(hull)) => Ok((centre, hull)),
+        Ok(None) => Err(flat()),
+        Err(_) => Err(
+            "the convex hull of its vertices could not be computed (numerically \
+                       degenerate: nearly coincident or nearly coplanar vertices?)"
+                .into(),
+        ),
+    }
+}
+
+/// How far the farthest point lies from the plane through three well-spread points: the
+/// first point, the point farthest from it and the point farthest from the line through both.
+fn out_of_plane(points: &[Vector]) -> f32 {
+    let farthest = |key: &dyn Fn(Vector) -> f32| {
+        points
+            .iter()
+            .copied()
+            .max_by(|a, b| key(*a).total_cmp(&key(*b)))
+            .unwrap_or(Vector::ZERO)
+    };
+    let a = points[0];
+    let b = farthest(&|p| (p - a).length_squared());
+    let ab = (b - a).normalize_or_zero();
+    let c = farthest(&|p| {
+        let d = p - a;
+        (d - ab * d.dot(ab)).length_squared()
+    });
+    let normal = ab.cross(c - a).normalize_or_zero();
+    if normal == Vector::ZERO {
+        return 0.0;
+    }
+    points
+        .iter()
+        .map(|p| (*p - a).dot(normal).abs())
+        .fold(0.0, f32::max)
 }

@@ -4,6 +4,7 @@
 //! names the file, line and column as the TOML parser reports them; a bad value names the
 //! field path (`object[2].mass_kg`, or the entry's name) and its line where it can be found.
 
+mod file_read;
 mod meshes;
 mod schema;
 mod validate;
@@ -13,8 +14,9 @@ use std::path::{Path, PathBuf};
 /// The largest scenario file read, bytes.
 pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
+pub(crate) use meshes::convex_part;
 pub use meshes::{
-    MAX_CONVEX_PARTS, MAX_MESH_FILE_BYTES, MAX_MESH_TRIANGLES, MeshError, Meshes, ObjectMesh,
+    MAX_CONVEX_PARTS, MAX_MESH_FILE_BYTES, MAX_MESH_VERTICES, MeshError, Meshes, ObjectMesh,
 };
 pub use schema::{
     ContainerKind, ContainerShapeSpec, ContainerSpec, DEFAULT_FRICTION, DoorSpec, FurnitureKind,
@@ -63,7 +65,7 @@ pub enum ScenarioError {
     Mesh {
         /// The scenario file.
         path: PathBuf,
-        /// Line of the object's entry, when it could be found.
+        /// Line of the object's `shape` (or its entry), when it could be found.
         line: Option<usize>,
         /// The field, e.g. `object[cup].shape.mesh.file`.
         field: String,
@@ -107,19 +109,10 @@ impl Scenario {
             path: path.to_owned(),
             message,
         };
-        let metadata = std::fs::metadata(path).map_err(|e| read_error(e.to_string()))?;
-        if !metadata.is_file() {
-            return Err(read_error(
-                "not a regular file; a scenario is read from a regular file only".into(),
-            ));
-        }
-        if metadata.len() > MAX_FILE_BYTES {
-            return Err(read_error(format!(
-                "{} bytes; a scenario file may have at most {MAX_FILE_BYTES}",
-                metadata.len()
-            )));
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| read_error(e.to_string()))?;
+        let bytes =
+            file_read::read_bounded(path, MAX_FILE_BYTES, "scenario file").map_err(read_error)?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| read_error(format!("not UTF-8 text ({e}); a scenario is TOML")))?;
         Self::parse_named(&text, path)
     }
 
@@ -165,7 +158,7 @@ impl Scenario {
         let dir = path.parent().unwrap_or(Path::new("."));
         let meshes = meshes::load_all(&file, dir).map_err(|e| ScenarioError::Mesh {
             path: path.to_owned(),
-            line: line_of_name(text, &e.object),
+            line: line_of_key(text, &e.object, "shape").or_else(|| line_of_name(text, &e.object)),
             field: e.field,
             file: e.file,
             error: Box::new(e.error),
@@ -273,6 +266,24 @@ fn line_of_name(text: &str, name: &str) -> Option<usize> {
         .map(|i| i + 1)
 }
 
+/// The 1-based line of `key = …` in the table whose `name` is `name` (after the name or
+/// before it, up to the table's header or the next one).
+fn line_of_key(text: &str, name: &str, key: &str) -> Option<usize> {
+    let lines: Vec<&str> = text.lines().collect();
+    let at = line_of_name(text, name)? - 1;
+    let is_header = |l: &str| l.trim_start().starts_with('[');
+    let is_key = |l: &str| l.split_once('=').is_some_and(|(k, _)| k.trim() == key);
+    let start = lines[..at]
+        .iter()
+        .rposition(|l| is_header(l))
+        .map_or(0, |i| i + 1);
+    let end = lines[at..]
+        .iter()
+        .position(|l| is_header(l))
+        .map_or(lines.len(), |i| at + i);
+    (start..end).find(|&i| is_key(lines[i])).map(|i| i + 1)
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
@@ -282,5 +293,9 @@ mod tests {
     fn line_column_counts_from_one() {
         assert_eq!(line_column("ab\ncd", 4), (2, 2));
         assert_eq!(line_of_name("x\n name = \"cup\"\n", "cup"), Some(2));
+        let text = "[[object]]\nname = \"a\"\nshape = 1\n[[object]]\nshape = 2\nname = \"b\"\n";
+        assert_eq!(line_of_key(text, "a", "shape"), Some(3));
+        assert_eq!(line_of_key(text, "b", "shape"), Some(5));
+        assert_eq!(line_of_key(text, "b", "mass_kg"), None);
     }
 }

@@ -291,11 +291,11 @@ pub enum ShapeSpec {
         /// At least four points not in one plane, metres.
         points_m: Vec<[f64; 3]>,
     },
-    /// A triangle mesh read from a Wavefront OBJ file (a cup with its handle, a curved banana,
-    /// a bowl with a rim): z up, metres times `scale`, recentred on its bounding box. Its
-    /// collision shape is the mesh's convex decomposition (`scenario::meshes`).
+    /// A mesh of convex parts read from a Wavefront OBJ file, one part per object or group (a
+    /// cup with its handle, a curved banana, a bowl with a rim): z up, metres times `scale`,
+    /// recentred on its bounding box (`scenario::meshes`).
     Mesh {
-        /// The OBJ file, relative to the scenario file.
+        /// The OBJ file, relative to the scenario file (or absolute).
         file: String,
         /// Factor from the file's units to metres (0.001 for a file in millimetres).
         #[serde(default = "default_mesh_scale")]

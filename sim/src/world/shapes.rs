@@ -9,7 +9,7 @@ use super::WorldError;
 use super::body::{Opening, Part, Surface};
 use crate::convert::rotation_from_rpy;
 use crate::scenario::{
-    ContainerShapeSpec, ContainerSpec, FurnitureKind, FurnitureSpec, Meshes, ShapeSpec,
+    ContainerShapeSpec, ContainerSpec, FurnitureKind, FurnitureSpec, Meshes, ShapeSpec, convex_part,
 };
 
 fn part(shape: SharedShape, x: f32, y: f32, z: f32) -> Part {
@@ -28,7 +28,7 @@ fn upright_cylinder(half_height: f32, radius: f32, x: f32, y: f32, z: f32) -> Pa
 }
 
 /// The parts of an object shape, centred on its bounding box (a compound: at its parts'
-/// offsets); a mesh's are its convex decomposition, read with the scenario into `meshes`.
+/// offsets); a mesh's are its file's convex parts, read with the scenario into `meshes`.
 pub fn object_parts(
     name: &str,
     shape: &ShapeSpec,
@@ -103,16 +103,10 @@ pub fn object_parts(
                 .iter()
                 .map(|p| Vector::new(f(p[0]), f(p[1]), f(p[2])))
                 .collect();
-            let (lo, hi) = points.iter().fold(
-                (Vector::splat(f32::MAX), Vector::splat(f32::MIN)),
-                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-            );
-            let centre = (lo + hi) / 2.0;
-            let centred: Vec<Vector> = points.iter().map(|p| *p - centre).collect();
-            let hull = SharedShape::convex_hull(&centred).ok_or_else(|| WorldError::Shape {
+            // The hull is centred on the points' bounding box, the body's origin.
+            let (_, hull) = convex_part(&points).map_err(|m| WorldError::Shape {
                 body: name.to_owned(),
-                message: "`shape.convex_hull.points_m` spans no volume (all points in one plane?)"
-                    .to_owned(),
+                message: format!("`shape.convex_hull.points_m`: {m}"),
             })?;
             vec![part(hull, 0.0, 0.0, 0.0)]
         }
