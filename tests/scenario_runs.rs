@@ -164,7 +164,7 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
 /// thin objects (the pen, 12 mm across, the chewing gums, the tissues) descend until the
 /// averaged finger-tip IR reading sees the table, so a hand a few millimetres low or high
 /// neither touches the table nor closes above the object's widest part. The cup (with its
-/// handle) and the banana (curved) are triangle meshes. The scenario's seed holds 76 of 80 at
+/// handle) and the banana (curved) are meshes of convex parts. The scenario's seed holds 76 of 80 at
 /// the first attempt and 78 after retries (seeds 1–5: 72–76 and 77–78); the misses are mostly
 /// the curved banana's top grasps.
 #[test]

@@ -27,6 +27,9 @@ use parry3d::transformation::vhacd::{VHACD, VHACDParameters};
 
 type V3 = [f64; 3];
 
+/// A convex part: its hull's vertices and triangles.
+type Hull = (Vec<Vector>, Vec<[u32; 3]>);
+
 /// Triangles over vertices, built up surface by surface.
 #[derive(Default)]
 struct Mesh {
@@ -137,7 +140,7 @@ impl Mesh {
 
     /// The convex parts of the surface: VHACD's parts, each the convex hull of the surface
     /// clipped to the part's voxels, as hull vertices and triangles.
-    fn convex_parts(&self) -> Result<Vec<(Vec<Vector>, Vec<[u32; 3]>)>, String> {
+    fn convex_parts(&self) -> Result<Vec<Hull>, String> {
         // The surface's vertices as a file of them gives them (six decimals, `f32`), centred
         // on their bounding box: VHACD's voxel grid and cutting planes follow the coordinates.
         let vertices: Vec<Vector> = self
