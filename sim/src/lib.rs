@@ -67,9 +67,9 @@ pub use operator::OperatorScript;
 pub use realtime::WATCHDOG_RANGE_MS;
 pub use render::{FLOOR_ID, Rendered, intrinsics, resolution_error};
 pub use scenario::{
-    BadValue, MAX_CONVEX_PARTS, MAX_MESH_FILE_BYTES, MAX_MESH_VERTICES, MeshError, Meshes,
-    ObjectMesh, PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec, Trial,
-    TrialsSpec,
+    BadValue, MAX_CONVEX_PARTS, MAX_HULL_POINTS, MAX_MESH_FILE_BYTES, MAX_MESH_VERTICES, MeshError,
+    Meshes, ObjectMesh, PlacementSpec, PredicateSpec, Scenario, ScenarioError, ScoreItemSpec,
+    Trial, TrialsSpec,
 };
 pub use score::{ItemScore, PenaltyScore, ScoreReport, ScoreSheet};
 pub use service::{MIN_REALTIME_SPEED, ServeOptions, ServiceError, SimService, serve, serve_with};

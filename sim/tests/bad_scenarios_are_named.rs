@@ -113,6 +113,35 @@ fn bad_values_name_the_field_the_line_and_the_valid_range() {
         "{e}"
     );
     assert!(camera("camera = [848, 480]\ncamera_hfov_deg = 87").is_ok());
+    // Ranges whose width is not finite (a draw from them would panic) or whose values leave
+    // an f32 are refused, naming the field and the valid range.
+    let cup = cup.replace("mass_kg = -1", "mass_kg = 1");
+    for (placement, field, valid) in [
+        (
+            "{ random = { x_m = [0.5, 0.7], y_m = [0, 0.1], yaw_deg = [-1e308, 1e308] } }",
+            "object[cup].placement.random.yaw_deg[0]",
+            "-720 to 720",
+        ),
+        (
+            "{ anywhere = { yaw_deg = [0, 1e300] } }",
+            "object[cup].placement.anywhere.yaw_deg[1]",
+            "first value to 720",
+        ),
+        (
+            "{ random = { x_m = [0.5, 1e39], y_m = [0, 0.1] } }",
+            "object[cup].placement.random.x_m[1]",
+            "first value to 100",
+        ),
+        (
+            "{ fixed = { x_m = 1e39, y_m = 0.0 } }",
+            "object[cup].placement.fixed.x_m",
+            "-100 to 100",
+        ),
+    ] {
+        let text = cup.replace("{ fixed = { x_m = 0.6, y_m = 0.0 } }", placement);
+        let e = parse(&text).unwrap_err().to_string();
+        assert!(e.contains(field) && e.contains(valid), "{placement}: {e}");
+    }
 }
 
 /// Regression: validation stopped at the first bad value; a file with bad values in several

@@ -416,6 +416,39 @@ fn hostile_mesh_files_are_refused_with_a_clear_error_and_never_panic() {
             )
         })
         .collect();
+    // Points on a sphere of 5 cm: every one a corner of their hull.
+    let sphere = |n: usize| -> String {
+        (0..n)
+            .map(|k| {
+                let z = 1.0 - 2.0 * (k as f64 + 0.5) / n as f64;
+                let (r, turn) = ((1.0 - z * z).sqrt(), k as f64 * 2.399_963);
+                format!(
+                    "v {} {} {}\n",
+                    0.05 * r * turn.cos(),
+                    0.05 * r * turn.sin(),
+                    0.05 * z
+                )
+            })
+            .collect()
+    };
+    let every = |n: usize| -> String {
+        let corners: Vec<String> = (1..=n).map(|i| i.to_string()).collect();
+        format!("f {}\n", corners.join(" "))
+    };
+    // Two parts, each of all 12,000 vertices of the file.
+    let shared = format!(
+        "{}o a\n{}o b\n{}",
+        sphere(12_000),
+        every(12_000),
+        every(12_000)
+    );
+    let shared_expected = format!(
+        "the parts use 24000 vertices in all (a vertex shared by two parts counts twice); at most {}",
+        sim::MAX_MESH_VERTICES
+    );
+    // One part whose hull has more corners than all parts may have.
+    let round = format!("{}o ball\n{}", sphere(5_000), every(5_000));
+    let round_expected = format!("corners in all; at most {}", sim::MAX_HULL_POINTS);
     let vertices_expected = format!(
         ":{}: more than {} vertices",
         sim::MAX_MESH_VERTICES + 1,
@@ -449,6 +482,8 @@ fn hostile_mesh_files_are_refused_with_a_clear_error_and_never_panic() {
             ":2: vertex 2: coordinate `1e39` is not a finite number",
         ),
         ("vertices", too_many_vertices, &vertices_expected),
+        ("shared", shared, &shared_expected),
+        ("round", round, &round_expected),
         ("parts", too_many_parts, &parts_expected),
         (
             "three",

@@ -27,6 +27,8 @@ pub const MAX_MESH_FILE_BYTES: u64 = 8 * 1024 * 1024;
 pub const MAX_MESH_VERTICES: usize = 20_000;
 /// Most convex parts (objects or groups with faces) a mesh file may have.
 pub const MAX_CONVEX_PARTS: usize = 32;
+/// Most corners of a mesh's convex parts in all (the repository's meshes have about 1,500).
+pub const MAX_HULL_POINTS: usize = 4096;
 /// Smallest and largest extent of a mesh along each axis after scaling, metres.
 pub const MESH_EXTENT_M: [f32; 2] = [0.005, 1.0];
 /// How far, relative to its bounding box's diagonal, a part's points must reach out of the
@@ -169,6 +171,19 @@ pub fn load(path: &Path, scale: f64) -> Result<ObjectMesh, MeshError> {
     })?;
     let (vertices, parts) = read_obj(text).map_err(|(line, m)| error(Some(line), m))?;
     let (centre, scale_f) = bounds(&vertices, scale).map_err(|m| error(None, m))?;
+    // Every part may use every vertex: the parts' points together are bounded as the file's
+    // are, and so are their hulls, whose points every ray and contact visits.
+    let used: usize = parts.iter().map(|p| p.vertices.len()).sum();
+    if used > MAX_MESH_VERTICES {
+        return Err(error(
+            None,
+            format!(
+                "the parts use {used} vertices in all (a vertex shared by two parts counts \
+                 twice); at most {MAX_MESH_VERTICES}"
+            ),
+        ));
+    }
+    let mut hull_points = 0usize;
     let mut part_points_m = Vec::with_capacity(parts.len());
     let mut shapes = Vec::with_capacity(parts.len());
     for part in parts {
@@ -186,6 +201,20 @@ pub fn load(path: &Path, scale: f64) -> Result<ObjectMesh, MeshError> {
                 format!("part `{}` (from this line): {m}", part.name),
             )
         })?;
+        hull_points += shape
+            .1
+            .as_convex_polyhedron()
+            .map_or(0, |hull| hull.points().len());
+        if hull_points > MAX_HULL_POINTS {
+            return Err(error(
+                Some(part.line),
+                format!(
+                    "the parts' convex hulls up to part `{}` have {hull_points} corners in all; \
+                     at most {MAX_HULL_POINTS} (simplify the parts)",
+                    part.name
+                ),
+            ));
+        }
         shapes.push(shape);
         part_points_m.push((part.name, points));
     }

@@ -16,7 +16,8 @@ pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
 pub(crate) use meshes::convex_part;
 pub use meshes::{
-    MAX_CONVEX_PARTS, MAX_MESH_FILE_BYTES, MAX_MESH_VERTICES, MeshError, Meshes, ObjectMesh,
+    MAX_CONVEX_PARTS, MAX_HULL_POINTS, MAX_MESH_FILE_BYTES, MAX_MESH_VERTICES, MeshError, Meshes,
+    ObjectMesh,
 };
 pub use schema::{
     AnswerSpec, ContainerKind, ContainerShapeSpec, ContainerSpec, DEFAULT_FRICTION, DoorSpec,

@@ -532,13 +532,24 @@ fn check_placement(entry: &str, p: &str, pl: &PlacementSpec) -> Check {
     let e = Some(entry);
     match pl {
         PlacementSpec::Fixed { x_m, y_m, yaw_deg } => {
-            finite(e, format!("{p}.placement.fixed.x_m"), *x_m)?;
-            finite(e, format!("{p}.placement.fixed.y_m"), *y_m)?;
-            finite(e, format!("{p}.placement.fixed.yaw_deg"), *yaw_deg)?;
+            let (m, deg) = (PLACEMENT_LIMIT_M, PLACEMENT_LIMIT_DEG);
+            in_range(e, format!("{p}.placement.fixed.x_m"), *x_m, -m, m)?;
+            in_range(e, format!("{p}.placement.fixed.y_m"), *y_m, -m, m)?;
+            in_range(
+                e,
+                format!("{p}.placement.fixed.yaw_deg"),
+                *yaw_deg,
+                -deg,
+                deg,
+            )?;
         }
         PlacementSpec::Random { x_m, y_m, yaw_deg } => {
-            for (name, r) in [("x_m", x_m), ("y_m", y_m), ("yaw_deg", yaw_deg)] {
-                ordered_range(e, format!("{p}.placement.random.{name}"), *r)?;
+            for (name, r, limit) in [
+                ("x_m", x_m, PLACEMENT_LIMIT_M),
+                ("y_m", y_m, PLACEMENT_LIMIT_M),
+                ("yaw_deg", yaw_deg, PLACEMENT_LIMIT_DEG),
+            ] {
+                ordered_range(e, format!("{p}.placement.random.{name}"), *r, limit)?;
             }
         }
         PlacementSpec::Anywhere {
@@ -554,7 +565,12 @@ fn check_placement(entry: &str, p: &str, pl: &PlacementSpec) -> Check {
                 1.0,
             )?;
             in_range(e, format!("{p}.placement.anywhere.gap_m"), *gap_m, 0.0, 1.0)?;
-            ordered_range(e, format!("{p}.placement.anywhere.yaw_deg"), *yaw_deg)?;
+            ordered_range(
+                e,
+                format!("{p}.placement.anywhere.yaw_deg"),
+                *yaw_deg,
+                PLACEMENT_LIMIT_DEG,
+            )?;
         }
         PlacementSpec::NextTo {
             object: _,
@@ -567,22 +583,33 @@ fn check_placement(entry: &str, p: &str, pl: &PlacementSpec) -> Check {
                 e,
                 format!("{p}.placement.next_to.direction_deg"),
                 *direction_deg,
+                PLACEMENT_LIMIT_DEG,
             )?;
-            ordered_range(e, format!("{p}.placement.next_to.yaw_deg"), *yaw_deg)?;
+            ordered_range(
+                e,
+                format!("{p}.placement.next_to.yaw_deg"),
+                *yaw_deg,
+                PLACEMENT_LIMIT_DEG,
+            )?;
         }
     }
     Ok(())
 }
 
-/// A `[min, max]` pair of finite numbers with `min <= max`.
-fn ordered_range(e: Option<&str>, field: String, r: [f64; 2]) -> Check {
-    finite(e, format!("{field}[0]"), r[0])?;
-    if !(r[1].is_finite() && r[1] >= r[0]) {
+/// Placement coordinates (metres) and angles (degrees) lie within these, so that a range's
+/// width stays finite (a draw from `[-1e308, 1e308]` has none) and every value fits an `f32`.
+const PLACEMENT_LIMIT_M: f64 = 100.0;
+const PLACEMENT_LIMIT_DEG: f64 = 720.0;
+
+/// A `[min, max]` pair with `-limit <= min <= max <= limit`.
+fn ordered_range(e: Option<&str>, field: String, r: [f64; 2], limit: f64) -> Check {
+    in_range(e, format!("{field}[0]"), r[0], -limit, limit)?;
+    if !(r[1] >= r[0] && r[1] <= limit) {
         return Err(fail(
             e,
             format!("{field}[1]"),
             r[1],
-            "a finite number >= the range's first value",
+            &format!("a number from the range's first value to {limit}"),
         ));
     }
     Ok(())
