@@ -1,8 +1,10 @@
 //! Placing bodies on their supports, fixed, drawn from a region or drawn over the whole
 //! support, refusing overlaps and bodies that would rest on nothing.
 
+use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose as Iso, Rotation, Vector};
 use parry3d::query;
+use parry3d::shape::Shape;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -88,22 +90,8 @@ impl World {
             pose.rotation,
         );
         let aabb = candidate.aabb_at(&lifted);
-        self.bodies.iter().enumerate().find_map(|(id, other)| {
-            if Some(id) == skip || !aabb_overlap(&aabb, &other.aabb()) {
-                return None;
-            }
-            let hit = candidate.parts.iter().any(|p| {
-                other.parts.iter().any(|q| {
-                    query::intersection_test(
-                        &(lifted * p.local),
-                        p.shape.as_ref(),
-                        &other.part_pose(q),
-                        q.shape.as_ref(),
-                    )
-                    .is_ok_and(|i| i.intersecting)
-                })
-            });
-            hit.then_some(id)
+        self.first_body(candidate, &lifted, aabb, skip, |p, ps, q, qs| {
+            query::intersection_test(p, ps, q, qs).is_ok_and(|i| i.intersecting)
         })
     }
 
@@ -122,22 +110,36 @@ impl World {
         let mut aabb = candidate.aabb_at(pose);
         aabb.mins -= Vector::new(gap_m, gap_m, gap_m);
         aabb.maxs += Vector::new(gap_m, gap_m, gap_m);
+        self.first_body(candidate, pose, aabb, skip, |p, ps, q, qs| {
+            query::distance(p, ps, q, qs).is_ok_and(|d| d.distance < gap_m)
+        })
+    }
+
+    /// The first body other than `skip` whose bounding box meets `aabb` and one of whose parts
+    /// passes `test` against one of `candidate`'s parts at `pose`.
+    fn first_body(
+        &self,
+        candidate: &Body,
+        pose: &Iso,
+        aabb: Aabb,
+        skip: Option<BodyId>,
+        test: impl Fn(&Iso, &dyn Shape, &Iso, &dyn Shape) -> bool,
+    ) -> Option<BodyId> {
         self.bodies.iter().enumerate().find_map(|(id, other)| {
             if Some(id) == skip || !aabb_overlap(&aabb, &other.aabb()) {
                 return None;
             }
-            let near = candidate.parts.iter().any(|p| {
+            let hit = candidate.parts.iter().any(|p| {
                 other.parts.iter().any(|q| {
-                    query::distance(
+                    test(
                         &(pose * p.local),
                         p.shape.as_ref(),
                         &other.part_pose(q),
                         q.shape.as_ref(),
                     )
-                    .is_ok_and(|d| d.distance < gap_m)
                 })
             });
-            near.then_some(id)
+            hit.then_some(id)
         })
     }
 
