@@ -146,6 +146,8 @@ pub struct SurfaceSegmenter {
     roots: Vec<u32>,
     remap: Vec<u32>,
     shapes: Vec<SegmentShape>,
+    /// The shapes of the segments before the last merge, kept for their buffer.
+    merged_shapes: Vec<SegmentShape>,
     supported: Vec<bool>,
     /// Per segment: its horizontal box in the base frame, `[min x, max x, min y, max y]`.
     footprints: Vec<[f32; 4]>,
@@ -235,7 +237,7 @@ impl SurfaceSegmenter {
             params.max_crease_border_fraction,
         );
         self.merge_attached_parts(&surface, above, 2 * stride, params);
-        self.merge_contents(&surface, above, params, min_points);
+        self.merge_contents(above, params, min_points);
         for &p in pixels {
             self.slot[p as usize] = NONE;
         }

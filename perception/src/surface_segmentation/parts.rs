@@ -140,17 +140,30 @@ impl SurfaceSegmenter {
             }
         }
         self.renumber();
+        self.fold_shapes();
+    }
+
+    /// The shapes of the segments `renumber` just merged, from those of their parts (one pass
+    /// over the segments instead of one over the points).
+    fn fold_shapes(&mut self) {
+        let mut merged = std::mem::take(&mut self.merged_shapes);
+        merged.clear();
+        merged.resize(self.components, SegmentShape::EMPTY);
+        for (l, shape) in self.shapes.iter().enumerate() {
+            let into = self.remap[self.roots[l] as usize] as usize;
+            merged[into] = merged[into].joined(shape);
+        }
+        self.merged_shapes = std::mem::replace(&mut self.shapes, merged);
     }
 
     /// Joins each segment that lies inside another's footprint and does not rest on its top
-    /// to that other (module docs, step 6): at least `min_contents_fraction` of its points lie
+    /// to that other (module docs, step 6), with the shapes `merge_attached_parts` left: at least `min_contents_fraction` of its points lie
     /// within `contents_margin_m` of the other's footprint hull, its bottom lies more than
     /// `support_band_m` below the other's top, and the other reaches down to it (its bottom at
     /// most `contents_floor_m` higher); a segment smaller than `min_points` (a fragment, not an
     /// object) needs only the footprint test. Renumbers.
     pub(super) fn merge_contents(
         &mut self,
-        s: &Surface<'_>,
         above: &PointsAbove,
         params: &SurfaceParams,
         min_points: usize,
@@ -159,7 +172,6 @@ impl SurfaceSegmenter {
         if m < 2 {
             return;
         }
-        self.measure_shapes(s, above, params.floating_m);
         self.measure_footprints(above);
         self.parent.clear();
         self.parent.extend(0..m as u32);
@@ -225,7 +237,13 @@ impl SurfaceSegmenter {
         for (k, (&x, &y)) in above.x.iter().zip(&above.y).enumerate() {
             let l = self.labels[k] as usize;
             let f = &mut self.footprints[l];
-            *f = [f[0].min(x), f[1].max(x), f[2].min(y), f[3].max(y)];
+            // Plain comparisons: the points above are finite.
+            *f = [
+                if x < f[0] { x } else { f[0] },
+                if x > f[1] { x } else { f[1] },
+                if y < f[2] { y } else { f[2] },
+                if y > f[3] { y } else { f[3] },
+            ];
             self.starts[l + 1] += 1;
         }
         for l in 0..m {
@@ -328,6 +346,21 @@ impl SegmentShape {
         bend_sum: 0.0,
         bend_points: 0.0,
     };
+
+    /// The shape of the union of two segments.
+    fn joined(&self, other: &SegmentShape) -> SegmentShape {
+        SegmentShape {
+            left: self.left.min(other.left),
+            right: self.right.max(other.right),
+            top: self.top.max(other.top),
+            bottom: self.bottom.min(other.bottom),
+            height_sum: self.height_sum + other.height_sum,
+            points: self.points + other.points,
+            low_points: self.low_points + other.low_points,
+            bend_sum: self.bend_sum + other.bend_sum,
+            bend_points: self.bend_points + other.bend_points,
+        }
+    }
 
     fn mean_height(&self) -> f32 {
         self.height_sum / self.points.max(1.0)

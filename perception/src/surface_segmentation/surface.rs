@@ -90,33 +90,57 @@ impl Surface<'_> {
         stride: usize,
         crease: &CreaseTest,
     ) -> (bool, f32) {
-        let normalised = |(dot, len): (f32, f32)| dot / len.max(1e-6);
-        let folded = |near: f32, step: usize, reach: usize| {
-            if near >= -crease.min_concavity {
-                return false;
-            }
-            let wide = if reach >= 2 * stride {
-                self.concavity(p - 2 * step, p + 2 * step)
-            } else {
-                None
-            };
-            wide.is_none_or(|wide| near <= crease.fold_ratio * normalised(wide))
-        };
         let (right, below) = (self.width - 1 - c, self.height - 1 - r);
         let along_row = (c.min(right) >= stride)
             .then(|| self.concavity(p - stride, p + stride))
             .flatten()
             .map(normalised);
         let bend = along_row.unwrap_or(f32::NAN);
-        let on_crease = along_row.is_some_and(|near| folded(near, stride, c.min(right)))
+        let on_crease = along_row
+            .is_some_and(|near| self.folded(near, p, stride, c.min(right) >= 2 * stride, crease))
             || (r.min(below) >= stride
                 && self
                     .concavity(p - stride * self.width, p + stride * self.width)
                     .is_some_and(|near| {
-                        folded(normalised(near), stride * self.width, r.min(below))
+                        self.folded(
+                            normalised(near),
+                            p,
+                            stride * self.width,
+                            r.min(below) >= 2 * stride,
+                            crease,
+                        )
                     }));
         (on_crease, bend)
     }
+
+    /// Whether the normalised concavity `near` at pixel `p`, measured `step` indices to either
+    /// side, is a fold: beyond the threshold, and not much less than the concavity at twice
+    /// the step when `wide_fits` (a crease near the image's edge has no wider measure).
+    #[inline(always)]
+    fn folded(
+        &self,
+        near: f32,
+        p: usize,
+        step: usize,
+        wide_fits: bool,
+        crease: &CreaseTest,
+    ) -> bool {
+        if near >= -crease.min_concavity {
+            return false;
+        }
+        let wide = if wide_fits {
+            self.concavity(p - 2 * step, p + 2 * step)
+        } else {
+            None
+        };
+        wide.is_none_or(|wide| near <= crease.fold_ratio * normalised(wide))
+    }
+}
+
+/// A concavity `(dot, length)` divided by its length.
+#[inline(always)]
+fn normalised((dot, len): (f32, f32)) -> f32 {
+    dot / len.max(1e-6)
 }
 
 pub(super) fn find(parent: &mut [u32], mut a: u32) -> u32 {
