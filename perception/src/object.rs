@@ -84,23 +84,31 @@ pub fn describe(
     plane: &PlaneFit,
     rgb: Option<&[[u8; 3]]>,
 ) -> SegmentedObject {
+    // Gathered by exact-size collects, then each quantity in its own loop: no capacity check
+    // or colour lookup in the loops that only add.
+    let points_base: Vec<[f32; 3]> = members
+        .iter()
+        .map(|&k| {
+            let k = k as usize;
+            [points.x[k], points.y[k], points.z[k]]
+        })
+        .collect();
+    let pixels: Vec<u32> = members.iter().map(|&k| points.pixel[k as usize]).collect();
     let mut sum = [0.0f64; 3];
-    let mut top = 0.0f64;
-    let mut points_base = Vec::with_capacity(members.len());
-    let mut pixels = Vec::with_capacity(members.len());
-    let mut colour = ColourHistogram::new();
-    for &k in members {
-        let k = k as usize;
-        let p = [points.x[k], points.y[k], points.z[k]];
+    for p in &points_base {
         for a in 0..3 {
             sum[a] += f64::from(p[a]);
         }
-        top = larger(top, f64::from(points.height[k]));
-        points_base.push(p);
-        let pixel = points.pixel[k];
-        pixels.push(pixel);
-        if let Some(c) = rgb.and_then(|rgb| rgb.get(pixel as usize)) {
-            colour.add(*c);
+    }
+    let top = members.iter().fold(0.0f64, |top, &k| {
+        larger(top, f64::from(points.height[k as usize]))
+    });
+    let mut colour = ColourHistogram::new();
+    if let Some(rgb) = rgb {
+        for &pixel in &pixels {
+            if let Some(c) = rgb.get(pixel as usize) {
+                colour.add(*c);
+            }
         }
     }
     let count = members.len().max(1) as f64;
