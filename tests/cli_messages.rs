@@ -63,3 +63,43 @@ fn exec_help_names_the_wait_for_services_and_its_default() {
     let entry = &rest[..rest.find("\n  -").unwrap_or(rest.len())];
     assert!(entry.contains("[default: 10]"), "{entry}");
 }
+
+/// `mantis sim` on a `[trials]` scenario failed with "cannot place `tea_box`": it placed every
+/// trial's object at once. It serves one trial's world, chosen with `--trial`, and `mantis run
+/// --trial` runs that one trial as a run of its own.
+#[test]
+fn a_trials_scenario_is_served_one_trial_at_a_time() {
+    let dir = std::env::temp_dir().join(format!("mantis-trial-snapshot-{}", std::process::id()));
+    let snapshot = dir.display().to_string();
+    let table_two = "scenarios/grasp_robustness.toml";
+    let out = mantis(&["sim", table_two, "--snapshot", &snapshot]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--trial N (1 to 80)"), "{stderr}");
+    for bad in ["0", "81"] {
+        let out = mantis(&["sim", table_two, "--trial", bad, "--snapshot", &snapshot]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("trials 1 to 80"), "{stderr}");
+    }
+    let out = mantis(&["run", "scenarios/pick_three_objects.toml", "--trial", "1"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("no [trials] table"), "{stderr}");
+    // Trial 23: the banana (the third object) at 20°.
+    let out = mantis(&["sim", table_two, "--trial", "23", "--snapshot", &snapshot]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("trial 23: banana at 20.0°"), "{stderr}");
+    let truth: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("ground_truth.json")).unwrap()).unwrap();
+    let objects: Vec<&str> = truth["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["kind"] == "object")
+        .map(|b| b["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(objects, ["banana"], "{truth}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -127,6 +127,50 @@ pub(crate) fn load_scenario(
     })
 }
 
+/// The world of `--trial N` (from 1, in the order `mantis run` prints a `[trials]` table) and
+/// the seed that trial runs with from `seed`; `None` without `--trial` on a scenario without
+/// `[trials]`. A `--trial` the scenario does not have is reported on stderr and becomes exit
+/// code 2, and so is a `[trials]` scenario without `--trial` when `required` (one world).
+pub(crate) fn chosen_trial(
+    path: &std::path::Path,
+    scenario: &::sim::Scenario,
+    trial: Option<usize>,
+    seed: u64,
+    required: bool,
+) -> Result<Option<(::sim::Scenario, u64)>, std::process::ExitCode> {
+    let bad = |message: String| {
+        eprintln!("error: {}: {message}", path.display());
+        std::process::ExitCode::from(2)
+    };
+    let trials = scenario.trials();
+    match trial {
+        None if required && !trials.is_empty() => Err(bad(format!(
+            "the scenario has [trials], {} worlds of one object each; give --trial N (1 to {}) to pick one (`mantis run` lists them in order)",
+            trials.len(),
+            trials.len()
+        ))),
+        None => Ok(None),
+        Some(_) if trials.is_empty() => Err(bad(
+            "--trial picks a trial of a [trials] scenario; this one has no [trials] table".into(),
+        )),
+        Some(n) => match n.checked_sub(1).and_then(|i| trials.into_iter().nth(i)) {
+            Some(t) => {
+                eprintln!(
+                    "trial {n}: {} at {:.1}° (seed {})",
+                    t.object,
+                    t.yaw_deg,
+                    seed.wrapping_add(t.seed_offset)
+                );
+                Ok(Some((t.scenario, seed.wrapping_add(t.seed_offset))))
+            }
+            None => Err(bad(format!(
+                "--trial {n}: the scenario has trials 1 to {}",
+                scenario.trials().len()
+            ))),
+        },
+    }
+}
+
 /// A multi-threaded async runtime with `workers` threads, and the stop signals (SIGINT,
 /// SIGTERM) installed inside it.
 pub(crate) fn runtime_with_stop_signals(

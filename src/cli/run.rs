@@ -59,6 +59,11 @@ pub struct Args {
     /// creases) or `euclidean` (the seed paper's clustering).
     #[arg(long, value_name = "organized|euclidean", value_parser = super::perceive::parse_segmentation)]
     pub segmentation: Option<perception::SegmentationMethod>,
+    /// Run only trial N of a `[trials]` scenario (from 1, in the order of its table), as a
+    /// run of its own: the score sheet, grasps and events of that one world, with the seed the
+    /// full table gives it.
+    #[arg(long, value_name = "N")]
+    pub trial: Option<usize>,
     /// Zenoh options (`--robot` overrides the scenario's robot name).
     #[command(flatten)]
     pub zenoh: ZenohArgs,
@@ -144,6 +149,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Ok(s) => s,
         Err(code) => return Ok(code),
     };
+    let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
+    let (scenario, seed) =
+        match super::chosen_trial(&args.scenario, &scenario, args.trial, seed, false) {
+            Ok(Some(trial)) => trial,
+            Ok(None) => (scenario, seed),
+            Err(code) => return Ok(code),
+        };
     if let Some(speed) = args.speed
         && !(speed.is_finite() && (0.0..=sim::MAX_SPEED).contains(&speed))
     {
@@ -193,7 +205,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::from(2));
     }
-    let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
     let (runtime, mut signals) = super::runtime_with_stop_signals(2)?;
     if let Some(spec) = scenario.file.trials.clone() {
         return run_trials(&args, &scenario, &spec, seed, &runtime, &mut signals);
@@ -247,13 +258,11 @@ fn run_trials(
         object,
         index: k,
         yaw_deg,
+        seed_offset,
         scenario: trial,
     } in scenario.trials()
     {
-        let i = spec.objects.iter().position(|o| *o == object).unwrap_or(0);
-        let trial_seed = seed
-            .wrapping_add(1000 * i as u64)
-            .wrapping_add(u64::from(k));
+        let trial_seed = seed.wrapping_add(seed_offset);
         let simulation = match sim::Simulation::new(&trial, trial_seed) {
             Ok(s) => s,
             Err(e) => {

@@ -21,6 +21,10 @@ pub struct Args {
     /// Write the current depth frame, intrinsics, camera pose and ground truth into DIR, then exit.
     #[arg(long, value_name = "DIR")]
     pub snapshot: Option<PathBuf>,
+    /// The world of trial N of a `[trials]` scenario (from 1, in the order `mantis run` prints
+    /// its table; required with one), seeded as that trial.
+    #[arg(long, value_name = "N")]
+    pub trial: Option<usize>,
     /// Snapshot resolution, WIDTHxHEIGHT (default: the scenario's camera).
     #[arg(long, value_name = "WxH", value_parser = parse_resolution)]
     pub resolution: Option<(u32, u32)>,
@@ -73,6 +77,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Err(code) => return Ok(code),
     };
     let seed = args.seed.unwrap_or(scenario.file.scenario.seed);
+    let (scenario, seed) =
+        match super::chosen_trial(&args.scenario, &scenario, args.trial, seed, true) {
+            Ok(Some(trial)) => trial,
+            Ok(None) => (scenario, seed),
+            Err(code) => return Ok(code),
+        };
     let mut simulation = match sim::Simulation::new(&scenario, seed) {
         Ok(s) => s,
         Err(e) => {

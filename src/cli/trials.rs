@@ -138,6 +138,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             groot2_address: std::net::Ipv4Addr::LOCALHOST.into(),
         },
         segmentation: None,
+        trial: None,
         zenoh: ZenohArgs {
             listen: Vec::new(),
             connect: Vec::new(),

@@ -186,7 +186,7 @@ impl Scenario {
         };
         let n = t.per_object.max(1);
         let mut trials = Vec::new();
-        for object in &t.objects {
+        for (i, object) in t.objects.iter().enumerate() {
             for k in 0..n {
                 let yaw_deg = if n == 1 {
                     t.yaw_deg[0]
@@ -197,6 +197,7 @@ impl Scenario {
                     object: object.clone(),
                     index: k,
                     yaw_deg,
+                    seed_offset: (1000 * i as u64).wrapping_add(u64::from(k)),
                     scenario: self.alone(object, yaw_deg, t.arm),
                 });
             }
@@ -204,12 +205,30 @@ impl Scenario {
         trials
     }
 
-    /// This scenario with only `object`, at `yaw_deg`, scored on whether the robot holds it.
+    /// This scenario with only `object`, at `yaw_deg`, scored on whether the robot holds it;
+    /// the objects it stands on or is placed next to (and theirs, in turn) stay where they are.
     fn alone(&self, object: &str, yaw_deg: f64, arm: Option<interfaces::Arm>) -> Scenario {
         let mut s = self.clone();
         s.file.trials = None;
-        s.file.objects.retain(|o| o.name == object);
-        for o in &mut s.file.objects {
+        let mut kept = vec![object.to_owned()];
+        let mut next = 0;
+        while let Some(name) = kept.get(next).cloned() {
+            next += 1;
+            let Some(o) = s.file.objects.iter().find(|o| o.name == name) else {
+                continue;
+            };
+            let beside = match &o.placement {
+                Some(PlacementSpec::NextTo { object, .. }) => Some(object.clone()),
+                _ => None,
+            };
+            for other in o.on.iter().cloned().chain(beside) {
+                if !kept.contains(&other) {
+                    kept.push(other);
+                }
+            }
+        }
+        s.file.objects.retain(|o| kept.contains(&o.name));
+        for o in s.file.objects.iter_mut().filter(|o| o.name == object) {
             o.placement = match o.placement.take() {
                 Some(PlacementSpec::Fixed { x_m, y_m, .. }) => {
                     Some(PlacementSpec::Fixed { x_m, y_m, yaw_deg })
@@ -262,7 +281,10 @@ pub struct Trial {
     pub index: u32,
     /// The object's yaw, degrees.
     pub yaw_deg: f64,
-    /// The world of the trial: that object alone.
+    /// What the trial adds to the run's seed (1000 × the object's place in the list + the
+    /// trial's index), so each trial draws its own noise and every run of it the same.
+    pub seed_offset: u64,
+    /// The world of the trial: that object alone (with what it stands on or beside).
     pub scenario: Scenario,
 }
 
@@ -317,5 +339,90 @@ mod tests {
         assert_eq!(line_of_key(text, "a", "shape"), Some(3));
         assert_eq!(line_of_key(text, "b", "shape"), Some(5));
         assert_eq!(line_of_key(text, "b", "mass_kg"), None);
+    }
+
+    /// A trial keeps what its object stands on or is placed beside, and nothing else.
+    #[test]
+    fn a_trial_keeps_what_its_object_stands_on_or_beside() {
+        let text = r#"
+[scenario]
+name = "t"
+tree = "t.xml"
+robot = "cosero"
+time_limit_s = 60
+start = { x_m = 0.0, y_m = 0.0, yaw_deg = 0 }
+
+[trials]
+objects = ["top", "beside", "alone"]
+per_object = 2
+yaw_deg = [0, 90]
+min_successes = 1
+
+[[furniture]]
+name = "table"
+kind = "table"
+center_m = [1.0, 0.0]
+size_m = [0.6, 1.2]
+height_m = 0.75
+colour = [150, 110, 70]
+
+[[object]]
+name = "base"
+label = "box"
+mass_kg = 0.1
+colour = [200, 40, 40]
+shape = { box = { size_m = [0.12, 0.12, 0.05] } }
+on = "table"
+placement = { fixed = { x_m = 0.9, y_m = 0.3 } }
+
+[[object]]
+name = "top"
+label = "box"
+mass_kg = 0.1
+colour = [200, 40, 40]
+shape = { box = { size_m = [0.05, 0.05, 0.05] } }
+on = "base"
+placement = { anywhere = { margin_m = 0.005 } }
+
+[[object]]
+name = "beside"
+label = "box"
+mass_kg = 0.1
+colour = [200, 40, 40]
+shape = { box = { size_m = [0.05, 0.05, 0.1] } }
+on = "table"
+placement = { next_to = { object = "base", gap_m = 0.02 } }
+
+[[object]]
+name = "alone"
+label = "box"
+mass_kg = 0.1
+colour = [200, 40, 40]
+shape = { box = { size_m = [0.05, 0.05, 0.1] } }
+on = "table"
+placement = { fixed = { x_m = 0.9, y_m = -0.3 } }
+"#;
+        let scenario = Scenario::parse(text).unwrap();
+        let trials = scenario.trials();
+        assert_eq!(trials.len(), 6);
+        let names = |t: &Trial| -> Vec<String> {
+            t.scenario
+                .file
+                .objects
+                .iter()
+                .map(|o| o.name.clone())
+                .collect()
+        };
+        for (t, want) in trials.iter().step_by(2).zip([
+            vec!["base", "top"],
+            vec!["base", "beside"],
+            vec!["alone"],
+        ]) {
+            assert_eq!(names(t), want, "trial of {}", t.object);
+            crate::Simulation::new(&t.scenario, 1).unwrap();
+        }
+        // Each trial its own seed offset: 1000 per object, 1 per trial.
+        let offsets: Vec<u64> = trials.iter().map(|t| t.seed_offset).collect();
+        assert_eq!(offsets, [0, 1, 1000, 1001, 2000, 2001]);
     }
 }
