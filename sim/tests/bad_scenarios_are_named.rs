@@ -350,11 +350,12 @@ fn anywhere_placement_covers_the_table_and_keeps_its_gap() {
 /// name an answer the operator can give.
 #[test]
 fn operator_answers_and_score_conditions_are_checked() {
-    let door = |said: &str, cond: &str| {
-        parse(&format!(
+    let door_text = |said: &str, cond: &str| {
+        format!(
             "[[room]]\nname = \"r\"\nmin_m = [-1, -1]\nmax_m = [2, 2]\n[[room.door]]\nname = \"east\"\nwall = \"east\"\ncenter_m = 0.0\nwidth_m = 1.0\n[[operator]]\ntopic = \"door\"\n{said}when = \"asked\"\n[[score]]\ntask = \"out\"\npoints = 10\npredicate = {{ robot_through_door = {{ door = \"east\" }} }}\n{cond}"
-        ))
+        )
     };
+    let door = |said: &str, cond: &str| parse(&door_text(said, cond));
     assert!(
         door(
             "one_of = [\"east\", \"north\"]\n",
@@ -388,6 +389,31 @@ fn operator_answers_and_score_conditions_are_checked() {
     assert!(
         e.contains("score[0].if_answer") && e.contains("west"),
         "{e}"
+    );
+    // The entries have no name: the line is that of the key in the entry's table, or of the
+    // table's header.
+    let line_of = |needle: &str, body: &str| {
+        format!("{}{body}", common::HEADER)
+            .lines()
+            .position(|l| l.starts_with(needle))
+            .unwrap()
+            + 1
+    };
+    let west = door_text(
+        "one_of = [\"east\", \"north\"]\n",
+        "if_answer = { topic = \"door\", text = \"west\" }\n",
+    );
+    assert!(
+        e.contains(&format!(":{}:", line_of("if_answer", &west))),
+        "the if_answer's line: {e}"
+    );
+    let e = door("", "").unwrap_err().to_string();
+    assert!(
+        e.contains(&format!(
+            ":{}:",
+            line_of("[[operator]]", &door_text("", ""))
+        )),
+        "the operator's header line: {e}"
     );
 }
 

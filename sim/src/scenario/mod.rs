@@ -144,7 +144,11 @@ impl Scenario {
         let values: Vec<BadValue> = validate::check(&file)
             .into_iter()
             .map(|e| BadValue {
-                line: e.entry.as_deref().and_then(|name| line_of_name(text, name)),
+                line: e
+                    .entry
+                    .as_deref()
+                    .and_then(|name| line_of_name(text, name))
+                    .or_else(|| line_of_indexed_field(text, &e.field)),
                 field: e.field,
                 value: e.value,
                 valid: e.valid,
@@ -308,6 +312,39 @@ fn line_of_name(text: &str, name: &str) -> Option<usize> {
         .map(|i| i + 1)
 }
 
+/// The 1-based line of a field of an unnamed entry of an array of tables, `score[4].if_answer`:
+/// the line of its key in the fifth `[[score]]` table, else of that table's header; `None`
+/// when the field has no index or the file writes the array inline.
+fn line_of_indexed_field(text: &str, field: &str) -> Option<usize> {
+    let (table, rest) = field.split_once('[')?;
+    let (index, rest) = rest.split_once(']')?;
+    let index: usize = index.parse().ok()?;
+    let header = format!("[[{table}]]");
+    let lines: Vec<&str> = text.lines().collect();
+    let at = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.trim() == header)
+        .nth(index)?
+        .0;
+    let key = rest
+        .strip_prefix('.')
+        .and_then(|r| r.split(['.', '[']).next())
+        .filter(|k| !k.is_empty());
+    let end = lines[at + 1..]
+        .iter()
+        .position(|l| l.trim_start().starts_with('['))
+        .map_or(lines.len(), |i| at + 1 + i);
+    let key_line = key.and_then(|key| {
+        (at + 1..end).find(|&i| {
+            lines[i]
+                .split_once('=')
+                .is_some_and(|(k, _)| k.trim() == key)
+        })
+    });
+    Some(key_line.unwrap_or(at) + 1)
+}
+
 /// The 1-based line of `key = …` in the table whose `name` is `name` (after the name or
 /// before it, up to the table's header or the next one).
 fn line_of_key(text: &str, name: &str, key: &str) -> Option<usize> {
@@ -339,6 +376,17 @@ mod tests {
         assert_eq!(line_of_key(text, "a", "shape"), Some(3));
         assert_eq!(line_of_key(text, "b", "shape"), Some(5));
         assert_eq!(line_of_key(text, "b", "mass_kg"), None);
+        let text =
+            "[[score]]\ntask = \"a\"\n[[score]]\ntask = \"b\"\nif_answer = 1\n[[operator]]\n";
+        assert_eq!(line_of_indexed_field(text, "score[1].if_answer"), Some(5));
+        assert_eq!(line_of_indexed_field(text, "score[1].points"), Some(3));
+        assert_eq!(line_of_indexed_field(text, "score[0]"), Some(1));
+        assert_eq!(
+            line_of_indexed_field(text, "operator[0].one_of[2]"),
+            Some(6)
+        );
+        assert_eq!(line_of_indexed_field(text, "score[2]"), None);
+        assert_eq!(line_of_indexed_field(text, "sim.camera"), None);
     }
 
     /// A trial keeps what its object stands on or is placed beside, and nothing else.
