@@ -46,6 +46,31 @@ fn check_accepts_a_valid_tree_with_a_summary() {
     );
 }
 
+/// `mantis check SCENARIO.toml` said "not well-formed XML" of the TOML: it checks the scenario,
+/// then its tree; a bad scenario is a problem named at its line, and its tree is not read.
+#[test]
+fn check_takes_a_scenario_for_its_tree() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenario = root.join("scenarios/breakfast.toml").display().to_string();
+    let out = mantis(&["check", &scenario]);
+    let text = stdout(&out);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("breakfast.toml: scenario ok: tree"), "{text}");
+    assert!(text.contains("breakfast.xml: ok:"), "{text}");
+    let good = std::fs::read_to_string(root.join("scenarios/breakfast.toml")).unwrap();
+    let bad = good.replacen("time_limit_s = ", "time_limit_s = -", 1);
+    assert_ne!(good, bad);
+    let path = temp_file("bad_scenario.toml");
+    std::fs::write(&path, bad).unwrap();
+    let out = mantis(&["check", &path.display().to_string()]);
+    let text = stdout(&out);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(text.contains("time_limit_s"), "{text}");
+    assert!(text.contains("the scenario is invalid"), "{text}");
+    assert!(!text.contains("not well-formed"), "{text}");
+    std::fs::remove_file(&path).unwrap();
+}
+
 #[test]
 fn check_prints_every_problem_and_exits_1() {
     let file = executive_tree("broken.xml");

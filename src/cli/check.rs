@@ -1,4 +1,5 @@
-//! `mantis check TREE…`: validate tree files against the registered node models (the
+//! `mantis check TREE…`: validate tree files (or the trees of scenario files, after the
+//! scenarios themselves) against the registered node models (the
 //! built-ins, the skills, and remote leaves announced over Zenoh with `--connect`/`--listen`
 //! or read with `--remote-models`), `mantis check --models`: print those models for
 //! Groot2, and `mantis check --xsd`: print an XML Schema of the tree files they make.
@@ -11,7 +12,8 @@ use executive::TreeOptions;
 /// Arguments of `mantis check`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tree files (BehaviorTree.CPP v4 XML); every tree in each file is validated.
+    /// Tree files (BehaviorTree.CPP v4 XML), every tree in each file validated; or scenario
+    /// files (`.toml`): the scenario validated, then its tree.
     #[arg(required_unless_present_any = ["models", "xsd"])]
     pub trees: Vec<PathBuf>,
     /// Print the registered node models as Groot2 `<TreeNodesModel>` XML (import it in Groot2).
@@ -34,15 +36,38 @@ pub struct Args {
 
 /// Runs `mantis check`: 0 when every file is valid, 1 when any has problems (all printed).
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let registry = registry(&args)?;
+    // Scenario files stand for their trees, once they are valid themselves.
+    let mut failed = false;
+    let mut trees = Vec::with_capacity(args.trees.len());
+    for path in &args.trees {
+        if path.extension().is_none_or(|e| e != "toml") {
+            trees.push(path.clone());
+            continue;
+        }
+        match sim::Scenario::load(path) {
+            Ok(scenario) => {
+                let tree = scenario.tree_path();
+                println!("{}: scenario ok: tree {}", path.display(), tree.display());
+                trees.push(tree);
+            }
+            Err(e) => {
+                failed = true;
+                println!("{e}");
+                println!(
+                    "{}: the scenario is invalid; its tree is not checked",
+                    path.display()
+                );
+            }
+        }
+    }
+    let registry = registry(&args, &trees)?;
     if args.models {
         print!("{}", registry.models_xml(args.with_builtins));
     }
     if args.xsd {
         print!("{}", registry.xsd());
     }
-    let mut failed = false;
-    for path in &args.trees {
+    for path in &trees {
         match registry.check_file(path, &TreeOptions::default()) {
             Ok(s) => {
                 for w in &s.warnings {
@@ -77,7 +102,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The registry to check with: the built-ins and skills, and the remote leaves when some tree
 /// names nodes not known without them or the models are printed (discovered while some tree's
 /// only problems are unknown node IDs, up to `--remote-wait`).
-fn registry(args: &Args) -> anyhow::Result<executive::Registry> {
+fn registry(args: &Args, trees: &[PathBuf]) -> anyhow::Result<executive::Registry> {
     if args.remote.remote_models.is_none() && !args.zenoh.reaches_other_processes() {
         return Ok(super::registry());
     }
@@ -87,8 +112,7 @@ fn registry(args: &Args) -> anyhow::Result<executive::Registry> {
         .enable_all()
         .build()?;
     let all_check = |registry: &executive::Registry| {
-        let failing: Vec<executive::LoadError> = args
-            .trees
+        let failing: Vec<executive::LoadError> = trees
             .iter()
             .filter_map(|path| registry.check_file(path, &TreeOptions::default()).err())
             .collect();
