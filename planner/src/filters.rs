@@ -25,24 +25,37 @@ pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> boo
 /// π/4 ≈ 0.79 of its box, a rectangle all of it).
 const ROUND_FILL: f64 = 0.9;
 
-/// True when the fingers meet the object's faces square enough to hold it: always for a round
-/// footprint, else when the closing direction is within `max_contact_angle_rad` of a principal
-/// axis (a yaw clamped to the arm's limit can turn the jaws against a box's faces).
-pub(crate) fn contacts_hold(c: &Candidate, fp: &Footprint, max_contact_angle_rad: f64) -> bool {
+/// True when the fingers meet the object's faces square enough to hold it. Where the object
+/// runs along an axis of its own between the fingers (its points within `local_radius_m` of
+/// the grasp: a curved banana, whose axis turns along its length, a pen), the closing
+/// direction must be within `max_contact_angle_rad` of square to that axis; elsewhere always
+/// for a round footprint, else within that angle of a principal axis (a yaw clamped to the
+/// arm's limit can turn the jaws against a box's faces).
+pub(crate) fn contacts_hold(
+    c: &Candidate,
+    fp: &Footprint,
+    max_contact_angle_rad: f64,
+    local_radius_m: f64,
+) -> bool {
+    let (s, co) = c.yaw_rad.sin_cos();
+    let closing = [-s, co];
+    // Angle between the closing direction and the nearer of `axis` and its normal, folded
+    // into [0, π/4].
+    let off = |axis: [f64; 2]| {
+        let along = (closing[0] * axis[0] + closing[1] * axis[1])
+            .abs()
+            .clamp(0.0, 1.0)
+            .acos();
+        along.min(std::f64::consts::FRAC_PI_2 - along)
+    };
+    if let Some(axis) = fp.local_axis([c.grasp_m[0], c.grasp_m[1]], local_radius_m) {
+        return off(axis) <= max_contact_angle_rad;
+    }
     let box_m2 = fp.extents_m[0] * fp.extents_m[1];
     if box_m2 <= 0.0 || fp.hull.area_m2() < ROUND_FILL * box_m2 {
         return true;
     }
-    let (s, co) = c.yaw_rad.sin_cos();
-    let closing = [-s, co];
-    let [a0, _] = fp.axes;
-    // Angle between the closing direction and the nearer principal axis, folded into [0, π/4].
-    let along = (closing[0] * a0[0] + closing[1] * a0[1])
-        .abs()
-        .clamp(0.0, 1.0)
-        .acos();
-    let off = along.min(std::f64::consts::FRAC_PI_2 - along);
-    off <= max_contact_angle_rad
+    off(fp.axes[0]) <= max_contact_angle_rad
 }
 
 /// True when the object is tall enough for the grasp kind (side grasps need a minimum height).
@@ -147,7 +160,12 @@ pub(crate) fn feasibility_rejection(
         Some(RejectReason::ObjectHeight)
     } else if !reachable(geometry.arm(c.arm), c) {
         Some(RejectReason::Reachability)
-    } else if !contacts_hold(c, fp, opts.max_contact_angle_rad) {
+    } else if !contacts_hold(
+        c,
+        fp,
+        opts.max_contact_angle_rad,
+        0.5 * geometry.gripper.finger_length_m,
+    ) {
         Some(RejectReason::ContactAngle)
     } else {
         None
@@ -249,6 +267,85 @@ mod tests {
 
     fn grid(points: &[[f32; 3]]) -> ObstacleGrid {
         ObstacleGrid::build(points, [-2.0, -2.0], [2.0, 2.0], 0.025)
+    }
+
+    /// A curved band like a banana lying on the table: 19 cm along an arc of 14 cm radius,
+    /// 2.5 cm wide, its chord along x and its middle at (0.5, −0.2), bulging towards −y.
+    fn curved_band() -> Footprint {
+        let radius = 0.14;
+        let mut points = Vec::new();
+        for i in 0..=95 {
+            let phi = (f64::from(i) / 95.0 - 0.5) * 0.19 / radius;
+            for j in 0..=5 {
+                let r = radius + (f64::from(j) / 5.0 - 0.5) * 0.025;
+                points.push([
+                    (0.5 + r * phi.sin()) as f32,
+                    (-0.2 + radius - r * phi.cos()) as f32,
+                    0.78,
+                ]);
+            }
+        }
+        Footprint::measure(&points, 0.75).unwrap()
+    }
+
+    /// A top grasp at `(x, y)` whose approach runs along `yaw_rad` (the jaws close across it).
+    fn top_grasp_at(x: f64, y: f64, yaw_rad: f64) -> Candidate {
+        Candidate {
+            kind: GraspKind::Top,
+            grasp_m: [x, y, 0.8],
+            pregrasp_m: [x, y, 0.9],
+            yaw_rad,
+            ..forward_grasp()
+        }
+    }
+
+    /// The jaws must close square to a curved object's own axis where they close, not to the
+    /// axes of its whole footprint (a crescent's hull fills too little of its box to count as
+    /// anything but round, so the footprint alone passed every yaw).
+    #[test]
+    fn a_curved_object_is_held_square_to_its_axis_under_the_fingers() {
+        let fp = curved_band();
+        assert!(fp.hull.area_m2() < ROUND_FILL * fp.extents_m[0] * fp.extents_m[1]);
+        let (limit, reach) = (14f64.to_radians(), 0.04);
+        // The middle runs along x: jaws closing along y are square, at 20° they are not.
+        assert!(contacts_hold(
+            &top_grasp_at(0.5, -0.2, 0.0),
+            &fp,
+            limit,
+            reach
+        ));
+        assert!(!contacts_hold(
+            &top_grasp_at(0.5, -0.2, 20f64.to_radians()),
+            &fp,
+            limit,
+            reach
+        ));
+        // 6 cm along the arc from the middle its axis has turned by 0.06 / 0.14 rad (24.6°):
+        // the yaw of the middle is off there, that turn is square.
+        let phi: f64 = 0.06 / 0.14;
+        let (x, y) = (0.5 + 0.14 * phi.sin(), -0.2 + 0.14 - 0.14 * phi.cos());
+        assert!(!contacts_hold(&top_grasp_at(x, y, 0.0), &fp, limit, reach));
+        assert!(contacts_hold(&top_grasp_at(x, y, phi), &fp, limit, reach));
+        // Inside a box's top the points spread evenly: the box's own axes decide.
+        let top: Vec<[f32; 3]> = (0..=20)
+            .flat_map(|i| {
+                (0..=20).map(move |j| [0.4 + 0.01 * i as f32, -0.3 + 0.01 * j as f32, 0.8])
+            })
+            .collect();
+        let square = Footprint::measure(&top, 0.75).unwrap();
+        assert_eq!(square.local_axis([0.5, -0.2], reach), None);
+        assert!(contacts_hold(
+            &top_grasp_at(0.5, -0.2, 0.1),
+            &square,
+            limit,
+            reach
+        ));
+        assert!(!contacts_hold(
+            &top_grasp_at(0.5, -0.2, 0.4),
+            &square,
+            limit,
+            reach
+        ));
     }
 
     #[test]

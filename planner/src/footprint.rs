@@ -27,7 +27,16 @@ pub(crate) struct Footprint {
     pub support_z_m: f64,
     /// Convex hull of the horizontal projection.
     pub hull: ConvexPolygon,
+    /// The horizontal projection of the points, metres.
+    pub points_xy: Vec<[f64; 2]>,
 }
+
+/// The second moment of the points near a spot along their main direction must be at least
+/// this many times the one across it for them to run along a local axis (an axis ratio of 2).
+const LOCAL_ELONGATION: f64 = 4.0;
+
+/// Fewest points that define a local axis.
+const LOCAL_MIN_POINTS: usize = 12;
 
 impl Footprint {
     /// Measures an object from its points; `points` must be finite and at least three.
@@ -69,7 +78,51 @@ impl Footprint {
             height_m: top_m - support_z_m,
             support_z_m,
             hull,
+            points_xy: points
+                .iter()
+                .map(|p| [f64::from(p[0]), f64::from(p[1])])
+                .collect(),
         })
+    }
+
+    /// The direction the object runs along near `spot`: the main axis of its points within
+    /// `radius_m` (their horizontal second moments), when they run along one — a curved
+    /// object's own axis there, a banana's that turns along its length, or a narrow object's;
+    /// `None` where they spread evenly (the inside of a box's top, a round object) or are too
+    /// few. A unit vector, either sign.
+    pub(crate) fn local_axis(&self, spot: [f64; 2], radius_m: f64) -> Option<[f64; 2]> {
+        let r2 = radius_m * radius_m;
+        let near = || {
+            self.points_xy
+                .iter()
+                .filter(move |p| (p[0] - spot[0]).powi(2) + (p[1] - spot[1]).powi(2) <= r2)
+        };
+        let (mut n, mut sx, mut sy) = (0usize, 0.0, 0.0);
+        for p in near() {
+            n += 1;
+            sx += p[0];
+            sy += p[1];
+        }
+        if n < LOCAL_MIN_POINTS {
+            return None;
+        }
+        let mean = [sx / n as f64, sy / n as f64];
+        let (mut cxx, mut cyy, mut cxy) = (0.0, 0.0, 0.0);
+        for p in near() {
+            let (dx, dy) = (p[0] - mean[0], p[1] - mean[1]);
+            cxx += dx * dx;
+            cyy += dy * dy;
+            cxy += dx * dy;
+        }
+        let half_sum = 0.5 * (cxx + cyy);
+        let root = (0.25 * (cxx - cyy).powi(2) + cxy * cxy).sqrt();
+        let (major, minor) = (half_sum + root, half_sum - root);
+        // The points are finite, so are the moments: a spot of coincident points has none.
+        if major <= 0.0 || major < LOCAL_ELONGATION * minor.max(0.0) {
+            return None;
+        }
+        let angle = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
+        Some([angle.cos(), angle.sin()])
     }
 
     /// Height of the object's top, metres.

@@ -265,6 +265,7 @@ mod tests {
                 [cx + 0.1, cy + 0.03],
                 [cx - 0.1, cy + 0.03],
             ]),
+            points_xy: Vec::new(),
         }
     }
 
