@@ -148,6 +148,11 @@ const MAX_RADIUS: usize = 16;
 pub struct IntegralNormals {
     ring: Vec<i32>,
     ring_rows: usize,
+    /// Values before and after each integral row's `width + 1` prefix sums (the window radius
+    /// `R`): the first sum (0) repeated before, the last after. A window clamped to the image
+    /// is then a window of the padded row, so every column, the border ones too, goes through
+    /// the one vectorised kernel.
+    pad: usize,
     /// Depth of the last valid pixel of each column, and the rows since it plus one (as a
     /// float: the factor of the jump threshold), for vertical edge marks.
     column_last_z: Vec<f32>,
@@ -160,7 +165,7 @@ pub struct IntegralNormals {
     column_jump: Vec<bool>,
     threshold: Vec<f32>,
     noise_floor: Vec<f32>,
-    /// Column prefix sums, `CHANNELS × (width + 1)`, of the window band, above and below.
+    /// Column prefix sums, `CHANNELS × (width + 1 + 2R)`, of the window band, above and below.
     strip: Vec<i32>,
     upper: Vec<i32>,
     lower: Vec<i32>,
@@ -194,7 +199,8 @@ impl IntegralNormals {
         edge: EdgeTest,
     ) {
         let width = cloud.width();
-        let w = width + 1;
+        let pad = self.pad;
+        let w = width + 1 + 2 * pad;
         let start = row * width;
         let (xs, ys, zs) = (
             &cloud.x()[start..start + width],
@@ -279,7 +285,7 @@ impl IntegralNormals {
         let mut last_z = f32::NAN;
         let mut gap = 1.0f32;
         for h in [&mut *hx, &mut *hy, &mut *hz, &mut *hn, &mut *he] {
-            h[0] = 0;
+            h[..=pad].fill(0);
         }
         for c in 0..width {
             let usable = usable_of[c];
@@ -297,12 +303,19 @@ impl IntegralNormals {
             run[2] = run[2].wrapping_add(qz[c]);
             run[VALID] = run[VALID].wrapping_add(i32::from(usable));
             run[EDGES] = run[EDGES].wrapping_add(i32::from(edge));
-            let k = c + 1;
+            let k = pad + c + 1;
             hx[k] = run[0];
             hy[k] = run[1];
             hz[k] = run[2];
             hn[k] = run[VALID];
             he[k] = run[EDGES];
+        }
+        // The padding after the row repeats its last sum (before it, the first: 0).
+        for (h, last) in [&mut *hx, &mut *hy, &mut *hz, &mut *hn, &mut *he]
+            .into_iter()
+            .zip(run)
+        {
+            h[pad + width + 1..].fill(last);
         }
         for (here, above) in [(hx, ax), (hy, ay), (hz, az), (hn, an), (he, ae)] {
             for (h, &a) in here.iter_mut().zip(above) {
@@ -311,10 +324,11 @@ impl IntegralNormals {
         }
     }
 
-    /// Fills the three bands of column prefix sums for one image row.
+    /// Fills the three bands of column prefix sums for one image row (padded as the integral
+    /// rows are, see `pad`).
     #[inline(always)]
     fn bands(&mut self, rows: WindowRows) {
-        let w = self.column_last_z.len() + 1;
+        let w = self.column_last_z.len() + 1 + 2 * self.pad;
         let row_len = CHANNELS * w;
         let slot = |k: usize| (k % self.ring_rows) * row_len;
         let ring = &self.ring[..];
@@ -339,8 +353,8 @@ impl IntegralNormals {
         }
     }
 
-    /// Normals of one image row: a vectorisable loop over the interior columns, whose windows
-    /// lie inside the image, and a clamped scalar path for the `R` columns at each side.
+    /// Normals of one image row: a vectorisable loop over its columns (the padded bands make
+    /// every window one of them).
     #[inline(always)]
     fn row_normals(
         &mut self,
@@ -351,69 +365,32 @@ impl IntegralNormals {
         out: &mut Normals,
     ) {
         let width = cloud.width();
-        let w = width + 1;
         let start = r * width;
+        let span = start..start + width;
         let centre = Centre {
-            x: &cloud.x()[start..start + width],
-            y: &cloud.y()[start..start + width],
-            z: &cloud.z()[start..start + width],
+            x: &cloud.x()[span.clone()],
+            y: &cloud.y()[span.clone()],
+            z: &cloud.z()[span.clone()],
         };
-        let interior = width.saturating_sub(2 * radius);
-        if interior > 0 {
-            let sums = self.interior_sums(radius, interior);
-            let span = start + radius..start + radius + interior;
-            let shifted = Centre {
-                x: &centre.x[radius..radius + interior],
-                y: &centre.y[radius..radius + interior],
-                z: &centre.z[radius..radius + interior],
-            };
-            interior_kernel(
-                &sums,
-                &shifted,
-                min_valid,
-                [
-                    &mut out.nx[span.clone()],
-                    &mut out.ny[span.clone()],
-                    &mut out.nz[span],
-                ],
-            );
-        }
-        let bands = Bands {
-            strip: &self.strip,
-            upper: &self.upper,
-            lower: &self.lower,
-            w,
-        };
-        let left_border = 0..radius.min(width);
-        let right_border = (radius + interior).max(radius.min(width))..width;
-        for c in left_border.chain(right_border) {
-            let (l, rr) = (c.saturating_sub(radius), (c + radius + 1).min(width));
-            let diff = |a: i32, b: i32| a.wrapping_sub(b) as f32;
-            let full_valid = diff(bands.strip(VALID, rr), bands.strip(VALID, l));
-            let full_edges = diff(bands.strip(EDGES, rr), bands.strip(EDGES, l));
-            // Called four times rather than through `array::map`, which is not inlined here.
-            let half = |ch: usize| {
-                [
-                    diff(bands.strip(ch, c), bands.strip(ch, l)),
-                    diff(bands.strip(ch, rr), bands.strip(ch, c + 1)),
-                    diff(bands.upper(ch, rr), bands.upper(ch, l)),
-                    diff(bands.lower(ch, rr), bands.lower(ch, l)),
-                ]
-            };
-            let halves = [half(0), half(1), half(2), half(VALID)];
-            let ok = full_edges == 0.0 && full_valid >= min_valid;
-            let n = normal_kernel(halves, [centre.x[c], centre.y[c], centre.z[c]], ok);
-            out.nx[start + c] = n[0];
-            out.ny[start + c] = n[1];
-            out.nz[start + c] = n[2];
-        }
+        let sums = self.window_sums(radius, width);
+        row_kernel(
+            &sums,
+            &centre,
+            min_valid,
+            [
+                &mut out.nx[span.clone()],
+                &mut out.ny[span.clone()],
+                &mut out.nz[span],
+            ],
+        );
     }
 
-    /// Half-window sums of the interior pixels `c = R + i` as pairs of shifted slices of the
-    /// bands (the kernel takes their differences as it goes).
+    /// Half-window sums of the `n` pixels of a row as pairs of shifted slices of the padded
+    /// bands (the kernel takes their differences as it goes): pixel `c`'s prefix sum `S[k]`
+    /// is the padded band's value `k + R`, its window's left end `S[c − R]` the value `c`.
     #[inline(always)]
-    fn interior_sums<'a>(&'a self, radius: usize, n: usize) -> InteriorSums<'a> {
-        let w = self.column_last_z.len() + 1;
+    fn window_sums<'a>(&'a self, radius: usize, n: usize) -> WindowSums<'a> {
+        let w = self.column_last_z.len() + 1 + 2 * self.pad;
         let (strip, upper, lower) = (&self.strip[..], &self.upper[..], &self.lower[..]);
         let shifted = |band: &'a [i32], ch: usize, hi: usize, lo: usize| {
             let channel = &band[ch * w..(ch + 1) * w];
@@ -430,7 +407,7 @@ impl IntegralNormals {
                 shifted(lower, ch, 2 * radius + 1, 0),          // down
             ]
         };
-        InteriorSums {
+        WindowSums {
             x: quad(0),
             y: quad(1),
             z: quad(2),
@@ -452,7 +429,8 @@ fn estimate_dispatched(
 ) {
     let (width, height) = (cloud.width(), cloud.height());
     let radius = params.radius_px.clamp(1, MAX_RADIUS);
-    let w = width + 1;
+    est.pad = radius;
+    let w = width + 1 + 2 * radius;
     out.reset(width, height);
     est.ring_rows = 2 * radius + 2;
     reset(&mut est.ring, est.ring_rows * CHANNELS * w, 0);
@@ -572,30 +550,9 @@ struct Centre<'a> {
     z: &'a [f32],
 }
 
-/// Row bands with channel-major indexing.
+/// Half-window sums of a run of pixels: per channel `[left, right, up, down]`.
 #[derive(Debug, Clone, Copy)]
-struct Bands<'a> {
-    strip: &'a [i32],
-    upper: &'a [i32],
-    lower: &'a [i32],
-    w: usize,
-}
-
-impl Bands<'_> {
-    fn strip(&self, ch: usize, k: usize) -> i32 {
-        self.strip[ch * self.w + k]
-    }
-    fn upper(&self, ch: usize, k: usize) -> i32 {
-        self.upper[ch * self.w + k]
-    }
-    fn lower(&self, ch: usize, k: usize) -> i32 {
-        self.lower[ch * self.w + k]
-    }
-}
-
-/// Half-window sums of a run of interior pixels: per channel `[left, right, up, down]`.
-#[derive(Debug, Clone, Copy)]
-struct InteriorSums<'a> {
+struct WindowSums<'a> {
     x: [Shifted<'a>; 4],
     y: [Shifted<'a>; 4],
     z: [Shifted<'a>; 4],
@@ -605,12 +562,7 @@ struct InteriorSums<'a> {
 }
 
 #[inline(always)]
-fn interior_kernel(
-    sums: &InteriorSums<'_>,
-    centre: &Centre<'_>,
-    min_valid: f32,
-    out: [&mut [f32]; 3],
-) {
+fn row_kernel(sums: &WindowSums<'_>, centre: &Centre<'_>, min_valid: f32, out: [&mut [f32]; 3]) {
     let [nx, ny, nz] = out;
     let n = nx.len();
     // Equal lengths let the compiler drop the bounds checks and vectorise the loop.
