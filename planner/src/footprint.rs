@@ -27,9 +27,15 @@ pub(crate) struct Footprint {
     pub support_z_m: f64,
     /// Convex hull of the horizontal projection.
     pub hull: ConvexPolygon,
-    /// The horizontal projection of the points, metres.
+    /// The horizontal projection of at most [`LOCAL_MAX_POINTS`] of the points, every k-th
+    /// in their order (for [`Footprint::local_axis`]), metres.
     pub points_xy: Vec<[f64; 2]>,
 }
+
+/// Most points [`Footprint::local_axis`] looks at: it runs once per candidate, so an object of
+/// tens of thousands of points (640x480 at arm's length) is thinned to every k-th point, in
+/// the camera's order, which keeps their spread over the object.
+pub(crate) const LOCAL_MAX_POINTS: usize = 1024;
 
 /// The second moment of the points near a spot along their main direction must be at least
 /// this many times the one across it for them to run along a local axis (an axis ratio of 2).
@@ -80,6 +86,7 @@ impl Footprint {
             hull,
             points_xy: points
                 .iter()
+                .step_by(points.len().div_ceil(LOCAL_MAX_POINTS).max(1))
                 .map(|p| [f64::from(p[0]), f64::from(p[1])])
                 .collect(),
         })
