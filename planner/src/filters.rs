@@ -21,16 +21,14 @@ pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> boo
     width_m.is_some_and(|w| w <= gripper.max_opening_m)
 }
 
-/// Hull area over bounding-box area below which a footprint counts as round (a circle fills
-/// π/4 ≈ 0.79 of its box, a rectangle all of it).
-const ROUND_FILL: f64 = 0.9;
-
-/// True when the fingers meet the object's faces square enough to hold it. Where the object
-/// runs along an axis of its own between the fingers (its points within `local_radius_m` of
-/// the grasp: a curved banana, whose axis turns along its length, a pen), the closing
-/// direction must be within `max_contact_angle_rad` of square to that axis; elsewhere always
-/// for a round footprint, else within that angle of a principal axis (a yaw clamped to the
-/// arm's limit can turn the jaws against a box's faces).
+/// True when the fingers meet the object's faces square enough to hold it: the closing
+/// direction within `max_contact_angle_rad` of square to the faces (or of along them, which
+/// the width filter refuses for a long object). A top grasp of a curved footprint (a banana,
+/// whose own axis turns along its length) is measured against the main axis of its points
+/// within `local_radius_m` of the grasp, its footprint's major axis where they do not run
+/// along one; any other grasp against the principal axes, except that a round footprint
+/// (whose hull fills little of its box) passes at every yaw. A yaw clamped to the arm's limit
+/// can turn the jaws against a box's faces.
 pub(crate) fn contacts_hold(
     c: &Candidate,
     fp: &Footprint,
@@ -48,14 +46,13 @@ pub(crate) fn contacts_hold(
             .acos();
         along.min(std::f64::consts::FRAC_PI_2 - along)
     };
-    if let Some(axis) = fp.local_axis([c.grasp_m[0], c.grasp_m[1]], local_radius_m) {
+    if c.kind == GraspKind::Top && fp.is_curved() {
+        let axis = fp
+            .local_axis([c.grasp_m[0], c.grasp_m[1]], local_radius_m)
+            .unwrap_or(fp.axes[0]);
         return off(axis) <= max_contact_angle_rad;
     }
-    let box_m2 = fp.extents_m[0] * fp.extents_m[1];
-    if box_m2 <= 0.0 || fp.hull.area_m2() < ROUND_FILL * box_m2 {
-        return true;
-    }
-    off(fp.axes[0]) <= max_contact_angle_rad
+    fp.fills_little_of_its_box() || off(fp.axes[0]) <= max_contact_angle_rad
 }
 
 /// True when the object is tall enough for the grasp kind (side grasps need a minimum height).
@@ -299,13 +296,13 @@ mod tests {
         }
     }
 
-    /// The jaws must close square to a curved object's own axis where they close, not to the
-    /// axes of its whole footprint (a crescent's hull fills too little of its box to count as
-    /// anything but round, so the footprint alone passed every yaw).
+    /// A top grasp must close square to a curved object's own axis where it closes, not to
+    /// the axes of its whole footprint (a crescent's hull fills too little of its box, which
+    /// counted it as round, passing every yaw).
     #[test]
     fn a_curved_object_is_held_square_to_its_axis_under_the_fingers() {
         let fp = curved_band();
-        assert!(fp.hull.area_m2() < ROUND_FILL * fp.extents_m[0] * fp.extents_m[1]);
+        assert!(fp.fills_little_of_its_box() && fp.is_curved());
         let (limit, reach) = (14f64.to_radians(), 0.04);
         // The middle runs along x: jaws closing along y are square, at 20° they are not.
         assert!(contacts_hold(
@@ -326,7 +323,7 @@ mod tests {
         let (x, y) = (0.5 + 0.14 * phi.sin(), -0.2 + 0.14 - 0.14 * phi.cos());
         assert!(!contacts_hold(&top_grasp_at(x, y, 0.0), &fp, limit, reach));
         assert!(contacts_hold(&top_grasp_at(x, y, phi), &fp, limit, reach));
-        // Inside a box's top the points spread evenly: the box's own axes decide.
+        // A box's top is not curved: its principal axes decide (its points are not kept).
         let top: Vec<[f32; 3]> = (0..=20)
             .flat_map(|i| {
                 (0..=20).map(move |j| [0.4 + 0.01 * i as f32, -0.3 + 0.01 * j as f32, 0.8])
@@ -346,6 +343,12 @@ mod tests {
             limit,
             reach
         ));
+        // A side grasp of the curved object: its principal axes, round as its hull is.
+        let side = Candidate {
+            kind: GraspKind::Side,
+            ..top_grasp_at(x, y, 0.0)
+        };
+        assert!(contacts_hold(&side, &fp, limit, reach));
     }
 
     #[test]

@@ -27,15 +27,17 @@ pub(crate) struct Footprint {
     pub support_z_m: f64,
     /// Convex hull of the horizontal projection.
     pub hull: ConvexPolygon,
-    /// The horizontal projection of at most [`LOCAL_MAX_POINTS`] of the points, every k-th
-    /// in their order (for [`Footprint::local_axis`]), metres.
+    /// For a curved footprint ([`Footprint::is_curved`]) the horizontal projection of the
+    /// points, metres (for [`Footprint::local_axis`]); empty for any other.
     pub points_xy: Vec<[f64; 2]>,
 }
 
-/// Most points [`Footprint::local_axis`] looks at: it runs once per candidate, so an object of
-/// tens of thousands of points (640x480 at arm's length) is thinned to every k-th point, in
-/// the camera's order, which keeps their spread over the object.
-pub(crate) const LOCAL_MAX_POINTS: usize = 1024;
+/// A footprint whose minor extent is below this fraction of its major one is elongated.
+const ELONGATED: f64 = 0.5;
+
+/// Hull area over bounding-box area below which a footprint does not fill its box (a circle
+/// fills π/4 ≈ 0.79 of its box, a rectangle all of it, a banana's crescent about ⅔).
+pub(crate) const BOX_FILL: f64 = 0.9;
 
 /// The second moment of the points near a spot along their main direction must be at least
 /// this many times the one across it for them to run along a local axis (an axis ratio of 2).
@@ -74,22 +76,39 @@ impl Footprint {
             });
         }
         let (a_mid, b_mid) = (0.5 * (a_lo + a_hi), 0.5 * (b_lo + b_hi));
+        let extents_m = [a_hi - a_lo, b_hi - b_lo];
+        let curved = is_curved(&hull, extents_m);
         Ok(Self {
             center_xy_m: [
                 a_mid * major[0] + b_mid * minor[0],
                 a_mid * major[1] + b_mid * minor[1],
             ],
             axes: [major, minor],
-            extents_m: [a_hi - a_lo, b_hi - b_lo],
+            extents_m,
             height_m: top_m - support_z_m,
             support_z_m,
             hull,
-            points_xy: points
-                .iter()
-                .step_by(points.len().div_ceil(LOCAL_MAX_POINTS).max(1))
-                .map(|p| [f64::from(p[0]), f64::from(p[1])])
-                .collect(),
+            points_xy: if curved {
+                points
+                    .iter()
+                    .map(|p| [f64::from(p[0]), f64::from(p[1])])
+                    .collect()
+            } else {
+                Vec::new()
+            },
         })
+    }
+
+    /// Whether the hull fills less than [`BOX_FILL`] of the bounding box: round, or curved.
+    pub(crate) fn fills_little_of_its_box(&self) -> bool {
+        fills_little(&self.hull, self.extents_m)
+    }
+
+    /// Whether the footprint is curved: elongated, yet its hull fills little of its box (a
+    /// banana's crescent; a straight long object, a pen or a box, fills it, a round one is
+    /// not elongated).
+    pub(crate) fn is_curved(&self) -> bool {
+        is_curved(&self.hull, self.extents_m)
     }
 
     /// The direction the object runs along near `spot`: the main axis of its points within
@@ -159,6 +178,15 @@ impl Footprint {
             extents_m: [self.extents_m[0], self.extents_m[1], self.height_m],
         }
     }
+}
+
+fn fills_little(hull: &ConvexPolygon, extents_m: [f64; 2]) -> bool {
+    let box_m2 = extents_m[0] * extents_m[1];
+    box_m2 <= 0.0 || hull.area_m2() < BOX_FILL * box_m2
+}
+
+fn is_curved(hull: &ConvexPolygon, extents_m: [f64; 2]) -> bool {
+    extents_m[1] < ELONGATED * extents_m[0] && fills_little(hull, extents_m)
 }
 
 #[cfg(test)]
