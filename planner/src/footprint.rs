@@ -28,9 +28,14 @@ pub(crate) struct Footprint {
     /// Convex hull of the horizontal projection.
     pub hull: ConvexPolygon,
     /// For a curved footprint ([`Footprint::is_curved`]) the horizontal projection of the
-    /// points, metres (for [`Footprint::local_axis`]); empty for any other.
+    /// points, one per cell of a [`LOCAL_CELL_M`] grid (the first in each), metres (for
+    /// [`Footprint::local_axis`], which runs once per candidate); empty for any other.
     pub points_xy: Vec<[f64; 2]>,
 }
+
+/// Cell of the grid that thins a curved footprint's points: an even spread of a few hundred
+/// points over a banana, where a 640x480 image gives thousands.
+pub(crate) const LOCAL_CELL_M: f64 = 0.004;
 
 /// A footprint whose minor extent is below this fraction of its major one is elongated.
 const ELONGATED: f64 = 0.5;
@@ -78,6 +83,11 @@ impl Footprint {
         let (a_mid, b_mid) = (0.5 * (a_lo + a_hi), 0.5 * (b_lo + b_hi));
         let extents_m = [a_hi - a_lo, b_hi - b_lo];
         let curved = is_curved(&hull, extents_m);
+        let points_xy = if curved {
+            one_per_cell(points, &hull)
+        } else {
+            Vec::new()
+        };
         Ok(Self {
             center_xy_m: [
                 a_mid * major[0] + b_mid * minor[0],
@@ -88,14 +98,7 @@ impl Footprint {
             height_m: top_m - support_z_m,
             support_z_m,
             hull,
-            points_xy: if curved {
-                points
-                    .iter()
-                    .map(|p| [f64::from(p[0]), f64::from(p[1])])
-                    .collect()
-            } else {
-                Vec::new()
-            },
+            points_xy,
         })
     }
 
@@ -178,6 +181,33 @@ impl Footprint {
             extents_m: [self.extents_m[0], self.extents_m[1], self.height_m],
         }
     }
+}
+
+/// The horizontal projections of `points`, the first of each cell of a [`LOCAL_CELL_M`] grid
+/// over `hull`'s bounds.
+fn one_per_cell(points: &[[f32; 3]], hull: &ConvexPolygon) -> Vec<[f64; 2]> {
+    let Some((lo, hi)) = hull.bounds() else {
+        return Vec::new();
+    };
+    let cells = |span: f64| ((span / LOCAL_CELL_M) as usize).saturating_add(1);
+    let (columns, rows) = (cells(hi[0] - lo[0]), cells(hi[1] - lo[1]));
+    let Some(len) = columns.checked_mul(rows) else {
+        return Vec::new();
+    };
+    let mut taken = vec![false; len];
+    let mut kept = Vec::new();
+    for p in points {
+        let q = [f64::from(p[0]), f64::from(p[1])];
+        let c = (((q[0] - lo[0]) / LOCAL_CELL_M) as usize).min(columns - 1);
+        let r = (((q[1] - lo[1]) / LOCAL_CELL_M) as usize).min(rows - 1);
+        if let Some(slot) = taken.get_mut(r * columns + c)
+            && !*slot
+        {
+            *slot = true;
+            kept.push(q);
+        }
+    }
+    kept
 }
 
 fn fills_little(hull: &ConvexPolygon, extents_m: [f64; 2]) -> bool {
