@@ -1,38 +1,59 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Clear a cluttered table: while the table holds an object, pick the tallest one (a box
      standing on another is taller than the one below it, so stacks come down top first; when
-     no grasp of it is feasible, because a neighbour stands in front of it, the nearest one),
-     throw it into the trash bin on the floor, come back and look again. -->
+     no grasp of it is feasible, because a neighbour stands in front of it, the nearest one)
+     and throw it into the trash bin on the floor. Every round starts at the table with empty
+     hands: what a failed round still holds goes into the bin first, so the next look at the
+     table is from the table, whatever failed before. -->
 <root BTCPP_format="4" main_tree_to_execute="ClearTheTable">
   <include path="lib/manipulation.xml"/>
 
   <BehaviorTree ID="ClearTheTable">
     <Sequence>
-      <ApproachTable name="approach the table" approach="0.30;0;0" surface_height_m="{table_m}" scene="{scene}"/>
-      <RetryUntilSuccessful name="until the table is clear" num_attempts="10">
-        <Fallback>
-          <Inverter name="the table is clear">
-            <SearchObject name="look for what is left" scene="{scene}" prefer="tallest" max_extent_m="0.45" object="{next}" surface_height_m="{table_m}"/>
-          </Inverter>
-          <Sequence name="clear one object">
-            <Fallback name="pick up the most graspable object">
-              <SubTree ID="PickUp" name="pick up the tallest object" prefer="tallest" held="{held}" arm="{arm}"/>
-              <SubTree ID="PickUp" name="pick up the nearest object instead" prefer="closest" held="{held}" arm="{arm}"/>
-            </Fallback>
-            <Sequence name="throw it into the trash bin">
-              <MoveBase goal="-0.3;-0.55;-1.5708"/>
-              <SearchObject scene="{floor}" colour="green" prefer="largest" object="{bin}" surface_height_m="{floor_m}" support_min_m="-0.05" support_max_m="0.1" tilt_rad="0.8"/>
-              <AlignToObject object="{bin}" scene="{floor}" arm="{arm}"/>
-              <SetTorso name="shoulder above the bin" lift_m="0.25"/>
-              <PutInto held="{held}" container="{bin}" scene="{floor}" surface_height_m="{floor_m}"/>
+      <RetryUntilSuccessful name="until the table is clear" num_attempts="16">
+        <Sequence name="one round">
+          <Fallback name="empty hands">
+            <Inverter name="nothing held">
+              <IsHolding arm="auto"/>
+            </Inverter>
+            <SubTree ID="ThrowIntoTheBin" name="throw away what is still held" held="{held}" arm="{arm}"/>
+          </Fallback>
+          <ArmHome arm="auto"/>
+          <ApproachTable name="approach the table" approach="0.30;0;0" surface_height_m="{table_m}" scene="{scene}"/>
+          <Fallback>
+            <Inverter name="the table is clear">
+              <SearchObject name="look for what is left" scene="{scene}" prefer="tallest" max_extent_m="0.45" object="{next}" surface_height_m="{table_m}"/>
+            </Inverter>
+            <Sequence name="clear one object">
+              <Fallback name="pick up the most graspable object">
+                <SubTree ID="PickUp" name="pick up the tallest object" prefer="tallest" held="{held}" arm="{arm}"/>
+                <SubTree ID="PickUp" name="pick up the nearest object instead" prefer="closest" held="{held}" arm="{arm}"/>
+              </Fallback>
+              <SubTree ID="ThrowIntoTheBin" held="{held}" arm="{arm}"/>
+              <AlwaysFailure name="look again"/>
             </Sequence>
-            <ArmHome arm="auto"/>
-            <ApproachTable name="back to the table" approach="0.30;0;0" surface_height_m="{table_m}" scene="{scene}"/>
-            <AlwaysFailure name="look again"/>
-          </Sequence>
-        </Fallback>
+          </Fallback>
+        </Sequence>
       </RetryUntilSuccessful>
       <ArmHome arm="auto"/>
     </Sequence>
   </BehaviorTree>
+
+  <!-- Drive to the trash bin on the floor, find it and drop the held object into it. -->
+  <BehaviorTree ID="ThrowIntoTheBin">
+    <Sequence name="throw it into the trash bin">
+      <MoveBase goal="-0.3;-0.55;-1.5708"/>
+      <SearchObject scene="{floor}" colour="green" prefer="largest" object="{bin}" surface_height_m="{floor_m}" support_min_m="-0.05" support_max_m="0.1" tilt_rad="0.8"/>
+      <AlignToObject object="{bin}" scene="{floor}" arm="{arm}"/>
+      <SetTorso name="shoulder above the bin" lift_m="0.25"/>
+      <PutInto held="{held}" container="{bin}" scene="{floor}" surface_height_m="{floor_m}"/>
+    </Sequence>
+  </BehaviorTree>
+
+  <TreeNodesModel>
+    <SubTree ID="ThrowIntoTheBin">
+      <input_port name="held" type="Held">what the arm holds</input_port>
+      <input_port name="arm" type="String">the arm that holds it</input_port>
+    </SubTree>
+  </TreeNodesModel>
 </root>

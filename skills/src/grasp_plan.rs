@@ -6,6 +6,7 @@ use interfaces::{GraspRequest, PointSet};
 
 use crate::error::SkillError;
 use crate::link::RobotLink;
+use crate::stacking::standing_on;
 use crate::values::{ArmChoice, KindChoice, Object, PlannedGrasp, Scene};
 
 /// Registers `PlanGrasp`.
@@ -35,6 +36,37 @@ pub(crate) fn obstacles(scene: &interfaces::SceneObjects, object_id: u32) -> Poi
     PointSet { xyz_le_f32: bytes }
 }
 
+/// How far above the face an object stands on an obstacle point must lie to be one, metres:
+/// the face's own points, with the depth noise, stay below it (perception's lowest object
+/// point above a plane is 8 mm within a metre), and every pose of the hand stays above it.
+const ABOVE_FACE_M: f32 = 0.012;
+
+/// The support to plan from and the obstacles above it: the plane and every other point, or,
+/// for an object standing on another, that object's top face and the points above it (the
+/// face under the object is below every pose of the hand).
+fn support_and_obstacles(
+    scene: &interfaces::SceneObjects,
+    object: &interfaces::PerceivedObject,
+    plane_height_m: f64,
+) -> Result<(f64, PointSet), SkillError> {
+    let all = obstacles(scene, object.id);
+    let Some((below, face_z)) = standing_on(object, &scene.objects) else {
+        return Ok((plane_height_m, all));
+    };
+    tracing::debug!(
+        object = object.id,
+        on = below.id,
+        face_z,
+        "the object stands on another: planning from its top face"
+    );
+    let points = all
+        .to_points()
+        .map_err(|e| SkillError::Task(format!("the scene's obstacle points are malformed: {e}")))?;
+    let floor = face_z as f32 + ABOVE_FACE_M;
+    let above: Vec<[f32; 3]> = points.into_iter().filter(|p| p[2] > floor).collect();
+    Ok((face_z, PointSet::from_points(&above)))
+}
+
 async fn plan_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     let Scene(scene) = ctx.input("scene")?;
     let Object(object) = ctx.input("object")?;
@@ -55,10 +87,11 @@ async fn plan_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     let mut geometry = link.geometry().with_lift(state.torso_lift_m);
     geometry.right.shoulder_base_m = state.right.shoulder_base_m;
     geometry.left.shoulder_base_m = state.left.shoulder_base_m;
+    let (support_height_m, obstacles) = support_and_obstacles(&scene, &object, plane.height_m)?;
     let request = GraspRequest {
         object: object.points.clone(),
-        obstacles: obstacles(&scene, object.id),
-        support_height_m: plane.height_m,
+        obstacles,
+        support_height_m,
         geometry: Some(geometry),
         kinds: kind.kinds(),
         arms: arm.arms(),

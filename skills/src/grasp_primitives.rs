@@ -12,8 +12,8 @@
 //! low or high) changes where the descent stops, not whether the tips touch the table. A
 //! `tip_down` stop higher than the arm's accuracy allows means something is under a finger:
 //! premature contact, as above.
-//! Then the gripper closes, the primitive checks that it holds the object, lifts it and moves
-//! back to the pose it started from — raised above the table if it started below the table
+//! Then the gripper closes, the primitive checks that it holds the object, lifts it (backing
+//! off from whatever the object hides behind it) and moves back to the pose it started from — raised above the table if it started below the table
 //! top, so the object is never carried into the table's edge.
 
 use interfaces::{CommandOutcome, Grasp, GraspKind, Guard, IrSensor, OrientationChange, Pose};
@@ -25,6 +25,10 @@ use crate::motion::{APPROACH_SPEED_MPS, ArmMotion, TRANSFER_SPEED_MPS, distance_
 const READY_ABOVE_SUPPORT_M: f64 = 0.15;
 /// How far the object is lifted after closing, metres.
 const LIFT_M: f64 = 0.06;
+/// How far the lift backs off against the grasp direction while it rises, metres: twice the
+/// arm's ±5 mm, so the lift moves away from what stands behind the object wherever the arm's
+/// error takes it.
+const LIFT_BACK_M: f64 = 0.02;
 /// Height of a carried object's bottom above the surface it was taken from, metres.
 const CARRY_CLEARANCE_M: f64 = 0.10;
 /// A finger-tip reading below this is premature contact, metres.
@@ -79,8 +83,9 @@ fn tip_threshold_m(grasp_pose: &Pose, support_height_m: f64, finger_length_m: f6
     }
 }
 
-/// Runs the grasp's primitive. On failure the arm has retreated to the pre-grasp (or stopped
-/// where it could not move) and the error says why.
+/// Runs the grasp's primitive. On failure the arm has let go of the object, retreated to the
+/// pre-grasp and moved back to where it started (raised above the table), or stopped where
+/// it could not move, and the error says why.
 pub async fn execute(
     motion: &ArmMotion,
     grasp: &Grasp,
@@ -124,31 +129,40 @@ pub async fn execute(
         finger_length_m: geometry.gripper.finger_length_m,
         height_m: geometry.gripper.height_m,
     };
-    approach(motion, grasp, support_height_m, tips).await?;
+    if let Err(e) = approach(motion, grasp, support_height_m, tips).await {
+        return Err(move_back_after(motion, ready, e).await);
+    }
 
     let (width_m, holding) = motion.close().await?;
     if !holding {
         motion.open(geometry.gripper.max_opening_m).await?;
         retreat(motion, grasp).await?;
-        return Err(SkillError::Task(format!(
+        let e = SkillError::Task(format!(
             "the gripper closed to {width_m:.3} m without holding the object"
-        )));
+        ));
+        return Err(move_back_after(motion, ready, e).await);
     }
     let here = motion.pose().await?;
     let grip_height_m = here.position[2] - support_height_m;
-    let lifted = shifted(&here, [0.0, 0.0, LIFT_M]);
-    motion
+    let lifted = lift_pose(&here);
+    if let Err(e) = motion
         .line_to(
             lifted,
             APPROACH_SPEED_MPS,
             OrientationChange::AtStart,
             "lift the object",
         )
-        .await?;
+        .await
+    {
+        // Put it back down where it is and leave it.
+        motion.open(geometry.gripper.max_opening_m).await?;
+        retreat(motion, grasp).await?;
+        return Err(move_back_after(motion, ready, e).await);
+    }
     if !motion.holding().await? {
-        return Err(SkillError::Task(
-            "the object slipped out of the gripper while lifting".into(),
-        ));
+        retreat(motion, grasp).await?;
+        let e = SkillError::Task("the object slipped out of the gripper while lifting".into());
+        return Err(move_back_after(motion, ready, e).await);
     }
     let back = shifted(&grasp.pregrasp_pose, [0.0, 0.0, LIFT_M]);
     motion
@@ -374,6 +388,44 @@ async fn approach(
             step: "approach the object".into(),
             outcome,
         }),
+    }
+}
+
+/// The pose the gripper lifts a grasped object to from `here`: `LIFT_M` up and `LIFT_BACK_M`
+/// back against the grasp direction. A neighbour touching the object lies on its far side or
+/// beside it: where it stood nearer to the robot, in the open gripper's path, its points
+/// would have refused the grasp, but behind the object the object hides them. A straight lift
+/// with the arm's error drifting into it by a few millimetres would rub it (a collision);
+/// backing off while rising moves away from it, along the path the gripper came in.
+fn lift_pose(here: &Pose) -> Pose {
+    let x = here.to_isometry().rotation * nalgebra::Vector3::x();
+    let horizontal = x.x.hypot(x.y);
+    let (bx, by) = if horizontal > 1e-6 {
+        (
+            -LIFT_BACK_M * x.x / horizontal,
+            -LIFT_BACK_M * x.y / horizontal,
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    shifted(here, [bx, by, LIFT_M])
+}
+
+/// After a failed grasp, the arm back from the pre-grasp to where the grasp started (raised
+/// above the table): the next step may drive the base, and an arm left out over the table
+/// would sweep the objects on it. Returns `error`, with the failure to move back added.
+async fn move_back_after(motion: &ArmMotion, start: Pose, error: SkillError) -> SkillError {
+    match motion
+        .line_to(
+            start,
+            TRANSFER_SPEED_MPS,
+            OrientationChange::AtEnd,
+            "move back after the failed grasp",
+        )
+        .await
+    {
+        Ok(_) => error,
+        Err(e) => SkillError::Task(format!("{error}; then: {e}")),
     }
 }
 

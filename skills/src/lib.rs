@@ -39,6 +39,7 @@ mod people;
 mod robot_clock;
 mod scene;
 mod selection;
+mod stacking;
 mod table_edge;
 mod values;
 

@@ -2,6 +2,7 @@
 
 use interfaces::PerceivedObject;
 
+use crate::stacking::stands_on;
 use crate::values::Preference;
 
 /// What `SelectObject` looks for.
@@ -51,7 +52,8 @@ pub(crate) fn describe(o: &PerceivedObject) -> String {
     )
 }
 
-/// True when `o`'s centre lies inside the footprint of a larger object of `objects`.
+/// True when `o`'s centre lies inside the footprint of a larger object of `objects` and `o`
+/// does not stand on its top (a box on a flat box is not inside it).
 fn contained(o: &PerceivedObject, objects: &[PerceivedObject]) -> bool {
     let size = |x: &PerceivedObject| x.extents_m[0] * x.extents_m[1];
     objects.iter().any(|c| {
@@ -65,6 +67,7 @@ fn contained(o: &PerceivedObject, objects: &[PerceivedObject]) -> bool {
         let [a0, a1] = c.axes;
         (dx * a0[0] + dy * a0[1]).abs() <= c.extents_m[0] / 2.0
             && (dx * a1[0] + dy * a1[1]).abs() <= c.extents_m[1] / 2.0
+            && !stands_on(o, c)
     })
 }
 
