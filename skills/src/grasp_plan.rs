@@ -15,7 +15,8 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
         NodeModel::action("PlanGrasp")
             .describe(
                 "Plan a feasible, collision-free grasp on the object; the other objects and \
-                 points above the plane are obstacles.",
+                 points above the plane are obstacles (for an object standing on another: \
+                 planned from that one's top face, the points above it obstacles).",
             )
             .input::<Scene>("scene", "the perceived scene")
             .input::<Object>("object", "the object to grasp")

@@ -10,6 +10,7 @@ use crate::grasp_log::{GraspAttempt, GraspLog};
 use crate::grasp_primitives;
 use crate::motion::{APPROACH_SPEED_MPS, ArmMotion, TRANSFER_SPEED_MPS, shifted};
 use crate::navigation::{move_home, stop_after_halt, stop_on_halt};
+use crate::stacking::standing_on;
 use crate::values::{ArmChoice, Held, Object, PlannedGrasp, Scene};
 
 /// Height of a held object's bottom above the surface when it is released, metres.
@@ -37,7 +38,13 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
             .input::<PlannedGrasp>("grasp", "the planned grasp")
             .input::<Object>("object", "the object being grasped")
             .input::<f64>("surface_height_m", "height of the surface it stands on")
-            .output::<Held>("held", "what the arm now holds"),
+            .input_optional::<Scene>(
+                "scene",
+                "the scene the object was perceived in: an object standing on another is \
+                 grasped and held from that one's top face",
+            )
+            .output::<Held>("held", "what the arm now holds")
+            .output::<String>("arm", "the arm that holds it (the grasp's)"),
         execute_grasp,
     )?;
     registry.register_async(
@@ -98,7 +105,13 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
 async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     let PlannedGrasp(grasp) = ctx.input("grasp")?;
     let Object(object) = ctx.input("object")?;
-    let surface_height_m: f64 = ctx.input("surface_height_m")?;
+    let mut surface_height_m: f64 = ctx.input("surface_height_m")?;
+    if ctx.has_input("scene") {
+        let Scene(scene) = ctx.input("scene")?;
+        if let Some((_, face_z)) = standing_on(&object, &scene.objects) {
+            surface_height_m = face_z;
+        }
+    }
     let link = ctx.resource::<crate::RobotLink>()?.clone();
     log_halted_attempt(&ctx, &link, &grasp, &object);
     let motion = ArmMotion::new(&link, grasp.arm);
@@ -106,6 +119,7 @@ async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     log_attempt(&ctx, &link, &grasp, &object, &outcome, false).await;
     let done = outcome?;
     ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
+    ctx.output("arm", grasp.arm.as_str().to_owned())?;
     Ok(())
 }
 

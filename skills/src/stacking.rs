@@ -16,8 +16,9 @@ const BESIDE_M: f64 = 0.03;
 /// metres (the depth noise at a metre and a half is a few millimetres).
 const FACE_BAND_M: f64 = 0.012;
 /// Fraction of the other's points beside the object that must lie in the band: a top face,
-/// not the walls of a container.
-const MIN_FACE_FRACTION: f64 = 0.6;
+/// not the floor of a container (its side faces, and a neighbour perceived as one with it,
+/// may take the rest).
+const MIN_FACE_FRACTION: f64 = 0.3;
 /// Fewest points of the face beside the object.
 const MIN_FACE_POINTS: usize = 20;
 /// Quantile of the object's point heights taken as its bottom (a few stray low points at its

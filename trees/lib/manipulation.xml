@@ -14,19 +14,19 @@
         <Fallback>
           <Sequence name="grasp">
             <PlanGrasp scene="{scene}" object="{object}" kind="{kind}" arm="{arm}" grasp="{grasp}"/>
-            <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
+            <ExecuteGrasp grasp="{grasp}" object="{object}" scene="{scene}" surface_height_m="{surface_height_m}" held="{held}" arm="{arm}"/>
           </Sequence>
           <Sequence name="grasp from the top instead">
             <PerceiveScene scene="{scene}" surface_height_m="{surface_height_m}" support_min_m="{support_min_m}" support_max_m="{support_max_m}"/>
             <SelectObject scene="{scene}" colour="{colour}" prefer="{prefer}" max_extent_m="{max_extent_m}" object="{object}"/>
             <PlanGrasp scene="{scene}" object="{object}" kind="top" arm="{arm}" grasp="{grasp}"/>
-            <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
+            <ExecuteGrasp grasp="{grasp}" object="{object}" scene="{scene}" surface_height_m="{surface_height_m}" held="{held}" arm="{arm}"/>
           </Sequence>
           <Sequence name="grasp from the side instead">
             <PerceiveScene scene="{scene}" surface_height_m="{surface_height_m}" support_min_m="{support_min_m}" support_max_m="{support_max_m}"/>
             <SelectObject scene="{scene}" colour="{colour}" prefer="{prefer}" max_extent_m="{max_extent_m}" object="{object}"/>
             <PlanGrasp scene="{scene}" object="{object}" kind="side" arm="{arm_choice}" grasp="{grasp}"/>
-            <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
+            <ExecuteGrasp grasp="{grasp}" object="{object}" scene="{scene}" surface_height_m="{surface_height_m}" held="{held}" arm="{arm}"/>
           </Sequence>
           <Sequence name="grasp with the other arm">
             <ScriptCondition name="any arm may grasp" code="arm_choice == 'auto'"/>
@@ -37,7 +37,7 @@
             </IfThenElse>
             <AlignToObject object="{object}" scene="{scene}" arm="{other_arm}" chosen_arm="{arm}"/>
             <PlanGrasp scene="{scene}" object="{object}" kind="{kind}" arm="{arm}" grasp="{grasp}"/>
-            <ExecuteGrasp grasp="{grasp}" object="{object}" surface_height_m="{surface_height_m}" held="{held}"/>
+            <ExecuteGrasp grasp="{grasp}" object="{object}" scene="{scene}" surface_height_m="{surface_height_m}" held="{held}" arm="{arm}"/>
           </Sequence>
         </Fallback>
       </Sequence>
