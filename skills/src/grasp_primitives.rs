@@ -462,6 +462,22 @@ mod tests {
         assert_eq!(tip_threshold_m(&side, 0.75, 0.08), TIP_CONTACT_M);
     }
 
+    #[test]
+    fn the_lift_rises_and_backs_off_against_the_grasp_direction() {
+        for (pitch, yaw) in [(0.0, 0.5), (std::f64::consts::FRAC_PI_4, -1.2)] {
+            let here = Pose::from_xyz_rpy([0.5, -0.1, 0.8], 0.0, pitch, yaw);
+            let lifted = lift_pose(&here);
+            let d: Vec<f64> = (0..3)
+                .map(|k| lifted.position[k] - here.position[k])
+                .collect();
+            assert!((d[2] - LIFT_M).abs() < 1e-12, "{d:?}");
+            let (s, c) = f64::sin_cos(yaw);
+            assert!((d[0] + LIFT_BACK_M * c).abs() < 1e-9, "{d:?}");
+            assert!((d[1] + LIFT_BACK_M * s).abs() < 1e-9, "{d:?}");
+            assert_eq!(lifted.orientation, here.orientation);
+        }
+    }
+
     /// A reach that never ends a descent.
     const FAR: Reach = Reach {
         shoulder_m: [0.0, -0.2, 1.0],

@@ -151,7 +151,7 @@ mod tests {
     fn a_box_on_a_flat_box_stands_on_its_top_face() {
         // The flat box's top face without the part the small box covers.
         let mut flat = box_object(0, [0.8, 0.0], [0.09, 0.12, 0.06], 0.75);
-        let covered = |p: &[f32; 3]| p[0].abs_diff(0.8) < 0.025 && p[1].abs() < 0.03;
+        let covered = |p: &[f32; 3]| (p[0] - 0.8).abs() < 0.025 && p[1].abs() < 0.03;
         let pts: Vec<[f32; 3]> = flat
             .points
             .to_points()
