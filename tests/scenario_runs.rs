@@ -103,11 +103,10 @@ fn breakfast_succeeds_on_at_least_9_of_10_seeds() {
 }
 
 /// The cluttered table, its layout drawn per seed: 20 seeds spread over 40–990 (the README's
-/// trials use 1000–1099). Measured 5 of 20 here and 43 of 100 on 1000–1099: the floor guards
-/// what works until the planner and perception clear more of the clutter (README).
+/// trials use 1000–1099). Measured 16 of 20 here and 89 of 100 on 1000–1099 (README).
 #[test]
-fn clear_the_table_succeeds_on_at_least_4_of_20_spread_seeds() {
-    assert_seeds("clear_the_table", (40..=990).step_by(50), 4);
+fn clear_the_table_succeeds_on_at_least_15_of_20_spread_seeds() {
+    assert_seeds("clear_the_table", (40..=990).step_by(50), 15);
 }
 
 #[test]
