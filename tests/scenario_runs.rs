@@ -172,8 +172,8 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
 /// thin objects (the pen, 12 mm across, the chewing gums, the tissues) descend until the
 /// averaged finger-tip IR reading sees the table, so a hand a few millimetres low or high
 /// neither touches the table nor closes above the object's widest part. The cup (with its
-/// handle) and the banana (curved) are meshes of convex parts. The scenario's seed holds 76 of 80 at
-/// the first attempt and 78 after retries (seeds 1–5: 72–76 and 76–78); the misses are mostly
+/// handle) and the banana (curved) are meshes of convex parts. The scenario's seed holds 75 of 80 at
+/// the first attempt and 77 after retries (seeds 1–5: 71–76 and 76–78); the misses are mostly
 /// the curved banana's top grasps.
 #[test]
 fn table_ii_with_the_full_system_holds_at_least_76_of_80_grasps() {
