@@ -55,7 +55,10 @@ fn check_takes_a_scenario_for_its_tree() {
     let out = mantis(&["check", &scenario]);
     let text = stdout(&out);
     assert!(out.status.success(), "{text}");
-    assert!(text.contains("breakfast.toml: scenario ok: tree"), "{text}");
+    assert!(
+        text.contains("breakfast.toml: scenario ok (its world builds): tree"),
+        "{text}"
+    );
     assert!(text.contains("breakfast.xml: ok:"), "{text}");
     let good = std::fs::read_to_string(root.join("scenarios/breakfast.toml")).unwrap();
     let bad = good.replacen("time_limit_s = ", "time_limit_s = -", 1);
@@ -69,6 +72,25 @@ fn check_takes_a_scenario_for_its_tree() {
     assert!(text.contains("the scenario is invalid"), "{text}");
     assert!(!text.contains("not well-formed"), "{text}");
     std::fs::remove_file(&path).unwrap();
+    // A scenario whose world cannot be built (two objects in one spot) is a problem too, in a
+    // file named in capitals.
+    let table = std::fs::read_to_string(root.join("scenarios/pick_and_place.toml"))
+        .unwrap()
+        .replace(
+            "tree = \"../trees/",
+            &format!("tree = \"{}/trees/", root.display()),
+        );
+    let crowded = format!(
+        "{table}\n[[object]]\nname = \"twin\"\nlabel = \"box\"\nshape = {{ box = {{ size_m = [0.4, 0.4, 0.1] }} }}\nmass_kg = 0.1\ncolour = [1, 2, 3]\non = \"table\"\nplacement = {{ fixed = {{ x_m = 1.05, y_m = 0.0 }} }}\n"
+    );
+    let path = temp_file("crowded.TOML");
+    std::fs::write(&path, crowded).unwrap();
+    let out = mantis(&["check", &path.display().to_string()]);
+    let text = stdout(&out);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(text.contains("twin"), "{text}");
+    assert!(text.contains("the scenario is invalid"), "{text}");
 }
 
 #[test]

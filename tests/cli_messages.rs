@@ -90,7 +90,10 @@ fn a_trials_scenario_is_served_one_trial_at_a_time() {
     let out = mantis(&["sim", table_two, "--trial", "23", "--snapshot", &snapshot]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
-    assert!(stderr.contains("trial 23: banana at 20.0°"), "{stderr}");
+    assert!(
+        stderr.contains("trial 23: banana at 20.0°, seed 4013 = 2011 (--seed) + 2002"),
+        "{stderr}"
+    );
     let truth: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("ground_truth.json")).unwrap()).unwrap();
     let objects: Vec<&str> = truth["bodies"]

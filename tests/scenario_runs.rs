@@ -173,7 +173,7 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
 /// averaged finger-tip IR reading sees the table, so a hand a few millimetres low or high
 /// neither touches the table nor closes above the object's widest part. The cup (with its
 /// handle) and the banana (curved) are meshes of convex parts. The scenario's seed holds 78 of 80 at
-/// the first attempt and 79 after retries (seeds 1–5: 75–79 and 80); the misses are the cup's
+/// the first attempt and 79 after retries (seeds 1–5: 74–79 and 79–80); the misses are the cup's
 /// side grasps at 70–80° and the banana's top grasps where a pad touches a strip too thin.
 #[test]
 fn table_ii_with_the_full_system_holds_at_least_78_of_80_grasps() {

@@ -694,6 +694,95 @@ mod tests {
     use crate::cloud::DepthRange;
     use interfaces::Intrinsics;
 
+    /// The padded integral rows give every pixel, the image's border ones too, the normal of
+    /// its window clamped to the image: compared, bit for bit, with the window sums taken
+    /// pixel by pixel, for every radius, images narrower than a window and one-row images,
+    /// on a gently sloped surface (no depth edges) with holes.
+    #[test]
+    fn every_pixel_gets_the_normal_of_its_window_clamped_to_the_image() {
+        let mut state = 12345u32;
+        let mut hole = || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            state >> 28 == 0
+        };
+        let mut with_normal = 0;
+        for (width, height) in [(1, 1), (3, 2), (7, 5), (17, 9), (40, 12), (5, 40)] {
+            let n = width * height;
+            let (mut x, mut y, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            for i in 0..n {
+                let (r, c) = ((i / width) as f32, (i % width) as f32);
+                let depth = 1.0 + 0.001 * c + 0.002 * r;
+                let hole = hole();
+                x[i] = if hole {
+                    f32::NAN
+                } else {
+                    (c - 10.0) * 0.004 * depth
+                };
+                y[i] = if hole {
+                    f32::NAN
+                } else {
+                    (r - 6.0) * 0.004 * depth
+                };
+                z[i] = if hole { f32::NAN } else { depth };
+            }
+            let cloud = OrganizedCloud::from_xyz(width, height, x, y, z).unwrap();
+            for radius in 1..=MAX_RADIUS {
+                let params = NormalParams {
+                    radius_px: radius,
+                    ..NormalParams::for_width(width)
+                };
+                let mut normals = Normals::default();
+                IntegralNormals::new().estimate(&cloud, &params, &mut normals);
+                let side = (2 * radius + 1) as f32;
+                let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
+                let to_units = 1.0 / UNIT_M;
+                // [x, y, z, count] summed over rows `rows` and columns `cols`.
+                let sum = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| {
+                    let mut s = [0i32; 4];
+                    for r in rows {
+                        for c in cols.clone() {
+                            let Some(p) = cloud.point(r * width + c) else {
+                                continue;
+                            };
+                            for k in 0..3 {
+                                s[k] = s[k].wrapping_add(to_fixed(p[k] * to_units));
+                            }
+                            s[3] += 1;
+                        }
+                    }
+                    s
+                };
+                for r in 0..height {
+                    for c in 0..width {
+                        let (top, bottom) =
+                            (r.saturating_sub(radius), (r + radius + 1).min(height));
+                        let (l, rr) = (c.saturating_sub(radius), (c + radius + 1).min(width));
+                        let quads = [
+                            sum(top..bottom, l..c),
+                            sum(top..bottom, c + 1..rr),
+                            sum(top..r, l..rr),
+                            sum(r + 1..bottom, l..rr),
+                        ];
+                        let halves = [0, 1, 2, 3].map(|ch| quads.map(|q| q[ch] as f32));
+                        let full = sum(top..bottom, l..rr)[3] as f32;
+                        let i = r * width + c;
+                        let centre = [cloud.x()[i], cloud.y()[i], cloud.z()[i]];
+                        let want = normal_kernel(halves, centre, full >= min_valid);
+                        let got = [normals.nx()[i], normals.ny()[i], normals.nz()[i]];
+                        with_normal += usize::from(!got[0].is_nan());
+                        assert_eq!(
+                            got.map(f32::to_bits),
+                            want.map(f32::to_bits),
+                            "{width}x{height}, radius {radius}, pixel ({r}, {c}): {got:?} {want:?}"
+                        );
+                    }
+                }
+            }
+        }
+        // Not only holes and windows too empty: most small windows hold a normal.
+        assert!(with_normal > 2000, "{with_normal} pixels with a normal");
+    }
+
     #[test]
     fn farthest_ignores_holes_and_reads_the_remainder() {
         let mut zs = vec![f32::NAN; 19];

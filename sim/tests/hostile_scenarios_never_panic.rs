@@ -186,5 +186,8 @@ fn devices_and_trial_bombs_are_refused() {
     let e = Scenario::parse(&text.replace(&line, "per_object = 4000000000"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("at most 10000 trials"), "{e}");
+    assert!(
+        e.contains("trials.per_object") && e.contains("1 to 1000"),
+        "{e}"
+    );
 }

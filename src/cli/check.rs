@@ -40,14 +40,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut failed = false;
     let mut trees = Vec::with_capacity(args.trees.len());
     for path in &args.trees {
-        if path.extension().is_none_or(|e| e != "toml") {
+        if path
+            .extension()
+            .is_none_or(|e| !e.eq_ignore_ascii_case("toml"))
+        {
             trees.push(path.clone());
             continue;
         }
-        match sim::Scenario::load(path) {
+        match sim::Scenario::load(path)
+            .map_err(|e| e.to_string())
+            .and_then(|s| {
+                scenario_worlds_build(&s)?;
+                Ok(s)
+            }) {
             Ok(scenario) => {
                 let tree = scenario.tree_path();
-                println!("{}: scenario ok: tree {}", path.display(), tree.display());
+                println!(
+                    "{}: scenario ok (its world builds): tree {}",
+                    path.display(),
+                    tree.display()
+                );
                 trees.push(tree);
             }
             Err(e) => {
@@ -97,6 +109,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// Builds the scenario's world with its own seed, or each trial's of a `[trials]` table:
+/// placements that find no room, bodies that overlap or rest on nothing are errors too.
+fn scenario_worlds_build(scenario: &sim::Scenario) -> Result<(), String> {
+    let seed = scenario.file.scenario.seed;
+    let name = scenario.path.display();
+    let trials = scenario.trials();
+    if trials.is_empty() {
+        return sim::Simulation::new(scenario, seed)
+            .map(drop)
+            .map_err(|e| format!("{name}: with its seed {seed}: {e}"));
+    }
+    for (n, t) in trials.iter().enumerate() {
+        sim::Simulation::new(&t.scenario, seed.wrapping_add(t.seed_offset)).map_err(|e| {
+            format!(
+                "{name}: trial {} ({} at {:.1}°): {e}",
+                n + 1,
+                t.object,
+                t.yaw_deg
+            )
+        })?;
+    }
+    Ok(())
 }
 
 /// The registry to check with: the built-ins and skills, and the remote leaves when some tree

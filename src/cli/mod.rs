@@ -145,7 +145,7 @@ pub(crate) fn chosen_trial(
     let trials = scenario.trials();
     match trial {
         None if required && !trials.is_empty() => Err(bad(format!(
-            "the scenario has [trials], {} worlds of one object each; give --trial N (1 to {}) to pick one (`mantis run` lists them in order)",
+            "the scenario has [trials], {} worlds of one object each; give --trial N (1 to {}) to pick one (`mantis run` numbers them)",
             trials.len(),
             trials.len()
         ))),
@@ -156,10 +156,11 @@ pub(crate) fn chosen_trial(
         Some(n) => match n.checked_sub(1).and_then(|i| trials.into_iter().nth(i)) {
             Some(t) => {
                 eprintln!(
-                    "trial {n}: {} at {:.1}° (seed {})",
+                    "trial {n}: {} at {:.1}°, seed {} = {seed} (--seed) + {} (the trial's)",
                     t.object,
                     t.yaw_deg,
-                    seed.wrapping_add(t.seed_offset)
+                    seed.wrapping_add(t.seed_offset),
+                    t.seed_offset
                 );
                 Ok(Some((t.scenario, seed.wrapping_add(t.seed_offset))))
             }

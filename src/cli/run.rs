@@ -185,7 +185,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.record {
         if scenario.file.trials.is_some() {
             eprintln!(
-                "error: --record records one run; {} has [trials] (one run per trial)",
+                "error: --record records one run; {} has [trials] (one run per trial): pick one with --trial N",
                 args.scenario.display()
             );
             return Ok(ExitCode::from(2));
@@ -200,7 +200,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     if args.groot2.groot2.is_some() && scenario.file.trials.is_some() {
         eprintln!(
-            "error: --groot2 serves one run; {} has [trials] (one run per trial)",
+            "error: --groot2 serves one run; {} has [trials] (one run per trial): pick one with --trial N",
             args.scenario.display()
         );
         return Ok(ExitCode::from(2));
@@ -295,7 +295,8 @@ fn run_trials(
         };
         let verdict = if result.success { "held" } else { "FAILED" };
         eprintln!(
-            "{object:<14} {:>5.1}°  {:<5} {verdict}  ({:.1} s simulated, {:.2} s wall)",
+            "#{:<3} {object:<14} {:>5.1}°  {:<5} {verdict}  ({:.1} s simulated, {:.2} s wall)",
+            done.len() + 1,
             result.yaw_deg,
             result.kind.map_or("-", |k| k.as_str()),
             report.sim_time_s,

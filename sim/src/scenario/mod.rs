@@ -285,8 +285,9 @@ pub struct Trial {
     pub index: u32,
     /// The object's yaw, degrees.
     pub yaw_deg: f64,
-    /// What the trial adds to the run's seed (1000 × the object's place in the list + the
-    /// trial's index), so each trial draws its own noise and every run of it the same.
+    /// What the trial adds to the run's seed: 1000 × the object's place in the list plus the
+    /// trial's index, both from 0 (at most 1000 trials per object), so each trial draws its
+    /// own noise and every run of it the same.
     pub seed_offset: u64,
     /// The world of the trial: that object alone (with what it stands on or beside).
     pub scenario: Scenario,
@@ -321,10 +322,18 @@ fn line_of_indexed_field(text: &str, field: &str) -> Option<usize> {
     let index: usize = index.parse().ok()?;
     let header = format!("[[{table}]]");
     let lines: Vec<&str> = text.lines().collect();
+    // A header may carry a comment and spaces inside its brackets (`[[ score ]]  # …`).
+    let is_header = |l: &str| {
+        let code = l.split('#').next().unwrap_or("");
+        code.chars()
+            .filter(|c| !c.is_whitespace())
+            .collect::<String>()
+            == header
+    };
     let at = lines
         .iter()
         .enumerate()
-        .filter(|(_, l)| l.trim() == header)
+        .filter(|(_, l)| is_header(l))
         .nth(index)?
         .0;
     let key = rest
@@ -387,6 +396,9 @@ mod tests {
         );
         assert_eq!(line_of_indexed_field(text, "score[2]"), None);
         assert_eq!(line_of_indexed_field(text, "sim.camera"), None);
+        let text = "[[ score ]]  # first\ntask = \"a\"\n[[score]] # second\nif_answer = 1\n";
+        assert_eq!(line_of_indexed_field(text, "score[1].if_answer"), Some(4));
+        assert_eq!(line_of_indexed_field(text, "score[0].task"), Some(2));
     }
 
     /// A trial keeps what its object stands on or is placed beside, and nothing else.

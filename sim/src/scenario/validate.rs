@@ -70,6 +70,10 @@ fn in_range(entry: Option<&str>, field: String, v: f64, lo: f64, hi: f64) -> Che
 /// The most trials a `[trials]` table may ask for (objects × per_object).
 pub const MAX_TRIALS: usize = 10_000;
 
+/// The most trials per object: trial k of the i-th object runs with the seed + 1000 i + k, so
+/// more would give two trials one seed.
+pub const MAX_TRIALS_PER_OBJECT: u32 = 1000;
+
 /// Checks every value and reference of the file: the first bad value of each part (the
 /// header, each room, piece of furniture, container and object, the people, the operator, the
 /// score, the trials), in that order; empty when the file is good.
@@ -144,8 +148,13 @@ fn check_trials(f: &ScenarioFile) -> Check {
             ));
         }
     }
-    if t.per_object == 0 {
-        return Err(fail(None, "trials.per_object".into(), 0, "at least 1"));
+    if !(1..=MAX_TRIALS_PER_OBJECT).contains(&t.per_object) {
+        return Err(fail(
+            None,
+            "trials.per_object".into(),
+            t.per_object,
+            &format!("1 to {MAX_TRIALS_PER_OBJECT} (each trial's seed adds 1000 per object)"),
+        ));
     }
     for k in 0..2 {
         finite(None, format!("trials.yaw_deg[{k}]"), t.yaw_deg[k])?;
