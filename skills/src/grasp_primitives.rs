@@ -129,18 +129,21 @@ pub async fn execute(
         finger_length_m: geometry.gripper.finger_length_m,
         height_m: geometry.gripper.height_m,
     };
+    let open_m = geometry.gripper.max_opening_m;
     if let Err(e) = approach(motion, grasp, support_height_m, tips).await {
-        return Err(move_back_after(motion, ready, e).await);
+        return Err(recover(motion, ready, e, &[]).await);
     }
 
     let (width_m, holding) = motion.close().await?;
     if !holding {
-        motion.open(geometry.gripper.max_opening_m).await?;
-        retreat(motion, grasp).await?;
         let e = SkillError::Task(format!(
             "the gripper closed to {width_m:.3} m without holding the object"
         ));
-        return Err(move_back_after(motion, ready, e).await);
+        let steps = [
+            Recovery::Open(open_m),
+            Recovery::LineTo(grasp.pregrasp_pose),
+        ];
+        return Err(recover(motion, ready, e, &steps).await);
     }
     let here = motion.pose().await?;
     let grip_height_m = here.position[2] - support_height_m;
@@ -154,17 +157,21 @@ pub async fn execute(
         )
         .await
     {
-        // Put it back down where it is and leave it.
-        motion.open(geometry.gripper.max_opening_m).await?;
-        retreat(motion, grasp).await?;
-        return Err(move_back_after(motion, ready, e).await);
-    }
-    if !motion.holding().await? {
-        retreat(motion, grasp).await?;
-        let e = SkillError::Task("the object slipped out of the gripper while lifting".into());
-        return Err(move_back_after(motion, ready, e).await);
+        // Put it back down where it was grasped and leave it.
+        let steps = [
+            Recovery::LineTo(here),
+            Recovery::Open(open_m),
+            Recovery::LineTo(grasp.pregrasp_pose),
+        ];
+        return Err(recover(motion, ready, e, &steps).await);
     }
     let back = shifted(&grasp.pregrasp_pose, [0.0, 0.0, LIFT_M]);
+    if !motion.holding().await? {
+        // Open, and back out at the lifted height, above where the object fell.
+        let e = SkillError::Task("the object slipped out of the gripper while lifting".into());
+        let steps = [Recovery::Open(open_m), Recovery::LineTo(back)];
+        return Err(recover(motion, ready, e, &steps).await);
+    }
     motion
         .line_to(
             back,
@@ -411,10 +418,66 @@ fn lift_pose(here: &Pose) -> Pose {
     shifted(here, [bx, by, LIFT_M])
 }
 
-/// After a failed grasp, the arm back from the pre-grasp to where the grasp started (raised
-/// above the table): the next step may drive the base, and an arm left out over the table
-/// would sweep the objects on it. Returns `error`, with the failure to move back added.
-async fn move_back_after(motion: &ArmMotion, start: Pose, error: SkillError) -> SkillError {
+/// Back along the grasp direction to the pre-grasp.
+async fn retreat(motion: &ArmMotion, grasp: &Grasp) -> Result<(), SkillError> {
+    motion
+        .line_to(
+            grasp.pregrasp_pose,
+            APPROACH_SPEED_MPS,
+            OrientationChange::AtStart,
+            "retreat to the pre-grasp",
+        )
+        .await
+        .map(|_| ())
+}
+
+/// One step of the way out of a failed grasp.
+#[derive(Debug, Clone, Copy)]
+enum Recovery {
+    /// Open the gripper this wide, metres.
+    Open(f64),
+    /// A straight line at the approach speed to this pose.
+    LineTo(Pose),
+}
+
+/// After a failed grasp `error`: the `steps` (let go, back out), then the arm back to where the
+/// grasp started (raised above the table): the next step may drive the base, and an arm left
+/// out over the table would sweep the objects on it. Nothing moves when the robot stopped the
+/// failed motion itself (`cmd/stop`, a newer command, its watchdog): what stopped it wants the
+/// arm still. Returns `error`, with a step that failed added (the steps after it are not
+/// tried).
+async fn recover(
+    motion: &ArmMotion,
+    start: Pose,
+    error: SkillError,
+    steps: &[Recovery],
+) -> SkillError {
+    if matches!(
+        error,
+        SkillError::Robot {
+            outcome: interfaces::CommandOutcome::Stopped { .. },
+            ..
+        }
+    ) {
+        return error;
+    }
+    for step in steps {
+        let done = match *step {
+            Recovery::Open(width_m) => motion.open(width_m).await,
+            Recovery::LineTo(pose) => motion
+                .line_to(
+                    pose,
+                    APPROACH_SPEED_MPS,
+                    OrientationChange::AtStart,
+                    "back out of the failed grasp",
+                )
+                .await
+                .map(|_| ()),
+        };
+        if let Err(e) = done {
+            return SkillError::Task(format!("{error}; then: {e}"));
+        }
+    }
     match motion
         .line_to(
             start,
@@ -427,19 +490,6 @@ async fn move_back_after(motion: &ArmMotion, start: Pose, error: SkillError) -> 
         Ok(_) => error,
         Err(e) => SkillError::Task(format!("{error}; then: {e}")),
     }
-}
-
-/// Back along the grasp direction to the pre-grasp.
-async fn retreat(motion: &ArmMotion, grasp: &Grasp) -> Result<(), SkillError> {
-    motion
-        .line_to(
-            grasp.pregrasp_pose,
-            APPROACH_SPEED_MPS,
-            OrientationChange::AtStart,
-            "retreat to the pre-grasp",
-        )
-        .await
-        .map(|_| ())
 }
 
 #[cfg(test)]

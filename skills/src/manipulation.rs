@@ -33,11 +33,17 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
             .describe(
                 "Run the side- or top-grasp primitive of a planned grasp: open, pre-grasp, \
                  guarded approach (abort and retreat on premature IR contact), close, check, \
-                 lift, move back.",
+                 lift (backing off 2 cm from what lies behind the object), move back. A \
+                 failed grasp lets go, backs out and moves the arm back, unless the robot \
+                 stopped it (cmd/stop, its watchdog): then nothing more moves.",
             )
             .input::<PlannedGrasp>("grasp", "the planned grasp")
             .input::<Object>("object", "the object being grasped")
-            .input::<f64>("surface_height_m", "height of the surface it stands on")
+            .input::<f64>(
+                "surface_height_m",
+                "height of the surface it stands on (an object standing on another: that one's \
+                 top face, found in `scene`, instead)",
+            )
             .input_optional::<Scene>(
                 "scene",
                 "the scene the object was perceived in: an object standing on another is \

@@ -65,6 +65,19 @@ fn face_beside(o: &PerceivedObject, c: &PerceivedObject, bottom_z: f64) -> Optio
     if (top_z - bottom_z).abs() > 2.0 * FACE_BAND_M {
         return None;
     }
+    // Only over `c`: its centre inside `c`'s footprint. An object hidden behind a lower one
+    // shows its lowest points at that one's top edge, and a flat neighbour (a plate, a tray)
+    // has its top at the height of another object's bottom, but neither holds it up.
+    let [c0, c1] = c.axes;
+    let (ex, ey) = (
+        o.box_center_m[0] - c.box_center_m[0],
+        o.box_center_m[1] - c.box_center_m[1],
+    );
+    if (ex * c0[0] + ey * c0[1]).abs() > 0.5 * c.extents_m[0]
+        || (ex * c1[0] + ey * c1[1]).abs() > 0.5 * c.extents_m[1]
+    {
+        return None;
+    }
     let [a0, a1] = o.axes;
     let (h0, h1) = (
         0.5 * o.extents_m[0] + BESIDE_M,
@@ -171,6 +184,25 @@ mod tests {
             standing_on(&objects[2], &objects).is_none(),
             "the cup beside the flat box stands on the table"
         );
+    }
+
+    /// A box hidden behind a lower box, seen only above that one's top edge, and a box beside
+    /// a flat tray whose top is at the box's bottom: neither stands on the lower one.
+    #[test]
+    fn an_object_behind_or_beside_a_lower_one_does_not_stand_on_it() {
+        let flat = box_object(0, [0.8, 0.0], [0.09, 0.12, 0.06], 0.75);
+        // Behind the flat box (towards +x), its visible part starting at the flat box's top.
+        let behind = box_object(1, [0.88, 0.0], [0.07, 0.07, 0.04], 0.81);
+        let objects = vec![flat, behind];
+        assert!(standing_on(&objects[1], &objects).is_none());
+        let tray = box_object(0, [0.8, 0.0], [0.2, 0.2, 0.015], 0.75);
+        let beside = box_object(1, [0.8, 0.135], [0.06, 0.06, 0.1], 0.765);
+        let objects = vec![tray, beside];
+        assert!(standing_on(&objects[1], &objects).is_none());
+        // Moved onto the tray, it stands on it.
+        let on = box_object(1, [0.8, 0.05], [0.06, 0.06, 0.1], 0.765);
+        let objects = vec![objects[0].clone(), on];
+        assert!(standing_on(&objects[1], &objects).is_some());
     }
 
     #[test]
