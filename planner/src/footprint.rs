@@ -42,7 +42,7 @@ const ELONGATED: f64 = 0.5;
 
 /// Hull area over bounding-box area below which a footprint does not fill its box (a circle
 /// fills π/4 ≈ 0.79 of its box, a rectangle all of it, a banana's crescent about ⅔).
-pub(crate) const BOX_FILL: f64 = 0.9;
+const BOX_FILL: f64 = 0.9;
 
 /// The second moment of the points near a spot along their main direction must be at least
 /// this many times the one across it for them to run along a local axis (an axis ratio of 2).

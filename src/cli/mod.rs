@@ -142,31 +142,30 @@ pub(crate) fn chosen_trial(
         eprintln!("error: {}: {message}", path.display());
         std::process::ExitCode::from(2)
     };
+    if trial.is_none() && !required {
+        return Ok(None);
+    }
     let trials = scenario.trials();
+    let count = trials.len();
     match trial {
-        None if required && !trials.is_empty() => Err(bad(format!(
-            "the scenario has [trials], {} worlds of one object each; give --trial N (1 to {}) to pick one (`mantis run` numbers them)",
-            trials.len(),
-            trials.len()
+        None if count > 0 => Err(bad(format!(
+            "the scenario has [trials], {count} worlds of one object each; give --trial N (1 to {count}) to pick one (`mantis run` numbers them)"
         ))),
         None => Ok(None),
-        Some(_) if trials.is_empty() => Err(bad(
+        Some(_) if count == 0 => Err(bad(
             "--trial picks a trial of a [trials] scenario; this one has no [trials] table".into(),
         )),
         Some(n) => match n.checked_sub(1).and_then(|i| trials.into_iter().nth(i)) {
             Some(t) => {
+                let trial_seed = seed.wrapping_add(t.seed_offset);
                 eprintln!(
-                    "trial {n}: {} at {:.1}°, seed {} = {seed} (--seed) + {} (the trial's)",
-                    t.object,
-                    t.yaw_deg,
-                    seed.wrapping_add(t.seed_offset),
-                    t.seed_offset
+                    "trial {n}: {} at {:.1}°, seed {trial_seed} = {seed} (--seed) + {} (the trial's)",
+                    t.object, t.yaw_deg, t.seed_offset
                 );
-                Ok(Some((t.scenario, seed.wrapping_add(t.seed_offset))))
+                Ok(Some((t.scenario, trial_seed)))
             }
             None => Err(bad(format!(
-                "--trial {n}: the scenario has trials 1 to {}",
-                scenario.trials().len()
+                "--trial {n}: the scenario has trials 1 to {count}"
             ))),
         },
     }

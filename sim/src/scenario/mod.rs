@@ -344,14 +344,22 @@ fn line_of_indexed_field(text: &str, field: &str) -> Option<usize> {
         .iter()
         .position(|l| l.trim_start().starts_with('['))
         .map_or(lines.len(), |i| at + 1 + i);
-    let key_line = key.and_then(|key| {
-        (at + 1..end).find(|&i| {
+    Some(
+        key.and_then(|key| key_in(&lines, at + 1..end, key))
+            .unwrap_or(at + 1),
+    )
+}
+
+/// The 1-based line of `key = …` among `lines[range]`.
+fn key_in(lines: &[&str], range: std::ops::Range<usize>, key: &str) -> Option<usize> {
+    range
+        .into_iter()
+        .find(|&i| {
             lines[i]
                 .split_once('=')
                 .is_some_and(|(k, _)| k.trim() == key)
         })
-    });
-    Some(key_line.unwrap_or(at) + 1)
+        .map(|i| i + 1)
 }
 
 /// The 1-based line of `key = …` in the table whose `name` is `name` (after the name or
@@ -360,7 +368,6 @@ fn line_of_key(text: &str, name: &str, key: &str) -> Option<usize> {
     let lines: Vec<&str> = text.lines().collect();
     let at = line_of_name(text, name)? - 1;
     let is_header = |l: &str| l.trim_start().starts_with('[');
-    let is_key = |l: &str| l.split_once('=').is_some_and(|(k, _)| k.trim() == key);
     let start = lines[..at]
         .iter()
         .rposition(|l| is_header(l))
@@ -369,7 +376,7 @@ fn line_of_key(text: &str, name: &str, key: &str) -> Option<usize> {
         .iter()
         .position(|l| is_header(l))
         .map_or(lines.len(), |i| at + i);
-    (start..end).find(|&i| is_key(lines[i])).map(|i| i + 1)
+    key_in(&lines, start..end, key)
 }
 
 #[cfg(test)]
