@@ -44,6 +44,7 @@ mod cloud;
 mod clustering;
 mod depth_noise;
 mod depth_png;
+mod grouping;
 mod lzf;
 mod message;
 mod normals;

@@ -14,6 +14,7 @@ use crate::base_frame::{BaseFrame, Orientation, UpEstimator};
 use crate::cloud::{CloudError, DepthRange, OrganizedCloud, RowMajor};
 use crate::clustering::EuclideanClusterer;
 use crate::depth_noise::DepthNoise;
+use crate::grouping::group_by_label;
 use crate::normals::{IntegralNormals, NormalParams, Normals};
 use crate::object::{SegmentedObject, describe};
 use crate::plane::{PlaneFinder, PlaneFit, PlaneParams, RegionOfInterest};
@@ -581,33 +582,6 @@ fn no_objects_note(above: usize, dropped: &[DroppedSegment]) -> String {
         }
     }
     note
-}
-
-/// Groups point indices by label (counting sort): label `c` owns
-/// `members[starts[c]..starts[c + 1]]`, in increasing index order.
-fn group_by_label(
-    labels: &[u32],
-    components: usize,
-    starts: &mut Vec<u32>,
-    members: &mut Vec<u32>,
-    cursor: &mut Vec<u32>,
-) {
-    starts.clear();
-    starts.resize(components + 1, 0);
-    for &l in labels {
-        starts[l as usize + 1] += 1;
-    }
-    for c in 0..components {
-        starts[c + 1] += starts[c];
-    }
-    members.clear();
-    members.resize(labels.len(), 0);
-    cursor.clear();
-    cursor.extend_from_slice(&starts[..components]);
-    for (i, &l) in labels.iter().enumerate() {
-        members[cursor[l as usize] as usize] = i as u32;
-        cursor[l as usize] += 1;
-    }
 }
 
 /// The sensor's field of view in the image: the image's rows, and the columns between the first

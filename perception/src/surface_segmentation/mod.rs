@@ -41,6 +41,7 @@ mod surface;
 
 use crate::cloud::{OrganizedCloud, RowMajor};
 use crate::depth_noise::DepthNoise;
+use crate::grouping::label_runs;
 use crate::normals::Normals;
 use crate::tabletop::PointsAbove;
 use parts::SegmentShape;
@@ -388,8 +389,8 @@ impl SurfaceSegmenter {
         let m = self.components;
         self.sizes.clear();
         self.sizes.resize(m, 0);
-        for &l in &self.labels {
-            self.sizes[l as usize] += 1;
+        for (label, run) in label_runs(&self.labels) {
+            self.sizes[label] += run.len() as u32;
         }
         // Border pairs as (lower label, higher label, on a crease), both labels' order kept.
         self.contacts.clear();

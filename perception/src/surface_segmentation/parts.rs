@@ -5,6 +5,7 @@ use interfaces::ConvexHull;
 
 use super::surface::{Surface, union};
 use super::{NONE, SurfaceParams, SurfaceSegmenter};
+use crate::grouping::{group_by_label, label_runs};
 use crate::tabletop::{PointsAbove, footprint_hull_xy};
 
 impl SurfaceSegmenter {
@@ -12,23 +13,28 @@ impl SurfaceSegmenter {
     fn measure_shapes(&mut self, s: &Surface<'_>, above: &PointsAbove, floating_m: f32) {
         self.shapes.clear();
         self.shapes.resize(self.components, SegmentShape::EMPTY);
-        for (k, (&p, &h)) in above.pixel.iter().zip(&above.height).enumerate() {
-            let e = &mut self.shapes[self.labels[k] as usize];
-            let x = s.x[p as usize];
-            // Plain comparisons (a NaN keeps the bound, as `f32::min` would, without its
-            // blend per call).
-            e.left = if x < e.left { x } else { e.left };
-            e.right = if x > e.right { x } else { e.right };
-            e.top = if h > e.top { h } else { e.top };
-            e.bottom = if h < e.bottom { h } else { e.bottom };
-            e.height_sum += h;
-            e.points += 1.0;
-            e.low_points += f32::from(u8::from(h <= floating_m));
-            let bend = self.bend[k];
-            if !bend.is_nan() {
-                e.bend_sum += bend;
-                e.bend_points += 1.0;
+        for (label, run) in label_runs(&self.labels) {
+            // The run's shape in registers, updated in point order as before (the same sums).
+            let mut e = self.shapes[label];
+            for k in run {
+                let h = above.height[k];
+                let x = s.x[above.pixel[k] as usize];
+                // Plain comparisons (a NaN keeps the bound, as `f32::min` would, without its
+                // blend per call).
+                e.left = if x < e.left { x } else { e.left };
+                e.right = if x > e.right { x } else { e.right };
+                e.top = if h > e.top { h } else { e.top };
+                e.bottom = if h < e.bottom { h } else { e.bottom };
+                e.height_sum += h;
+                e.points += 1.0;
+                e.low_points += f32::from(u8::from(h <= floating_m));
+                let bend = self.bend[k];
+                if !bend.is_nan() {
+                    e.bend_sum += bend;
+                    e.bend_points += 1.0;
+                }
             }
+            self.shapes[label] = e;
         }
     }
 
@@ -232,32 +238,26 @@ impl SurfaceSegmenter {
                 f32::NEG_INFINITY,
             ],
         );
-        self.starts.clear();
-        self.starts.resize(m + 1, 0);
-        for (k, (&x, &y)) in above.x.iter().zip(&above.y).enumerate() {
-            let l = self.labels[k] as usize;
-            let f = &mut self.footprints[l];
-            // Plain comparisons: the points above are finite.
-            *f = [
-                if x < f[0] { x } else { f[0] },
-                if x > f[1] { x } else { f[1] },
-                if y < f[2] { y } else { f[2] },
-                if y > f[3] { y } else { f[3] },
-            ];
-            self.starts[l + 1] += 1;
+        for (label, run) in label_runs(&self.labels) {
+            let mut f = self.footprints[label];
+            for (&x, &y) in above.x[run.clone()].iter().zip(&above.y[run]) {
+                // Plain comparisons: the points above are finite.
+                f = [
+                    if x < f[0] { x } else { f[0] },
+                    if x > f[1] { x } else { f[1] },
+                    if y < f[2] { y } else { f[2] },
+                    if y > f[3] { y } else { f[3] },
+                ];
+            }
+            self.footprints[label] = f;
         }
-        for l in 0..m {
-            self.starts[l + 1] += self.starts[l];
-        }
-        self.members.clear();
-        self.members.resize(self.labels.len(), 0);
-        self.remap.clear();
-        self.remap.extend_from_slice(&self.starts[..m]);
-        for (k, &l) in self.labels.iter().enumerate() {
-            let slot = &mut self.remap[l as usize];
-            self.members[*slot as usize] = k as u32;
-            *slot += 1;
-        }
+        group_by_label(
+            &self.labels,
+            m,
+            &mut self.starts,
+            &mut self.members,
+            &mut self.remap,
+        );
     }
 
     /// The points of segment `l`.
