@@ -80,5 +80,5 @@ pub use world::{BodyState, World, WorldError};
 /// stable interface.
 #[doc(hidden)]
 pub mod internals {
-    pub use crate::render::{cast_image, render, t_base_camera_of};
+    pub use crate::render::{Draw, cast_image, render, t_base_camera_of};
 }

@@ -10,7 +10,7 @@ use crate::convert::pose_from_iso;
 use crate::noise::NoiseModel;
 use crate::operator::OperatorScript;
 use crate::physics::ContactModel;
-use crate::render::{Rendered, render};
+use crate::render::{Draw, Rendered, render};
 use crate::robot::kinematics::shoulder_base;
 use crate::robot::{RobotLimits, ir};
 use crate::scenario::{Scenario, SimSettings};
@@ -34,7 +34,8 @@ pub struct Simulation {
     pub(crate) localisation_rng: ChaCha8Rng,
     /// Draws the execution error of each motion.
     pub(crate) execution_rng: ChaCha8Rng,
-    sequence: u64,
+    /// Frames rendered so far, of each kind: the published sequence number counts both.
+    frames: FrameCounts,
     /// Scripted operator messages.
     pub operator: OperatorScript,
     /// The scenario's score sheet.
@@ -46,6 +47,16 @@ pub struct Simulation {
     /// and what stopped it.
     pub(crate) stop_at: Option<(f64, StopCause)>,
 }
+
+/// Frames rendered, by kind.
+#[derive(Debug, Clone, Copy, Default)]
+struct FrameCounts {
+    on_demand: u64,
+    streamed: u64,
+}
+
+/// Marks the noise draws of streamed frames (on-demand frames count from 0 without it).
+const STREAMED_NOISE: u64 = 1 << 63;
 
 impl Simulation {
     /// Builds the world of `scenario` with `seed` (random placements, localisation error and
@@ -65,7 +76,7 @@ impl Simulation {
             seed,
             localisation_rng: ChaCha8Rng::seed_from_u64(seed ^ 0x10CA_715E),
             execution_rng: ChaCha8Rng::seed_from_u64(seed ^ 0xE7EC_E770),
-            sequence: 0,
+            frames: FrameCounts::default(),
             operator,
             score_sheet,
             realtime: false,
@@ -117,30 +128,47 @@ impl Simulation {
         self.world.sync_held();
     }
 
-    /// Renders the next frame at `width × height` (the sequence number counts every frame).
+    /// Renders a frame on demand (a camera trigger or a snapshot) at `width × height`.
+    ///
+    /// Its depth noise is drawn from the seed and the number of on-demand frames before it,
+    /// not from the frames streamed in between: whether a recorder or a monitor watches the
+    /// stream (and how many frames it gets, which follows the wall clock) leaves the frames a
+    /// task perceives, and so the run, as they are.
     pub fn render(&mut self, width: u32, height: u32) -> Rendered {
-        self.tick();
-        let intrinsics = crate::render::intrinsics(width, height, self.settings.camera_hfov_deg);
-        let r = render(
-            &self.world,
-            &self.noise,
-            intrinsics,
-            (width, height),
-            (self.seed, self.sequence),
-        );
-        self.sequence += 1;
-        r
+        let draw = self.frames.on_demand;
+        self.frames.on_demand += 1;
+        self.render_with_noise(width, height, draw)
     }
 
     /// How many frames have been rendered (streamed, triggered or snapshot).
     pub fn frames_rendered(&self) -> u64 {
-        self.sequence
+        self.frames.on_demand + self.frames.streamed
     }
 
-    /// Renders the next frame at the streamed resolution.
+    /// Renders the next streamed frame at the streamed resolution (noise drawn apart from the
+    /// on-demand frames', see [`Self::render`]).
     pub fn frame(&mut self) -> DepthFrame {
         let [w, h] = self.settings.camera;
-        self.render(w, h).frame
+        let draw = STREAMED_NOISE | self.frames.streamed;
+        self.frames.streamed += 1;
+        self.render_with_noise(w, h, draw).frame
+    }
+
+    fn render_with_noise(&mut self, width: u32, height: u32, noise_draw: u64) -> Rendered {
+        self.tick();
+        let sequence = self.frames_rendered() - 1;
+        let intrinsics = crate::render::intrinsics(width, height, self.settings.camera_hfov_deg);
+        render(
+            &self.world,
+            &self.noise,
+            intrinsics,
+            (width, height),
+            Draw {
+                seed: self.seed,
+                noise_draw,
+                sequence,
+            },
+        )
     }
 
     /// The robot's state as the driver publishes it.

@@ -6,7 +6,7 @@
 mod common;
 
 use sim::NoiseModel;
-use sim::internals::{cast_image, render, t_base_camera_of};
+use sim::internals::{Draw, cast_image, render, t_base_camera_of};
 use sim::intrinsics;
 
 fn panel_at(face_x: f64) -> sim::Simulation {
@@ -54,14 +54,14 @@ fn kinect_frame(
     sim: &sim::Simulation,
     noise: &NoiseModel,
     (width, height): (u32, u32),
-    seeds: (u64, u64),
+    (seed, sequence): (u64, u64),
 ) -> sim::Rendered {
     render(
         &sim.world,
         noise,
         intrinsics(width, height, None),
         (width, height),
-        seeds,
+        Draw::numbered(seed, sequence),
     )
 }
 
@@ -117,6 +117,36 @@ fn same_seed_same_frame_and_other_seed_other_noise() {
         .depth_mm();
     assert_eq!(a, b);
     assert_ne!(a, c);
+}
+
+/// A watcher of the stream (a recorder, a monitor) makes the simulation render streamed frames
+/// between the ones a task triggers, as many as the wall clock allows: the triggered frames
+/// are the same with or without them, so recording a run does not change it.
+#[test]
+fn streamed_frames_leave_the_triggered_frames_noise_alone() {
+    let triggered = |streamed_between: usize| {
+        let mut sim = panel_at(1.5);
+        let mut frames = Vec::new();
+        for _ in 0..3 {
+            for _ in 0..streamed_between {
+                sim.frame();
+            }
+            frames.push(sim.render(160, 120).frame);
+        }
+        frames
+    };
+    let (alone, watched) = (triggered(0), triggered(2));
+    for (k, (a, w)) in alone.iter().zip(&watched).enumerate() {
+        assert_eq!(a.depth_mm(), w.depth_mm(), "triggered frame {k}");
+    }
+    assert_ne!(
+        alone[0].depth_mm(),
+        alone[1].depth_mm(),
+        "each triggered frame has its own noise"
+    );
+    // Sequence numbers count every frame, streamed ones too.
+    let sequences: Vec<u64> = watched.iter().map(|f| f.sequence).collect();
+    assert_eq!(sequences, [2, 5, 8]);
 }
 
 #[test]

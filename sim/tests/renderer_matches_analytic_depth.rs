@@ -5,7 +5,7 @@
 mod common;
 
 use sim::NoiseModel;
-use sim::internals::render;
+use sim::internals::{Draw, render};
 use sim::{FLOOR_ID, intrinsics};
 
 /// A wide panel whose front face is at map x = 1.5, filling most of the view of a level camera.
@@ -32,7 +32,13 @@ fn plane_at_known_distance_renders_exact_depth() {
     let mut sim = common::sim(PANEL);
     level_head(&mut sim);
     let (size, kinect) = ((640, 480), intrinsics(640, 480, None));
-    let r = render(&sim.world, &NoiseModel::exact(), kinect, size, (1, 0));
+    let r = render(
+        &sim.world,
+        &NoiseModel::exact(),
+        kinect,
+        size,
+        Draw::numbered(1, 0),
+    );
     let cam_x = r.t_map_camera.translation.x as f64;
     let expected_mm = ((1.5 - cam_x) * 1000.0).round() as i32;
     let depth = r.frame.depth_mm();
@@ -82,7 +88,7 @@ placement = { fixed = { x_m = 1.6, y_m = -0.1 } }
         &NoiseModel::exact(),
         camera,
         (width, height),
-        (1, 0),
+        Draw::numbered(1, 0),
     );
     let cam = r.t_map_camera.translation;
     let fx = r.frame.intrinsics.fx;
@@ -127,7 +133,7 @@ fn floor_and_table_are_where_the_geometry_says() {
         &NoiseModel::exact(),
         intrinsics(160, 120, None),
         (160, 120),
-        (1, 0),
+        Draw::numbered(1, 0),
     );
     let table = (sim.world.body_id("table").unwrap() + 1) as u16;
     let centre = 60 * 160 + 80;

@@ -88,14 +88,36 @@ pub fn t_base_camera_reported(world: &World) -> Iso {
     )
 }
 
+/// Which noise a frame gets and the sequence number it is published with.
+#[derive(Debug, Clone, Copy)]
+pub struct Draw {
+    /// The run's seed.
+    pub seed: u64,
+    /// The frame's draw of the noise under that seed.
+    pub noise_draw: u64,
+    /// The frame's sequence number.
+    pub sequence: u64,
+}
+
+impl Draw {
+    /// Frame `n` of `seed`: noise draw and sequence number `n`.
+    pub fn numbered(seed: u64, n: u64) -> Self {
+        Draw {
+            seed,
+            noise_draw: n,
+            sequence: n,
+        }
+    }
+}
+
 /// Renders the head camera's view at `width × height` through `intrinsics`: noisy depth
-/// (deterministic in `seed` and `sequence`), colour and ground-truth ids.
+/// (deterministic in the draw's seed and noise draw), colour and ground-truth ids.
 pub fn render(
     world: &World,
     noise: &NoiseModel,
     intrinsics: Intrinsics,
     (width, height): (u32, u32),
-    (seed, sequence): (u64, u64),
+    draw: Draw,
 ) -> Rendered {
     let t_base_cam = t_base_camera_of(world);
     let t_map_camera = world.t_map_base() * t_base_cam;
@@ -106,7 +128,7 @@ pub fn render(
         intrinsics.cy as f32,
     ];
     let img = cast_image(world, &t_map_camera, intr, width, height);
-    let depth_mm = noise.apply(&img, intr[0], seed, sequence);
+    let depth_mm = noise.apply(&img, intr[0], draw.seed, draw.noise_draw);
     let rgb = colour_image(world, &img);
     let mut frame = DepthFrame::from_depth_mm(
         width,
@@ -117,7 +139,7 @@ pub fn render(
     );
     frame.t_map_base = world.robot.base_believed();
     frame.stamp_s = world.time_s;
-    frame.sequence = sequence;
+    frame.sequence = draw.sequence;
     frame.rgb = Some(rgb.into());
     Rendered {
         frame,
