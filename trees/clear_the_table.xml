@@ -1,10 +1,12 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Clear a cluttered table: while the table holds an object, pick the tallest one (a box
      standing on another is taller than the one below it, so stacks come down top first; when
-     no grasp of it is feasible, because a neighbour stands in front of it, the nearest one)
-     and throw it into the trash bin on the floor. Every round starts at the table with empty
-     hands: what a failed round still holds goes into the bin first, so the next look at the
-     table is from the table, whatever failed before. -->
+     no grasp of it is feasible, because a neighbour stands in front of it, the nearest one;
+     when neither, the nearest one seen from a standpoint 0.25 m to the left, then to the
+     right: another view separates touching objects that looked like one too large to grasp,
+     and another object nearest) and throw it into the trash bin on the floor. Every round
+     starts at the table with empty hands: what a failed round still holds goes into the bin
+     first, so the next look at the table is from the table, whatever failed before. -->
 <root BTCPP_format="4" main_tree_to_execute="ClearTheTable">
   <include path="lib/manipulation.xml"/>
 
@@ -28,6 +30,14 @@
               <Fallback name="pick up the most graspable object">
                 <SubTree ID="PickUp" name="pick up the tallest object" prefer="tallest" held="{held}" arm="{arm}"/>
                 <SubTree ID="PickUp" name="pick up the nearest object instead" prefer="closest" held="{held}" arm="{arm}"/>
+                <Sequence name="from a standpoint to the left">
+                  <MoveBaseRelative name="step left along the table" delta="-0.05;0.25;0"/>
+                  <SubTree ID="PickUp" name="pick up the nearest object from the left" prefer="closest" held="{held}" arm="{arm}"/>
+                </Sequence>
+                <Sequence name="from a standpoint to the right">
+                  <MoveBaseRelative name="step right along the table" delta="0;-0.5;0"/>
+                  <SubTree ID="PickUp" name="pick up the nearest object from the right" prefer="closest" held="{held}" arm="{arm}"/>
+                </Sequence>
               </Fallback>
               <SubTree ID="ThrowIntoTheBin" held="{held}" arm="{arm}"/>
               <AlwaysFailure name="look again"/>
