@@ -19,6 +19,54 @@ pub struct DropSpot {
     pub clear_height_m: f64,
 }
 
+/// Directions in which [`Footprint`] bounds the container's points, evenly spread over a half
+/// turn (each bounds both ways): 10° apart, a square's hull is matched within 0.4 %.
+const FOOTPRINT_DIRECTIONS: usize = 18;
+
+/// The horizontal extent of a container's points in evenly spread directions, base frame: a
+/// spot lies inside the container with a margin when it is that far within every one. Unlike
+/// the box along the perceived axes it does not depend on them: a square footprint's area
+/// moments are equal, so its perceived axes are any pair, and a box along a pair turned 45°
+/// from the walls is √2 as wide as the square, its corners outside it.
+#[derive(Debug, Clone, PartialEq)]
+struct Footprint {
+    /// Per direction `[cos, sin]`, the lowest and highest projection of a point, metres.
+    bounds: Vec<([f64; 2], f64, f64)>,
+}
+
+impl Footprint {
+    /// The footprint of `container`'s points; `None` without points.
+    fn of(container: &PerceivedObject) -> Option<Footprint> {
+        let points = container.points.to_points().ok()?;
+        if points.is_empty() {
+            return None;
+        }
+        let bounds = (0..FOOTPRINT_DIRECTIONS)
+            .map(|k| {
+                let angle = std::f64::consts::PI * k as f64 / FOOTPRINT_DIRECTIONS as f64;
+                let u = [angle.cos(), angle.sin()];
+                let (lo, hi) =
+                    points
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                            let d = f64::from(p[0]) * u[0] + f64::from(p[1]) * u[1];
+                            (lo.min(d), hi.max(d))
+                        });
+                (u, lo, hi)
+            })
+            .collect();
+        Some(Footprint { bounds })
+    }
+
+    /// True when `p` lies at least `margin_m` inside the footprint in every direction.
+    fn contains(&self, p: [f64; 2], margin_m: f64) -> bool {
+        self.bounds.iter().all(|&(u, lo, hi)| {
+            let d = p[0] * u[0] + p[1] * u[1];
+            d - lo >= margin_m && hi - d >= margin_m
+        })
+    }
+}
+
 /// Points higher than this above the plane, inside the walls, are contents, metres.
 const CONTENT_ABOVE_M: f64 = 0.025;
 /// Band inside the outer footprint taken by the walls, metres.
@@ -68,7 +116,8 @@ fn contents(scene: &SceneObjects, container: &PerceivedObject, plane_z_m: f64) -
 /// on a plane at `plane_z_m`: among the spots where it fits beside what is already inside,
 /// the one nearest to `reach_from_xy_m` (the arm's shoulder: the container fills from its
 /// near side and keeps room) and within `reach_xy_m` of it; where nothing fits, the spot with
-/// the most room, cleared from above the contents.
+/// the most room, cleared from above the contents. Every spot but the box centre lies inside
+/// the container's points by the held object's radius and the wall gap (see [`Footprint`]).
 pub fn drop_spot(
     scene: &SceneObjects,
     container: &PerceivedObject,
@@ -90,6 +139,7 @@ pub fn drop_spot(
             .map(|q| (q[0] - p[0]).hypot(q[1] - p[1]))
             .fold(f64::INFINITY, f64::min)
     };
+    let footprint = Footprint::of(container);
     let step = |i: usize, s: f64| -s + 2.0 * s * i as f64 / (STEPS - 1) as f64;
     let mut roomiest = ([cx, cy], clearance([cx, cy]));
     let mut packed: Option<([f64; 2], f64)> = None;
@@ -98,6 +148,9 @@ pub fn drop_spot(
         for j in 0..STEPS {
             let (u, v) = (step(i, s0), step(j, s1));
             let p = [cx + u * a0[0] + v * a1[0], cy + u * a0[1] + v * a1[1]];
+            if footprint.as_ref().is_some_and(|f| !f.contains(p, margin)) {
+                continue;
+            }
             let c = clearance(p);
             let from_arm = (p[0] - reach_from_xy_m[0]).hypot(p[1] - reach_from_xy_m[1]);
             // Roomiest among the reachable spots (any spot while none is reachable).
@@ -263,6 +316,67 @@ mod tests {
             "spot {:?} is {d} m from the can",
             spot.xy_m
         );
+    }
+
+    /// A square bin turned 20° whose perceived axes lie 45° from its walls (a square's area
+    /// moments are equal, so any pair is principal): the box along them is 0.42 m wide. The
+    /// spot chosen in a corner of that box was outside the bin, and the object landed on the
+    /// floor beside it.
+    #[test]
+    fn spots_stay_inside_a_square_bin_whatever_its_perceived_axes() {
+        let (side, wall_h) = (0.30, 0.40);
+        let turn = 20f64.to_radians();
+        let (s, c) = turn.sin_cos();
+        let centre = [0.6, -0.15];
+        let mut pts = Vec::new();
+        let n = 30;
+        for i in 0..=n {
+            for j in 0..=n {
+                let (u, v) = (
+                    -side / 2.0 + side * f64::from(i) / f64::from(n),
+                    -side / 2.0 + side * f64::from(j) / f64::from(n),
+                );
+                let rim = i == 0 || j == 0 || i == n || j == n;
+                let z = if rim { wall_h } else { 0.01 };
+                let (x, y) = (centre[0] + c * u - s * v, centre[1] + s * u + c * v);
+                pts.push([x as f32, y as f32, z as f32]);
+            }
+        }
+        let diag = std::f64::consts::FRAC_1_SQRT_2;
+        let (a, b) = (
+            (turn + std::f64::consts::FRAC_PI_4).cos(),
+            (turn + std::f64::consts::FRAC_PI_4).sin(),
+        );
+        let bin = PerceivedObject {
+            id: 0,
+            centroid_m: [centre[0], centre[1], 0.2],
+            box_center_m: [centre[0], centre[1], 0.2],
+            extents_m: [side * 2.0 * diag, side * 2.0 * diag, wall_h],
+            axes: [[a, b], [-b, a]],
+            height_m: wall_h,
+            point_count: pts.len() as u32,
+            mean_rgb: None,
+            age_frames: 1,
+            points: PointSet::from_points(&pts),
+            pixels: PackedU32::default(),
+        };
+        let floor = scene(vec![bin.clone()]);
+        for (radius, shoulder) in [
+            (0.03, [0.0, -0.2]),
+            (0.035, [0.0, 0.2]),
+            (0.05, [0.3, -0.6]),
+        ] {
+            let spot = drop_spot(&floor, &bin, 0.0, radius, shoulder, 1.0);
+            // In the bin's own frame the spot keeps the radius and the wall gap from each wall.
+            let (dx, dy) = (spot.xy_m[0] - centre[0], spot.xy_m[1] - centre[1]);
+            let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+            let limit = side / 2.0 - radius - WALL_GAP_M + 1e-3;
+            assert!(
+                u.abs() <= limit && v.abs() <= limit,
+                "radius {radius}: spot {:?} is at ({u:.3}, {v:.3}) in the bin, beyond {limit:.3}",
+                spot.xy_m
+            );
+        }
     }
 
     #[test]

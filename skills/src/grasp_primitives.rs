@@ -60,6 +60,26 @@ const REACH_MARGIN_M: f64 = 0.005;
 /// noise and lag).
 const OBJECT_UNDER_TIP_MARGIN_M: f64 = 0.003;
 
+/// A failed grasp: why, and what the gripper still holds.
+#[derive(Debug)]
+pub struct GraspFailure {
+    /// What went wrong (and what the recovery could not do).
+    pub error: SkillError,
+    /// The object's grip when the gripper still holds it after the failure (backing off or
+    /// moving back with it failed, or the recovery could not let go): what a tree throws away
+    /// next needs it.
+    pub holding: Option<Grasped>,
+}
+
+impl From<SkillError> for GraspFailure {
+    fn from(error: SkillError) -> Self {
+        GraspFailure {
+            error,
+            holding: None,
+        }
+    }
+}
+
 /// What a completed grasp leaves behind.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grasped {
@@ -85,12 +105,15 @@ fn tip_threshold_m(grasp_pose: &Pose, support_height_m: f64, finger_length_m: f6
 
 /// Runs the grasp's primitive. On failure the arm has let go of the object, retreated to the
 /// pre-grasp and moved back to where it started (raised above the table), or stopped where
-/// it could not move, and the error says why.
+/// it could not move; the failure says why and, when the gripper still holds the object,
+/// its grip. The lift backs off horizontally along `lift_away` (a unit vector in the base
+/// frame: away from what touches the object) when given, else against the grasp direction.
 pub async fn execute(
     motion: &ArmMotion,
     grasp: &Grasp,
     support_height_m: f64,
-) -> Result<Grasped, SkillError> {
+    lift_away: Option<[f64; 2]>,
+) -> Result<Grasped, GraspFailure> {
     let geometry = *motion.link().geometry();
     let start = motion.pose().await?;
     motion.open(geometry.gripper.max_opening_m).await?;
@@ -131,7 +154,7 @@ pub async fn execute(
     };
     let open_m = geometry.gripper.max_opening_m;
     if let Err(e) = approach(motion, grasp, support_height_m, tips).await {
-        return Err(recover(motion, ready, e, &[]).await);
+        return Err(recover(motion, ready, e, &[]).await.into());
     }
 
     let (width_m, holding) = motion.close().await?;
@@ -143,11 +166,15 @@ pub async fn execute(
             Recovery::Open(open_m),
             Recovery::LineTo(grasp.pregrasp_pose),
         ];
-        return Err(recover(motion, ready, e, &steps).await);
+        return Err(recover(motion, ready, e, &steps).await.into());
     }
     let here = motion.pose().await?;
     let grip_height_m = here.position[2] - support_height_m;
-    let lifted = lift_pose(&here);
+    let grasped = Grasped {
+        width_m,
+        grip_height_m,
+    };
+    let lifted = lift_pose(&here, lift_away);
     if let Err(e) = motion
         .line_to(
             lifted,
@@ -163,23 +190,27 @@ pub async fn execute(
             Recovery::Open(open_m),
             Recovery::LineTo(grasp.pregrasp_pose),
         ];
-        return Err(recover(motion, ready, e, &steps).await);
+        let error = recover(motion, ready, e, &steps).await;
+        return Err(failure_after_closing(motion, error, grasped).await);
     }
     let back = shifted(&grasp.pregrasp_pose, [0.0, 0.0, LIFT_M]);
     if !motion.holding().await? {
         // Open, and back out at the lifted height, above where the object fell.
         let e = SkillError::Task("the object slipped out of the gripper while lifting".into());
         let steps = [Recovery::Open(open_m), Recovery::LineTo(back)];
-        return Err(recover(motion, ready, e, &steps).await);
+        return Err(recover(motion, ready, e, &steps).await.into());
     }
-    motion
+    if let Err(error) = motion
         .line_to(
             back,
             APPROACH_SPEED_MPS,
             OrientationChange::AtStart,
             "back off with the object",
         )
-        .await?;
+        .await
+    {
+        return Err(failure_after_closing(motion, error, grasped).await);
+    }
     // Back to the start pose, or above it when it is lower than the table: a held object
     // must not be carried under the table top, and a tall one hangs below the gripper.
     let carry_z = ready.position[2].max(support_height_m + grip_height_m + CARRY_CLEARANCE_M);
@@ -187,18 +218,38 @@ pub async fn execute(
         position: [ready.position[0], ready.position[1], carry_z],
         ..ready
     };
-    motion
+    if let Err(error) = motion
         .line_to(
             carry,
             TRANSFER_SPEED_MPS,
             OrientationChange::AtEnd,
             "move back with the object",
         )
-        .await?;
-    Ok(Grasped {
-        width_m,
-        grip_height_m,
-    })
+        .await
+    {
+        return Err(failure_after_closing(motion, error, grasped).await);
+    }
+    Ok(grasped)
+}
+
+/// The failure `error` of a grasp whose gripper had closed on the object as `grasped`:
+/// holding it when the gripper still does (a state that cannot be read counts as not holding,
+/// and the error says so).
+async fn failure_after_closing(
+    motion: &ArmMotion,
+    error: SkillError,
+    grasped: Grasped,
+) -> GraspFailure {
+    match motion.holding().await {
+        Ok(true) => GraspFailure {
+            error,
+            holding: Some(grasped),
+        },
+        Ok(false) => error.into(),
+        Err(e) => {
+            SkillError::Task(format!("{error}; then: read whether it still holds: {e}")).into()
+        }
+    }
 }
 
 /// The finger tips of a gripper: their length and height, metres.
@@ -399,15 +450,18 @@ async fn approach(
 }
 
 /// The pose the gripper lifts a grasped object to from `here`: `LIFT_M` up and `LIFT_BACK_M`
-/// back against the grasp direction. A neighbour touching the object lies on its far side or
-/// beside it: where it stood nearer to the robot, in the open gripper's path, its points
-/// would have refused the grasp, but behind the object the object hides them. A straight lift
-/// with the arm's error drifting into it by a few millimetres would rub it (a collision);
-/// backing off while rising moves away from it, along the path the gripper came in.
-fn lift_pose(here: &Pose) -> Pose {
+/// along `away` (a horizontal unit vector away from the neighbours seen touching the object),
+/// or, when none is seen, back against the grasp direction. A straight lift with the arm's
+/// error drifting into a touching neighbour by a few millimetres would rub it (a collision).
+/// A neighbour not seen lies behind the object, which hides its points (nearer to the robot,
+/// in the open gripper's path, they would have refused the grasp): backing off along the
+/// path the gripper came in moves away from it.
+fn lift_pose(here: &Pose, away: Option<[f64; 2]>) -> Pose {
     let x = here.to_isometry().rotation * nalgebra::Vector3::x();
     let horizontal = x.x.hypot(x.y);
-    let (bx, by) = if horizontal > 1e-6 {
+    let (bx, by) = if let Some([ux, uy]) = away {
+        (LIFT_BACK_M * ux, LIFT_BACK_M * uy)
+    } else if horizontal > 1e-6 {
         (
             -LIFT_BACK_M * x.x / horizontal,
             -LIFT_BACK_M * x.y / horizontal,
@@ -516,7 +570,7 @@ mod tests {
     fn the_lift_rises_and_backs_off_against_the_grasp_direction() {
         for (pitch, yaw) in [(0.0, 0.5), (std::f64::consts::FRAC_PI_4, -1.2)] {
             let here = Pose::from_xyz_rpy([0.5, -0.1, 0.8], 0.0, pitch, yaw);
-            let lifted = lift_pose(&here);
+            let lifted = lift_pose(&here, None);
             let d: Vec<f64> = (0..3)
                 .map(|k| lifted.position[k] - here.position[k])
                 .collect();
@@ -525,6 +579,10 @@ mod tests {
             assert!((d[0] + LIFT_BACK_M * c).abs() < 1e-9, "{d:?}");
             assert!((d[1] + LIFT_BACK_M * s).abs() < 1e-9, "{d:?}");
             assert_eq!(lifted.orientation, here.orientation);
+            // Away from a neighbour seen touching the object instead, when there is one.
+            let away = lift_pose(&here, Some([0.0, 1.0]));
+            assert!((away.position[1] - here.position[1] - LIFT_BACK_M).abs() < 1e-9);
+            assert!((away.position[0] - here.position[0]).abs() < 1e-9);
         }
     }
 

@@ -41,6 +41,7 @@ mod scene;
 mod selection;
 mod stacking;
 mod table_edge;
+mod touching;
 mod values;
 
 pub use error::SkillError;

@@ -11,6 +11,7 @@ use crate::grasp_primitives;
 use crate::motion::{APPROACH_SPEED_MPS, ArmMotion, TRANSFER_SPEED_MPS, shifted};
 use crate::navigation::{move_home, stop_after_halt, stop_on_halt};
 use crate::stacking::standing_on;
+use crate::touching::away_from_touching;
 use crate::values::{ArmChoice, Held, Object, PlannedGrasp, Scene};
 
 /// Height of a held object's bottom above the surface when it is released, metres.
@@ -33,9 +34,11 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
             .describe(
                 "Run the side- or top-grasp primitive of a planned grasp: open, pre-grasp, \
                  guarded approach (abort and retreat on premature IR contact), close, check, \
-                 lift (backing off 2 cm from what lies behind the object), move back. A \
-                 failed grasp lets go, backs out and moves the arm back, unless the robot \
-                 stopped it (cmd/stop, its watchdog): then nothing more moves.",
+                 lift (backing off 2 cm from what touches the object in `scene`, or else \
+                 from what lies behind it), move back. A failed grasp lets go, backs out \
+                 and moves the arm back, unless the robot stopped it (cmd/stop, its \
+                 watchdog): then nothing more moves; one that still holds the object \
+                 outputs `held` and `arm`.",
             )
             .input::<PlannedGrasp>("grasp", "the planned grasp")
             .input::<Object>("object", "the object being grasped")
@@ -112,21 +115,33 @@ async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     let PlannedGrasp(grasp) = ctx.input("grasp")?;
     let Object(object) = ctx.input("object")?;
     let mut surface_height_m: f64 = ctx.input("surface_height_m")?;
+    let mut lift_away = None;
     if ctx.has_input("scene") {
         let Scene(scene) = ctx.input("scene")?;
         if let Some((_, face_z)) = standing_on(&object, &scene.objects) {
             surface_height_m = face_z;
         }
+        lift_away = away_from_touching(&scene, &object, surface_height_m);
     }
     let link = ctx.resource::<crate::RobotLink>()?.clone();
     log_halted_attempt(&ctx, &link, &grasp, &object);
     let motion = ArmMotion::new(&link, grasp.arm);
-    let outcome = grasp_primitives::execute(&motion, &grasp, surface_height_m).await;
+    let outcome = grasp_primitives::execute(&motion, &grasp, surface_height_m, lift_away).await;
     log_attempt(&ctx, &link, &grasp, &object, &outcome, false).await;
-    let done = outcome?;
-    ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
-    ctx.output("arm", grasp.arm.as_str().to_owned())?;
-    Ok(())
+    // What the arm holds, also after a failure that left the object in the gripper (backing
+    // off or moving back with it): the tree throws that away next and needs its grip.
+    let (holding, failure) = match outcome {
+        Ok(done) => (Some(done), None),
+        Err(f) => (f.holding, Some(f.error)),
+    };
+    if let Some(done) = holding {
+        ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
+        ctx.output("arm", grasp.arm.as_str().to_owned())?;
+    }
+    match failure {
+        Some(error) => Err(error.into()),
+        None => Ok(()),
+    }
 }
 
 /// Registers the halt of a grasp: stop the robot, wait for its reply, and record the attempt
@@ -149,7 +164,7 @@ fn log_halted_attempt(
             }
             None => "halted by the tree; the robot did not confirm the stop".to_owned(),
         };
-        let halted = Err(SkillError::Task(reason));
+        let halted = Err(SkillError::Task(reason).into());
         log_attempt(&ctx2, &link, &grasp, &target, &halted, true).await;
     });
 }
@@ -161,7 +176,7 @@ pub(crate) async fn log_attempt(
     link: &crate::RobotLink,
     grasp: &Grasp,
     target: &interfaces::PerceivedObject,
-    outcome: &Result<grasp_primitives::Grasped, SkillError>,
+    outcome: &Result<grasp_primitives::Grasped, grasp_primitives::GraspFailure>,
     halted: bool,
 ) {
     if let Ok(log) = ctx.resource::<GraspLog>() {
@@ -178,7 +193,7 @@ pub(crate) async fn log_attempt(
             kind: grasp.kind,
             arm: grasp.arm,
             success: outcome.is_ok(),
-            reason: outcome.as_ref().err().map(ToString::to_string),
+            reason: outcome.as_ref().err().map(|f| f.error.to_string()),
             halted,
             position_map_m: to_map(grasp.grasp_pose.position),
             target_map_m: to_map(target.box_center_m),

@@ -189,9 +189,9 @@ async fn receive_object(ctx: LeafContext) -> Result<(), LeafError> {
         yaw_clamped: false,
     };
     let motion = ArmMotion::new(&link, arm);
-    let outcome = grasp_primitives::execute(&motion, &grasp, bottom_m).await;
+    let outcome = grasp_primitives::execute(&motion, &grasp, bottom_m, None).await;
     crate::manipulation::log_attempt(&ctx, &link, &grasp, &object, &outcome, false).await;
-    let done = outcome?;
+    let done = outcome.map_err(|f| f.error)?;
     ctx.output("object", Object(object.clone()))?;
     ctx.output("chosen_arm", arm.as_str().to_owned())?;
     ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
