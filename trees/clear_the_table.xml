@@ -12,7 +12,7 @@
 
   <BehaviorTree ID="ClearTheTable">
     <Sequence>
-      <RetryUntilSuccessful name="until the table is clear" num_attempts="16">
+      <RetryUntilSuccessful name="until the table is clear" num_attempts="24">
         <Sequence name="one round">
           <Fallback name="empty hands">
             <Inverter name="nothing held">

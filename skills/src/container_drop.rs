@@ -67,6 +67,11 @@ impl Footprint {
     }
 }
 
+/// How far short of the margin a spot may come in [`Footprint`]'s test, metres: spots on the
+/// grid's edge lie at the margin exactly from the box's walls (the box bounds the same
+/// points), and the test is to catch spots outside the container, centimetres beyond.
+const FOOTPRINT_TOLERANCE_M: f64 = 0.01;
+
 /// Points higher than this above the plane, inside the walls, are contents, metres.
 const CONTENT_ABOVE_M: f64 = 0.025;
 /// Band inside the outer footprint taken by the walls, metres.
@@ -148,7 +153,10 @@ pub fn drop_spot(
         for j in 0..STEPS {
             let (u, v) = (step(i, s0), step(j, s1));
             let p = [cx + u * a0[0] + v * a1[0], cy + u * a0[1] + v * a1[1]];
-            if footprint.as_ref().is_some_and(|f| !f.contains(p, margin)) {
+            if footprint
+                .as_ref()
+                .is_some_and(|f| !f.contains(p, margin - FOOTPRINT_TOLERANCE_M))
+            {
                 continue;
             }
             let c = clearance(p);
@@ -370,7 +378,7 @@ mod tests {
             // In the bin's own frame the spot keeps the radius and the wall gap from each wall.
             let (dx, dy) = (spot.xy_m[0] - centre[0], spot.xy_m[1] - centre[1]);
             let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
-            let limit = side / 2.0 - radius - WALL_GAP_M + 1e-3;
+            let limit = side / 2.0 - radius - WALL_GAP_M + FOOTPRINT_TOLERANCE_M + 1e-3;
             assert!(
                 u.abs() <= limit && v.abs() <= limit,
                 "radius {radius}: spot {:?} is at ({u:.3}, {v:.3}) in the bin, beyond {limit:.3}",
