@@ -103,10 +103,10 @@ fn breakfast_succeeds_on_at_least_9_of_10_seeds() {
 }
 
 /// The cluttered table, its layout drawn per seed: 20 seeds spread over 40–990 (the README's
-/// trials use 1000–1099). Measured 16 of 20 here and 89 of 100 on 1000–1099 (README).
+/// trials use 1000–1099). Measured 20 of 20 here (README).
 #[test]
-fn clear_the_table_succeeds_on_at_least_15_of_20_spread_seeds() {
-    assert_seeds("clear_the_table", (40..=990).step_by(50), 15);
+fn clear_the_table_succeeds_on_at_least_18_of_20_spread_seeds() {
+    assert_seeds("clear_the_table", (40..=990).step_by(50), 18);
 }
 
 #[test]
