@@ -2,14 +2,15 @@
 <!-- Clear a cluttered table: while the table holds an object, pick the tallest one (a box
      standing on another is taller than the one below it, so stacks come down top first; when
      no grasp of it is feasible, because a neighbour stands in front of it, the nearest one;
-     when neither, the nearest one seen from a standpoint 0.25 m to the left, then to the
-     right: another view separates touching objects that looked like one too large to grasp,
-     and another object nearest) and throw it into the trash bin on the floor. Every round
+     when neither, the nearest one seen from a standpoint 0.25 m to the left of the table's
+     approach pose and 5 cm back from it, then as far to the right, each reached with empty
+     hands and the arms home from the approach pose: another view separates touching objects
+     that looked like one too large to grasp, and another object is nearest) and throw it
+     into the trash bin on the floor. Every round
      starts at the table with empty hands: what a failed round still holds goes into the bin
      first, so the next look at the table is from the table, whatever failed before. -->
 <root BTCPP_format="4" main_tree_to_execute="ClearTheTable">
   <include path="lib/manipulation.xml"/>
-
   <BehaviorTree ID="ClearTheTable">
     <Sequence>
       <RetryUntilSuccessful name="until the table is clear" num_attempts="24">
@@ -31,11 +32,21 @@
                 <SubTree ID="PickUp" name="pick up the tallest object" prefer="tallest" held="{held}" arm="{arm}"/>
                 <SubTree ID="PickUp" name="pick up the nearest object instead" prefer="closest" held="{held}" arm="{arm}"/>
                 <Sequence name="from a standpoint to the left">
+                  <Inverter name="nothing held">
+                    <IsHolding arm="auto"/>
+                  </Inverter>
+                  <ArmHome arm="auto"/>
+                  <ApproachTable name="back to the table" approach="0.30;0;0" surface_height_m="{table_m}" scene="{scene}"/>
                   <MoveBaseRelative name="step left along the table" delta="-0.05;0.25;0"/>
                   <SubTree ID="PickUp" name="pick up the nearest object from the left" prefer="closest" held="{held}" arm="{arm}"/>
                 </Sequence>
                 <Sequence name="from a standpoint to the right">
-                  <MoveBaseRelative name="step right along the table" delta="0;-0.5;0"/>
+                  <Inverter name="nothing held">
+                    <IsHolding arm="auto"/>
+                  </Inverter>
+                  <ArmHome arm="auto"/>
+                  <ApproachTable name="back to the table" approach="0.30;0;0" surface_height_m="{table_m}" scene="{scene}"/>
+                  <MoveBaseRelative name="step right along the table" delta="-0.05;-0.25;0"/>
                   <SubTree ID="PickUp" name="pick up the nearest object from the right" prefer="closest" held="{held}" arm="{arm}"/>
                 </Sequence>
               </Fallback>
@@ -48,7 +59,6 @@
       <ArmHome arm="auto"/>
     </Sequence>
   </BehaviorTree>
-
   <!-- Drive to the trash bin on the floor, find it and drop the held object into it. -->
   <BehaviorTree ID="ThrowIntoTheBin">
     <Sequence name="throw it into the trash bin">
@@ -59,7 +69,6 @@
       <PutInto held="{held}" container="{bin}" scene="{floor}" surface_height_m="{floor_m}"/>
     </Sequence>
   </BehaviorTree>
-
   <TreeNodesModel>
     <SubTree ID="ThrowIntoTheBin">
       <input_port name="held" type="Held">what the arm holds</input_port>

@@ -209,14 +209,25 @@ impl ConvexHull {
             .iter()
             .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]])
             .map(|s| s / n as f64);
-        let mut radius = f64::INFINITY;
-        for (i, &a) in v.iter().enumerate() {
+        let radius = self.depth_inside(centre) - 1e-9;
+        (radius > 0.0 && radius.is_finite()).then_some((centre, radius * radius))
+    }
+
+    /// How far `p` lies inside the hull: its distance to the nearest edge's line, positive
+    /// inside, negative outside (then the distance to the line it lies beyond the most). A point
+    /// lies inside by at least `m` exactly when this is `m` or more. Negative infinity for a
+    /// degenerate hull.
+    pub fn depth_inside(&self, p: [f64; 2]) -> f64 {
+        let v = &self.vertices;
+        let n = v.len();
+        if n < 3 {
+            return f64::NEG_INFINITY;
+        }
+        v.iter().enumerate().fold(f64::INFINITY, |depth, (i, &a)| {
             let b = v[(i + 1) % n];
             let length = (b[0] - a[0]).hypot(b[1] - a[1]);
-            radius = radius.min(cross(a, b, centre) / length);
-        }
-        let radius = radius - 1e-9;
-        (radius > 0.0 && radius.is_finite()).then_some((centre, radius * radius))
+            depth.min(cross(a, b, p) / length)
+        })
     }
 
     /// True when `p` lies inside or on the boundary; `O(log n)` by bisecting the fan of
@@ -289,6 +300,20 @@ mod tests {
         assert!((h.area() - 1.0).abs() < 1e-12);
         assert!(h.contains([0.5, 0.5]) && h.contains([1.0, 0.3]) && h.contains([0.0, 0.0]));
         assert!(!h.contains([1.01, 0.5]) && !h.contains([-0.1, -0.1]) && !h.contains([0.5, 1.2]));
+        for (p, depth) in [
+            ([0.5, 0.5], 0.5),
+            ([0.9, 0.5], 0.1),
+            ([0.3, 0.05], 0.05),
+            ([1.0, 0.5], 0.0),
+            ([1.2, 0.5], -0.2),
+            ([1.2, 1.3], -0.3),
+        ] {
+            assert!((h.depth_inside(p) - depth).abs() < 1e-12, "{p:?}");
+        }
+        assert_eq!(
+            ConvexHull::of_points(&[[0.0, 0.0], [1.0, 0.0]]).depth_inside([0.5, 0.0]),
+            f64::NEG_INFINITY
+        );
     }
 
     #[test]

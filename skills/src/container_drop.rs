@@ -1,7 +1,7 @@
-//! Where to drop an object into a container: the free spot inside its footprint farthest from
-//! what already lies in it, and the height to drop from.
+//! Where to drop an object into a container: a spot inside its footprint where the object fits
+//! beside what already lies in it, nearest the arm, and the height to drop from.
 
-use interfaces::{PerceivedObject, SceneObjects};
+use interfaces::{ConvexHull, PerceivedObject, SceneObjects};
 
 /// Grid steps across the container's footprint when looking for a free spot.
 const STEPS: usize = 5;
@@ -19,55 +19,18 @@ pub struct DropSpot {
     pub clear_height_m: f64,
 }
 
-/// Directions in which [`Footprint`] bounds the container's points, evenly spread over a half
-/// turn (each bounds both ways): 10° apart, a square's hull is matched within 0.4 %.
-const FOOTPRINT_DIRECTIONS: usize = 18;
-
-/// The horizontal extent of a container's points in evenly spread directions, base frame: a
-/// spot lies inside the container with a margin when it is that far within every one. Unlike
-/// the box along the perceived axes it does not depend on them: a square footprint's area
-/// moments are equal, so its perceived axes are any pair, and a box along a pair turned 45°
-/// from the walls is √2 as wide as the square, its corners outside it.
-#[derive(Debug, Clone, PartialEq)]
-struct Footprint {
-    /// Per direction `[cos, sin]`, the lowest and highest projection of a point, metres.
-    bounds: Vec<([f64; 2], f64, f64)>,
+/// The convex hull of a container's points seen from above, base frame: a spot lies inside
+/// the container with a margin when it lies that deep inside the hull. Unlike the box along the
+/// perceived axes it does not depend on them: a square footprint's area moments are equal, so
+/// its perceived axes are any pair, and a box along a pair turned 45° from the walls is √2 as
+/// wide as the square, its corners outside it.
+fn footprint(container: &PerceivedObject) -> Option<ConvexHull> {
+    let points = container.points.to_points().ok()?;
+    let hull = ConvexHull::of_xy(points.iter().map(|p| [p[0], p[1]]));
+    (hull.vertices().len() >= 3).then_some(hull)
 }
 
-impl Footprint {
-    /// The footprint of `container`'s points; `None` without points.
-    fn of(container: &PerceivedObject) -> Option<Footprint> {
-        let points = container.points.to_points().ok()?;
-        if points.is_empty() {
-            return None;
-        }
-        let bounds = (0..FOOTPRINT_DIRECTIONS)
-            .map(|k| {
-                let angle = std::f64::consts::PI * k as f64 / FOOTPRINT_DIRECTIONS as f64;
-                let u = [angle.cos(), angle.sin()];
-                let (lo, hi) =
-                    points
-                        .iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                            let d = f64::from(p[0]) * u[0] + f64::from(p[1]) * u[1];
-                            (lo.min(d), hi.max(d))
-                        });
-                (u, lo, hi)
-            })
-            .collect();
-        Some(Footprint { bounds })
-    }
-
-    /// True when `p` lies at least `margin_m` inside the footprint in every direction.
-    fn contains(&self, p: [f64; 2], margin_m: f64) -> bool {
-        self.bounds.iter().all(|&(u, lo, hi)| {
-            let d = p[0] * u[0] + p[1] * u[1];
-            d - lo >= margin_m && hi - d >= margin_m
-        })
-    }
-}
-
-/// How far short of the margin a spot may come in [`Footprint`]'s test, metres: spots on the
+/// How far short of the margin a spot may come in the [`footprint`] test, metres: spots on the
 /// grid's edge lie at the margin exactly from the box's walls (the box bounds the same
 /// points), and the test is to catch spots outside the container, centimetres beyond.
 const FOOTPRINT_TOLERANCE_M: f64 = 0.01;
@@ -122,7 +85,8 @@ fn contents(scene: &SceneObjects, container: &PerceivedObject, plane_z_m: f64) -
 /// the one nearest to `reach_from_xy_m` (the arm's shoulder: the container fills from its
 /// near side and keeps room) and within `reach_xy_m` of it; where nothing fits, the spot with
 /// the most room, cleared from above the contents. Every spot but the box centre lies inside
-/// the container's points by the held object's radius and the wall gap (see [`Footprint`]).
+/// the hull of the container's points by the held object's radius and the wall gap, less
+/// [`FOOTPRINT_TOLERANCE_M`] (see [`footprint`]).
 pub fn drop_spot(
     scene: &SceneObjects,
     container: &PerceivedObject,
@@ -144,7 +108,7 @@ pub fn drop_spot(
             .map(|q| (q[0] - p[0]).hypot(q[1] - p[1]))
             .fold(f64::INFINITY, f64::min)
     };
-    let footprint = Footprint::of(container);
+    let footprint = footprint(container);
     let step = |i: usize, s: f64| -s + 2.0 * s * i as f64 / (STEPS - 1) as f64;
     let mut roomiest = ([cx, cy], clearance([cx, cy]));
     let mut packed: Option<([f64; 2], f64)> = None;
@@ -155,7 +119,7 @@ pub fn drop_spot(
             let p = [cx + u * a0[0] + v * a1[0], cy + u * a0[1] + v * a1[1]];
             if footprint
                 .as_ref()
-                .is_some_and(|f| !f.contains(p, margin - FOOTPRINT_TOLERANCE_M))
+                .is_some_and(|f| f.depth_inside(p) < margin - FOOTPRINT_TOLERANCE_M)
             {
                 continue;
             }
