@@ -26,6 +26,7 @@
 mod approach;
 mod container_drop;
 mod error;
+mod footprint;
 mod grasp_log;
 mod grasp_plan;
 mod grasp_primitives;

@@ -2,6 +2,7 @@
 
 use interfaces::PerceivedObject;
 
+use crate::footprint::box_holds_xy;
 use crate::stacking::stands_on;
 use crate::values::Preference;
 
@@ -60,14 +61,7 @@ fn contained(o: &PerceivedObject, objects: &[PerceivedObject]) -> bool {
         if c.id == o.id || size(c) <= size(o) {
             return false;
         }
-        let (dx, dy) = (
-            o.centroid_m[0] - c.box_center_m[0],
-            o.centroid_m[1] - c.box_center_m[1],
-        );
-        let [a0, a1] = c.axes;
-        (dx * a0[0] + dy * a0[1]).abs() <= c.extents_m[0] / 2.0
-            && (dx * a1[0] + dy * a1[1]).abs() <= c.extents_m[1] / 2.0
-            && !stands_on(o, c)
+        box_holds_xy(c, [o.centroid_m[0], o.centroid_m[1]], 0.0) && !stands_on(o, c)
     })
 }
 

@@ -9,6 +9,8 @@
 
 use interfaces::PerceivedObject;
 
+use crate::footprint::box_holds_xy;
+
 /// Horizontal distance from an object's footprint within which the other's points are beside
 /// it, metres.
 const BESIDE_M: f64 = 0.03;
@@ -68,28 +70,10 @@ fn face_beside(o: &PerceivedObject, c: &PerceivedObject, bottom_z: f64) -> Optio
     // Only over `c`: its centre inside `c`'s footprint. An object hidden behind a lower one
     // shows its lowest points at that one's top edge, and a flat neighbour (a plate, a tray)
     // has its top at the height of another object's bottom, but neither holds it up.
-    let [c0, c1] = c.axes;
-    let (ex, ey) = (
-        o.box_center_m[0] - c.box_center_m[0],
-        o.box_center_m[1] - c.box_center_m[1],
-    );
-    if (ex * c0[0] + ey * c0[1]).abs() > 0.5 * c.extents_m[0]
-        || (ex * c1[0] + ey * c1[1]).abs() > 0.5 * c.extents_m[1]
-    {
+    if !box_holds_xy(c, [o.box_center_m[0], o.box_center_m[1]], 0.0) {
         return None;
     }
-    let [a0, a1] = o.axes;
-    let (h0, h1) = (
-        0.5 * o.extents_m[0] + BESIDE_M,
-        0.5 * o.extents_m[1] + BESIDE_M,
-    );
-    let beside = |p: &[f32; 3]| {
-        let (dx, dy) = (
-            f64::from(p[0]) - o.box_center_m[0],
-            f64::from(p[1]) - o.box_center_m[1],
-        );
-        (dx * a0[0] + dy * a0[1]).abs() <= h0 && (dx * a1[0] + dy * a1[1]).abs() <= h1
-    };
+    let beside = |p: &[f32; 3]| box_holds_xy(o, [f64::from(p[0]), f64::from(p[1])], BESIDE_M);
     let points = c.points.to_points().ok()?;
     let near: Vec<f64> = points
         .iter()

@@ -7,6 +7,7 @@
 
 use interfaces::{PerceivedObject, SceneObjects};
 
+use crate::footprint::box_holds_xy;
 use crate::grasp_plan::obstacles;
 
 /// Horizontal distance outside the object's box within which another point touches it,
@@ -29,11 +30,6 @@ pub(crate) fn away_from_touching(
 ) -> Option<[f64; 2]> {
     let points = obstacles(scene, object.id).to_points().ok()?;
     let [cx, cy, _] = object.box_center_m;
-    let [a0, a1] = object.axes;
-    let (h0, h1) = (
-        0.5 * object.extents_m[0] + TOUCH_M,
-        0.5 * object.extents_m[1] + TOUCH_M,
-    );
     let top_z = support_height_m + object.height_m;
     let (mut sum, mut n) = ([0.0, 0.0], 0usize);
     for p in &points {
@@ -41,10 +37,9 @@ pub(crate) fn away_from_touching(
         if z < support_height_m + ABOVE_SUPPORT_M || z > top_z + TOUCH_M {
             continue;
         }
-        let (dx, dy) = (x - cx, y - cy);
-        if (dx * a0[0] + dy * a0[1]).abs() <= h0 && (dx * a1[0] + dy * a1[1]).abs() <= h1 {
-            sum[0] += dx;
-            sum[1] += dy;
+        if box_holds_xy(object, [x, y], TOUCH_M) {
+            sum[0] += x - cx;
+            sum[1] += y - cy;
             n += 1;
         }
     }
