@@ -184,26 +184,25 @@ impl Footprint {
 }
 
 /// The horizontal projections of `points`, the first of each cell of a [`LOCAL_CELL_M`] grid
-/// over `hull`'s bounds.
+/// over `hull`'s bounds. The taken cells are kept in a set, not a grid over the bounds: memory
+/// follows the points, whatever the coordinates of a request.
 fn one_per_cell(points: &[[f32; 3]], hull: &ConvexPolygon) -> Vec<[f64; 2]> {
     let Some((lo, hi)) = hull.bounds() else {
         return Vec::new();
     };
-    let cells = |span: f64| ((span / LOCAL_CELL_M) as usize).saturating_add(1);
-    let (columns, rows) = (cells(hi[0] - lo[0]), cells(hi[1] - lo[1]));
-    let Some(len) = columns.checked_mul(rows) else {
-        return Vec::new();
-    };
-    let mut taken = vec![false; len];
+    // The last cell each way also takes the points a little beyond the bounds (the hull of
+    // the points' horizontal projection may lie up to a millimetre inside them).
+    let last = |span: f64| (span / LOCAL_CELL_M) as usize;
+    let (last_column, last_row) = (last(hi[0] - lo[0]), last(hi[1] - lo[1]));
+    let mut taken = std::collections::HashSet::new();
     let mut kept = Vec::new();
     for p in points {
         let q = [f64::from(p[0]), f64::from(p[1])];
-        let c = (((q[0] - lo[0]) / LOCAL_CELL_M) as usize).min(columns - 1);
-        let r = (((q[1] - lo[1]) / LOCAL_CELL_M) as usize).min(rows - 1);
-        if let Some(slot) = taken.get_mut(r * columns + c)
-            && !*slot
-        {
-            *slot = true;
+        let cell = (
+            (((q[0] - lo[0]) / LOCAL_CELL_M) as usize).min(last_column),
+            (((q[1] - lo[1]) / LOCAL_CELL_M) as usize).min(last_row),
+        );
+        if taken.insert(cell) {
             kept.push(q);
         }
     }
@@ -223,6 +222,21 @@ fn is_curved(hull: &ConvexPolygon, extents_m: [f64; 2]) -> bool {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
+
+    /// A request's points may lie kilometres apart: the cells taken follow the points, no
+    /// grid over the bounds is allocated (one over 10⁷ m each way would need 6 · 10¹⁸ bytes).
+    #[test]
+    fn points_far_apart_are_thinned_without_a_grid_over_their_bounds() {
+        let points = [
+            [0.0, 0.0, 1.0],
+            [1e7, 0.0, 1.0],
+            [0.0, 1e7, 1.0],
+            [0.001, 0.001, 1.0],
+        ];
+        let hull = ConvexPolygon::hull_of_xy(&points);
+        let kept = one_per_cell(&points, &hull);
+        assert_eq!(kept.len(), 3, "{kept:?}");
+    }
 
     /// A grid of points on the top of a `length × width` box of `height`, its long side at
     /// `yaw` about z, centred at `(cx, cy)`, on a support at z = 0.7.
