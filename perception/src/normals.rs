@@ -123,10 +123,30 @@ impl Normals {
     }
 }
 
-/// Channels of the integral image: sums of x, y, z, of the validity count and of edge marks.
-const CHANNELS: usize = 5;
-const VALID: usize = 3;
-const EDGES: usize = 4;
+/// Channels of the integral image: sums of x, y, z, and of the validity count and the edge
+/// marks packed in one value (the count in the low 16 bits, the marks above them: a window
+/// holds at most 33² of either, so a window sum of the packed values is the two window sums
+/// side by side, exactly).
+const CHANNELS: usize = 4;
+const COUNTS: usize = 3;
+/// The value the packed channel adds for a usable pixel, and for an edge mark.
+const ONE_VALID: i32 = 1;
+const ONE_EDGE: i32 = 1 << 16;
+
+/// Which part of a window sum is wanted: the whole value, or of the packed channel the valid
+/// count or the edge marks.
+const WHOLE: u8 = 0;
+const VALID_COUNT: u8 = 1;
+const EDGE_COUNT: u8 = 2;
+
+#[inline(always)]
+fn part<const PART: u8>(sum: i32) -> i32 {
+    match PART {
+        VALID_COUNT => sum & 0xFFFF,
+        EDGE_COUNT => sum >> 16,
+        _ => sum,
+    }
+}
 
 /// Fixed-point unit of the coordinate sums, metres (50 µm, far below any depth sensor's noise).
 const UNIT_M: f32 = 5e-5;
@@ -156,12 +176,16 @@ pub struct IntegralNormals {
     /// Depth of the last valid pixel of each column, and the rows since it plus one (as a
     /// float: the factor of the jump threshold), for vertical edge marks.
     column_last_z: Vec<f32>,
+    /// The row being built writes the updated depths here, then the two swap: a loop that
+    /// reads and writes one buffer in place compiles to masked stores, which are slow on some
+    /// processors (an AMD EPYC).
+    column_next_z: Vec<f32>,
     column_gap: Vec<f32>,
-    /// Per pixel of the row being built: fixed-point x, y, z (0 when not usable), usable, a
-    /// depth jump from the last valid pixel above, and the jump threshold at its depth (per
-    /// pixel of gap) with the noise's floor under it.
-    quantised: [Vec<i32>; 3],
-    usable: Vec<bool>,
+    /// Per pixel of the row being built, per channel: fixed-point x, y, z (0 when not usable)
+    /// and the packed count (`ONE_VALID` when usable, plus `ONE_EDGE` on an edge); and a depth
+    /// jump from the last valid pixel above, and the jump threshold at its depth (per pixel of
+    /// gap) with the noise's floor under it.
+    quantised: [Vec<i32>; CHANNELS],
     column_jump: Vec<bool>,
     threshold: Vec<f32>,
     noise_floor: Vec<f32>,
@@ -224,8 +248,7 @@ impl IntegralNormals {
             )
         };
         let mut here_ch = here.chunks_exact_mut(w);
-        let (Some(hx), Some(hy), Some(hz), Some(hn), Some(he)) = (
-            here_ch.next(),
+        let (Some(hx), Some(hy), Some(hz), Some(hn)) = (
             here_ch.next(),
             here_ch.next(),
             here_ch.next(),
@@ -234,8 +257,7 @@ impl IntegralNormals {
             return;
         };
         let mut above_ch = above.chunks_exact(w);
-        let (Some(ax), Some(ay), Some(az), Some(an), Some(ae)) = (
-            above_ch.next(),
+        let (Some(ax), Some(ay), Some(az), Some(an)) = (
             above_ch.next(),
             above_ch.next(),
             above_ch.next(),
@@ -243,17 +265,23 @@ impl IntegralNormals {
         ) else {
             return;
         };
-        let (col_z, col_gap) = (
-            &mut self.column_last_z[..width],
+        let (col_z, next_z, col_gap) = (
+            &self.column_last_z[..width],
+            &mut self.column_next_z[..width],
             &mut self.column_gap[..width],
         );
         let to_units = 1.0 / UNIT_M;
         // Per pixel and independent of its row neighbours (a loop that vectorises): whether it
         // is usable, its fixed-point coordinates (0 when not usable), and whether its depth
         // jumps from the last valid pixel above it, updating each column's last valid pixel.
-        let [qx, qy, qz] = &mut self.quantised;
-        let (qx, qy, qz) = (&mut qx[..width], &mut qy[..width], &mut qz[..width]);
-        let (usable_of, jump_of) = (&mut self.usable[..width], &mut self.column_jump[..width]);
+        let [qx, qy, qz, qn] = &mut self.quantised;
+        let (qx, qy, qz, qn) = (
+            &mut qx[..width],
+            &mut qy[..width],
+            &mut qz[..width],
+            &mut qn[..width],
+        );
+        let jump_of = &mut self.column_jump[..width];
         let threshold_of = &mut self.threshold[..width];
         let floor_of = &mut self.noise_floor[..width];
         for c in 0..width {
@@ -271,24 +299,25 @@ impl IntegralNormals {
                 (z - col_z[c]).abs() > threshold * col_gap[c]
             };
             threshold_of[c] = threshold;
-            usable_of[c] = usable;
+            qn[c] = ONE_VALID * i32::from(usable);
             jump_of[c] = usable & jump;
-            qx[c] = if usable { to_fixed(x * to_units) } else { 0 };
-            qy[c] = if usable { to_fixed(y * to_units) } else { 0 };
-            qz[c] = if usable { to_fixed(z * to_units) } else { 0 };
-            col_z[c] = if usable { z } else { col_z[c] };
-            col_gap[c] = if usable { 1.0 } else { col_gap[c] + 1.0 };
+            // Selections by a bit mask rather than `if`, which the compiler turns into masked
+            // stores here (slow on some processors: a tenth of the estimate on an AMD EPYC).
+            let keep = 0u32.wrapping_sub(u32::from(usable));
+            let pick = |a: u32, b: u32| (a & keep) | (b & !keep);
+            qx[c] = to_fixed(x * to_units) & keep as i32;
+            qy[c] = to_fixed(y * to_units) & keep as i32;
+            qz[c] = to_fixed(z * to_units) & keep as i32;
+            next_z[c] = f32::from_bits(pick(z.to_bits(), col_z[c].to_bits()));
+            col_gap[c] = f32::from_bits(pick(1.0f32.to_bits(), (col_gap[c] + 1.0).to_bits()));
         }
-        // Along the row (serial): the jump from the last valid pixel to the left, and the
-        // running sums; then (vectorised) the integral row above added to them.
-        let mut run = [0i32; CHANNELS];
+        std::mem::swap(&mut self.column_last_z, &mut self.column_next_z);
+        // Along the row (serial): the edge marks, from the jump to the last valid pixel to the
+        // left or above.
         let mut last_z = f32::NAN;
         let mut gap = 1.0f32;
-        for h in [&mut *hx, &mut *hy, &mut *hz, &mut *hn, &mut *he] {
-            h[..=pad].fill(0);
-        }
         for c in 0..width {
-            let usable = usable_of[c];
+            let usable = qn[c] != 0;
             let z = zs[c];
             let row_jump = if NOISE_FLOOR {
                 (z - last_z).abs() > (threshold_of[c] * gap).max(floor_of[c])
@@ -296,30 +325,29 @@ impl IntegralNormals {
                 (z - last_z).abs() > threshold_of[c] * gap
             };
             let edge = usable & (row_jump | jump_of[c]);
+            qn[c] += ONE_EDGE * i32::from(edge);
             last_z = if usable { z } else { last_z };
             gap = if usable { 1.0 } else { gap + 1.0 };
-            run[0] = run[0].wrapping_add(qx[c]);
-            run[1] = run[1].wrapping_add(qy[c]);
-            run[2] = run[2].wrapping_add(qz[c]);
-            run[VALID] = run[VALID].wrapping_add(i32::from(usable));
-            run[EDGES] = run[EDGES].wrapping_add(i32::from(edge));
-            let k = pad + c + 1;
-            hx[k] = run[0];
-            hy[k] = run[1];
-            hz[k] = run[2];
-            hn[k] = run[VALID];
-            he[k] = run[EDGES];
         }
-        // The padding after the row repeats its last sum (before it, the first: 0).
-        for (h, last) in [&mut *hx, &mut *hy, &mut *hz, &mut *hn, &mut *he]
+        // The running sums along the row plus the integral row above, one channel at a time: a
+        // serial chain of one add each (the four chains in one loop need more registers than
+        // the processor has). The padding before the row repeats its first sum (0), after it
+        // its last.
+        for ((here, above), row) in [hx, hy, hz, hn]
             .into_iter()
-            .zip(run)
+            .zip([ax, ay, az, an])
+            .zip([&*qx, &*qy, &*qz, &*qn])
         {
-            h[pad + width + 1..].fill(last);
-        }
-        for (here, above) in [(hx, ax), (hy, ay), (hz, az), (hn, an), (he, ae)] {
-            for (h, &a) in here.iter_mut().zip(above) {
-                *h = h.wrapping_add(a);
+            let (before, rest) = here.split_at_mut(pad + 1);
+            let (sums, after) = rest.split_at_mut(width);
+            before.copy_from_slice(&above[..=pad]);
+            let mut run = 0i32;
+            for ((h, &a), &v) in sums.iter_mut().zip(&above[pad + 1..]).zip(row) {
+                run = run.wrapping_add(v);
+                *h = run.wrapping_add(a);
+            }
+            for (h, &a) in after.iter_mut().zip(&above[pad + 1 + width..]) {
+                *h = run.wrapping_add(a);
             }
         }
     }
@@ -411,9 +439,8 @@ impl IntegralNormals {
             x: quad(0),
             y: quad(1),
             z: quad(2),
-            n: quad(VALID),
-            full_valid: shifted(strip, VALID, 2 * radius + 1, 0),
-            full_edges: shifted(strip, EDGES, 2 * radius + 1, 0),
+            n: quad(COUNTS),
+            full: shifted(strip, COUNTS, 2 * radius + 1, 0),
         }
     }
 }
@@ -435,11 +462,11 @@ fn estimate_dispatched(
     est.ring_rows = 2 * radius + 2;
     reset(&mut est.ring, est.ring_rows * CHANNELS * w, 0);
     reset(&mut est.column_last_z, width, f32::NAN);
+    reset(&mut est.column_next_z, width, f32::NAN);
     reset(&mut est.column_gap, width, 1.0);
     for channel in &mut est.quantised {
         reset(channel, width, 0);
     }
-    reset(&mut est.usable, width, false);
     reset(&mut est.column_jump, width, false);
     reset(&mut est.threshold, width, 0.0);
     reset(&mut est.noise_floor, width, 0.0);
@@ -529,8 +556,8 @@ struct Shifted<'a> {
 
 impl Shifted<'_> {
     #[inline(always)]
-    fn at(&self, i: usize) -> f32 {
-        self.hi[i].wrapping_sub(self.lo[i]) as f32
+    fn at<const PART: u8>(&self, i: usize) -> f32 {
+        part::<PART>(self.hi[i].wrapping_sub(self.lo[i])) as f32
     }
 
     /// The first `n` pixels.
@@ -556,9 +583,10 @@ struct WindowSums<'a> {
     x: [Shifted<'a>; 4],
     y: [Shifted<'a>; 4],
     z: [Shifted<'a>; 4],
+    /// The packed counts.
     n: [Shifted<'a>; 4],
-    full_valid: Shifted<'a>,
-    full_edges: Shifted<'a>,
+    /// The packed counts of the whole window.
+    full: Shifted<'a>,
 }
 
 #[inline(always)]
@@ -574,7 +602,7 @@ fn row_kernel(sums: &WindowSums<'_>, centre: &Centre<'_>, min_valid: f32, out: [
         cut(sums.z, n),
         cut(sums.n, n),
     );
-    let (full_valid, full_edges) = (sums.full_valid.cut(n), sums.full_edges.cut(n));
+    let full = sums.full.cut(n);
     // Blocks of `LANES` pixels in fixed-size arrays, which the compiler keeps in SIMD registers.
     // A run that is not a whole number of blocks ends with a block overlapping the one before
     // (its pixels are computed twice, to the same values); a run shorter than a block goes one
@@ -583,13 +611,16 @@ fn row_kernel(sums: &WindowSums<'_>, centre: &Centre<'_>, min_valid: f32, out: [
     let last = (n % LANES != 0 && n > LANES).then(|| n - LANES);
     for at in starts.chain(last) {
         let (hx, hy, hz, hn) = (
-            block_quad(&sx, at),
-            block_quad(&sy, at),
-            block_quad(&sz, at),
-            block_quad(&sn, at),
+            block_quad::<WHOLE>(&sx, at),
+            block_quad::<WHOLE>(&sy, at),
+            block_quad::<WHOLE>(&sz, at),
+            block_quad::<VALID_COUNT>(&sn, at),
         );
         let (cx, cy, cz) = (block_load(px, at), block_load(py, at), block_load(pz, at));
-        let (fv, fe) = (block_sum(&full_valid, at), block_sum(&full_edges, at));
+        let (fv, fe) = (
+            block_sum::<VALID_COUNT>(&full, at),
+            block_sum::<EDGE_COUNT>(&full, at),
+        );
         let mut out = [[0.0f32; LANES]; 3];
         for l in 0..LANES {
             let halves = [
@@ -610,9 +641,24 @@ fn row_kernel(sums: &WindowSums<'_>, centre: &Centre<'_>, min_valid: f32, out: [
     }
     let one_by_one = if n < LANES { n } else { 0 };
     for i in 0..one_by_one {
-        let quad = |a: [Shifted<'_>; 4]| [a[0].at(i), a[1].at(i), a[2].at(i), a[3].at(i)];
-        let halves = [quad(sx), quad(sy), quad(sz), quad(sn)];
-        let ok = full_edges.at(i) == 0.0 && full_valid.at(i) >= min_valid;
+        let quad = |a: [Shifted<'_>; 4]| {
+            [
+                a[0].at::<WHOLE>(i),
+                a[1].at::<WHOLE>(i),
+                a[2].at::<WHOLE>(i),
+                a[3].at::<WHOLE>(i),
+            ]
+        };
+        let counts = |a: [Shifted<'_>; 4]| {
+            [
+                a[0].at::<VALID_COUNT>(i),
+                a[1].at::<VALID_COUNT>(i),
+                a[2].at::<VALID_COUNT>(i),
+                a[3].at::<VALID_COUNT>(i),
+            ]
+        };
+        let halves = [quad(sx), quad(sy), quad(sz), counts(sn)];
+        let ok = full.at::<EDGE_COUNT>(i) == 0.0 && full.at::<VALID_COUNT>(i) >= min_valid;
         let v = normal_kernel(halves, [px[i], py[i], pz[i]], ok);
         nx[i] = v[0];
         ny[i] = v[1];
@@ -634,23 +680,23 @@ fn block_load(s: &[f32], at: usize) -> [f32; LANES] {
 
 /// The window sums of `LANES` pixels from `at`.
 #[inline(always)]
-fn block_sum(s: &Shifted<'_>, at: usize) -> [f32; LANES] {
+fn block_sum<const PART: u8>(s: &Shifted<'_>, at: usize) -> [f32; LANES] {
     let (hi, lo) = (&s.hi[at..at + LANES], &s.lo[at..at + LANES]);
     let mut a = [0.0; LANES];
     for l in 0..LANES {
-        a[l] = hi[l].wrapping_sub(lo[l]) as f32;
+        a[l] = part::<PART>(hi[l].wrapping_sub(lo[l])) as f32;
     }
     a
 }
 
 /// The four half-window sums of `LANES` pixels from `at`.
 #[inline(always)]
-fn block_quad(q: &[Shifted<'_>; 4], at: usize) -> [[f32; LANES]; 4] {
+fn block_quad<const PART: u8>(q: &[Shifted<'_>; 4], at: usize) -> [[f32; LANES]; 4] {
     [
-        block_sum(&q[0], at),
-        block_sum(&q[1], at),
-        block_sum(&q[2], at),
-        block_sum(&q[3], at),
+        block_sum::<PART>(&q[0], at),
+        block_sum::<PART>(&q[1], at),
+        block_sum::<PART>(&q[2], at),
+        block_sum::<PART>(&q[3], at),
     ]
 }
 

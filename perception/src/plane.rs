@@ -484,10 +484,14 @@ fn inlier_moments(finder: &PlaneFinder, h: &Hypothesis, distance_m: f32, cos_max
             let dist = h.n[0] * bx[l] + h.n[1] * by[l] + h.n[2] * bz[l] - h.d;
             let agree = h.n[0] * bnx[l] + h.n[1] * bny[l] + h.n[2] * bnz[l];
             let inlier = (dist.abs() <= distance_m) & (agree >= cos_max);
-            v[0][l] = if inlier { 1.0 } else { 0.0 };
-            v[1][l] = if inlier { bx[l] - o[0] } else { 0.0 };
-            v[2][l] = if inlier { by[l] - o[1] } else { 0.0 };
-            v[3][l] = if inlier { bz[l] - o[2] } else { 0.0 };
+            // 0 for an outlier by a bit mask: an `if` here compiles to masked stores, which
+            // are slow on some processors (an AMD EPYC).
+            let keep = 0u32.wrapping_sub(u32::from(inlier));
+            let masked = |v: f32| f32::from_bits(v.to_bits() & keep);
+            v[0][l] = masked(1.0);
+            v[1][l] = masked(bx[l] - o[0]);
+            v[2][l] = masked(by[l] - o[1]);
+            v[3][l] = masked(bz[l] - o[2]);
         }
         let [w, dx, dy, dz] = v;
         for l in 0..LANES {
