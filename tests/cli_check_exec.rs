@@ -46,6 +46,19 @@ fn check_accepts_a_valid_tree_with_a_summary() {
     );
 }
 
+/// A tree named by two scenarios, and on the command line, is checked (and printed) once.
+#[test]
+fn check_checks_a_shared_tree_once() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenario = root.join("scenarios/breakfast.toml").display().to_string();
+    let shared = root.join("trees/breakfast.xml").display().to_string();
+    let out = mantis(&["check", &scenario, &scenario, &shared]);
+    let text = stdout(&out);
+    assert!(out.status.success(), "{text}");
+    assert_eq!(text.matches("breakfast.xml: ok:").count(), 1, "{text}");
+    assert_eq!(text.matches("scenario ok").count(), 2, "{text}");
+}
+
 /// `mantis check SCENARIO.toml` said "not well-formed XML" of the TOML: it checks the scenario,
 /// then its tree; a bad scenario is a problem named at its line, and its tree is not read.
 #[test]

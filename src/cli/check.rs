@@ -72,6 +72,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
     }
+    // A tree named twice (by two scenarios, or by a scenario and on the command line) is
+    // checked once.
+    let mut seen = std::collections::HashSet::new();
+    trees.retain(|t| seen.insert(std::fs::canonicalize(t).unwrap_or_else(|_| t.clone())));
     let registry = registry(&args, &trees)?;
     if args.models {
         print!("{}", registry.models_xml(args.with_builtins));

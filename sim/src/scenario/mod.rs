@@ -350,14 +350,18 @@ fn line_of_indexed_field(text: &str, field: &str) -> Option<usize> {
     )
 }
 
-/// The 1-based line of `key = …` among `lines[range]`.
+/// The 1-based line of `key = …` among `lines[range]`, or of a dotted key under it
+/// (`key.box.size_m = …`).
 fn key_in(lines: &[&str], range: std::ops::Range<usize>, key: &str) -> Option<usize> {
     range
         .into_iter()
         .find(|&i| {
-            lines[i]
-                .split_once('=')
-                .is_some_and(|(k, _)| k.trim() == key)
+            lines[i].split_once('=').is_some_and(|(k, _)| {
+                k.split('.')
+                    .next()
+                    .map(|first| first.trim().trim_matches('"'))
+                    == Some(key)
+            })
         })
         .map(|i| i + 1)
 }
@@ -406,6 +410,10 @@ mod tests {
         let text = "[[ score ]]  # first\ntask = \"a\"\n[[score]] # second\nif_answer = 1\n";
         assert_eq!(line_of_indexed_field(text, "score[1].if_answer"), Some(4));
         assert_eq!(line_of_indexed_field(text, "score[0].task"), Some(2));
+        // Dotted keys name the line of their first part.
+        let text = "[[object]]\nname = \"a\"\nshape.box.size_m = [0.1, 0.1]\n";
+        assert_eq!(line_of_key(text, "a", "shape"), Some(3));
+        assert_eq!(line_of_indexed_field(text, "object[0].shape.box"), Some(3));
     }
 
     /// A trial keeps what its object stands on or is placed beside, and nothing else.
