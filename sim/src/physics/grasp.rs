@@ -17,6 +17,7 @@ use parry3d::query::{self, Ray, ShapeCastOptions};
 use super::{ContactModel, GRAVITY_MPS2};
 use crate::robot::hand::{FINGER_THICKNESS_M, HandPart, hand_pieces};
 use crate::robot::{Held, RobotLimits};
+use crate::world::ray_cast::{FacePlanes, cast_ray_and_get_normal};
 use crate::world::{BodyId, BodyState, World};
 
 /// How a close ended.
@@ -193,6 +194,11 @@ fn pad_patch(
     let nz = ((2.0 * hz / sample_m).round() as usize).max(1);
     let b = &world.bodies[body];
     let poses: Vec<Iso> = b.parts.iter().map(|p| b.part_pose(p)).collect();
+    let planes: Vec<Option<FacePlanes>> = b
+        .parts
+        .iter()
+        .map(|p| FacePlanes::of_shape(p.shape.as_ref()))
+        .collect();
     // (pad x, pad z, distance, angle off the closing direction) of every ray that hits.
     let mut rays: Vec<(f32, f32, f32, f32)> = Vec::with_capacity((nx + 1) * (nz + 1));
     for ix in 0..=nx {
@@ -204,8 +210,11 @@ fn pad_patch(
             let nearest = b
                 .parts
                 .iter()
-                .zip(&poses)
-                .filter_map(|(p, pose)| p.shape.cast_ray_and_get_normal(pose, &ray, width_m, true))
+                .zip(poses.iter().zip(&planes))
+                .filter_map(|(p, (pose, planes))| {
+                    let shape = p.shape.as_ref();
+                    cast_ray_and_get_normal(shape, planes.as_ref(), pose, &ray, width_m, true)
+                })
                 .min_by(|a, b| a.time_of_impact.total_cmp(&b.time_of_impact));
             if let Some(hit) = nearest {
                 let c = (-hit.normal.dot(finger.dir_map)).clamp(-1.0, 1.0);

@@ -8,6 +8,7 @@ use parry3d::query::Ray;
 use parry3d::shape::Shape;
 
 use crate::world::World;
+use crate::world::ray_cast::FacePlanes;
 
 /// Id written for pixels that see the floor.
 pub const FLOOR_ID: u16 = u16::MAX;
@@ -280,6 +281,7 @@ fn cast_part(img: &mut RayImage, view: &View<'_>, shape: &dyn Shape, pose: &Iso,
     let origin = pose.inverse_transform_point(view.t_map_camera.translation);
     let m = Mat3::from_quat(pose.rotation.inverse()) * view.r_cam;
     let fast = FastShape::of(shape);
+    let planes = shape.as_convex_polyhedron().map(FacePlanes::of);
     let step = m.col(0) / fx;
     let (v0, v1) = sil.rows(height);
     for v in v0..v1 {
@@ -299,9 +301,12 @@ fn cast_part(img: &mut RayImage, view: &View<'_>, shape: &dyn Shape, pose: &Iso,
                     half_height,
                     radius,
                 } => ray_cylinder(half_height, radius, origin, dir, limit),
-                FastShape::Other => shape
-                    .cast_local_ray_and_get_normal(&Ray::new(origin, dir), limit, true)
-                    .map(|h| (h.time_of_impact, h.normal)),
+                FastShape::Other => match &planes {
+                    Some(planes) => planes.cast(origin, dir, limit),
+                    None => shape
+                        .cast_local_ray_and_get_normal(&Ray::new(origin, dir), limit, true)
+                        .map(|h| (h.time_of_impact, h.normal)),
+                },
             };
             if let Some((t, normal)) = hit {
                 *depth = t;

@@ -7,6 +7,7 @@
 mod body;
 mod build;
 mod placement;
+pub mod ray_cast;
 mod shapes;
 pub mod support;
 
@@ -186,7 +187,18 @@ impl World {
                 continue;
             }
             for part in &body.parts {
-                if let Some(t) = part.shape.cast_ray(&body.part_pose(part), ray, limit, true) {
+                let pose = body.part_pose(part);
+                let shape = part.shape.as_ref();
+                let planes = ray_cast::FacePlanes::of_shape(shape);
+                if let Some(hit) = ray_cast::cast_ray_and_get_normal(
+                    shape,
+                    planes.as_ref(),
+                    &pose,
+                    ray,
+                    limit,
+                    true,
+                ) {
+                    let t = hit.time_of_impact;
                     limit = t;
                     best = Some((t, Some(id)));
                 }
