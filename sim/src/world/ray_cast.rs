@@ -36,6 +36,11 @@ impl FacePlanes {
         FacePlanes { planes }
     }
 
+    /// The face planes of `shape` when it is a convex polyhedron.
+    pub fn of_shape(shape: &dyn Shape) -> Option<FacePlanes> {
+        shape.as_convex_polyhedron().map(FacePlanes::of)
+    }
+
     /// The ray `origin + t · dir` (local frame) against the solid: the parameter `t` of the
     /// entry point within `max_t` and the outward normal of the face entered there; `(0, 0)`
     /// when the origin is inside; `None` when the ray misses within `max_t`.
@@ -71,13 +76,6 @@ impl FacePlanes {
             return Some((0.0, Vector::ZERO));
         }
         Some((enter, normal))
-    }
-}
-
-impl FacePlanes {
-    /// The face planes of `shape` when it is a convex polyhedron.
-    pub fn of_shape(shape: &dyn Shape) -> Option<FacePlanes> {
-        shape.as_convex_polyhedron().map(FacePlanes::of)
     }
 }
 
