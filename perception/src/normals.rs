@@ -9,7 +9,8 @@
 //!
 //! A pixel gets no normal (NaN) when it is a hole, when its window holds too few valid points
 //! or an empty half, or when its window crosses a depth discontinuity: an integral image of
-//! edge marks counts, per window, the pixels whose depth differs from the previous valid pixel in
+//! edge marks (sharing one channel with the validity count) counts, per window, the pixels whose
+//! depth differs from the previous valid pixel in
 //! their row or column by more than `max_depth_change_factor × z × pixel angle × gap`, and by
 //! more than [`EDGE_NOISE_SIGMAS`] of the sensor's noise when it is given ([`NormalParams::noise`]:
 //! on a noisy sensor the first bound alone makes every pixel an edge). Gaps over holes count, so
@@ -20,7 +21,9 @@
 //! set in cache. The sums are fixed point (50 µm units) in wrapping `i32` arithmetic: the
 //! integral values themselves overflow, but a window sum, a difference of four of them, is exact
 //! modulo 2³² and fits in `i32`, so every window sum is exact, and the integer lanes are twice
-//! as wide in SIMD as `f64` ones would be. Coordinates beyond 90 m take no part.
+//! as wide in SIMD as `f64` ones would be. Coordinates beyond 90 m take no part. The validity
+//! count and the edge marks are packed in one channel, 16 bits each: a window holds fewer
+//! than 2¹⁵ pixels, so neither field of a window sum overflows into the other.
 
 use crate::cloud::OrganizedCloud;
 use crate::depth_noise::DepthNoise;
@@ -125,20 +128,24 @@ impl Normals {
 
 /// Channels of the integral image: sums of x, y, z, and of the validity count and the edge
 /// marks packed in one value (the count in the low 16 bits, the marks above them: a window
-/// holds at most 33² of either, so a window sum of the packed values is the two window sums
-/// side by side, exactly).
+/// holds at most (2 `MAX_RADIUS` + 1)² < 2¹⁵ of either, so a window sum of the packed values is
+/// the two window sums side by side, exactly, and never negative).
 const CHANNELS: usize = 4;
+/// The channel of the packed counts.
 const COUNTS: usize = 3;
 /// The value the packed channel adds for a usable pixel, and for an edge mark.
 const ONE_VALID: i32 = 1;
 const ONE_EDGE: i32 = 1 << 16;
+const _: () = assert!((2 * MAX_RADIUS + 1).pow(2) < 1 << 15);
 
-/// Which part of a window sum is wanted: the whole value, or of the packed channel the valid
-/// count or the edge marks.
+/// Which part of a window sum [`part`] takes: the whole value (x, y, z)...
 const WHOLE: u8 = 0;
+/// ...the valid count of the packed channel...
 const VALID_COUNT: u8 = 1;
+/// ...or its edge marks.
 const EDGE_COUNT: u8 = 2;
 
+/// The part `PART` of a window sum (any other value of `PART`: the whole sum).
 #[inline(always)]
 fn part<const PART: u8>(sum: i32) -> i32 {
     match PART {
@@ -153,7 +160,7 @@ const UNIT_M: f32 = 5e-5;
 /// Points farther than this from the camera along any axis take no part (so that no window sum
 /// can leave the `i32` range: 33² points × 90 m / 50 µm < 2³¹).
 const MAX_COORD_M: f32 = 90.0;
-/// Largest radius the fixed-point bound above allows.
+/// Largest radius the fixed-point bound above allows (it also bounds the packed counts).
 const MAX_RADIUS: usize = 16;
 
 /// Integral-image normal estimator; keeps its buffers between frames (no allocation per frame
@@ -173,20 +180,22 @@ pub struct IntegralNormals {
     /// is then a window of the padded row, so every column, the border ones too, goes through
     /// the one vectorised kernel.
     pad: usize,
-    /// Depth of the last valid pixel of each column, and the rows since it plus one (as a
-    /// float: the factor of the jump threshold), for vertical edge marks.
+    /// Depth of the last valid pixel of each column, for vertical edge marks.
     column_last_z: Vec<f32>,
-    /// The row being built writes the updated depths here, then the two swap: a loop that
-    /// reads and writes one buffer in place compiles to masked stores, which are slow on some
-    /// processors (an AMD EPYC).
-    column_next_z: Vec<f32>,
+    /// The rows since each column's last valid pixel plus one (as a float: the factor of the
+    /// jump threshold); its length is the image width.
     column_gap: Vec<f32>,
+    /// The row being built writes every column's updated depth here, then the two swap: a
+    /// store that may write back the value it just read compiles to a masked store even when
+    /// the value is selected by bit mask (slow on some processors: an AMD EPYC).
+    column_next_z: Vec<f32>,
     /// Per pixel of the row being built, per channel: fixed-point x, y, z (0 when not usable)
-    /// and the packed count (`ONE_VALID` when usable, plus `ONE_EDGE` on an edge); and a depth
-    /// jump from the last valid pixel above, and the jump threshold at its depth (per pixel of
-    /// gap) with the noise's floor under it.
+    /// and the packed count (`ONE_VALID` when usable, plus `ONE_EDGE` on an edge).
     quantised: [Vec<i32>; CHANNELS],
+    /// Per pixel of the row being built: a depth jump from the last valid pixel above.
     column_jump: Vec<bool>,
+    /// Per pixel of the row being built: the jump threshold at its depth per pixel of gap,
+    /// and the noise's floor under it.
     threshold: Vec<f32>,
     noise_floor: Vec<f32>,
     /// Column prefix sums, `CHANNELS × (width + 1 + 2R)`, of the window band, above and below.
@@ -302,7 +311,8 @@ impl IntegralNormals {
             qn[c] = ONE_VALID * i32::from(usable);
             jump_of[c] = usable & jump;
             // Selections by a bit mask rather than `if`, which the compiler turns into masked
-            // stores here (slow on some processors: a tenth of the estimate on an AMD EPYC).
+            // stores here (slow on some processors: a tenth of the estimate on an AMD EPYC);
+            // for the column's depth the mask is not enough (see `column_next_z`).
             let keep = 0u32.wrapping_sub(u32::from(usable));
             let pick = |a: u32, b: u32| (a & keep) | (b & !keep);
             qx[c] = to_fixed(x * to_units) & keep as i32;
@@ -333,20 +343,20 @@ impl IntegralNormals {
         // serial chain of one add each (the four chains in one loop need more registers than
         // the processor has). The padding before the row repeats its first sum (0), after it
         // its last.
-        for ((here, above), row) in [hx, hy, hz, hn]
+        for ((integral, integral_above), values) in [hx, hy, hz, hn]
             .into_iter()
             .zip([ax, ay, az, an])
             .zip([&*qx, &*qy, &*qz, &*qn])
         {
-            let (before, rest) = here.split_at_mut(pad + 1);
+            let (before, rest) = integral.split_at_mut(pad + 1);
             let (sums, after) = rest.split_at_mut(width);
-            before.copy_from_slice(&above[..=pad]);
+            before.fill(0);
             let mut run = 0i32;
-            for ((h, &a), &v) in sums.iter_mut().zip(&above[pad + 1..]).zip(row) {
+            for ((h, &a), &v) in sums.iter_mut().zip(&integral_above[pad + 1..]).zip(values) {
                 run = run.wrapping_add(v);
                 *h = run.wrapping_add(a);
             }
-            for (h, &a) in after.iter_mut().zip(&above[pad + 1 + width..]) {
+            for (h, &a) in after.iter_mut().zip(&integral_above[pad + 1 + width..]) {
                 *h = run.wrapping_add(a);
             }
         }
@@ -356,7 +366,7 @@ impl IntegralNormals {
     /// rows are, see `pad`).
     #[inline(always)]
     fn bands(&mut self, rows: WindowRows) {
-        let w = self.column_last_z.len() + 1 + 2 * self.pad;
+        let w = self.column_gap.len() + 1 + 2 * self.pad;
         let row_len = CHANNELS * w;
         let slot = |k: usize| (k % self.ring_rows) * row_len;
         let ring = &self.ring[..];
@@ -418,7 +428,7 @@ impl IntegralNormals {
     /// is the padded band's value `k + R`, its window's left end `S[c − R]` the value `c`.
     #[inline(always)]
     fn window_sums<'a>(&'a self, radius: usize, n: usize) -> WindowSums<'a> {
-        let w = self.column_last_z.len() + 1 + 2 * self.pad;
+        let w = self.column_gap.len() + 1 + 2 * self.pad;
         let (strip, upper, lower) = (&self.strip[..], &self.upper[..], &self.lower[..]);
         let shifted = |band: &'a [i32], ch: usize, hi: usize, lo: usize| {
             let channel = &band[ch * w..(ch + 1) * w];
@@ -739,6 +749,24 @@ mod tests {
     use super::*;
     use crate::cloud::DepthRange;
     use interfaces::Intrinsics;
+
+    /// A window sum of the packed channel is a difference of two wrapped integral values; its
+    /// fields decode exactly for the largest window full of valid pixels and edges, and for
+    /// none, wherever the integral values wrap.
+    #[test]
+    fn packed_counts_decode_exactly_from_wrapped_integral_values() {
+        let side = (2 * MAX_RADIUS + 1) as i32;
+        for (valid, edges) in [(side * side, side * side), (side * side, 0), (0, 0), (7, 3)] {
+            let window = valid * ONE_VALID + edges * ONE_EDGE;
+            for lo in [0, 1, i32::MAX - 5, i32::MAX, i32::MIN, -1, -123_456_789] {
+                let hi = lo.wrapping_add(window);
+                let sum = hi.wrapping_sub(lo);
+                assert_eq!(part::<VALID_COUNT>(sum), valid, "{lo}");
+                assert_eq!(part::<EDGE_COUNT>(sum), edges, "{lo}");
+                assert_eq!(part::<WHOLE>(sum), window, "{lo}");
+            }
+        }
+    }
 
     /// The padded integral rows give every pixel, the image's border ones too, the normal of
     /// its window clamped to the image: compared, bit for bit, with the window sums taken

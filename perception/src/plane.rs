@@ -487,7 +487,7 @@ fn inlier_moments(finder: &PlaneFinder, h: &Hypothesis, distance_m: f32, cos_max
             // 0 for an outlier by a bit mask: an `if` here compiles to masked stores, which
             // are slow on some processors (an AMD EPYC).
             let keep = 0u32.wrapping_sub(u32::from(inlier));
-            let masked = |v: f32| f32::from_bits(v.to_bits() & keep);
+            let masked = |value: f32| f32::from_bits(value.to_bits() & keep);
             v[0][l] = masked(1.0);
             v[1][l] = masked(bx[l] - o[0]);
             v[2][l] = masked(by[l] - o[1]);
