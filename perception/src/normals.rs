@@ -10,8 +10,8 @@
 //! A pixel gets no normal (NaN) when it is a hole, when its window holds too few valid points
 //! or an empty half, or when its window crosses a depth discontinuity: an integral image of
 //! edge marks (sharing one channel with the validity count) counts, per window, the pixels whose
-//! depth differs from the previous valid pixel in
-//! their row or column by more than `max_depth_change_factor × z × pixel angle × gap`, and by
+//! depth differs from the previous valid pixel in their row or column by more than
+//! `max_depth_change_factor × z × pixel angle × gap`, and by
 //! more than [`EDGE_NOISE_SIGMAS`] of the sensor's noise when it is given ([`NormalParams::noise`]:
 //! on a noisy sensor the first bound alone makes every pixel an edge). Gaps over holes count, so
 //! the shadow band a Kinect leaves behind an object's edge does not hide the jump.
