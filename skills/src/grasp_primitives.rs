@@ -80,6 +80,18 @@ impl From<SkillError> for GraspFailure {
     }
 }
 
+/// What the gripper holds after a grasp, also after a failure that left the object in it
+/// (backing off or moving back with it), and whether the grasp failed: a leaf outputs the
+/// first either way, since a tree that throws the object away next needs its grip.
+pub fn holding_after(
+    outcome: Result<Grasped, GraspFailure>,
+) -> (Option<Grasped>, Result<(), SkillError>) {
+    match outcome {
+        Ok(done) => (Some(done), Ok(())),
+        Err(f) => (f.holding, Err(f.error)),
+    }
+}
+
 /// What a completed grasp leaves behind.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grasped {

@@ -128,20 +128,12 @@ async fn execute_grasp(ctx: LeafContext) -> Result<(), LeafError> {
     let motion = ArmMotion::new(&link, grasp.arm);
     let outcome = grasp_primitives::execute(&motion, &grasp, surface_height_m, lift_away).await;
     log_attempt(&ctx, &link, &grasp, &object, &outcome, false).await;
-    // What the arm holds, also after a failure that left the object in the gripper (backing
-    // off or moving back with it): the tree throws that away next and needs its grip.
-    let (holding, failure) = match outcome {
-        Ok(done) => (Some(done), None),
-        Err(f) => (f.holding, Some(f.error)),
-    };
+    let (holding, result) = grasp_primitives::holding_after(outcome);
     if let Some(done) = holding {
         ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
         ctx.output("arm", grasp.arm.as_str().to_owned())?;
     }
-    match failure {
-        Some(error) => Err(error.into()),
-        None => Ok(()),
-    }
+    result.map_err(Into::into)
 }
 
 /// Registers the halt of a grasp: stop the robot, wait for its reply, and record the attempt

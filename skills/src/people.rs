@@ -191,21 +191,13 @@ async fn receive_object(ctx: LeafContext) -> Result<(), LeafError> {
     let motion = ArmMotion::new(&link, arm);
     let outcome = grasp_primitives::execute(&motion, &grasp, bottom_m, None).await;
     crate::manipulation::log_attempt(&ctx, &link, &grasp, &object, &outcome, false).await;
-    // What the arm holds, also after a failure that left the object in the gripper (backing
-    // off with it), as ExecuteGrasp outputs it.
-    let (holding, failure) = match outcome {
-        Ok(done) => (Some(done), None),
-        Err(f) => (f.holding, Some(f.error)),
-    };
+    let (holding, result) = grasp_primitives::holding_after(outcome);
     if let Some(done) = holding {
         ctx.output("object", Object(object.clone()))?;
         ctx.output("chosen_arm", arm.as_str().to_owned())?;
         ctx.output("held", Held::new(grasp, &object, done.grip_height_m))?;
     }
-    match failure {
-        Some(error) => Err(error.into()),
-        None => Ok(()),
-    }
+    result.map_err(Into::into)
 }
 
 fn offer_pose(arm: Arm, reach_m: f64, height_m: f64) -> Pose {
