@@ -164,8 +164,8 @@ pub struct PlaneFinder {
     /// Number of candidates.
     found: usize,
     sample: Vec<u32>,
-    /// Per pixel of a block: candidate or not.
-    mask: Vec<bool>,
+    /// Per pixel of a block: candidate (1) or not (0).
+    mask: Vec<u8>,
 }
 
 /// A plane hypothesis `n · p = d` in `f32` (camera frame).
@@ -179,8 +179,12 @@ struct Hypothesis {
 /// (and candidates whose `f32` moments are summed before they are added in `f64`).
 const BLOCK: usize = 256;
 
-/// Candidates per group of the vectorised moment sums.
+/// Candidates per group of the vectorised moment sums, and pixels per group of the candidates'
+/// compaction.
 const LANES: usize = 8;
+
+/// A compaction group's masks read as one word when every pixel is a candidate.
+const ALL_CANDIDATES: u64 = u64::from_ne_bytes([1; LANES]);
 
 impl PlaneFinder {
     /// A new finder.
@@ -390,7 +394,7 @@ fn collect_candidates(
         }
     }
     finder.mask.clear();
-    finder.mask.resize(BLOCK, false);
+    finder.mask.resize(BLOCK, 0);
     let mut found = 0usize;
     for start in (0..n).step_by(BLOCK) {
         let end = (start + BLOCK).min(n);
@@ -405,15 +409,18 @@ fn collect_candidates(
             let base_y = r[1][0] * p[0] + r[1][1] * p[1] + r[1][2] * p[2] + t[1];
             let base_z = r[2][0] * p[0] + r[2][1] * p[1] + r[2][2] * p[2] + t[2];
             // No normal or a hole: NaN, which fails every comparison.
-            mask[k] = (vertical >= cos_max)
-                & (base_z >= roi.min_height_m)
-                & (base_z <= roi.max_height_m)
-                & (base_x * base_x + base_y * base_y <= max_d2);
+            mask[k] = u8::from(
+                (vertical >= cos_max)
+                    & (base_z >= roi.min_height_m)
+                    & (base_z <= roi.max_height_m)
+                    & (base_x * base_x + base_y * base_y <= max_d2),
+            );
         }
-        // Compaction of the pixel index, point and normal. A branch per pixel: candidates come
-        // in runs (the pixels of a horizontal surface), so it is well predicted, and only
-        // candidates cost their seven stores (writing every pixel at the cursor, branch-free,
-        // is bound by the stores).
+        // Compaction of the pixel index, point and normal, a group of `LANES` pixels at a
+        // time: candidates come in runs (the pixels of a horizontal surface), so most groups
+        // are all candidates (copied whole) or none (skipped); a mixed group, at a run's end,
+        // writes each pixel at the cursor and moves it by the pixel's mask (branch-free: a
+        // branch per pixel mispredicts at every run's end).
         let pixel = &mut finder.pixel[..n + LANES];
         let (cx, cy, cz) = (
             &mut finder.x[..n + LANES],
@@ -425,8 +432,30 @@ fn collect_candidates(
             &mut finder.normal_y[..n + LANES],
             &mut finder.normal_z[..n + LANES],
         );
-        for (k, &keep) in mask.iter().enumerate() {
-            if keep {
+        let sources = [bx, by, bz, bnx, bny, bnz];
+        for (g, group) in mask.chunks(LANES).enumerate() {
+            let at = g * LANES;
+            // The group's masks as one word (a short last group: mixed).
+            match <[u8; LANES]>::try_from(group).map(u64::from_ne_bytes) {
+                Ok(0) => continue,
+                Ok(ALL_CANDIDATES) => {
+                    // `found` ≤ the pixels before this group, so `found + LANES` ≤ `n`.
+                    let targets = [
+                        &mut *cx, &mut *cy, &mut *cz, &mut *cnx, &mut *cny, &mut *cnz,
+                    ];
+                    for (target, source) in targets.into_iter().zip(sources) {
+                        target[found..found + LANES].copy_from_slice(&source[at..at + LANES]);
+                    }
+                    for (i, p) in pixel[found..found + LANES].iter_mut().enumerate() {
+                        *p = (start + at + i) as u32;
+                    }
+                    found += LANES;
+                    continue;
+                }
+                _ => {}
+            }
+            for (i, &keep) in group.iter().enumerate() {
+                let k = at + i;
                 pixel[found] = (start + k) as u32;
                 cx[found] = bx[k];
                 cy[found] = by[k];
@@ -434,7 +463,7 @@ fn collect_candidates(
                 cnx[found] = bnx[k];
                 cny[found] = bny[k];
                 cnz[found] = bnz[k];
-                found += 1;
+                found += usize::from(keep);
             }
         }
     }
