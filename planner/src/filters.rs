@@ -21,20 +21,15 @@ pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> boo
     width_m.is_some_and(|w| w <= gripper.max_opening_m)
 }
 
-/// True when the fingers meet the object's faces square enough to hold it: the closing
-/// direction within `max_contact_angle_rad` of square to the faces (or of along them, which
-/// the width filter refuses for a long object). A top grasp of a curved footprint (a banana,
-/// whose own axis turns along its length) is measured against the main axis of its points
-/// within `local_radius_m` of the grasp, its footprint's major axis where they do not run
-/// along one; any other grasp against the principal axes, except that a round footprint
-/// (whose hull fills little of its box) passes at every yaw. A yaw clamped to the arm's limit
-/// can turn the jaws against a box's faces.
-pub(crate) fn contacts_hold(
-    c: &Candidate,
-    fp: &Footprint,
-    max_contact_angle_rad: f64,
-    local_radius_m: f64,
-) -> bool {
+/// How far the jaws close off square to the object's faces, radians in [0, π/4]: the angle
+/// between the closing direction and the nearer of the face normal and the face (along it,
+/// which the width filter refuses for a long object). A top grasp of a curved footprint (a
+/// banana, whose own axis turns along its length) is measured against the main axis of its
+/// points within `local_radius_m` of the grasp, its footprint's major axis where they do not
+/// run along one; any other grasp against the principal axes. `None` for a round footprint
+/// (whose hull fills little of its box): it has no faces to be square to. A yaw clamped to
+/// the arm's limit can turn the jaws against a box's faces.
+pub(crate) fn contact_off_angle(c: &Candidate, fp: &Footprint, local_radius_m: f64) -> Option<f64> {
     let (s, co) = c.yaw_rad.sin_cos();
     let closing = [-s, co];
     // Angle between the closing direction and the nearer of `axis` and its normal, folded
@@ -50,9 +45,21 @@ pub(crate) fn contacts_hold(
         let axis = fp
             .local_axis([c.grasp_m[0], c.grasp_m[1]], local_radius_m)
             .unwrap_or(fp.axes[0]);
-        return off(axis) <= max_contact_angle_rad;
+        return Some(off(axis));
     }
-    fp.fills_little_of_its_box() || off(fp.axes[0]) <= max_contact_angle_rad
+    (!fp.fills_little_of_its_box()).then(|| off(fp.axes[0]))
+}
+
+/// True when the fingers meet the object's faces square enough to hold it: the
+/// [`contact_off_angle`] within `max_contact_angle_rad`; a round footprint passes at every
+/// yaw.
+pub(crate) fn contacts_hold(
+    c: &Candidate,
+    fp: &Footprint,
+    max_contact_angle_rad: f64,
+    local_radius_m: f64,
+) -> bool {
+    contact_off_angle(c, fp, local_radius_m).is_none_or(|a| a <= max_contact_angle_rad)
 }
 
 /// True when the object is tall enough for the grasp kind (side grasps need a minimum height).

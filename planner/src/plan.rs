@@ -8,7 +8,9 @@ use interfaces::{GraspPlan, RobotGeometry};
 use crate::candidate::Candidate;
 use crate::choice::choose;
 use crate::error::PlanError;
-use crate::filters::{CollisionChecker, collision_bounds, feasibility_rejection};
+use crate::filters::{
+    CollisionChecker, collision_bounds, contact_off_angle, feasibility_rejection,
+};
 use crate::footprint::Footprint;
 use crate::obstacle_grid::ObstacleGrid;
 use crate::options::PlannerOptions;
@@ -169,7 +171,16 @@ fn check_collisions(
         c.rejected = checker.rejection(c);
         if c.rejected.is_none() {
             let arm = geometry.arm(c.arm);
-            c.score = score(&criteria(c, fp, arm, &geometry.gripper), &geometry.weights);
+            let off = contact_off_angle(c, fp, 0.5 * geometry.gripper.finger_length_m);
+            let k = criteria(
+                c,
+                fp,
+                arm,
+                &geometry.gripper,
+                off,
+                options.max_contact_angle_rad,
+            );
+            c.score = score(&k, &geometry.weights, options.contact_angle_weight);
         }
     }
 }

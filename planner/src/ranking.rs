@@ -1,5 +1,6 @@
-//! Ranking of feasible grasps (seed paper, Sec. V-B.3): four criteria, each mapped to [0, 1]
-//! with 1 the best, combined as their weighted mean.
+//! Ranking of feasible grasps (seed paper, Sec. V-B.3): the paper's four criteria and how
+//! square the jaws meet the object's faces, each mapped to [0, 1] with 1 the best, combined
+//! as their weighted mean.
 
 use interfaces::{ArmGeometry, GripperGeometry, RankingWeights};
 
@@ -17,6 +18,8 @@ pub(crate) struct Criteria {
     pub orientation: f64,
     /// Closeness of the grasp to the shoulder.
     pub shoulder_distance: f64,
+    /// How square the jaws close on the object's faces (or its own axis under the fingers).
+    pub contact_angle: f64,
 }
 
 /// `1 − d / half_diagonal` for the horizontal distance d of the grasp from the box centre.
@@ -60,15 +63,27 @@ pub(crate) fn shoulder_distance_score(grasp_m: [f64; 3], arm: &ArmGeometry) -> f
     (1.0 - d / (arm.upper_arm_m + arm.forearm_m)).clamp(0.0, 1.0)
 }
 
-/// The criteria of a candidate.
+/// `1 − angle / max_angle` for the angle the jaws close off square to the object's faces
+/// ([`crate::filters::contact_off_angle`]), clamped to [0, 1]; 1 for a round footprint, which
+/// has no faces. The contact-angle filter passes up to `max_angle`, but a pad meets a face, or
+/// a round section, turned that far over only a few millimetres at its end, which the arm's
+/// error can halve: of two grasps otherwise alike, the squarer one holds.
+pub(crate) fn contact_angle_score(off_rad: Option<f64>, max_angle_rad: f64) -> f64 {
+    off_rad.map_or(1.0, |a| (1.0 - a / max_angle_rad.max(1e-6)).clamp(0.0, 1.0))
+}
+
+/// The criteria of a candidate; `off_rad` is its [`crate::filters::contact_off_angle`].
 pub(crate) fn criteria(
     c: &Candidate,
     fp: &Footprint,
     arm: &ArmGeometry,
     gripper: &GripperGeometry,
+    off_rad: Option<f64>,
+    max_contact_angle_rad: f64,
 ) -> Criteria {
     let s = arm.shoulder_base_m;
     Criteria {
+        contact_angle: contact_angle_score(off_rad, max_contact_angle_rad),
         center_distance: center_distance_score(c.grasp_xy(), fp.center_xy_m, fp.half_diagonal_m()),
         width: width_score(c.width_m.unwrap_or(0.0), gripper.preferred_width_m),
         orientation: orientation_score([s[0], s[1]], c.grasp_xy(), c.approach_xy()),
@@ -76,13 +91,16 @@ pub(crate) fn criteria(
     }
 }
 
-/// The weighted mean of the criteria, in [0, 1] (weights are validated to sum above 0).
-pub(crate) fn score(k: &Criteria, w: &RankingWeights) -> f64 {
-    let sum = w.center_distance + w.width + w.orientation + w.shoulder_distance;
+/// The weighted mean of the criteria, in [0, 1] (weights are validated to sum above 0, the
+/// contact-angle weight to be at least 0).
+pub(crate) fn score(k: &Criteria, w: &RankingWeights, contact_angle_weight: f64) -> f64 {
+    let sum =
+        w.center_distance + w.width + w.orientation + w.shoulder_distance + contact_angle_weight;
     (w.center_distance * k.center_distance
         + w.width * k.width
         + w.orientation * k.orientation
-        + w.shoulder_distance * k.shoulder_distance)
+        + w.shoulder_distance * k.shoulder_distance
+        + contact_angle_weight * k.contact_angle)
         / sum
 }
 
@@ -132,12 +150,24 @@ mod tests {
             width: 0.0,
             orientation: 0.5,
             shoulder_distance: 0.5,
+            contact_angle: 0.5,
         };
         let mut w = RobotGeometry::cosero().weights;
-        assert!((score(&k, &w) - 0.5).abs() < 1e-12);
+        assert!((score(&k, &w, 0.0) - 0.5).abs() < 1e-12);
+        assert!((score(&k, &w, 1.0) - 0.5).abs() < 1e-12);
         w.width = 0.0;
         w.orientation = 0.0;
         w.shoulder_distance = 0.0;
-        assert_eq!(score(&k, &w), 1.0);
+        assert_eq!(score(&k, &w, 0.0), 1.0);
+        assert!((score(&k, &w, 1.0) - 0.75).abs() < 1e-12);
+    }
+
+    #[test]
+    fn contact_angle_prefers_square_jaws() {
+        let limit = 14f64.to_radians();
+        assert_eq!(contact_angle_score(Some(0.0), limit), 1.0);
+        assert!((contact_angle_score(Some(7f64.to_radians()), limit) - 0.5).abs() < 1e-12);
+        assert_eq!(contact_angle_score(Some(20f64.to_radians()), limit), 0.0);
+        assert_eq!(contact_angle_score(None, limit), 1.0, "a round footprint");
     }
 }
