@@ -1,6 +1,6 @@
 //! A grasp candidate while the planner works on it, and its conversion to the message types.
 
-use interfaces::{Arm, Grasp, GraspCandidate, GraspKind, Pose, RejectReason};
+use interfaces::{Arm, Grasp, GraspCandidate, GraspKind, GripperGeometry, Pose, RejectReason};
 
 /// One sampled grasp in the base frame (z up), with what the filters and the ranking made of it.
 ///
@@ -41,6 +41,19 @@ impl Candidate {
     /// The grasp position in the horizontal plane.
     pub(crate) fn grasp_xy(&self) -> [f64; 2] {
         [self.grasp_m[0], self.grasp_m[1]]
+    }
+
+    /// Where the finger tips close in the horizontal plane: below the lowest corner of the
+    /// tips, `L/2 · cos(pitch) − h/2 · sin(pitch)` ahead of the grasp centre (the centre
+    /// itself for a side grasp's level fingers, whose pads run either side of it).
+    pub(crate) fn tips_xy(&self, gripper: &GripperGeometry) -> [f64; 2] {
+        if self.kind == GraspKind::Side {
+            return self.grasp_xy();
+        }
+        let (sp, cp) = self.pitch_rad.sin_cos();
+        let ahead = 0.5 * gripper.finger_length_m * cp - 0.5 * gripper.height_m * sp;
+        let [ax, ay] = self.approach_xy();
+        [self.grasp_m[0] + ahead * ax, self.grasp_m[1] + ahead * ay]
     }
 
     /// The candidate as the plan reports it.

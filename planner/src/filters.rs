@@ -25,11 +25,18 @@ pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> boo
 /// between the closing direction and the nearer of the face normal and the face (along it,
 /// which the width filter refuses for a long object). A top grasp of a curved footprint (a
 /// banana, whose own axis turns along its length) is measured against the main axis of its
-/// points within `local_radius_m` of the grasp, its footprint's major axis where they do not
-/// run along one; any other grasp against the principal axes. `None` for a round footprint
+/// points within half a finger length of where the finger tips close
+/// ([`Candidate::tips_xy`]: the pitched pads meet a low object's sides near their tips, a
+/// centimetre ahead of the grasp centre, where a banana's axis has turned 4° further), its
+/// footprint's major axis where they do not run along one; any other grasp against the
+/// principal axes. `None` for a round footprint
 /// (whose hull fills little of its box): it has no faces to be square to. A yaw clamped to
 /// the arm's limit can turn the jaws against a box's faces.
-pub(crate) fn contact_off_angle(c: &Candidate, fp: &Footprint, local_radius_m: f64) -> Option<f64> {
+pub(crate) fn contact_off_angle(
+    c: &Candidate,
+    fp: &Footprint,
+    gripper: &GripperGeometry,
+) -> Option<f64> {
     let (s, co) = c.yaw_rad.sin_cos();
     let closing = [-s, co];
     // Angle between the closing direction and the nearer of `axis` and its normal, folded
@@ -43,7 +50,7 @@ pub(crate) fn contact_off_angle(c: &Candidate, fp: &Footprint, local_radius_m: f
     };
     if c.kind == GraspKind::Top && fp.is_curved() {
         let axis = fp
-            .local_axis([c.grasp_m[0], c.grasp_m[1]], local_radius_m)
+            .local_axis(c.tips_xy(gripper), 0.5 * gripper.finger_length_m)
             .unwrap_or(fp.axes[0]);
         return Some(off(axis));
     }
@@ -57,9 +64,9 @@ pub(crate) fn contacts_hold(
     c: &Candidate,
     fp: &Footprint,
     max_contact_angle_rad: f64,
-    local_radius_m: f64,
+    gripper: &GripperGeometry,
 ) -> bool {
-    contact_off_angle(c, fp, local_radius_m).is_none_or(|a| a <= max_contact_angle_rad)
+    contact_off_angle(c, fp, gripper).is_none_or(|a| a <= max_contact_angle_rad)
 }
 
 /// True when the object is tall enough for the grasp kind (side grasps need a minimum height).
@@ -164,12 +171,7 @@ pub(crate) fn feasibility_rejection(
         Some(RejectReason::ObjectHeight)
     } else if !reachable(geometry.arm(c.arm), c) {
         Some(RejectReason::Reachability)
-    } else if !contacts_hold(
-        c,
-        fp,
-        opts.max_contact_angle_rad,
-        0.5 * geometry.gripper.finger_length_m,
-    ) {
+    } else if !contacts_hold(c, fp, opts.max_contact_angle_rad, &geometry.gripper) {
         Some(RejectReason::ContactAngle)
     } else {
         None
@@ -292,25 +294,36 @@ mod tests {
         Footprint::measure(&points, 0.75).unwrap()
     }
 
-    /// A top grasp at `(x, y)` whose approach runs along `yaw_rad` (the jaws close across it).
+    /// A top grasp pitched 45° down whose finger tips close at `(x, y)` and whose approach
+    /// runs along `yaw_rad` (the jaws close across it).
     fn top_grasp_at(x: f64, y: f64, yaw_rad: f64) -> Candidate {
-        Candidate {
+        let g = RobotGeometry::cosero().gripper;
+        let pitch = std::f64::consts::FRAC_PI_4;
+        let ahead = 0.5 * (g.finger_length_m - g.height_m) * pitch.cos();
+        let (s, c) = yaw_rad.sin_cos();
+        let (gx, gy) = (x - ahead * c, y - ahead * s);
+        let top = Candidate {
             kind: GraspKind::Top,
-            grasp_m: [x, y, 0.8],
-            pregrasp_m: [x, y, 0.9],
+            grasp_m: [gx, gy, 0.8],
+            pregrasp_m: [gx, gy, 0.9],
             yaw_rad,
+            pitch_rad: pitch,
             ..forward_grasp()
-        }
+        };
+        let tips = top.tips_xy(&g);
+        assert!((tips[0] - x).abs() < 1e-12 && (tips[1] - y).abs() < 1e-12);
+        top
     }
 
-    /// A top grasp must close square to a curved object's own axis where it closes, not to
-    /// the axes of its whole footprint (a crescent's hull fills too little of its box, which
-    /// counted it as round, passing every yaw).
+    /// A top grasp must close square to a curved object's own axis where its finger tips
+    /// close, not to the axes of its whole footprint (a crescent's hull fills too little of
+    /// its box, which counted it as round, passing every yaw), nor to its axis under the grasp
+    /// centre behind the tips.
     #[test]
     fn a_curved_object_is_held_square_to_its_axis_under_the_fingers() {
         let fp = curved_band();
         assert!(fp.fills_little_of_its_box() && fp.is_curved());
-        let (limit, reach) = (14f64.to_radians(), 0.04);
+        let (limit, reach) = (14f64.to_radians(), &RobotGeometry::cosero().gripper);
         // The middle runs along x: jaws closing along y are square, at 20° they are not.
         assert!(contacts_hold(
             &top_grasp_at(0.5, -0.2, 0.0),
@@ -330,6 +343,15 @@ mod tests {
         let (x, y) = (0.5 + 0.14 * phi.sin(), -0.2 + 0.14 - 0.14 * phi.cos());
         assert!(!contacts_hold(&top_grasp_at(x, y, 0.0), &fp, limit, reach));
         assert!(contacts_hold(&top_grasp_at(x, y, phi), &fp, limit, reach));
+        // Approaching along the arc there, the grasp centre is 1.1 cm behind the tips, where
+        // the axis runs 4.3° less turned: the tips' spot measures the jaws square (within the
+        // 1.4° the band's end 3.5 cm beyond them skews it).
+        let along = top_grasp_at(x, y, phi);
+        let off = contact_off_angle(&along, &fp, reach).unwrap();
+        assert!(off < 2f64.to_radians(), "{}°", off.to_degrees());
+        let [ux, uy] = fp.local_axis(along.grasp_xy(), 0.04).unwrap();
+        let behind = (uy.atan2(ux).rem_euclid(std::f64::consts::PI) - phi).abs();
+        assert!(behind > 3f64.to_radians(), "{}°", behind.to_degrees());
         // A box's top is not curved: its principal axes decide (its points are not kept).
         let top: Vec<[f32; 3]> = (0..=20)
             .flat_map(|i| {
@@ -337,7 +359,7 @@ mod tests {
             })
             .collect();
         let square = Footprint::measure(&top, 0.75).unwrap();
-        assert_eq!(square.local_axis([0.5, -0.2], reach), None);
+        assert_eq!(square.local_axis([0.5, -0.2], 0.04), None);
         assert!(contacts_hold(
             &top_grasp_at(0.5, -0.2, 0.1),
             &square,

@@ -171,7 +171,7 @@ fn check_collisions(
         c.rejected = checker.rejection(c);
         if c.rejected.is_none() {
             let arm = geometry.arm(c.arm);
-            let off = contact_off_angle(c, fp, 0.5 * geometry.gripper.finger_length_m);
+            let off = contact_off_angle(c, fp, &geometry.gripper);
             let k = criteria(
                 c,
                 fp,
