@@ -12,7 +12,7 @@ use interfaces::{Arm, ArmGeometry, GraspKind, GripperGeometry, RejectReason, Rob
 
 use crate::candidate::Candidate;
 use crate::convex_polygon::ConvexPolygon;
-use crate::footprint::Footprint;
+use crate::footprint::{Footprint, LOCAL_CELL_M};
 use crate::obstacle_grid::ObstacleGrid;
 use crate::options::PlannerOptions;
 
@@ -55,6 +55,67 @@ pub(crate) fn contact_off_angle(
         return Some(off(axis));
     }
     (!fp.fills_little_of_its_box()).then(|| off(fp.axes[0]))
+}
+
+/// How far inside a jaw's outermost point the object's points count as under its pad,
+/// metres: the pads' 1.5 mm compliance and the depth noise of the points at a silhouette.
+pub(crate) const JAW_CONTACT_DEPTH_M: f64 = 0.004;
+
+/// How far beyond the finger tips (and behind the pads) a jaw may meet the object, metres:
+/// the arm ends within ±5 mm of where it is sent, the object's points lie within a few
+/// millimetres of its surface.
+pub(crate) const JAW_REACH_MARGIN_M: f64 = 0.01;
+
+/// For a side grasp of a round footprint (no faces to be square to: a cup, a bottle), the
+/// length along the approach over which the shorter-touching jaw meets the object: of the
+/// object's points within the fingers' reach (the grasp centre ± half a finger length
+/// along the approach, plus [`JAW_REACH_MARGIN_M`]), those within [`JAW_CONTACT_DEPTH_M`] of the outermost across the
+/// closing direction on that jaw's side, their extent along the approach plus one thinning
+/// cell. A jaw that closes on a cup's handle instead of its wall meets the handle's 9 mm tube
+/// end-on, over less than a centimetre; side grasps reach to the middle of a cup, so a
+/// handle just beyond the tips is within the arm's error of them. `None` for any other grasp or footprint, and where
+/// no point lies within the reach.
+pub(crate) fn side_jaw_contact_m(
+    c: &Candidate,
+    fp: &Footprint,
+    gripper: &GripperGeometry,
+) -> Option<f64> {
+    if c.kind != GraspKind::Side || !fp.fills_little_of_its_box() || fp.is_curved() {
+        return None;
+    }
+    let [ax, ay] = c.approach_xy();
+    let g = c.grasp_xy();
+    let reach = 0.5 * gripper.finger_length_m + JAW_REACH_MARGIN_M;
+    // (along the approach, across towards the left finger) of each point within reach.
+    let local: Vec<[f64; 2]> = fp
+        .points_xy
+        .iter()
+        .map(|p| {
+            let (dx, dy) = (p[0] - g[0], p[1] - g[1]);
+            [dx * ax + dy * ay, -dx * ay + dy * ax]
+        })
+        .filter(|q| q[0].abs() <= reach)
+        .collect();
+    let (lo, hi) = local
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+            (lo.min(q[1]), hi.max(q[1]))
+        });
+    if !lo.is_finite() {
+        return None;
+    }
+    let length = |under: &dyn Fn(f64) -> bool| {
+        let (a, b) = local
+            .iter()
+            .filter(|q| under(q[1]))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                (a.min(q[0]), b.max(q[0]))
+            });
+        b - a + LOCAL_CELL_M
+    };
+    let right = length(&|v| v <= lo + JAW_CONTACT_DEPTH_M);
+    let left = length(&|v| v >= hi - JAW_CONTACT_DEPTH_M);
+    Some(right.min(left))
 }
 
 /// True when the fingers meet the object's faces square enough to hold it: the
@@ -378,6 +439,54 @@ mod tests {
             ..top_grasp_at(x, y, 0.0)
         };
         assert!(contacts_hold(&side, &fp, limit, reach));
+    }
+
+    /// A cup seen from above, 8 cm across at (0.5, −0.2), its handle a 9 mm bar reaching
+    /// 2.4 cm out of the wall towards +y.
+    fn cup_with_handle() -> Footprint {
+        let mut points = Vec::new();
+        for i in -40..=40 {
+            for j in -40..=40 {
+                let (x, y) = (f64::from(i) * 0.001, f64::from(j) * 0.001);
+                if x.hypot(y) <= 0.04 {
+                    points.push([(0.5 + x) as f32, (-0.2 + y) as f32, 0.82]);
+                }
+            }
+        }
+        for j in 38..=64 {
+            for i in -4..=4 {
+                let (x, y) = (f64::from(i) * 0.001, f64::from(j) * 0.001);
+                points.push([(0.5 + x) as f32, (-0.2 + y) as f32, 0.82]);
+            }
+        }
+        Footprint::measure(&points, 0.75).unwrap()
+    }
+
+    /// A side grasp whose jaws close across the cup and its handle meets the handle's bar
+    /// over about a centimetre, one closing across the cup alone its wall over three.
+    #[test]
+    fn a_jaw_on_a_handle_meets_the_object_over_less_than_one_on_the_wall() {
+        let fp = cup_with_handle();
+        assert!(fp.fills_little_of_its_box() && !fp.is_curved());
+        let g = RobotGeometry::cosero().gripper;
+        let side = |grasp: [f64; 2], yaw_rad: f64| Candidate {
+            grasp_m: [grasp[0], grasp[1], 0.8],
+            yaw_rad,
+            ..forward_grasp()
+        };
+        // Approaching along +x to the cup's middle: the left jaw on the handle's end.
+        let across_handle = side_jaw_contact_m(&side([0.46, -0.188], 0.0), &fp, &g).unwrap();
+        assert!(across_handle < 0.015, "{across_handle}");
+        // Approaching along +y, closing along x: both jaws on the wall.
+        let across_cup =
+            side_jaw_contact_m(&side([0.5, -0.24], std::f64::consts::FRAC_PI_2), &fp, &g).unwrap();
+        assert!(across_cup > 0.025, "{across_cup}");
+        // A top grasp, or a box-like footprint, has faces instead.
+        let top = Candidate {
+            kind: GraspKind::Top,
+            ..side([0.46, -0.188], 0.0)
+        };
+        assert_eq!(side_jaw_contact_m(&top, &fp, &g), None);
     }
 
     #[test]

@@ -27,9 +27,10 @@ pub(crate) struct Footprint {
     pub support_z_m: f64,
     /// Convex hull of the horizontal projection.
     pub hull: ConvexPolygon,
-    /// For a curved footprint ([`Footprint::is_curved`]) the horizontal projection of the
-    /// points, one per cell of a [`LOCAL_CELL_M`] grid (the first in each), metres (for
-    /// [`Footprint::local_axis`], which runs once per candidate); empty for any other.
+    /// For a footprint that fills little of its box ([`Footprint::fills_little_of_its_box`]:
+    /// curved or round) the horizontal projection of the points, one per cell of a
+    /// [`LOCAL_CELL_M`] grid (the first in each), metres (for [`Footprint::local_axis`] and
+    /// the jaws' contact of a side grasp, which run once per candidate); empty for any other.
     pub points_xy: Vec<[f64; 2]>,
 }
 
@@ -83,7 +84,7 @@ impl Footprint {
         let (a_mid, b_mid) = (0.5 * (a_lo + a_hi), 0.5 * (b_lo + b_hi));
         let extents_m = [a_hi - a_lo, b_hi - b_lo];
         let curved = is_curved(&hull, extents_m);
-        let points_xy = if curved {
+        let points_xy = if curved || fills_little(&hull, extents_m) {
             one_per_cell(points, &hull)
         } else {
             Vec::new()

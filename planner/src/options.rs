@@ -39,10 +39,10 @@ pub struct PlannerOptions {
     /// radians (14°: a jaw that far off a face touches it, within the pads' 1.5 mm compliance,
     /// over 6 mm along the finger, just above the 5 mm a grip needs, with the arm's ±2°).
     pub max_contact_angle_rad: f64,
-    /// Weight of the contact-angle criterion in the ranking, beside the robot's four
-    /// (`RankingWeights`, 1 each): `1 − angle / max_contact_angle_rad` for the angle the jaws
-    /// close off square to the faces (1.0).
-    pub contact_angle_weight: f64,
+    /// Weight of the contact criterion in the ranking, beside the robot's four
+    /// (`RankingWeights`, 1 each): how well the jaws meet the object, square to its faces or,
+    /// on a round footprint, over a length of it (1.0).
+    pub contact_weight: f64,
     /// Grasp kinds to consider; both when empty. Others are rejected as `excluded`.
     pub kinds: Vec<GraspKind>,
     /// Arms to consider; both when empty.
@@ -65,7 +65,7 @@ impl Default for PlannerOptions {
             robot_center_m: [0.0, 0.0],
             obstacle_cell_m: 0.025,
             max_contact_angle_rad: 14f64.to_radians(),
-            contact_angle_weight: 1.0,
+            contact_weight: 1.0,
             kinds: Vec::new(),
             arms: Vec::new(),
             with_candidates: false,
@@ -101,7 +101,7 @@ impl PlannerOptions {
             ("top_tip_clearance_m", self.top_tip_clearance_m),
             ("thin_object_height_m", self.thin_object_height_m),
             ("thin_top_tip_clearance_m", self.thin_top_tip_clearance_m),
-            ("contact_angle_weight", self.contact_angle_weight),
+            ("contact_weight", self.contact_weight),
         ];
         for (field, v) in finite_non_negative {
             if !(v.is_finite() && v >= 0.0) {

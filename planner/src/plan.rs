@@ -10,11 +10,12 @@ use crate::choice::choose;
 use crate::error::PlanError;
 use crate::filters::{
     CollisionChecker, collision_bounds, contact_off_angle, feasibility_rejection,
+    side_jaw_contact_m,
 };
 use crate::footprint::Footprint;
 use crate::obstacle_grid::ObstacleGrid;
 use crate::options::PlannerOptions;
-use crate::ranking::{criteria, score};
+use crate::ranking::{contact_score, criteria, score};
 use crate::sampling::{Realizer, samples};
 
 fn check_finite(field: &'static str, points: &[[f32; 3]]) -> Result<(), PlanError> {
@@ -172,15 +173,10 @@ fn check_collisions(
         if c.rejected.is_none() {
             let arm = geometry.arm(c.arm);
             let off = contact_off_angle(c, fp, &geometry.gripper);
-            let k = criteria(
-                c,
-                fp,
-                arm,
-                &geometry.gripper,
-                off,
-                options.max_contact_angle_rad,
-            );
-            c.score = score(&k, &geometry.weights, options.contact_angle_weight);
+            let jaws = side_jaw_contact_m(c, fp, &geometry.gripper);
+            let contact = contact_score(off, jaws, options.max_contact_angle_rad);
+            let k = criteria(c, fp, arm, &geometry.gripper, contact);
+            c.score = score(&k, &geometry.weights, options.contact_weight);
         }
     }
 }

@@ -18,8 +18,9 @@ pub(crate) struct Criteria {
     pub orientation: f64,
     /// Closeness of the grasp to the shoulder.
     pub shoulder_distance: f64,
-    /// How square the jaws close on the object's faces (or its own axis under the fingers).
-    pub contact_angle: f64,
+    /// How well the jaws meet the object: square to its faces (or its own axis under the
+    /// fingers), or, on a round footprint, over a length of its outline.
+    pub contact: f64,
 }
 
 /// `1 − d / half_diagonal` for the horizontal distance d of the grasp from the box centre.
@@ -63,27 +64,41 @@ pub(crate) fn shoulder_distance_score(grasp_m: [f64; 3], arm: &ArmGeometry) -> f
     (1.0 - d / (arm.upper_arm_m + arm.forearm_m)).clamp(0.0, 1.0)
 }
 
-/// `1 − angle / max_angle` for the angle the jaws close off square to the object's faces
-/// ([`crate::filters::contact_off_angle`]), clamped to [0, 1]; 1 for a round footprint, which
-/// has no faces. The contact-angle filter passes up to `max_angle`, but a pad meets a face, or
-/// a round section, turned that far over only a few millimetres at its end, which the arm's
-/// error can halve: of two grasps otherwise alike, the squarer one holds.
-pub(crate) fn contact_angle_score(off_rad: Option<f64>, max_angle_rad: f64) -> f64 {
-    off_rad.map_or(1.0, |a| (1.0 - a / max_angle_rad.max(1e-6)).clamp(0.0, 1.0))
+/// A jaw meeting the object over this length along the approach holds it fully for the
+/// contact criterion, metres.
+pub(crate) const FULL_JAW_CONTACT_M: f64 = 0.02;
+
+/// How well the jaws meet the object, in [0, 1]: `1 − angle / max_angle` for the angle they
+/// close off square to its faces ([`crate::filters::contact_off_angle`]), else, for a side
+/// grasp of a round footprint, the shorter jaw's contact
+/// ([`crate::filters::side_jaw_contact_m`]) over [`FULL_JAW_CONTACT_M`]; 1 when neither is
+/// known. The contact-angle filter passes up to `max_angle`, but a pad meets a face, or a
+/// round section, turned that far over only a few millimetres at its end, which the arm's
+/// error can halve, and a jaw on a cup's handle meets its tube over less than a centimetre:
+/// of two grasps otherwise alike, the one whose pads lie on the object holds.
+pub(crate) fn contact_score(
+    off_rad: Option<f64>,
+    jaw_contact_m: Option<f64>,
+    max_angle_rad: f64,
+) -> f64 {
+    match (off_rad, jaw_contact_m) {
+        (Some(a), _) => (1.0 - a / max_angle_rad.max(1e-6)).clamp(0.0, 1.0),
+        (None, Some(l)) => (l / FULL_JAW_CONTACT_M).clamp(0.0, 1.0),
+        (None, None) => 1.0,
+    }
 }
 
-/// The criteria of a candidate; `off_rad` is its [`crate::filters::contact_off_angle`].
+/// The criteria of a candidate; `contact` its [`contact_score`].
 pub(crate) fn criteria(
     c: &Candidate,
     fp: &Footprint,
     arm: &ArmGeometry,
     gripper: &GripperGeometry,
-    off_rad: Option<f64>,
-    max_contact_angle_rad: f64,
+    contact: f64,
 ) -> Criteria {
     let s = arm.shoulder_base_m;
     Criteria {
-        contact_angle: contact_angle_score(off_rad, max_contact_angle_rad),
+        contact,
         center_distance: center_distance_score(c.grasp_xy(), fp.center_xy_m, fp.half_diagonal_m()),
         width: width_score(c.width_m.unwrap_or(0.0), gripper.preferred_width_m),
         orientation: orientation_score([s[0], s[1]], c.grasp_xy(), c.approach_xy()),
@@ -92,15 +107,14 @@ pub(crate) fn criteria(
 }
 
 /// The weighted mean of the criteria, in [0, 1] (weights are validated to sum above 0, the
-/// contact-angle weight to be at least 0).
-pub(crate) fn score(k: &Criteria, w: &RankingWeights, contact_angle_weight: f64) -> f64 {
-    let sum =
-        w.center_distance + w.width + w.orientation + w.shoulder_distance + contact_angle_weight;
+/// contact weight to be at least 0).
+pub(crate) fn score(k: &Criteria, w: &RankingWeights, contact_weight: f64) -> f64 {
+    let sum = w.center_distance + w.width + w.orientation + w.shoulder_distance + contact_weight;
     (w.center_distance * k.center_distance
         + w.width * k.width
         + w.orientation * k.orientation
         + w.shoulder_distance * k.shoulder_distance
-        + contact_angle_weight * k.contact_angle)
+        + contact_weight * k.contact)
         / sum
 }
 
@@ -150,7 +164,7 @@ mod tests {
             width: 0.0,
             orientation: 0.5,
             shoulder_distance: 0.5,
-            contact_angle: 0.5,
+            contact: 0.5,
         };
         let mut w = RobotGeometry::cosero().weights;
         assert!((score(&k, &w, 0.0) - 0.5).abs() < 1e-12);
@@ -163,11 +177,13 @@ mod tests {
     }
 
     #[test]
-    fn contact_angle_prefers_square_jaws() {
+    fn contact_prefers_square_jaws_and_jaws_on_the_object() {
         let limit = 14f64.to_radians();
-        assert_eq!(contact_angle_score(Some(0.0), limit), 1.0);
-        assert!((contact_angle_score(Some(7f64.to_radians()), limit) - 0.5).abs() < 1e-12);
-        assert_eq!(contact_angle_score(Some(20f64.to_radians()), limit), 0.0);
-        assert_eq!(contact_angle_score(None, limit), 1.0, "a round footprint");
+        assert_eq!(contact_score(Some(0.0), None, limit), 1.0);
+        assert!((contact_score(Some(7f64.to_radians()), None, limit) - 0.5).abs() < 1e-12);
+        assert_eq!(contact_score(Some(20f64.to_radians()), None, limit), 0.0);
+        assert!((contact_score(None, Some(0.005), limit) - 0.25).abs() < 1e-12);
+        assert_eq!(contact_score(None, Some(0.03), limit), 1.0);
+        assert_eq!(contact_score(None, None, limit), 1.0);
     }
 }
