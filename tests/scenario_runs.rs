@@ -172,11 +172,11 @@ fn the_ir_sensors_stop_an_approach_into_an_unseen_glass_and_the_tree_recovers() 
 /// thin objects (the pen, 12 mm across, the chewing gums, the tissues) descend until the
 /// averaged finger-tip IR reading sees the table, so a hand a few millimetres low or high
 /// neither touches the table nor closes above the object's widest part. The cup (with its
-/// handle) and the banana (curved) are meshes of convex parts. The scenario's seed holds 78 of 80 at
-/// the first attempt and 79 after retries (seeds 1–5: 74–79 and 79–80); the misses are the cup's
-/// side grasps at 70–80° and the banana's top grasps where a pad touches a strip too thin.
+/// handle) and the banana (curved) are meshes of convex parts. The scenario's seed holds 80 of
+/// 80 at the first attempt and after retries (seeds 1–5: 79–80 and 80); the misses elsewhere
+/// are the pen's top grasps where a pad touches it just under the 5 mm a grip needs.
 #[test]
-fn table_ii_with_the_full_system_holds_at_least_78_of_80_grasps() {
+fn table_ii_with_the_full_system_holds_at_least_79_of_80_grasps() {
     let (code, json) = run(&scenario("grasp_robustness"), None);
     assert_eq!(json["trials"], 80, "{json}");
     let ok = json["successes"].as_u64().unwrap();
@@ -188,11 +188,11 @@ fn table_ii_with_the_full_system_holds_at_least_78_of_80_grasps() {
         .filter(|r| r["first_attempt"]["success"] != true)
         .collect();
     assert!(
-        ok >= 78,
+        ok >= 79,
         "{ok} of 80 held; first attempts missed: {failed:?}"
     );
     assert!(
-        first >= 76,
+        first >= 79,
         "{first} of 80 held at the first attempt; missed: {failed:?}"
     );
     assert_eq!(code, 0);

@@ -29,9 +29,9 @@ pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> boo
 /// ([`Candidate::tips_xy`]: the pitched pads meet a low object's sides near their tips, a
 /// centimetre ahead of the grasp centre, where a banana's axis has turned 4° further), its
 /// footprint's major axis where they do not run along one; any other grasp against the
-/// principal axes. `None` for a round footprint
-/// (whose hull fills little of its box): it has no faces to be square to. A yaw clamped to
-/// the arm's limit can turn the jaws against a box's faces.
+/// principal axes. `None` for a round footprint (whose hull fills little of its box): it has
+/// no faces to be square to. A yaw clamped to the arm's limit can turn the jaws against a
+/// box's faces.
 pub(crate) fn contact_off_angle(
     c: &Candidate,
     fp: &Footprint,
@@ -68,13 +68,13 @@ pub(crate) const JAW_REACH_MARGIN_M: f64 = 0.01;
 
 /// For a side grasp of a round footprint (no faces to be square to: a cup, a bottle), the
 /// length along the approach over which the shorter-touching jaw meets the object: of the
-/// object's points within the fingers' reach (the grasp centre ± half a finger length
-/// along the approach, plus [`JAW_REACH_MARGIN_M`]), those within [`JAW_CONTACT_DEPTH_M`] of the outermost across the
-/// closing direction on that jaw's side, their extent along the approach plus one thinning
-/// cell. A jaw that closes on a cup's handle instead of its wall meets the handle's 9 mm tube
-/// end-on, over less than a centimetre; side grasps reach to the middle of a cup, so a
-/// handle just beyond the tips is within the arm's error of them. `None` for any other grasp or footprint, and where
-/// no point lies within the reach.
+/// object's points within the fingers' reach (the grasp centre ± half a finger length along
+/// the approach, plus [`JAW_REACH_MARGIN_M`]), those within [`JAW_CONTACT_DEPTH_M`] of the
+/// outermost across the closing direction on that jaw's side, their extent along the
+/// approach plus one thinning cell. A jaw that closes on a cup's handle instead of its wall
+/// meets the handle's 9 mm tube end-on, over less than a centimetre; side grasps reach to the
+/// middle of a cup, so a handle just beyond the tips is within the arm's error of them.
+/// `None` for any other grasp or footprint, and where no point lies within the reach.
 pub(crate) fn side_jaw_contact_m(
     c: &Candidate,
     fp: &Footprint,
@@ -384,31 +384,36 @@ mod tests {
     fn a_curved_object_is_held_square_to_its_axis_under_the_fingers() {
         let fp = curved_band();
         assert!(fp.fills_little_of_its_box() && fp.is_curved());
-        let (limit, reach) = (14f64.to_radians(), &RobotGeometry::cosero().gripper);
+        let (limit, gripper) = (14f64.to_radians(), &RobotGeometry::cosero().gripper);
         // The middle runs along x: jaws closing along y are square, at 20° they are not.
         assert!(contacts_hold(
             &top_grasp_at(0.5, -0.2, 0.0),
             &fp,
             limit,
-            reach
+            gripper
         ));
         assert!(!contacts_hold(
             &top_grasp_at(0.5, -0.2, 20f64.to_radians()),
             &fp,
             limit,
-            reach
+            gripper
         ));
         // 6 cm along the arc from the middle its axis has turned by 0.06 / 0.14 rad (24.6°):
         // the yaw of the middle is off there, that turn is square.
         let phi: f64 = 0.06 / 0.14;
         let (x, y) = (0.5 + 0.14 * phi.sin(), -0.2 + 0.14 - 0.14 * phi.cos());
-        assert!(!contacts_hold(&top_grasp_at(x, y, 0.0), &fp, limit, reach));
-        assert!(contacts_hold(&top_grasp_at(x, y, phi), &fp, limit, reach));
+        assert!(!contacts_hold(
+            &top_grasp_at(x, y, 0.0),
+            &fp,
+            limit,
+            gripper
+        ));
+        assert!(contacts_hold(&top_grasp_at(x, y, phi), &fp, limit, gripper));
         // Approaching along the arc there, the grasp centre is 1.1 cm behind the tips, where
         // the axis runs 4.3° less turned: the tips' spot measures the jaws square (within the
         // 1.4° the band's end 3.5 cm beyond them skews it).
         let along = top_grasp_at(x, y, phi);
-        let off = contact_off_angle(&along, &fp, reach).unwrap();
+        let off = contact_off_angle(&along, &fp, gripper).unwrap();
         assert!(off < 2f64.to_radians(), "{}°", off.to_degrees());
         let [ux, uy] = fp.local_axis(along.grasp_xy(), 0.04).unwrap();
         let behind = (uy.atan2(ux).rem_euclid(std::f64::consts::PI) - phi).abs();
@@ -425,20 +430,20 @@ mod tests {
             &top_grasp_at(0.5, -0.2, 0.1),
             &square,
             limit,
-            reach
+            gripper
         ));
         assert!(!contacts_hold(
             &top_grasp_at(0.5, -0.2, 0.4),
             &square,
             limit,
-            reach
+            gripper
         ));
         // A side grasp of the curved object: its principal axes, round as its hull is.
         let side = Candidate {
             kind: GraspKind::Side,
             ..top_grasp_at(x, y, 0.0)
         };
-        assert!(contacts_hold(&side, &fp, limit, reach));
+        assert!(contacts_hold(&side, &fp, limit, gripper));
     }
 
     /// A cup seen from above, 8 cm across at (0.5, −0.2), its handle a 9 mm bar reaching
