@@ -184,9 +184,14 @@ impl Footprint {
     }
 }
 
+/// Most cells of a grid over the bounds that [`one_per_cell`] marks in a bitmap (a 1.2 m
+/// square at 4 mm); more, and the taken cells are kept in a set.
+const MAX_BITMAP_CELLS: usize = 90_000;
+
 /// The horizontal projections of `points`, the first of each cell of a [`LOCAL_CELL_M`] grid
-/// over `hull`'s bounds. The taken cells are kept in a set, not a grid over the bounds: memory
-/// follows the points, whatever the coordinates of a request.
+/// over `hull`'s bounds. The taken cells are marked in a bitmap over the bounds when it is
+/// small (an object's), else kept in a set: memory follows the points, whatever the
+/// coordinates of a request.
 fn one_per_cell(points: &[[f32; 3]], hull: &ConvexPolygon) -> Vec<[f64; 2]> {
     let Some((lo, hi)) = hull.bounds() else {
         return Vec::new();
@@ -195,19 +200,26 @@ fn one_per_cell(points: &[[f32; 3]], hull: &ConvexPolygon) -> Vec<[f64; 2]> {
     // the points' horizontal projection may lie up to a millimetre inside them).
     let last = |span: f64| (span / LOCAL_CELL_M) as usize;
     let (last_column, last_row) = (last(hi[0] - lo[0]), last(hi[1] - lo[1]));
-    let mut taken = std::collections::HashSet::new();
-    let mut kept = Vec::new();
-    for p in points {
-        let q = [f64::from(p[0]), f64::from(p[1])];
-        let cell = (
+    let cell_of = |q: [f64; 2]| {
+        (
             (((q[0] - lo[0]) / LOCAL_CELL_M) as usize).min(last_column),
             (((q[1] - lo[1]) / LOCAL_CELL_M) as usize).min(last_row),
-        );
-        if taken.insert(cell) {
-            kept.push(q);
-        }
+        )
+    };
+    let xy = points.iter().map(|p| [f64::from(p[0]), f64::from(p[1])]);
+    let columns = last_column.saturating_add(1);
+    let cells = columns.saturating_mul(last_row.saturating_add(1));
+    if cells <= MAX_BITMAP_CELLS {
+        let mut taken = vec![false; cells];
+        xy.filter(|&q| {
+            let (i, j) = cell_of(q);
+            !std::mem::replace(&mut taken[j * columns + i], true)
+        })
+        .collect()
+    } else {
+        let mut taken = std::collections::HashSet::new();
+        xy.filter(|&q| taken.insert(cell_of(q))).collect()
     }
-    kept
 }
 
 fn fills_little(hull: &ConvexPolygon, extents_m: [f64; 2]) -> bool {
@@ -237,6 +249,38 @@ mod tests {
         let hull = ConvexPolygon::hull_of_xy(&points);
         let kept = one_per_cell(&points, &hull);
         assert_eq!(kept.len(), 3, "{kept:?}");
+    }
+
+    /// An object's points are thinned through the bitmap, keeping the first of each cell in
+    /// their order, as the set does.
+    #[test]
+    fn an_objects_points_keep_the_first_of_each_cell() {
+        let points: Vec<[f32; 3]> = (0..400)
+            .map(|i| {
+                [
+                    0.5 + 0.0011 * (i % 20) as f32,
+                    -0.2 + 0.0013 * (i / 20) as f32,
+                    0.8,
+                ]
+            })
+            .collect();
+        let hull = ConvexPolygon::hull_of_xy(&points);
+        let kept = one_per_cell(&points, &hull);
+        let (lo, _) = hull.bounds().unwrap();
+        let mut seen = std::collections::HashSet::new();
+        let expected: Vec<[f64; 2]> = points
+            .iter()
+            .map(|p| [f64::from(p[0]), f64::from(p[1])])
+            .filter(|q| {
+                let cell = (
+                    ((q[0] - lo[0]) / LOCAL_CELL_M) as usize,
+                    ((q[1] - lo[1]) / LOCAL_CELL_M) as usize,
+                );
+                seen.insert(cell)
+            })
+            .collect();
+        assert!(kept.len() < points.len());
+        assert_eq!(kept, expected);
     }
 
     /// A grid of points on the top of a `length × width` box of `height`, its long side at
