@@ -12,7 +12,7 @@ use interfaces::{Arm, ArmGeometry, GraspKind, GripperGeometry, RejectReason, Rob
 
 use crate::candidate::Candidate;
 use crate::convex_polygon::ConvexPolygon;
-use crate::footprint::Footprint;
+use crate::footprint::{Footprint, LOCAL_CELL_M};
 use crate::obstacle_grid::ObstacleGrid;
 use crate::options::PlannerOptions;
 
@@ -21,20 +21,22 @@ pub(crate) fn width_fits(width_m: Option<f64>, gripper: &GripperGeometry) -> boo
     width_m.is_some_and(|w| w <= gripper.max_opening_m)
 }
 
-/// True when the fingers meet the object's faces square enough to hold it: the closing
-/// direction within `max_contact_angle_rad` of square to the faces (or of along them, which
-/// the width filter refuses for a long object). A top grasp of a curved footprint (a banana,
-/// whose own axis turns along its length) is measured against the main axis of its points
-/// within `local_radius_m` of the grasp, its footprint's major axis where they do not run
-/// along one; any other grasp against the principal axes, except that a round footprint
-/// (whose hull fills little of its box) passes at every yaw. A yaw clamped to the arm's limit
-/// can turn the jaws against a box's faces.
-pub(crate) fn contacts_hold(
+/// How far the jaws close off square to the object's faces, radians in [0, π/4]: the angle
+/// between the closing direction and the nearer of the face normal and the face (along it,
+/// which the width filter refuses for a long object). A top grasp of a curved footprint (a
+/// banana, whose own axis turns along its length) is measured against the main axis of its
+/// points within half a finger length of where the finger tips close
+/// ([`Candidate::tips_xy`]: the pitched pads meet a low object's sides near their tips, a
+/// centimetre ahead of the grasp centre, where a banana's axis has turned 4° further), its
+/// footprint's major axis where they do not run along one; any other grasp against the
+/// principal axes. `None` for a round footprint (whose hull fills little of its box): it has
+/// no faces to be square to. A yaw clamped to the arm's limit can turn the jaws against a
+/// box's faces.
+pub(crate) fn contact_off_angle(
     c: &Candidate,
     fp: &Footprint,
-    max_contact_angle_rad: f64,
-    local_radius_m: f64,
-) -> bool {
+    gripper: &GripperGeometry,
+) -> Option<f64> {
     let (s, co) = c.yaw_rad.sin_cos();
     let closing = [-s, co];
     // Angle between the closing direction and the nearer of `axis` and its normal, folded
@@ -48,11 +50,84 @@ pub(crate) fn contacts_hold(
     };
     if c.kind == GraspKind::Top && fp.is_curved() {
         let axis = fp
-            .local_axis([c.grasp_m[0], c.grasp_m[1]], local_radius_m)
+            .local_axis(c.tips_xy(gripper), 0.5 * gripper.finger_length_m)
             .unwrap_or(fp.axes[0]);
-        return off(axis) <= max_contact_angle_rad;
+        return Some(off(axis));
     }
-    fp.fills_little_of_its_box() || off(fp.axes[0]) <= max_contact_angle_rad
+    (!fp.fills_little_of_its_box()).then(|| off(fp.axes[0]))
+}
+
+/// How far inside a jaw's outermost point the object's points count as under its pad,
+/// metres: the pads' 1.5 mm compliance and the depth noise of the points at a silhouette.
+pub(crate) const JAW_CONTACT_DEPTH_M: f64 = 0.004;
+
+/// How far beyond the finger tips (and behind the pads) a jaw may meet the object, metres:
+/// the arm ends within ±5 mm of where it is sent, the object's points lie within a few
+/// millimetres of its surface.
+pub(crate) const JAW_REACH_MARGIN_M: f64 = 0.01;
+
+/// For a side grasp of a round footprint (no faces to be square to: a cup, a bottle), the
+/// length along the approach over which the shorter-touching jaw meets the object: of the
+/// object's points within the fingers' reach (the grasp centre ± half a finger length along
+/// the approach, plus [`JAW_REACH_MARGIN_M`]), those within [`JAW_CONTACT_DEPTH_M`] of the
+/// outermost across the closing direction on that jaw's side, their extent along the
+/// approach plus one thinning cell. A jaw that closes on a cup's handle instead of its wall
+/// meets the handle's 9 mm tube end-on, over less than a centimetre; side grasps reach to the
+/// middle of a cup, so a handle just beyond the tips is within the arm's error of them.
+/// `None` for any other grasp or footprint, and where no point lies within the reach.
+pub(crate) fn side_jaw_contact_m(
+    c: &Candidate,
+    fp: &Footprint,
+    gripper: &GripperGeometry,
+) -> Option<f64> {
+    if c.kind != GraspKind::Side || !fp.fills_little_of_its_box() || fp.is_curved() {
+        return None;
+    }
+    let [ax, ay] = c.approach_xy();
+    let g = c.grasp_xy();
+    let reach = 0.5 * gripper.finger_length_m + JAW_REACH_MARGIN_M;
+    // (along the approach, across towards the left finger) of each point within reach.
+    let local: Vec<[f64; 2]> = fp
+        .points_xy
+        .iter()
+        .map(|p| {
+            let (dx, dy) = (p[0] - g[0], p[1] - g[1]);
+            [dx * ax + dy * ay, -dx * ay + dy * ax]
+        })
+        .filter(|q| q[0].abs() <= reach)
+        .collect();
+    let (lo, hi) = local
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+            (lo.min(q[1]), hi.max(q[1]))
+        });
+    if !lo.is_finite() {
+        return None;
+    }
+    let length = |under: &dyn Fn(f64) -> bool| {
+        let (a, b) = local
+            .iter()
+            .filter(|q| under(q[1]))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                (a.min(q[0]), b.max(q[0]))
+            });
+        b - a + LOCAL_CELL_M
+    };
+    let right = length(&|v| v <= lo + JAW_CONTACT_DEPTH_M);
+    let left = length(&|v| v >= hi - JAW_CONTACT_DEPTH_M);
+    Some(right.min(left))
+}
+
+/// True when the fingers meet the object's faces square enough to hold it: the
+/// [`contact_off_angle`] within `max_contact_angle_rad`; a round footprint passes at every
+/// yaw.
+pub(crate) fn contacts_hold(
+    c: &Candidate,
+    fp: &Footprint,
+    max_contact_angle_rad: f64,
+    gripper: &GripperGeometry,
+) -> bool {
+    contact_off_angle(c, fp, gripper).is_none_or(|a| a <= max_contact_angle_rad)
 }
 
 /// True when the object is tall enough for the grasp kind (side grasps need a minimum height).
@@ -157,12 +232,7 @@ pub(crate) fn feasibility_rejection(
         Some(RejectReason::ObjectHeight)
     } else if !reachable(geometry.arm(c.arm), c) {
         Some(RejectReason::Reachability)
-    } else if !contacts_hold(
-        c,
-        fp,
-        opts.max_contact_angle_rad,
-        0.5 * geometry.gripper.finger_length_m,
-    ) {
+    } else if !contacts_hold(c, fp, opts.max_contact_angle_rad, &geometry.gripper) {
         Some(RejectReason::ContactAngle)
     } else {
         None
@@ -285,44 +355,69 @@ mod tests {
         Footprint::measure(&points, 0.75).unwrap()
     }
 
-    /// A top grasp at `(x, y)` whose approach runs along `yaw_rad` (the jaws close across it).
+    /// A top grasp pitched 45° down whose finger tips close at `(x, y)` and whose approach
+    /// runs along `yaw_rad` (the jaws close across it).
     fn top_grasp_at(x: f64, y: f64, yaw_rad: f64) -> Candidate {
-        Candidate {
+        let g = RobotGeometry::cosero().gripper;
+        let pitch = std::f64::consts::FRAC_PI_4;
+        let ahead = 0.5 * (g.finger_length_m - g.height_m) * pitch.cos();
+        let (s, c) = yaw_rad.sin_cos();
+        let (gx, gy) = (x - ahead * c, y - ahead * s);
+        let top = Candidate {
             kind: GraspKind::Top,
-            grasp_m: [x, y, 0.8],
-            pregrasp_m: [x, y, 0.9],
+            grasp_m: [gx, gy, 0.8],
+            pregrasp_m: [gx, gy, 0.9],
             yaw_rad,
+            pitch_rad: pitch,
             ..forward_grasp()
-        }
+        };
+        let tips = top.tips_xy(&g);
+        assert!((tips[0] - x).abs() < 1e-12 && (tips[1] - y).abs() < 1e-12);
+        top
     }
 
-    /// A top grasp must close square to a curved object's own axis where it closes, not to
-    /// the axes of its whole footprint (a crescent's hull fills too little of its box, which
-    /// counted it as round, passing every yaw).
+    /// A top grasp must close square to a curved object's own axis where its finger tips
+    /// close, not to the axes of its whole footprint (a crescent's hull fills too little of
+    /// its box, which counted it as round, passing every yaw), nor to its axis under the grasp
+    /// centre behind the tips.
     #[test]
     fn a_curved_object_is_held_square_to_its_axis_under_the_fingers() {
         let fp = curved_band();
         assert!(fp.fills_little_of_its_box() && fp.is_curved());
-        let (limit, reach) = (14f64.to_radians(), 0.04);
+        let (limit, gripper) = (14f64.to_radians(), &RobotGeometry::cosero().gripper);
         // The middle runs along x: jaws closing along y are square, at 20° they are not.
         assert!(contacts_hold(
             &top_grasp_at(0.5, -0.2, 0.0),
             &fp,
             limit,
-            reach
+            gripper
         ));
         assert!(!contacts_hold(
             &top_grasp_at(0.5, -0.2, 20f64.to_radians()),
             &fp,
             limit,
-            reach
+            gripper
         ));
         // 6 cm along the arc from the middle its axis has turned by 0.06 / 0.14 rad (24.6°):
         // the yaw of the middle is off there, that turn is square.
         let phi: f64 = 0.06 / 0.14;
         let (x, y) = (0.5 + 0.14 * phi.sin(), -0.2 + 0.14 - 0.14 * phi.cos());
-        assert!(!contacts_hold(&top_grasp_at(x, y, 0.0), &fp, limit, reach));
-        assert!(contacts_hold(&top_grasp_at(x, y, phi), &fp, limit, reach));
+        assert!(!contacts_hold(
+            &top_grasp_at(x, y, 0.0),
+            &fp,
+            limit,
+            gripper
+        ));
+        assert!(contacts_hold(&top_grasp_at(x, y, phi), &fp, limit, gripper));
+        // Approaching along the arc there, the grasp centre is 1.1 cm behind the tips, where
+        // the axis runs 4.3° less turned: the tips' spot measures the jaws square (within the
+        // 1.4° the band's end 3.5 cm beyond them skews it).
+        let along = top_grasp_at(x, y, phi);
+        let off = contact_off_angle(&along, &fp, gripper).unwrap();
+        assert!(off < 2f64.to_radians(), "{}°", off.to_degrees());
+        let [ux, uy] = fp.local_axis(along.grasp_xy(), 0.04).unwrap();
+        let behind = (uy.atan2(ux).rem_euclid(std::f64::consts::PI) - phi).abs();
+        assert!(behind > 3f64.to_radians(), "{}°", behind.to_degrees());
         // A box's top is not curved: its principal axes decide (its points are not kept).
         let top: Vec<[f32; 3]> = (0..=20)
             .flat_map(|i| {
@@ -330,25 +425,73 @@ mod tests {
             })
             .collect();
         let square = Footprint::measure(&top, 0.75).unwrap();
-        assert_eq!(square.local_axis([0.5, -0.2], reach), None);
+        assert_eq!(square.local_axis([0.5, -0.2], 0.04), None);
         assert!(contacts_hold(
             &top_grasp_at(0.5, -0.2, 0.1),
             &square,
             limit,
-            reach
+            gripper
         ));
         assert!(!contacts_hold(
             &top_grasp_at(0.5, -0.2, 0.4),
             &square,
             limit,
-            reach
+            gripper
         ));
         // A side grasp of the curved object: its principal axes, round as its hull is.
         let side = Candidate {
             kind: GraspKind::Side,
             ..top_grasp_at(x, y, 0.0)
         };
-        assert!(contacts_hold(&side, &fp, limit, reach));
+        assert!(contacts_hold(&side, &fp, limit, gripper));
+    }
+
+    /// A cup seen from above, 8 cm across at (0.5, −0.2), its handle a 9 mm bar reaching
+    /// 2.4 cm out of the wall towards +y.
+    fn cup_with_handle() -> Footprint {
+        let mut points = Vec::new();
+        for i in -40..=40 {
+            for j in -40..=40 {
+                let (x, y) = (f64::from(i) * 0.001, f64::from(j) * 0.001);
+                if x.hypot(y) <= 0.04 {
+                    points.push([(0.5 + x) as f32, (-0.2 + y) as f32, 0.82]);
+                }
+            }
+        }
+        for j in 38..=64 {
+            for i in -4..=4 {
+                let (x, y) = (f64::from(i) * 0.001, f64::from(j) * 0.001);
+                points.push([(0.5 + x) as f32, (-0.2 + y) as f32, 0.82]);
+            }
+        }
+        Footprint::measure(&points, 0.75).unwrap()
+    }
+
+    /// A side grasp whose jaws close across the cup and its handle meets the handle's bar
+    /// over about a centimetre, one closing across the cup alone its wall over three.
+    #[test]
+    fn a_jaw_on_a_handle_meets_the_object_over_less_than_one_on_the_wall() {
+        let fp = cup_with_handle();
+        assert!(fp.fills_little_of_its_box() && !fp.is_curved());
+        let g = RobotGeometry::cosero().gripper;
+        let side = |grasp: [f64; 2], yaw_rad: f64| Candidate {
+            grasp_m: [grasp[0], grasp[1], 0.8],
+            yaw_rad,
+            ..forward_grasp()
+        };
+        // Approaching along +x to the cup's middle: the left jaw on the handle's end.
+        let across_handle = side_jaw_contact_m(&side([0.46, -0.188], 0.0), &fp, &g).unwrap();
+        assert!(across_handle < 0.015, "{across_handle}");
+        // Approaching along +y, closing along x: both jaws on the wall.
+        let across_cup =
+            side_jaw_contact_m(&side([0.5, -0.24], std::f64::consts::FRAC_PI_2), &fp, &g).unwrap();
+        assert!(across_cup > 0.025, "{across_cup}");
+        // A top grasp, or a box-like footprint, has faces instead.
+        let top = Candidate {
+            kind: GraspKind::Top,
+            ..side([0.46, -0.188], 0.0)
+        };
+        assert_eq!(side_jaw_contact_m(&top, &fp, &g), None);
     }
 
     #[test]

@@ -8,11 +8,14 @@ use interfaces::{GraspPlan, RobotGeometry};
 use crate::candidate::Candidate;
 use crate::choice::choose;
 use crate::error::PlanError;
-use crate::filters::{CollisionChecker, collision_bounds, feasibility_rejection};
+use crate::filters::{
+    CollisionChecker, collision_bounds, contact_off_angle, feasibility_rejection,
+    side_jaw_contact_m,
+};
 use crate::footprint::Footprint;
 use crate::obstacle_grid::ObstacleGrid;
 use crate::options::PlannerOptions;
-use crate::ranking::{criteria, score};
+use crate::ranking::{contact_score, criteria, score};
 use crate::sampling::{Realizer, samples};
 
 fn check_finite(field: &'static str, points: &[[f32; 3]]) -> Result<(), PlanError> {
@@ -169,7 +172,11 @@ fn check_collisions(
         c.rejected = checker.rejection(c);
         if c.rejected.is_none() {
             let arm = geometry.arm(c.arm);
-            c.score = score(&criteria(c, fp, arm, &geometry.gripper), &geometry.weights);
+            let off = contact_off_angle(c, fp, &geometry.gripper);
+            let jaws = side_jaw_contact_m(c, fp, &geometry.gripper);
+            let contact = contact_score(off, jaws, options.max_contact_angle_rad);
+            let k = criteria(c, fp, arm, &geometry.gripper, contact);
+            c.score = score(&k, &geometry.weights, options.contact_weight);
         }
     }
 }
