@@ -3,7 +3,9 @@
 //! its edge, then align sideways so the chosen object comes into the arm's workspace.
 
 use executive::{LeafContext, LeafError, NodeModel, Registry, RegistryError};
-use interfaces::{Arm, BaseTarget, HeadCommand, Pose2, SupportBand, TorsoCommand};
+use interfaces::{
+    Arm, BaseTarget, HeadCommand, PerceivedObject, Pose2, SceneObjects, SupportBand, TorsoCommand,
+};
 
 use crate::error::{SkillError, require_reached};
 use crate::link::RobotLink;
@@ -26,6 +28,12 @@ const FLOOR_BELOW_M: f64 = 0.1;
 const FLOOR_CLEARANCE_M: f64 = 0.40;
 /// Edges turned further than this are not trusted for a heading correction, radians.
 const MAX_EDGE_YAW_RAD: f64 = 0.3;
+/// Moves `AlignToObject` makes at most towards an object on the floor (one towards an
+/// object on a table, whose edge fixes the distance).
+const MAX_FLOOR_STEPS: usize = 3;
+/// After the first move towards an object on the floor, a further one only when it is off by
+/// more than this along either axis, metres.
+const FLOOR_STEP_TOLERANCE_M: f64 = 0.03;
 
 /// Registers `ApproachTable` and `AlignToObject`.
 pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
@@ -153,15 +161,69 @@ async fn align_to_object(ctx: LeafContext) -> Result<(), LeafError> {
     let link = ctx.resource::<RobotLink>()?.clone();
     stop_on_halt(&ctx, &link);
 
-    let [x, y, _] = object.centroid_m;
     let arm = match choice {
         ArmChoice::Right => Arm::Right,
         ArmChoice::Left => Arm::Left,
-        ArmChoice::Auto if y >= 0.0 => Arm::Left,
+        ArmChoice::Auto if object.centroid_m[1] >= 0.0 => Arm::Left,
         ArmChoice::Auto => Arm::Right,
     };
-    let dy = y - lateral_target_m(&link, arm);
-    // Forward only as far as a table edge seen ahead allows; back off if it is too near.
+    let lateral_m = lateral_target_m(&link, arm);
+    let (mut found, mut scene) = (object, scene);
+    // Coarse to fine: on the floor the first view, from afar, can place the object's near side
+    // several centimetres off (what the hand holds in front of it, the inside of an open bin),
+    // and the clearance kept from it then stops the base short; the view after the move
+    // corrects it.
+    for step in 0..MAX_FLOOR_STEPS {
+        let (dx, dy, on_floor) = alignment(&found, &scene, lateral_m, reach_m);
+        let tolerance = if step == 0 {
+            0.005
+        } else {
+            FLOOR_STEP_TOLERANCE_M
+        };
+        if (step > 0 && !on_floor) || (dx.abs() <= tolerance && dy.abs() <= tolerance) {
+            break;
+        }
+        let expected = [found.centroid_m[0] - dx, found.centroid_m[1] - dy];
+        let delta = Pose2::new(dx, dy, 0.0);
+        drive(&link, BaseTarget::Relative(delta), "align with the object").await?;
+        if on_floor {
+            // Near an object on the floor the view must drop to keep it whole.
+            look_at_point(&link, [expected[0], expected[1], found.height_m / 2.0]).await?;
+        } else {
+            look_towards(&link, expected).await?;
+        }
+        // The same support as before the move (the base frame's heights do not change).
+        let support = scene.plane.as_ref().map(|p| SupportBand {
+            min_height_m: p.height_m - 0.1,
+            max_height_m: p.height_m + 0.1,
+        });
+        scene = perceive_plane(&link, "after aligning with the object", support).await?;
+        found = find_again(&scene, expected, &found).ok_or_else(|| {
+            SkillError::Task(format!(
+                "lost the object after aligning: nothing near ({:.2}, {:.2}) m among {} objects",
+                expected[0],
+                expected[1],
+                scene.objects.len()
+            ))
+        })?;
+    }
+    ctx.output("object", Object(found))?;
+    ctx.output("scene", Scene(scene))?;
+    ctx.output("chosen_arm", arm.as_str().to_owned())?;
+    Ok(())
+}
+
+/// The base move `(dx, dy)` (base frame, metres) that brings `object` to `reach_m` ahead and
+/// `lateral_m` to the side, forward only as far as a table edge seen ahead allows (backing
+/// off if it is too near), and whether the support is the floor.
+fn alignment(
+    object: &PerceivedObject,
+    scene: &SceneObjects,
+    lateral_m: f64,
+    reach_m: f64,
+) -> (f64, f64, bool) {
+    let [x, y, _] = object.centroid_m;
+    let dy = y - lateral_m;
     let edge = scene.plane.as_ref().and_then(|p| near_edge(&p.hull));
     let on_floor = scene
         .plane
@@ -187,35 +249,5 @@ async fn align_to_object(ctx: LeafContext) -> Result<(), LeafError> {
             .min(e.distance_m - MIN_EDGE_DISTANCE_M),
         _ => 0.0,
     };
-    let expected = [x - dx, y - dy];
-    let scene = if dx.abs() > 0.005 || dy.abs() > 0.005 {
-        let delta = Pose2::new(dx, dy, 0.0);
-        drive(&link, BaseTarget::Relative(delta), "align with the object").await?;
-        if on_floor {
-            // Near an object on the floor the view must drop to keep it whole.
-            look_at_point(&link, [expected[0], expected[1], object.height_m / 2.0]).await?;
-        } else {
-            look_towards(&link, expected).await?;
-        }
-        // The same support as before the move (the base frame's heights do not change).
-        let support = scene.plane.as_ref().map(|p| SupportBand {
-            min_height_m: p.height_m - 0.1,
-            max_height_m: p.height_m + 0.1,
-        });
-        perceive_plane(&link, "after aligning with the object", support).await?
-    } else {
-        scene
-    };
-    let found = find_again(&scene, expected, &object).ok_or_else(|| {
-        SkillError::Task(format!(
-            "lost the object after aligning: nothing near ({:.2}, {:.2}) m among {} objects",
-            expected[0],
-            expected[1],
-            scene.objects.len()
-        ))
-    })?;
-    ctx.output("object", Object(found))?;
-    ctx.output("scene", Scene(scene))?;
-    ctx.output("chosen_arm", arm.as_str().to_owned())?;
-    Ok(())
+    (dx, dy, on_floor)
 }
