@@ -64,7 +64,8 @@ pub fn register(registry: &mut Registry) -> Result<(), RegistryError> {
             .describe(
                 "Move the base sideways (and forward while the table edge allows) so the object \
                  comes into the workspace of the arm that will grasp it; re-perceives and finds \
-                 the object again.",
+                 the object again. On the floor (no edge) coarse to fine: up to three moves, \
+                 each from the view after the last, while the object is more than 3 cm off.",
             )
             .inout::<Object>("object", "the object; updated to its pose after the move")
             .inout::<Scene>("scene", "the scene; updated after the move")
