@@ -74,7 +74,8 @@ pub(crate) const JAW_REACH_MARGIN_M: f64 = 0.01;
 /// approach plus one thinning cell. A jaw that closes on a cup's handle instead of its wall
 /// meets the handle's 9 mm tube end-on, over less than a centimetre; side grasps reach to the
 /// middle of a cup, so a handle just beyond the tips is within the arm's error of them.
-/// `None` for any other grasp or footprint, and where no point lies within the reach.
+/// 0 where no point lies within the reach (nothing measured under the jaws); `None` for any
+/// other grasp or footprint.
 pub(crate) fn side_jaw_contact_m(
     c: &Candidate,
     fp: &Footprint,
@@ -102,7 +103,7 @@ pub(crate) fn side_jaw_contact_m(
             (lo.min(q[1]), hi.max(q[1]))
         });
     if !lo.is_finite() {
-        return None;
+        return Some(0.0);
     }
     let length = |under: &dyn Fn(f64) -> bool| {
         let (a, b) = local
@@ -486,6 +487,9 @@ mod tests {
         let across_cup =
             side_jaw_contact_m(&side([0.5, -0.24], std::f64::consts::FRAC_PI_2), &fp, &g).unwrap();
         assert!(across_cup > 0.025, "{across_cup}");
+        // Jaws closing where no point of the cup lies within their reach meet nothing.
+        let beside = side_jaw_contact_m(&side([0.5, 0.2], 0.0), &fp, &g);
+        assert_eq!(beside, Some(0.0));
         // A top grasp, or a box-like footprint, has faces instead.
         let top = Candidate {
             kind: GraspKind::Top,

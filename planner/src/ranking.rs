@@ -1,13 +1,14 @@
 //! Ranking of feasible grasps (seed paper, Sec. V-B.3): the paper's four criteria and how
-//! square the jaws meet the object's faces, each mapped to [0, 1] with 1 the best, combined
-//! as their weighted mean.
+//! well the jaws meet the object (square to its faces, or, on a round footprint, over how
+//! much of their length), each mapped to [0, 1] with 1 the best, combined as their weighted
+//! mean.
 
 use interfaces::{ArmGeometry, GripperGeometry, RankingWeights};
 
 use crate::candidate::Candidate;
 use crate::footprint::Footprint;
 
-/// The four criteria of one candidate, each in [0, 1], higher is better.
+/// The criteria of one candidate, each in [0, 1], higher is better.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Criteria {
     /// Closeness of the grasp to the object centre.

@@ -28,6 +28,8 @@ const FLOOR_BELOW_M: f64 = 0.1;
 const FLOOR_CLEARANCE_M: f64 = 0.40;
 /// Edges turned further than this are not trusted for a heading correction, radians.
 const MAX_EDGE_YAW_RAD: f64 = 0.3;
+/// Base moves shorter than this are not made, metres (below the base's own accuracy).
+const MIN_MOVE_M: f64 = 0.005;
 /// Moves `AlignToObject` makes at most towards an object on the floor (one towards an
 /// object on a table, whose edge fixes the distance).
 const MAX_FLOOR_STEPS: usize = 3;
@@ -132,7 +134,7 @@ async fn approach_table(ctx: LeafContext) -> Result<(), LeafError> {
                 0.0
             };
             let dx = edge.distance_m - edge_distance_m.max(MIN_EDGE_DISTANCE_M);
-            if dx.abs() > 0.005 || yaw.abs() > 0.01 {
+            if dx.abs() > MIN_MOVE_M || yaw.abs() > 0.01 {
                 let delta = Pose2::new(dx, 0.0, yaw);
                 drive(&link, BaseTarget::Relative(delta), "move to the table edge").await?;
                 perceive_plane(&link, "at the table edge", support).await?
@@ -177,7 +179,7 @@ async fn align_to_object(ctx: LeafContext) -> Result<(), LeafError> {
     for step in 0..MAX_FLOOR_STEPS {
         let (dx, dy, on_floor) = alignment(&found, &scene, lateral_m, reach_m);
         let tolerance = if step == 0 {
-            0.005
+            MIN_MOVE_M
         } else {
             FLOOR_STEP_TOLERANCE_M
         };
@@ -201,7 +203,9 @@ async fn align_to_object(ctx: LeafContext) -> Result<(), LeafError> {
         scene = perceive_plane(&link, "after aligning with the object", support).await?;
         found = find_again(&scene, expected, &found).ok_or_else(|| {
             SkillError::Task(format!(
-                "lost the object after aligning: nothing near ({:.2}, {:.2}) m among {} objects",
+                "lost the object after aligning (move {}): nothing near ({:.2}, {:.2}) m \
+                 among {} objects",
+                step + 1,
                 expected[0],
                 expected[1],
                 scene.objects.len()

@@ -215,7 +215,33 @@ impl SurfaceSegmenter {
             self.components = usize::from(!pixels.is_empty());
             return;
         }
-        segment_dispatched(self, &surface, above, params, radius_px, min_points);
+        self.slot.resize(width * height, NONE);
+        self.column.clear();
+        let mut split = RowMajor::new(width);
+        for (k, &p) in pixels.iter().enumerate() {
+            self.slot[p as usize] = k as u32;
+            self.column.push(split.row_col(p).1 as u32);
+        }
+        let stride = ((radius_px as f32 * params.stride_factor).round() as usize).max(1);
+        let crease = CreaseTest {
+            min_concavity: params.min_concavity,
+            fold_ratio: params.fold_ratio,
+        };
+        self.mark_seeds(&surface, pixels, stride, &crease);
+        self.link_seeds(&surface, pixels);
+        self.grow(&surface, pixels);
+        self.label_rest(&surface, pixels);
+        self.merge_segments(
+            &surface,
+            pixels,
+            min_points,
+            params.max_crease_border_fraction,
+        );
+        self.merge_attached_parts(&surface, above, 2 * stride, params);
+        self.merge_contents(above, params, min_points);
+        for &p in pixels {
+            self.slot[p as usize] = NONE;
+        }
     }
 
     /// Per point: whether it lies on a crease, whether it is a seed, and its bend along the
@@ -440,48 +466,6 @@ impl SurfaceSegmenter {
             *label = self.remap[root];
         }
         self.components = next as usize;
-    }
-}
-
-/// The segmentation's passes, compiled for the CPU's vector extensions (AVX2 and FMA where
-/// the processor has them, chosen at run time) with the passes inlined into it.
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
-fn segment_dispatched(
-    seg: &mut SurfaceSegmenter,
-    surface: &Surface<'_>,
-    above: &PointsAbove,
-    params: &SurfaceParams,
-    radius_px: usize,
-    min_points: usize,
-) {
-    let (width, height) = (surface.width, surface.height);
-    let pixels = &above.pixel;
-    seg.slot.resize(width * height, NONE);
-    seg.column.clear();
-    let mut split = RowMajor::new(width);
-    for (k, &p) in pixels.iter().enumerate() {
-        seg.slot[p as usize] = k as u32;
-        seg.column.push(split.row_col(p).1 as u32);
-    }
-    let stride = ((radius_px as f32 * params.stride_factor).round() as usize).max(1);
-    let crease = CreaseTest {
-        min_concavity: params.min_concavity,
-        fold_ratio: params.fold_ratio,
-    };
-    seg.mark_seeds(surface, pixels, stride, &crease);
-    seg.link_seeds(surface, pixels);
-    seg.grow(surface, pixels);
-    seg.label_rest(surface, pixels);
-    seg.merge_segments(
-        surface,
-        pixels,
-        min_points,
-        params.max_crease_border_fraction,
-    );
-    seg.merge_attached_parts(surface, above, 2 * stride, params);
-    seg.merge_contents(above, params, min_points);
-    for &p in pixels {
-        seg.slot[p as usize] = NONE;
     }
 }
 
