@@ -487,9 +487,9 @@ mod tests {
         let across_cup =
             side_jaw_contact_m(&side([0.5, -0.24], std::f64::consts::FRAC_PI_2), &fp, &g).unwrap();
         assert!(across_cup > 0.025, "{across_cup}");
-        // Jaws closing where no point of the cup lies within their reach meet nothing.
-        let beside = side_jaw_contact_m(&side([0.5, 0.2], 0.0), &fp, &g);
-        assert_eq!(beside, Some(0.0));
+        // Jaws closing 20 cm short of the cup, no point within their reach, meet nothing.
+        let short = side_jaw_contact_m(&side([0.3, -0.2], 0.0), &fp, &g);
+        assert_eq!(short, Some(0.0));
         // A top grasp, or a box-like footprint, has faces instead.
         let top = Candidate {
             kind: GraspKind::Top,
