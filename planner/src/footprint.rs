@@ -34,7 +34,7 @@ pub(crate) struct Footprint {
     pub points_xy: Vec<[f64; 2]>,
 }
 
-/// Cell of the grid that thins a curved footprint's points: an even spread of a few hundred
+/// Cell of the grid that thins a curved or round footprint's points: an even spread of a few hundred
 /// points over a banana, where a 640x480 image gives thousands.
 pub(crate) const LOCAL_CELL_M: f64 = 0.004;
 
@@ -83,8 +83,8 @@ impl Footprint {
         }
         let (a_mid, b_mid) = (0.5 * (a_lo + a_hi), 0.5 * (b_lo + b_hi));
         let extents_m = [a_hi - a_lo, b_hi - b_lo];
-        let curved = is_curved(&hull, extents_m);
-        let points_xy = if curved || fills_little(&hull, extents_m) {
+        // A curved footprint fills little of its box too (`is_curved`).
+        let points_xy = if fills_little(&hull, extents_m) {
             one_per_cell(points, &hull)
         } else {
             Vec::new()
