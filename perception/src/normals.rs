@@ -194,6 +194,8 @@ pub struct IntegralNormals {
     quantised: [Vec<i32>; CHANNELS],
     /// Per pixel of the row being built: a depth jump from the last valid pixel above.
     column_jump: Vec<bool>,
+    /// Per pixel of the row being built: 1 when it is usable and its left neighbour is not.
+    after_hole: Vec<u8>,
     /// Per pixel of the row being built: the jump threshold at its depth per pixel of gap,
     /// and the noise's floor under it.
     threshold: Vec<f32>,
@@ -322,22 +324,53 @@ impl IntegralNormals {
             col_gap[c] = f32::from_bits(pick(1.0f32.to_bits(), (col_gap[c] + 1.0).to_bits()));
         }
         std::mem::swap(&mut self.column_last_z, &mut self.column_next_z);
-        // Along the row (serial): the edge marks, from the jump to the last valid pixel to the
-        // left or above.
-        let mut last_z = f32::NAN;
-        let mut gap = 1.0f32;
-        for c in 0..width {
-            let usable = qn[c] != 0;
-            let z = zs[c];
-            let row_jump = if NOISE_FLOOR {
-                (z - last_z).abs() > (threshold_of[c] * gap).max(floor_of[c])
+        // Along the row: the edge marks, from the jump to the last valid pixel to the left or
+        // above (`jump_of` holds the latter). The last valid pixel to the left is almost always
+        // the left neighbour: one vectorised pass takes that case and notes the first usable
+        // pixel after each hole; a second goes back over the holes for those only.
+        let jump = |z: f32, last_z: f32, threshold: f32, floor: f32, gap: f32| {
+            // Comparisons with NaN are false: no previous valid pixel, no edge.
+            if NOISE_FLOOR {
+                (z - last_z).abs() > (threshold * gap).max(floor)
             } else {
-                (z - last_z).abs() > threshold_of[c] * gap
-            };
-            let edge = usable & (row_jump | jump_of[c]);
-            qn[c] += ONE_EDGE * i32::from(edge);
-            last_z = if usable { z } else { last_z };
-            gap = if usable { 1.0 } else { gap + 1.0 };
+                (z - last_z).abs() > threshold * gap
+            }
+        };
+        let after_hole = &mut self.after_hole[..width];
+        if let Some(first) = after_hole.first_mut() {
+            *first = 0;
+        }
+        if width > 1 {
+            let n = width - 1;
+            let (left_q, q) = (&qn[..n], &qn[1..]);
+            let (left_z, z) = (&zs[..n], &zs[1..]);
+            let (thresholds, floors) = (&threshold_of[1..], &floor_of[1..]);
+            let (edges, starts) = (&mut jump_of[1..], &mut after_hole[1..]);
+            for i in 0..n {
+                let (usable, left_usable) = (q[i] != 0, left_q[i] != 0);
+                let row_jump = jump(z[i], left_z[i], thresholds[i], floors[i], 1.0);
+                edges[i] |= usable & left_usable & row_jump;
+                starts[i] = u8::from(usable & !left_usable);
+            }
+        }
+        for (q, &edge) in qn.iter_mut().zip(&*jump_of) {
+            *q += ONE_EDGE * i32::from(edge);
+        }
+        const GROUP: usize = 16;
+        for (g, group) in after_hole.chunks(GROUP).enumerate() {
+            if group.iter().fold(0, |any, &s| any | s) == 0 {
+                continue;
+            }
+            for (j, _) in group.iter().enumerate().filter(|&(_, &s)| s != 0) {
+                let c = g * GROUP + j;
+                // Back over the hole (each hole is walked once): the last usable pixel.
+                let Some(k) = (0..c).rev().find(|&k| qn[k] != 0) else {
+                    continue;
+                };
+                if jump(zs[c], zs[k], threshold_of[c], floor_of[c], (c - k) as f32) {
+                    qn[c] |= ONE_EDGE;
+                }
+            }
         }
         // The running sums along the row plus the integral row above, one channel at a time: a
         // serial chain of one add each (the four chains in one loop need more registers than
@@ -478,6 +511,7 @@ fn estimate_dispatched(
         reset(channel, width, 0);
     }
     reset(&mut est.column_jump, width, false);
+    reset(&mut est.after_hole, width, 0);
     reset(&mut est.threshold, width, 0.0);
     reset(&mut est.noise_floor, width, 0.0);
     for band in [&mut est.strip, &mut est.upper, &mut est.lower] {
@@ -770,91 +804,147 @@ mod tests {
 
     /// The padded integral rows give every pixel, the image's border ones too, the normal of
     /// its window clamped to the image: compared, bit for bit, with the window sums taken
-    /// pixel by pixel, for every radius, images narrower than a window and one-row images,
-    /// on a gently sloped surface (no depth edges) with holes.
+    /// pixel by pixel and the edge marks found by walking each row and column back to the last
+    /// valid pixel, for every radius, images narrower than a window and one-row images, on a
+    /// gently sloped surface with depth steps and holes (runs of them too), with and without
+    /// the noise's floor under the edge threshold.
     #[test]
     fn every_pixel_gets_the_normal_of_its_window_clamped_to_the_image() {
         let mut state = 12345u32;
-        let mut hole = || {
+        let mut draw = move || {
             state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            state >> 28 == 0
+            state >> 28
         };
-        let mut with_normal = 0;
+        let (mut with_normal, mut without) = (0, 0);
         for (width, height) in [(1, 1), (3, 2), (7, 5), (17, 9), (40, 12), (5, 40)] {
             let n = width * height;
             let (mut x, mut y, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let mut hole_run = 0;
             for i in 0..n {
                 let (r, c) = ((i / width) as f32, (i % width) as f32);
-                let depth = 1.0 + 0.001 * c + 0.002 * r;
-                let hole = hole();
-                x[i] = if hole {
-                    f32::NAN
+                // A step of 10 cm across blocks of the image, a gentle slope elsewhere.
+                let step = if (i % width / 12 + i / width / 10) % 3 == 0 {
+                    0.1
                 } else {
-                    (c - 10.0) * 0.004 * depth
+                    0.0
                 };
-                y[i] = if hole {
-                    f32::NAN
+                let depth = 1.0 + 0.001 * c + 0.002 * r + step;
+                // Single holes and runs of up to four.
+                if hole_run == 0 && draw() == 0 {
+                    hole_run = 1 + draw() as usize % 4;
+                }
+                let hole = hole_run > 0;
+                hole_run = hole_run.saturating_sub(1);
+                (x[i], y[i], z[i]) = if hole {
+                    (f32::NAN, f32::NAN, f32::NAN)
                 } else {
-                    (r - 6.0) * 0.004 * depth
+                    ((c - 10.0) * 0.004 * depth, (r - 6.0) * 0.004 * depth, depth)
                 };
-                z[i] = if hole { f32::NAN } else { depth };
             }
             let cloud = OrganizedCloud::from_xyz(width, height, x, y, z).unwrap();
-            for radius in 1..=MAX_RADIUS {
-                let params = NormalParams {
-                    radius_px: radius,
-                    ..NormalParams::for_width(width)
-                };
-                let mut normals = Normals::default();
-                IntegralNormals::new().estimate(&cloud, &params, &mut normals);
-                let side = (2 * radius + 1) as f32;
-                let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
-                let to_units = 1.0 / UNIT_M;
-                // [x, y, z, count] summed over rows `rows` and columns `cols`.
-                let sum = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| {
-                    let mut s = [0i32; 4];
-                    for r in rows {
-                        for c in cols.clone() {
-                            let Some(p) = cloud.point(r * width + c) else {
-                                continue;
-                            };
-                            for k in 0..3 {
-                                s[k] = s[k].wrapping_add(to_fixed(p[k] * to_units));
+            // No noise; a noise whose floor (5√2 σ, σ = k z²: 8.5 cm at 1 m) lies above the
+            // depth-change threshold (10 × 4 mm per metre of depth and pixel of gap), so that
+            // the steps are edges where they are nearer than about 1.08 m.
+            for noise in [
+                None,
+                Some(DepthNoise {
+                    sigma_per_m2: 12e-3,
+                }),
+            ] {
+                for radius in 1..=MAX_RADIUS {
+                    let params = NormalParams {
+                        radius_px: radius,
+                        noise,
+                        ..NormalParams::for_width(width)
+                    };
+                    let mut normals = Normals::default();
+                    IntegralNormals::new().estimate(&cloud, &params, &mut normals);
+                    let edges = direct_edges(&cloud, &params);
+                    let side = (2 * radius + 1) as f32;
+                    let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
+                    let to_units = 1.0 / UNIT_M;
+                    // [x, y, z, count, edges] summed over rows `rows` and columns `cols`.
+                    let sum = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| {
+                        let mut s = [0i32; 5];
+                        for r in rows {
+                            for c in cols.clone() {
+                                let Some(p) = cloud.point(r * width + c) else {
+                                    continue;
+                                };
+                                for k in 0..3 {
+                                    s[k] = s[k].wrapping_add(to_fixed(p[k] * to_units));
+                                }
+                                s[3] += 1;
+                                s[4] += i32::from(edges[r * width + c]);
                             }
-                            s[3] += 1;
                         }
-                    }
-                    s
-                };
-                for r in 0..height {
-                    for c in 0..width {
-                        let (top, bottom) =
-                            (r.saturating_sub(radius), (r + radius + 1).min(height));
-                        let (l, rr) = (c.saturating_sub(radius), (c + radius + 1).min(width));
-                        let quads = [
-                            sum(top..bottom, l..c),
-                            sum(top..bottom, c + 1..rr),
-                            sum(top..r, l..rr),
-                            sum(r + 1..bottom, l..rr),
-                        ];
-                        let halves = [0, 1, 2, 3].map(|ch| quads.map(|q| q[ch] as f32));
-                        let full = sum(top..bottom, l..rr)[3] as f32;
-                        let i = r * width + c;
-                        let centre = [cloud.x()[i], cloud.y()[i], cloud.z()[i]];
-                        let want = normal_kernel(halves, centre, full >= min_valid);
-                        let got = [normals.nx()[i], normals.ny()[i], normals.nz()[i]];
-                        with_normal += usize::from(!got[0].is_nan());
-                        assert_eq!(
-                            got.map(f32::to_bits),
-                            want.map(f32::to_bits),
-                            "{width}x{height}, radius {radius}, pixel ({r}, {c}): {got:?} {want:?}"
-                        );
+                        s
+                    };
+                    for r in 0..height {
+                        for c in 0..width {
+                            let (top, bottom) =
+                                (r.saturating_sub(radius), (r + radius + 1).min(height));
+                            let (l, rr) = (c.saturating_sub(radius), (c + radius + 1).min(width));
+                            let quads = [
+                                sum(top..bottom, l..c),
+                                sum(top..bottom, c + 1..rr),
+                                sum(top..r, l..rr),
+                                sum(r + 1..bottom, l..rr),
+                            ];
+                            let halves = [0, 1, 2, 3].map(|ch| quads.map(|q| q[ch] as f32));
+                            let full = sum(top..bottom, l..rr);
+                            let ok = full[3] as f32 >= min_valid && full[4] == 0;
+                            let i = r * width + c;
+                            let centre = [cloud.x()[i], cloud.y()[i], cloud.z()[i]];
+                            let want = normal_kernel(halves, centre, ok);
+                            let got = [normals.nx()[i], normals.ny()[i], normals.nz()[i]];
+                            with_normal += usize::from(!got[0].is_nan());
+                            without +=
+                                usize::from(got[0].is_nan() && !centre[2].is_nan() && full[4] > 0);
+                            assert_eq!(
+                                got.map(f32::to_bits),
+                                want.map(f32::to_bits),
+                                "{width}x{height}, radius {radius}, noise {noise:?}, pixel \
+                                 ({r}, {c}): {got:?} {want:?}"
+                            );
+                        }
                     }
                 }
             }
         }
-        // Not only holes and windows too empty: most small windows hold a normal.
-        assert!(with_normal > 2000, "{with_normal} pixels with a normal");
+        // Neither case is rare: most small windows hold a normal, many hold an edge.
+        assert!(with_normal > 2500, "{with_normal} pixels with a normal");
+        assert!(without > 10_000, "{without} pixels without one for an edge");
+    }
+
+    /// The edge marks of the module docs, pixel by pixel: a usable pixel whose depth differs
+    /// from the last valid pixel to its left or above by more than the threshold times the
+    /// gap (and than the noise's floor).
+    fn direct_edges(cloud: &OrganizedCloud, params: &NormalParams) -> Vec<bool> {
+        let (width, height) = (cloud.width(), cloud.height());
+        let factor = params.max_depth_change_factor * cloud.pixel_angle_rad();
+        let floor_per_m2 = params.noise.map_or(0.0, |n| {
+            EDGE_NOISE_SIGMAS * std::f32::consts::SQRT_2 * n.sigma_per_m2
+        });
+        let z = |r: usize, c: usize| cloud.z()[r * width + c];
+        let jumps = |here: f32, last: f32, gap: usize| {
+            let threshold = (factor * here * gap as f32).max(floor_per_m2 * here * here);
+            (here - last).abs() > threshold
+        };
+        let mut edges = vec![false; width * height];
+        for r in 0..height {
+            for c in 0..width {
+                let here = z(r, c);
+                if here.is_nan() {
+                    continue;
+                }
+                let left = (0..c).rev().find(|&k| !z(r, k).is_nan());
+                let up = (0..r).rev().find(|&k| !z(k, c).is_nan());
+                edges[r * width + c] = left.is_some_and(|k| jumps(here, z(r, k), c - k))
+                    || up.is_some_and(|k| jumps(here, z(k, c), r - k));
+            }
+        }
+        edges
     }
 
     #[test]
