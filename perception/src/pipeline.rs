@@ -496,14 +496,17 @@ impl Perception {
             if sized && !cut {
                 let object = &mut self.object;
                 object.clear();
-                for &k in members {
-                    let k = k as usize;
-                    object.x.push(above.x[k]);
-                    object.y.push(above.y[k]);
-                    object.z.push(above.z[k]);
-                    object.height.push(above.height[k]);
-                    object.pixel.push(above.pixel[k]);
-                }
+                // A gather per channel (exact-size extends: no capacity check per point).
+                let gather = |from: &[f32], to: &mut Vec<f32>| {
+                    to.extend(members.iter().map(|&k| from[k as usize]));
+                };
+                gather(&above.x, &mut object.x);
+                gather(&above.y, &mut object.y);
+                gather(&above.z, &mut object.z);
+                gather(&above.height, &mut object.height);
+                object
+                    .pixel
+                    .extend(members.iter().map(|&k| above.pixel[k as usize]));
                 absorb_low_points(cloud, base, fit, &self.params.tabletop, object);
                 self.all.clear();
                 self.all.extend(0..object.len() as u32);
