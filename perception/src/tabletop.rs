@@ -227,6 +227,10 @@ pub fn points_above(
     let (xs, ys, zs) = (cloud.x(), cloud.y(), cloud.z());
     let n = xs.len().min(ys.len()).min(zs.len());
     let mut heights = [0.0f32; BLOCK];
+    // A block's accepted points, staged in fixed arrays and appended to `out` a block at a
+    // time (one copy per channel instead of a push, with its capacity check, per value).
+    let mut staged = [[0.0f32; BLOCK]; 4];
+    let mut staged_pixels = [0u32; BLOCK];
     let mut wedge = 0;
     // Most points above a table lie well inside its hull: one distance decides them.
     let disc = hull.inner_disc();
@@ -241,6 +245,7 @@ pub fn points_above(
             let inside = height > lowest && height <= params.max_height_m;
             *h = if inside { height } else { f32::NAN };
         }
+        let mut accepted = 0;
         for (k, &h) in heights.iter().enumerate() {
             if h.is_nan() {
                 continue;
@@ -256,12 +261,20 @@ pub fn points_above(
             if !in_disc && !hull.contains_from(q, &mut wedge) {
                 continue;
             }
-            out.x.push(p[0]);
-            out.y.push(p[1]);
-            out.z.push(p[2]);
-            out.height.push(h);
-            out.pixel.push((start + k) as u32);
+            // At most one point per pixel of the block: `accepted < BLOCK`.
+            for (channel, v) in staged.iter_mut().zip([p[0], p[1], p[2], h]) {
+                channel[accepted] = v;
+            }
+            staged_pixels[accepted] = (start + k) as u32;
+            accepted += 1;
         }
+        for (to, from) in [&mut out.x, &mut out.y, &mut out.z, &mut out.height]
+            .into_iter()
+            .zip(&staged)
+        {
+            to.extend_from_slice(&from[..accepted]);
+        }
+        out.pixel.extend_from_slice(&staged_pixels[..accepted]);
     }
 }
 
