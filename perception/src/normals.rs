@@ -192,9 +192,12 @@ pub struct IntegralNormals {
     /// Per pixel of the row being built, per channel: fixed-point x, y, z (0 when not usable)
     /// and the packed count (`ONE_VALID` when usable, plus `ONE_EDGE` on an edge).
     quantised: [Vec<i32>; CHANNELS],
-    /// Per pixel of the row being built: a depth jump from the last valid pixel above.
+    /// Per pixel of the row being built: a depth jump from the last valid pixel above, then
+    /// also one from its left neighbour when that is valid (the row's edge marks but those
+    /// after a hole).
     column_jump: Vec<bool>,
-    /// Per pixel of the row being built: 1 when it is usable and its left neighbour is not.
+    /// Per pixel of the row being built: 1 when it is usable and its left neighbour is not
+    /// (0 for the first column).
     after_hole: Vec<u8>,
     /// Per pixel of the row being built: the jump threshold at its depth per pixel of gap,
     /// and the noise's floor under it.
@@ -223,6 +226,48 @@ impl IntegralNormals {
     /// Estimates the normals of `cloud` into `out`.
     pub fn estimate(&mut self, cloud: &OrganizedCloud, params: &NormalParams, out: &mut Normals) {
         estimate_dispatched(self, cloud, params, out);
+    }
+
+    /// Sizes and clears the buffers for `cloud` at window radius `radius`; returns the edge
+    /// test and whether the noise's floor takes part in it (inlined into the estimation, so
+    /// that its pass over the depths has the estimation's vector extensions).
+    #[inline(always)]
+    fn begin(
+        &mut self,
+        cloud: &OrganizedCloud,
+        params: &NormalParams,
+        radius: usize,
+    ) -> (EdgeTest, bool) {
+        let width = cloud.width();
+        self.pad = radius;
+        let w = width + 1 + 2 * radius;
+        self.ring_rows = 2 * radius + 2;
+        reset(&mut self.ring, self.ring_rows * CHANNELS * w, 0);
+        reset(&mut self.column_last_z, width, f32::NAN);
+        reset(&mut self.column_next_z, width, f32::NAN);
+        reset(&mut self.column_gap, width, 1.0);
+        for channel in &mut self.quantised {
+            reset(channel, width, 0);
+        }
+        reset(&mut self.column_jump, width, false);
+        reset(&mut self.after_hole, width, 0);
+        reset(&mut self.threshold, width, 0.0);
+        reset(&mut self.noise_floor, width, 0.0);
+        for band in [&mut self.strip, &mut self.upper, &mut self.lower] {
+            reset(band, CHANNELS * w, 0);
+        }
+        let edge = EdgeTest {
+            factor: params.max_depth_change_factor * cloud.pixel_angle_rad(),
+            noise_per_m2: params.noise.map_or(0.0, |n| {
+                EDGE_NOISE_SIGMAS * std::f32::consts::SQRT_2 * n.sigma_per_m2
+            }),
+        };
+        // The noise's floor is above the depth-change threshold (at one pixel of gap) only
+        // beyond `factor / noise_per_m2`: on a Kinect-class sensor farther than any pixel, so
+        // the edge test runs without it.
+        let noise_floor =
+            edge.noise_per_m2 > 0.0 && edge.noise_per_m2 * farthest(cloud.z()) > edge.factor;
+        (edge, noise_floor)
     }
 
     /// Computes integral row `row + 1` from row `row` and image row `row`, marking edges.
@@ -499,35 +544,8 @@ fn estimate_dispatched(
 ) {
     let (width, height) = (cloud.width(), cloud.height());
     let radius = params.radius_px.clamp(1, MAX_RADIUS);
-    est.pad = radius;
-    let w = width + 1 + 2 * radius;
     out.reset(width, height);
-    est.ring_rows = 2 * radius + 2;
-    reset(&mut est.ring, est.ring_rows * CHANNELS * w, 0);
-    reset(&mut est.column_last_z, width, f32::NAN);
-    reset(&mut est.column_next_z, width, f32::NAN);
-    reset(&mut est.column_gap, width, 1.0);
-    for channel in &mut est.quantised {
-        reset(channel, width, 0);
-    }
-    reset(&mut est.column_jump, width, false);
-    reset(&mut est.after_hole, width, 0);
-    reset(&mut est.threshold, width, 0.0);
-    reset(&mut est.noise_floor, width, 0.0);
-    for band in [&mut est.strip, &mut est.upper, &mut est.lower] {
-        reset(band, CHANNELS * w, 0);
-    }
-    let edge = EdgeTest {
-        factor: params.max_depth_change_factor * cloud.pixel_angle_rad(),
-        noise_per_m2: params.noise.map_or(0.0, |n| {
-            EDGE_NOISE_SIGMAS * std::f32::consts::SQRT_2 * n.sigma_per_m2
-        }),
-    };
-    // The noise's floor is above the depth-change threshold (at one pixel of gap) only beyond
-    // `factor / noise_per_m2`: on a Kinect-class sensor farther than any pixel, so the edge test
-    // runs without it.
-    let noise_floor =
-        edge.noise_per_m2 > 0.0 && edge.noise_per_m2 * farthest(cloud.z()) > edge.factor;
+    let (edge, noise_floor) = est.begin(cloud, params, radius);
     let side = (2 * radius + 1) as f32;
     let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
     // Integral row k covers image rows 0..k; row 0 is zero (the ring starts zeroed).
@@ -843,14 +861,25 @@ mod tests {
             }
             let cloud = OrganizedCloud::from_xyz(width, height, x, y, z).unwrap();
             // No noise; a noise whose floor (5√2 σ, σ = k z²: 8.5 cm at 1 m) lies above the
-            // depth-change threshold (10 × 4 mm per metre of depth and pixel of gap), so that
-            // the steps are edges where they are nearer than about 1.08 m.
+            // depth-change threshold (10 × 4 mm per metre of depth and pixel of gap where the
+            // intrinsics fit, all but the two smallest images), so that the steps are edges
+            // where they are nearer than about 1.08 m.
             for noise in [
                 None,
                 Some(DepthNoise {
                     sigma_per_m2: 12e-3,
                 }),
             ] {
+                let marks_params = NormalParams {
+                    noise,
+                    ..NormalParams::for_width(width)
+                };
+                let edges = direct_edges(&cloud, &marks_params);
+                assert_eq!(
+                    estimated_edges(&cloud, &marks_params),
+                    edges,
+                    "{width}x{height}, noise {noise:?}: edge marks"
+                );
                 for radius in 1..=MAX_RADIUS {
                     let params = NormalParams {
                         radius_px: radius,
@@ -859,7 +888,6 @@ mod tests {
                     };
                     let mut normals = Normals::default();
                     IntegralNormals::new().estimate(&cloud, &params, &mut normals);
-                    let edges = direct_edges(&cloud, &params);
                     let side = (2 * radius + 1) as f32;
                     let min_valid = (params.min_valid_fraction * side * side).ceil().max(3.0);
                     let to_units = 1.0 / UNIT_M;
@@ -915,6 +943,74 @@ mod tests {
         // Neither case is rare: most small windows hold a normal, many hold an edge.
         assert!(with_normal > 2500, "{with_normal} pixels with a normal");
         assert!(without > 10_000, "{without} pixels without one for an edge");
+    }
+
+    /// On random depths with many holes, where whether a jump is an edge depends on the gap
+    /// back to the last valid pixel, the estimator's edge marks are those of the definition,
+    /// with and without the noise's floor.
+    #[test]
+    fn edge_marks_look_back_across_holes_to_the_last_valid_pixel() {
+        let mut state = 99u32;
+        let mut draw = move || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            state >> 8
+        };
+        let (width, height) = (67, 23);
+        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..width * height {
+            // A third of the pixels holes; depths 1–1.3 m, so that a jump is an edge across a
+            // gap of one pixel and not across a wider one about as often as not.
+            let hole = draw() % 3 == 0;
+            let depth = 1.0 + 0.3 * (draw() % 1000) as f32 / 1000.0;
+            let (r, c) = ((i / width) as f32, (i % width) as f32);
+            x.push(if hole {
+                f32::NAN
+            } else {
+                (c - 33.0) * 0.004 * depth
+            });
+            y.push((r - 11.0) * 0.004 * depth);
+            z.push(depth);
+        }
+        let cloud = OrganizedCloud::from_xyz(width, height, x, y, z).unwrap();
+        let mut across_holes = [0usize; 2];
+        for noise in [
+            None,
+            Some(DepthNoise {
+                sigma_per_m2: 12e-3,
+            }),
+        ] {
+            let params = NormalParams {
+                noise,
+                ..NormalParams::for_width(width)
+            };
+            let edges = direct_edges(&cloud, &params);
+            assert_eq!(estimated_edges(&cloud, &params), edges, "noise {noise:?}");
+            // Valid pixels after a hole, with and without a mark.
+            for i in (1..width * height).filter(|&i| i % width > 0) {
+                if !cloud.z()[i].is_nan() && cloud.z()[i - 1].is_nan() {
+                    across_holes[usize::from(edges[i])] += 1;
+                }
+            }
+        }
+        // Both outcomes many times over.
+        assert!(across_holes.iter().all(|&n| n > 50), "{across_holes:?}");
+    }
+
+    /// The edge marks the estimator packs into the count channel, row by row.
+    fn estimated_edges(cloud: &OrganizedCloud, params: &NormalParams) -> Vec<bool> {
+        let mut est = IntegralNormals::new();
+        let (edge, noise_floor) = est.begin(cloud, params, params.radius_px.clamp(1, MAX_RADIUS));
+        let mut marks = Vec::new();
+        for row in 0..cloud.height() {
+            if noise_floor {
+                est.build_row::<true>(cloud, row, edge);
+            } else {
+                est.build_row::<false>(cloud, row, edge);
+            }
+            let counts = &est.quantised[COUNTS][..cloud.width()];
+            marks.extend(counts.iter().map(|&q| part::<EDGE_COUNT>(q) != 0));
+        }
+        marks
     }
 
     /// The edge marks of the module docs, pixel by pixel: a usable pixel whose depth differs
