@@ -958,8 +958,8 @@ mod tests {
         let (width, height) = (67, 23);
         let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
         for i in 0..width * height {
-            // A third of the pixels holes; depths 1–1.3 m, so that a jump is an edge across a
-            // gap of one pixel and not across a wider one about as often as not.
+            // A third of the pixels holes; depths 1–1.3 m, jumps of up to 30 cm against a
+            // threshold of about 4 cm per pixel of gap: whether one is an edge depends on the gap.
             let hole = draw() % 3 == 0;
             let depth = 1.0 + 0.3 * (draw() % 1000) as f32 / 1000.0;
             let (r, c) = ((i / width) as f32, (i % width) as f32);
