@@ -860,26 +860,10 @@ mod tests {
                 };
             }
             let cloud = OrganizedCloud::from_xyz(width, height, x, y, z).unwrap();
-            // No noise; a noise whose floor (5√2 σ, σ = k z²: 8.5 cm at 1 m) lies above the
-            // depth-change threshold (10 × 4 mm per metre of depth and pixel of gap where the
-            // intrinsics fit, all but the two smallest images), so that the steps are edges
-            // where they are nearer than about 1.08 m.
-            for noise in [
-                None,
-                Some(DepthNoise {
-                    sigma_per_m2: 12e-3,
-                }),
-            ] {
-                let marks_params = NormalParams {
-                    noise,
-                    ..NormalParams::for_width(width)
-                };
-                let edges = direct_edges(&cloud, &marks_params);
-                assert_eq!(
-                    estimated_edges(&cloud, &marks_params),
-                    edges,
-                    "{width}x{height}, noise {noise:?}: edge marks"
-                );
+            // The steps are edges where they are nearer than about 1.08 m with the noisy
+            // sensor (see `EDGE_TEST_NOISES`).
+            for noise in EDGE_TEST_NOISES {
+                let edges = checked_edges(&cloud, noise);
                 for radius in 1..=MAX_RADIUS {
                     let params = NormalParams {
                         radius_px: radius,
@@ -973,18 +957,8 @@ mod tests {
         }
         let cloud = OrganizedCloud::from_xyz(width, height, x, y, z).unwrap();
         let mut across_holes = [0usize; 2];
-        for noise in [
-            None,
-            Some(DepthNoise {
-                sigma_per_m2: 12e-3,
-            }),
-        ] {
-            let params = NormalParams {
-                noise,
-                ..NormalParams::for_width(width)
-            };
-            let edges = direct_edges(&cloud, &params);
-            assert_eq!(estimated_edges(&cloud, &params), edges, "noise {noise:?}");
+        for noise in EDGE_TEST_NOISES {
+            let edges = checked_edges(&cloud, noise);
             // Valid pixels after a hole, with and without a mark.
             for i in (1..width * height).filter(|&i| i % width > 0) {
                 if !cloud.z()[i].is_nan() && cloud.z()[i - 1].is_nan() {
@@ -994,6 +968,34 @@ mod tests {
         }
         // Both outcomes many times over.
         assert!(across_holes.iter().all(|&n| n > 50), "{across_holes:?}");
+    }
+
+    /// The noises the edge-mark tests run with: none, and one whose floor (5√2 σ, σ = k z²:
+    /// 8.5 cm at 1 m) lies above the depth-change threshold (10 × 4 mm per metre of depth and
+    /// pixel of gap where the intrinsics fit, as on all but the smallest test images).
+    const EDGE_TEST_NOISES: [Option<DepthNoise>; 2] = [
+        None,
+        Some(DepthNoise {
+            sigma_per_m2: 12e-3,
+        }),
+    ];
+
+    /// The edge marks of `cloud` with `noise` by their definition, asserted equal to the
+    /// estimator's.
+    fn checked_edges(cloud: &OrganizedCloud, noise: Option<DepthNoise>) -> Vec<bool> {
+        let params = NormalParams {
+            noise,
+            ..NormalParams::for_width(cloud.width())
+        };
+        let edges = direct_edges(cloud, &params);
+        assert_eq!(
+            estimated_edges(cloud, &params),
+            edges,
+            "{}x{}, noise {noise:?}: edge marks",
+            cloud.width(),
+            cloud.height()
+        );
+        edges
     }
 
     /// The edge marks the estimator packs into the count channel, row by row.
